@@ -1,0 +1,328 @@
+//! Bend calibration: each finger's raw range, from the "make a fist, open the hand" step, stored per user.
+
+use crate::sample::{FINGER_COUNT, Finger, GloveSample, RAW_BEND_MAX};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// Smallest raw range (of 0..=63) a finger must cover for its calibration to be usable.
+pub const MIN_BEND_RANGE: u8 = 8;
+
+/// Version of the bend calibration file format.
+pub const BEND_CALIBRATION_VERSION: u32 = 1;
+
+/// Per-finger raw bend range: `min` maps to 0, `max` to 1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct BendCalibration {
+    /// File format version.
+    pub version: u32,
+    /// Raw value of each finger held straight.
+    pub min: [u8; FINGER_COUNT],
+    /// Raw value of each finger fully bent.
+    pub max: [u8; FINGER_COUNT],
+}
+
+impl Default for BendCalibration {
+    /// The full 0..=63 range for every finger.
+    fn default() -> Self {
+        BendCalibration {
+            version: BEND_CALIBRATION_VERSION,
+            min: [0; FINGER_COUNT],
+            max: [RAW_BEND_MAX; FINGER_COUNT],
+        }
+    }
+}
+
+/// Why a bend calibration or profile could not be made, read or written.
+#[derive(Debug, Error)]
+pub enum BendCalibrationError {
+    /// No sample was observed.
+    #[error(
+        "no glove samples were recorded during bend calibration; check that the glove is connected"
+    )]
+    NoSamples,
+    /// Some fingers hardly moved.
+    #[error(
+        "these fingers hardly moved during bend calibration: {}; make a tight fist, then open the hand fully, and try again",
+        .0.iter().map(|(f, r)| format!("{f} (range {r} of 63)")).collect::<Vec<_>>().join(", ")
+    )]
+    FingersDidNotMove(Vec<(Finger, u8)>),
+    /// A user name that cannot be a file name.
+    #[error("invalid user name {0:?}: use letters, digits, '-' and '_' (1 to 64 characters)")]
+    BadUserName(String),
+    /// A profile file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The error.
+        source: std::io::Error,
+    },
+    /// A profile file is not valid.
+    #[error("{path}: not a valid bend calibration ({message}); delete it and calibrate again")]
+    Corrupt {
+        /// The file.
+        path: PathBuf,
+        /// What was wrong.
+        message: String,
+    },
+}
+
+impl BendCalibration {
+    /// Normalized bends (0..=1, clamped) of raw values under this calibration.
+    pub fn normalize(&self, raw: [u8; FINGER_COUNT]) -> [f32; FINGER_COUNT] {
+        std::array::from_fn(|i| {
+            let lo = f32::from(self.min[i]);
+            let hi = f32::from(self.max[i]);
+            if hi <= lo {
+                return 0.0;
+            }
+            ((f32::from(raw[i]) - lo) / (hi - lo)).clamp(0.0, 1.0)
+        })
+    }
+
+    /// Rewrite a sample's normalized bends from its raw bends under this calibration.
+    pub fn apply(&self, sample: &mut GloveSample) {
+        sample.bends = self.normalize(sample.raw_bends);
+    }
+
+    fn validate(&self) -> Result<(), String> {
+        if self.version != BEND_CALIBRATION_VERSION {
+            return Err(format!(
+                "version {} is not the supported version {BEND_CALIBRATION_VERSION}",
+                self.version
+            ));
+        }
+        for i in 0..FINGER_COUNT {
+            if self.max[i] > RAW_BEND_MAX || self.min[i] >= self.max[i] {
+                return Err(format!(
+                    "finger {} has range {}..{}",
+                    Finger::ALL[i],
+                    self.min[i],
+                    self.max[i]
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Watches samples during the "make a fist, open the hand" step and produces a [`BendCalibration`].
+#[derive(Clone, Debug, Default)]
+pub struct BendCalibrator {
+    range: Option<([u8; FINGER_COUNT], [u8; FINGER_COUNT])>,
+    samples: usize,
+}
+
+impl BendCalibrator {
+    /// A calibrator that has seen nothing.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Observe one sample.
+    pub fn observe(&mut self, sample: &GloveSample) {
+        self.samples += 1;
+        let (lo, hi) = self
+            .range
+            .get_or_insert((sample.raw_bends, sample.raw_bends));
+        for i in 0..FINGER_COUNT {
+            lo[i] = lo[i].min(sample.raw_bends[i]);
+            hi[i] = hi[i].max(sample.raw_bends[i]);
+        }
+    }
+
+    /// Samples observed so far.
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    /// The calibration, or an error naming the fingers that did not move enough. Fingers listed in
+    /// `optional` (e.g. a thumb the game does not use) fall back to the full range instead of failing.
+    ///
+    /// # Errors
+    /// [`BendCalibrationError::NoSamples`] or [`BendCalibrationError::FingersDidNotMove`].
+    pub fn finish(&self, optional: &[Finger]) -> Result<BendCalibration, BendCalibrationError> {
+        let (lo, hi) = self.range.ok_or(BendCalibrationError::NoSamples)?;
+        let mut cal = BendCalibration::default();
+        let mut still = Vec::new();
+        for f in Finger::ALL {
+            let i = f.index();
+            let range = hi[i] - lo[i];
+            if range >= MIN_BEND_RANGE {
+                cal.min[i] = lo[i];
+                cal.max[i] = hi[i];
+            } else if !optional.contains(&f) {
+                still.push((f, range));
+            }
+        }
+        if still.is_empty() {
+            Ok(cal)
+        } else {
+            Err(BendCalibrationError::FingersDidNotMove(still))
+        }
+    }
+}
+
+/// A folder of per-user bend calibrations (`<user>.bends.json`).
+#[derive(Clone, Debug)]
+pub struct BendProfileStore {
+    dir: PathBuf,
+}
+
+fn check_user(user: &str) -> Result<(), BendCalibrationError> {
+    let ok = !user.is_empty()
+        && user.len() <= 64
+        && user
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
+    if ok {
+        Ok(())
+    } else {
+        Err(BendCalibrationError::BadUserName(user.to_owned()))
+    }
+}
+
+impl BendProfileStore {
+    /// A store in `dir` (created on first save).
+    pub fn new(dir: impl Into<PathBuf>) -> Self {
+        BendProfileStore { dir: dir.into() }
+    }
+
+    /// The file that holds `user`'s calibration.
+    pub fn path(&self, user: &str) -> PathBuf {
+        self.dir.join(format!("{user}.bends.json"))
+    }
+
+    /// Save `user`'s calibration, atomically (a crash leaves the old file or the new one, never half).
+    ///
+    /// # Errors
+    /// A bad user name, or an I/O error.
+    pub fn save(&self, user: &str, cal: &BendCalibration) -> Result<PathBuf, BendCalibrationError> {
+        check_user(user)?;
+        let path = self.path(user);
+        let io = |source| BendCalibrationError::Io {
+            path: path.clone(),
+            source,
+        };
+        std::fs::create_dir_all(&self.dir).map_err(io)?;
+        let text = serde_json::to_string_pretty(cal).unwrap_or_default();
+        write_atomically(&path, text.as_bytes()).map_err(io)?;
+        Ok(path)
+    }
+
+    /// Load `user`'s calibration; `Ok(None)` when the user has none yet.
+    ///
+    /// # Errors
+    /// A bad user name, an I/O error, or a corrupt file.
+    pub fn load(&self, user: &str) -> Result<Option<BendCalibration>, BendCalibrationError> {
+        check_user(user)?;
+        let path = self.path(user);
+        let text = match std::fs::read_to_string(&path) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(source) => return Err(BendCalibrationError::Io { path, source }),
+        };
+        let cal: BendCalibration =
+            serde_json::from_str(&text).map_err(|e| BendCalibrationError::Corrupt {
+                path: path.clone(),
+                message: e.to_string(),
+            })?;
+        cal.validate()
+            .map_err(|message| BendCalibrationError::Corrupt { path, message })?;
+        Ok(Some(cal))
+    }
+}
+
+/// Write `bytes` to `path` through a temporary file in the same folder and a rename.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    use std::io::Write;
+    let tmp = path.with_extension(format!(
+        "{}.tmp{}",
+        path.extension().and_then(|e| e.to_str()).unwrap_or(""),
+        std::process::id()
+    ));
+    {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(raw: [u8; 5]) -> GloveSample {
+        GloveSample::from_raw_bends(0.0, raw)
+    }
+
+    #[test]
+    fn fist_and_open_hand_give_ranges() {
+        let mut c = BendCalibrator::new();
+        c.observe(&sample([5, 4, 6, 8, 10]));
+        c.observe(&sample([50, 60, 58, 55, 40]));
+        let cal = c.finish(&[]).unwrap();
+        assert_eq!(cal.min, [5, 4, 6, 8, 10]);
+        assert_eq!(cal.max, [50, 60, 58, 55, 40]);
+        assert_eq!(cal.normalize([5, 60, 32, 0, 63]), [0.0, 1.0, 0.5, 0.0, 1.0]);
+    }
+
+    #[test]
+    fn still_fingers_are_named() {
+        let mut c = BendCalibrator::new();
+        c.observe(&sample([5, 4, 6, 8, 10]));
+        c.observe(&sample([7, 60, 58, 12, 40]));
+        let err = c.finish(&[]).unwrap_err();
+        let msg = err.to_string();
+        assert!(
+            msg.contains("thumb (range 2 of 63)") && msg.contains("ring (range 4 of 63)"),
+            "{msg}"
+        );
+        assert!(msg.contains("make a tight fist"));
+        // An optional thumb falls back to the full range.
+        let err = c.finish(&[Finger::Thumb]).unwrap_err().to_string();
+        assert!(!err.contains("thumb"));
+        assert!(matches!(
+            BendCalibrator::new().finish(&[]),
+            Err(BendCalibrationError::NoSamples)
+        ));
+    }
+
+    #[test]
+    fn profiles_round_trip_and_reject_corruption() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = BendProfileStore::new(dir.path().join("profiles"));
+        assert!(store.load("ana").unwrap().is_none());
+        let cal = BendCalibration {
+            version: 1,
+            min: [1, 2, 3, 4, 5],
+            max: [40, 41, 42, 43, 44],
+        };
+        store.save("ana", &cal).unwrap();
+        assert_eq!(store.load("ana").unwrap(), Some(cal));
+        std::fs::write(store.path("bob"), "{ not json").unwrap();
+        let err = store.load("bob").unwrap_err().to_string();
+        assert!(
+            err.contains("bob.bends.json") && err.contains("calibrate again"),
+            "{err}"
+        );
+        std::fs::write(
+            store.path("eve"),
+            r#"{"version":1,"min":[9,0,0,0,0],"max":[3,63,63,63,63]}"#,
+        )
+        .unwrap();
+        assert!(
+            store
+                .load("eve")
+                .unwrap_err()
+                .to_string()
+                .contains("thumb has range 9..3")
+        );
+        assert!(matches!(
+            store.save("../x", &cal),
+            Err(BendCalibrationError::BadUserName(_))
+        ));
+    }
+}

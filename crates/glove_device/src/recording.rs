@@ -1,0 +1,523 @@
+//! Glove recordings: the CSV format of `docs/formats.md`, a writer, a reader with line-numbered errors, and
+//! replay at real time or as fast as possible, looping or not.
+//!
+//! Columns: `time_s`, `thumb,index,middle,ring,pinky` (raw bend 0..=63; decimals allowed), `x,y,z` (wrist
+//! position, metres), `yaw,pitch,roll` (degrees), `buttons` (bit mask). Extra columns are ignored; missing or
+//! empty wrist and button columns mean "not tracked".
+
+use crate::sample::{
+    Buttons, FINGER_COUNT, Finger, GloveSample, Orientation, RAW_BEND_MAX, WristPose,
+};
+use std::io::{BufRead, Write};
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// The header the writer produces.
+pub const HEADER: &str = "time_s,thumb,index,middle,ring,pinky,x,y,z,yaw,pitch,roll,buttons";
+
+/// Why a recording could not be read or written.
+#[derive(Debug, Error)]
+pub enum RecordingError {
+    /// The file could not be opened, read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The error.
+        source: std::io::Error,
+    },
+    /// The file has no header row.
+    #[error("{path}: empty file; a glove recording starts with the header row `{HEADER}`")]
+    Empty {
+        /// The file.
+        path: PathBuf,
+    },
+    /// A required column is missing from the header.
+    #[error(
+        "{path}:{line}: header has no `{column}` column; a glove recording needs time_s and the five finger columns ({HEADER})"
+    )]
+    MissingColumn {
+        /// The file.
+        path: PathBuf,
+        /// The header's line number.
+        line: usize,
+        /// The missing column.
+        column: String,
+    },
+    /// A row has a bad value.
+    #[error("{path}:{line}: column `{column}`: {problem}")]
+    BadValue {
+        /// The file.
+        path: PathBuf,
+        /// Line number, from 1.
+        line: usize,
+        /// The column.
+        column: String,
+        /// What is wrong with it.
+        problem: String,
+    },
+    /// The recording has a header but no rows.
+    #[error("{path}: the recording has no samples")]
+    NoSamples {
+        /// The file.
+        path: PathBuf,
+    },
+}
+
+/// A glove recording in memory.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Recording {
+    /// Samples in time order.
+    pub samples: Vec<GloveSample>,
+}
+
+impl Recording {
+    /// Duration from the first to the last sample, seconds.
+    pub fn duration(&self) -> f64 {
+        match (self.samples.first(), self.samples.last()) {
+            (Some(a), Some(b)) => b.time - a.time,
+            _ => 0.0,
+        }
+    }
+
+    /// Mean sample interval, seconds (1/60 for fewer than two samples).
+    pub fn mean_interval(&self) -> f64 {
+        if self.samples.len() < 2 {
+            1.0 / 60.0
+        } else {
+            self.duration() / (self.samples.len() - 1) as f64
+        }
+    }
+
+    /// Read a recording file.
+    ///
+    /// # Errors
+    /// I/O errors, a missing column, or the first bad value, with its line number.
+    pub fn load(path: impl AsRef<Path>) -> Result<Recording, RecordingError> {
+        let path = path.as_ref();
+        let file = std::fs::File::open(path).map_err(|source| RecordingError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        Self::read(std::io::BufReader::new(file), path)
+    }
+
+    /// Read a recording from any reader; `path` names it in errors.
+    ///
+    /// # Errors
+    /// As [`Recording::load`].
+    pub fn read(reader: impl BufRead, path: &Path) -> Result<Recording, RecordingError> {
+        let mut lines = reader.lines().enumerate();
+        let io = |source| RecordingError::Io {
+            path: path.to_owned(),
+            source,
+        };
+        // Header: first line that is not blank or a comment.
+        let (header_line, header) = loop {
+            match lines.next() {
+                None => {
+                    return Err(RecordingError::Empty {
+                        path: path.to_owned(),
+                    });
+                }
+                Some((n, line)) => {
+                    let line = line.map_err(io)?;
+                    let t = line.trim();
+                    if !t.is_empty() && !t.starts_with('#') {
+                        break (n + 1, t.to_owned());
+                    }
+                }
+            }
+        };
+        let columns: Vec<String> = header
+            .split(',')
+            .map(|c| c.trim().to_ascii_lowercase())
+            .collect();
+        let find = |name: &str| columns.iter().position(|c| c == name);
+        let need = |name: &str| {
+            find(name).ok_or_else(|| RecordingError::MissingColumn {
+                path: path.to_owned(),
+                line: header_line,
+                column: name.to_owned(),
+            })
+        };
+        let time_col = need("time_s")?;
+        let finger_cols: Vec<usize> = Finger::ALL
+            .iter()
+            .map(|f| need(f.name()))
+            .collect::<Result<_, _>>()?;
+        let pos_cols = [find("x"), find("y"), find("z")];
+        let ang_cols = [find("yaw"), find("pitch"), find("roll")];
+        let button_col = find("buttons");
+
+        let mut samples: Vec<GloveSample> = Vec::new();
+        for (n, line) in lines {
+            let line_no = n + 1;
+            let line = line.map_err(io)?;
+            let t = line.trim();
+            if t.is_empty() || t.starts_with('#') {
+                continue;
+            }
+            let cells: Vec<&str> = t.split(',').map(str::trim).collect();
+            let bad = |col: usize, problem: String| RecordingError::BadValue {
+                path: path.to_owned(),
+                line: line_no,
+                column: columns[col].clone(),
+                problem,
+            };
+            let cell = |col: usize| cells.get(col).copied().unwrap_or("");
+            let number = |col: usize| -> Result<Option<f64>, RecordingError> {
+                let c = cell(col);
+                if c.is_empty() {
+                    return Ok(None);
+                }
+                match c.parse::<f64>() {
+                    Ok(v) if v.is_finite() => Ok(Some(v)),
+                    _ => Err(bad(col, format!("{c:?} is not a finite number"))),
+                }
+            };
+            let time = number(time_col)?.ok_or_else(|| bad(time_col, "missing time".into()))?;
+            if let Some(prev) = samples.last()
+                && time < prev.time
+            {
+                return Err(bad(
+                    time_col,
+                    format!(
+                        "time {time} goes back from {} on the previous row",
+                        prev.time
+                    ),
+                ));
+            }
+            let mut bends = [0.0f32; FINGER_COUNT];
+            for (i, &col) in finger_cols.iter().enumerate() {
+                let v = number(col)?.ok_or_else(|| bad(col, "missing bend".into()))?;
+                if !(0.0..=f64::from(RAW_BEND_MAX)).contains(&v) {
+                    return Err(bad(col, format!("bend {v} is outside 0..=63")));
+                }
+                bends[i] = (v / f64::from(RAW_BEND_MAX)) as f32;
+            }
+            let mut sample = GloveSample::from_bends(time, bends);
+            let pos: Vec<Option<f64>> = pos_cols
+                .iter()
+                .map(|c| c.map_or(Ok(None), number))
+                .collect::<Result<_, _>>()?;
+            let ang: Vec<Option<f64>> = ang_cols
+                .iter()
+                .map(|c| c.map_or(Ok(None), number))
+                .collect::<Result<_, _>>()?;
+            if let (Some(x), Some(y), Some(z)) = (pos[0], pos[1], pos[2]) {
+                let orientation = match (ang[0], ang[1], ang[2]) {
+                    (Some(yaw), Some(pitch), Some(roll)) => Some(Orientation {
+                        yaw: yaw as f32,
+                        pitch: pitch as f32,
+                        roll: roll as f32,
+                    }),
+                    _ => None,
+                };
+                sample.wrist = Some(WristPose {
+                    position: [x as f32, y as f32, z as f32],
+                    orientation,
+                });
+            }
+            if let Some(col) = button_col {
+                let c = cell(col);
+                if !c.is_empty() {
+                    let b = c
+                        .parse::<u8>()
+                        .map_err(|_| bad(col, format!("{c:?} is not a button mask 0..=255")))?;
+                    sample.buttons = Buttons(b);
+                }
+            }
+            samples.push(sample);
+        }
+        if samples.is_empty() {
+            return Err(RecordingError::NoSamples {
+                path: path.to_owned(),
+            });
+        }
+        Ok(Recording { samples })
+    }
+
+    /// Write the recording to a file.
+    ///
+    /// # Errors
+    /// I/O errors.
+    pub fn save(&self, path: impl AsRef<Path>) -> Result<(), RecordingError> {
+        let path = path.as_ref();
+        let io = |source| RecordingError::Io {
+            path: path.to_owned(),
+            source,
+        };
+        let file = std::fs::File::create(path).map_err(io)?;
+        let mut w = RecordingWriter::new(std::io::BufWriter::new(file)).map_err(io)?;
+        for s in &self.samples {
+            w.write(s).map_err(io)?;
+        }
+        w.flush().map_err(io)
+    }
+}
+
+fn trim_number(v: f64, decimals: usize) -> String {
+    let s = format!("{v:.decimals$}");
+    if s.contains('.') {
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        if s == "-0" {
+            "0".to_owned()
+        } else {
+            s.to_owned()
+        }
+    } else {
+        s
+    }
+}
+
+/// Writes samples as CSV rows, header first. Each row is written whole; call [`RecordingWriter::flush`] (or
+/// drop) to push it to the file.
+pub struct RecordingWriter<W: Write> {
+    out: W,
+}
+
+impl<W: Write> RecordingWriter<W> {
+    /// Start a recording: writes the header.
+    ///
+    /// # Errors
+    /// I/O errors.
+    pub fn new(mut out: W) -> std::io::Result<Self> {
+        writeln!(out, "{HEADER}")?;
+        Ok(RecordingWriter { out })
+    }
+
+    /// Write one sample as a row. Bends are written as `bend * 63`, so a P5's raw values stay integers.
+    ///
+    /// # Errors
+    /// I/O errors.
+    pub fn write(&mut self, s: &GloveSample) -> std::io::Result<()> {
+        let mut row = trim_number(s.time, 6);
+        for b in s.bends {
+            row.push(',');
+            row.push_str(&trim_number(f64::from(b) * f64::from(RAW_BEND_MAX), 3));
+        }
+        match s.wrist {
+            Some(w) => {
+                for p in w.position {
+                    row.push(',');
+                    row.push_str(&trim_number(f64::from(p), 5));
+                }
+                match w.orientation {
+                    Some(o) => {
+                        for a in [o.yaw, o.pitch, o.roll] {
+                            row.push(',');
+                            row.push_str(&trim_number(f64::from(a), 3));
+                        }
+                    }
+                    None => row.push_str(",,,"),
+                }
+            }
+            None => row.push_str(",,,,,,"),
+        }
+        row.push(',');
+        row.push_str(&s.buttons.0.to_string());
+        writeln!(self.out, "{row}")
+    }
+
+    /// Flush buffered rows.
+    ///
+    /// # Errors
+    /// I/O errors.
+    pub fn flush(&mut self) -> std::io::Result<()> {
+        self.out.flush()
+    }
+
+    /// The underlying writer.
+    pub fn into_inner(self) -> W {
+        self.out
+    }
+}
+
+/// Replays a recording against a clock: ask for the samples due by a given time.
+///
+/// Time 0 of the replay is the recording's first sample. With looping, the recording repeats with one mean
+/// sample interval between its last sample and the next first sample, and times keep increasing.
+#[derive(Clone, Debug)]
+pub struct Replayer {
+    recording: Recording,
+    looping: bool,
+    next: usize,
+    offset: f64,
+}
+
+impl Replayer {
+    /// A replayer at the start of `recording`.
+    pub fn new(recording: Recording, looping: bool) -> Self {
+        Replayer {
+            recording,
+            looping,
+            next: 0,
+            offset: 0.0,
+        }
+    }
+
+    /// The recording.
+    pub fn recording(&self) -> &Recording {
+        &self.recording
+    }
+
+    /// Whether every sample has been handed out (never, when looping).
+    pub fn finished(&self) -> bool {
+        !self.looping && self.next >= self.recording.samples.len()
+    }
+
+    /// Length of one pass, including the gap before the loop restarts.
+    fn period(&self) -> f64 {
+        self.recording.duration() + self.recording.mean_interval()
+    }
+
+    /// Hand out, in order, the next sample due at or before `elapsed` seconds of replay, with its time
+    /// rewritten onto the replay clock. Call until it returns `None`.
+    pub fn next_due(&mut self, elapsed: f64) -> Option<GloveSample> {
+        let samples = &self.recording.samples;
+        if samples.is_empty() {
+            return None;
+        }
+        if self.next >= samples.len() {
+            if !self.looping {
+                return None;
+            }
+            self.next = 0;
+            self.offset += self.period();
+        }
+        let t0 = samples[0].time;
+        let s = samples[self.next];
+        let at = s.time - t0 + self.offset;
+        if at <= elapsed + 1e-9 {
+            self.next += 1;
+            let mut out = s;
+            out.time = at;
+            Some(out)
+        } else {
+            None
+        }
+    }
+
+    /// The next sample regardless of the clock (as fast as possible), or `None` at the end.
+    pub fn next_sample(&mut self) -> Option<GloveSample> {
+        self.next_due(f64::INFINITY)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn read(text: &str) -> Result<Recording, RecordingError> {
+        Recording::read(text.as_bytes(), Path::new("rec.csv"))
+    }
+
+    #[test]
+    fn round_trips_through_csv() {
+        let mut a = GloveSample::from_raw_bends(0.0, [1, 2, 3, 4, 63]);
+        a.wrist = Some(WristPose {
+            position: [0.1, -0.02, 0.3],
+            orientation: Some(Orientation {
+                yaw: 12.5,
+                pitch: -3.0,
+                roll: 0.25,
+            }),
+        });
+        a.buttons = Buttons(5);
+        let b = GloveSample::from_raw_bends(0.016667, [10, 20, 30, 40, 50]);
+        let rec = Recording {
+            samples: vec![a, b],
+        };
+        let mut w = RecordingWriter::new(Vec::new()).unwrap();
+        for s in &rec.samples {
+            w.write(s).unwrap();
+        }
+        let text = String::from_utf8(w.into_inner()).unwrap();
+        assert!(text.starts_with(HEADER));
+        assert!(
+            text.contains("\n0,1,2,3,4,63,0.1,-0.02,0.3,12.5,-3,0.25,5\n"),
+            "{text}"
+        );
+        assert!(
+            text.contains("\n0.016667,10,20,30,40,50,,,,,,,0\n"),
+            "{text}"
+        );
+        let back = read(&text).unwrap();
+        assert_eq!(back.samples[0].raw_bends, a.raw_bends);
+        assert_eq!(back.samples[0].wrist, a.wrist);
+        assert_eq!(back.samples[0].buttons, a.buttons);
+        assert_eq!(back.samples[1].wrist, None);
+    }
+
+    #[test]
+    fn extra_and_missing_optional_columns() {
+        let rec = read("# comment\nTIME_S,index,middle,ring,pinky,thumb,label\n0,1,2,3,4,5,a\n0.5,6,7,8,9,10.5,b\n").unwrap();
+        assert_eq!(rec.samples.len(), 2);
+        assert_eq!(rec.samples[0].raw_bends, [5, 1, 2, 3, 4]);
+        assert_eq!(rec.samples[1].raw_bends[0], 11);
+        assert!(rec.samples.iter().all(|s| s.wrist.is_none()));
+        assert!((rec.duration() - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn bad_rows_name_their_line() {
+        let h = format!("{HEADER}\n");
+        let e = read(&format!("{h}0,1,2,3,4,5,,,,,,,0\n0.1,1,2,x,4,5,,,,,,,0\n"))
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "rec.csv:3: column `middle`: \"x\" is not a finite number"
+        );
+        let e = read(&format!("{h}0,1,2,3,4,99\n")).unwrap_err().to_string();
+        assert!(
+            e.contains("rec.csv:2") && e.contains("outside 0..=63"),
+            "{e}"
+        );
+        let e = read(&format!("{h}1,1,2,3,4,5\n0.5,1,2,3,4,5\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("rec.csv:3") && e.contains("goes back"), "{e}");
+        let e = read(&format!("{h}0,1,2,3\n")).unwrap_err().to_string();
+        assert!(e.contains("missing bend"), "{e}");
+        let e = read("time_s,index,middle\n").unwrap_err().to_string();
+        assert!(e.contains("no `thumb` column"), "{e}");
+        assert!(matches!(read(""), Err(RecordingError::Empty { .. })));
+        assert!(matches!(read(&h), Err(RecordingError::NoSamples { .. })));
+        let e = read(&format!("{h}0,1,2,3,4,5,,,,,,,300\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("button mask"), "{e}");
+        let e = read(&format!("{h}NaN,1,2,3,4,5\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("time_s"), "{e}");
+    }
+
+    #[test]
+    fn replays_on_a_clock_and_loops() {
+        let rec = Recording {
+            samples: (0..3)
+                .map(|i| GloveSample::from_raw_bends(10.0 + f64::from(i) * 0.1, [i as u8; 5]))
+                .collect(),
+        };
+        let mut r = Replayer::new(rec.clone(), false);
+        assert_eq!(r.next_due(0.0).unwrap().time, 0.0);
+        assert!(r.next_due(0.05).is_none());
+        assert!((r.next_due(0.1).unwrap().time - 0.1).abs() < 1e-9);
+        assert!(r.next_due(0.15).is_none());
+        assert!(r.next_sample().is_some());
+        assert!(r.next_sample().is_none());
+        assert!(r.finished());
+
+        let mut l = Replayer::new(rec, true);
+        let times: Vec<f64> = std::iter::from_fn(|| l.next_due(0.65))
+            .map(|s| s.time)
+            .collect();
+        assert_eq!(times.len(), 7);
+        assert!((times[3] - 0.3).abs() < 1e-9, "{times:?}");
+        assert!(times.windows(2).all(|w| w[1] > w[0]));
+        assert!(!l.finished());
+    }
+}
