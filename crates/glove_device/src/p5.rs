@@ -804,6 +804,51 @@ mod tests {
         assert_eq!(sample.raw_bends, [1, 2, 3, 4, 5]);
     }
 
+    /// A million random byte strings (biased toward the right length and id, so the decoder's inner paths
+    /// run too) never panic: each decodes or is rejected with a typed error.
+    #[test]
+    fn a_million_random_reports_never_panic() {
+        let mut rng = crate::synthetic::SplitMix64::new(0x5EED);
+        let mut tracker = P5Tracker::default();
+        let mut buf = [0u8; 80];
+        let (mut ok, mut rejected) = (0u32, 0u32);
+        for i in 0..1_000_000u32 {
+            let r = rng.next_u64();
+            let len = match r % 4 {
+                0 | 1 => INPUT_REPORT_LEN,
+                2 => (r >> 8) as usize % 80,
+                _ => FEATURE_GEOMETRY.1,
+            };
+            for chunk in buf[..len].chunks_mut(8) {
+                let bytes = rng.next_u64().to_le_bytes();
+                chunk.copy_from_slice(&bytes[..chunk.len()]);
+            }
+            if len > 0 && (r >> 16) % 3 != 0 {
+                buf[0] =
+                    [INPUT_REPORT_ID, FEATURE_GEOMETRY.0, FEATURE_HEAD.0][(r >> 20) as usize % 3];
+            }
+            let data = &buf[..len];
+            match decode_input_report(data) {
+                Ok(report) => {
+                    ok += 1;
+                    let s = tracker.process(&report, f64::from(i));
+                    assert!(s.raw_bends.iter().all(|b| *b <= 63));
+                    if let Some(w) = s.wrist {
+                        assert!(w.position.iter().all(|c| c.is_finite()), "{report:?}");
+                    }
+                }
+                Err(_) => rejected += 1,
+            }
+            let _ = GloveGeometry::decode(data);
+            let _ = HeadCorrections::decode(data);
+            let _ = Firmware::decode(data);
+        }
+        assert!(
+            ok > 50_000 && rejected > 100_000,
+            "ok {ok}, rejected {rejected}"
+        );
+    }
+
     #[test]
     fn no_leds_means_not_tracked() {
         let mut t = P5Tracker::default();

@@ -1,1 +1,6 @@
-//! placeholder
+//! The glove-puppetry demo application: the glove monitor today; the hop, zigzag and maze games, keyboard
+//! mode and the evaluation runner as they land.
+
+pub mod monitor;
+pub mod screenshot;
+pub mod source_args;

@@ -1,1 +1,15 @@
-//! placeholder
+//! The method of Komura & Lam, "Real-time Locomotion Control by Sensing Gloves" (2006), without Bevy:
+//! skeletons and clips (BVH, glTF), the signal analysis of the calibration stage, the mapping functions, and
+//! the per-frame controller.
+
+pub mod bvh;
+pub mod gltf_import;
+pub mod math;
+pub mod skeleton;
+#[doc(hidden)]
+pub mod testdata;
+
+pub use bvh::{BvhError, BvhOptions, load_bvh, parse_bvh, write_bvh};
+pub use gltf_import::{ClipSelector, GltfError, load_gltf_clip};
+pub use math::{Axis, Quat, Vec3};
+pub use skeleton::{Channel, Clip, Joint, Pose, Skeleton};

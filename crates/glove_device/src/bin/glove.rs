@@ -1,1 +1,556 @@
-fn main() {}
+//! `glove`: diagnose a sensing glove, record and replay it, decode reports, synthesize recordings.
+//!
+//! Errors go to stderr with a nonzero exit status.
+
+use clap::{Parser, Subcommand, ValueEnum};
+use glove_device::network::{DEFAULT_PORT, NetworkConfig, NetworkSource};
+use glove_device::p5::{self, Firmware, GloveGeometry, HeadCorrections, P5Tracker};
+use glove_device::recording::{Recording, RecordingWriter, Replayer};
+use glove_device::synthetic::{Script, SyntheticGlove, SyntheticMotion, SyntheticSettings};
+use glove_device::transport::{DeviceEvent, ServiceConfig};
+use glove_device::{FINGER_COUNT, Finger, GloveSample};
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+#[derive(Parser)]
+#[command(
+    name = "glove",
+    version,
+    about = "Diagnose, record, replay and synthesize sensing-glove input"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum SourceKind {
+    /// Real P5 gloves over USB HID.
+    P5,
+    /// UDP JSON datagrams on loopback (see docs/formats.md).
+    Udp,
+    /// A synthetic finger-walking glove at 1.5 Hz.
+    Synth,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// List P5 gloves, and say how to fix permissions when one cannot be opened.
+    List {
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Live terminal view of bends, wrist pose, buttons and report rate.
+    Monitor {
+        /// Where samples come from.
+        #[arg(long, value_enum, default_value = "p5")]
+        source: SourceKind,
+        /// UDP port for `--source udp`.
+        #[arg(long, default_value_t = DEFAULT_PORT)]
+        port: u16,
+        /// Stop after this many seconds (default: run until interrupted).
+        #[arg(long)]
+        seconds: Option<f64>,
+    },
+    /// Record a live glove to a CSV recording (every row is flushed as it is written).
+    Record {
+        /// The recording to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Stop after this many seconds (default: run until interrupted).
+        #[arg(long)]
+        seconds: Option<f64>,
+        /// Where samples come from.
+        #[arg(long, value_enum, default_value = "p5")]
+        source: SourceKind,
+        /// UDP port for `--source udp`.
+        #[arg(long, default_value_t = DEFAULT_PORT)]
+        port: u16,
+    },
+    /// Print a recording's samples as CSV rows, at real time.
+    Replay {
+        /// The recording.
+        file: PathBuf,
+        /// As fast as possible instead of real time.
+        #[arg(long)]
+        fast: bool,
+        /// Loop forever (with `--seconds` to stop).
+        #[arg(long = "loop")]
+        looping: bool,
+        /// Stop after this many seconds of replay time.
+        #[arg(long)]
+        seconds: Option<f64>,
+    },
+    /// Decode one report given in hex (input report 1, or feature report 6, 9 or 12) and print it as JSON.
+    Decode {
+        /// The report's bytes in hex, including the report id (spaces allowed).
+        hex: Vec<String>,
+    },
+    /// Write a synthetic finger-walking or hop recording.
+    Synth {
+        /// Gait cycles per second.
+        #[arg(long, default_value_t = 1.0)]
+        cadence: f64,
+        /// Length, seconds.
+        #[arg(long, default_value_t = 20.0)]
+        seconds: f64,
+        /// Cadence keyframes TIME:HZ,... (overrides --cadence), e.g. "0:1,10:2.5".
+        #[arg(long)]
+        tempo_ramp: Option<String>,
+        /// Finger walking or wrist hop.
+        #[arg(long, value_enum, default_value = "walk")]
+        motion: Motion,
+        /// Peak-to-peak bend of the walking fingers, 0..1.
+        #[arg(long, default_value_t = 0.6)]
+        amplitude: f64,
+        /// Bend noise (standard deviation, 0..1 units).
+        #[arg(long, default_value_t = 0.01)]
+        noise: f64,
+        /// Wrist yaw keyframes TIME:DEGREES,...
+        #[arg(long)]
+        yaw: Option<String>,
+        /// Sample rate, Hz.
+        #[arg(long, default_value_t = 60.0)]
+        rate: f64,
+        /// Random seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// The recording to write.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Motion {
+    /// Index and middle fingers alternate.
+    Walk,
+    /// The wrist bounces.
+    Hop,
+}
+
+type CliResult = Result<(), String>;
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::List { json } => list(json),
+        Command::Monitor {
+            source,
+            port,
+            seconds,
+        } => monitor(source, port, seconds),
+        Command::Record {
+            out,
+            seconds,
+            source,
+            port,
+        } => record(&out, seconds, source, port),
+        Command::Replay {
+            file,
+            fast,
+            looping,
+            seconds,
+        } => replay(&file, fast, looping, seconds),
+        Command::Decode { hex } => decode(&hex.join(" ")),
+        Command::Synth {
+            cadence,
+            seconds,
+            tempo_ramp,
+            motion,
+            amplitude,
+            noise,
+            yaw,
+            rate,
+            seed,
+            out,
+        } => synth(SynthArgs {
+            cadence,
+            seconds,
+            tempo_ramp,
+            motion,
+            amplitude,
+            noise,
+            yaw,
+            rate,
+            seed,
+            out,
+        }),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("glove: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+#[cfg(feature = "hid")]
+fn list(json: bool) -> CliResult {
+    use glove_device::transport::HidBackend;
+    let mut backend = glove_device::hid::HidApiBackend::new().map_err(|e| hint_of(&e))?;
+    let devices = backend.enumerate().map_err(|e| hint_of(&e))?;
+    let mut rows = Vec::new();
+    for d in devices
+        .iter()
+        .filter(|d| d.vendor_id == p5::VENDOR_ID && d.product_id == p5::PRODUCT_ID)
+    {
+        let glove = d.is_p5_glove();
+        let status = if glove {
+            match backend.open(d) {
+                Ok(_) => "ok".to_owned(),
+                Err(e) => hint_of(&e),
+            }
+        } else {
+            "not the glove interface (mouse), ignored".to_owned()
+        };
+        rows.push(serde_json::json!({
+            "path": d.path, "interface": d.interface_number, "usage_page": d.usage_page,
+            "glove_interface": glove, "status": status,
+        }));
+    }
+    if json {
+        println!("{}", serde_json::Value::Array(rows));
+        return Ok(());
+    }
+    if rows.is_empty() {
+        println!(
+            "no P5 glove found. If one is plugged in: on Linux the kernel ignores the P5 unless booted with \
+             usbhid.quirks=0x0d7f:0x0100:0x40000000 (see docs/p5-linux.md); elsewhere, replug it."
+        );
+    }
+    for r in rows {
+        println!(
+            "{}  interface {}  {}",
+            r["path"].as_str().unwrap_or(""),
+            r["interface"],
+            r["status"].as_str().unwrap_or("")
+        );
+    }
+    Ok(())
+}
+
+#[cfg(not(feature = "hid"))]
+fn list(_json: bool) -> CliResult {
+    Err("this build has no HID support; rebuild with the `hid` feature".into())
+}
+
+fn hint_of(e: &glove_device::TransportError) -> String {
+    match e.hint() {
+        Some(h) => format!("{e}: {h}"),
+        None => e.to_string(),
+    }
+}
+
+/// A live source for `monitor` and `record`.
+enum Live {
+    #[cfg(feature = "hid")]
+    P5(glove_device::P5Service),
+    Udp(NetworkSource),
+    Synth(SyntheticGlove, Instant),
+}
+
+impl Live {
+    fn open(kind: SourceKind, port: u16) -> Result<Live, String> {
+        match kind {
+            #[cfg(feature = "hid")]
+            SourceKind::P5 => Ok(Live::P5(glove_device::spawn_p5_service(
+                ServiceConfig::default(),
+            ))),
+            #[cfg(not(feature = "hid"))]
+            SourceKind::P5 => {
+                Err("this build has no HID support; use --source udp or synth".into())
+            }
+            SourceKind::Udp => {
+                let config = NetworkConfig {
+                    bind: std::net::SocketAddr::from(([127, 0, 0, 1], port)),
+                    ..Default::default()
+                };
+                NetworkSource::bind(config)
+                    .map(Live::Udp)
+                    .map_err(|e| format!("cannot listen on 127.0.0.1:{port}: {e}"))
+            }
+            SourceKind::Synth => Ok(Live::Synth(
+                SyntheticGlove::new(SyntheticSettings {
+                    cadence: Script::constant(1.5),
+                    ..Default::default()
+                }),
+                Instant::now(),
+            )),
+        }
+    }
+
+    /// Wait up to `timeout` for events.
+    fn poll(&mut self, timeout: Duration) -> Vec<DeviceEvent> {
+        let rx = match self {
+            #[cfg(feature = "hid")]
+            Live::P5(s) => s.events(),
+            Live::Udp(s) => s.events(),
+            Live::Synth(g, start) => {
+                std::thread::sleep(timeout);
+                let now = start.elapsed().as_secs_f64();
+                let mut out = Vec::new();
+                while g.time() + 1.0 / g.settings().rate_hz <= now {
+                    out.push(DeviceEvent::Sample {
+                        slot: 0,
+                        sample: g.next_sample(),
+                    });
+                }
+                return out;
+            }
+        };
+        let mut out: Vec<DeviceEvent> = rx.recv_timeout(timeout).into_iter().collect();
+        out.extend(rx.try_iter());
+        out
+    }
+}
+
+fn bar(v: f32) -> String {
+    let n = (v.clamp(0.0, 1.0) * 10.0).round() as usize;
+    format!("{}{}", "#".repeat(n), ".".repeat(10 - n))
+}
+
+fn monitor(kind: SourceKind, port: u16, seconds: Option<f64>) -> CliResult {
+    let mut live = Live::open(kind, port)?;
+    let start = Instant::now();
+    let mut last: Option<GloveSample> = None;
+    let mut count_window: Vec<f64> = Vec::new();
+    let mut bad = 0u64;
+    let mut status = "waiting for a glove...".to_owned();
+    let mut out = std::io::stdout();
+    while seconds.is_none_or(|s| start.elapsed().as_secs_f64() < s) {
+        for e in live.poll(Duration::from_millis(50)) {
+            match e {
+                DeviceEvent::Sample { sample, .. } => {
+                    count_window.push(start.elapsed().as_secs_f64());
+                    last = Some(sample);
+                }
+                DeviceEvent::Connected { slot, info } => {
+                    status = format!("glove {slot} connected ({})", info.path)
+                }
+                DeviceEvent::Disconnected { slot, reason } => {
+                    status = format!("glove {slot} disconnected: {reason}")
+                }
+                DeviceEvent::BadReport { .. } => bad += 1,
+                DeviceEvent::OpenFailed { error, .. } | DeviceEvent::BackendFailed { error } => {
+                    status = hint_of(&error)
+                }
+            }
+        }
+        let now = start.elapsed().as_secs_f64();
+        count_window.retain(|t| now - t <= 1.0);
+        let mut line = format!("{status} | {} reports/s | {bad} bad", count_window.len());
+        if let Some(s) = &last {
+            for f in Finger::ALL {
+                line.push_str(&format!(
+                    " | {} {:2} {}",
+                    &f.name()[..1],
+                    s.raw_bends[f.index()],
+                    bar(s.bend(f))
+                ));
+            }
+            match s.wrist {
+                Some(w) => {
+                    line.push_str(&format!(
+                        " | xyz {:+.3} {:+.3} {:+.3}",
+                        w.position[0], w.position[1], w.position[2]
+                    ));
+                    if let Some(o) = w.orientation {
+                        line.push_str(&format!(
+                            " ypr {:+.0} {:+.0} {:+.0}",
+                            o.yaw, o.pitch, o.roll
+                        ));
+                    }
+                }
+                None => line.push_str(" | wrist not tracked"),
+            }
+            line.push_str(&format!(" | buttons {:04b}", s.buttons.0));
+        }
+        let _ = write!(out, "\r\x1b[K{line}");
+        let _ = out.flush();
+    }
+    println!();
+    Ok(())
+}
+
+fn record(path: &PathBuf, seconds: Option<f64>, kind: SourceKind, port: u16) -> CliResult {
+    let mut live = Live::open(kind, port)?;
+    let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut w = RecordingWriter::new(std::io::BufWriter::new(file))
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let start = Instant::now();
+    let mut t0: Option<f64> = None;
+    let mut rows = 0u64;
+    eprintln!(
+        "recording to {} (Ctrl-C to stop; every row is saved as it comes)",
+        path.display()
+    );
+    while seconds.is_none_or(|s| start.elapsed().as_secs_f64() < s) {
+        for e in live.poll(Duration::from_millis(20)) {
+            match e {
+                DeviceEvent::Sample { mut sample, .. } => {
+                    let base = *t0.get_or_insert(sample.time);
+                    sample.time -= base;
+                    w.write(&sample)
+                        .and_then(|()| w.flush())
+                        .map_err(|e| format!("{}: {e}", path.display()))?;
+                    rows += 1;
+                }
+                DeviceEvent::Connected { slot, info } => {
+                    eprintln!("glove {slot} connected ({})", info.path)
+                }
+                DeviceEvent::Disconnected { slot, reason } => {
+                    eprintln!("glove {slot} disconnected: {reason}")
+                }
+                DeviceEvent::OpenFailed { error, .. } | DeviceEvent::BackendFailed { error } => {
+                    eprintln!("{}", hint_of(&error))
+                }
+                DeviceEvent::BadReport { .. } => {}
+            }
+        }
+    }
+    eprintln!("recorded {rows} samples");
+    Ok(())
+}
+
+fn replay(path: &PathBuf, fast: bool, looping: bool, seconds: Option<f64>) -> CliResult {
+    let rec = Recording::load(path).map_err(|e| e.to_string())?;
+    let mut replayer = Replayer::new(rec, looping);
+    let stdout = std::io::stdout();
+    let mut w = RecordingWriter::new(stdout.lock()).map_err(|e| e.to_string())?;
+    let start = Instant::now();
+    let limit = seconds.unwrap_or(f64::INFINITY);
+    loop {
+        let elapsed = if fast {
+            f64::INFINITY
+        } else {
+            start.elapsed().as_secs_f64()
+        };
+        let mut any = false;
+        while let Some(s) = replayer.next_due(elapsed.min(limit)) {
+            any = true;
+            if w.write(&s).and_then(|()| w.flush()).is_err() {
+                return Ok(()); // stdout closed (e.g. piped into head)
+            }
+        }
+        if replayer.finished() || start.elapsed().as_secs_f64() >= limit || (fast && !any) {
+            return Ok(());
+        }
+        if !fast {
+            std::thread::sleep(Duration::from_millis(2));
+        }
+    }
+}
+
+fn decode(hex: &str) -> CliResult {
+    let bytes = p5::parse_hex(hex).map_err(|e| e.to_string())?;
+    let value = match bytes.first() {
+        Some(&p5::INPUT_REPORT_ID) if bytes.len() == p5::INPUT_REPORT_LEN => {
+            let report = p5::decode_input_report(&bytes).map_err(|e| e.to_string())?;
+            let sample = P5Tracker::default().process(&report, 0.0);
+            let fingers: serde_json::Map<String, serde_json::Value> = Finger::ALL
+                .iter()
+                .map(|f| (f.name().to_owned(), report.bends[f.index()].into()))
+                .collect();
+            serde_json::json!({
+                "report": "input",
+                "fingers": fingers,
+                "buttons": report.buttons,
+                "slots": report.slots,
+                "leds_seen": report.leds_seen(),
+                "wrist": sample.wrist,
+            })
+        }
+        Some(0x0C) => {
+            serde_json::json!({"report": "feature 12 (geometry)", "geometry": GloveGeometry::decode(&bytes).map_err(|e| e.to_string())?})
+        }
+        Some(0x06) => {
+            let h = HeadCorrections::decode(&bytes).map_err(|e| e.to_string())?;
+            serde_json::json!({"report": "feature 6 (head corrections)", "corrections_32nd_degree": h.raw, "separation_m": h.separation_m()})
+        }
+        Some(0x09) => {
+            serde_json::json!({"report": "feature 9 (firmware)", "firmware": Firmware::decode(&bytes).map_err(|e| e.to_string())?})
+        }
+        _ => {
+            // Let the input decoder explain what is wrong (length or id).
+            p5::decode_input_report(&bytes).map_err(|e| e.to_string())?;
+            return Err("unrecognised report".into());
+        }
+    };
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&value).map_err(|e| e.to_string())?
+    );
+    Ok(())
+}
+
+struct SynthArgs {
+    cadence: f64,
+    seconds: f64,
+    tempo_ramp: Option<String>,
+    motion: Motion,
+    amplitude: f64,
+    noise: f64,
+    yaw: Option<String>,
+    rate: f64,
+    seed: u64,
+    out: PathBuf,
+}
+
+fn synth(a: SynthArgs) -> CliResult {
+    if !(a.seconds.is_finite() && a.seconds > 0.0 && a.seconds <= 24.0 * 3600.0) {
+        return Err(format!(
+            "--seconds {} must be between 0 and 86400",
+            a.seconds
+        ));
+    }
+    if !(a.rate.is_finite() && (1.0..=2000.0).contains(&a.rate)) {
+        return Err(format!("--rate {} must be between 1 and 2000 Hz", a.rate));
+    }
+    if !(a.cadence.is_finite() && (0.0..=20.0).contains(&a.cadence)) {
+        return Err(format!(
+            "--cadence {} must be between 0 and 20 Hz",
+            a.cadence
+        ));
+    }
+    if !(0.0..=1.0).contains(&a.amplitude) || !(0.0..=1.0).contains(&a.noise) {
+        return Err("--amplitude and --noise must be within 0..1".into());
+    }
+    let cadence = match &a.tempo_ramp {
+        Some(t) => Script::parse(t).map_err(|e| e.to_string())?,
+        None => Script::constant(a.cadence),
+    };
+    let yaw = match &a.yaw {
+        Some(t) => Script::parse(t).map_err(|e| e.to_string())?,
+        None => Script::constant(0.0),
+    };
+    let mut glove = SyntheticGlove::new(SyntheticSettings {
+        motion: match a.motion {
+            Motion::Walk => SyntheticMotion::FingerWalk,
+            Motion::Hop => SyntheticMotion::Hop,
+        },
+        cadence,
+        amplitude: a.amplitude,
+        noise: a.noise,
+        yaw,
+        rate_hz: a.rate,
+        seed: a.seed,
+        ..Default::default()
+    });
+    let mut samples = vec![glove.sample()];
+    samples.extend(glove.take_seconds(a.seconds));
+    let rec = Recording { samples };
+    rec.save(&a.out).map_err(|e| e.to_string())?;
+    eprintln!(
+        "wrote {} samples ({:.1} s, {} fingers) to {}",
+        rec.samples.len(),
+        rec.duration(),
+        FINGER_COUNT,
+        a.out.display()
+    );
+    Ok(())
+}

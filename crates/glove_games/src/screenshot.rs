@@ -1,0 +1,45 @@
+//! Save a screenshot after a number of frames, then optionally exit: for rendering tests and README images.
+
+use bevy::prelude::*;
+use bevy::render::view::screenshot::{Screenshot, save_to_disk};
+use std::path::PathBuf;
+
+/// Take a screenshot of the primary window after `after_frames` frames, and exit `exit_after` frames later.
+#[derive(Resource, Clone, Debug)]
+pub struct ScreenshotRequest {
+    /// Where to save (PNG).
+    pub path: PathBuf,
+    /// Frames to wait before capturing.
+    pub after_frames: u32,
+    /// Exit the app this many frames after the capture (`None`: keep running).
+    pub exit_after: Option<u32>,
+}
+
+/// Adds [`ScreenshotRequest`] handling.
+pub struct ScreenshotPlugin(pub ScreenshotRequest);
+
+impl Plugin for ScreenshotPlugin {
+    fn build(&self, app: &mut App) {
+        app.insert_resource(self.0.clone())
+            .add_systems(Last, take_screenshot);
+    }
+}
+
+fn take_screenshot(
+    mut commands: Commands,
+    request: Res<ScreenshotRequest>,
+    mut frame: Local<u32>,
+    mut exit: MessageWriter<AppExit>,
+) {
+    *frame += 1;
+    if *frame == request.after_frames {
+        commands
+            .spawn(Screenshot::primary_window())
+            .observe(save_to_disk(request.path.clone()));
+    }
+    if let Some(after) = request.exit_after
+        && *frame >= request.after_frames + after
+    {
+        exit.write(AppExit::Success);
+    }
+}

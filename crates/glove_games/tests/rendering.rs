@@ -1,0 +1,64 @@
+//! Rendering tests: real windows under Xvfb with Mesa's software Vulkan. Ignored by default (they need a
+//! display); `.ci/run` runs them with `xvfb-run cargo test --test rendering -- --ignored`.
+
+use std::path::Path;
+use std::process::Command;
+
+/// Decode a PNG and return (width, height, RGBA pixels).
+fn read_png(path: &Path) -> (u32, u32, Vec<u8>) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let rgba: Vec<u8> = match info.color_type {
+        png::ColorType::Rgba => buf[..info.buffer_size()].to_vec(),
+        png::ColorType::Rgb => buf[..info.buffer_size()]
+            .chunks(3)
+            .flat_map(|c| [c[0], c[1], c[2], 255])
+            .collect(),
+        other => panic!("unexpected PNG colour type {other:?}"),
+    };
+    (info.width, info.height, rgba)
+}
+
+/// The glove monitor, driven by a synthetic glove, opens a real window, draws the glove's panel and traces,
+/// and saves a screenshot that is neither blank nor uniform.
+#[test]
+#[ignore = "needs a display: run under xvfb-run (see .ci/run)"]
+fn glove_monitor_draws_a_synthetic_glove() {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("glove_monitor.png");
+    let _ = std::fs::remove_file(&out);
+    let status = Command::new(env!("CARGO_BIN_EXE_glove-games"))
+        .args(["--source", "synth:1.5", "--screenshot"])
+        .arg(&out)
+        .args(["--frames", "150"])
+        .status()
+        .expect("start the monitor");
+    assert!(status.success(), "monitor exited with {status}");
+    let (w, h, px) = read_png(&out);
+    assert_eq!((w, h), (1280, 720));
+    // Distinct colours: the finger traces use five colours on a dark plot.
+    let mut colours = std::collections::HashSet::new();
+    for p in px.chunks(4).step_by(7) {
+        colours.insert([p[0] >> 3, p[1] >> 3, p[2] >> 3]);
+    }
+    assert!(
+        colours.len() > 20,
+        "screenshot looks blank: {} colours",
+        colours.len()
+    );
+    // The plot area is there: a trace colour (index finger blue, 86,180,233) appears.
+    let blue = px
+        .chunks(4)
+        .filter(|p| {
+            (p[0] as i32 - 86).abs() < 25
+                && (p[1] as i32 - 180).abs() < 25
+                && (p[2] as i32 - 233).abs() < 25
+        })
+        .count();
+    assert!(blue > 200, "no index-finger trace drawn ({blue} pixels)");
+    let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/screenshots");
+    if std::fs::create_dir_all(&docs).is_ok() {
+        let _ = std::fs::copy(&out, docs.join("glove_monitor.png"));
+    }
+}

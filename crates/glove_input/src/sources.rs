@@ -1,0 +1,356 @@
+use crate::{GloveId, GloveSource, RawGloveEvent};
+use bevy::input::keyboard::KeyCode;
+use bevy::input::mouse::AccumulatedMouseMotion;
+use bevy::prelude::*;
+use crossbeam_channel::Receiver;
+use glove_device::transport::DeviceEvent;
+use glove_device::{
+    Recording, RecordingError, Replayer, SyntheticGlove, SyntheticSettings, VirtualGlove,
+};
+use std::path::PathBuf;
+
+/// Anything that hands out [`DeviceEvent`]s on a channel from a background thread: the P5 service, the network
+/// source, or a game's own.
+pub trait EventChannel: Send + Sync + 'static {
+    /// The channel, drained without blocking each frame.
+    fn events(&self) -> &Receiver<DeviceEvent>;
+}
+
+impl EventChannel for glove_device::P5Service {
+    fn events(&self) -> &Receiver<DeviceEvent> {
+        glove_device::P5Service::events(self)
+    }
+}
+
+impl EventChannel for glove_device::NetworkSource {
+    fn events(&self) -> &Receiver<DeviceEvent> {
+        glove_device::NetworkSource::events(self)
+    }
+}
+
+impl EventChannel for Receiver<DeviceEvent> {
+    fn events(&self) -> &Receiver<DeviceEvent> {
+        self
+    }
+}
+
+/// The threaded sources the backend drains every frame. Add your own with [`ChannelSources::add`].
+#[derive(Resource, Default)]
+pub struct ChannelSources {
+    sources: Vec<(GloveSource, Box<dyn EventChannel>)>,
+}
+
+impl ChannelSources {
+    /// Drain `channel` every frame; its gloves get ids of `source`.
+    pub fn add(&mut self, source: GloveSource, channel: impl EventChannel) {
+        self.sources.push((source, Box::new(channel)));
+    }
+
+    /// Number of sources.
+    pub fn len(&self) -> usize {
+        self.sources.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.sources.is_empty()
+    }
+}
+
+pub(crate) fn drain_channel_sources(
+    sources: Res<ChannelSources>,
+    mut raw: MessageWriter<RawGloveEvent>,
+) {
+    for (source, channel) in &sources.sources {
+        for event in channel.events().try_iter() {
+            let id = |slot| GloveId {
+                source: *source,
+                slot,
+            };
+            match event {
+                DeviceEvent::Connected { slot, info } => {
+                    info!("{} connected ({})", id(slot), info.path);
+                    if !info.defaults_used.is_empty() {
+                        warn!(
+                            "{} did not answer {}; using defaults",
+                            id(slot),
+                            info.defaults_used.join(", ")
+                        );
+                    }
+                    raw.write(RawGloveEvent::Connected {
+                        id: id(slot),
+                        description: info.path,
+                    });
+                }
+                DeviceEvent::Disconnected { slot, reason } => {
+                    raw.write(RawGloveEvent::Disconnected {
+                        id: id(slot),
+                        reason,
+                    });
+                }
+                DeviceEvent::Sample { slot, sample } => {
+                    raw.write(RawGloveEvent::Sample {
+                        id: id(slot),
+                        sample,
+                    });
+                }
+                DeviceEvent::BadReport { slot, error } => {
+                    debug!("{}: bad report skipped: {error}", id(slot));
+                    raw.write(RawGloveEvent::BadReport {
+                        id: id(slot),
+                        error,
+                    });
+                }
+                DeviceEvent::OpenFailed { path, error } => match error.hint() {
+                    Some(hint) => warn!("found a glove at {path} but {error}; {hint}"),
+                    None => warn!("found a glove at {path} but {error}"),
+                },
+                DeviceEvent::BackendFailed { error } => debug!("glove backend: {error}"),
+            }
+        }
+    }
+}
+
+/// How to replay a recording as a glove.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReplayConfig {
+    /// The recording.
+    pub path: PathBuf,
+    /// Start again at the end.
+    pub looping: bool,
+    /// At the recording's own pace (`true`), or one sample per frame (`false`).
+    pub real_time: bool,
+}
+
+impl ReplayConfig {
+    /// Replay `path` at real time, once.
+    pub fn new(path: impl Into<PathBuf>) -> Self {
+        ReplayConfig {
+            path: path.into(),
+            looping: false,
+            real_time: true,
+        }
+    }
+}
+
+/// A recording being replayed (glove `Replay` 0), paced by `Time`.
+#[derive(Resource)]
+pub struct ReplaySource {
+    replayer: Replayer,
+    real_time: bool,
+    started: bool,
+    ended: bool,
+    elapsed: f64,
+}
+
+impl ReplaySource {
+    /// Load a recording.
+    ///
+    /// # Errors
+    /// When the file is missing or not a valid recording.
+    pub fn load(config: &ReplayConfig) -> Result<Self, RecordingError> {
+        let rec = Recording::load(&config.path)?;
+        Ok(Self::from_recording(rec, config.looping, config.real_time))
+    }
+
+    /// Replay a recording already in memory.
+    pub fn from_recording(recording: Recording, looping: bool, real_time: bool) -> Self {
+        ReplaySource {
+            replayer: Replayer::new(recording, looping),
+            real_time,
+            started: false,
+            ended: false,
+            elapsed: 0.0,
+        }
+    }
+}
+
+const REPLAY_ID: GloveId = GloveId {
+    source: GloveSource::Replay,
+    slot: 0,
+};
+
+pub(crate) fn tick_replay(
+    time: Res<Time>,
+    source: Option<ResMut<ReplaySource>>,
+    mut raw: MessageWriter<RawGloveEvent>,
+) {
+    let Some(mut src) = source else { return };
+    if src.ended {
+        return;
+    }
+    if !src.started {
+        src.started = true;
+        raw.write(RawGloveEvent::Connected {
+            id: REPLAY_ID,
+            description: "recording".into(),
+        });
+    }
+    if src.real_time {
+        src.elapsed += time.delta_secs_f64();
+        let elapsed = src.elapsed;
+        while let Some(sample) = src.replayer.next_due(elapsed) {
+            raw.write(RawGloveEvent::Sample {
+                id: REPLAY_ID,
+                sample,
+            });
+        }
+    } else if let Some(sample) = src.replayer.next_sample() {
+        raw.write(RawGloveEvent::Sample {
+            id: REPLAY_ID,
+            sample,
+        });
+    }
+    if src.replayer.finished() {
+        src.ended = true;
+        raw.write(RawGloveEvent::Disconnected {
+            id: REPLAY_ID,
+            reason: "end of recording".into(),
+        });
+    }
+}
+
+/// Synthetic gloves (`Synthetic` 0, 1, ...), paced by `Time`.
+#[derive(Resource, Default)]
+pub struct SyntheticSources {
+    gloves: Vec<(SyntheticGlove, bool)>,
+    elapsed: f64,
+}
+
+impl SyntheticSources {
+    /// Gloves from settings.
+    pub fn new(settings: &[SyntheticSettings]) -> Self {
+        SyntheticSources {
+            gloves: settings
+                .iter()
+                .map(|s| (SyntheticGlove::new(s.clone()), false))
+                .collect(),
+            elapsed: 0.0,
+        }
+    }
+
+    /// Add a glove; returns its slot.
+    pub fn add(&mut self, settings: SyntheticSettings) -> u32 {
+        self.gloves.push((SyntheticGlove::new(settings), false));
+        (self.gloves.len() - 1) as u32
+    }
+
+    /// Replace a glove's settings (e.g. a bot changing tempo), keeping its phase continuous is not attempted:
+    /// the new glove starts at the current time.
+    pub fn glove_mut(&mut self, slot: u32) -> Option<&mut SyntheticGlove> {
+        self.gloves.get_mut(slot as usize).map(|(g, _)| g)
+    }
+}
+
+pub(crate) fn tick_synthetic(
+    time: Res<Time>,
+    mut sources: ResMut<SyntheticSources>,
+    mut raw: MessageWriter<RawGloveEvent>,
+) {
+    sources.elapsed += time.delta_secs_f64();
+    let now = sources.elapsed;
+    for (slot, (glove, announced)) in sources.gloves.iter_mut().enumerate() {
+        let id = GloveId {
+            source: GloveSource::Synthetic,
+            slot: slot as u32,
+        };
+        if !*announced {
+            *announced = true;
+            raw.write(RawGloveEvent::Connected {
+                id,
+                description: "synthetic glove".into(),
+            });
+        }
+        let step = 1.0 / glove.settings().rate_hz.max(1.0);
+        while glove.time() + step <= now + 1e-9 {
+            let sample = glove.next_sample();
+            raw.write(RawGloveEvent::Sample { id, sample });
+        }
+    }
+}
+
+/// Keys of the virtual glove.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct VirtualKeys {
+    /// Bends the index finger while held (default J).
+    pub index: KeyCode,
+    /// Bends the middle finger while held (default K).
+    pub middle: KeyCode,
+    /// Raises the wrist (a hop) while held (default Space).
+    pub hop: KeyCode,
+    /// Glove button A (default F).
+    pub button: KeyCode,
+}
+
+impl Default for VirtualKeys {
+    fn default() -> Self {
+        VirtualKeys {
+            index: KeyCode::KeyJ,
+            middle: KeyCode::KeyK,
+            hop: KeyCode::Space,
+            button: KeyCode::KeyF,
+        }
+    }
+}
+
+/// The keyboard/mouse glove: alternate the index and middle keys to walk, move the mouse sideways to turn the
+/// wrist, hold the hop key to raise the hand.
+#[derive(Clone, Debug, Default)]
+pub struct VirtualGloveConfig {
+    /// The keys.
+    pub keys: VirtualKeys,
+    /// Finger dynamics and mouse sensitivity.
+    pub settings: glove_device::VirtualGloveSettings,
+}
+
+/// The virtual glove's state (glove `Virtual` 0).
+#[derive(Resource)]
+pub struct VirtualGloveSource {
+    config: VirtualGloveConfig,
+    glove: VirtualGlove,
+    announced: bool,
+}
+
+impl VirtualGloveSource {
+    /// A glove with the given keys and settings.
+    pub fn new(config: VirtualGloveConfig) -> Self {
+        let glove = VirtualGlove::new(config.settings);
+        VirtualGloveSource {
+            config,
+            glove,
+            announced: false,
+        }
+    }
+}
+
+pub(crate) fn tick_virtual_glove(
+    time: Res<Time>,
+    source: Option<ResMut<VirtualGloveSource>>,
+    keys: Option<Res<ButtonInput<KeyCode>>>,
+    mouse: Option<Res<AccumulatedMouseMotion>>,
+    mut raw: MessageWriter<RawGloveEvent>,
+) {
+    let Some(mut src) = source else { return };
+    let id = GloveId {
+        source: GloveSource::Virtual,
+        slot: 0,
+    };
+    if !src.announced {
+        src.announced = true;
+        raw.write(RawGloveEvent::Connected {
+            id,
+            description: "keyboard and mouse".into(),
+        });
+    }
+    let k = src.config.keys;
+    let held = |key| keys.as_ref().is_some_and(|b| b.pressed(key));
+    let input = glove_device::VirtualGloveInput {
+        index: held(k.index),
+        middle: held(k.middle),
+        hop: held(k.hop),
+        button: held(k.button),
+        mouse_dx: mouse.map_or(0.0, |m| m.delta.x),
+    };
+    let sample = src.glove.update(time.delta_secs_f64(), input);
+    raw.write(RawGloveEvent::Sample { id, sample });
+}

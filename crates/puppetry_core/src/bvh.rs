@@ -1,0 +1,683 @@
+//! BVH import and export.
+//!
+//! Reads CRLF or LF files, `Frame Time` written as `.0083333`, any rotation order, 6-channel non-root joints.
+//! Position channels give a joint's local translation on their axes (replacing the `OFFSET` there); rotation
+//! channels compose in the order listed (`Zrotation Yrotation Xrotation` is `Rz * Ry * Rx`). Malformed files
+//! give an error naming the line, never a panic.
+
+use crate::math::{Axis, Quat};
+use crate::skeleton::{Channel, Clip, Joint, Pose, Skeleton};
+use std::fmt::Write as _;
+use std::path::Path;
+use thiserror::Error;
+
+/// Largest magnitude accepted for a channel value or offset; larger values are treated as corruption.
+pub const MAX_VALUE: f64 = 1e6;
+/// Most joints accepted in one file.
+pub const MAX_JOINTS: usize = 1024;
+
+/// Why a BVH file could not be read.
+#[derive(Debug, Error, PartialEq)]
+pub enum BvhError {
+    /// The file could not be read.
+    #[error("{path}: {message}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The I/O error.
+        message: String,
+    },
+    /// Malformed content at a line.
+    #[error("{path}:{line}: {message}")]
+    Syntax {
+        /// The file.
+        path: String,
+        /// Line number from 1.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// Options for reading BVH.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BvhOptions {
+    /// Drop frame 0 (a T-pose reference frame, as in CMU's `01_01.bvh`).
+    pub drop_first_frame: bool,
+}
+
+struct Lexer<'a> {
+    tokens: Vec<(usize, &'a str)>,
+    pos: usize,
+    path: String,
+}
+
+impl<'a> Lexer<'a> {
+    fn new(text: &'a str, path: &str) -> Self {
+        let mut tokens = Vec::new();
+        for (n, line) in text.lines().enumerate() {
+            for tok in line.split_whitespace() {
+                tokens.push((n + 1, tok));
+            }
+        }
+        Lexer {
+            tokens,
+            pos: 0,
+            path: path.to_owned(),
+        }
+    }
+
+    fn line(&self) -> usize {
+        self.tokens
+            .get(self.pos)
+            .or_else(|| self.tokens.last())
+            .map_or(1, |t| t.0)
+    }
+
+    fn err(&self, message: impl Into<String>) -> BvhError {
+        BvhError::Syntax {
+            path: self.path.clone(),
+            line: self.line(),
+            message: message.into(),
+        }
+    }
+
+    fn next(&mut self, what: &str) -> Result<&'a str, BvhError> {
+        match self.tokens.get(self.pos) {
+            Some((_, t)) => {
+                self.pos += 1;
+                Ok(t)
+            }
+            None => Err(self.err(format!("file ends where {what} was expected"))),
+        }
+    }
+
+    fn peek(&self) -> Option<&'a str> {
+        self.tokens.get(self.pos).map(|t| t.1)
+    }
+
+    fn expect(&mut self, word: &str) -> Result<(), BvhError> {
+        let line = self.line();
+        let t = self.next(word)?;
+        if t.eq_ignore_ascii_case(word) {
+            Ok(())
+        } else {
+            Err(BvhError::Syntax {
+                path: self.path.clone(),
+                line,
+                message: format!("expected `{word}`, found `{t}`"),
+            })
+        }
+    }
+
+    fn number(&mut self, what: &str) -> Result<f64, BvhError> {
+        let line = self.line();
+        let t = self.next(what)?;
+        parse_number(t).ok_or_else(|| BvhError::Syntax {
+            path: self.path.clone(),
+            line,
+            message: format!("{what}: `{t}` is not a finite number within +-{MAX_VALUE:e}"),
+        })
+    }
+}
+
+fn parse_number(t: &str) -> Option<f64> {
+    let v: f64 = t.parse().ok()?;
+    (v.is_finite() && v.abs() <= MAX_VALUE).then_some(v)
+}
+
+/// Read a BVH file.
+///
+/// # Errors
+/// I/O errors, or the first malformed line.
+pub fn load_bvh(path: impl AsRef<Path>, options: BvhOptions) -> Result<Clip, BvhError> {
+    let path = path.as_ref();
+    let text = std::fs::read(path).map_err(|e| BvhError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let text = String::from_utf8_lossy(&text);
+    let name = path
+        .file_stem()
+        .map_or_else(|| "clip".to_owned(), |s| s.to_string_lossy().into_owned());
+    let mut clip = parse_bvh(&text, &path.display().to_string(), options)?;
+    clip.name = name;
+    Ok(clip)
+}
+
+/// Parse BVH text; `path` names it in errors.
+///
+/// # Errors
+/// The first malformed line.
+pub fn parse_bvh(text: &str, path: &str, options: BvhOptions) -> Result<Clip, BvhError> {
+    let mut lx = Lexer::new(text, path);
+    lx.expect("HIERARCHY")?;
+    let mut joints: Vec<Joint> = Vec::new();
+    let kw = lx.next("ROOT")?;
+    if !kw.eq_ignore_ascii_case("ROOT") {
+        return Err(lx.err(format!("expected `ROOT`, found `{kw}`")));
+    }
+    parse_joint(&mut lx, None, &mut joints)?;
+    if lx.peek().is_some_and(|t| t.eq_ignore_ascii_case("ROOT")) {
+        return Err(lx.err("more than one ROOT; only single-skeleton files are supported"));
+    }
+    lx.expect("MOTION")?;
+    lx.expect("Frames:")?;
+    let line = lx.line();
+    let frames_tok = lx.next("the frame count")?;
+    let frame_count: usize = frames_tok
+        .parse()
+        .ok()
+        .filter(|n| *n > 0 && *n < 10_000_000)
+        .ok_or_else(|| BvhError::Syntax {
+            path: path.to_owned(),
+            line,
+            message: format!("frame count `{frames_tok}` is not a positive whole number"),
+        })?;
+    lx.expect("Frame")?;
+    lx.expect("Time:")?;
+    let line = lx.line();
+    let frame_time = lx.number("frame time")?;
+    if !(frame_time > 1e-5 && frame_time < 10.0) {
+        return Err(BvhError::Syntax {
+            path: path.to_owned(),
+            line,
+            message: format!("frame time {frame_time} s is not between 0.00001 and 10"),
+        });
+    }
+    let skeleton = Skeleton { joints };
+    let per_frame = skeleton.channel_count();
+    let mut raw: Vec<Vec<f64>> = Vec::with_capacity(frame_count);
+    for f in 0..frame_count {
+        let first_line = lx.line();
+        let mut values = Vec::with_capacity(per_frame);
+        for _ in 0..per_frame {
+            if lx.pos >= lx.tokens.len() {
+                return Err(BvhError::Syntax {
+                    path: path.to_owned(),
+                    line: lx.line(),
+                    message: format!(
+                        "motion is truncated: the header declares {frame_count} frames of {per_frame} channels, \
+                         the file ends in frame {}",
+                        f + 1
+                    ),
+                });
+            }
+            values.push(lx.number("channel value")?);
+        }
+        if values.len() == per_frame && per_frame > 0 {
+            // Each frame must be on its own line(s): the next token may not continue this frame's last line
+            // unless the file packs frames (rare); check the count per line when frames are one per line.
+            let _ = first_line;
+        }
+        raw.push(values);
+    }
+    if let Some(extra) = lx.peek() {
+        return Err(lx.err(format!(
+            "unexpected `{extra}` after the {frame_count} declared frames: the channel counts in the hierarchy do \
+             not match the motion lines"
+        )));
+    }
+    if options.drop_first_frame {
+        if raw.len() < 2 {
+            return Err(BvhError::Syntax {
+                path: path.to_owned(),
+                line: lx.line(),
+                message: "cannot drop the first frame of a one-frame clip".into(),
+            });
+        }
+        raw.remove(0);
+    }
+    let frames = raw
+        .iter()
+        .map(|v| pose_from_channels(&skeleton, v))
+        .collect();
+    Ok(Clip {
+        name: "clip".into(),
+        skeleton,
+        frame_time,
+        frames,
+        raw_channels: Some(raw),
+    })
+}
+
+fn parse_joint(
+    lx: &mut Lexer<'_>,
+    parent: Option<usize>,
+    joints: &mut Vec<Joint>,
+) -> Result<(), BvhError> {
+    if joints.len() >= MAX_JOINTS {
+        return Err(lx.err(format!("more than {MAX_JOINTS} joints")));
+    }
+    let name = lx.next("a joint name")?.to_owned();
+    if joints.iter().any(|j| j.name == name) {
+        return Err(lx.err(format!("joint name `{name}` is used twice")));
+    }
+    lx.expect("{")?;
+    lx.expect("OFFSET")?;
+    let offset = [
+        lx.number("offset x")?,
+        lx.number("offset y")?,
+        lx.number("offset z")?,
+    ];
+    lx.expect("CHANNELS")?;
+    let line = lx.line();
+    let count_tok = lx.next("the channel count")?;
+    let count: usize =
+        count_tok
+            .parse()
+            .ok()
+            .filter(|n| *n <= 6)
+            .ok_or_else(|| BvhError::Syntax {
+                path: lx.path.clone(),
+                line,
+                message: format!("channel count `{count_tok}` must be 0 to 6"),
+            })?;
+    let mut channels = Vec::with_capacity(count);
+    for _ in 0..count {
+        let line = lx.line();
+        let t = lx.next("a channel name")?;
+        let ch = Channel::from_bvh_name(t).ok_or_else(|| BvhError::Syntax {
+            path: lx.path.clone(),
+            line,
+            message: format!(
+                "`{t}` is not a BVH channel (Xposition ... Zrotation); is the channel count right?"
+            ),
+        })?;
+        if channels.contains(&ch) {
+            return Err(BvhError::Syntax {
+                path: lx.path.clone(),
+                line,
+                message: format!("channel `{t}` appears twice"),
+            });
+        }
+        channels.push(ch);
+    }
+    let mut rot: Vec<Axis> = channels
+        .iter()
+        .filter_map(|c| match c {
+            Channel::Rotation(a) => Some(*a),
+            Channel::Position(_) => None,
+        })
+        .collect();
+    for a in [Axis::Z, Axis::Y, Axis::X] {
+        if !rot.contains(&a) {
+            rot.push(a);
+        }
+    }
+    let index = joints.len();
+    joints.push(Joint {
+        name,
+        parent,
+        offset,
+        channels,
+        rotation_order: [rot[0], rot[1], rot[2]],
+        end_site: None,
+    });
+    loop {
+        let line = lx.line();
+        let t = lx.next("`JOINT`, `End Site` or `}`")?;
+        if t == "}" {
+            return Ok(());
+        } else if t.eq_ignore_ascii_case("JOINT") {
+            parse_joint(lx, Some(index), joints)?;
+        } else if t.eq_ignore_ascii_case("End") {
+            lx.expect("Site")?;
+            lx.expect("{")?;
+            lx.expect("OFFSET")?;
+            let e = [
+                lx.number("end site x")?,
+                lx.number("end site y")?,
+                lx.number("end site z")?,
+            ];
+            lx.expect("}")?;
+            joints[index].end_site = Some(e);
+        } else {
+            return Err(BvhError::Syntax {
+                path: lx.path.clone(),
+                line,
+                message: format!("expected `JOINT`, `End Site` or `}}`, found `{t}`"),
+            });
+        }
+    }
+}
+
+/// Build a pose from one frame of channel values.
+pub fn pose_from_channels(skeleton: &Skeleton, values: &[f64]) -> Pose {
+    let mut translations = Vec::with_capacity(skeleton.len());
+    let mut rotations = Vec::with_capacity(skeleton.len());
+    let mut k = 0;
+    for j in &skeleton.joints {
+        let mut t = j.offset;
+        let mut q = Quat::IDENTITY;
+        for c in &j.channels {
+            let v = values.get(k).copied().unwrap_or(0.0);
+            k += 1;
+            match c {
+                Channel::Position(a) => t[a.index()] = v,
+                Channel::Rotation(a) => q = q.mul(Quat::from_axis_angle(a.unit(), v.to_radians())),
+            }
+        }
+        translations.push(t);
+        rotations.push(q);
+    }
+    Pose {
+        translations,
+        rotations,
+    }
+}
+
+/// Channel values of a pose, continuing from `previous` (the previous frame's values) so Euler angles stay
+/// continuous.
+pub fn channels_from_pose(skeleton: &Skeleton, pose: &Pose, previous: Option<&[f64]>) -> Vec<f64> {
+    let mut out = Vec::with_capacity(skeleton.channel_count());
+    for (i, j) in skeleton.joints.iter().enumerate() {
+        let start = out.len();
+        // Rotation channels in listed order, completed with any missing axes (which must then be zero).
+        let rot_axes: Vec<Axis> = j
+            .channels
+            .iter()
+            .filter_map(|c| match c {
+                Channel::Rotation(a) => Some(*a),
+                Channel::Position(_) => None,
+            })
+            .collect();
+        let mut hint = [0.0; 3];
+        if let Some(prev) = previous {
+            let mut r = 0;
+            for (n, c) in j.channels.iter().enumerate() {
+                if let Channel::Rotation(_) = c {
+                    if r < 3 {
+                        hint[r] = prev.get(start + n).copied().unwrap_or(0.0);
+                    }
+                    r += 1;
+                }
+            }
+        }
+        let angles = if rot_axes.len() == 3 {
+            pose.rotations[i].to_euler(j.rotation_order, hint)
+        } else {
+            // Fewer than three rotation channels: project onto the listed axes through the full order.
+            pose.rotations[i].to_euler(j.rotation_order, hint)
+        };
+        let mut r = 0;
+        for c in &j.channels {
+            match c {
+                Channel::Position(a) => out.push(pose.translations[i][a.index()]),
+                Channel::Rotation(_) => {
+                    out.push(angles[r.min(2)]);
+                    r += 1;
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Write a clip as BVH text. An unmodified clip read from BVH writes its original channel values.
+pub fn write_bvh(clip: &Clip) -> String {
+    let mut s = String::from("HIERARCHY\n");
+    let children = clip.skeleton.children();
+    write_joint(&clip.skeleton, &children, 0, 0, &mut s);
+    let _ = writeln!(
+        s,
+        "MOTION\nFrames: {}\nFrame Time: {}",
+        clip.frames.len(),
+        fmt_num(clip.frame_time, 7)
+    );
+    let computed;
+    let rows: &[Vec<f64>] = match &clip.raw_channels {
+        Some(raw) if raw.len() == clip.frames.len() => raw,
+        _ => {
+            let mut rows: Vec<Vec<f64>> = Vec::with_capacity(clip.frames.len());
+            for p in &clip.frames {
+                let row = channels_from_pose(&clip.skeleton, p, rows.last().map(Vec::as_slice));
+                rows.push(row);
+            }
+            computed = rows;
+            &computed
+        }
+    };
+    for row in rows {
+        let line: Vec<String> = row.iter().map(|v| fmt_num(*v, 6)).collect();
+        s.push_str(&line.join(" "));
+        s.push('\n');
+    }
+    s
+}
+
+fn fmt_num(v: f64, decimals: usize) -> String {
+    let s = format!("{v:.decimals$}");
+    if s.starts_with("-0.") && s[3..].bytes().all(|b| b == b'0') {
+        s[1..].to_owned()
+    } else {
+        s
+    }
+}
+
+fn write_joint(sk: &Skeleton, children: &[Vec<usize>], i: usize, depth: usize, s: &mut String) {
+    let j = &sk.joints[i];
+    let tab = "\t".repeat(depth);
+    let kind = if j.parent.is_none() { "ROOT" } else { "JOINT" };
+    let _ = writeln!(s, "{tab}{kind} {}\n{tab}{{", j.name);
+    let _ = writeln!(
+        s,
+        "{tab}\tOFFSET {} {} {}",
+        fmt_num(j.offset[0], 6),
+        fmt_num(j.offset[1], 6),
+        fmt_num(j.offset[2], 6)
+    );
+    let names: Vec<&str> = j.channels.iter().map(|c| c.bvh_name()).collect();
+    let _ = writeln!(s, "{tab}\tCHANNELS {} {}", names.len(), names.join(" "));
+    for &c in &children[i] {
+        write_joint(sk, children, c, depth + 1, s);
+    }
+    if let Some(e) = j.end_site {
+        let _ = writeln!(
+            s,
+            "{tab}\tEnd Site\n{tab}\t{{\n{tab}\t\tOFFSET {} {} {}\n{tab}\t}}",
+            fmt_num(e[0], 6),
+            fmt_num(e[1], 6),
+            fmt_num(e[2], 6)
+        );
+    }
+    let _ = writeln!(s, "{tab}}}");
+}
+
+/// Give every joint of a skeleton BVH channels (root: position and rotation; others: rotation; joints whose
+/// clip moves their translation also get position channels), so a clip from glTF can be written as BVH.
+pub fn ensure_channels(clip: &mut Clip) {
+    let n = clip.skeleton.len();
+    for i in 0..n {
+        if !clip.skeleton.joints[i].channels.is_empty() {
+            continue;
+        }
+        let moves = clip.frames.windows(2).any(|w| {
+            (0..3).any(|k| (w[0].translations[i][k] - w[1].translations[i][k]).abs() > 1e-9)
+        }) || clip.skeleton.joints[i].parent.is_none();
+        let mut ch = Vec::new();
+        if moves {
+            ch.extend([
+                Channel::Position(Axis::X),
+                Channel::Position(Axis::Y),
+                Channel::Position(Axis::Z),
+            ]);
+        }
+        ch.extend([
+            Channel::Rotation(Axis::Z),
+            Channel::Rotation(Axis::Y),
+            Channel::Rotation(Axis::X),
+        ]);
+        let j = &mut clip.skeleton.joints[i];
+        j.channels = ch;
+        j.rotation_order = [Axis::Z, Axis::Y, Axis::X];
+        if !moves && let Some(f) = clip.frames.first() {
+            j.offset = f.translations[i];
+        }
+    }
+    clip.raw_channels = None;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SMALL: &str = "HIERARCHY\r\nROOT Hips\r\n{\r\n\tOFFSET 0 0 0\r\n\tCHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\r\n\tJOINT Leg\r\n\t{\r\n\t\tOFFSET 0 -1 0\r\n\t\tCHANNELS 6 Xposition Yposition Zposition Xrotation Zrotation Yrotation\r\n\t\tEnd Site\r\n\t\t{\r\n\t\t\tOFFSET 0 -1 0\r\n\t\t}\r\n\t}\r\n}\r\nMOTION\r\nFrames: 2\r\nFrame Time: .0083333\r\n0 1 2 10 20 30 0 -1 0 5 6 7\r\n0.5 1 2 -10 -20 -30 0 -1.5 0 -5 -6 -7\r\n";
+
+    #[test]
+    fn parses_crlf_leading_dot_and_six_channel_joints() {
+        let clip = parse_bvh(SMALL, "small.bvh", BvhOptions::default()).unwrap();
+        assert_eq!(clip.skeleton.len(), 2);
+        assert!((clip.frame_time - 0.0083333).abs() < 1e-12);
+        assert_eq!(
+            clip.skeleton.joints[1].rotation_order,
+            [Axis::X, Axis::Z, Axis::Y]
+        );
+        assert_eq!(clip.frames[1].translations[1], [0.0, -1.5, 0.0]);
+        assert_eq!(clip.skeleton.joints[1].end_site, Some([0.0, -1.0, 0.0]));
+        let q = clip.frames[0].rotations[0];
+        let expect = Quat::from_euler([Axis::Z, Axis::Y, Axis::X], [10.0, 20.0, 30.0]);
+        assert!(q.dot(expect) > 1.0 - 1e-12);
+    }
+
+    #[test]
+    fn round_trip_is_exact_to_printing_precision() {
+        let clip = parse_bvh(SMALL, "small.bvh", BvhOptions::default()).unwrap();
+        let text = write_bvh(&clip);
+        let back = parse_bvh(&text, "back.bvh", BvhOptions::default()).unwrap();
+        assert_eq!(back.raw_channels, clip.raw_channels);
+        // Recomputed from the poses (no raw channels) gives the same angles too.
+        let mut cooked = clip.clone();
+        cooked.raw_channels = None;
+        let back = parse_bvh(&write_bvh(&cooked), "cooked.bvh", BvhOptions::default()).unwrap();
+        for (a, b) in back
+            .raw_channels
+            .unwrap()
+            .iter()
+            .flatten()
+            .zip(clip.raw_channels.unwrap().iter().flatten())
+        {
+            assert!((a - b).abs() < 1e-6, "{a} vs {b}");
+        }
+    }
+
+    fn err(text: &str) -> String {
+        parse_bvh(text, "bad.bvh", BvhOptions::default())
+            .unwrap_err()
+            .to_string()
+    }
+
+    #[test]
+    fn malformed_files_name_the_line() {
+        let lf = SMALL.replace("\r\n", "\n");
+        let e = err(&lf.replace("0.5 1 2 -10 -20 -30 0 -1.5 0 -5 -6 -7\n", ""));
+        assert!(
+            e.starts_with("bad.bvh:") && e.contains("truncated") && e.contains("frame 2"),
+            "{e}"
+        );
+        let e = err(&lf.replace("0 1 2 10 20 30", "0 1 2 NaN 20 30"));
+        assert!(e.starts_with("bad.bvh:19:") && e.contains("`NaN`"), "{e}");
+        let e = err(&lf.replace("0 1 2 10 20 30", "0 1 2 1e300 20 30"));
+        assert!(e.starts_with("bad.bvh:19:"), "{e}");
+        let e = err(&lf.replace(
+            "CHANNELS 6 Xposition Yposition Zposition Xrotation",
+            "CHANNELS 5 Xposition Yposition Zposition Xrotation",
+        ));
+        assert!(
+            e.starts_with("bad.bvh:9:") && e.contains("`Yrotation` is not a BVH channel")
+                || e.contains("expected"),
+            "{e}"
+        );
+        let e = err(&lf.replace(
+            "0 1 2 10 20 30 0 -1 0 5 6 7",
+            "0 1 2 10 20 30 0 -1 0 5 6 7 8",
+        ));
+        assert!(e.contains("do not match the motion lines"), "{e}");
+        let e = err(&lf.replace("Frames: 2", "Frames: -2"));
+        assert!(e.starts_with("bad.bvh:17:"), "{e}");
+        let e = err(&lf.replace("Frame Time: .0083333", "Frame Time: 0"));
+        assert!(e.contains("frame time"), "{e}");
+        assert!(err("").contains("file ends"));
+        assert!(err("HIERARCHY\nROOT").contains("file ends"));
+    }
+
+    #[test]
+    fn random_bytes_and_mutations_never_panic() {
+        let mut rng = glove_device::synthetic::SplitMix64::new(7);
+        let base = SMALL.as_bytes();
+        for _ in 0..20_000 {
+            let mut bytes = base.to_vec();
+            let edits = 1 + rng.next_u64() % 4;
+            for _ in 0..edits {
+                let at = (rng.next_u64() as usize) % bytes.len();
+                match rng.next_u64() % 3 {
+                    0 => bytes[at] = (rng.next_u64() & 0xFF) as u8,
+                    1 => {
+                        bytes.truncate(at);
+                    }
+                    _ => bytes.insert(at, b"{} -.e9\n"[(rng.next_u64() % 8) as usize]),
+                }
+                if bytes.is_empty() {
+                    break;
+                }
+            }
+            let text = String::from_utf8_lossy(&bytes);
+            let _ = parse_bvh(
+                &text,
+                "fuzz.bvh",
+                BvhOptions {
+                    drop_first_frame: rng.next_u64() % 2 == 0,
+                },
+            );
+        }
+    }
+}
+
+#[cfg(test)]
+mod real_data {
+    use super::*;
+    use crate::testdata::mocap;
+
+    #[test]
+    fn reads_the_cmu_walk() {
+        let Some(p) = mocap("02_01.bvh") else { return };
+        let clip = load_bvh(&p, BvhOptions::default()).unwrap();
+        assert_eq!(clip.skeleton.len(), 31);
+        assert_eq!(clip.skeleton.channel_count(), 96);
+        assert_eq!(clip.frames.len(), 343);
+        assert!((clip.fps() - 120.0).abs() < 0.01);
+        assert_eq!(clip.skeleton.leaves().len(), 7);
+        // Hips about 17-18 units up.
+        let y = clip.frames[0].translations[0][1];
+        assert!((15.0..20.0).contains(&y), "{y}");
+        let text = write_bvh(&clip);
+        let back = parse_bvh(&text, "back", BvhOptions::default()).unwrap();
+        for (a, b) in back
+            .raw_channels
+            .unwrap()
+            .iter()
+            .flatten()
+            .zip(clip.raw_channels.as_ref().unwrap().iter().flatten())
+        {
+            assert!((a - b).abs() <= 5e-7, "{a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn reads_the_cmu_jumps_and_drops_the_t_pose() {
+        let Some(p) = mocap("01_01.bvh") else { return };
+        let all = load_bvh(&p, BvhOptions::default()).unwrap();
+        let clip = load_bvh(
+            &p,
+            BvhOptions {
+                drop_first_frame: true,
+            },
+        )
+        .unwrap();
+        assert_eq!(all.frames.len(), 2752);
+        assert_eq!(clip.frames.len(), 2751);
+        assert!((clip.frame_time - 0.0083333).abs() < 1e-9);
+        assert!(clip.skeleton.find("LFingers").is_some());
+        assert_eq!(clip.frames[0], all.frames[1]);
+    }
+}

@@ -1,0 +1,455 @@
+//! glTF import of skinned characters and their clips (no Bevy): the skin's joints become the skeleton, each
+//! animation a clip resampled at a fixed rate. Clips are chosen by name or by index (some files, such as
+//! CesiumMan, have unnamed clips).
+
+use crate::math::Quat;
+use crate::skeleton::{Clip, Joint, Pose, Skeleton};
+use std::collections::HashMap;
+use std::path::Path;
+use thiserror::Error;
+
+/// Why a glTF file or clip could not be used.
+#[derive(Debug, Error, PartialEq)]
+pub enum GltfError {
+    /// The file could not be read or parsed.
+    #[error("{path}: {message}")]
+    File {
+        /// The file.
+        path: String,
+        /// What was wrong.
+        message: String,
+    },
+    /// The file has no skin.
+    #[error("{path}: no skinned mesh (skin) found; puppetry needs a character with a skeleton")]
+    NoSkin {
+        /// The file.
+        path: String,
+    },
+    /// The requested clip does not exist.
+    #[error("{path}: no animation {wanted}; it has {available}")]
+    NoClip {
+        /// The file.
+        path: String,
+        /// What was asked for.
+        wanted: String,
+        /// The clips there are.
+        available: String,
+    },
+    /// The clip animates none of the skin's joints.
+    #[error("{path}: animation {clip} animates none of the skeleton's joints")]
+    EmptyClip {
+        /// The file.
+        path: String,
+        /// The clip.
+        clip: String,
+    },
+}
+
+/// Which clip of a file.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum ClipSelector {
+    /// By name.
+    Name(String),
+    /// By index (0-based).
+    Index(usize),
+}
+
+impl ClipSelector {
+    /// `"Walk"` selects by name, `"0"` by index.
+    pub fn parse(s: &str) -> ClipSelector {
+        match s.parse::<usize>() {
+            Ok(i) => ClipSelector::Index(i),
+            Err(_) => ClipSelector::Name(s.to_owned()),
+        }
+    }
+}
+
+/// The names of a file's animations (`#INDEX` for unnamed ones).
+///
+/// # Errors
+/// When the file cannot be read.
+pub fn gltf_clip_names(path: impl AsRef<Path>) -> Result<Vec<String>, GltfError> {
+    let path = path.as_ref();
+    let (doc, _) = open(path)?;
+    Ok(doc
+        .animations()
+        .map(|a| {
+            a.name()
+                .map_or_else(|| format!("#{}", a.index()), str::to_owned)
+        })
+        .collect())
+}
+
+fn open(path: &Path) -> Result<(gltf::Document, Vec<Vec<u8>>), GltfError> {
+    let err = |message: String| GltfError::File {
+        path: path.display().to_string(),
+        message,
+    };
+    let bytes = std::fs::read(path).map_err(|e| err(e.to_string()))?;
+    let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| err(e.to_string()))?;
+    let mut buffers = Vec::new();
+    for b in gltf.document.buffers() {
+        match b.source() {
+            gltf::buffer::Source::Bin => {
+                let blob = gltf
+                    .blob
+                    .clone()
+                    .ok_or_else(|| err("binary buffer missing from the .glb".into()))?;
+                buffers.push(blob);
+            }
+            gltf::buffer::Source::Uri(uri) => {
+                if uri.starts_with("data:") {
+                    return Err(err(
+                        "data: URI buffers are not supported; convert the file to .glb".into(),
+                    ));
+                }
+                let p = path.parent().unwrap_or(Path::new(".")).join(uri);
+                let data =
+                    std::fs::read(&p).map_err(|e| err(format!("buffer {}: {e}", p.display())))?;
+                buffers.push(data);
+            }
+        }
+    }
+    Ok((gltf.document, buffers))
+}
+
+/// Load one clip of a skinned glTF character, resampled at `fps`.
+///
+/// # Errors
+/// An unreadable file, no skin, no such clip, or a clip that animates no joint.
+pub fn load_gltf_clip(
+    path: impl AsRef<Path>,
+    clip: &ClipSelector,
+    fps: f64,
+) -> Result<Clip, GltfError> {
+    let path = path.as_ref();
+    let pstr = path.display().to_string();
+    let (doc, buffers) = open(path)?;
+    let skin = doc
+        .skins()
+        .next()
+        .ok_or_else(|| GltfError::NoSkin { path: pstr.clone() })?;
+    let joint_nodes: Vec<gltf::Node> = skin.joints().collect();
+    // Parent of every node.
+    let mut parent_of: HashMap<usize, usize> = HashMap::new();
+    for n in doc.nodes() {
+        for c in n.children() {
+            parent_of.insert(c.index(), n.index());
+        }
+    }
+    let is_joint: HashMap<usize, ()> = joint_nodes.iter().map(|n| (n.index(), ())).collect();
+    let joint_parent = |node: usize| -> Option<usize> {
+        let mut p = parent_of.get(&node).copied();
+        while let Some(q) = p {
+            if is_joint.contains_key(&q) {
+                return Some(q);
+            }
+            p = parent_of.get(&q).copied();
+        }
+        None
+    };
+    // Order joints parents first.
+    let mut order: Vec<usize> = Vec::new();
+    let mut remaining: Vec<usize> = joint_nodes.iter().map(gltf::Node::index).collect();
+    while !remaining.is_empty() {
+        let before = remaining.len();
+        remaining.retain(|&n| match joint_parent(n) {
+            Some(p) if !order.contains(&p) => true,
+            _ => {
+                order.push(n);
+                false
+            }
+        });
+        if remaining.len() == before {
+            order.append(&mut remaining);
+        }
+    }
+    let index_of: HashMap<usize, usize> = order.iter().enumerate().map(|(i, n)| (*n, i)).collect();
+    let nodes: Vec<gltf::Node> = doc.nodes().collect();
+    let mut joints = Vec::with_capacity(order.len());
+    let mut rest = Pose {
+        translations: Vec::new(),
+        rotations: Vec::new(),
+    };
+    for &n in &order {
+        let node = &nodes[n];
+        let (t, r, _s) = node.transform().decomposed();
+        let t = [f64::from(t[0]), f64::from(t[1]), f64::from(t[2])];
+        joints.push(Joint {
+            name: node
+                .name()
+                .map_or_else(|| format!("node{n}"), str::to_owned),
+            parent: joint_parent(n).and_then(|p| index_of.get(&p).copied()),
+            offset: t,
+            channels: Vec::new(),
+            rotation_order: [crate::Axis::Z, crate::Axis::Y, crate::Axis::X],
+            end_site: None,
+        });
+        rest.translations.push(t);
+        rest.rotations.push(
+            Quat::new(
+                f64::from(r[3]),
+                f64::from(r[0]),
+                f64::from(r[1]),
+                f64::from(r[2]),
+            )
+            .normalize(),
+        );
+    }
+    let skeleton = Skeleton { joints };
+
+    let available = || {
+        doc.animations()
+            .map(|a| match a.name() {
+                Some(n) => format!("{:?} (#{})", n, a.index()),
+                None => format!("unnamed #{}", a.index()),
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let anim = match clip {
+        ClipSelector::Index(i) => doc.animations().nth(*i),
+        ClipSelector::Name(name) => doc.animations().find(|a| a.name() == Some(name.as_str())),
+    }
+    .ok_or_else(|| GltfError::NoClip {
+        path: pstr.clone(),
+        wanted: match clip {
+            ClipSelector::Index(i) => format!("#{i}"),
+            ClipSelector::Name(n) => format!("{n:?}"),
+        },
+        available: available(),
+    })?;
+    let clip_name = anim
+        .name()
+        .map_or_else(|| format!("#{}", anim.index()), str::to_owned);
+
+    enum Track {
+        T(Vec<f32>, Vec<[f32; 3]>, gltf::animation::Interpolation),
+        R(Vec<f32>, Vec<[f32; 4]>, gltf::animation::Interpolation),
+    }
+    let mut tracks: Vec<(usize, Track)> = Vec::new();
+    let (mut t_min, mut t_max) = (f32::INFINITY, f32::NEG_INFINITY);
+    for ch in anim.channels() {
+        let Some(&j) = index_of.get(&ch.target().node().index()) else {
+            continue;
+        };
+        let reader = ch.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
+        let Some(inputs) = reader.read_inputs() else {
+            continue;
+        };
+        let times: Vec<f32> = inputs.collect();
+        if let (Some(a), Some(b)) = (times.first(), times.last()) {
+            t_min = t_min.min(*a);
+            t_max = t_max.max(*b);
+        }
+        let interp = ch.sampler().interpolation();
+        let take_value = |k: usize, n: usize| {
+            if interp == gltf::animation::Interpolation::CubicSpline {
+                3 * k + 1
+            } else {
+                k.min(n.saturating_sub(1))
+            }
+        };
+        match reader.read_outputs() {
+            Some(gltf::animation::util::ReadOutputs::Translations(v)) => {
+                let all: Vec<[f32; 3]> = v.collect();
+                let vals = (0..times.len())
+                    .filter_map(|k| all.get(take_value(k, all.len())).copied())
+                    .collect();
+                tracks.push((j, Track::T(times, vals, interp)));
+            }
+            Some(gltf::animation::util::ReadOutputs::Rotations(v)) => {
+                let all: Vec<[f32; 4]> = v.into_f32().collect();
+                let vals = (0..times.len())
+                    .filter_map(|k| all.get(take_value(k, all.len())).copied())
+                    .collect();
+                tracks.push((j, Track::R(times, vals, interp)));
+            }
+            _ => {}
+        }
+    }
+    if tracks.is_empty() || !t_min.is_finite() {
+        return Err(GltfError::EmptyClip {
+            path: pstr,
+            clip: clip_name,
+        });
+    }
+    let sample_at = |t: f64| -> Pose {
+        let mut pose = rest.clone();
+        for (j, track) in &tracks {
+            match track {
+                Track::T(times, vals, interp) => {
+                    let (a, b, u) = bracket(times, t as f32, *interp);
+                    if let (Some(va), Some(vb)) = (vals.get(a), vals.get(b)) {
+                        for k in 0..3 {
+                            pose.translations[*j][k] = f64::from(va[k] + (vb[k] - va[k]) * u);
+                        }
+                    }
+                }
+                Track::R(times, vals, interp) => {
+                    let (a, b, u) = bracket(times, t as f32, *interp);
+                    if let (Some(va), Some(vb)) = (vals.get(a), vals.get(b)) {
+                        let qa = Quat::new(
+                            f64::from(va[3]),
+                            f64::from(va[0]),
+                            f64::from(va[1]),
+                            f64::from(va[2]),
+                        )
+                        .normalize();
+                        let qb = Quat::new(
+                            f64::from(vb[3]),
+                            f64::from(vb[0]),
+                            f64::from(vb[1]),
+                            f64::from(vb[2]),
+                        )
+                        .normalize();
+                        pose.rotations[*j] = qa.slerp(qb, f64::from(u));
+                    }
+                }
+            }
+        }
+        pose
+    };
+    // A looping clip whose last key repeats the first has period (last - first); otherwise one more key
+    // interval closes the loop.
+    let (t0, t1) = (f64::from(t_min), f64::from(t_max));
+    let first = sample_at(t0);
+    let last = sample_at(t1);
+    let closes = first
+        .rotations
+        .iter()
+        .zip(&last.rotations)
+        .all(|(a, b)| a.dot(*b).abs() > (0.5f64.to_radians() / 2.0).cos());
+    let key_dt = tracks
+        .iter()
+        .map(|(_, t)| match t {
+            Track::T(times, ..) | Track::R(times, ..) => {
+                if times.len() > 1 {
+                    f64::from(times[times.len() - 1] - times[0]) / (times.len() - 1) as f64
+                } else {
+                    0.0
+                }
+            }
+        })
+        .fold(0.0, f64::max);
+    let period = if closes || key_dt <= 0.0 {
+        t1 - t0
+    } else {
+        t1 - t0 + key_dt
+    };
+    let period = if period > 0.0 { period } else { 1.0 / fps };
+    let n = ((period * fps).round() as usize).max(1);
+    let frame_time = period / n as f64;
+    let frames = (0..n)
+        .map(|i| {
+            let t = t0 + i as f64 * frame_time;
+            // Past the last key (the closing interval), blend back toward the first key.
+            if t > t1 {
+                let u = (t - t1) / (period - (t1 - t0)).max(1e-9);
+                let mut p = last.clone();
+                for j in 0..p.rotations.len() {
+                    p.rotations[j] = last.rotations[j].slerp(first.rotations[j], u);
+                    for k in 0..3 {
+                        p.translations[j][k] = last.translations[j][k]
+                            + (first.translations[j][k] - last.translations[j][k]) * u;
+                    }
+                }
+                p
+            } else {
+                sample_at(t)
+            }
+        })
+        .collect();
+    Ok(Clip {
+        name: clip_name,
+        skeleton,
+        frame_time,
+        frames,
+        raw_channels: None,
+    })
+}
+
+fn bracket(times: &[f32], t: f32, interp: gltf::animation::Interpolation) -> (usize, usize, f32) {
+    if times.is_empty() {
+        return (0, 0, 0.0);
+    }
+    if t <= times[0] {
+        return (0, 0, 0.0);
+    }
+    let last = times.len() - 1;
+    if t >= times[last] {
+        return (last, last, 0.0);
+    }
+    let b = times.partition_point(|x| *x <= t);
+    let a = b - 1;
+    let u = if interp == gltf::animation::Interpolation::Step {
+        0.0
+    } else {
+        (t - times[a]) / (times[b] - times[a]).max(1e-9)
+    };
+    (a, b, u)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testdata::mocap;
+
+    #[test]
+    fn loads_the_fox_clips_by_name() {
+        let Some(p) = mocap("Fox.glb") else { return };
+        assert_eq!(gltf_clip_names(&p).unwrap(), ["Survey", "Walk", "Run"]);
+        let walk = load_gltf_clip(&p, &ClipSelector::Name("Walk".into()), 60.0).unwrap();
+        assert_eq!(walk.skeleton.len(), 24);
+        assert!(
+            (walk.duration() - 0.708).abs() < 0.05,
+            "{}",
+            walk.duration()
+        );
+        let root = walk
+            .skeleton
+            .joints
+            .iter()
+            .filter(|j| j.parent.is_none())
+            .count();
+        assert_eq!(root, 1);
+        assert!(walk.skeleton.find("b_LeftLeg01_015").is_some());
+        // The legs actually move.
+        let i = walk.skeleton.find("b_LeftLeg01_015").unwrap();
+        let spread = walk
+            .frames
+            .iter()
+            .map(|f| f.rotations[i].dot(walk.frames[0].rotations[i]).abs())
+            .fold(1.0, f64::min);
+        assert!(spread < 0.999, "{spread}");
+        let err = load_gltf_clip(&p, &ClipSelector::Name("Fly".into()), 60.0)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("\"Walk\" (#1)"), "{err}");
+    }
+
+    #[test]
+    fn loads_cesium_mans_unnamed_clip_by_index() {
+        let Some(p) = mocap("CesiumMan.glb") else {
+            return;
+        };
+        assert_eq!(gltf_clip_names(&p).unwrap(), ["#0"]);
+        let clip = load_gltf_clip(&p, &ClipSelector::parse("0"), 60.0).unwrap();
+        assert_eq!(clip.skeleton.len(), 19);
+        assert!((clip.duration() - 2.0).abs() < 0.05, "{}", clip.duration());
+        assert!(load_gltf_clip(&p, &ClipSelector::Index(3), 60.0).is_err());
+    }
+
+    #[test]
+    fn bad_files_are_errors() {
+        let dir = std::env::temp_dir().join(format!("gp-gltf-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("bad.glb");
+        std::fs::write(&f, b"glTF\x02\x00\x00\x00garbage").unwrap();
+        assert!(matches!(
+            load_gltf_clip(&f, &ClipSelector::Index(0), 60.0),
+            Err(GltfError::File { .. })
+        ));
+        assert!(load_gltf_clip(dir.join("missing.glb"), &ClipSelector::Index(0), 60.0).is_err());
+    }
+}

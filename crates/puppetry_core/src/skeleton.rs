@@ -1,0 +1,249 @@
+//! Skeletons, clips and forward kinematics.
+
+use crate::math::{Axis, Quat, Vec3};
+use serde::{Deserialize, Serialize};
+
+/// One channel of a BVH joint.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Channel {
+    /// Translation along an axis.
+    Position(Axis),
+    /// Rotation about an axis, degrees.
+    Rotation(Axis),
+}
+
+impl Channel {
+    /// The BVH name (`Xposition`, `Zrotation`, ...).
+    pub fn bvh_name(self) -> &'static str {
+        match self {
+            Channel::Position(Axis::X) => "Xposition",
+            Channel::Position(Axis::Y) => "Yposition",
+            Channel::Position(Axis::Z) => "Zposition",
+            Channel::Rotation(Axis::X) => "Xrotation",
+            Channel::Rotation(Axis::Y) => "Yrotation",
+            Channel::Rotation(Axis::Z) => "Zrotation",
+        }
+    }
+
+    /// Parse a BVH channel name (case-insensitive).
+    pub fn from_bvh_name(name: &str) -> Option<Channel> {
+        let lower = name.to_ascii_lowercase();
+        let axis = match lower.as_bytes().first()? {
+            b'x' => Axis::X,
+            b'y' => Axis::Y,
+            b'z' => Axis::Z,
+            _ => return None,
+        };
+        match &lower[1..] {
+            "position" => Some(Channel::Position(axis)),
+            "rotation" => Some(Channel::Rotation(axis)),
+            _ => None,
+        }
+    }
+}
+
+/// A joint of a skeleton.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Joint {
+    /// Name (unique within the skeleton).
+    pub name: String,
+    /// Parent joint, `None` for the root.
+    pub parent: Option<usize>,
+    /// Offset from the parent in the parent's frame (rest translation).
+    pub offset: [f64; 3],
+    /// BVH channels, in file order (empty for glTF joints).
+    pub channels: Vec<Channel>,
+    /// Rotation order of the BVH rotation channels (the order they appear in).
+    pub rotation_order: [Axis; 3],
+    /// Offset of the BVH `End Site`, if the joint has one.
+    pub end_site: Option<[f64; 3]>,
+}
+
+/// A joint hierarchy. Joints are stored parents first.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Skeleton {
+    /// The joints, each after its parent.
+    pub joints: Vec<Joint>,
+}
+
+impl Skeleton {
+    /// Number of joints.
+    pub fn len(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// Whether there are no joints.
+    pub fn is_empty(&self) -> bool {
+        self.joints.is_empty()
+    }
+
+    /// Index of the joint with this name.
+    pub fn find(&self, name: &str) -> Option<usize> {
+        self.joints.iter().position(|j| j.name == name)
+    }
+
+    /// Children of each joint.
+    pub fn children(&self) -> Vec<Vec<usize>> {
+        let mut c = vec![Vec::new(); self.joints.len()];
+        for (i, j) in self.joints.iter().enumerate() {
+            if let Some(p) = j.parent {
+                c[p].push(i);
+            }
+        }
+        c
+    }
+
+    /// Joints with no children: the end effectors (feet, hands, head; paws, tail).
+    pub fn leaves(&self) -> Vec<usize> {
+        self.children()
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| c.is_empty())
+            .map(|(i, _)| i)
+            .collect()
+    }
+
+    /// Whether `ancestor` is `joint` or one of its ancestors.
+    pub fn is_ancestor(&self, ancestor: usize, mut joint: usize) -> bool {
+        loop {
+            if joint == ancestor {
+                return true;
+            }
+            match self.joints[joint].parent {
+                Some(p) => joint = p,
+                None => return false,
+            }
+        }
+    }
+
+    /// Number of BVH channels per frame.
+    pub fn channel_count(&self) -> usize {
+        self.joints.iter().map(|j| j.channels.len()).sum()
+    }
+}
+
+/// One frame: each joint's local translation and rotation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Pose {
+    /// Local translation of each joint (its offset, unless the clip animates it).
+    pub translations: Vec<Vec3Ser>,
+    /// Local rotation of each joint.
+    pub rotations: Vec<Quat>,
+}
+
+/// A serializable 3-vector.
+pub type Vec3Ser = [f64; 3];
+
+/// A motion clip on a skeleton, at a fixed frame rate.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Clip {
+    /// Name (file name, or glTF animation name or index).
+    pub name: String,
+    /// The skeleton.
+    pub skeleton: Skeleton,
+    /// Seconds per frame.
+    pub frame_time: f64,
+    /// Frames.
+    pub frames: Vec<Pose>,
+    /// The BVH channel values the clip was read from, kept so that an unmodified clip writes back exactly.
+    #[serde(skip)]
+    pub raw_channels: Option<Vec<Vec<f64>>>,
+}
+
+impl Clip {
+    /// Duration, seconds (frames x frame time: a looping clip's period).
+    pub fn duration(&self) -> f64 {
+        self.frames.len() as f64 * self.frame_time
+    }
+
+    /// Frames per second.
+    pub fn fps(&self) -> f64 {
+        1.0 / self.frame_time
+    }
+
+    /// The pose at time `t` (seconds), linearly interpolated; `looping` wraps `t` into the clip.
+    pub fn sample(&self, t: f64, looping: bool, out: &mut Pose) {
+        let n = self.frames.len();
+        if n == 0 {
+            return;
+        }
+        let f = t / self.frame_time;
+        let (a, b, u) = if looping {
+            let f = f.rem_euclid(n as f64);
+            let a = f.floor() as usize % n;
+            (a, (a + 1) % n, f - f.floor())
+        } else {
+            let f = f.clamp(0.0, (n - 1) as f64);
+            let a = f.floor() as usize;
+            (a, (a + 1).min(n - 1), f - f.floor())
+        };
+        let (pa, pb) = (&self.frames[a], &self.frames[b]);
+        out.translations.resize(pa.translations.len(), [0.0; 3]);
+        out.rotations.resize(pa.rotations.len(), Quat::IDENTITY);
+        for j in 0..pa.rotations.len() {
+            for k in 0..3 {
+                out.translations[j][k] =
+                    pa.translations[j][k] + (pb.translations[j][k] - pa.translations[j][k]) * u;
+            }
+            out.rotations[j] = pa.rotations[j].slerp(pb.rotations[j], u);
+        }
+    }
+
+    /// Global joint positions of every frame.
+    pub fn global_positions(&self) -> Vec<Vec<Vec3>> {
+        self.frames
+            .iter()
+            .map(|p| forward_kinematics(&self.skeleton, p).0)
+            .collect()
+    }
+
+    /// Resample to `fps` frames per second (linear translation, slerp rotation).
+    pub fn resampled(&self, fps: f64) -> Clip {
+        let frame_time = 1.0 / fps;
+        let n = ((self.duration() / frame_time).round() as usize).max(1);
+        let mut frames = Vec::with_capacity(n);
+        let mut pose = self.frames[0].clone();
+        for i in 0..n {
+            self.sample(i as f64 * frame_time, true, &mut pose);
+            frames.push(pose.clone());
+        }
+        Clip {
+            name: self.name.clone(),
+            skeleton: self.skeleton.clone(),
+            frame_time,
+            frames,
+            raw_channels: None,
+        }
+    }
+}
+
+/// Global positions and rotations of each joint in a pose.
+pub fn forward_kinematics(skeleton: &Skeleton, pose: &Pose) -> (Vec<Vec3>, Vec<Quat>) {
+    let n = skeleton.joints.len();
+    let mut pos = vec![Vec3::default(); n];
+    let mut rot = vec![Quat::IDENTITY; n];
+    forward_kinematics_into(skeleton, pose, &mut pos, &mut rot);
+    (pos, rot)
+}
+
+/// [`forward_kinematics`] into caller-owned buffers (no allocation).
+pub fn forward_kinematics_into(
+    skeleton: &Skeleton,
+    pose: &Pose,
+    pos: &mut [Vec3],
+    rot: &mut [Quat],
+) {
+    for (i, j) in skeleton.joints.iter().enumerate() {
+        let t = Vec3::from(pose.translations[i]);
+        match j.parent {
+            None => {
+                pos[i] = t;
+                rot[i] = pose.rotations[i];
+            }
+            Some(p) => {
+                pos[i] = pos[p] + rot[p].rotate(t);
+                rot[i] = rot[p].mul(pose.rotations[i]);
+            }
+        }
+    }
+}

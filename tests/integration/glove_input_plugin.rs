@@ -1,0 +1,360 @@
+//! Headless tests of `GloveInputPlugin` with `MinimalPlugins` and manual time steps.
+
+use bevy::ecs::message::Messages;
+use bevy::input::keyboard::KeyCode;
+use bevy::prelude::*;
+use bevy::time::TimeUpdateStrategy;
+use glove_device::p5::{LED_SLOTS, encode_input_report};
+use glove_device::transport::scripted::{ScriptedHid, Step};
+use glove_device::{P5Service, ServiceConfig, SyntheticSettings};
+use glove_input::prelude::*;
+use glove_input::{ChannelSources, GloveRegistry, ReplayConfig, mock};
+use std::time::{Duration, Instant};
+
+fn app(plugin: GloveInputPlugin) -> App {
+    let mut app = App::new();
+    app.add_plugins(MinimalPlugins)
+        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
+            1.0 / 60.0,
+        )))
+        .add_plugins(plugin);
+    app.finish();
+    app
+}
+
+fn fast() -> ServiceConfig {
+    ServiceConfig {
+        scan_interval: Duration::from_millis(5),
+        backoff_initial: Duration::from_millis(5),
+        backoff_max: Duration::from_millis(20),
+        read_timeout: Duration::from_millis(2),
+    }
+}
+
+fn report(index: u8, buttons: u8) -> Step {
+    Step::Report(encode_input_report([0, index, 0, 0, 0], buttons, &[None; LED_SLOTS]).to_vec())
+}
+
+/// Wait until the service's channel holds `n` events (so they cross the thread before the frame).
+fn wait_for_events(app: &App, n: usize) {
+    let end = Instant::now() + Duration::from_secs(5);
+    while Instant::now() < end {
+        let pending = app.world().resource::<PendingProbe>().0.len();
+        if pending >= n {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    panic!("the transport did not deliver {n} events in time");
+}
+
+/// A clone of the service's receiver, to see how many events are waiting without taking them.
+#[derive(Resource)]
+struct PendingProbe(crossbeam_channel::Receiver<glove_device::DeviceEvent>);
+
+fn scripted_app(bus: &ScriptedHid) -> App {
+    let mut app = app(
+        GloveInputPlugin::empty().with_filter(glove_device::FilterSettings {
+            enabled: false,
+            ..Default::default()
+        }),
+    );
+    let b = bus.clone();
+    let service = P5Service::spawn(move || Ok(b.clone()), fast());
+    app.insert_resource(PendingProbe(service.events().clone()));
+    app.world_mut()
+        .resource_mut::<ChannelSources>()
+        .add(GloveSource::P5, service);
+    app
+}
+
+fn p5_entity(app: &App) -> Option<Entity> {
+    app.world().resource::<GloveRegistry>().entity(GloveId {
+        source: GloveSource::P5,
+        slot: 0,
+    })
+}
+
+fn messages<M: Message + Clone>(app: &App) -> Vec<M> {
+    let m = app.world().resource::<Messages<M>>();
+    m.iter_current_update_messages().cloned().collect()
+}
+
+#[test]
+fn a_transported_sample_is_in_the_state_in_the_same_frame() {
+    let bus = ScriptedHid::new();
+    bus.plug("glove");
+    let mut app = scripted_app(&bus);
+    wait_for_events(&app, 1); // Connected
+    app.update();
+    let e = p5_entity(&app).expect("glove entity spawned on connection");
+    assert!(app.world().get::<GloveConnected>(e).is_some());
+
+    for bend in [12u8, 40, 63] {
+        bus.push("glove", [report(bend, 0)]);
+        wait_for_events(&app, 1);
+        app.update();
+        let state = app.world().get::<GloveState>(e).unwrap();
+        assert_eq!(
+            state.sample.raw_bends[Finger::Index.index()],
+            bend,
+            "sample not visible in this frame"
+        );
+        assert_eq!(messages::<GloveSampleEvent>(&app).len(), 1);
+    }
+}
+
+#[test]
+fn disconnect_and_reconnect_keep_the_entity_and_announce_it() {
+    let bus = ScriptedHid::new();
+    bus.plug("glove");
+    let mut app = scripted_app(&bus);
+    wait_for_events(&app, 1);
+    app.update();
+    let e = p5_entity(&app).unwrap();
+    app.world_mut()
+        .entity_mut(e)
+        .insert(Name::new("player one's glove"));
+
+    bus.unplug("glove");
+    wait_for_events(&app, 1);
+    app.update();
+    let conn = messages::<GloveConnectionEvent>(&app);
+    assert_eq!(conn.len(), 1);
+    assert!(!conn[0].connected && conn[0].entity == e, "{conn:?}");
+    app.update();
+    assert!(app.world().get::<GloveConnected>(e).is_none());
+    assert!(!app.world().get::<GloveState>(e).unwrap().connected);
+
+    bus.plug("glove");
+    bus.push("glove", [report(30, 0)]);
+    wait_for_events(&app, 2);
+    app.update();
+    let conn = messages::<GloveConnectionEvent>(&app);
+    assert!(
+        conn.iter().any(|c| c.connected && c.entity == e),
+        "{conn:?}"
+    );
+    assert_eq!(p5_entity(&app), Some(e));
+    let state = app.world().get::<GloveState>(e).unwrap();
+    assert_eq!(state.connections, 2);
+    assert_eq!(state.sample.raw_bends[Finger::Index.index()], 30);
+    assert_eq!(
+        app.world().get::<Name>(e).unwrap().as_str(),
+        "player one's glove"
+    );
+}
+
+#[test]
+fn bad_reports_are_counted_and_skipped() {
+    let bus = ScriptedHid::new();
+    bus.plug("glove");
+    let mut app = scripted_app(&bus);
+    bus.push(
+        "glove",
+        [
+            report(5, 0),
+            Step::Report(vec![1, 2, 3]),
+            Step::Report(vec![7; 24]),
+            report(9, 0),
+        ],
+    );
+    wait_for_events(&app, 5);
+    app.update();
+    let e = p5_entity(&app).unwrap();
+    let state = app.world().get::<GloveState>(e).unwrap();
+    assert_eq!(state.bad_reports, 2);
+    assert_eq!(state.samples, 2);
+    assert_eq!(state.sample.raw_bends[Finger::Index.index()], 9);
+}
+
+#[test]
+fn buttons_produce_press_and_release_messages() {
+    let mut app = app(GloveInputPlugin::empty());
+    mock::connect(app.world_mut(), 0);
+    app.update();
+    mock::press_buttons(app.world_mut(), 0, [0.0; 5], Buttons::A | Buttons::C);
+    app.update();
+    let pressed = messages::<GloveButtonEvent>(&app);
+    assert_eq!(pressed.len(), 2);
+    assert!(pressed.iter().all(|b| b.pressed));
+    mock::press_buttons(app.world_mut(), 0, [0.0; 5], Buttons::C);
+    app.update();
+    let released = messages::<GloveButtonEvent>(&app);
+    assert_eq!(released.len(), 1);
+    assert_eq!(
+        (released[0].button, released[0].pressed),
+        (Buttons::A, false)
+    );
+}
+
+#[test]
+fn bend_calibration_and_filter_apply_per_glove() {
+    let mut app = app(GloveInputPlugin::empty());
+    mock::connect(app.world_mut(), 0);
+    app.update();
+    let e = mock::entity(app.world(), 0).unwrap();
+    app.world_mut()
+        .get_mut::<GloveSettings>(e)
+        .unwrap()
+        .bend_calibration = Some(glove_device::BendCalibration {
+        version: 1,
+        min: [0, 10, 0, 0, 0],
+        max: [63, 40, 63, 63, 63],
+    });
+    let mut s = GloveSample::from_raw_bends(0.0, [0, 25, 0, 0, 0]);
+    s.time = 0.0;
+    mock::push_sample(app.world_mut(), 0, s);
+    app.update();
+    let state = app.world().get::<GloveState>(e).unwrap();
+    assert!((state.sample.bend(Finger::Index) - 0.5).abs() < 1e-6);
+    assert_eq!(state.raw.raw_bends[1], 25);
+}
+
+#[test]
+fn synthetic_gloves_stream_at_their_rate() {
+    let mut app = app(GloveInputPlugin::empty().with_synthetic(SyntheticSettings::default()));
+    for _ in 0..121 {
+        app.update();
+    }
+    let e = app
+        .world()
+        .resource::<GloveRegistry>()
+        .entity(GloveId {
+            source: GloveSource::Synthetic,
+            slot: 0,
+        })
+        .unwrap();
+    let state = app.world().get::<GloveState>(e).unwrap();
+    // 120 frames of 1/60 s (the first update has no delta) at 60 Hz.
+    assert!((119..=121).contains(&state.samples), "{}", state.samples);
+}
+
+#[test]
+fn the_virtual_glove_follows_the_keys() {
+    let mut app = app(GloveInputPlugin::empty().with_virtual_glove(VirtualGloveConfig::default()));
+    app.init_resource::<ButtonInput<KeyCode>>();
+    app.update();
+    app.world_mut()
+        .resource_mut::<ButtonInput<KeyCode>>()
+        .press(KeyCode::KeyJ);
+    for _ in 0..30 {
+        app.update();
+    }
+    let e = app
+        .world()
+        .resource::<GloveRegistry>()
+        .entity(GloveId {
+            source: GloveSource::Virtual,
+            slot: 0,
+        })
+        .unwrap();
+    let s = app.world().get::<GloveState>(e).unwrap().sample;
+    assert!(s.bend(Finger::Index) > 0.7, "{s:?}");
+    assert!(s.bend(Finger::Middle) < 0.3, "{s:?}");
+}
+
+#[test]
+fn replay_files_drive_a_glove_and_end_with_a_disconnect() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("rec.csv");
+    let mut g = glove_device::SyntheticGlove::new(SyntheticSettings::default());
+    glove_device::Recording {
+        samples: g.take_seconds(0.5),
+    }
+    .save(&path)
+    .unwrap();
+    let mut app = app(GloveInputPlugin::empty().with_replay(ReplayConfig::new(&path)));
+    let mut disconnected = false;
+    for _ in 0..60 {
+        app.update();
+        disconnected |= messages::<GloveConnectionEvent>(&app)
+            .iter()
+            .any(|c| !c.connected);
+    }
+    assert!(disconnected);
+    let e = app
+        .world()
+        .resource::<GloveRegistry>()
+        .entity(GloveId {
+            source: GloveSource::Replay,
+            slot: 0,
+        })
+        .unwrap();
+    assert_eq!(app.world().get::<GloveState>(e).unwrap().samples, 30);
+}
+
+#[test]
+fn a_missing_replay_file_is_logged_not_fatal() {
+    let mut app =
+        app(GloveInputPlugin::empty().with_replay(ReplayConfig::new("/nonexistent/rec.csv")));
+    app.update();
+    assert!(
+        app.world()
+            .resource::<GloveRegistry>()
+            .iter()
+            .next()
+            .is_none()
+    );
+}
+
+/// The documented Python sender, end to end over loopback UDP into the plugin.
+#[test]
+fn the_python_udp_sender_drives_a_network_glove() {
+    let python = std::env::var("PYTHON").unwrap_or_else(|_| "python3".into());
+    if std::process::Command::new(&python)
+        .arg("--version")
+        .output()
+        .is_err()
+    {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "python3 is needed for this test in CI"
+        );
+        eprintln!("skipping: no python3");
+        return;
+    }
+    let config = glove_device::NetworkConfig {
+        bind: "127.0.0.1:0".parse().unwrap(),
+        ..Default::default()
+    };
+    let source = glove_device::NetworkSource::bind(config).unwrap();
+    let port = source.local_addr().port();
+    let mut app = app(GloveInputPlugin::empty());
+    app.world_mut()
+        .resource_mut::<ChannelSources>()
+        .add(GloveSource::Network, source);
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/udp_glove_sender.py");
+    let status = std::process::Command::new(&python)
+        .args([
+            script,
+            "--port",
+            &port.to_string(),
+            "--seconds",
+            "0.5",
+            "--rate",
+            "60",
+            "--garbage",
+            "3",
+        ])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    std::thread::sleep(Duration::from_millis(100));
+    app.update();
+    let e = app
+        .world()
+        .resource::<GloveRegistry>()
+        .entity(GloveId {
+            source: GloveSource::Network,
+            slot: 0,
+        })
+        .expect("network glove appeared");
+    let state = app.world().get::<GloveState>(e).unwrap();
+    assert!(
+        (28..=31).contains(&state.samples),
+        "{} samples",
+        state.samples
+    );
+    assert!(state.sample.wrist.is_some());
+}

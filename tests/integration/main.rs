@@ -1,0 +1,3 @@
+//! Integration tests, one binary with a module per crate (links once).
+
+mod glove_input_plugin;
