@@ -2,9 +2,13 @@
 //! skeletons and clips (BVH, glTF), the signal analysis of the calibration stage, the mapping functions, and
 //! the per-frame controller.
 
+pub mod analysis;
 pub mod bvh;
+pub mod dofs;
 pub mod gltf_import;
 pub mod math;
+pub mod signal;
+pub mod spline;
 pub mod skeleton;
 #[doc(hidden)]
 pub mod testdata;

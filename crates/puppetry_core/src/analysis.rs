@@ -1,0 +1,320 @@
+//! Analysis of a reference clip: heading frame, end effectors' motion relative to the root, the gait period,
+//! whether the clip loops, stride length, and the period of every generalized coordinate.
+
+use crate::dofs::DofBasis;
+use crate::math::{Vec3, cross};
+use crate::signal::{PeriodSettings, find_period, std_dev, tips_and_pits};
+use crate::skeleton::Clip;
+use serde::{Deserialize, Serialize};
+
+/// The character's frame for comparing motion: horizontal `forward`, `up` (+y), and `left = up x forward`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HeadingFrame {
+    /// Walking direction (horizontal unit vector).
+    pub forward: [f64; 3],
+    /// Left (horizontal unit vector).
+    pub left: [f64; 3],
+}
+
+impl HeadingFrame {
+    /// Express a world vector as (left, up, forward).
+    pub fn local(&self, v: Vec3) -> Vec3 {
+        Vec3::new(v.dot(Vec3::from(self.left)), v.y, v.dot(Vec3::from(self.forward)))
+    }
+}
+
+/// One end effector's motion over the clip.
+#[derive(Clone, Debug)]
+pub struct EffectorTrack {
+    /// Its joint.
+    pub joint: usize,
+    /// Position relative to the root, in the heading frame (left, up, forward), per frame.
+    pub relative: Vec<Vec3>,
+    /// Velocity relative to the root, in the heading frame, per frame (units/s).
+    pub velocity: Vec<Vec3>,
+    /// Mean speed relative to the root.
+    pub mean_speed: f64,
+}
+
+/// Everything calibration needs to know about the clip.
+#[derive(Clone, Debug)]
+pub struct ClipAnalysis {
+    /// The generalized coordinates' basis.
+    pub basis: DofBasis,
+    /// Each coordinate's curve, `[dof][frame]`.
+    pub curves: Vec<Vec<f64>>,
+    /// The heading frame.
+    pub heading: HeadingFrame,
+    /// End effectors (leaves) and their motion.
+    pub effectors: Vec<EffectorTrack>,
+    /// Gait period, seconds.
+    pub period: f64,
+    /// Whether the clip loops seamlessly (last frame flows into the first).
+    pub loops: bool,
+    /// How far the root travels per gait cycle (clip units), measured or estimated from the feet.
+    pub stride_length: f64,
+    /// Whether the stride was measured from root travel (else estimated from foot excursion).
+    pub stride_measured: bool,
+    /// Each coordinate's period in seconds, if any.
+    pub dof_periods: Vec<Option<f64>>,
+}
+
+/// Why a clip cannot be used as a reference.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ClipError {
+    /// Too short.
+    #[error("the clip has only {0} frames; a reference clip needs at least one full gait cycle")]
+    TooShort(usize),
+    /// No periodic limb motion.
+    #[error("no periodic limb motion found in the clip; puppetry needs a cyclic locomotion clip (walk, trot, run, hop)")]
+    NotPeriodic,
+}
+
+/// Whether the clip's last frame flows into its first as smoothly as consecutive frames flow (within 3x the
+/// typical frame-to-frame change).
+pub fn clip_loops(clip: &Clip) -> bool {
+    let n = clip.frames.len();
+    if n < 3 {
+        return false;
+    }
+    let change = |a: usize, b: usize| -> f64 {
+        let (fa, fb) = (&clip.frames[a], &clip.frames[b]);
+        let rot: f64 = fa.rotations.iter().zip(&fb.rotations).map(|(p, q)| p.conjugate().mul(*q).angle()).sum();
+        let up = (fa.translations[0][1] - fb.translations[0][1]).abs();
+        rot + up * 0.05
+    };
+    let mut steps: Vec<f64> = (0..n - 1).map(|i| change(i, i + 1)).collect();
+    steps.sort_by(f64::total_cmp);
+    let typical = steps[steps.len() / 2].max(1e-6);
+    change(n - 1, 0) <= 3.0 * typical + 1e-9
+}
+
+/// Analyse a clip.
+///
+/// # Errors
+/// A clip too short or without periodic limb motion.
+pub fn analyse_clip(clip: &Clip, settings: &PeriodSettings) -> Result<ClipAnalysis, ClipError> {
+    let n = clip.frames.len();
+    if n < 8 {
+        return Err(ClipError::TooShort(n));
+    }
+    let dt = clip.frame_time;
+    let loops = clip_loops(clip);
+    let basis = DofBasis::of_clip(clip);
+    let curves = basis.curves(clip);
+    let global = clip.global_positions();
+    let leaves = clip.skeleton.leaves();
+
+    // Heading: the root's horizontal travel, or for an in-place clip the axis along which the feet swing.
+    let travel = global[n - 1][0] - global[0][0];
+    let travel_h = Vec3::new(travel.x, 0.0, travel.z);
+    let height = {
+        let ys: Vec<f64> = global[0].iter().map(|p| p.y).collect();
+        ys.iter().cloned().fold(f64::MIN, f64::max) - ys.iter().cloned().fold(f64::MAX, f64::min)
+    }
+    .max(1e-6);
+    let forward = if travel_h.length() > 0.25 * height && !loops {
+        travel_h * (1.0 / travel_h.length())
+    } else {
+        swing_axis(&global, &leaves, dt)
+    };
+    let up = Vec3::new(0.0, 1.0, 0.0);
+    let left = cross(up, forward);
+    let heading = HeadingFrame {
+        forward: [forward.x, forward.y, forward.z],
+        left: [left.x, left.y, left.z],
+    };
+
+    let effectors: Vec<EffectorTrack> = leaves
+        .iter()
+        .map(|&j| {
+            let relative: Vec<Vec3> = (0..n).map(|f| heading.local(global[f][j] - global[f][0])).collect();
+            let velocity: Vec<Vec3> = (0..n)
+                .map(|f| {
+                    let (a, b) = if loops {
+                        ((f + n - 1) % n, (f + 1) % n)
+                    } else {
+                        (f.saturating_sub(1), (f + 1).min(n - 1))
+                    };
+                    let span = if loops { 2.0 } else { (b - a).max(1) as f64 };
+                    (relative[b] - relative[a]) * (1.0 / (span * dt))
+                })
+                .collect();
+            let mean_speed = velocity.iter().map(|v| v.length()).sum::<f64>() / n as f64;
+            EffectorTrack {
+                joint: j,
+                relative,
+                velocity,
+                mean_speed,
+            }
+        })
+        .collect();
+
+    // Gait period: median of the periods of the effectors' forward motion (those that move).
+    let max_speed = effectors.iter().map(|e| e.mean_speed).fold(0.0, f64::max);
+    let mut periods: Vec<f64> = effectors
+        .iter()
+        .filter(|e| e.mean_speed > 0.2 * max_speed)
+        .filter_map(|e| {
+            let fwd: Vec<f64> = e.relative.iter().map(|p| p.z).collect();
+            find_period(&fwd, dt, settings, loops).map(|p| p.samples * dt)
+        })
+        .collect();
+    if periods.is_empty() {
+        return Err(ClipError::NotPeriodic);
+    }
+    periods.sort_by(f64::total_cmp);
+    let period = periods[periods.len() / 2];
+
+    let dof_periods = curves
+        .iter()
+        .map(|c| {
+            if std_dev(c) < 1e-4 {
+                None
+            } else {
+                find_period(c, dt, settings, loops).map(|p| p.samples * dt)
+            }
+        })
+        .collect();
+
+    // Stride: root travel per cycle, or (in place) estimated from how far the fastest foot slides back
+    // during stance: about 0.6 of a cycle, so stride = excursion / 0.6.
+    let duration = n as f64 * dt;
+    let (stride_length, stride_measured) = if travel_h.length() > 0.25 * height && !loops {
+        (travel_h.length() / (duration - dt) * period, true)
+    } else {
+        let fastest = effectors
+            .iter()
+            .max_by(|a, b| a.mean_speed.total_cmp(&b.mean_speed));
+        let excursion = fastest.map_or(0.0, |e| {
+            let z: Vec<f64> = e.relative.iter().map(|p| p.z).collect();
+            z.iter().cloned().fold(f64::MIN, f64::max) - z.iter().cloned().fold(f64::MAX, f64::min)
+        });
+        (excursion / 0.6, false)
+    };
+
+    Ok(ClipAnalysis {
+        basis,
+        curves,
+        heading,
+        effectors,
+        period,
+        loops,
+        stride_length,
+        stride_measured,
+        dof_periods,
+    })
+}
+
+/// The horizontal axis along which the lowest leaves swing, signed so that the fast (swing) phase is forward.
+fn swing_axis(global: &[Vec<Vec3>], leaves: &[usize], dt: f64) -> Vec3 {
+    let n = global.len();
+    // The lowest third of the leaves (feet).
+    let mut by_height: Vec<(usize, f64)> = leaves
+        .iter()
+        .map(|&j| (j, global.iter().map(|f| f[j].y).sum::<f64>() / n as f64))
+        .collect();
+    by_height.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let feet: Vec<usize> = by_height.iter().take(by_height.len().div_ceil(3).max(2)).map(|x| x.0).collect();
+    // 2x2 covariance of horizontal positions relative to the root.
+    let (mut sxx, mut sxz, mut szz) = (0.0, 0.0, 0.0);
+    for &j in &feet {
+        let (mx, mz) = (
+            global.iter().map(|f| f[j].x - f[0].x).sum::<f64>() / n as f64,
+            global.iter().map(|f| f[j].z - f[0].z).sum::<f64>() / n as f64,
+        );
+        for f in global {
+            let (x, z) = (f[j].x - f[0].x - mx, f[j].z - f[0].z - mz);
+            sxx += x * x;
+            sxz += x * z;
+            szz += z * z;
+        }
+    }
+    let angle = 0.5 * (2.0 * sxz).atan2(sxx - szz);
+    let mut axis = Vec3::new(angle.cos(), 0.0, angle.sin());
+    // Sign: during the fastest 30% of motion (swing), the feet move forward.
+    let mut speeds: Vec<(f64, f64)> = Vec::new();
+    for &j in &feet {
+        for f in 1..n {
+            let a = global[f - 1][j] - global[f - 1][0];
+            let b = global[f][j] - global[f][0];
+            let v = (b - a) * (1.0 / dt);
+            speeds.push((v.length(), v.dot(axis)));
+        }
+    }
+    speeds.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let along: f64 = speeds.iter().take(speeds.len() * 3 / 10 + 1).map(|s| s.1).sum();
+    if along < 0.0 {
+        axis = axis * -1.0;
+    }
+    if axis.length() < 0.5 {
+        Vec3::new(0.0, 0.0, 1.0)
+    } else {
+        axis
+    }
+}
+
+/// The clip times (seconds) of the tips and pits of a reference signal sampled at the clip's frames.
+pub fn clip_events(signal: &[f64], dt: f64) -> Vec<(f64, crate::signal::Extremum)> {
+    tips_and_pits(signal).into_iter().map(|(i, e)| (i as f64 * dt, e)).collect()
+}
+
+/// The documented finger model: bend (0 straight .. 1 fully bent) to fingertip position relative to the
+/// knuckles, in the (left, up, forward) frame of a hand held palm down with the fingers as legs.
+///
+/// Three phalanges of 45, 25 and 20 mm; a straight finger points down and 20 degrees forward; a bend of 1 flexes
+/// the knuckle (MCP) 50, the middle joint (PIP) 60 and the end joint (DIP) 30 degrees, all proportionally
+/// (the P5 has one sensor per finger). Bending moves the tip backward (monotonically over 0..1) and up.
+pub fn fingertip(bend: f64) -> Vec3 {
+    const LENGTHS: [f64; 3] = [0.045, 0.025, 0.020];
+    const FLEX: [f64; 3] = [50.0, 60.0, 30.0];
+    let mut angle = 20f64.to_radians();
+    let mut tip = Vec3::default();
+    for k in 0..3 {
+        angle -= (FLEX[k] * bend.clamp(0.0, 1.2)).to_radians();
+        tip = tip + Vec3::new(0.0, -angle.cos(), angle.sin()) * LENGTHS[k];
+    }
+    tip
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bending_moves_the_tip_back() {
+        let a = fingertip(0.0);
+        let b = fingertip(0.5);
+        let c = fingertip(1.0);
+        assert!(a.z > b.z && b.z > c.z, "{a:?} {b:?} {c:?}");
+        for i in 0..100 {
+            assert!(fingertip(f64::from(i + 1) / 100.0).z < fingertip(f64::from(i) / 100.0).z);
+        }
+        assert!(a.y < b.y, "{a:?} {b:?}");
+        assert!((a.length() - 0.09).abs() < 1e-9);
+    }
+
+    #[test]
+    fn analyses_the_cmu_walk() {
+        let Some(p) = crate::testdata::mocap("02_01.bvh") else { return };
+        let clip = crate::bvh::load_bvh(&p, Default::default()).unwrap();
+        let a = analyse_clip(&clip, &PeriodSettings::default()).unwrap();
+        assert!(!a.loops);
+        // Walks along +Z; left is +X.
+        assert!(a.heading.forward[2] > 0.99, "{:?}", a.heading);
+        assert!(a.heading.left[0] > 0.99, "{:?}", a.heading);
+        // ~2.5 cycles in 2.86 s: about 1.1 s.
+        assert!((1.0..1.25).contains(&a.period), "{}", a.period);
+        assert!(a.stride_measured);
+    }
+
+    #[test]
+    fn analyses_the_fox_walk_loop() {
+        let Some(p) = crate::testdata::mocap("Fox.glb") else { return };
+        let clip = crate::gltf_import::load_gltf_clip(&p, &crate::ClipSelector::parse("Walk"), 60.0).unwrap();
+        let a = analyse_clip(&clip, &PeriodSettings::default()).unwrap();
+        assert!(a.loops);
+        assert!((a.period - clip.duration()).abs() < 0.02, "{} vs {}", a.period, clip.duration());
+        assert!(!a.stride_measured && a.stride_length > 0.0);
+    }
+}

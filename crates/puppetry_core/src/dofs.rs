@@ -1,0 +1,166 @@
+//! Generalized coordinates: the root height, and for each joint the three components of the rotation vector
+//! of its rotation relative to its mean rotation in the clip (`q = mean * exp(v)`). Reconstruction is exact,
+//! the coordinates are continuous (no Euler wrap or gimbal lock), and zero is the mean pose.
+
+use crate::math::{Quat, Vec3, mean_rotation};
+use crate::skeleton::{Clip, Pose, Skeleton};
+use serde::{Deserialize, Serialize};
+
+/// One generalized coordinate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum DofKind {
+    /// Height of the root joint (clip units).
+    RootHeight,
+    /// Component `axis` (0 = x, 1 = y, 2 = z) of a joint's rotation vector relative to its mean, radians.
+    Rotation {
+        /// The joint.
+        joint: usize,
+        /// The component.
+        axis: usize,
+    },
+}
+
+impl DofKind {
+    /// A readable name, e.g. `LeftLeg.rx`.
+    pub fn name(&self, skeleton: &Skeleton) -> String {
+        match self {
+            DofKind::RootHeight => format!("{}.height", skeleton.joints.first().map_or("root", |j| j.name.as_str())),
+            DofKind::Rotation { joint, axis } => {
+                format!("{}.r{}", skeleton.joints[*joint].name, ["x", "y", "z"][*axis])
+            }
+        }
+    }
+
+    /// The joint this coordinate belongs to (the root for the height).
+    pub fn joint(&self) -> usize {
+        match self {
+            DofKind::RootHeight => 0,
+            DofKind::Rotation { joint, .. } => *joint,
+        }
+    }
+}
+
+/// The rest frame of the generalized coordinates of a clip.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DofBasis {
+    /// Every coordinate, root height first, then three per joint.
+    pub dofs: Vec<DofKind>,
+    /// Mean rotation of each joint over the clip.
+    pub mean_rotations: Vec<Quat>,
+    /// Mean local translation of each joint over the clip.
+    pub mean_translations: Vec<[f64; 3]>,
+}
+
+impl DofBasis {
+    /// The basis of a clip.
+    pub fn of_clip(clip: &Clip) -> DofBasis {
+        let n = clip.skeleton.len();
+        let mut dofs = vec![DofKind::RootHeight];
+        for joint in 0..n {
+            for axis in 0..3 {
+                dofs.push(DofKind::Rotation { joint, axis });
+            }
+        }
+        let mean_rotations = (0..n).map(|j| mean_rotation(clip.frames.iter().map(|f| f.rotations[j]))).collect();
+        let count = clip.frames.len().max(1) as f64;
+        let mean_translations = (0..n)
+            .map(|j| {
+                let mut m = [0.0; 3];
+                for f in &clip.frames {
+                    for k in 0..3 {
+                        m[k] += f.translations[j][k] / count;
+                    }
+                }
+                m
+            })
+            .collect();
+        DofBasis {
+            dofs,
+            mean_rotations,
+            mean_translations,
+        }
+    }
+
+    /// Coordinates of a pose, written into `out` (one per [`DofBasis::dofs`]).
+    pub fn values(&self, pose: &Pose, out: &mut [f64]) {
+        for (k, d) in self.dofs.iter().enumerate() {
+            out[k] = match d {
+                DofKind::RootHeight => pose.translations[0][1],
+                DofKind::Rotation { joint, axis } => {
+                    let v = self.mean_rotations[*joint].conjugate().mul(pose.rotations[*joint]).to_rotation_vector();
+                    [v.x, v.y, v.z][*axis]
+                }
+            };
+        }
+    }
+
+    /// Every coordinate over every frame: `[dof][frame]`.
+    pub fn curves(&self, clip: &Clip) -> Vec<Vec<f64>> {
+        let mut out = vec![Vec::with_capacity(clip.frames.len()); self.dofs.len()];
+        let mut v = vec![0.0; self.dofs.len()];
+        let mut prev: Option<Vec<f64>> = None;
+        for f in &clip.frames {
+            self.values(f, &mut v);
+            // Keep rotation vectors continuous across the +-pi boundary.
+            if let Some(p) = &prev {
+                for k in 0..v.len() {
+                    if matches!(self.dofs[k], DofKind::Rotation { .. }) && (v[k] - p[k]).abs() > 3.0 {
+                        v[k] = p[k];
+                    }
+                }
+            }
+            for (k, c) in out.iter_mut().enumerate() {
+                c.push(v[k]);
+            }
+            prev = Some(v.clone());
+        }
+        out
+    }
+
+    /// Rebuild a pose from coordinates (joints' translations from the mean, except the root height).
+    pub fn pose(&self, values: &[f64], out: &mut Pose) {
+        let n = self.mean_rotations.len();
+        out.translations.resize(n, [0.0; 3]);
+        out.rotations.resize(n, Quat::IDENTITY);
+        out.translations.copy_from_slice(&self.mean_translations);
+        let mut j = 0;
+        let mut rv = [0.0; 3];
+        for (k, d) in self.dofs.iter().enumerate() {
+            match d {
+                DofKind::RootHeight => out.translations[0][1] = values[k],
+                DofKind::Rotation { joint, axis } => {
+                    j = *joint;
+                    rv[*axis] = values[k];
+                    if *axis == 2 {
+                        out.rotations[j] =
+                            self.mean_rotations[j].mul(Quat::from_rotation_vector(Vec3::new(rv[0], rv[1], rv[2])));
+                    }
+                }
+            }
+        }
+        let _ = j;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bvh::{BvhOptions, parse_bvh};
+
+    #[test]
+    fn reconstruction_is_exact() {
+        let text = "HIERARCHY\nROOT A\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\nJOINT B\n{\nOFFSET 0 1 0\nCHANNELS 3 Zrotation Yrotation Xrotation\nEnd Site\n{\nOFFSET 0 1 0\n}\n}\n}\nMOTION\nFrames: 3\nFrame Time: 0.1\n0 5 0 10 20 30 40 -50 60\n1 6 0 -10 25 35 170 -20 10\n2 7 0 0 0 0 -175 10 -5\n";
+        let clip = parse_bvh(text, "t", BvhOptions::default()).unwrap();
+        let basis = DofBasis::of_clip(&clip);
+        let mut v = vec![0.0; basis.dofs.len()];
+        let mut pose = clip.frames[0].clone();
+        for f in &clip.frames {
+            basis.values(f, &mut v);
+            basis.pose(&v, &mut pose);
+            for j in 0..2 {
+                assert!(pose.rotations[j].dot(f.rotations[j]).abs() > 1.0 - 1e-12);
+            }
+            assert_eq!(pose.translations[0][1], f.translations[0][1]);
+        }
+    }
+}
