@@ -1,6 +1,5 @@
 //! Headless tests of `GloveInputPlugin` with `MinimalPlugins` and manual time steps.
 
-use bevy::ecs::message::Messages;
 use bevy::input::keyboard::KeyCode;
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
@@ -17,9 +16,35 @@ fn app(plugin: GloveInputPlugin) -> App {
         .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
             1.0 / 60.0,
         )))
-        .add_plugins(plugin);
+        .add_plugins(plugin)
+        .init_resource::<Seen<GloveConnectionEvent>>()
+        .init_resource::<Seen<GloveSampleEvent>>()
+        .init_resource::<Seen<GloveButtonEvent>>()
+        .add_systems(
+            Update,
+            (
+                collect::<GloveConnectionEvent>,
+                collect::<GloveSampleEvent>,
+                collect::<GloveButtonEvent>,
+            ),
+        );
     app.finish();
     app
+}
+
+/// Messages of one type read in the last update (a reader system, so each is seen exactly once).
+#[derive(Resource)]
+struct Seen<M: Message>(Vec<M>);
+
+impl<M: Message> Default for Seen<M> {
+    fn default() -> Self {
+        Seen(Vec::new())
+    }
+}
+
+fn collect<M: Message + Clone>(mut reader: MessageReader<M>, mut seen: ResMut<Seen<M>>) {
+    seen.0.clear();
+    seen.0.extend(reader.read().cloned());
 }
 
 fn fast() -> ServiceConfig {
@@ -76,8 +101,7 @@ fn p5_entity(app: &App) -> Option<Entity> {
 }
 
 fn messages<M: Message + Clone>(app: &App) -> Vec<M> {
-    let m = app.world().resource::<Messages<M>>();
-    m.iter_current_update_messages().cloned().collect()
+    app.world().resource::<Seen<M>>().0.clone()
 }
 
 #[test]

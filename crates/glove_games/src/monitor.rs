@@ -87,7 +87,14 @@ fn draw_monitor(
 ) -> Result {
     let ctx = contexts.ctx_mut()?;
     let now = time.elapsed_secs_f64();
-    egui::CentralPanel::default().show(ctx, |ui| {
+    let mut viewport = egui::Ui::new(
+        ctx.clone(),
+        "glove-monitor".into(),
+        egui::UiBuilder::new()
+            .layer_id(egui::LayerId::background())
+            .max_rect(ctx.viewport_rect()),
+    );
+    egui::CentralPanel::default().show(&mut viewport, |ui| {
         ui.heading("Glove monitor");
         if gloves.is_empty() {
             ui.label("No glove connected. Plug in a P5 (see docs/p5-linux.md), or start with --source virtual, synth, udp or replay:FILE.csv.");

@@ -19,7 +19,11 @@ pub struct HeadingFrame {
 impl HeadingFrame {
     /// Express a world vector as (left, up, forward).
     pub fn local(&self, v: Vec3) -> Vec3 {
-        Vec3::new(v.dot(Vec3::from(self.left)), v.y, v.dot(Vec3::from(self.forward)))
+        Vec3::new(
+            v.dot(Vec3::from(self.left)),
+            v.y,
+            v.dot(Vec3::from(self.forward)),
+        )
     }
 }
 
@@ -66,7 +70,9 @@ pub enum ClipError {
     #[error("the clip has only {0} frames; a reference clip needs at least one full gait cycle")]
     TooShort(usize),
     /// No periodic limb motion.
-    #[error("no periodic limb motion found in the clip; puppetry needs a cyclic locomotion clip (walk, trot, run, hop)")]
+    #[error(
+        "no periodic limb motion found in the clip; puppetry needs a cyclic locomotion clip (walk, trot, run, hop)"
+    )]
     NotPeriodic,
 }
 
@@ -79,7 +85,12 @@ pub fn clip_loops(clip: &Clip) -> bool {
     }
     let change = |a: usize, b: usize| -> f64 {
         let (fa, fb) = (&clip.frames[a], &clip.frames[b]);
-        let rot: f64 = fa.rotations.iter().zip(&fb.rotations).map(|(p, q)| p.conjugate().mul(*q).angle()).sum();
+        let rot: f64 = fa
+            .rotations
+            .iter()
+            .zip(&fb.rotations)
+            .map(|(p, q)| p.conjugate().mul(*q).angle())
+            .sum();
         let up = (fa.translations[0][1] - fb.translations[0][1]).abs();
         rot + up * 0.05
     };
@@ -128,7 +139,9 @@ pub fn analyse_clip(clip: &Clip, settings: &PeriodSettings) -> Result<ClipAnalys
     let effectors: Vec<EffectorTrack> = leaves
         .iter()
         .map(|&j| {
-            let relative: Vec<Vec3> = (0..n).map(|f| heading.local(global[f][j] - global[f][0])).collect();
+            let relative: Vec<Vec3> = (0..n)
+                .map(|f| heading.local(global[f][j] - global[f][0]))
+                .collect();
             let velocity: Vec<Vec3> = (0..n)
                 .map(|f| {
                     let (a, b) = if loops {
@@ -215,7 +228,11 @@ fn swing_axis(global: &[Vec<Vec3>], leaves: &[usize], dt: f64) -> Vec3 {
         .map(|&j| (j, global.iter().map(|f| f[j].y).sum::<f64>() / n as f64))
         .collect();
     by_height.sort_by(|a, b| a.1.total_cmp(&b.1));
-    let feet: Vec<usize> = by_height.iter().take(by_height.len().div_ceil(3).max(2)).map(|x| x.0).collect();
+    let feet: Vec<usize> = by_height
+        .iter()
+        .take(by_height.len().div_ceil(3).max(2))
+        .map(|x| x.0)
+        .collect();
     // 2x2 covariance of horizontal positions relative to the root.
     let (mut sxx, mut sxz, mut szz) = (0.0, 0.0, 0.0);
     for &j in &feet {
@@ -243,7 +260,11 @@ fn swing_axis(global: &[Vec<Vec3>], leaves: &[usize], dt: f64) -> Vec3 {
         }
     }
     speeds.sort_by(|a, b| b.0.total_cmp(&a.0));
-    let along: f64 = speeds.iter().take(speeds.len() * 3 / 10 + 1).map(|s| s.1).sum();
+    let along: f64 = speeds
+        .iter()
+        .take(speeds.len() * 3 / 10 + 1)
+        .map(|s| s.1)
+        .sum();
     if along < 0.0 {
         axis = axis * -1.0;
     }
@@ -256,7 +277,10 @@ fn swing_axis(global: &[Vec<Vec3>], leaves: &[usize], dt: f64) -> Vec3 {
 
 /// The clip times (seconds) of the tips and pits of a reference signal sampled at the clip's frames.
 pub fn clip_events(signal: &[f64], dt: f64) -> Vec<(f64, crate::signal::Extremum)> {
-    tips_and_pits(signal).into_iter().map(|(i, e)| (i as f64 * dt, e)).collect()
+    tips_and_pits(signal)
+        .into_iter()
+        .map(|(i, e)| (i as f64 * dt, e))
+        .collect()
 }
 
 /// The documented finger model: bend (0 straight .. 1 fully bent) to fingertip position relative to the
@@ -296,7 +320,9 @@ mod tests {
 
     #[test]
     fn analyses_the_cmu_walk() {
-        let Some(p) = crate::testdata::mocap("02_01.bvh") else { return };
+        let Some(p) = crate::testdata::mocap("02_01.bvh") else {
+            return;
+        };
         let clip = crate::bvh::load_bvh(&p, Default::default()).unwrap();
         let a = analyse_clip(&clip, &PeriodSettings::default()).unwrap();
         assert!(!a.loops);
@@ -310,11 +336,20 @@ mod tests {
 
     #[test]
     fn analyses_the_fox_walk_loop() {
-        let Some(p) = crate::testdata::mocap("Fox.glb") else { return };
-        let clip = crate::gltf_import::load_gltf_clip(&p, &crate::ClipSelector::parse("Walk"), 60.0).unwrap();
+        let Some(p) = crate::testdata::mocap("Fox.glb") else {
+            return;
+        };
+        let clip =
+            crate::gltf_import::load_gltf_clip(&p, &crate::ClipSelector::parse("Walk"), 60.0)
+                .unwrap();
         let a = analyse_clip(&clip, &PeriodSettings::default()).unwrap();
         assert!(a.loops);
-        assert!((a.period - clip.duration()).abs() < 0.02, "{} vs {}", a.period, clip.duration());
+        assert!(
+            (a.period - clip.duration()).abs() < 0.02,
+            "{} vs {}",
+            a.period,
+            clip.duration()
+        );
         assert!(!a.stride_measured && a.stride_length > 0.0);
     }
 }

@@ -24,9 +24,16 @@ impl DofKind {
     /// A readable name, e.g. `LeftLeg.rx`.
     pub fn name(&self, skeleton: &Skeleton) -> String {
         match self {
-            DofKind::RootHeight => format!("{}.height", skeleton.joints.first().map_or("root", |j| j.name.as_str())),
+            DofKind::RootHeight => format!(
+                "{}.height",
+                skeleton.joints.first().map_or("root", |j| j.name.as_str())
+            ),
             DofKind::Rotation { joint, axis } => {
-                format!("{}.r{}", skeleton.joints[*joint].name, ["x", "y", "z"][*axis])
+                format!(
+                    "{}.r{}",
+                    skeleton.joints[*joint].name,
+                    ["x", "y", "z"][*axis]
+                )
             }
         }
     }
@@ -61,7 +68,9 @@ impl DofBasis {
                 dofs.push(DofKind::Rotation { joint, axis });
             }
         }
-        let mean_rotations = (0..n).map(|j| mean_rotation(clip.frames.iter().map(|f| f.rotations[j]))).collect();
+        let mean_rotations = (0..n)
+            .map(|j| mean_rotation(clip.frames.iter().map(|f| f.rotations[j])))
+            .collect();
         let count = clip.frames.len().max(1) as f64;
         let mean_translations = (0..n)
             .map(|j| {
@@ -87,7 +96,10 @@ impl DofBasis {
             out[k] = match d {
                 DofKind::RootHeight => pose.translations[0][1],
                 DofKind::Rotation { joint, axis } => {
-                    let v = self.mean_rotations[*joint].conjugate().mul(pose.rotations[*joint]).to_rotation_vector();
+                    let v = self.mean_rotations[*joint]
+                        .conjugate()
+                        .mul(pose.rotations[*joint])
+                        .to_rotation_vector();
                     [v.x, v.y, v.z][*axis]
                 }
             };
@@ -104,7 +116,8 @@ impl DofBasis {
             // Keep rotation vectors continuous across the +-pi boundary.
             if let Some(p) = &prev {
                 for k in 0..v.len() {
-                    if matches!(self.dofs[k], DofKind::Rotation { .. }) && (v[k] - p[k]).abs() > 3.0 {
+                    if matches!(self.dofs[k], DofKind::Rotation { .. }) && (v[k] - p[k]).abs() > 3.0
+                    {
                         v[k] = p[k];
                     }
                 }
@@ -132,8 +145,8 @@ impl DofBasis {
                     j = *joint;
                     rv[*axis] = values[k];
                     if *axis == 2 {
-                        out.rotations[j] =
-                            self.mean_rotations[j].mul(Quat::from_rotation_vector(Vec3::new(rv[0], rv[1], rv[2])));
+                        out.rotations[j] = self.mean_rotations[j]
+                            .mul(Quat::from_rotation_vector(Vec3::new(rv[0], rv[1], rv[2])));
                     }
                 }
             }

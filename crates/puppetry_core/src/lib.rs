@@ -8,8 +8,8 @@ pub mod dofs;
 pub mod gltf_import;
 pub mod math;
 pub mod signal;
-pub mod spline;
 pub mod skeleton;
+pub mod spline;
 #[doc(hidden)]
 pub mod testdata;
 

@@ -86,15 +86,27 @@ pub fn std_dev(x: &[f64]) -> f64 {
 /// The period of `x` sampled every `dt` seconds: the *shortest* lag at which R(k) is a local maximum of at
 /// least `settings.threshold`. `None` for a flat or aperiodic signal. With `circular`, the signal is a loop
 /// and a signal with no shorter period has the loop's length as its period.
-pub fn find_period(x: &[f64], dt: f64, settings: &PeriodSettings, circular: bool) -> Option<Period> {
+pub fn find_period(
+    x: &[f64],
+    dt: f64,
+    settings: &PeriodSettings,
+    circular: bool,
+) -> Option<Period> {
     let n = x.len();
     if n < 6 || std_dev(x) < 1e-9 {
         return None;
     }
     let min_lag = ((settings.min_period / dt).floor() as usize).max(2);
-    let max_lag = if circular { n - 1 } else { ((n as f64) * settings.max_lag_fraction) as usize };
+    let max_lag = if circular {
+        n - 1
+    } else {
+        ((n as f64) * settings.max_lag_fraction) as usize
+    };
     if min_lag + 2 > max_lag {
-        return circular.then_some(Period { samples: n as f64, r: 1.0 });
+        return circular.then_some(Period {
+            samples: n as f64,
+            r: 1.0,
+        });
     }
     let r = |k: usize| {
         if circular {
@@ -103,10 +115,16 @@ pub fn find_period(x: &[f64], dt: f64, settings: &PeriodSettings, circular: bool
             autocorrelation(x, k)
         }
     };
-    let values: Vec<f64> = (0..=max_lag + 1).map(|k| r(k).unwrap_or(f64::NAN)).collect();
+    let values: Vec<f64> = (0..=max_lag + 1)
+        .map(|k| r(k).unwrap_or(f64::NAN))
+        .collect();
     // Only look past the first dip: right after lag 0 the correlation is high for any smooth signal.
     let mut k = 1;
-    while k < max_lag && values[k].is_finite() && values[k] >= values[k - 1].min(settings.threshold) && values[k] > 0.0 {
+    while k < max_lag
+        && values[k].is_finite()
+        && values[k] >= values[k - 1].min(settings.threshold)
+        && values[k] > 0.0
+    {
         k += 1;
         if values[k] < values[k - 1] && values[k] < settings.threshold {
             break;
@@ -120,14 +138,21 @@ pub fn find_period(x: &[f64], dt: f64, settings: &PeriodSettings, circular: bool
         }
         if b >= settings.threshold && b >= a && b >= c {
             let denom = a - 2.0 * b + c;
-            let shift = if denom.abs() > 1e-12 { (0.5 * (a - c) / denom).clamp(-0.5, 0.5) } else { 0.0 };
+            let shift = if denom.abs() > 1e-12 {
+                (0.5 * (a - c) / denom).clamp(-0.5, 0.5)
+            } else {
+                0.0
+            };
             return Some(Period {
                 samples: k as f64 + shift,
                 r: b,
             });
         }
     }
-    circular.then_some(Period { samples: n as f64, r: 1.0 })
+    circular.then_some(Period {
+        samples: n as f64,
+        r: 1.0,
+    })
 }
 
 /// A maximum (tip) or minimum (pit) of a cycle.
@@ -222,7 +247,11 @@ mod tests {
     use std::f64::consts::TAU;
 
     fn wave(n: usize, period: f64, harmonic: f64) -> Vec<f64> {
-        (0..n).map(|i| (TAU * i as f64 / period).sin() + harmonic * (2.0 * TAU * i as f64 / period).sin()).collect()
+        (0..n)
+            .map(|i| {
+                (TAU * i as f64 / period).sin() + harmonic * (2.0 * TAU * i as f64 / period).sin()
+            })
+            .collect()
     }
 
     #[test]
@@ -267,6 +296,9 @@ mod tests {
             assert_ne!(w[0].1, w[1].1);
         }
         let first_tip = e.iter().find(|(_, k)| *k == Extremum::Tip).unwrap().0;
-        assert!((first_tip as i64 - 12).abs() <= 1 || (first_tip as i64 - 62).abs() <= 1, "{first_tip}");
+        assert!(
+            (first_tip as i64 - 12).abs() <= 1 || (first_tip as i64 - 62).abs() <= 1,
+            "{first_tip}"
+        );
     }
 }

@@ -87,7 +87,13 @@ impl BSpline1 {
     /// Least-squares fit of `control_points` control points to samples `(x, y)` over `[lo, hi]`, with a
     /// second-difference penalty `smoothing` that keeps sparse regions well-behaved. Samples outside the domain
     /// are clamped onto its ends. Returns `None` for an empty or degenerate domain.
-    pub fn fit(samples: &[(f64, f64)], lo: f64, hi: f64, control_points: usize, smoothing: f64) -> Option<BSpline1> {
+    pub fn fit(
+        samples: &[(f64, f64)],
+        lo: f64,
+        hi: f64,
+        control_points: usize,
+        smoothing: f64,
+    ) -> Option<BSpline1> {
         let m = control_points.max(4);
         if !(hi > lo) || samples.is_empty() {
             return None;
@@ -152,7 +158,8 @@ impl BSpline1 {
 /// partial pivoting.
 fn solve(a: &mut [f64], b: &mut [f64], n: usize) -> Option<Vec<f64>> {
     for col in 0..n {
-        let pivot = (col..n).max_by(|&i, &j| a[i * n + col].abs().total_cmp(&a[j * n + col].abs()))?;
+        let pivot =
+            (col..n).max_by(|&i, &j| a[i * n + col].abs().total_cmp(&a[j * n + col].abs()))?;
         if a[pivot * n + col].abs() < 1e-300 {
             return None;
         }
@@ -197,12 +204,18 @@ mod tests {
         for &(x, y) in samples.iter().step_by(20) {
             assert!((s.eval(x) - y).abs() < 0.02, "{x}: {} vs {y}", s.eval(x));
         }
-        assert!((s.slope(0.0) - 2.0 * std::f64::consts::PI).abs() < 0.6, "{}", s.slope(0.0));
+        assert!(
+            (s.slope(0.0) - 2.0 * std::f64::consts::PI).abs() < 0.6,
+            "{}",
+            s.slope(0.0)
+        );
     }
 
     #[test]
     fn extrapolates_along_the_tangent_with_a_limit() {
-        let samples: Vec<(f64, f64)> = (0..50).map(|i| (i as f64 / 49.0, 3.0 * i as f64 / 49.0 + 1.0)).collect();
+        let samples: Vec<(f64, f64)> = (0..50)
+            .map(|i| (i as f64 / 49.0, 3.0 * i as f64 / 49.0 + 1.0))
+            .collect();
         let s = BSpline1::fit(&samples, 0.0, 1.0, 6, 1e-6).unwrap();
         assert!((s.eval_extrapolated(1.1, 0.15) - 4.3).abs() < 1e-3);
         assert!((s.eval_extrapolated(1.3, 0.15) - 4.45).abs() < 1e-3);
@@ -211,7 +224,9 @@ mod tests {
 
     #[test]
     fn pinned_ends_meet() {
-        let samples: Vec<(f64, f64)> = (0..50).map(|i| (i as f64 / 49.0, (i as f64 / 49.0).powi(2))).collect();
+        let samples: Vec<(f64, f64)> = (0..50)
+            .map(|i| (i as f64 / 49.0, (i as f64 / 49.0).powi(2)))
+            .collect();
         let mut s = BSpline1::fit(&samples, 0.0, 1.0, 8, 1e-4).unwrap();
         s.pin_ends(0.5, -1.0);
         assert!((s.eval(0.0) - 0.5).abs() < 1e-9);
