@@ -61,6 +61,8 @@ pub struct ClipAnalysis {
     pub stride_measured: bool,
     /// Each coordinate's period in seconds, if any.
     pub dof_periods: Vec<Option<f64>>,
+    /// The clip's seconds per frame.
+    pub frame_time: f64,
 }
 
 /// Why a clip cannot be used as a reference.
@@ -216,6 +218,7 @@ pub fn analyse_clip(clip: &Clip, settings: &PeriodSettings) -> Result<ClipAnalys
         stride_length,
         stride_measured,
         dof_periods,
+        frame_time: dt,
     })
 }
 
@@ -289,6 +292,10 @@ pub fn clip_events(signal: &[f64], dt: f64) -> Vec<(f64, crate::signal::Extremum
 /// Three phalanges of 45, 25 and 20 mm; a straight finger points down and 20 degrees forward; a bend of 1 flexes
 /// the knuckle (MCP) 50, the middle joint (PIP) 60 and the end joint (DIP) 30 degrees, all proportionally
 /// (the P5 has one sensor per finger). Bending moves the tip backward (monotonically over 0..1) and up.
+///
+/// For matching, only the forward component of the fingertip velocity is used: a bend sensor sees flexion
+/// but not the lift of the fingertip that finger walking adds during the swing, so the model's vertical
+/// motion (up while bending) would oppose a real foot's (up while swinging forward).
 pub fn fingertip(bend: f64) -> Vec3 {
     const LENGTHS: [f64; 3] = [0.045, 0.025, 0.020];
     const FLEX: [f64; 3] = [50.0, 60.0, 30.0];

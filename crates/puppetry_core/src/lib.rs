@@ -6,7 +6,9 @@ pub mod analysis;
 pub mod bvh;
 pub mod dofs;
 pub mod gltf_import;
+pub mod looping;
 pub mod math;
+pub mod mimic;
 pub mod signal;
 pub mod skeleton;
 pub mod spline;
@@ -17,3 +19,10 @@ pub use bvh::{BvhError, BvhOptions, load_bvh, parse_bvh, write_bvh};
 pub use gltf_import::{ClipSelector, GltfError, load_gltf_clip};
 pub use math::{Axis, Quat, Vec3};
 pub use skeleton::{Channel, Clip, Joint, Pose, Skeleton};
+pub mod calibration;
+pub mod controller;
+
+pub use calibration::{
+    Calibration, CalibrationError, CalibrationOptions, Category, DriverSignal, calibrate,
+};
+pub use controller::{ControlOutput, Controller};

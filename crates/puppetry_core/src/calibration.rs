@@ -1,0 +1,1094 @@
+//! The calibration stage (the paper's section 4): from a reference clip and a glove recording of the user
+//! mimicking it, find the periods, classify every generalized coordinate (full cycle, half cycle,
+//! exceptional), match end effectors to fingers by velocity direction, synchronize by tips and pits, measure
+//! phase shifts, and fit the increasing and decreasing mapping functions.
+
+use crate::analysis::{ClipAnalysis, ClipError, HeadingFrame, analyse_clip, fingertip};
+use crate::dofs::{DofBasis, DofKind};
+use crate::math::Vec3;
+use crate::signal::{
+    Extremum, PeriodSettings, correlation, find_period, sample_circular, sample_linear, std_dev,
+    tips_and_pits,
+};
+use crate::skeleton::{Clip, Skeleton};
+use crate::spline::BSpline1;
+use glove_device::{Finger, GloveSample, Recording};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// Version of the calibration file format.
+pub const CALIBRATION_VERSION: u32 = 1;
+
+/// The signal that drives a group of joints.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum DriverSignal {
+    /// One finger's normalized bend.
+    Finger(Finger),
+    /// The difference of two fingers' bends (first minus second): drives joints shared by both limbs.
+    Difference(Finger, Finger),
+    /// The wrist's height, metres (the hop mimic).
+    WristHeight,
+}
+
+impl DriverSignal {
+    /// The signal's value in a sample; the wrist height falls back to `last` when the wrist is not tracked.
+    pub fn value(&self, s: &GloveSample, last: f64) -> f64 {
+        match self {
+            DriverSignal::Finger(f) => f64::from(s.bend(*f)),
+            DriverSignal::Difference(a, b) => f64::from(s.bend(*a)) - f64::from(s.bend(*b)),
+            DriverSignal::WristHeight => s.wrist.map_or(last, |w| f64::from(w.position[1])),
+        }
+    }
+
+    /// A readable name.
+    pub fn describe(&self) -> String {
+        match self {
+            DriverSignal::Finger(f) => format!("{f} finger"),
+            DriverSignal::Difference(a, b) => format!("{a} - {b} difference"),
+            DriverSignal::WristHeight => "wrist height".into(),
+        }
+    }
+}
+
+/// A driver as calibrated.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DriverCal {
+    /// The signal.
+    pub signal: DriverSignal,
+    /// Mean value at the pits (the mapping domain's start).
+    pub lo: f64,
+    /// Mean value at the tips (the domain's end).
+    pub hi: f64,
+    /// Period during calibration, C0, seconds.
+    pub period: f64,
+}
+
+/// A driver, possibly delayed: joints whose chain lags its finger in the clip (a trotting dog's diagonal legs)
+/// read the finger value from `delay * C1 / C0` seconds ago.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ChannelCal {
+    /// Index into [`Calibration::drivers`].
+    pub driver: usize,
+    /// Phase shift D0 during calibration, seconds (0 for none).
+    pub delay: f64,
+}
+
+/// How a generalized coordinate follows the fingers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Category {
+    /// Same period as the finger.
+    Full,
+    /// Half the finger's period (a whole cycle within each finger phase).
+    Half,
+    /// Held at its rest value.
+    Exceptional,
+}
+
+/// One generalized coordinate as calibrated.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DofCal {
+    /// Which coordinate.
+    pub kind: DofKind,
+    /// Its category.
+    pub category: Category,
+    /// Its period in the clip, seconds.
+    pub period: Option<f64>,
+    /// Index into [`Calibration::channels`], for driven coordinates.
+    pub channel: Option<usize>,
+    /// Rest value (the clip's mean).
+    pub rest: f64,
+    /// Mapping while the driver increases.
+    pub inc: Option<BSpline1>,
+    /// Mapping while the driver decreases.
+    pub dec: Option<BSpline1>,
+    /// The clip's range of this coordinate.
+    pub clip_range: (f64, f64),
+    /// Joint limits: the output holds when the mapping would cross them.
+    pub limits: (f64, f64),
+}
+
+/// Which finger drives an end effector.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EffectorMatch {
+    /// The end effector's joint.
+    pub joint: usize,
+    /// Its name.
+    pub name: String,
+    /// Index into [`Calibration::drivers`].
+    pub driver: usize,
+    /// Mean cosine between its velocity and the finger's (1: same direction).
+    pub score: f64,
+    /// Its phase shift behind the finger's primary limb, seconds.
+    pub delay: f64,
+}
+
+/// Settings of the control stage, stored with the calibration.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ControlSettings {
+    /// Extrapolation beyond the calibrated finger range, as a fraction of the range (the paper's best: 0.15).
+    pub extrapolation: f64,
+    /// Direction hysteresis, as a fraction of the driver's range.
+    pub hysteresis: f64,
+    /// The fingers count as stopped after this many calibration periods without a cycle.
+    pub stop_after_cycles: f64,
+    /// Time constant of settling into (and out of) the rest pose, seconds.
+    pub rest_time_constant: f64,
+    /// Turn rate per degree of wrist yaw away from the calibration's mean yaw, degrees per second.
+    pub turn_gain: f64,
+    /// Wrist yaw dead zone, degrees.
+    pub yaw_deadzone: f64,
+    /// Wrist rise above its calibration height that starts a hop, metres.
+    pub hop_threshold: f64,
+}
+
+impl Default for ControlSettings {
+    fn default() -> Self {
+        ControlSettings {
+            extrapolation: 0.15,
+            hysteresis: 0.06,
+            stop_after_cycles: 1.5,
+            rest_time_constant: 0.25,
+            turn_gain: 2.0,
+            yaw_deadzone: 5.0,
+            hop_threshold: 0.04,
+        }
+    }
+}
+
+/// How well the mapping reproduces the clip on the calibration recording.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Quality {
+    /// RMS joint-angle error over the driven rotation coordinates, degrees.
+    pub rms_degrees: f64,
+    /// The worst coordinate and its RMS error, degrees.
+    pub worst: Option<(String, f64)>,
+    /// Relative error of the controller's root speed against the clip's.
+    pub speed_error: f64,
+    /// RMS error of each driven rotation coordinate, degrees, worst first.
+    pub per_dof: Vec<(String, f64)>,
+    /// Samples compared.
+    pub samples: usize,
+}
+
+/// Everything the controller needs, for one character and one clip; saved as RON.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Calibration {
+    /// File format version.
+    pub version: u32,
+    /// The clip's name.
+    pub clip_name: String,
+    /// The clip's skeleton.
+    pub skeleton: Skeleton,
+    /// The generalized coordinates' basis (mean rotations and translations).
+    pub basis: DofBasis,
+    /// The clip's gait period, seconds.
+    pub clip_period: f64,
+    /// Whether the clip loops seamlessly.
+    pub clip_loops: bool,
+    /// Root travel per gait cycle, clip units.
+    pub stride_length: f64,
+    /// Whether the stride was measured from the clip's root travel (else estimated from the feet).
+    pub stride_measured: bool,
+    /// The clip's heading frame.
+    pub heading: HeadingFrame,
+    /// The driving signals.
+    pub drivers: Vec<DriverCal>,
+    /// Driver channels (drivers with their phase shifts).
+    pub channels: Vec<ChannelCal>,
+    /// Every generalized coordinate.
+    pub dofs: Vec<DofCal>,
+    /// End effector matching.
+    pub effectors: Vec<EffectorMatch>,
+    /// The user's lag behind the clip on screen, seconds.
+    pub user_lag: f64,
+    /// Mean wrist yaw during calibration, degrees (straight ahead).
+    pub wrist_yaw: f64,
+    /// Mean wrist height during calibration, metres.
+    pub wrist_height: f64,
+    /// Control-stage settings.
+    pub settings: ControlSettings,
+    /// How well it reproduces the clip.
+    pub quality: Quality,
+    /// Things the user should know (e.g. the clip does not loop cleanly).
+    pub warnings: Vec<String>,
+}
+
+/// Why calibration failed, in words for the user.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum CalibrationError {
+    /// The reference clip is unusable.
+    #[error(transparent)]
+    Clip(#[from] ClipError),
+    /// The recording is too short.
+    #[error(
+        "the recording is only {seconds:.1} s long; mimic the clip for at least {needed:.1} s (a few cycles)"
+    )]
+    TooShort {
+        /// Its length.
+        seconds: f64,
+        /// What is needed.
+        needed: f64,
+    },
+    /// Nothing moved.
+    #[error(
+        "the glove barely moved during calibration (largest finger swing {finger_range:.0} of 63, wrist {wrist_mm:.0} mm); \
+         mimic the character's walk: move the index and middle fingers back and forth like its legs"
+    )]
+    FlatSignal {
+        /// Largest raw finger range.
+        finger_range: f64,
+        /// Wrist height range, mm.
+        wrist_mm: f64,
+    },
+    /// Only one finger moved.
+    #[error(
+        "only the {0} finger moved rhythmically; walk two fingers alternately (index and middle), one per leg, \
+         following the character on screen"
+    )]
+    OneFingerOnly(Finger),
+    /// Fingers moved, but with no rhythm.
+    #[error(
+        "the fingers moved, but with no regular rhythm; follow the character's steps on screen, one finger step per \
+         leg step, for several cycles"
+    )]
+    NoPeriod,
+    /// The rhythm does not match the clip.
+    #[error(
+        "your fingers moved with a period of {finger:.2} s, but the clip's gait cycle is {clip:.2} s; follow the \
+         character on screen: one full back-and-forth of each finger per cycle of its legs"
+    )]
+    PeriodMismatch {
+        /// The fingers' period.
+        finger: f64,
+        /// The clip's.
+        clip: f64,
+    },
+    /// Not enough cycles.
+    #[error(
+        "the recording holds only {cycles:.1} cycles of mimicry; record at least 2 (5 or more is better)"
+    )]
+    TooFewCycles {
+        /// Cycles found.
+        cycles: f64,
+    },
+    /// A finger matched no limb.
+    #[error(
+        "the {0} finger's motion matched none of the character's limbs; move the fingers like the legs: extend a finger \
+         as its leg swings forward"
+    )]
+    UnmatchedFinger(Finger),
+    /// Synchronization failed.
+    #[error(
+        "could not line up the finger cycles with the clip's cycles; mimic more steadily and try again"
+    )]
+    NoSync,
+}
+
+/// Calibration options.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CalibrationOptions {
+    /// Period detection.
+    pub periods: PeriodSettings,
+    /// Control settings to store.
+    pub control: ControlSettings,
+    /// Tolerance on the period ratios for classification and for the finger-vs-clip check.
+    pub period_tolerance: f64,
+}
+
+impl Default for CalibrationOptions {
+    fn default() -> Self {
+        CalibrationOptions {
+            periods: PeriodSettings::default(),
+            control: ControlSettings::default(),
+            period_tolerance: 0.15,
+        }
+    }
+}
+
+/// The recording resampled on a uniform grid.
+struct Uniform {
+    dt: f64,
+    times: Vec<f64>,
+    bends: [Vec<f64>; 5],
+    wrist_y: Vec<f64>,
+    yaw: Vec<f64>,
+}
+
+fn resample(rec: &Recording) -> Uniform {
+    let s = &rec.samples;
+    let dt = rec.mean_interval().max(1e-4);
+    let n = ((rec.duration() / dt).floor() as usize + 1).max(1);
+    let t0 = s.first().map_or(0.0, |x| x.time);
+    let mut out = Uniform {
+        dt,
+        times: Vec::with_capacity(n),
+        bends: Default::default(),
+        wrist_y: Vec::with_capacity(n),
+        yaw: Vec::with_capacity(n),
+    };
+    let mut j = 0;
+    let (mut wy, mut yaw) = (0.0, 0.0);
+    for i in 0..n {
+        let t = t0 + i as f64 * dt;
+        while j + 1 < s.len() && s[j + 1].time <= t {
+            j += 1;
+        }
+        let a = &s[j];
+        let b = &s[(j + 1).min(s.len() - 1)];
+        let u = if b.time > a.time {
+            ((t - a.time) / (b.time - a.time)).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        for f in 0..5 {
+            out.bends[f]
+                .push(f64::from(a.bends[f]) + (f64::from(b.bends[f]) - f64::from(a.bends[f])) * u);
+        }
+        if let (Some(wa), Some(wb)) = (a.wrist, b.wrist) {
+            wy = f64::from(wa.position[1]) + f64::from(wb.position[1] - wa.position[1]) * u;
+            if let (Some(oa), Some(ob)) = (wa.orientation, wb.orientation) {
+                yaw = f64::from(oa.yaw) + f64::from(ob.yaw - oa.yaw) * u;
+            }
+        }
+        out.wrist_y.push(wy);
+        out.yaw.push(yaw);
+        out.times.push(t);
+    }
+    out
+}
+
+/// A piecewise-linear map from recording time to unwrapped clip time, between matched tips and pits.
+#[derive(Clone, Debug)]
+pub(crate) struct Warp {
+    /// (recording time, unwrapped clip time, segment valid, segment rising) per event.
+    events: Vec<(f64, f64, bool, bool)>,
+}
+
+impl Warp {
+    fn segment(&self, t: f64) -> Option<usize> {
+        if self.events.len() < 2 || t < self.events[0].0 || t > self.events[self.events.len() - 1].0
+        {
+            return None;
+        }
+        let k = self
+            .events
+            .partition_point(|e| e.0 <= t)
+            .saturating_sub(1)
+            .min(self.events.len() - 2);
+        Some(k)
+    }
+
+    /// Unwrapped clip time at recording time `t`, and whether the finger is rising there.
+    pub(crate) fn at(&self, t: f64) -> Option<(f64, bool)> {
+        let k = self.segment(t)?;
+        let (a, b) = (self.events[k], self.events[k + 1]);
+        if !a.2 {
+            return None;
+        }
+        let u = (t - a.0) / (b.0 - a.0).max(1e-9);
+        Some((a.1 + (b.1 - a.1) * u, a.3))
+    }
+
+    /// Recording time at unwrapped clip time `c`.
+    fn inverse(&self, c: f64) -> Option<f64> {
+        if self.events.len() < 2 {
+            return None;
+        }
+        let k = self.events.partition_point(|e| e.1 <= c).checked_sub(1)?;
+        if k >= self.events.len() - 1 {
+            return None;
+        }
+        let (a, b) = (self.events[k], self.events[k + 1]);
+        if !a.2 {
+            return None;
+        }
+        let u = (c - a.1) / (b.1 - a.1).max(1e-9);
+        Some(a.0 + (b.0 - a.0) * u)
+    }
+}
+
+/// The clip-side reference of each driver, and the clip's tips and pits of it.
+fn clip_reference(
+    analysis: &ClipAnalysis,
+    primary: &[Option<usize>],
+    signal: &DriverSignal,
+    fingers: &[Finger],
+) -> Vec<f64> {
+    let fwd = |e: usize| -> Vec<f64> {
+        analysis.effectors[e]
+            .relative
+            .iter()
+            .map(|p| -p.z)
+            .collect()
+    };
+    let idx = |f: &Finger| fingers.iter().position(|x| x == f).and_then(|i| primary[i]);
+    match signal {
+        DriverSignal::Finger(f) => idx(f).map(fwd).unwrap_or_default(),
+        DriverSignal::Difference(a, b) => match (idx(a), idx(b)) {
+            (Some(ea), Some(eb)) => fwd(ea).iter().zip(fwd(eb)).map(|(x, y)| x - y).collect(),
+            _ => Vec::new(),
+        },
+        DriverSignal::WristHeight => analysis.curves[0].clone(),
+    }
+}
+
+/// Events (clip time, kind) of a clip signal; for looping clips, computed across the loop seam.
+fn clip_extrema(signal: &[f64], dt: f64, loops: bool) -> Vec<(f64, Extremum)> {
+    let n = signal.len();
+    if !loops {
+        return tips_and_pits(signal)
+            .into_iter()
+            .map(|(i, e)| (i as f64 * dt, e))
+            .collect();
+    }
+    let doubled: Vec<f64> = signal
+        .iter()
+        .chain(signal.iter())
+        .chain(signal.iter())
+        .copied()
+        .collect();
+    tips_and_pits(&doubled)
+        .into_iter()
+        .filter(|(i, _)| *i >= n && *i < 2 * n)
+        .map(|(i, e)| ((i - n) as f64 * dt, e))
+        .collect()
+}
+
+fn build_warp(
+    x: &[f64],
+    times: &[f64],
+    clip_events: &[(f64, Extremum)],
+    duration: f64,
+    period: f64,
+    lag: f64,
+    loops: bool,
+) -> Warp {
+    let events = tips_and_pits(x);
+    let mut out: Vec<(f64, f64, bool, bool)> = Vec::new();
+    let mut prev_m: Option<f64> = None;
+    let mut u = 0.0;
+    for (i, kind) in events {
+        let t = times[i];
+        let shown = (t - lag).rem_euclid(duration);
+        let best = clip_events
+            .iter()
+            .filter(|(_, k)| *k == kind)
+            .map(|(c, _)| {
+                let d = if loops {
+                    let d = (c - shown).rem_euclid(duration);
+                    d.min(duration - d)
+                } else {
+                    (c - shown).abs()
+                };
+                (*c, d)
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        let Some((m, _)) = best else { continue };
+        let mut valid = true;
+        if let Some(p) = prev_m {
+            let step = if loops {
+                (m - p).rem_euclid(duration)
+            } else {
+                m - p
+            };
+            // A half cycle should advance the clip by about half a period.
+            if !(step > 0.15 * period && step < 0.85 * period) {
+                valid = false;
+                u += if loops {
+                    step
+                } else {
+                    (m - p).rem_euclid(duration)
+                };
+                if let Some(last) = out.last_mut() {
+                    last.2 = false;
+                }
+            } else {
+                u += step;
+            }
+        } else {
+            u = m;
+        }
+        let rising = kind == Extremum::Pit;
+        out.push((t, u, valid, rising));
+        prev_m = Some(m);
+    }
+    Warp { events: out }
+}
+
+fn clip_value(curve: &[f64], clip_time_unwrapped: f64, dt: f64, loops: bool) -> f64 {
+    let duration = curve.len() as f64 * dt;
+    let c = clip_time_unwrapped.rem_euclid(duration) / dt;
+    if loops {
+        sample_circular(curve, c)
+    } else {
+        sample_linear(curve, c)
+    }
+}
+
+/// Calibrate: match the recording's mimicry to the clip.
+///
+/// # Errors
+/// A [`CalibrationError`] saying what was wrong with the mimicry and what to do.
+pub fn calibrate(
+    clip: &Clip,
+    recording: &Recording,
+    options: &CalibrationOptions,
+) -> Result<Calibration, CalibrationError> {
+    let analysis = analyse_clip(clip, &options.periods)?;
+    let period = analysis.period;
+    let mut warnings = Vec::new();
+    if !analysis.loops {
+        warnings.push(format!(
+            "the clip {:?} does not loop cleanly (its last frame does not flow into its first); users mimic the jump at \
+             the seam. Cut it into a loop first: `puppetry loop`",
+            clip.name
+        ));
+    }
+    let needed = 2.0 * period;
+    if recording.duration() < needed {
+        return Err(CalibrationError::TooShort {
+            seconds: recording.duration(),
+            needed,
+        });
+    }
+    let u = resample(recording);
+    let dt = u.dt;
+
+    // Which signals move, and with what period.
+    let ranges: Vec<f64> = u
+        .bends
+        .iter()
+        .map(|b| {
+            let mut s = b.clone();
+            s.sort_by(f64::total_cmp);
+            s[s.len() * 97 / 100] - s[s.len() * 3 / 100]
+        })
+        .collect();
+    let wrist_range = {
+        let mut s = u.wrist_y.clone();
+        s.sort_by(f64::total_cmp);
+        s[s.len() * 97 / 100] - s[s.len() * 3 / 100]
+    };
+    let moving: Vec<Finger> = Finger::ALL
+        .into_iter()
+        .filter(|f| ranges[f.index()] >= 4.0 / 63.0)
+        .collect();
+    let wrist_moves = wrist_range >= 0.01;
+    if moving.is_empty() && !wrist_moves {
+        return Err(CalibrationError::FlatSignal {
+            finger_range: ranges.iter().cloned().fold(0.0, f64::max) * 63.0,
+            wrist_mm: wrist_range * 1000.0,
+        });
+    }
+    let mut periodic: Vec<(Finger, f64, f64)> = moving
+        .iter()
+        .filter_map(|f| {
+            let x = &u.bends[f.index()];
+            find_period(x, dt, &options.periods, false).map(|p| (*f, p.samples * dt, std_dev(x)))
+        })
+        .collect();
+    periodic.sort_by(|a, b| b.2.total_cmp(&a.2));
+    let wrist_period = if wrist_moves {
+        find_period(&u.wrist_y, dt, &options.periods, false).map(|p| p.samples * dt)
+    } else {
+        None
+    };
+    let hop = periodic.len() < 2 && wrist_period.is_some();
+    let (fingers, finger_period): (Vec<Finger>, f64) = if hop {
+        (Vec::new(), wrist_period.unwrap_or(period))
+    } else if periodic.len() >= 2 {
+        let mut two = vec![periodic[0].0, periodic[1].0];
+        two.sort();
+        (two, 0.5 * (periodic[0].1 + periodic[1].1))
+    } else if periodic.len() == 1 {
+        return Err(CalibrationError::OneFingerOnly(periodic[0].0));
+    } else if moving.len() == 1 {
+        return Err(CalibrationError::OneFingerOnly(moving[0]));
+    } else {
+        return Err(CalibrationError::NoPeriod);
+    };
+    let rel = (finger_period - period).abs() / period;
+    if rel > options.period_tolerance {
+        return Err(CalibrationError::PeriodMismatch {
+            finger: finger_period,
+            clip: period,
+        });
+    }
+    let cycles = recording.duration() / finger_period;
+    if cycles < 2.0 {
+        return Err(CalibrationError::TooFewCycles { cycles });
+    }
+
+    // Drivers.
+    let mut drivers: Vec<DriverSignal> = Vec::new();
+    if hop {
+        drivers.push(DriverSignal::WristHeight);
+    } else {
+        drivers.push(DriverSignal::Finger(fingers[0]));
+        drivers.push(DriverSignal::Finger(fingers[1]));
+        drivers.push(DriverSignal::Difference(fingers[0], fingers[1]));
+    }
+    let driver_values: Vec<Vec<f64>> = drivers
+        .iter()
+        .map(|d| match d {
+            DriverSignal::Finger(f) => u.bends[f.index()].clone(),
+            DriverSignal::Difference(a, b) => u.bends[a.index()]
+                .iter()
+                .zip(&u.bends[b.index()])
+                .map(|(x, y)| x - y)
+                .collect(),
+            DriverSignal::WristHeight => u.wrist_y.clone(),
+        })
+        .collect();
+
+    // Topology matching by velocity direction, with a search over the user's lag.
+    let duration = clip.duration();
+    let cdt = clip.frame_time;
+    let effector_velocity = |e: usize, c: f64| -> Vec3 {
+        let v = &analysis.effectors[e].velocity;
+        let f = c.rem_euclid(duration) / cdt;
+        let i = (f.floor() as usize).min(v.len() - 1);
+        let j = if analysis.loops {
+            (i + 1) % v.len()
+        } else {
+            (i + 1).min(v.len() - 1)
+        };
+        let w = f - f.floor();
+        v[i] * (1.0 - w) + v[j] * w
+    };
+    let n_eff = analysis.effectors.len();
+    let finger_vel: Vec<Vec<Vec3>> = if hop {
+        vec![
+            u.wrist_y
+                .windows(3)
+                .map(|w| Vec3::new(0.0, (w[2] - w[0]) / (2.0 * dt), 0.0))
+                .collect(),
+        ]
+    } else {
+        fingers
+            .iter()
+            .map(|f| {
+                u.bends[f.index()]
+                    .windows(3)
+                    .map(|w| {
+                        // Flexion only: the sensor cannot see the fingertip lift that finger walking adds, so
+                        // the model's velocity is taken along the walking direction (see `fingertip`).
+                        let v = (fingertip(w[2]) - fingertip(w[0])) * (1.0 / (2.0 * dt));
+                        Vec3::new(0.0, 0.0, v.z)
+                    })
+                    .collect()
+            })
+            .collect()
+    };
+    let score = |e: usize, j: usize, lag: f64| -> f64 {
+        let (mut sum, mut count) = (0.0, 0.0);
+        for (k, vh) in finger_vel[j].iter().enumerate().step_by(2) {
+            let t = u.times[k + 1];
+            let vc = effector_velocity(e, t - lag);
+            let (a, b) = (vh.length(), vc.length());
+            if a > 1e-6 && b > 1e-9 {
+                sum += vh.dot(vc) / (a * b);
+                count += 1.0;
+            }
+        }
+        if count > 0.0 { sum / count } else { 0.0 }
+    };
+    let lag_steps: Vec<f64> = {
+        let (lo, hi) = (-0.15 * period, 0.35 * period);
+        let step = (period / 60.0).max(dt);
+        let mut v = Vec::new();
+        let mut l = lo;
+        while l <= hi {
+            v.push(l);
+            l += step;
+        }
+        v
+    };
+    let (user_lag, all_scores): (f64, Vec<[f64; 2]>) = if hop {
+        (0.0, vec![[1.0, f64::MIN]; n_eff])
+    } else {
+        // The lag at which each finger best matches some limb (the limbs the user actually mimicked decide the
+        // lag; limbs nobody mimicked, such as a dog's front legs, do not pull it around).
+        let max_speed = analysis
+            .effectors
+            .iter()
+            .map(|e| e.mean_speed)
+            .fold(0.0, f64::max);
+        let mut best = (f64::MIN, 0.0, Vec::new());
+        for &lag in &lag_steps {
+            let scores: Vec<[f64; 2]> = (0..n_eff)
+                .map(|e| [score(e, 0, lag), score(e, 1, lag)])
+                .collect();
+            let total: f64 = (0..2)
+                .map(|j| {
+                    (0..n_eff)
+                        .filter(|&e| analysis.effectors[e].mean_speed > 0.3 * max_speed)
+                        .map(|e| scores[e][j])
+                        .fold(f64::MIN, f64::max)
+                })
+                .sum();
+            if total > best.0 {
+                best = (total, lag, scores);
+            }
+        }
+        (best.1, best.2)
+    };
+    let mut assignment: Vec<(usize, f64)> = all_scores
+        .iter()
+        .map(|s| if s[0] >= s[1] { (0, s[0]) } else { (1, s[1]) })
+        .collect();
+    // Primary limb of each finger driver: its best-matching effector among those that move substantially
+    // (for a hop, the fastest).
+    let finger_drivers = if hop { 1 } else { 2 };
+    let max_speed = analysis
+        .effectors
+        .iter()
+        .map(|e| e.mean_speed)
+        .fold(0.0, f64::max);
+    let mut primary: Vec<Option<usize>> = vec![None; finger_drivers];
+    for (e, (j, s)) in assignment.iter().enumerate() {
+        if analysis.effectors[e].mean_speed < 0.3 * max_speed {
+            continue;
+        }
+        let key = |e: usize, s: f64| {
+            if hop {
+                analysis.effectors[e].mean_speed
+            } else {
+                s
+            }
+        };
+        let better = primary[*j].is_none_or(|p| key(e, *s) > key(p, assignment[p].1));
+        if better {
+            primary[*j] = Some(e);
+        }
+    }
+    if !hop {
+        for (j, p) in primary.iter().enumerate() {
+            if p.is_none() {
+                return Err(CalibrationError::UnmatchedFinger(fingers[j]));
+            }
+        }
+    }
+
+    // Synchronization: a warp per driver from tips and pits.
+    let mut warps = Vec::with_capacity(drivers.len());
+    let mut driver_cals = Vec::with_capacity(drivers.len());
+    for (d, signal) in drivers.iter().enumerate() {
+        let reference = clip_reference(&analysis, &primary, signal, &fingers);
+        let events = clip_extrema(&reference, cdt, analysis.loops);
+        let warp = build_warp(
+            &driver_values[d],
+            &u.times,
+            &events,
+            duration,
+            period,
+            user_lag,
+            analysis.loops,
+        );
+        if warp.events.iter().filter(|e| e.2).count() < 3 {
+            return Err(CalibrationError::NoSync);
+        }
+        let ext = tips_and_pits(&driver_values[d]);
+        let mean_of = |kind: Extremum| {
+            let v: Vec<f64> = ext
+                .iter()
+                .filter(|e| e.1 == kind)
+                .map(|e| driver_values[d][e.0])
+                .collect();
+            v.iter().sum::<f64>() / v.len().max(1) as f64
+        };
+        let (lo, hi) = (mean_of(Extremum::Pit), mean_of(Extremum::Tip));
+        let p = find_period(&driver_values[d], dt, &options.periods, false)
+            .map_or(finger_period, |p| p.samples * dt);
+        driver_cals.push(DriverCal {
+            signal: *signal,
+            lo,
+            hi: if hi > lo { hi } else { lo + 1e-3 },
+            period: p,
+        });
+        warps.push(warp);
+    }
+
+    // Phase shifts of non-primary limbs behind a finger's primary limb. Where the velocity match does not
+    // clearly prefer one finger (a quadruped's front legs, a quarter cycle off the hind legs), the finger whose
+    // limb the chain follows with the shorter delay drives it: a shorter delay tracks tempo changes better.
+    let mut effector_delay = vec![0.0; n_eff];
+    if !hop {
+        let steps = (period / cdt).round().max(1.0) as usize;
+        let delay_behind = |p: usize, e: usize| -> f64 {
+            let rp: Vec<f64> = analysis.effectors[p]
+                .relative
+                .iter()
+                .map(|v| -v.z)
+                .collect();
+            let re: Vec<f64> = analysis.effectors[e]
+                .relative
+                .iter()
+                .map(|v| -v.z)
+                .collect();
+            let mut best = (f64::MIN, 0usize);
+            for k in 0..steps {
+                let shifted: Vec<f64> = if analysis.loops {
+                    (0..re.len()).map(|i| re[(i + k) % re.len()]).collect()
+                } else {
+                    re[k.min(re.len())..].to_vec()
+                };
+                let c = correlation(&rp[..shifted.len()], &shifted).unwrap_or(f64::MIN);
+                if c > best.0 {
+                    best = (c, k);
+                }
+            }
+            let delay = best.1 as f64 * cdt;
+            if delay < 0.12 * period || delay > 0.88 * period {
+                0.0
+            } else {
+                delay
+            }
+        };
+        for e in 0..n_eff {
+            if primary.contains(&Some(e)) {
+                continue;
+            }
+            let top = all_scores[e][0].max(all_scores[e][1]);
+            let mut choice: Option<(usize, f64)> = None;
+            for j in 0..2 {
+                let Some(p) = primary[j] else { continue };
+                if all_scores[e][j] < top - 0.6 {
+                    continue;
+                }
+                let d = delay_behind(p, e);
+                if choice.is_none_or(|c| d < c.1) {
+                    choice = Some((j, d));
+                }
+            }
+            if let Some((j, d)) = choice {
+                assignment[e] = (j, all_scores[e][j]);
+                effector_delay[e] = d;
+            }
+        }
+    }
+
+    // Which channel drives each joint.
+    let leaves: Vec<usize> = analysis.effectors.iter().map(|e| e.joint).collect();
+    let mut channels: Vec<ChannelCal> = Vec::new();
+    let mut channel_of = |driver: usize, delay: f64| -> usize {
+        if let Some(i) = channels
+            .iter()
+            .position(|c| c.driver == driver && (c.delay - delay).abs() < 1e-9)
+        {
+            return i;
+        }
+        channels.push(ChannelCal { driver, delay });
+        channels.len() - 1
+    };
+    let sk = &clip.skeleton;
+    let joint_channel: Vec<usize> = (0..sk.len())
+        .map(|j| {
+            let below: Vec<usize> = (0..n_eff)
+                .filter(|&e| sk.is_ancestor(j, leaves[e]))
+                .collect();
+            if hop {
+                return channel_of(0, 0.0);
+            }
+            let mut ds: Vec<usize> = below.iter().map(|&e| assignment[e].0).collect();
+            ds.sort();
+            ds.dedup();
+            match ds.as_slice() {
+                [single] => {
+                    let delays: Vec<f64> = below.iter().map(|&e| effector_delay[e]).collect();
+                    let d0 = delays.first().copied().unwrap_or(0.0);
+                    let same = delays.iter().all(|d| (d - d0).abs() < 0.05 * period);
+                    channel_of(*single, if same { d0 } else { 0.0 })
+                }
+                _ => channel_of(2, 0.0),
+            }
+        })
+        .collect();
+
+    // Classify and fit every coordinate.
+    let tol = options.period_tolerance;
+    let mut dofs = Vec::with_capacity(analysis.basis.dofs.len());
+    for (k, kind) in analysis.basis.dofs.iter().enumerate() {
+        let curve = &analysis.curves[k];
+        let (cmin, cmax) = (
+            curve.iter().cloned().fold(f64::MAX, f64::min),
+            curve.iter().cloned().fold(f64::MIN, f64::max),
+        );
+        let rest = curve.iter().sum::<f64>() / curve.len() as f64;
+        let range = cmax - cmin;
+        let tiny = match kind {
+            DofKind::RootHeight => range < 1e-6,
+            DofKind::Rotation { .. } => range < 0.5f64.to_radians(),
+        };
+        let p = analysis.dof_periods[k];
+        let category = match p {
+            _ if tiny => Category::Exceptional,
+            None => Category::Exceptional,
+            Some(p) if (p - period).abs() / period <= tol => Category::Full,
+            Some(p) if (p - period / 2.0).abs() / (period / 2.0) <= tol => Category::Half,
+            Some(_) => Category::Exceptional,
+        };
+        let margin = (0.25 * range).max(match kind {
+            DofKind::RootHeight => 1e-3,
+            DofKind::Rotation { .. } => 1f64.to_radians(),
+        });
+        let mut dof = DofCal {
+            kind: *kind,
+            category,
+            period: p,
+            channel: None,
+            rest,
+            inc: None,
+            dec: None,
+            clip_range: (cmin, cmax),
+            limits: (cmin - margin, cmax + margin),
+        };
+        if category != Category::Exceptional {
+            let ch = joint_channel[kind.joint()];
+            let ChannelCal { driver, delay } = channels[ch];
+            let warp = &warps[driver];
+            let (mut inc, mut dec) = (Vec::new(), Vec::new());
+            for (i, &t) in u.times.iter().enumerate() {
+                let Some((c, _)) = warp.at(t) else { continue };
+                let (x, rising) = if delay > 0.0 {
+                    let Some(t2) = warp.inverse(c - delay) else {
+                        continue;
+                    };
+                    let Some((_, r)) = warp.at(t2) else { continue };
+                    (
+                        sample_linear(&driver_values[driver], (t2 - u.times[0]) / dt),
+                        r,
+                    )
+                } else {
+                    let Some((_, r)) = warp.at(t) else { continue };
+                    (driver_values[driver][i], r)
+                };
+                let y = clip_value(curve, c, cdt, analysis.loops);
+                if rising {
+                    inc.push((x, y))
+                } else {
+                    dec.push((x, y))
+                }
+            }
+            let dc = &driver_cals[driver];
+            let cps = if category == Category::Half { 16 } else { 10 };
+            let fi = BSpline1::fit(&inc, dc.lo, dc.hi, cps, 1e-3);
+            let fd = BSpline1::fit(&dec, dc.lo, dc.hi, cps, 1e-3);
+            if let (Some(mut fi), Some(mut fd)) = (fi, fd) {
+                let y_lo = 0.5 * (fi.eval(dc.lo) + fd.eval(dc.lo));
+                let y_hi = 0.5 * (fi.eval(dc.hi) + fd.eval(dc.hi));
+                fi.pin_ends(y_lo, y_hi);
+                fd.pin_ends(y_lo, y_hi);
+                dof.inc = Some(fi);
+                dof.dec = Some(fd);
+                dof.channel = Some(ch);
+            } else {
+                dof.category = Category::Exceptional;
+            }
+        }
+        dofs.push(dof);
+    }
+
+    let effectors = (0..n_eff)
+        .map(|e| EffectorMatch {
+            joint: leaves[e],
+            name: sk.joints[leaves[e]].name.clone(),
+            driver: assignment[e].0,
+            score: assignment[e].1,
+            delay: effector_delay[e],
+        })
+        .collect();
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    let mut cal = Calibration {
+        version: CALIBRATION_VERSION,
+        clip_name: clip.name.clone(),
+        skeleton: clip.skeleton.clone(),
+        basis: analysis.basis.clone(),
+        clip_period: period,
+        clip_loops: analysis.loops,
+        stride_length: analysis.stride_length,
+        stride_measured: analysis.stride_measured,
+        heading: analysis.heading,
+        drivers: driver_cals,
+        channels,
+        dofs,
+        effectors,
+        user_lag,
+        wrist_yaw: mean(&u.yaw),
+        wrist_height: mean(&u.wrist_y),
+        settings: options.control.clone(),
+        quality: Quality::default(),
+        warnings,
+    };
+    cal.quality = measure_quality(&cal, &analysis, recording, &warps, &u);
+    Ok(cal)
+}
+
+/// Replay the calibration recording through the controller and compare with the clip at the synchronized time.
+fn measure_quality(
+    cal: &Calibration,
+    analysis: &ClipAnalysis,
+    recording: &Recording,
+    warps: &[Warp],
+    u: &Uniform,
+) -> Quality {
+    let mut ctl = crate::controller::Controller::new(cal.clone());
+    let start = recording.samples.first().map_or(0.0, |s| s.time) + 1.5 * cal.clip_period;
+    let mut sq = vec![0.0; cal.dofs.len()];
+    let mut counts = vec![0usize; cal.dofs.len()];
+    let mut speeds = Vec::new();
+    let mut samples = 0;
+    let _ = u;
+    for s in &recording.samples {
+        let out = ctl.update(s);
+        if s.time < start {
+            continue;
+        }
+        speeds.push(out.speed);
+        for (k, d) in cal.dofs.iter().enumerate() {
+            if d.category == Category::Exceptional || !matches!(d.kind, DofKind::Rotation { .. }) {
+                continue;
+            }
+            let Some(ch) = d.channel else { continue };
+            let warp = &warps[cal.channels[ch].driver];
+            let Some((c, _)) = warp.at(s.time) else {
+                continue;
+            };
+            let want = clip_value(&analysis.curves[k], c, analysis.frame_time, cal.clip_loops);
+            let e = out.dofs[k] - want;
+            sq[k] += e * e;
+            counts[k] += 1;
+        }
+        samples += 1;
+    }
+    let (mut total, mut n) = (0.0, 0usize);
+    let mut per_dof = Vec::new();
+    for k in 0..sq.len() {
+        if counts[k] == 0 {
+            continue;
+        }
+        total += sq[k];
+        n += counts[k];
+        let rms = (sq[k] / counts[k] as f64).sqrt().to_degrees();
+        per_dof.push((cal.dofs[k].kind.name(&cal.skeleton), rms));
+    }
+    per_dof.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let worst = per_dof.first().cloned();
+    let clip_speed = cal.stride_length / cal.clip_period;
+    let mean_speed = speeds.iter().sum::<f64>() / speeds.len().max(1) as f64;
+    Quality {
+        rms_degrees: if n > 0 {
+            (total / n as f64).sqrt().to_degrees()
+        } else {
+            0.0
+        },
+        worst,
+        speed_error: if clip_speed > 0.0 {
+            (mean_speed - clip_speed).abs() / clip_speed
+        } else {
+            0.0
+        },
+        per_dof,
+        samples,
+    }
+}
