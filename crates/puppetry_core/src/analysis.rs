@@ -126,7 +126,8 @@ pub fn analyse_clip(clip: &Clip, settings: &PeriodSettings) -> Result<ClipAnalys
         ys.iter().cloned().fold(f64::MIN, f64::max) - ys.iter().cloned().fold(f64::MAX, f64::min)
     }
     .max(1e-6);
-    let forward = if travel_h.length() > 0.25 * height && !loops {
+    let traveling = travel_h.length() > 0.25 * height;
+    let forward = if traveling {
         travel_h * (1.0 / travel_h.length())
     } else {
         swing_axis(&global, &leaves, dt)
@@ -195,7 +196,7 @@ pub fn analyse_clip(clip: &Clip, settings: &PeriodSettings) -> Result<ClipAnalys
     // Stride: root travel per cycle, or (in place) estimated from how far the fastest foot slides back
     // during stance: about 0.6 of a cycle, so stride = excursion / 0.6.
     let duration = n as f64 * dt;
-    let (stride_length, stride_measured) = if travel_h.length() > 0.25 * height && !loops {
+    let (stride_length, stride_measured) = if traveling {
         (travel_h.length() / (duration - dt) * period, true)
     } else {
         let fastest = effectors

@@ -19,6 +19,9 @@ use thiserror::Error;
 /// Version of the calibration file format.
 pub const CALIBRATION_VERSION: u32 = 1;
 
+/// Calibration samples kept per mapping function, for plots.
+const PLOT_SAMPLES: usize = 60;
+
 /// The signal that drives a group of joints.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum DriverSignal {
@@ -105,6 +108,12 @@ pub struct DofCal {
     pub clip_range: (f64, f64),
     /// Joint limits: the output holds when the mapping would cross them.
     pub limits: (f64, f64),
+    /// A subset of the calibration samples `(x, y)` of the increasing phase, for plots.
+    #[serde(default)]
+    pub samples_inc: Vec<(f64, f64)>,
+    /// A subset of the calibration samples of the decreasing phase, for plots.
+    #[serde(default)]
+    pub samples_dec: Vec<(f64, f64)>,
 }
 
 /// Which finger drives an end effector.
@@ -942,6 +951,8 @@ pub fn calibrate(
             dec: None,
             clip_range: (cmin, cmax),
             limits: (cmin - margin, cmax + margin),
+            samples_inc: Vec::new(),
+            samples_dec: Vec::new(),
         };
         if category != Category::Exceptional {
             let ch = joint_channel[kind.joint()];
@@ -982,6 +993,12 @@ pub fn calibrate(
                 dof.inc = Some(fi);
                 dof.dec = Some(fd);
                 dof.channel = Some(ch);
+                let thin = |v: &[(f64, f64)]| -> Vec<(f64, f64)> {
+                    let step = (v.len() / PLOT_SAMPLES).max(1);
+                    v.iter().step_by(step).copied().collect()
+                };
+                dof.samples_inc = thin(&inc);
+                dof.samples_dec = thin(&dec);
             } else {
                 dof.category = Category::Exceptional;
             }
@@ -1090,5 +1107,317 @@ fn measure_quality(
         },
         per_dof,
         samples,
+    }
+}
+
+/// Why a calibration file could not be read or written.
+#[derive(Debug, Error)]
+pub enum CalibrationFileError {
+    /// I/O.
+    #[error("{path}: {message}")]
+    Io {
+        /// The file.
+        path: String,
+        /// What went wrong.
+        message: String,
+    },
+    /// Not valid RON, or not a calibration.
+    #[error(
+        "{path}: not a valid calibration file: {message}; calibrate again with `puppetry calibrate`"
+    )]
+    Parse {
+        /// The file.
+        path: String,
+        /// The parser's message.
+        message: String,
+    },
+    /// A version this build does not read.
+    #[error(
+        "{path}: calibration format version {found}, this build reads version {CALIBRATION_VERSION}; calibrate again"
+    )]
+    Version {
+        /// The file.
+        path: String,
+        /// The version found.
+        found: u32,
+    },
+    /// Internally inconsistent.
+    #[error("{path}: inconsistent calibration ({message}); calibrate again")]
+    Invalid {
+        /// The file.
+        path: String,
+        /// What is inconsistent.
+        message: String,
+    },
+}
+
+impl Calibration {
+    /// Approximate heap memory held by this calibration, bytes.
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let sk: usize = self
+            .skeleton
+            .joints
+            .iter()
+            .map(|j| {
+                size_of::<crate::skeleton::Joint>()
+                    + j.name.capacity()
+                    + j.channels.capacity() * size_of::<crate::skeleton::Channel>()
+            })
+            .sum();
+        let basis = self.basis.dofs.capacity() * size_of::<DofKind>()
+            + self.basis.mean_rotations.capacity() * size_of::<crate::math::Quat>()
+            + self.basis.mean_translations.capacity() * 24;
+        let dofs: usize = self
+            .dofs
+            .iter()
+            .map(|d| {
+                size_of::<DofCal>()
+                    + [&d.inc, &d.dec]
+                        .into_iter()
+                        .flatten()
+                        .map(|f| f.control.capacity() * 8)
+                        .sum::<usize>()
+                    + (d.samples_inc.capacity() + d.samples_dec.capacity()) * 16
+            })
+            .sum();
+        let eff: usize = self
+            .effectors
+            .iter()
+            .map(|e| size_of::<EffectorMatch>() + e.name.capacity())
+            .sum();
+        sk + basis
+            + dofs
+            + eff
+            + self.drivers.capacity() * size_of::<DriverCal>()
+            + self.channels.capacity() * size_of::<ChannelCal>()
+    }
+
+    /// As RON text.
+    pub fn to_ron(&self) -> String {
+        ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::new().depth_limit(4))
+            .unwrap_or_default()
+    }
+
+    /// From RON text; `path` names it in errors.
+    ///
+    /// # Errors
+    /// Parse errors, an unsupported version, or an inconsistent calibration.
+    pub fn from_ron(text: &str, path: &str) -> Result<Calibration, CalibrationFileError> {
+        // The version is checked first, so an old or newer file says so rather than failing on a field.
+        let version = text.find("version:").and_then(|i| {
+            let rest = text[i + "version:".len()..].trim_start();
+            let digits: String = rest.chars().take_while(char::is_ascii_digit).collect();
+            digits.parse::<u32>().ok()
+        });
+        if let Some(found) = version
+            && found != CALIBRATION_VERSION
+        {
+            return Err(CalibrationFileError::Version {
+                path: path.into(),
+                found,
+            });
+        }
+        let cal: Calibration = ron::from_str(text).map_err(|e| CalibrationFileError::Parse {
+            path: path.into(),
+            message: e.to_string(),
+        })?;
+        cal.validate()
+            .map_err(|message| CalibrationFileError::Invalid {
+                path: path.into(),
+                message,
+            })?;
+        Ok(cal)
+    }
+
+    /// Save as RON (atomically: a crash leaves the old file or the new one).
+    ///
+    /// # Errors
+    /// I/O errors.
+    pub fn save(&self, path: impl AsRef<std::path::Path>) -> Result<(), CalibrationFileError> {
+        let path = path.as_ref();
+        glove_device::calibration::write_atomically(path, self.to_ron().as_bytes()).map_err(|e| {
+            CalibrationFileError::Io {
+                path: path.display().to_string(),
+                message: e.to_string(),
+            }
+        })
+    }
+
+    /// Load from a RON file.
+    ///
+    /// # Errors
+    /// As [`Calibration::from_ron`], plus I/O errors.
+    pub fn load(path: impl AsRef<std::path::Path>) -> Result<Calibration, CalibrationFileError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| CalibrationFileError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Calibration::from_ron(&text, &path.display().to_string())
+    }
+
+    fn validate(&self) -> Result<(), String> {
+        let joints = self.skeleton.len();
+        if self.basis.mean_rotations.len() != joints || self.basis.mean_translations.len() != joints
+        {
+            return Err(format!(
+                "{joints} joints but {} mean rotations",
+                self.basis.mean_rotations.len()
+            ));
+        }
+        if self.dofs.len() != self.basis.dofs.len() {
+            return Err(format!(
+                "{} coordinates but {} calibrated",
+                self.basis.dofs.len(),
+                self.dofs.len()
+            ));
+        }
+        for (i, j) in self.skeleton.joints.iter().enumerate() {
+            if j.parent.is_some_and(|p| p >= i) {
+                return Err(format!("joint {} comes before its parent", j.name));
+            }
+        }
+        for c in &self.channels {
+            if c.driver >= self.drivers.len() || !(c.delay.is_finite() && c.delay >= 0.0) {
+                return Err("a channel names a missing driver or a bad delay".into());
+            }
+        }
+        for d in &self.drivers {
+            if !(d.hi > d.lo && d.period > 0.0 && d.period.is_finite()) {
+                return Err(format!(
+                    "driver {} has range {}..{} and period {}",
+                    d.signal.describe(),
+                    d.lo,
+                    d.hi,
+                    d.period
+                ));
+            }
+        }
+        for d in &self.dofs {
+            if d.channel.is_some_and(|c| c >= self.channels.len()) {
+                return Err("a coordinate names a missing channel".into());
+            }
+            if let DofKind::Rotation { joint, axis } = d.kind
+                && (joint >= joints || axis > 2)
+            {
+                return Err("a coordinate names a missing joint".into());
+            }
+            for f in [&d.inc, &d.dec].into_iter().flatten() {
+                if f.control.len() < 4 || !(f.hi > f.lo) || f.control.iter().any(|c| !c.is_finite())
+                {
+                    return Err(format!(
+                        "mapping of {} is malformed",
+                        d.kind.name(&self.skeleton)
+                    ));
+                }
+            }
+        }
+        if !(self.clip_period > 0.0 && self.stride_length.is_finite()) {
+            return Err("bad clip period or stride".into());
+        }
+        Ok(())
+    }
+
+    /// The calibration report, in plain words.
+    pub fn report(&self) -> String {
+        use std::fmt::Write as _;
+        let sk = &self.skeleton;
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "Calibration of clip {:?} ({} joints)",
+            self.clip_name,
+            sk.len()
+        );
+        let _ = writeln!(
+            s,
+            "  clip gait cycle {:.3} s{}; stride {:.2} units ({}); your lag behind the screen {:.2} s",
+            self.clip_period,
+            if self.clip_loops {
+                ", loops"
+            } else {
+                ", does not loop cleanly"
+            },
+            self.stride_length,
+            if self.stride_measured {
+                "measured"
+            } else {
+                "estimated from the feet"
+            },
+            self.user_lag
+        );
+        for d in &self.drivers {
+            let _ = writeln!(
+                s,
+                "  driver {}: period {:.3} s, range {:.2}..{:.2}",
+                d.signal.describe(),
+                d.period,
+                d.lo,
+                d.hi
+            );
+        }
+        let _ = writeln!(s, "Which finger drives which limb:");
+        for e in &self.effectors {
+            let _ = writeln!(
+                s,
+                "  {:<18} <- {:<22} match {:+.2}{}",
+                e.name,
+                self.drivers[e.driver].signal.describe(),
+                e.score,
+                if e.delay > 0.0 {
+                    format!(", phase shift {:.3} s", e.delay)
+                } else {
+                    String::new()
+                }
+            );
+        }
+        let count = |c: Category| self.dofs.iter().filter(|d| d.category == c).count();
+        let _ = writeln!(
+            s,
+            "Coordinates: {} full cycle, {} half cycle, {} exceptional (held at rest)",
+            count(Category::Full),
+            count(Category::Half),
+            count(Category::Exceptional)
+        );
+        let mut by_joint: Vec<(usize, Vec<String>)> = Vec::new();
+        for d in self
+            .dofs
+            .iter()
+            .filter(|d| d.category != Category::Exceptional)
+        {
+            let ch = d.channel.map(|c| &self.channels[c]);
+            let label = format!(
+                "{}{} {}",
+                d.kind.name(sk).rsplit('.').next().unwrap_or(""),
+                if d.category == Category::Half {
+                    " (half)"
+                } else {
+                    ""
+                },
+                ch.map_or(String::new(), |c| self.drivers[c.driver].signal.describe())
+            );
+            match by_joint.iter_mut().find(|(j, _)| *j == d.kind.joint()) {
+                Some((_, v)) => v.push(label),
+                None => by_joint.push((d.kind.joint(), vec![label])),
+            }
+        }
+        for (j, labels) in by_joint {
+            let _ = writeln!(s, "  {:<18} {}", sk.joints[j].name, labels.join("; "));
+        }
+        let _ = writeln!(
+            s,
+            "Quality on the calibration recording: RMS {:.2} deg over driven joints{}; root speed error {:.1}%",
+            self.quality.rms_degrees,
+            self.quality
+                .worst
+                .as_ref()
+                .map_or(String::new(), |(n, e)| format!(" (worst {n}: {e:.1} deg)")),
+            100.0 * self.quality.speed_error
+        );
+        for w in &self.warnings {
+            let _ = writeln!(s, "Warning: {w}");
+        }
+        s
     }
 }

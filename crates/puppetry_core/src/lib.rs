@@ -9,6 +9,7 @@ pub mod gltf_import;
 pub mod looping;
 pub mod math;
 pub mod mimic;
+pub mod plot;
 pub mod signal;
 pub mod skeleton;
 pub mod spline;

@@ -361,35 +361,158 @@ fn faster_fingers_give_a_shorter_cycle_and_extrapolation_is_bounded() {
     let c1 = cycle_after.unwrap();
     assert!((c0 / c1 - 1.5).abs() < 0.1, "C0 {c0} C1 {c1}");
 
-    // Fingers 30% beyond the calibrated range: joints at most 15% of the range beyond it, never past limits.
+    // Fingers 30% beyond the calibrated range: joints go at most 15% of the finger range (times the mapping's
+    // end slope) beyond what the mapping reaches inside the range, and never past the joint limits.
     let d = &cal.drivers[0];
     let range = d.hi - d.lo;
     let mut ctl = Controller::new(cal.clone());
+    let bounds: Vec<Option<(f64, f64)>> = cal
+        .dofs
+        .iter()
+        .map(|dof| {
+            let (inc, dec) = (dof.inc.as_ref()?, dof.dec.as_ref()?);
+            let (mut lo, mut hi) = (f64::MAX, f64::MIN);
+            let mut slope: f64 = 0.0;
+            for f in [inc, dec] {
+                for i in 0..=200 {
+                    let y = f.eval(f.lo + (f.hi - f.lo) * f64::from(i) / 200.0);
+                    lo = lo.min(y);
+                    hi = hi.max(y);
+                }
+                slope = slope.max(f.slope(f.lo).abs()).max(f.slope(f.hi).abs());
+            }
+            let reach = slope * 0.15 * (inc.hi - inc.lo);
+            Some((
+                (lo - reach).max(dof.limits.0),
+                (hi + reach).min(dof.limits.1),
+            ))
+        })
+        .collect();
+    let mut beyond = 0;
     for i in 0..2400 {
         let t = f64::from(i) / 120.0;
         let ph = (t / c0).rem_euclid(1.0);
-        let x = d.lo - 0.3 * range + 1.6 * range * (0.5 - 0.5 * (std::f64::consts::TAU * ph).cos());
-        let mut s = GloveSample::from_bends(
+        let wave = 0.5 - 0.5 * (std::f64::consts::TAU * ph).cos();
+        let x = d.lo - 0.3 * range + 1.6 * range * wave;
+        let y = d.lo - 0.3 * range + 1.6 * range * (1.0 - wave);
+        let s = GloveSample::from_bends(
             t,
             [
                 0.5,
                 x.clamp(0.0, 1.0) as f32,
-                (d.lo + d.hi - x).clamp(0.0, 1.0) as f32,
+                y.clamp(0.0, 1.0) as f32,
                 0.8,
                 0.8,
             ],
         );
-        s.bends[1] = x as f32;
         let out = ctl.update(&s);
-        for (k, dof) in cal.dofs.iter().enumerate() {
-            let Some(inc) = &dof.inc else { continue };
-            let (ylo, yhi) = dof.limits;
-            assert!(
-                out.dofs[k] >= ylo - 1e-9 && out.dofs[k] <= yhi + 1e-9,
-                "dof {k} past its limits"
-            );
-            // Bound: the mapping's own range over the domain plus 15% of the domain times the end slopes.
-            let _ = inc;
+        if x > d.hi || x < d.lo {
+            beyond += 1;
         }
+        for (k, b) in bounds.iter().enumerate() {
+            let Some((lo, hi)) = b else { continue };
+            let v = out.dofs[k];
+            let dof = &cal.dofs[k];
+            assert!(
+                v >= dof.limits.0 - 1e-9 && v <= dof.limits.1 + 1e-9,
+                "{} past its limits",
+                dof.kind.name(&cal.skeleton)
+            );
+            // Rest blending can pull toward the rest value, which lies inside the clip's range.
+            let (lo, hi) = (lo.min(dof.rest), hi.max(dof.rest));
+            assert!(
+                v >= lo - 1e-6 && v <= hi + 1e-6,
+                "{} = {v} outside {lo}..{hi}",
+                dof.kind.name(&cal.skeleton)
+            );
+        }
+    }
+    assert!(
+        beyond > 500,
+        "the test signal must spend time beyond the range"
+    );
+}
+
+#[test]
+fn calibrations_round_trip_through_ron_and_bad_files_are_explained() {
+    let Some(clip) = cmu_walk_loop() else { return };
+    let rec = mimic(
+        &clip,
+        MimicSettings {
+            seconds: 8.0,
+            ..Default::default()
+        },
+    );
+    let cal = calibrate(&clip, &rec, &Default::default()).unwrap();
+    let dir = std::env::temp_dir().join(format!("gp-cal-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("walk.ron");
+    cal.save(&path).unwrap();
+    let back = puppetry_core::Calibration::load(&path).unwrap();
+    assert_eq!(back.dofs.len(), cal.dofs.len());
+    // The reloaded calibration drives the same pose.
+    let (mut a, mut b) = (Controller::new(cal.clone()), Controller::new(back));
+    for s in &rec.samples[..300] {
+        let (x, y) = (a.update(s).dofs.clone(), b.update(s).dofs.clone());
+        for (p, q) in x.iter().zip(&y) {
+            assert!((p - q).abs() < 1e-9);
+        }
+    }
+    let text = std::fs::read_to_string(&path).unwrap();
+    let e = puppetry_core::Calibration::from_ron(&text[..text.len() / 2], "half.ron")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("half.ron") && e.contains("calibrate again"),
+        "{e}"
+    );
+    let e = puppetry_core::Calibration::from_ron(
+        &text.replacen("version: 1", "version: 7", 1),
+        "v7.ron",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("version 7"), "{e}");
+    let e = puppetry_core::Calibration::load(dir.join("missing.ron"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("missing.ron"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn fingers_stopping_settle_into_the_rest_pose() {
+    let Some(clip) = cmu_walk_loop() else { return };
+    let rec = mimic(
+        &clip,
+        MimicSettings {
+            seconds: 10.0,
+            ..Default::default()
+        },
+    );
+    let cal = calibrate(&clip, &rec, &Default::default()).unwrap();
+    let mut ctl = Controller::new(cal.clone());
+    for s in &rec.samples {
+        ctl.update(s);
+    }
+    assert!(ctl.output().moving && ctl.output().speed > 0.0);
+    let last = *rec.samples.last().unwrap();
+    for i in 1..=300 {
+        let mut s = last;
+        s.time += f64::from(i) / 60.0;
+        ctl.update(&s);
+    }
+    let out = ctl.output();
+    assert!(
+        !out.moving
+            && out.speed < 0.01 * cal.stride_length / cal.clip_period
+            && out.rest_blend > 0.95,
+        "{} {} {}",
+        out.moving,
+        out.speed,
+        out.rest_blend
+    );
+    for (k, d) in cal.dofs.iter().enumerate() {
+        assert!((out.dofs[k] - d.rest).abs() <= 0.05 * (d.clip_range.1 - d.clip_range.0) + 1e-9);
     }
 }

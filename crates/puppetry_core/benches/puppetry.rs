@@ -1,0 +1,42 @@
+//! Benchmarks: calibration time for a 20 s recording against the CMU walk, controller time per frame for the
+//! 31-joint CMU skeleton, and the memory a calibration takes. Needs `../shared/data/mocap/`.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use puppetry_core::analysis::analyse_clip;
+use puppetry_core::looping::make_loop;
+use puppetry_core::mimic::{MimicSettings, synthesize_mimic};
+use puppetry_core::{CalibrationOptions, Controller, calibrate, load_bvh};
+use std::hint::black_box;
+
+fn benches(c: &mut Criterion) {
+    let Some(path) = puppetry_core::testdata::mocap("02_01.bvh") else {
+        return;
+    };
+    let raw = load_bvh(path, Default::default()).unwrap();
+    let a = analyse_clip(&raw, &Default::default()).unwrap();
+    let clip = make_loop(&raw, &a).unwrap().clip;
+    let a = analyse_clip(&clip, &Default::default()).unwrap();
+    let rec = synthesize_mimic(&clip, &a, &MimicSettings::default()).unwrap();
+    let options = CalibrationOptions::default();
+    c.bench_function("calibrate 20 s recording vs 02_01 (31 joints)", |b| {
+        b.iter(|| calibrate(black_box(&clip), black_box(&rec), &options).unwrap())
+    });
+    let cal = calibrate(&clip, &rec, &options).unwrap();
+    println!(
+        "calibration memory: {} bytes on the heap, {} bytes as RON",
+        cal.heap_bytes(),
+        cal.to_ron().len()
+    );
+    let mut ctl = Controller::new(cal);
+    let mut i = 0;
+    c.bench_function("controller update, 31-joint CMU skeleton", |b| {
+        b.iter(|| {
+            let s = &rec.samples[i % rec.samples.len()];
+            i += 1;
+            black_box(ctl.update(black_box(s)).speed)
+        })
+    });
+}
+
+criterion_group!(group, benches);
+criterion_main!(group);

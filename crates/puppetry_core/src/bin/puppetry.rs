@@ -1,0 +1,316 @@
+//! `puppetry`: calibrate a character from a glove recording, apply a calibration to new glove motion, write
+//! mimic recordings, cut loops, and inspect calibrations. Errors go to stderr with a nonzero exit status.
+
+use clap::{Parser, Subcommand};
+use glove_device::Recording;
+use glove_device::synthetic::Script;
+use puppetry_core::analysis::analyse_clip;
+use puppetry_core::bvh::{BvhOptions, ensure_channels, load_bvh, write_bvh};
+use puppetry_core::gltf_import::{ClipSelector, load_gltf_clip};
+use puppetry_core::looping::make_loop;
+use puppetry_core::math::{Quat, Vec3};
+use puppetry_core::mimic::{MimicSettings, synthesize_mimic};
+use puppetry_core::{Calibration, CalibrationOptions, Category, Clip, Controller, calibrate};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "puppetry",
+    version,
+    about = "Glove puppetry (Komura & Lam): calibrate, apply, synthesize, inspect"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Calibrate a clip against a glove recording of a user mimicking it; prints the calibration report.
+    Calibrate {
+        /// The reference clip: FILE.bvh, or FILE.glb#CLIP (name or index; default the first).
+        #[arg(long)]
+        clip: String,
+        /// The glove recording (CSV).
+        #[arg(long)]
+        glove: PathBuf,
+        /// Where to save the calibration (RON).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Drop the first BVH frame (a T-pose reference frame).
+        #[arg(long)]
+        drop_first_frame: bool,
+    },
+    /// Generate motion from a calibration and a glove recording, as BVH on the clip's skeleton.
+    Apply {
+        /// The calibration (RON).
+        #[arg(long)]
+        calibration: PathBuf,
+        /// The glove recording (CSV).
+        #[arg(long)]
+        glove: PathBuf,
+        /// The BVH to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Output frame rate (default: the recording's sample rate).
+        #[arg(long)]
+        fps: Option<f64>,
+    },
+    /// Write the glove recording a user would make mimicking a clip.
+    Synth {
+        /// The clip: FILE.bvh, or FILE.glb#CLIP.
+        #[arg(long)]
+        clip: String,
+        /// Tempo relative to the clip (1.5: fingers 1.5 times faster), or keyframes TIME:TEMPO,...
+        #[arg(long, default_value = "1")]
+        tempo: String,
+        /// Length, seconds.
+        #[arg(long, default_value_t = 20.0)]
+        seconds: f64,
+        /// Mimic with the wrist (a hop) instead of two fingers.
+        #[arg(long)]
+        wrist: bool,
+        /// Random seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// The recording to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Drop the first BVH frame.
+        #[arg(long)]
+        drop_first_frame: bool,
+    },
+    /// Cut a take of several cycles into a seamless loop of whole cycles (BVH).
+    Loop {
+        /// The clip: FILE.bvh, or FILE.glb#CLIP.
+        #[arg(long)]
+        clip: String,
+        /// The BVH to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Drop the first BVH frame.
+        #[arg(long)]
+        drop_first_frame: bool,
+    },
+    /// Summarize a calibration; with --plot, draw its mapping functions as SVG.
+    Inspect {
+        /// The calibration (RON).
+        calibration: PathBuf,
+        /// Folder for the plots.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
+}
+
+fn main() -> ExitCode {
+    let result = match Cli::parse().command {
+        Command::Calibrate {
+            clip,
+            glove,
+            out,
+            drop_first_frame,
+        } => cmd_calibrate(&clip, &glove, out.as_deref(), drop_first_frame),
+        Command::Apply {
+            calibration,
+            glove,
+            out,
+            fps,
+        } => cmd_apply(&calibration, &glove, &out, fps),
+        Command::Synth {
+            clip,
+            tempo,
+            seconds,
+            wrist,
+            seed,
+            out,
+            drop_first_frame,
+        } => cmd_synth(&clip, &tempo, seconds, wrist, seed, &out, drop_first_frame),
+        Command::Loop {
+            clip,
+            out,
+            drop_first_frame,
+        } => cmd_loop(&clip, &out, drop_first_frame),
+        Command::Inspect { calibration, plot } => cmd_inspect(&calibration, plot.as_deref()),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("puppetry: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// Load `FILE.bvh` or `FILE.glb#CLIP`.
+fn load_clip(spec: &str, drop_first_frame: bool) -> Result<Clip, String> {
+    let (file, selector) = match spec.rsplit_once('#') {
+        Some((f, c)) => (f, Some(c)),
+        None => (spec, None),
+    };
+    let lower = file.to_ascii_lowercase();
+    if lower.ends_with(".bvh") {
+        if selector.is_some() {
+            return Err(format!(
+                "{spec}: a BVH file holds one clip; drop the #{}",
+                selector.unwrap_or("")
+            ));
+        }
+        load_bvh(file, BvhOptions { drop_first_frame }).map_err(|e| e.to_string())
+    } else if lower.ends_with(".glb") || lower.ends_with(".gltf") {
+        let sel = ClipSelector::parse(selector.unwrap_or("0"));
+        load_gltf_clip(file, &sel, 60.0).map_err(|e| e.to_string())
+    } else {
+        Err(format!(
+            "{spec}: unknown clip format; use a .bvh file or a .glb/.gltf file (FILE.glb#CLIP)"
+        ))
+    }
+}
+
+fn cmd_calibrate(clip: &str, glove: &Path, out: Option<&Path>, drop: bool) -> Result<(), String> {
+    let clip = load_clip(clip, drop)?;
+    let rec = Recording::load(glove).map_err(|e| e.to_string())?;
+    let cal = calibrate(&clip, &rec, &CalibrationOptions::default())
+        .map_err(|e| format!("calibration failed: {e}"))?;
+    print!("{}", cal.report());
+    if let Some(out) = out {
+        cal.save(out).map_err(|e| e.to_string())?;
+        eprintln!("saved {}", out.display());
+    }
+    Ok(())
+}
+
+fn cmd_apply(cal_path: &Path, glove: &Path, out: &Path, fps: Option<f64>) -> Result<(), String> {
+    let cal = Calibration::load(cal_path).map_err(|e| e.to_string())?;
+    let rec = Recording::load(glove).map_err(|e| e.to_string())?;
+    let rate = fps.unwrap_or(1.0 / rec.mean_interval());
+    if !(rate.is_finite() && (1.0..=1000.0).contains(&rate)) {
+        return Err(format!("output rate {rate} fps must be between 1 and 1000"));
+    }
+    let mut ctl = Controller::new(cal.clone());
+    let mut frames = Vec::new();
+    let dt = 1.0 / rate;
+    let t0 = rec.samples[0].time;
+    let end = rec.samples[rec.samples.len() - 1].time;
+    let forward = Vec3::from(cal.heading.forward);
+    let (mut pos, mut heading) = (
+        Vec3::new(
+            cal.basis.mean_translations[0][0],
+            0.0,
+            cal.basis.mean_translations[0][2],
+        ),
+        0.0f64,
+    );
+    let mut next = 0;
+    let mut t = t0;
+    while t <= end + 1e-9 {
+        while next < rec.samples.len() && rec.samples[next].time <= t + 1e-9 {
+            ctl.update(&rec.samples[next]);
+            next += 1;
+        }
+        let o = ctl.output();
+        heading += o.turn_rate.to_radians() * dt;
+        let turn = Quat::from_axis_angle(Vec3::new(0.0, 1.0, 0.0), heading);
+        pos = pos + turn.rotate(forward) * (o.speed * dt);
+        let mut pose = o.pose.clone();
+        pose.translations[0][0] = pos.x;
+        pose.translations[0][2] = pos.z;
+        pose.rotations[0] = turn.mul(pose.rotations[0]);
+        frames.push(pose);
+        t += dt;
+    }
+    let mut clip = Clip {
+        name: format!("{}_generated", cal.clip_name),
+        skeleton: cal.skeleton.clone(),
+        frame_time: dt,
+        frames,
+        raw_channels: None,
+    };
+    ensure_channels(&mut clip);
+    std::fs::write(out, write_bvh(&clip)).map_err(|e| format!("{}: {e}", out.display()))?;
+    eprintln!(
+        "wrote {} frames ({:.1} s at {rate:.0} fps) to {}",
+        clip.frames.len(),
+        clip.duration(),
+        out.display()
+    );
+    Ok(())
+}
+
+fn cmd_synth(
+    clip: &str,
+    tempo: &str,
+    seconds: f64,
+    wrist: bool,
+    seed: u64,
+    out: &Path,
+    drop: bool,
+) -> Result<(), String> {
+    if !(seconds.is_finite() && seconds > 0.0 && seconds <= 3600.0) {
+        return Err(format!("--seconds {seconds} must be between 0 and 3600"));
+    }
+    let tempo = match tempo.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v <= 5.0 => Script::constant(v),
+        Ok(v) => return Err(format!("--tempo {v} must be between 0 and 5")),
+        Err(_) => Script::parse(tempo).map_err(|e| e.to_string())?,
+    };
+    let clip = load_clip(clip, drop)?;
+    let a = analyse_clip(&clip, &Default::default()).map_err(|e| e.to_string())?;
+    let settings = MimicSettings {
+        seconds,
+        tempo,
+        wrist,
+        seed,
+        ..Default::default()
+    };
+    let rec = synthesize_mimic(&clip, &a, &settings)?;
+    rec.save(out).map_err(|e| e.to_string())?;
+    eprintln!(
+        "wrote {} samples ({seconds:.1} s) to {}",
+        rec.samples.len(),
+        out.display()
+    );
+    Ok(())
+}
+
+fn cmd_loop(clip: &str, out: &Path, drop: bool) -> Result<(), String> {
+    let clip = load_clip(clip, drop)?;
+    let a = analyse_clip(&clip, &Default::default()).map_err(|e| e.to_string())?;
+    let cut = make_loop(&clip, &a)?;
+    let mut c = cut.clip;
+    ensure_channels(&mut c);
+    std::fs::write(out, write_bvh(&c)).map_err(|e| format!("{}: {e}", out.display()))?;
+    eprintln!(
+        "loop of {} cycles: frames {}..{} ({:.3} s), seam difference {:.1} deg spread over the loop; wrote {}",
+        cut.cycles,
+        cut.start,
+        cut.start + cut.frames,
+        c.duration(),
+        cut.seam_error_degrees,
+        out.display()
+    );
+    Ok(())
+}
+
+fn cmd_inspect(path: &Path, plot: Option<&Path>) -> Result<(), String> {
+    let cal = Calibration::load(path).map_err(|e| e.to_string())?;
+    print!("{}", cal.report());
+    if let Some(dir) = plot {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let mut n = 0;
+        for d in cal
+            .dofs
+            .iter()
+            .filter(|d| d.category != Category::Exceptional)
+        {
+            if let Some(svg) = puppetry_core::plot::mapping_svg(&cal, d) {
+                let name = d.kind.name(&cal.skeleton).replace(['/', '\\', ' '], "_");
+                let file = dir.join(format!("{name}.svg"));
+                std::fs::write(&file, svg).map_err(|e| format!("{}: {e}", file.display()))?;
+                n += 1;
+            }
+        }
+        eprintln!("wrote {n} plots to {}", dir.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,166 @@
+//! SVG plots of mapping functions: f_inc and f_dec over the calibrated range (solid), their limited
+//! extrapolation (dashed), and the calibration samples (dots).
+
+use crate::calibration::{Calibration, Category, DofCal};
+use crate::dofs::DofKind;
+use std::fmt::Write as _;
+
+const W: f64 = 480.0;
+const H: f64 = 320.0;
+const M: f64 = 48.0;
+
+/// One coordinate's mapping functions as an SVG document; `None` for an undriven coordinate.
+pub fn mapping_svg(cal: &Calibration, dof: &DofCal) -> Option<String> {
+    let (inc, dec) = (dof.inc.as_ref()?, dof.dec.as_ref()?);
+    let ch = &cal.channels[dof.channel?];
+    let driver = &cal.drivers[ch.driver];
+    let scale = if matches!(dof.kind, DofKind::Rotation { .. }) {
+        180.0 / std::f64::consts::PI
+    } else {
+        1.0
+    };
+    let ext = cal.settings.extrapolation;
+    let width = inc.hi - inc.lo;
+    let (x0, x1) = (inc.lo - 1.3 * ext * width, inc.hi + 1.3 * ext * width);
+    let curve = |f: &crate::spline::BSpline1, a: f64, b: f64| -> Vec<(f64, f64)> {
+        (0..=80)
+            .map(|i| {
+                let x = a + (b - a) * f64::from(i) / 80.0;
+                (x, f.eval_extrapolated(x, ext) * scale)
+            })
+            .collect()
+    };
+    let parts = [
+        (curve(inc, inc.lo, inc.hi), "#d62728", ""),
+        (curve(dec, dec.lo, dec.hi), "#1f77b4", ""),
+        (curve(inc, x0, inc.lo), "#d62728", "4 3"),
+        (curve(inc, inc.hi, x1), "#d62728", "4 3"),
+        (curve(dec, x0, dec.lo), "#1f77b4", "4 3"),
+        (curve(dec, dec.hi, x1), "#1f77b4", "4 3"),
+    ];
+    let mut ys: Vec<f64> = parts.iter().flat_map(|p| p.0.iter().map(|q| q.1)).collect();
+    ys.extend(
+        dof.samples_inc
+            .iter()
+            .chain(&dof.samples_dec)
+            .map(|s| s.1 * scale),
+    );
+    let (mut y0, mut y1) = (
+        ys.iter().cloned().fold(f64::MAX, f64::min),
+        ys.iter().cloned().fold(f64::MIN, f64::max),
+    );
+    if y1 - y0 < 1e-9 {
+        y0 -= 1.0;
+        y1 += 1.0;
+    }
+    let pad = 0.06 * (y1 - y0);
+    let (y0, y1) = (y0 - pad, y1 + pad);
+    let sx = |x: f64| M + (x - x0) / (x1 - x0) * (W - 1.5 * M);
+    let sy = |y: f64| H - M - (y - y0) / (y1 - y0) * (H - 1.8 * M);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" font-family="sans-serif" font-size="11">"#
+    );
+    let _ = writeln!(s, r#"<rect width="{W}" height="{H}" fill="white"/>"#);
+    let _ = writeln!(
+        s,
+        r##"<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#888"/>"##,
+        sx(x0),
+        sy(y1),
+        sx(x1) - sx(x0),
+        sy(y0) - sy(y1)
+    );
+    for x in [inc.lo, inc.hi] {
+        let _ = writeln!(
+            s,
+            r##"<line x1="{0}" x2="{0}" y1="{1}" y2="{2}" stroke="#bbb" stroke-dasharray="2 2"/>"##,
+            sx(x),
+            sy(y1),
+            sy(y0)
+        );
+    }
+    for (px, py, colour) in dof
+        .samples_inc
+        .iter()
+        .map(|p| (p.0, p.1, "#d62728"))
+        .chain(dof.samples_dec.iter().map(|p| (p.0, p.1, "#1f77b4")))
+    {
+        let _ = writeln!(
+            s,
+            r#"<circle cx="{:.1}" cy="{:.1}" r="1.6" fill="{colour}" fill-opacity="0.45"/>"#,
+            sx(px),
+            sy(py * scale)
+        );
+    }
+    for (pts, colour, dash) in &parts {
+        let d: Vec<String> = pts
+            .iter()
+            .map(|(x, y)| format!("{:.1},{:.1}", sx(*x), sy(*y)))
+            .collect();
+        let _ = writeln!(
+            s,
+            r#"<polyline points="{}" fill="none" stroke="{colour}" stroke-width="2" stroke-dasharray="{dash}"/>"#,
+            d.join(" ")
+        );
+    }
+    let title = format!(
+        "{} ({}{}) from {}{}",
+        dof.kind.name(&cal.skeleton),
+        match dof.category {
+            Category::Full => "full cycle",
+            Category::Half => "half cycle",
+            Category::Exceptional => "exceptional",
+        },
+        "",
+        driver.signal.describe(),
+        if ch.delay > 0.0 {
+            format!(", phase shift {:.2} s", ch.delay)
+        } else {
+            String::new()
+        }
+    );
+    let _ = writeln!(
+        s,
+        r#"<text x="{M}" y="20" font-size="13">{}</text>"#,
+        xml(&title)
+    );
+    let _ = writeln!(
+        s,
+        r##"<text x="{M}" y="36" fill="#d62728">f_inc (finger bending)</text><text x="{}" y="36" fill="#1f77b4">f_dec (finger extending)</text>"##,
+        M + 160.0
+    );
+    let unit = if scale > 1.0 { "deg" } else { "units" };
+    let _ = writeln!(
+        s,
+        r#"<text x="{}" y="{}" text-anchor="middle">{} ({:.2} .. {:.2}, dashed: extrapolation)</text>"#,
+        (sx(x0) + sx(x1)) / 2.0,
+        H - 12.0,
+        xml(&driver.signal.describe()),
+        x0,
+        x1
+    );
+    let _ = writeln!(
+        s,
+        r#"<text x="12" y="{}" transform="rotate(-90 12 {})" text-anchor="middle">{unit}</text>"#,
+        (sy(y0) + sy(y1)) / 2.0,
+        (sy(y0) + sy(y1)) / 2.0
+    );
+    for (v, y) in [(y0, sy(y0)), (y1, sy(y1))] {
+        let _ = writeln!(
+            s,
+            r#"<text x="{}" y="{:.1}" text-anchor="end">{:.1}</text>"#,
+            M - 4.0,
+            y + 4.0,
+            v
+        );
+    }
+    s.push_str("</svg>\n");
+    Some(s)
+}
+
+fn xml(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}

@@ -1,0 +1,130 @@
+//! The `puppetry` command line, end to end: exit codes and messages fit for scripts.
+
+use std::process::Command;
+
+fn puppetry(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_puppetry"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn loop_synth_calibrate_apply_inspect() {
+    let Some(walk) = puppetry_core::testdata::mocap("02_01.bvh") else {
+        return;
+    };
+    let dir = std::env::temp_dir().join(format!("gp-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = |n: &str| dir.join(n).display().to_string();
+    let (code, _, err) = puppetry(&[
+        "loop",
+        "--clip",
+        &walk.display().to_string(),
+        "--out",
+        &p("loop.bvh"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("loop of 2 cycles"), "{err}");
+    let (code, _, err) = puppetry(&[
+        "synth",
+        "--clip",
+        &p("loop.bvh"),
+        "--seconds",
+        "12",
+        "--out",
+        &p("mimic.csv"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, out, err) = puppetry(&[
+        "calibrate",
+        "--clip",
+        &p("loop.bvh"),
+        "--glove",
+        &p("mimic.csv"),
+        "--out",
+        &p("cal.ron"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("LeftToeBase        <- index finger"), "{out}");
+    assert!(
+        out.contains("Quality on the calibration recording"),
+        "{out}"
+    );
+    let (code, _, err) = puppetry(&[
+        "synth",
+        "--clip",
+        &p("loop.bvh"),
+        "--tempo",
+        "1.5",
+        "--seconds",
+        "6",
+        "--out",
+        &p("fast.csv"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = puppetry(&[
+        "apply",
+        "--calibration",
+        &p("cal.ron"),
+        "--glove",
+        &p("fast.csv"),
+        "--out",
+        &p("run.bvh"),
+        "--fps",
+        "30",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let run = puppetry_core::load_bvh(p("run.bvh"), Default::default()).unwrap();
+    assert!(
+        (180..=181).contains(&run.frames.len()),
+        "{}",
+        run.frames.len()
+    );
+    // Root motion: it moved forward (+Z in the CMU clip).
+    let z0 = run.frames[0].translations[0][2];
+    let z1 = run.frames[run.frames.len() - 1].translations[0][2];
+    assert!(z1 - z0 > 50.0, "root moved {}", z1 - z0);
+    let (code, out, err) = puppetry(&["inspect", &p("cal.ron"), "--plot", &p("plots")]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("driver index finger"));
+    assert!(
+        std::fs::read_to_string(dir.join("plots/LeftLeg.rx.svg"))
+            .unwrap()
+            .contains("<polyline")
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn errors_go_to_stderr_with_a_nonzero_exit() {
+    let dir = std::env::temp_dir().join(format!("gp-cli-err-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.bvh");
+    std::fs::write(&bad, "HIERARCHY\nROOT A\n{\nOFFSET 0 0\n").unwrap();
+    let (code, out, err) = puppetry(&[
+        "loop",
+        "--clip",
+        &bad.display().to_string(),
+        "--out",
+        "/dev/null",
+    ]);
+    assert_ne!(code, 0);
+    assert!(out.is_empty());
+    assert!(
+        err.starts_with("puppetry: ") && err.contains("bad.bvh:"),
+        "{err}"
+    );
+    let (code, _, err) = puppetry(&["inspect", "/nonexistent.ron"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("/nonexistent.ron"), "{err}");
+    let (code, _, err) = puppetry(&["synth", "--clip", "x.fbx", "--out", "/dev/null"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("unknown clip format"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
