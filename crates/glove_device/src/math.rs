@@ -196,6 +196,10 @@ pub fn rotation_from_point_pairs(reference: &[Vec3], measured: &[Vec3]) -> Optio
 
 /// Eigen-decomposition of a symmetric 4x4 matrix by cyclic Jacobi rotations: (eigenvalues, eigenvectors as
 /// columns).
+#[expect(
+    clippy::needless_range_loop,
+    reason = "a Jacobi rotation updates two rows and two columns by index"
+)]
 fn symmetric_eigen4(mut a: [[f64; 4]; 4]) -> ([f64; 4], [[f64; 4]; 4]) {
     let mut v = [[0.0; 4]; 4];
     for (i, row) in v.iter_mut().enumerate() {

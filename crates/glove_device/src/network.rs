@@ -196,12 +196,12 @@ impl NetworkSource {
                                     if last_seen.insert(slot, Instant::now()).is_none() {
                                         let _ = tx.send(DeviceEvent::Connected {
                                             slot,
-                                            info: ConnectedGlove {
+                                            info: Box::new(ConnectedGlove {
                                                 path: format!("udp://{local}/{slot}"),
                                                 geometry: Default::default(),
                                                 head: Default::default(),
                                                 defaults_used: vec![],
-                                            },
+                                            }),
                                         });
                                     }
                                     if tx.send(DeviceEvent::Sample { slot, sample }).is_err() {

@@ -351,7 +351,7 @@ pub fn parse_hex(text: &str) -> Result<Vec<u8>, DecodeError> {
         .filter(|c| !c.is_whitespace() && *c != ':' && *c != ',')
         .collect();
     let digits = digits.strip_prefix("0x").unwrap_or(&digits);
-    if digits.len() % 2 != 0 || !digits.chars().all(|c| c.is_ascii_hexdigit()) {
+    if !digits.len().is_multiple_of(2) || !digits.chars().all(|c| c.is_ascii_hexdigit()) {
         return Err(DecodeError::BadHex(text.chars().take(80).collect()));
     }
     Ok((0..digits.len())
@@ -823,7 +823,7 @@ mod tests {
                 let bytes = rng.next_u64().to_le_bytes();
                 chunk.copy_from_slice(&bytes[..chunk.len()]);
             }
-            if len > 0 && (r >> 16) % 3 != 0 {
+            if len > 0 && !(r >> 16).is_multiple_of(3) {
                 buf[0] =
                     [INPUT_REPORT_ID, FEATURE_GEOMETRY.0, FEATURE_HEAD.0][(r >> 20) as usize % 3];
             }

@@ -129,7 +129,7 @@ pub enum DeviceEvent {
         /// Its slot.
         slot: GloveSlot,
         /// What it is.
-        info: ConnectedGlove,
+        info: Box<ConnectedGlove>,
     },
     /// A glove went away (unplugged, or reads failed); the service keeps trying to reopen it.
     Disconnected {
@@ -358,7 +358,10 @@ fn scan_loop<B, F>(
                             slot_of_path.insert(dev.path.clone(), slot);
                             let info = read_features(device.as_mut(), &dev.path);
                             let tracker = P5Tracker::new(info.geometry.clone(), info.head);
-                            let _ = tx.send(DeviceEvent::Connected { slot, info });
+                            let _ = tx.send(DeviceEvent::Connected {
+                                slot,
+                                info: Box::new(info),
+                            });
                             let reader = spawn_reader(
                                 device,
                                 slot,

@@ -4,7 +4,7 @@ use crate::{
     GloveRegistry, GloveSampleEvent, GloveSettings, GloveState, RawGloveEvent,
 };
 use bevy::prelude::*;
-use glove_device::GloveFilter;
+use glove_device::{Buttons, GloveFilter};
 
 /// Spawn an entity for each newly seen glove, mark connections, and announce them.
 pub(crate) fn handle_connections(
@@ -83,82 +83,58 @@ pub(crate) fn handle_connections(
 }
 
 /// Calibrate and filter samples into each glove's state; announce samples and button changes.
+///
+/// Runs after [`handle_connections`] in a chain, so gloves it spawned this frame are already queryable.
 pub(crate) fn process_samples(
-    mut commands: Commands,
     time: Res<Time>,
     mut raw: MessageReader<RawGloveEvent>,
     registry: Res<GloveRegistry>,
-    defaults: Res<DefaultGloveSettings>,
     mut gloves: Query<(&mut GloveState, &mut GloveFilterState, &GloveSettings)>,
     mut samples_out: MessageWriter<GloveSampleEvent>,
     mut buttons_out: MessageWriter<GloveButtonEvent>,
 ) {
-    // Gloves spawned this frame by `handle_connections` are not queryable until commands apply, so their
-    // first samples are processed on a fresh state and inserted.
-    let mut fresh: std::collections::HashMap<Entity, (GloveState, GloveFilterState)> =
-        Default::default();
     for event in raw.read() {
-        let (id, sample_or_error) = match event {
-            RawGloveEvent::Sample { id, sample } => (*id, Ok(sample)),
-            RawGloveEvent::BadReport { id, error } => (*id, Err(error)),
+        let (id, sample) = match event {
+            RawGloveEvent::Sample { id, sample } => (*id, Some(sample)),
+            RawGloveEvent::BadReport { id, .. } => (*id, None),
             _ => continue,
         };
         let Some(&entity) = registry.entities.get(&id) else {
             continue;
         };
-        let mut process =
-            |state: &mut GloveState, filter: &mut GloveFilterState, settings: &GloveSettings| {
-                match sample_or_error {
-                    Err(_) => state.bad_reports += 1,
-                    Ok(sample) => {
-                        let mut s = *sample;
-                        if let Some(cal) = &settings.bend_calibration {
-                            cal.apply(&mut s);
-                        }
-                        if filter.0.settings() != settings.filter {
-                            filter.0.set_settings(settings.filter);
-                        }
-                        let filtered = filter.0.apply(&s);
-                        let previous = state.sample.buttons;
-                        state.raw = *sample;
-                        state.sample = filtered;
-                        state.samples += 1;
-                        state.updated_at = time.elapsed_secs_f64();
-                        for bit in [1u8, 2, 4, 8] {
-                            let now = filtered.buttons.0 & bit != 0;
-                            if now != (previous.0 & bit != 0) {
-                                buttons_out.write(GloveButtonEvent {
-                                    entity,
-                                    button: bit,
-                                    pressed: now,
-                                });
-                            }
-                        }
-                        samples_out.write(GloveSampleEvent {
-                            entity,
-                            sample: filtered,
-                        });
-                    }
-                }
-            };
-        if let Ok((mut state, mut filter, settings)) = gloves.get_mut(entity) {
-            process(&mut state, &mut filter, settings);
-        } else {
-            let settings = &defaults.0;
-            let (state, filter) = fresh.entry(entity).or_insert_with(|| {
-                (
-                    GloveState {
-                        connected: true,
-                        connections: 1,
-                        ..Default::default()
-                    },
-                    GloveFilterState(GloveFilter::new(settings.filter)),
-                )
-            });
-            process(state, filter, settings);
+        let Ok((mut state, mut filter, settings)) = gloves.get_mut(entity) else {
+            continue;
+        };
+        let Some(sample) = sample else {
+            state.bad_reports += 1;
+            continue;
+        };
+        let mut s = *sample;
+        if let Some(cal) = &settings.bend_calibration {
+            cal.apply(&mut s);
         }
-    }
-    for (entity, (state, filter)) in fresh {
-        commands.entity(entity).insert((state, filter));
+        if filter.0.settings() != settings.filter {
+            filter.0.set_settings(settings.filter);
+        }
+        let filtered = filter.0.apply(&s);
+        let previous = state.sample.buttons;
+        state.raw = *sample;
+        state.sample = filtered;
+        state.samples += 1;
+        state.updated_at = time.elapsed_secs_f64();
+        for bit in [Buttons::A, Buttons::B, Buttons::C, Buttons::D] {
+            let now = filtered.buttons.0 & bit != 0;
+            if now != (previous.0 & bit != 0) {
+                buttons_out.write(GloveButtonEvent {
+                    entity,
+                    button: bit,
+                    pressed: now,
+                });
+            }
+        }
+        samples_out.write(GloveSampleEvent {
+            entity,
+            sample: filtered,
+        });
     }
 }

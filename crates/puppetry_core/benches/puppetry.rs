@@ -1,5 +1,9 @@
 //! Benchmarks: calibration time for a 20 s recording against the CMU walk, controller time per frame for the
 //! 31-joint CMU skeleton, and the memory a calibration takes. Needs `../shared/data/mocap/`.
+#![allow(
+    missing_docs,
+    reason = "criterion_group! generates undocumented functions"
+)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use puppetry_core::analysis::analyse_clip;

@@ -91,7 +91,7 @@ pub fn clip_loops(clip: &Clip) -> bool {
             .rotations
             .iter()
             .zip(&fb.rotations)
-            .map(|(p, q)| p.conjugate().mul(*q).angle())
+            .map(|(p, q)| p.conjugate().mul_quat(*q).angle())
             .sum();
         let up = (fa.translations[0][1] - fb.translations[0][1]).abs();
         rot + up * 0.05

@@ -355,7 +355,9 @@ pub fn pose_from_channels(skeleton: &Skeleton, values: &[f64]) -> Pose {
             k += 1;
             match c {
                 Channel::Position(a) => t[a.index()] = v,
-                Channel::Rotation(a) => q = q.mul(Quat::from_axis_angle(a.unit(), v.to_radians())),
+                Channel::Rotation(a) => {
+                    q = q.mul_quat(Quat::from_axis_angle(a.unit(), v.to_radians()))
+                }
             }
         }
         translations.push(t);
@@ -626,7 +628,7 @@ mod tests {
                 &text,
                 "fuzz.bvh",
                 BvhOptions {
-                    drop_first_frame: rng.next_u64() % 2 == 0,
+                    drop_first_frame: rng.next_u64().is_multiple_of(2),
                 },
             );
         }

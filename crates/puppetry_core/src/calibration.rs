@@ -1304,7 +1304,11 @@ impl Calibration {
                 return Err("a coordinate names a missing joint".into());
             }
             for f in [&d.inc, &d.dec].into_iter().flatten() {
-                if f.control.len() < 4 || !(f.hi > f.lo) || f.control.iter().any(|c| !c.is_finite())
+                if f.control.len() < 4
+                    || f.hi.is_nan()
+                    || f.lo.is_nan()
+                    || f.hi <= f.lo
+                    || f.control.iter().any(|c| !c.is_finite())
                 {
                     return Err(format!(
                         "mapping of {} is malformed",

@@ -76,8 +76,8 @@ impl DofBasis {
             .map(|j| {
                 let mut m = [0.0; 3];
                 for f in &clip.frames {
-                    for k in 0..3 {
-                        m[k] += f.translations[j][k] / count;
+                    for (mk, t) in m.iter_mut().zip(f.translations[j]) {
+                        *mk += t / count;
                     }
                 }
                 m
@@ -98,7 +98,7 @@ impl DofBasis {
                 DofKind::Rotation { joint, axis } => {
                     let v = self.mean_rotations[*joint]
                         .conjugate()
-                        .mul(pose.rotations[*joint])
+                        .mul_quat(pose.rotations[*joint])
                         .to_rotation_vector();
                     [v.x, v.y, v.z][*axis]
                 }
@@ -146,7 +146,7 @@ impl DofBasis {
                     rv[*axis] = values[k];
                     if *axis == 2 {
                         out.rotations[j] = self.mean_rotations[j]
-                            .mul(Quat::from_rotation_vector(Vec3::new(rv[0], rv[1], rv[2])));
+                            .mul_quat(Quat::from_rotation_vector(Vec3::new(rv[0], rv[1], rv[2])));
                     }
                 }
             }

@@ -41,7 +41,7 @@ pub fn make_loop(clip: &Clip, analysis: &ClipAnalysis) -> Result<LoopCut, String
         fa.rotations
             .iter()
             .zip(&fb.rotations)
-            .map(|(p, q)| p.conjugate().mul(*q).angle())
+            .map(|(p, q)| p.conjugate().mul_quat(*q).angle())
             .sum::<f64>()
             + 0.05 * (fa.translations[0][1] - fb.translations[0][1]).abs()
     };
@@ -72,7 +72,7 @@ pub fn make_loop(clip: &Clip, analysis: &ClipAnalysis) -> Result<LoopCut, String
         .rotations
         .iter()
         .zip(&first.rotations)
-        .map(|(a, f)| a.conjugate().mul(*f))
+        .map(|(a, f)| a.conjugate().mul_quat(*f))
         .collect();
     let dy = first.translations[0][1] - after.translations[0][1];
     let mut frames = Vec::with_capacity(len);
@@ -80,7 +80,7 @@ pub fn make_loop(clip: &Clip, analysis: &ClipAnalysis) -> Result<LoopCut, String
         let s = i as f64 / len as f64;
         let mut p = clip.frames[start + i].clone();
         for (j, r) in p.rotations.iter_mut().enumerate() {
-            *r = r.mul(Quat::IDENTITY.slerp(corr[j], s)).normalize();
+            *r = r.mul_quat(Quat::IDENTITY.slerp(corr[j], s)).normalize();
         }
         p.translations[0][1] += dy * s;
         frames.push(p);

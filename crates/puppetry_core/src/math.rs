@@ -63,7 +63,7 @@ impl Quat {
     }
 
     /// Hamilton product `self * o` (apply `o` first, then `self`).
-    pub fn mul(self, o: Quat) -> Quat {
+    pub fn mul_quat(self, o: Quat) -> Quat {
         Quat::new(
             self.w * o.w - self.x * o.x - self.y * o.y - self.z * o.z,
             self.w * o.x + self.x * o.w + self.y * o.z - self.z * o.y,
@@ -166,7 +166,7 @@ impl Quat {
     pub fn from_euler(order: [Axis; 3], degrees: [f64; 3]) -> Quat {
         let mut q = Quat::IDENTITY;
         for (axis, d) in order.iter().zip(degrees) {
-            q = q.mul(Quat::from_axis_angle(axis.unit(), d.to_radians()));
+            q = q.mul_quat(Quat::from_axis_angle(axis.unit(), d.to_radians()));
         }
         q
     }

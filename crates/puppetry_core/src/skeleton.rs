@@ -242,7 +242,7 @@ pub fn forward_kinematics_into(
             }
             Some(p) => {
                 pos[i] = pos[p] + rot[p].rotate(t);
-                rot[i] = rot[p].mul(pose.rotations[i]);
+                rot[i] = rot[p].mul_quat(pose.rotations[i]);
             }
         }
     }

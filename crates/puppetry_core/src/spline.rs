@@ -95,7 +95,7 @@ impl BSpline1 {
         smoothing: f64,
     ) -> Option<BSpline1> {
         let m = control_points.max(4);
-        if !(hi > lo) || samples.is_empty() {
+        if hi.is_nan() || lo.is_nan() || hi <= lo || samples.is_empty() {
             return None;
         }
         let mut spline = BSpline1 {

@@ -215,7 +215,7 @@ fn cmd_apply(cal_path: &Path, glove: &Path, out: &Path, fps: Option<f64>) -> Res
         let mut pose = o.pose.clone();
         pose.translations[0][0] = pos.x;
         pose.translations[0][2] = pos.z;
-        pose.rotations[0] = turn.mul(pose.rotations[0]);
+        pose.rotations[0] = turn.mul_quat(pose.rotations[0]);
         frames.push(pose);
         t += dt;
     }
