@@ -55,11 +55,16 @@ fn record_history(
 ) {
     let now = time.elapsed_secs_f64();
     for s in samples.read() {
+        // Plot on the glove's own clock, so samples that arrive together in one frame keep their spacing.
         let trace = history.traces.entry(s.entity).or_default();
-        trace.push_back((now, s.sample.bends));
+        if trace.back().is_some_and(|(t, _)| s.sample.time < *t) {
+            trace.clear(); // the source's clock restarted (a replay looped, a glove reconnected)
+        }
+        trace.push_back((s.sample.time, s.sample.bends));
+        let latest = s.sample.time;
         while trace
             .front()
-            .is_some_and(|(t, _)| now - t > HISTORY_SECONDS)
+            .is_some_and(|(t, _)| latest - t > HISTORY_SECONDS)
         {
             trace.pop_front();
         }
@@ -147,7 +152,8 @@ fn draw_monitor(
                 u8::from(s.buttons.pressed(Buttons::C)),
                 u8::from(s.buttons.pressed(Buttons::D))
             ));
-            plot(ui, history.traces.get(&entity), now);
+            let trace = history.traces.get(&entity);
+            plot(ui, trace, trace.and_then(|t| t.back()).map_or(now, |b| b.0));
         }
     });
     Ok(())
