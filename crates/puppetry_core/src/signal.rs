@@ -33,14 +33,23 @@ pub fn correlation(a: &[f64], b: &[f64]) -> Option<f64> {
     (d > 1e-18).then(|| sab / d)
 }
 
-/// Autocorrelation of a looping signal (the series repeats after its last sample).
+/// Autocorrelation of a looping signal (the series repeats after its last sample). Both windows are the whole
+/// loop, so both means are the loop's mean.
 pub fn circular_autocorrelation(x: &[f64], k: usize) -> Option<f64> {
     let n = x.len();
     if n < 3 {
         return None;
     }
-    let shifted: Vec<f64> = (0..n).map(|i| x[(i + n - k % n) % n]).collect();
-    correlation(x, &shifted)
+    let m = x.iter().sum::<f64>() / n as f64;
+    let (mut sab, mut saa) = (0.0, 0.0);
+    let k = k % n;
+    for i in 0..n {
+        let a = x[i] - m;
+        let b = x[(i + n - k) % n] - m;
+        sab += a * b;
+        saa += a * a;
+    }
+    (saa > 1e-18).then(|| sab / saa)
 }
 
 /// How periods are found.
