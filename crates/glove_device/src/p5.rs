@@ -849,6 +849,28 @@ mod tests {
         );
     }
 
+    proptest::proptest! {
+        /// Any well-formed report survives encode then decode unchanged.
+        #[test]
+        fn encode_decode_round_trips(
+            bends in proptest::array::uniform5(0u8..64),
+            buttons in 0u8..16,
+            leds in proptest::sample::subsequence(vec![0u8, 1, 2, 3, 4, 5, 6, 7], 0..=4),
+            values in proptest::collection::vec((-512i16..512, -512i16..512, -512i16..512), 4),
+        ) {
+            let mut slots = [None; LED_SLOTS];
+            for (i, led) in leds.iter().enumerate() {
+                let (a, b, c) = values[i];
+                slots[i] = Some(LedReading { led: *led, upper_vertical: a, lower_vertical: b, horizontal: c });
+            }
+            let bytes = encode_input_report(bends, buttons, &slots);
+            let report = decode_input_report(&bytes).unwrap();
+            proptest::prop_assert_eq!(report.bends, bends);
+            proptest::prop_assert_eq!(report.buttons, buttons);
+            proptest::prop_assert_eq!(report.slots, slots);
+        }
+    }
+
     #[test]
     fn no_leds_means_not_tracked() {
         let mut t = P5Tracker::default();

@@ -320,7 +320,10 @@ fn monitor(kind: SourceKind, port: u16, seconds: Option<f64>) -> CliResult {
     let mut last: Option<GloveSample> = None;
     let mut count_window: Vec<f64> = Vec::new();
     let mut bad = 0u64;
-    let mut status = "waiting for a glove...".to_owned();
+    let mut status = match kind {
+        SourceKind::Synth => "synthetic glove".to_owned(),
+        _ => "waiting for a glove...".to_owned(),
+    };
     let mut out = std::io::stdout();
     while seconds.is_none_or(|s| start.elapsed().as_secs_f64() < s) {
         for e in live.poll(Duration::from_millis(50)) {
