@@ -188,6 +188,22 @@ impl Controller {
         ch.delay * d.cycle / self.cal.drivers[ch.driver].period
     }
 
+    /// The first driver's live amplitude: its range over about the last cycle (0 before any history).
+    pub fn live_amplitude(&self) -> f64 {
+        let Some(d) = self.drivers.first() else {
+            return 0.0;
+        };
+        let Some(t) = self.last_time else { return 0.0 };
+        let span = d.cycle.max(1e-3);
+        let (mut lo, mut hi) = (f64::MAX, f64::MIN);
+        for k in 0..16 {
+            let v = d.history.at(t - span * f64::from(k) / 16.0);
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+        (hi - lo).max(0.0)
+    }
+
     /// The latest output.
     pub fn output(&self) -> &ControlOutput {
         &self.out

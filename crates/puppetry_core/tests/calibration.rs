@@ -516,3 +516,107 @@ fn fingers_stopping_settle_into_the_rest_pose() {
         assert!((out.dofs[k] - d.rest).abs() <= 0.05 * (d.clip_range.1 - d.clip_range.0) + 1e-9);
     }
 }
+
+/// Walk and run of one character, each mimicked once: fast fingers give the run's pose, not a sped-up walk,
+/// and the switch does not pop.
+#[test]
+fn walk_and_run_blend_by_cadence() {
+    let Some(path) = mocap("Fox.glb") else { return };
+    let walk = load_gltf_clip(&path, &ClipSelector::parse("Walk"), 60.0).unwrap();
+    let run = load_gltf_clip(&path, &ClipSelector::parse("Run"), 60.0).unwrap();
+    let cal_walk = calibrate(
+        &walk,
+        &mimic(
+            &walk,
+            MimicSettings {
+                seconds: 12.0,
+                ..Default::default()
+            },
+        ),
+        &Default::default(),
+    )
+    .unwrap();
+    let cal_run = calibrate(
+        &run,
+        &mimic(
+            &run,
+            MimicSettings {
+                seconds: 12.0,
+                seed: 2,
+                ..Default::default()
+            },
+        ),
+        &Default::default(),
+    )
+    .unwrap();
+    let (walk_period, run_period) = (cal_walk.clip_period, cal_run.clip_period);
+    // The Fox's Run is a bounding gait with a longer cycle than its walk (1.16 s vs 0.71 s): the blend follows
+    // whichever cadence (and amplitude) each clip was mimicked at, so the test uses the clips' own cycles.
+    assert!(
+        (run_period - walk_period).abs() > 0.2,
+        "Fox Run cycle {run_period} vs Walk {walk_period}"
+    );
+    let mut blend = puppetry_core::blend::BlendController::new(vec![cal_walk, cal_run]).unwrap();
+    // Mimic the walk at its own tempo, then the run at its own (a ramp between them).
+    let settings = MimicSettings {
+        seconds: 24.0,
+        tempo: Script::parse("0:1,8:1,12:0.7,24:0.7").unwrap(),
+        seed: 7,
+        ..Default::default()
+    };
+    // Fingers follow the run's limbs, first slowed to the walk's cadence, then at the run's own.
+    let rec = mimic(
+        &run,
+        MimicSettings {
+            tempo: Script::parse(&format!(
+                "0:{},8:{},12:1,24:1",
+                run_period / walk_period,
+                run_period / walk_period
+            ))
+            .unwrap(),
+            ..settings
+        },
+    );
+    let mut early = Vec::new();
+    let mut late = Vec::new();
+    // A pop is the blend turning a joint further in one frame than either clip's own controller does.
+    let mut max_pop: f64 = 0.0;
+    let mut prev: Option<[Vec<puppetry_core::Quat>; 3]> = None;
+    for s in &rec.samples {
+        let rots = blend.update(s).pose.rotations.clone();
+        let w = blend.weights();
+        if (5.0..8.0).contains(&s.time) {
+            early.push(w[1]);
+        }
+        if (20.0..24.0).contains(&s.time) {
+            late.push(w[1]);
+        }
+        let now = [
+            rots,
+            blend.member_output(0).unwrap().pose.rotations.clone(),
+            blend.member_output(1).unwrap().pose.rotations.clone(),
+        ];
+        if let Some(p) = &prev {
+            for j in 0..now[0].len() {
+                let step = |k: usize| p[k][j].conjugate().mul_quat(now[k][j]).angle().to_degrees();
+                max_pop = max_pop.max(step(0) - step(1).max(step(2)));
+            }
+        }
+        prev = Some(now);
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    assert!(
+        mean(&early) < 0.3,
+        "run weight while walking: {}",
+        mean(&early)
+    );
+    assert!(
+        mean(&late) > 0.7,
+        "run weight while running: {}",
+        mean(&late)
+    );
+    assert!(
+        max_pop < 5.0,
+        "the blend turned a joint {max_pop} deg further in one frame than either clip"
+    );
+}

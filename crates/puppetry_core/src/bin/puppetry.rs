@@ -42,11 +42,12 @@ enum Command {
         #[arg(long)]
         drop_first_frame: bool,
     },
-    /// Generate motion from a calibration and a glove recording, as BVH on the clip's skeleton.
+    /// Generate motion from a calibration and a glove recording, as BVH on the clip's skeleton. Give
+    /// `--calibration` several times (e.g. a walk and a run of one character) to blend them by cadence.
     Apply {
-        /// The calibration (RON).
-        #[arg(long)]
-        calibration: PathBuf,
+        /// The calibration (RON); repeat to blend several clips.
+        #[arg(long, required = true)]
+        calibration: Vec<PathBuf>,
         /// The glove recording (CSV).
         #[arg(long)]
         glove: PathBuf,
@@ -180,14 +181,33 @@ fn cmd_calibrate(clip: &str, glove: &Path, out: Option<&Path>, drop: bool) -> Re
     Ok(())
 }
 
-fn cmd_apply(cal_path: &Path, glove: &Path, out: &Path, fps: Option<f64>) -> Result<(), String> {
-    let cal = Calibration::load(cal_path).map_err(|e| e.to_string())?;
+fn cmd_apply(
+    cal_paths: &[PathBuf],
+    glove: &Path,
+    out: &Path,
+    fps: Option<f64>,
+) -> Result<(), String> {
+    let cals: Vec<Calibration> = cal_paths
+        .iter()
+        .map(|p| Calibration::load(p).map_err(|e| e.to_string()))
+        .collect::<Result<_, _>>()?;
+    let cal = cals[0].clone();
     let rec = Recording::load(glove).map_err(|e| e.to_string())?;
     let rate = fps.unwrap_or(1.0 / rec.mean_interval());
     if !(rate.is_finite() && (1.0..=1000.0).contains(&rate)) {
         return Err(format!("output rate {rate} fps must be between 1 and 1000"));
     }
-    let mut ctl = Controller::new(cal.clone());
+    enum Driver {
+        One(Box<Controller>),
+        Blend(Box<puppetry_core::blend::BlendController>),
+    }
+    let mut ctl = if cals.len() == 1 {
+        Driver::One(Box::new(Controller::new(cal.clone())))
+    } else {
+        Driver::Blend(Box::new(
+            puppetry_core::blend::BlendController::new(cals).map_err(|e| e.to_string())?,
+        ))
+    };
     let mut frames = Vec::new();
     let dt = 1.0 / rate;
     let t0 = rec.samples[0].time;
@@ -205,10 +225,20 @@ fn cmd_apply(cal_path: &Path, glove: &Path, out: &Path, fps: Option<f64>) -> Res
     let mut t = t0;
     while t <= end + 1e-9 {
         while next < rec.samples.len() && rec.samples[next].time <= t + 1e-9 {
-            ctl.update(&rec.samples[next]);
+            match &mut ctl {
+                Driver::One(c) => {
+                    c.update(&rec.samples[next]);
+                }
+                Driver::Blend(b) => {
+                    b.update(&rec.samples[next]);
+                }
+            }
             next += 1;
         }
-        let o = ctl.output();
+        let o = match &ctl {
+            Driver::One(c) => c.output(),
+            Driver::Blend(b) => b.output(),
+        };
         heading += o.turn_rate.to_radians() * dt;
         let turn = Quat::from_axis_angle(Vec3::new(0.0, 1.0, 0.0), heading);
         pos = pos + turn.rotate(forward) * (o.speed * dt);
