@@ -4,7 +4,6 @@
 
 use crate::calibration::Calibration;
 use crate::controller::{ControlOutput, Controller};
-use crate::math::Quat;
 use crate::skeleton::Pose;
 use glove_device::GloveSample;
 
@@ -141,8 +140,8 @@ impl BlendController {
             let mut t = [0.0; 3];
             for (i, o) in outs.iter().enumerate() {
                 let w = self.members[i].weight / wsum;
-                for a in 0..3 {
-                    t[a] += w * o.pose.translations[j][a];
+                for (ta, oa) in t.iter_mut().zip(o.pose.translations[j]) {
+                    *ta += w * oa;
                 }
                 if i > 0 && w > 0.0 {
                     w_acc += w;
@@ -166,7 +165,6 @@ impl BlendController {
         self.out.moving = outs.iter().any(|o| o.moving);
         self.out.dofs.clone_from(&outs[0].dofs);
         self.out.pose = pose;
-        let _ = Quat::IDENTITY;
         &self.out
     }
 

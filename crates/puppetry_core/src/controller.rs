@@ -97,6 +97,8 @@ struct DriverState {
     last_down: Option<f64>,
     last_crossing: f64,
     cycle: f64,
+    /// The last cycle measured between two crossings (not grown while the fingers slow).
+    measured: f64,
     history: History,
 }
 
@@ -134,6 +136,7 @@ impl Controller {
                 last_down: None,
                 last_crossing: f64::NEG_INFINITY,
                 cycle: d.period,
+                measured: d.period,
                 history: History::new(),
             })
             .collect();
@@ -237,6 +240,7 @@ impl Controller {
                 Some(false) if x > mid + h => {
                     if let Some(prev) = state.last_up {
                         state.cycle = clamp(t - prev);
+                        state.measured = state.cycle;
                     }
                     state.last_up = Some(t);
                     state.above = Some(true);
@@ -245,6 +249,7 @@ impl Controller {
                 Some(true) if x < mid - h => {
                     if let Some(prev) = state.last_down {
                         state.cycle = clamp(t - prev);
+                        state.measured = state.cycle;
                     }
                     state.last_down = Some(t);
                     state.above = Some(false);
@@ -257,7 +262,7 @@ impl Controller {
             if since.is_finite() && 2.0 * since > state.cycle {
                 state.cycle = clamp(2.0 * since);
             }
-            if since < settings.stop_after_cycles * cal.period.max(0.5 * state.cycle) {
+            if since < settings.stop_after_cycles * cal.period.max(state.measured) {
                 moving = true;
             }
         }

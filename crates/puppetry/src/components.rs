@@ -1,0 +1,209 @@
+use crate::CalibrationAsset;
+use bevy::prelude::*;
+use glove_device::GloveSample;
+use glove_input::GloveId;
+use puppetry_core::{Calibration, Clip, ControlOutput, Controller};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// Which glove drives a puppet.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PuppetGlove {
+    /// The first connected glove.
+    #[default]
+    Any,
+    /// A glove entity.
+    Entity(Entity),
+    /// A glove by its identity (resolved when it connects).
+    Id(GloveId),
+}
+
+/// A character puppeteered by a glove. Put it on the root of the character's hierarchy: its descendants with a
+/// `Name` matching the clip's joint names are the joints it drives.
+#[derive(Component, Clone)]
+#[require(LocomotionIntent, PuppetMode)]
+pub struct Puppet {
+    /// The reference clip (load it with `puppetry_core::load_bvh` or `load_gltf_clip`).
+    pub clip: Arc<Clip>,
+    /// The glove that drives it.
+    pub glove: PuppetGlove,
+    /// A saved calibration to start with (skips the calibration stage once loaded).
+    pub calibration: Option<Handle<CalibrationAsset>>,
+    /// Where an accepted calibration is saved (`None`: not saved).
+    pub profile: Option<PathBuf>,
+    /// Metres per clip unit, for [`LocomotionIntent::speed`] (CMU BVH: 0.0564; Fox: 0.01).
+    pub metres_per_unit: f32,
+    /// Scale from clip units to the joint `Transform`s' units (1 for a glTF character; the scale given to
+    /// [`crate::spawn_skeleton`] for a BVH skeleton).
+    pub joint_units: f32,
+}
+
+impl Puppet {
+    /// A puppet for a clip, driven by the first connected glove, to be calibrated on screen.
+    pub fn new(clip: Arc<Clip>) -> Self {
+        Puppet {
+            clip,
+            glove: PuppetGlove::Any,
+            calibration: None,
+            profile: None,
+            metres_per_unit: 1.0,
+            joint_units: 1.0,
+        }
+    }
+}
+
+/// What the puppet asks of the game's character controller this frame.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct LocomotionIntent {
+    /// Forward speed, metres per second (stride / current finger cycle; 0 when the fingers stop).
+    pub speed: f32,
+    /// Turn rate, radians per second, positive to the left (from the wrist's yaw).
+    pub turn_rate: f32,
+    /// Wrist rise above its calibration height when it signals a hop, metres (0 otherwise).
+    pub hop: f32,
+    /// Whether the fingers are cycling.
+    pub moving: bool,
+    /// Whether the glove is connected and sending.
+    pub glove_active: bool,
+}
+
+/// A calibration-stage step.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StageStep {
+    /// The clip loops; recording starts when this reaches zero, seconds.
+    Countdown(f32),
+    /// Recording the mimicry: seconds recorded so far.
+    Recording(f32),
+    /// Calibration failed with this message; waiting for [`PuppetCommand::Retry`].
+    Failed(String),
+    /// Calibration succeeded; waiting for [`PuppetCommand::Accept`] (or accepted automatically).
+    Review(String),
+}
+
+/// Where a puppet is: in the calibration stage or under control.
+#[derive(Component, Default)]
+pub enum PuppetMode {
+    /// Waiting for its joints, glove or saved calibration.
+    #[default]
+    Starting,
+    /// The calibration stage.
+    Calibrating(Box<Stage>),
+    /// Live control.
+    Controlling(Box<Control>),
+}
+
+/// The calibration stage of one puppet.
+pub struct Stage {
+    /// The current step.
+    pub step: StageStep,
+    /// Seconds since the clip started looping (clip time is this modulo its duration).
+    pub clip_time: f64,
+    /// Samples recorded, timed on the clip's clock: a sample at time t saw clip time t mod its duration (the
+    /// glove recording format's convention).
+    pub recording: Vec<GloveSample>,
+    /// The glove clock at the start of recording.
+    pub(crate) record_origin: Option<f64>,
+    /// The calibration awaiting acceptance.
+    pub(crate) pending: Option<Calibration>,
+    /// The clip's gait period, seconds.
+    pub(crate) period: f64,
+    /// Clip time at which recording started.
+    pub(crate) record_start: f64,
+}
+
+impl Stage {
+    pub(crate) fn new(countdown: f32, period: f64) -> Self {
+        Stage {
+            step: StageStep::Countdown(countdown),
+            clip_time: 0.0,
+            recording: Vec::new(),
+            record_origin: None,
+            pending: None,
+            period,
+            record_start: 0.0,
+        }
+    }
+}
+
+/// Live control of one puppet.
+pub struct Control {
+    /// The controller.
+    pub controller: Controller,
+    /// The glove's last sample.
+    pub(crate) last: Option<GloveSample>,
+    /// App time of the last new sample.
+    pub(crate) last_seen: f64,
+}
+
+impl Control {
+    /// The controller's latest output.
+    pub fn output(&self) -> &ControlOutput {
+        self.controller.output()
+    }
+}
+
+/// The joint entities of a puppet, by skeleton joint index.
+#[derive(Component, Debug, Default, Clone)]
+pub struct PuppetJoints(pub Vec<Option<Entity>>);
+
+/// Settings of the calibration stage.
+#[derive(Resource, Clone, Debug)]
+pub struct PuppetrySettings {
+    /// Seconds of the clip looping before recording starts.
+    pub countdown: f32,
+    /// Gait cycles of mimicry to record.
+    pub record_cycles: f32,
+    /// Accept a successful calibration without waiting for [`PuppetCommand::Accept`].
+    pub auto_accept: bool,
+    /// With no new glove sample for this long, the puppet settles to rest, seconds.
+    pub glove_timeout: f32,
+}
+
+impl Default for PuppetrySettings {
+    fn default() -> Self {
+        PuppetrySettings {
+            countdown: 3.0,
+            record_cycles: 8.0,
+            auto_accept: false,
+            glove_timeout: 0.25,
+        }
+    }
+}
+
+/// The calibration stage started (or restarted) for a puppet.
+#[derive(Message, Clone, Debug)]
+pub struct CalibrationStarted {
+    /// The puppet.
+    pub puppet: Entity,
+}
+
+/// Calibration succeeded; `report` is the plain-words report.
+#[derive(Message, Clone, Debug)]
+pub struct CalibrationFinished {
+    /// The puppet.
+    pub puppet: Entity,
+    /// The report.
+    pub report: String,
+    /// RMS error of the mapping on the calibration recording, degrees.
+    pub quality_degrees: f64,
+}
+
+/// Calibration failed; `error` says what was wrong and what to do.
+#[derive(Message, Clone, Debug)]
+pub struct CalibrationFailed {
+    /// The puppet.
+    pub puppet: Entity,
+    /// The message.
+    pub error: String,
+}
+
+/// What the player decides in the calibration stage (buttons in the UI, keys, or glove buttons).
+#[derive(Message, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PuppetCommand {
+    /// Accept the calibration: save the profile and start control.
+    Accept(Entity),
+    /// Record again.
+    Retry(Entity),
+    /// Go back to the calibration stage from control.
+    Recalibrate(Entity),
+}

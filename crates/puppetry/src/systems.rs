@@ -1,0 +1,346 @@
+use crate::components::{Control, PuppetJoints, Stage, StageStep};
+use crate::{
+    CalibrationAsset, CalibrationFailed, CalibrationFinished, CalibrationStarted, LocomotionIntent,
+    Puppet, PuppetCommand, PuppetGlove, PuppetMode, PuppetrySettings,
+};
+use bevy::asset::LoadState;
+use bevy::prelude::*;
+use glove_input::{Glove, GloveConnected, GloveRegistry, GloveSampleEvent};
+use puppetry_core::skeleton::{Pose, Skeleton};
+use puppetry_core::{CalibrationOptions, Controller, calibrate};
+use std::collections::HashMap;
+
+fn to_bevy(q: puppetry_core::Quat) -> Quat {
+    Quat::from_xyzw(q.x as f32, q.y as f32, q.z as f32, q.w as f32).normalize()
+}
+
+/// Spawn a bare skeleton (one entity per joint, with `Name` and `Transform`, parented as in the skeleton) and
+/// return its root. Offsets are multiplied by `scale` (give the same value as [`Puppet::joint_units`]).
+pub fn spawn_skeleton(commands: &mut Commands, skeleton: &Skeleton, scale: f32) -> Entity {
+    let mut entities: Vec<Entity> = Vec::with_capacity(skeleton.len());
+    for j in &skeleton.joints {
+        let t = Vec3::new(j.offset[0] as f32, j.offset[1] as f32, j.offset[2] as f32) * scale;
+        let mut e = commands.spawn((Name::new(j.name.clone()), Transform::from_translation(t)));
+        if let Some(p) = j.parent {
+            e.insert(ChildOf(entities[p]));
+        }
+        entities.push(e.id());
+    }
+    entities[0]
+}
+
+/// Find each puppet's joints among its descendants by name (including the puppet itself).
+pub(crate) fn bind_joints(
+    mut commands: Commands,
+    puppets: Query<(Entity, &Puppet), Without<PuppetJoints>>,
+    children: Query<&Children>,
+    names: Query<&Name>,
+) {
+    for (entity, puppet) in &puppets {
+        let mut by_name: HashMap<&str, Entity> = HashMap::new();
+        for e in std::iter::once(entity).chain(children.iter_descendants(entity)) {
+            if let Ok(n) = names.get(e) {
+                by_name.entry(n.as_str()).or_insert(e);
+            }
+        }
+        let joints: Vec<Option<Entity>> = puppet
+            .clip
+            .skeleton
+            .joints
+            .iter()
+            .map(|j| by_name.get(j.name.as_str()).copied())
+            .collect();
+        let found = joints.iter().filter(|j| j.is_some()).count();
+        // A glTF scene spawns its nodes a few frames after the puppet: wait until most joints are there.
+        if found * 2 >= joints.len() && found > 0 {
+            if found < joints.len() {
+                warn!(
+                    "puppet {entity}: {} of {} joints not found by name; they stay still",
+                    joints.len() - found,
+                    joints.len()
+                );
+            }
+            commands.entity(entity).insert(PuppetJoints(joints));
+        }
+    }
+}
+
+/// Start each new puppet: from its saved calibration once loaded, else in the calibration stage.
+pub(crate) fn load_calibrations(
+    assets: Res<Assets<CalibrationAsset>>,
+    server: Res<AssetServer>,
+    settings: Res<PuppetrySettings>,
+    mut puppets: Query<(Entity, &Puppet, &mut PuppetMode)>,
+    mut started: MessageWriter<CalibrationStarted>,
+) {
+    for (entity, puppet, mut mode) in &mut puppets {
+        if !matches!(*mode, PuppetMode::Starting) {
+            continue;
+        }
+        if let Some(handle) = &puppet.calibration {
+            if let Some(asset) = assets.get(handle) {
+                info!(
+                    "puppet {entity}: loaded calibration for clip {:?}",
+                    asset.0.clip_name
+                );
+                *mode = PuppetMode::Controlling(Box::new(Control {
+                    controller: Controller::new(asset.0.clone()),
+                    last: None,
+                    last_seen: 0.0,
+                }));
+                continue;
+            }
+            match server.load_state(handle.id()) {
+                LoadState::Failed(err) => warn!(
+                    "puppet {entity}: saved calibration could not be loaded ({err}); calibrating"
+                ),
+                _ => continue,
+            }
+        }
+        *mode = PuppetMode::Calibrating(Box::new(Stage::new(
+            settings.countdown,
+            clip_period(&puppet.clip),
+        )));
+        started.write(CalibrationStarted { puppet: entity });
+    }
+}
+
+fn clip_period(clip: &puppetry_core::Clip) -> f64 {
+    puppetry_core::analysis::analyse_clip(clip, &Default::default())
+        .map_or(clip.duration(), |a| a.period)
+}
+
+/// Resolve a puppet's glove to an entity.
+fn resolve_glove(
+    which: PuppetGlove,
+    registry: &GloveRegistry,
+    gloves: &Query<(Entity, Has<GloveConnected>), With<Glove>>,
+) -> Option<Entity> {
+    match which {
+        PuppetGlove::Entity(e) => Some(e),
+        PuppetGlove::Id(id) => registry.entity(id),
+        PuppetGlove::Any => gloves.iter().find(|(_, c)| *c).map(|(e, _)| e),
+    }
+}
+
+/// Accept, retry, recalibrate.
+pub(crate) fn handle_commands(
+    mut commands: MessageReader<PuppetCommand>,
+    settings: Res<PuppetrySettings>,
+    mut puppets: Query<(&Puppet, &mut PuppetMode)>,
+    mut started: MessageWriter<CalibrationStarted>,
+) {
+    for cmd in commands.read() {
+        let (PuppetCommand::Accept(e) | PuppetCommand::Retry(e) | PuppetCommand::Recalibrate(e)) =
+            *cmd;
+        let Ok((puppet, mut mode)) = puppets.get_mut(e) else {
+            continue;
+        };
+        match cmd {
+            PuppetCommand::Accept(_) => {
+                if let PuppetMode::Calibrating(stage) = &mut *mode
+                    && let Some(cal) = stage.pending.take()
+                {
+                    accept(e, puppet, &mut mode, cal);
+                }
+            }
+            PuppetCommand::Retry(_) | PuppetCommand::Recalibrate(_) => {
+                *mode = PuppetMode::Calibrating(Box::new(Stage::new(
+                    settings.countdown,
+                    clip_period(&puppet.clip),
+                )));
+                started.write(CalibrationStarted { puppet: e });
+            }
+        }
+    }
+}
+
+fn accept(entity: Entity, puppet: &Puppet, mode: &mut PuppetMode, cal: puppetry_core::Calibration) {
+    if let Some(path) = &puppet.profile {
+        match cal.save(path) {
+            Ok(()) => info!("puppet {entity}: calibration saved to {}", path.display()),
+            Err(e) => error!("puppet {entity}: {e}"),
+        }
+    }
+    *mode = PuppetMode::Controlling(Box::new(Control {
+        controller: Controller::new(cal),
+        last: None,
+        last_seen: 0.0,
+    }));
+}
+
+/// The calibration stage: loop the clip on the puppet, count down, record the mimicry, calibrate.
+#[expect(clippy::too_many_arguments, reason = "a Bevy system's parameters")]
+pub(crate) fn run_calibration_stage(
+    time: Res<Time>,
+    settings: Res<PuppetrySettings>,
+    registry: Res<GloveRegistry>,
+    gloves: Query<(Entity, Has<GloveConnected>), With<Glove>>,
+    mut samples: MessageReader<GloveSampleEvent>,
+    mut puppets: Query<(Entity, &Puppet, &mut PuppetMode, Option<&PuppetJoints>)>,
+    mut transforms: Query<&mut Transform>,
+    mut finished: MessageWriter<CalibrationFinished>,
+    mut failed: MessageWriter<CalibrationFailed>,
+) {
+    let new: Vec<(Entity, glove_device::GloveSample)> =
+        samples.read().map(|s| (s.entity, s.sample)).collect();
+    let dt = time.delta_secs_f64();
+    for (entity, puppet, mut mode, joints) in &mut puppets {
+        let PuppetMode::Calibrating(stage) = &mut *mode else {
+            continue;
+        };
+        stage.clip_time += dt;
+        match &mut stage.step {
+            StageStep::Countdown(left) => {
+                *left -= dt as f32;
+                if *left <= 0.0 {
+                    stage.step = StageStep::Recording(0.0);
+                    stage.record_start = stage.clip_time;
+                    stage.recording.clear();
+                    stage.record_origin = None;
+                }
+            }
+            StageStep::Recording(elapsed) => {
+                *elapsed = (stage.clip_time - stage.record_start) as f32;
+                if let Some(glove) = resolve_glove(puppet.glove, &registry, &gloves) {
+                    for (_, s) in new.iter().filter(|(e, _)| *e == glove) {
+                        let origin = *stage.record_origin.get_or_insert(s.time - stage.clip_time);
+                        let mut s = *s;
+                        s.time -= origin;
+                        if s.time >= 0.0 {
+                            stage.recording.push(s);
+                        }
+                    }
+                }
+                if stage.clip_time - stage.record_start
+                    >= f64::from(settings.record_cycles) * stage.period
+                {
+                    let rec = glove_device::Recording {
+                        samples: std::mem::take(&mut stage.recording),
+                    };
+                    match calibrate(&puppet.clip, &rec, &CalibrationOptions::default()) {
+                        Ok(cal) => {
+                            let report = cal.report();
+                            info!("puppet {entity}: calibrated\n{report}");
+                            finished.write(CalibrationFinished {
+                                puppet: entity,
+                                report: report.clone(),
+                                quality_degrees: cal.quality.rms_degrees,
+                            });
+                            stage.step = StageStep::Review(report);
+                            stage.pending = Some(cal);
+                        }
+                        Err(e) => {
+                            warn!("puppet {entity}: calibration failed: {e}");
+                            failed.write(CalibrationFailed {
+                                puppet: entity,
+                                error: e.to_string(),
+                            });
+                            stage.step = StageStep::Failed(e.to_string());
+                        }
+                    }
+                    stage.recording = rec.samples;
+                }
+            }
+            StageStep::Failed(_) | StageStep::Review(_) => {}
+        }
+        // The reference clip loops on the puppet throughout the stage.
+        if let Some(joints) = joints {
+            let mut pose = Pose {
+                translations: Vec::new(),
+                rotations: Vec::new(),
+            };
+            puppet.clip.sample(stage.clip_time, true, &mut pose);
+            write_pose(&pose, joints, puppet.joint_units, &mut transforms);
+        }
+        if settings.auto_accept
+            && let PuppetMode::Calibrating(stage) = &mut *mode
+            && let Some(cal) = stage.pending.take()
+        {
+            accept(entity, puppet, &mut mode, cal);
+        }
+    }
+}
+
+fn write_pose(
+    pose: &Pose,
+    joints: &PuppetJoints,
+    scale: f32,
+    transforms: &mut Query<&mut Transform>,
+) {
+    for (j, e) in joints.0.iter().enumerate() {
+        let (Some(e), Some(r), Some(t)) = (e, pose.rotations.get(j), pose.translations.get(j))
+        else {
+            continue;
+        };
+        if let Ok(mut tf) = transforms.get_mut(*e) {
+            tf.rotation = to_bevy(*r);
+            tf.translation = Vec3::new(t[0] as f32, t[1] as f32, t[2] as f32) * scale;
+        }
+    }
+}
+
+/// Feed each controlled puppet its glove's new samples (or, with none for a while, let it settle to rest),
+/// and publish its locomotion intent.
+pub(crate) fn run_controllers(
+    time: Res<Time>,
+    settings: Res<PuppetrySettings>,
+    registry: Res<GloveRegistry>,
+    gloves: Query<(Entity, Has<GloveConnected>), With<Glove>>,
+    mut samples: MessageReader<GloveSampleEvent>,
+    mut puppets: Query<(&Puppet, &mut PuppetMode, &mut LocomotionIntent)>,
+) {
+    let new: Vec<(Entity, glove_device::GloveSample)> =
+        samples.read().map(|s| (s.entity, s.sample)).collect();
+    let now = time.elapsed_secs_f64();
+    for (puppet, mut mode, mut intent) in &mut puppets {
+        let PuppetMode::Controlling(control) = &mut *mode else {
+            continue;
+        };
+        let glove = resolve_glove(puppet.glove, &registry, &gloves);
+        let connected = glove.is_some_and(|g| gloves.get(g).is_ok_and(|(_, c)| c));
+        let mut fed = false;
+        if let Some(g) = glove {
+            for (_, s) in new.iter().filter(|(e, _)| *e == g) {
+                control.controller.update(s);
+                control.last = Some(*s);
+                control.last_seen = now;
+                fed = true;
+            }
+        }
+        let stale = now - control.last_seen > f64::from(settings.glove_timeout);
+        if !fed && (stale || !connected) {
+            // No input: keep the controller's clock running on the last sample so it settles into rest.
+            if let Some(mut last) = control.last {
+                last.time += time.delta_secs_f64();
+                control.controller.update(&last);
+                control.last = Some(last);
+            }
+        }
+        let out = control.controller.output();
+        *intent = LocomotionIntent {
+            speed: out.speed as f32 * puppet.metres_per_unit,
+            turn_rate: (out.turn_rate as f32).to_radians(),
+            hop: out.hop as f32,
+            moving: out.moving,
+            glove_active: connected && !stale,
+        };
+    }
+}
+
+/// Write each controlled puppet's pose to its joints' transforms.
+pub(crate) fn write_joint_transforms(
+    puppets: Query<(&Puppet, &PuppetMode, &PuppetJoints)>,
+    mut transforms: Query<&mut Transform>,
+) {
+    for (puppet, mode, joints) in &puppets {
+        if let PuppetMode::Controlling(control) = mode {
+            write_pose(
+                &control.output().pose,
+                joints,
+                puppet.joint_units,
+                &mut transforms,
+            );
+        }
+    }
+}

@@ -1,0 +1,277 @@
+//! Headless tests of `PuppetryPlugin` (`MinimalPlugins`, manual time steps, a mock glove fed mimicry).
+
+use bevy::prelude::*;
+use bevy::time::TimeUpdateStrategy;
+use glove_device::{FilterSettings, Finger, GloveSample, Recording};
+use glove_input::{GloveInputPlugin, mock};
+use puppetry::prelude::*;
+use puppetry::{PuppetJoints, spawn_skeleton};
+use puppetry_core::analysis::analyse_clip;
+use puppetry_core::looping::make_loop;
+use puppetry_core::mimic::{MimicSettings, synthesize_mimic};
+use puppetry_core::{Clip, Controller};
+use std::sync::Arc;
+use std::time::Duration;
+
+const DT: f64 = 1.0 / 60.0;
+
+fn walk_loop() -> Option<Arc<Clip>> {
+    let clip = puppetry_core::load_bvh(
+        puppetry_core::testdata::mocap("02_01.bvh")?,
+        Default::default(),
+    )
+    .unwrap();
+    let a = analyse_clip(&clip, &Default::default()).unwrap();
+    Some(Arc::new(make_loop(&clip, &a).unwrap().clip))
+}
+
+fn mimicry(clip: &Clip, seconds: f64) -> Recording {
+    let a = analyse_clip(clip, &Default::default()).unwrap();
+    synthesize_mimic(
+        clip,
+        &a,
+        &MimicSettings {
+            seconds,
+            ..Default::default()
+        },
+    )
+    .unwrap()
+}
+
+fn app(asset_dir: &std::path::Path, settings: PuppetrySettings) -> App {
+    let mut app = App::new();
+    app.add_plugins(MinimalPlugins)
+        .add_plugins(bevy::asset::AssetPlugin {
+            file_path: asset_dir.display().to_string(),
+            ..Default::default()
+        })
+        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
+            DT,
+        )))
+        .add_plugins(GloveInputPlugin::empty().with_filter(FilterSettings {
+            enabled: false,
+            ..Default::default()
+        }))
+        .add_plugins(PuppetryPlugin { settings });
+    app.finish();
+    app
+}
+
+fn spawn_puppet(app: &mut App, clip: &Arc<Clip>) -> Entity {
+    let world = app.world_mut();
+    let mut commands = world.commands();
+    let root = spawn_skeleton(&mut commands, &clip.skeleton, 1.0);
+    commands.entity(root).insert(Puppet::new(clip.clone()));
+    world.flush();
+    root
+}
+
+fn joint(app: &App, puppet: Entity, name: &str, clip: &Clip) -> Entity {
+    let joints = app
+        .world()
+        .get::<PuppetJoints>(puppet)
+        .expect("joints bound");
+    joints.0[clip.skeleton.find(name).unwrap()].unwrap()
+}
+
+/// Feed one mimicry sample per frame (sample time = frame time) and update.
+fn step(app: &mut App, sample: GloveSample, t: f64) {
+    let mut s = sample;
+    s.time = t;
+    mock::push_sample(app.world_mut(), 0, s);
+    app.update();
+}
+
+fn mode_name(app: &App, puppet: Entity) -> &'static str {
+    match app.world().get::<PuppetMode>(puppet).unwrap() {
+        PuppetMode::Starting => "starting",
+        PuppetMode::Calibrating(_) => "calibrating",
+        PuppetMode::Controlling(_) => "controlling",
+    }
+}
+
+#[test]
+fn the_stage_calibrates_from_mimicry_and_the_joints_follow_the_fingers() {
+    let Some(clip) = walk_loop() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let mut app = app(
+        dir.path(),
+        PuppetrySettings {
+            countdown: 1.0,
+            record_cycles: 7.0,
+            auto_accept: true,
+            ..Default::default()
+        },
+    );
+    let puppet = spawn_puppet(&mut app, &clip);
+    app.world_mut().get_mut::<Puppet>(puppet).unwrap().profile =
+        Some(dir.path().join("player.calibration.ron"));
+    mock::connect(app.world_mut(), 0);
+    let rec = mimicry(&clip, 14.0);
+    let mut frame = 0;
+    while mode_name(&app, puppet) != "controlling" && frame < rec.samples.len() {
+        step(&mut app, rec.samples[frame], frame as f64 * DT);
+        frame += 1;
+    }
+    assert_eq!(
+        mode_name(&app, puppet),
+        "controlling",
+        "no calibration after {frame} frames"
+    );
+    assert!(
+        dir.path().join("player.calibration.ron").is_file(),
+        "accepted calibration saved"
+    );
+    // Now the left knee follows the index finger: extended finger (leg forward, swing) vs bent (stance).
+    let knee = joint(&app, puppet, "LeftLeg", &clip);
+    let mut angles = Vec::new();
+    for i in 0..240 {
+        let s = rec.samples[(frame + i) % rec.samples.len()];
+        step(&mut app, s, (frame + i) as f64 * DT);
+        angles.push(app.world().get::<Transform>(knee).unwrap().rotation);
+    }
+    let spread = angles
+        .iter()
+        .map(|q| q.angle_between(angles[0]))
+        .fold(0.0f32, f32::max);
+    assert!(spread > 0.3, "the knee barely moved: {spread} rad");
+    let intent = app.world().get::<LocomotionIntent>(puppet).unwrap();
+    assert!(intent.moving && intent.speed > 0.0, "{intent:?}");
+}
+
+#[test]
+fn a_failed_calibration_stays_in_the_stage_with_its_message() {
+    let Some(clip) = walk_loop() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let mut app = app(
+        dir.path(),
+        PuppetrySettings {
+            countdown: 0.5,
+            record_cycles: 3.0,
+            auto_accept: true,
+            ..Default::default()
+        },
+    );
+    let puppet = spawn_puppet(&mut app, &clip);
+    mock::connect(app.world_mut(), 0);
+    app.init_resource::<Failures>()
+        .add_systems(Update, record_failures);
+    for i in 0..300 {
+        step(
+            &mut app,
+            GloveSample::from_raw_bends(0.0, [30, 20, 20, 40, 40]),
+            i as f64 * DT,
+        );
+    }
+    assert_eq!(mode_name(&app, puppet), "calibrating");
+    let failures = &app.world().resource::<Failures>().0;
+    assert_eq!(failures.len(), 1, "{failures:?}");
+    assert!(failures[0].contains("barely moved"), "{}", failures[0]);
+    // Retry restarts the stage.
+    app.world_mut().write_message(PuppetCommand::Retry(puppet));
+    app.update();
+    let PuppetMode::Calibrating(stage) = app.world().get::<PuppetMode>(puppet).unwrap() else {
+        panic!()
+    };
+    assert!(matches!(stage.step, puppetry::StageStep::Countdown(_)));
+}
+
+#[derive(Resource, Default)]
+struct Failures(Vec<String>);
+
+fn record_failures(mut r: MessageReader<CalibrationFailed>, mut f: ResMut<Failures>) {
+    f.0.extend(r.read().map(|e| e.error.clone()));
+}
+
+fn calibrated(clip: &Clip) -> puppetry_core::Calibration {
+    puppetry_core::calibrate(clip, &mimicry(clip, 12.0), &Default::default()).unwrap()
+}
+
+#[test]
+fn a_saved_calibration_loads_through_the_asset_system_and_skips_the_stage() {
+    let Some(clip) = walk_loop() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    calibrated(&clip)
+        .save(dir.path().join("walk.calibration.ron"))
+        .unwrap();
+    let mut app = app(dir.path(), PuppetrySettings::default());
+    let puppet = spawn_puppet(&mut app, &clip);
+    let handle = app
+        .world()
+        .resource::<AssetServer>()
+        .load("walk.calibration.ron");
+    app.world_mut()
+        .get_mut::<Puppet>(puppet)
+        .unwrap()
+        .calibration = Some(handle);
+    for _ in 0..200 {
+        app.update();
+        if mode_name(&app, puppet) != "starting" {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    assert_eq!(mode_name(&app, puppet), "controlling");
+}
+
+#[test]
+fn a_sample_before_pre_update_is_in_that_frames_pose_and_disconnect_leads_to_rest() {
+    let Some(clip) = walk_loop() else { return };
+    let cal = calibrated(&clip);
+    let dir = tempfile::tempdir().unwrap();
+    cal.save(dir.path().join("walk.calibration.ron")).unwrap();
+    let mut app = app(dir.path(), PuppetrySettings::default());
+    let puppet = spawn_puppet(&mut app, &clip);
+    let handle = app
+        .world()
+        .resource::<AssetServer>()
+        .load("walk.calibration.ron");
+    app.world_mut()
+        .get_mut::<Puppet>(puppet)
+        .unwrap()
+        .calibration = Some(handle);
+    mock::connect(app.world_mut(), 0);
+    while mode_name(&app, puppet) != "controlling" {
+        app.update();
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    // Drive the plugin and a bare controller with the same samples: each frame's joint rotation equals the
+    // controller's output for that frame's sample.
+    let mut reference = Controller::new(cal.clone());
+    let rec = mimicry(&clip, 6.0);
+    let knee = joint(&app, puppet, "LeftLeg", &clip);
+    let k = clip.skeleton.find("LeftLeg").unwrap();
+    for (i, s) in rec.samples.iter().enumerate() {
+        let mut s = *s;
+        s.time = 10.0 + i as f64 * DT;
+        mock::push_sample(app.world_mut(), 0, s);
+        app.update();
+        let want = reference.update(&s).pose.rotations[k];
+        let got = app.world().get::<Transform>(knee).unwrap().rotation;
+        let want = Quat::from_xyzw(want.x as f32, want.y as f32, want.z as f32, want.w as f32);
+        assert!(
+            got.angle_between(want) < 1e-3,
+            "frame {i}: pose lags the sample"
+        );
+    }
+    assert!(app.world().get::<LocomotionIntent>(puppet).unwrap().moving);
+    // Unplug: the character settles into its rest pose and stops.
+    mock::disconnect(app.world_mut(), 0, "unplugged");
+    for _ in 0..180 {
+        app.update();
+    }
+    let intent = *app.world().get::<LocomotionIntent>(puppet).unwrap();
+    assert!(
+        !intent.moving && !intent.glove_active && intent.speed < 0.05,
+        "{intent:?}"
+    );
+    let rest = cal.basis.mean_rotations[k];
+    let rest = Quat::from_xyzw(rest.x as f32, rest.y as f32, rest.z as f32, rest.w as f32);
+    let got = app.world().get::<Transform>(knee).unwrap().rotation;
+    assert!(
+        got.angle_between(rest) < 0.05,
+        "knee {} rad from rest",
+        got.angle_between(rest)
+    );
+    let _ = Finger::Index;
+}
