@@ -2,5 +2,6 @@
 //! mode and the evaluation runner as they land.
 
 pub mod monitor;
+pub mod puppet_demo;
 pub mod screenshot;
 pub mod source_args;

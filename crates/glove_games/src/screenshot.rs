@@ -4,15 +4,18 @@ use bevy::prelude::*;
 use bevy::render::view::screenshot::{Screenshot, save_to_disk};
 use std::path::PathBuf;
 
-/// Take a screenshot of the primary window after `after_frames` frames, and exit `exit_after` frames later.
+/// Take a screenshot of the primary window after `after_frames` frames (and more at `also`), and exit
+/// `exit_after` frames after the last.
 #[derive(Resource, Clone, Debug)]
 pub struct ScreenshotRequest {
     /// Where to save (PNG).
     pub path: PathBuf,
     /// Frames to wait before capturing.
     pub after_frames: u32,
-    /// Exit the app this many frames after the capture (`None`: keep running).
+    /// Exit the app this many frames after the last capture (`None`: keep running).
     pub exit_after: Option<u32>,
+    /// Further captures: (frame, path).
+    pub also: Vec<(u32, PathBuf)>,
 }
 
 /// Adds [`ScreenshotRequest`] handling.
@@ -37,8 +40,22 @@ fn take_screenshot(
             .spawn(Screenshot::primary_window())
             .observe(save_to_disk(request.path.clone()));
     }
+    for (at, path) in &request.also {
+        if *frame == *at {
+            commands
+                .spawn(Screenshot::primary_window())
+                .observe(save_to_disk(path.clone()));
+        }
+    }
+    let last = request
+        .also
+        .iter()
+        .map(|a| a.0)
+        .chain([request.after_frames])
+        .max()
+        .unwrap_or(0);
     if let Some(after) = request.exit_after
-        && *frame >= request.after_frames + after
+        && *frame >= last + after
     {
         exit.write(AppExit::Success);
     }

@@ -62,3 +62,64 @@ fn glove_monitor_draws_a_synthetic_glove() {
         let _ = std::fs::copy(&out, docs.join("glove_monitor.png"));
     }
 }
+
+/// The Fox, puppeteered by a bot that mimics its walk, moves its legs: two frames of the live control stage
+/// differ where the Fox is, and the picture is not blank.
+#[test]
+#[ignore = "needs a display: run under xvfb-run (see .ci/run)"]
+fn the_fox_is_puppeteered_by_a_synthetic_glove() {
+    let fox = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/mocap/Fox.glb");
+    if !fox.is_file() {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "{} is missing",
+            fox.display()
+        );
+        eprintln!("skipping: {} is missing", fox.display());
+        return;
+    }
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let (a, b) = (dir.join("fox_a.png"), dir.join("fox_b.png"));
+    let _ = std::fs::remove_file(&a);
+    let _ = std::fs::remove_file(&b);
+    let status = Command::new(env!("CARGO_BIN_EXE_glove-games"))
+        .args([
+            "--demo",
+            "fox",
+            "--source",
+            "bot",
+            "--record-cycles",
+            "3",
+            "--fox",
+        ])
+        .arg(&fox)
+        .arg("--screenshot")
+        .arg(&a)
+        .args(["--frames", "80", "--also"])
+        .arg(format!("86:{}", b.display()))
+        .status()
+        .expect("start the demo");
+    assert!(status.success(), "demo exited with {status}");
+    let (w, h, pa) = read_png(&a);
+    let (_, _, pb) = read_png(&b);
+    assert_eq!((w, h), (1280, 720));
+    let differing = pa
+        .chunks(4)
+        .zip(pb.chunks(4))
+        .filter(|(x, y)| x.iter().zip(y.iter()).any(|(p, q)| p.abs_diff(*q) > 24))
+        .count();
+    assert!(
+        differing > 500,
+        "the Fox did not move between frames ({differing} pixels differ)"
+    );
+    let colours: std::collections::HashSet<[u8; 3]> = pa
+        .chunks(4)
+        .step_by(5)
+        .map(|p| [p[0] >> 3, p[1] >> 3, p[2] >> 3])
+        .collect();
+    assert!(colours.len() > 30, "screenshot looks blank");
+    let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/screenshots");
+    if std::fs::create_dir_all(&docs).is_ok() {
+        let _ = std::fs::copy(&a, docs.join("fox_puppet.png"));
+    }
+}

@@ -1,0 +1,137 @@
+//! The Fox puppet demo: the Fox from a glTF file, calibrated on screen from a glove (or a bot that mimics the
+//! walk), then puppeteered. Used by `examples/puppet_fox.rs`, `glove-games --demo fox` and the rendering test.
+
+use bevy::prelude::*;
+use glove_input::{GloveInputPlugin, ReplaySource};
+use puppetry::prelude::*;
+use puppetry_core::{ClipSelector, analysis::analyse_clip, load_gltf_clip};
+use std::path::Path;
+use std::sync::Arc;
+
+/// The reference clip and the scene's file name.
+#[derive(Resource)]
+struct FoxClip(Arc<puppetry_core::Clip>, String);
+
+/// The bot's mimicry, replayed from the moment the calibration stage starts (as a player starts mimicking
+/// when the clip appears).
+#[derive(Resource)]
+struct Bot(glove_device::Recording);
+
+/// A Fox demo app. `source` is `bot` (a synthetic player mimicking the walk) or any
+/// [`crate::source_args::SourceChoice`].
+///
+/// # Errors
+/// When the file is not a glTF with a `Walk` clip, or the source is unknown.
+pub fn fox_app(path: &Path, source: &str, settings: PuppetrySettings) -> Result<App, String> {
+    let clip = Arc::new(
+        load_gltf_clip(path, &ClipSelector::Name("Walk".into()), 60.0)
+            .map_err(|e| e.to_string())?,
+    );
+    let dir = path
+        .parent()
+        .map_or_else(|| Path::new(".").to_path_buf(), Path::to_path_buf);
+    let file = path
+        .file_name()
+        .map_or_else(String::new, |f| f.to_string_lossy().into_owned());
+    let mut app = App::new();
+    app.add_plugins(
+        DefaultPlugins
+            .set(AssetPlugin {
+                file_path: dir.display().to_string(),
+                ..Default::default()
+            })
+            .set(WindowPlugin {
+                primary_window: Some(Window {
+                    title: "glove-puppetry: Fox puppet".into(),
+                    resolution: (1280, 720).into(),
+                    ..Default::default()
+                }),
+                ..Default::default()
+            }),
+    );
+    let gloves = if source == "bot" {
+        let a = analyse_clip(&clip, &Default::default()).map_err(|e| e.to_string())?;
+        let rec = puppetry_core::mimic::synthesize_mimic(&clip, &a, &Default::default())?;
+        app.insert_resource(Bot(rec)).add_systems(Update, start_bot);
+        GloveInputPlugin::empty()
+    } else {
+        crate::source_args::SourceChoice::parse(source)?.plugin()
+    };
+    app.add_plugins(gloves)
+        .add_plugins(PuppetryPlugin { settings })
+        .insert_resource(FoxClip(clip, file))
+        .add_systems(Startup, setup)
+        .add_systems(
+            Update,
+            (
+                turn_with_intent.after(PuppetrySystems::Control),
+                log_calibration,
+            ),
+        );
+    Ok(app)
+}
+
+fn start_bot(
+    mut commands: Commands,
+    bot: Res<Bot>,
+    mut started: MessageReader<CalibrationStarted>,
+) {
+    for _ in started.read() {
+        commands.insert_resource(ReplaySource::from_recording(bot.0.clone(), true, true));
+    }
+}
+
+fn setup(
+    mut commands: Commands,
+    assets: Res<AssetServer>,
+    fox: Res<FoxClip>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+) {
+    commands.spawn((
+        Camera3d::default(),
+        Transform::from_xyz(120.0, 90.0, 170.0).looking_at(Vec3::new(0.0, 25.0, 0.0), Vec3::Y),
+    ));
+    commands.spawn((
+        DirectionalLight {
+            shadow_maps_enabled: false,
+            ..Default::default()
+        },
+        Transform::from_xyz(50.0, 200.0, 100.0).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+    commands.spawn((
+        Mesh3d(meshes.add(Plane3d::default().mesh().size(600.0, 600.0))),
+        MeshMaterial3d(materials.add(Color::srgb(0.35, 0.5, 0.3))),
+    ));
+    let scene = assets.load(GltfAssetLabel::Scene(0).from_asset(fox.1.clone()));
+    let mut puppet = Puppet::new(fox.0.clone());
+    puppet.metres_per_unit = 0.01;
+    commands.spawn((WorldAssetRoot(scene), puppet, Transform::default()));
+}
+
+/// The game's side of locomotion. The demo keeps the Fox on a treadmill (it turns with the wrist but does not
+/// travel, so it stays in view); the games move characters with rapier's kinematic character controller at
+/// `intent.speed` metres per second.
+fn turn_with_intent(
+    time: Res<Time>,
+    mut q: Query<(&LocomotionIntent, &mut Transform), With<Puppet>>,
+) {
+    for (intent, mut tf) in &mut q {
+        tf.rotate_y(intent.turn_rate * time.delta_secs());
+    }
+}
+
+fn log_calibration(
+    mut done: MessageReader<CalibrationFinished>,
+    mut failed: MessageReader<CalibrationFailed>,
+) {
+    for d in done.read() {
+        info!(
+            "calibrated (RMS {:.1} deg):\n{}",
+            d.quality_degrees, d.report
+        );
+    }
+    for f in failed.read() {
+        warn!("calibration failed: {}", f.error);
+    }
+}
