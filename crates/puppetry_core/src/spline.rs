@@ -46,18 +46,26 @@ impl BSpline1 {
     }
 
     /// (span index, local u) of `x`, clamped to the domain.
+    #[inline]
     fn locate(&self, x: f64) -> (usize, f64) {
         let n = self.spans();
         let s = ((x - self.lo) / (self.hi - self.lo)).clamp(0.0, 1.0) * n as f64;
-        let i = (s.floor() as usize).min(n - 1);
+        // `s` is non-negative, so truncation is the floor.
+        let i = (s as usize).min(n - 1);
         (i, s - i as f64)
     }
 
     /// The value at `x` within the domain (clamped at the ends).
+    #[inline]
     pub fn eval(&self, x: f64) -> f64 {
         let (i, u) = self.locate(x);
-        let b = basis(u);
-        (0..4).map(|k| b[k] * self.control[i + k]).sum()
+        let Some(c) = self.control.get(i..i + 4) else { return 0.0 };
+        // Cubic B-spline basis, expanded.
+        let v = 1.0 - u;
+        let u2 = u * u;
+        let u3 = u2 * u;
+        (v * v * v * c[0] + (3.0 * u3 - 6.0 * u2 + 4.0) * c[1] + (-3.0 * u3 + 3.0 * u2 + 3.0 * u + 1.0) * c[2] + u3 * c[3])
+            * (1.0 / 6.0)
     }
 
     /// dy/dx at `x` within the domain.
