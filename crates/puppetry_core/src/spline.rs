@@ -59,12 +59,17 @@ impl BSpline1 {
     #[inline]
     pub fn eval(&self, x: f64) -> f64 {
         let (i, u) = self.locate(x);
-        let Some(c) = self.control.get(i..i + 4) else { return 0.0 };
+        let Some(c) = self.control.get(i..i + 4) else {
+            return 0.0;
+        };
         // Cubic B-spline basis, expanded.
         let v = 1.0 - u;
         let u2 = u * u;
         let u3 = u2 * u;
-        (v * v * v * c[0] + (3.0 * u3 - 6.0 * u2 + 4.0) * c[1] + (-3.0 * u3 + 3.0 * u2 + 3.0 * u + 1.0) * c[2] + u3 * c[3])
+        (v * v * v * c[0]
+            + (3.0 * u3 - 6.0 * u2 + 4.0) * c[1]
+            + (-3.0 * u3 + 3.0 * u2 + 3.0 * u + 1.0) * c[2]
+            + u3 * c[3])
             * (1.0 / 6.0)
     }
 
