@@ -177,6 +177,11 @@ pub fn analyse_clip(clip: &Clip, settings: &PeriodSettings) -> Result<ClipAnalys
         })
         .collect();
     if periods.is_empty() {
+        // No limb swings forward and back (a hop in place): the period of the root's bounce instead.
+        let bounce = find_period(&curves[0], dt, settings, loops).map(|p| p.samples * dt);
+        periods.extend(bounce.filter(|_| std_dev(&curves[0]) > 1e-6));
+    }
+    if periods.is_empty() {
         return Err(ClipError::NotPeriodic);
     }
     periods.sort_by(f64::total_cmp);

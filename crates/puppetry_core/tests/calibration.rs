@@ -620,3 +620,67 @@ fn walk_and_run_blend_by_cadence() {
         "the blend turned a joint {max_pop} deg further in one frame than either clip"
     );
 }
+
+/// A hand-made hop clip (the root bounces, the knees bend on landing, the feet stay under the body),
+/// mimicked with the wrist moving up and down: the wrist height drives every joint, and a higher hand lifts
+/// the body.
+#[test]
+fn a_hop_is_mimicked_with_the_wrist() {
+    let period = 0.8;
+    let frames = 96; // 0.8 s at 120 fps: one hop, looping
+    let mut text = String::from(
+        "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\n\
+         JOINT LeftLeg\n{\nOFFSET 1 -5 0\nCHANNELS 3 Zrotation Yrotation Xrotation\nJOINT LeftFoot\n{\nOFFSET 0 -5 0\nCHANNELS 3 Zrotation Yrotation Xrotation\nEnd Site\n{\nOFFSET 0 0 1\n}\n}\n}\n\
+         JOINT RightLeg\n{\nOFFSET -1 -5 0\nCHANNELS 3 Zrotation Yrotation Xrotation\nJOINT RightFoot\n{\nOFFSET 0 -5 0\nCHANNELS 3 Zrotation Yrotation Xrotation\nEnd Site\n{\nOFFSET 0 0 1\n}\n}\n}\n}\n",
+    );
+    text.push_str(&format!(
+        "MOTION\nFrames: {frames}\nFrame Time: {}\n",
+        period / f64::from(frames)
+    ));
+    for f in 0..frames {
+        let ph = f64::from(f) / f64::from(frames);
+        let up = (std::f64::consts::PI * ph).sin(); // airborne in the middle of the cycle
+        let knee = 40.0 * (1.0 - up); // bent on the ground, straight in the air
+        text.push_str(&format!(
+            "0 {:.4} 0 0 0 0 0 0 {:.4} 0 0 {:.4} 0 0 {:.4} 0 0 {:.4}\n",
+            10.0 + 3.0 * up,
+            -knee / 2.0,
+            knee,
+            -knee / 2.0,
+            knee
+        ));
+    }
+    let clip = puppetry_core::parse_bvh(&text, "hop.bvh", Default::default()).unwrap();
+    let a = analyse_clip(&clip, &Default::default()).unwrap();
+    assert!(
+        a.loops && (a.period - period).abs() < 0.02,
+        "{} {}",
+        a.loops,
+        a.period
+    );
+    let rec = synthesize_mimic(
+        &clip,
+        &a,
+        &MimicSettings {
+            wrist: true,
+            seconds: 10.0,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let cal = calibrate(&clip, &rec, &Default::default()).unwrap();
+    assert_eq!(cal.drivers.len(), 1);
+    assert_eq!(cal.drivers[0].signal, DriverSignal::WristHeight);
+    assert!(cal.quality.rms_degrees < 3.0, "{:?}", cal.quality);
+    // The hand high: the body high.
+    let mut ctl = Controller::new(cal.clone());
+    let (mut top, mut bottom) = (f64::MIN, f64::MAX);
+    for s in &rec.samples {
+        let out = ctl.update(s);
+        if s.time > 2.0 {
+            top = top.max(out.dofs[0]);
+            bottom = bottom.min(out.dofs[0]);
+        }
+    }
+    assert!(top - bottom > 2.0, "root height swing {}", top - bottom);
+}
