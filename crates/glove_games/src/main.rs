@@ -4,7 +4,13 @@
 //!
 //! ```text
 //! glove-games [--source p5|virtual|synth[:HZ]|udp[:PORT]|replay:FILE.csv] [--screenshot OUT.png [--frames N]]
-//! glove-games --demo fox [--fox PATH/Fox.glb] [--source bot|...] [--record-cycles N] [--also FRAME:OUT.png]...
+//! glove-games --demo fox [--fox PATH/Fox.glb] [--source bot|...] [--record-cycles N] [--review]
+//!             [--also FRAME:OUT.png]...
+//! ```
+//!
+//! `--review` waits for Accept in the calibration panel instead of accepting a successful calibration.
+//!
+//! ```text
 //! ```
 
 use glove_games::monitor::monitor_app;
@@ -21,6 +27,7 @@ fn main() -> ExitCode {
     let mut fox = std::path::PathBuf::from("../shared/data/mocap/Fox.glb");
     let mut fox_source = "bot".to_owned();
     let mut record_cycles = 8.0f32;
+    let mut auto_accept = true;
     let mut also: Vec<(u32, std::path::PathBuf)> = Vec::new();
     while let Some(arg) = args.next() {
         let value = |args: &mut std::iter::Skip<std::env::Args>| {
@@ -36,6 +43,10 @@ fn main() -> ExitCode {
                 }
             }),
             "--demo" => value(&mut args).map(|v| demo = Some(v)),
+            "--review" => {
+                auto_accept = false;
+                Ok(())
+            }
             "--fox" => value(&mut args).map(|v| fox = v.into()),
             "--record-cycles" => value(&mut args).and_then(|v| {
                 v.parse()
@@ -83,7 +94,7 @@ fn main() -> ExitCode {
         }
         Some("fox") => {
             let settings = puppetry::PuppetrySettings {
-                auto_accept: true,
+                auto_accept,
                 record_cycles,
                 countdown: 1.0,
                 ..Default::default()

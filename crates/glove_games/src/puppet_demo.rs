@@ -27,9 +27,11 @@ pub fn fox_app(path: &Path, source: &str, settings: PuppetrySettings) -> Result<
         load_gltf_clip(path, &ClipSelector::Name("Walk".into()), 60.0)
             .map_err(|e| e.to_string())?,
     );
+    // Bevy resolves a relative asset folder against the executable's folder: make it absolute.
     let dir = path
         .parent()
         .map_or_else(|| Path::new(".").to_path_buf(), Path::to_path_buf);
+    let dir = std::fs::canonicalize(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let file = path
         .file_name()
         .map_or_else(String::new, |f| f.to_string_lossy().into_owned());
@@ -59,6 +61,7 @@ pub fn fox_app(path: &Path, source: &str, settings: PuppetrySettings) -> Result<
     };
     app.add_plugins(gloves)
         .add_plugins(PuppetryPlugin { settings })
+        .add_plugins(puppetry::ui::PuppetryUiPlugin)
         .insert_resource(FoxClip(clip, file))
         .add_systems(Startup, setup)
         .add_systems(

@@ -109,9 +109,21 @@ pub struct Stage {
     pub(crate) period: f64,
     /// Clip time at which recording started.
     pub(crate) record_start: f64,
+    /// Whether the clip has started advancing (it shows frame 0 in the stage's first frame).
+    pub(crate) running: bool,
 }
 
 impl Stage {
+    /// The calibration awaiting acceptance, if the last recording calibrated.
+    pub fn pending(&self) -> Option<&Calibration> {
+        self.pending.as_ref()
+    }
+
+    /// The clip's gait period, seconds.
+    pub fn period(&self) -> f64 {
+        self.period
+    }
+
     pub(crate) fn new(countdown: f32, period: f64) -> Self {
         Stage {
             step: StageStep::Countdown(countdown),
@@ -121,6 +133,7 @@ impl Stage {
             pending: None,
             period,
             record_start: 0.0,
+            running: false,
         }
     }
 }

@@ -15,6 +15,8 @@
 mod asset;
 mod components;
 mod systems;
+#[cfg(feature = "ui")]
+pub mod ui;
 
 pub use asset::{CalibrationAsset, CalibrationAssetLoader, CalibrationLoadError};
 pub use components::StageStep;

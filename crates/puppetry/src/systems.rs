@@ -189,7 +189,11 @@ pub(crate) fn run_calibration_stage(
         let PuppetMode::Calibrating(stage) = &mut *mode else {
             continue;
         };
-        stage.clip_time += dt;
+        // Frame 0 is shown in the stage's first frame; the clip advances from the next one.
+        if stage.running {
+            stage.clip_time += dt;
+        }
+        stage.running = true;
         match &mut stage.step {
             StageStep::Countdown(left) => {
                 *left -= dt as f32;
@@ -203,8 +207,15 @@ pub(crate) fn run_calibration_stage(
             StageStep::Recording(elapsed) => {
                 *elapsed = (stage.clip_time - stage.record_start) as f32;
                 if let Some(glove) = resolve_glove(puppet.glove, &registry, &gloves) {
+                    // The glove's clock is mapped onto the clip's by the newest sample of the first frame
+                    // that brings any (a slow frame brings a burst; its last sample is the one shown now).
+                    let newest = new
+                        .iter()
+                        .filter(|(e, _)| *e == glove)
+                        .map(|(_, s)| s.time)
+                        .fold(f64::MIN, f64::max);
                     for (_, s) in new.iter().filter(|(e, _)| *e == glove) {
-                        let origin = *stage.record_origin.get_or_insert(s.time - stage.clip_time);
+                        let origin = *stage.record_origin.get_or_insert(newest - stage.clip_time);
                         let mut s = *s;
                         s.time -= origin;
                         if s.time >= 0.0 {
