@@ -217,24 +217,7 @@ impl Quat {
 
     /// Rotation matrix, row-major.
     pub fn to_matrix(self) -> [[f64; 3]; 3] {
-        let Quat { w, x, y, z } = self;
-        [
-            [
-                1.0 - 2.0 * (y * y + z * z),
-                2.0 * (x * y - w * z),
-                2.0 * (x * z + w * y),
-            ],
-            [
-                2.0 * (x * y + w * z),
-                1.0 - 2.0 * (x * x + z * z),
-                2.0 * (y * z - w * x),
-            ],
-            [
-                2.0 * (x * z - w * y),
-                2.0 * (y * z + w * x),
-                1.0 - 2.0 * (x * x + y * y),
-            ],
-        ]
+        glove_device::math::Mat3::from_quaternion([self.w, self.x, self.y, self.z]).0
     }
 }
 
