@@ -2,7 +2,7 @@
 
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
-use glove_device::{FilterSettings, Finger, GloveSample, Recording};
+use glove_device::{FilterSettings, GloveSample, Recording};
 use glove_input::{GloveInputPlugin, mock};
 use puppetry::prelude::*;
 use puppetry::{PuppetJoints, spawn_skeleton};
@@ -273,5 +273,4 @@ fn a_sample_before_pre_update_is_in_that_frames_pose_and_disconnect_leads_to_res
         "knee {} rad from rest",
         got.angle_between(rest)
     );
-    let _ = Finger::Index;
 }

@@ -3,7 +3,7 @@
 //!
 //! Layout facts: `shared/reference/p5-protocol.md` (bits numbered MSB-first from bit 7 of byte 0).
 
-use crate::math::{Mat3, Vec3, rotation_from_point_pairs};
+use crate::math::{Vec3, rotation_from_point_pairs};
 use crate::sample::{Buttons, FINGER_COUNT, GloveSample, Hand, Orientation, WristPose};
 use serde::Serialize;
 use thiserror::Error;
@@ -570,7 +570,6 @@ impl P5Tracker {
         }
         // Too few LEDs for a rotation: assume the reference orientation.
         let offset = Vec3::centroid(&measured) - Vec3::centroid(&reference);
-        let _ = Mat3::IDENTITY;
         (
             Some(WristPose {
                 position: offset.to_f32(),
@@ -629,6 +628,7 @@ pub fn encode_input_report(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::Mat3;
 
     const VECTOR: &str = "01 29 47 A8 C8 53 FF F1 93 9C 7F C0 00 00 00 00 00 00 00 00 00 00 00 00";
     const FEATURE_12: &str = "0c 00 ff 01 00 0c 00 ad ff 0d ff e5 ff e4 ff 50 00 1e ff cf ff dc 00 66 ff f6 00 a9 ff ef \

@@ -189,7 +189,6 @@ pub fn parse_bvh(text: &str, path: &str, options: BvhOptions) -> Result<Clip, Bv
     let per_frame = skeleton.channel_count();
     let mut raw: Vec<Vec<f64>> = Vec::with_capacity(frame_count);
     for f in 0..frame_count {
-        let first_line = lx.line();
         let mut values = Vec::with_capacity(per_frame);
         for _ in 0..per_frame {
             if lx.pos >= lx.tokens.len() {
@@ -204,11 +203,6 @@ pub fn parse_bvh(text: &str, path: &str, options: BvhOptions) -> Result<Clip, Bv
                 });
             }
             values.push(lx.number("channel value")?);
-        }
-        if values.len() == per_frame && per_frame > 0 {
-            // Each frame must be on its own line(s): the next token may not continue this frame's last line
-            // unless the file packs frames (rare); check the count per line when frames are one per line.
-            let _ = first_line;
         }
         raw.push(values);
     }
@@ -375,15 +369,6 @@ pub fn channels_from_pose(skeleton: &Skeleton, pose: &Pose, previous: Option<&[f
     let mut out = Vec::with_capacity(skeleton.channel_count());
     for (i, j) in skeleton.joints.iter().enumerate() {
         let start = out.len();
-        // Rotation channels in listed order, completed with any missing axes (which must then be zero).
-        let rot_axes: Vec<Axis> = j
-            .channels
-            .iter()
-            .filter_map(|c| match c {
-                Channel::Rotation(a) => Some(*a),
-                Channel::Position(_) => None,
-            })
-            .collect();
         let mut hint = [0.0; 3];
         if let Some(prev) = previous {
             let mut r = 0;
@@ -396,12 +381,9 @@ pub fn channels_from_pose(skeleton: &Skeleton, pose: &Pose, previous: Option<&[f
                 }
             }
         }
-        let angles = if rot_axes.len() == 3 {
-            pose.rotations[i].to_euler(j.rotation_order, hint)
-        } else {
-            // Fewer than three rotation channels: project onto the listed axes through the full order.
-            pose.rotations[i].to_euler(j.rotation_order, hint)
-        };
+        // The rotation order lists the joint's own rotation channels first (completed with any missing axes,
+        // whose angles are then about zero), so the first angles belong to its channels, in file order.
+        let angles = pose.rotations[i].to_euler(j.rotation_order, hint);
         let mut r = 0;
         for c in &j.channels {
             match c {

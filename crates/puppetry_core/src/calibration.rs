@@ -1037,7 +1037,7 @@ pub fn calibrate(
         quality: Quality::default(),
         warnings,
     };
-    cal.quality = measure_quality(&cal, &analysis, recording, &warps, &u);
+    cal.quality = measure_quality(&cal, &analysis, recording, &warps);
     Ok(cal)
 }
 
@@ -1047,7 +1047,6 @@ fn measure_quality(
     analysis: &ClipAnalysis,
     recording: &Recording,
     warps: &[Warp],
-    u: &Uniform,
 ) -> Quality {
     let mut ctl = crate::controller::Controller::new(cal.clone());
     let start = recording.samples.first().map_or(0.0, |s| s.time) + 1.5 * cal.clip_period;
@@ -1055,7 +1054,6 @@ fn measure_quality(
     let mut counts = vec![0usize; cal.dofs.len()];
     let mut speeds = Vec::new();
     let mut samples = 0;
-    let _ = u;
     for s in &recording.samples {
         let out = ctl.update(s);
         if s.time < start {

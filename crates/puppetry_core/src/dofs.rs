@@ -136,13 +136,12 @@ impl DofBasis {
         out.translations.resize(n, [0.0; 3]);
         out.rotations.resize(n, Quat::IDENTITY);
         out.translations.copy_from_slice(&self.mean_translations);
-        let mut j = 0;
         let mut rv = [0.0; 3];
         for (k, d) in self.dofs.iter().enumerate() {
             match d {
                 DofKind::RootHeight => out.translations[0][1] = values[k],
                 DofKind::Rotation { joint, axis } => {
-                    j = *joint;
+                    let j = *joint;
                     rv[*axis] = values[k];
                     if *axis == 2 {
                         out.rotations[j] = self.mean_rotations[j]
@@ -151,7 +150,6 @@ impl DofBasis {
                 }
             }
         }
-        let _ = j;
     }
 }
 

@@ -222,8 +222,7 @@ pub fn tips_and_pits(x: &[f64]) -> Vec<(usize, Extremum)> {
             seg_start = i;
         }
     }
-    // The final run is open-ended: keep it only if it went back past the middle (it did not), so drop it.
-    let _ = seg_start;
+    // The final run is open-ended (it never crossed back past the middle), so its extremum is not kept.
     out
 }
 
