@@ -274,3 +274,58 @@ fn a_sample_before_pre_update_is_in_that_frames_pose_and_disconnect_leads_to_res
         got.angle_between(rest)
     );
 }
+
+/// Two puppets, two gloves: each puppet follows its own glove.
+#[test]
+fn several_puppets_follow_their_own_gloves() {
+    let Some(clip) = walk_loop() else { return };
+    let cal = calibrated(&clip);
+    let dir = tempfile::tempdir().unwrap();
+    cal.save(dir.path().join("walk.calibration.ron")).unwrap();
+    let mut app = app(dir.path(), PuppetrySettings::default());
+    let handle: Handle<CalibrationAsset> = app
+        .world()
+        .resource::<AssetServer>()
+        .load("walk.calibration.ron");
+    let puppets: Vec<Entity> = (0..2)
+        .map(|slot| {
+            let p = spawn_puppet(&mut app, &clip);
+            let mut puppet = app.world_mut().get_mut::<Puppet>(p).unwrap();
+            puppet.calibration = Some(handle.clone());
+            puppet.glove = PuppetGlove::Id(mock::id(slot));
+            p
+        })
+        .collect();
+    mock::connect(app.world_mut(), 0);
+    mock::connect(app.world_mut(), 1);
+    while puppets.iter().any(|p| mode_name(&app, *p) != "controlling") {
+        app.update();
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let rec = mimicry(&clip, 4.0);
+    for (i, s) in rec.samples.iter().enumerate() {
+        let t = 10.0 + i as f64 * DT;
+        let mut a = *s;
+        a.time = t;
+        mock::push_sample(app.world_mut(), 0, a);
+        // Glove 1 holds still.
+        mock::push_sample(
+            app.world_mut(),
+            1,
+            GloveSample::from_raw_bends(t, [30, 30, 30, 40, 40]),
+        );
+        app.update();
+    }
+    let moving: Vec<bool> = puppets
+        .iter()
+        .map(|p| app.world().get::<LocomotionIntent>(*p).unwrap().moving)
+        .collect();
+    assert_eq!(moving, [true, false]);
+    let knee = |p: Entity| {
+        app.world()
+            .get::<Transform>(joint(&app, p, "LeftLeg", &clip))
+            .unwrap()
+            .rotation
+    };
+    assert!(knee(puppets[0]).angle_between(knee(puppets[1])) > 1e-3);
+}
