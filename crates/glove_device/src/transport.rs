@@ -506,6 +506,8 @@ pub mod scripted {
     #[derive(Clone, Default)]
     pub struct ScriptedHid {
         devices: Arc<Mutex<HashMap<String, Device>>>,
+        /// Wakes readers waiting in `read_timeout` when steps are queued, as a real device's data would.
+        arrived: Arc<std::sync::Condvar>,
     }
 
     fn lock(
@@ -550,12 +552,14 @@ pub mod scripted {
                 dev.present = false;
                 dev.steps.clear();
             }
+            self.arrived.notify_all();
         }
 
         /// Queue input steps for a device.
         pub fn push(&self, path: &str, steps: impl IntoIterator<Item = Step>) {
             let mut d = lock(&self.devices);
             d.entry(path.to_owned()).or_default().steps.extend(steps);
+            self.arrived.notify_all();
         }
 
         /// Make opening the device fail (or succeed again with `None`).
@@ -636,13 +640,27 @@ pub mod scripted {
         ) -> Result<usize, TransportError> {
             let step = {
                 let mut d = lock(&self.bus.devices);
-                let Some(dev) = d.get_mut(&self.path) else {
-                    return Err(TransportError::Io("device removed".into()));
-                };
-                if !dev.present || dev.opens != self.generation {
-                    return Err(TransportError::Io("device unplugged".into()));
+                let mut waited = false;
+                loop {
+                    let Some(dev) = d.get_mut(&self.path) else {
+                        return Err(TransportError::Io("device removed".into()));
+                    };
+                    if !dev.present || dev.opens != self.generation {
+                        return Err(TransportError::Io("device unplugged".into()));
+                    }
+                    if let Some(step) = dev.steps.pop_front() {
+                        break Some(step);
+                    }
+                    if waited {
+                        break None;
+                    }
+                    // Block until a step is queued or the timeout passes, like a real read.
+                    d = match self.bus.arrived.wait_timeout(d, timeout) {
+                        Ok((g, _)) => g,
+                        Err(p) => p.into_inner().0,
+                    };
+                    waited = true;
                 }
-                dev.steps.pop_front()
             };
             match step {
                 Some(Step::Report(bytes)) => {
@@ -651,10 +669,7 @@ pub mod scripted {
                     Ok(n)
                 }
                 Some(Step::Error(e)) => Err(TransportError::Io(e)),
-                Some(Step::Timeout) | None => {
-                    std::thread::sleep(timeout.min(Duration::from_millis(2)));
-                    Ok(0)
-                }
+                Some(Step::Timeout) | None => Ok(0),
             }
         }
 
