@@ -2,6 +2,8 @@
 //! time in, joint rotations and root motion out. No allocation per frame.
 
 use crate::calibration::{Calibration, Category, DriverSignal};
+use crate::dofs::DofKind;
+use crate::math::Quat;
 use crate::math::wrap_degrees;
 use crate::skeleton::Pose;
 use glove_device::GloveSample;
@@ -29,6 +31,107 @@ pub struct ControlOutput {
     pub moving: bool,
     /// How far the pose has settled into the rest pose (0 live .. 1 at rest).
     pub rest_blend: f64,
+}
+
+/// A mapping function compiled for the per-frame loop: its control points live in the controller's arena, the
+/// span scale is precomputed (no division), and the extrapolation lines are ready.
+#[derive(Clone, Copy, Debug)]
+struct FastSpline {
+    lo: f64,
+    hi: f64,
+    scale: f64,
+    spans: usize,
+    offset: usize,
+    y_lo: f64,
+    slope_lo: f64,
+    y_hi: f64,
+    slope_hi: f64,
+    reach: f64,
+}
+
+impl FastSpline {
+    fn new(f: &crate::spline::BSpline1, arena: &mut Vec<f64>, limit: f64) -> Self {
+        let offset = arena.len();
+        arena.extend_from_slice(&f.control);
+        let spans = f.control.len().saturating_sub(3).max(1);
+        FastSpline {
+            lo: f.lo,
+            hi: f.hi,
+            scale: spans as f64 / (f.hi - f.lo),
+            spans,
+            offset,
+            y_lo: f.eval(f.lo),
+            slope_lo: f.slope(f.lo),
+            y_hi: f.eval(f.hi),
+            slope_hi: f.slope(f.hi),
+            reach: limit.max(0.0) * (f.hi - f.lo),
+        }
+    }
+
+    /// Same result as `BSpline1::eval_extrapolated`.
+    #[inline]
+    fn eval(&self, x: f64, arena: &[f64]) -> f64 {
+        if x < self.lo {
+            return self.y_lo + self.slope_lo * (x - self.lo).max(-self.reach);
+        }
+        if x > self.hi {
+            return self.y_hi + self.slope_hi * (x - self.hi).min(self.reach);
+        }
+        let s = (x - self.lo) * self.scale;
+        let i = (s as usize).min(self.spans - 1);
+        let u = s - i as f64;
+        let c = &arena[self.offset + i..self.offset + i + 4];
+        let v = 1.0 - u;
+        let u2 = u * u;
+        let u3 = u2 * u;
+        (v * v * v * c[0]
+            + (3.0 * u3 - 6.0 * u2 + 4.0) * c[1]
+            + (-3.0 * u3 + 3.0 * u2 + 3.0 * u + 1.0) * c[2]
+            + u3 * c[3])
+            * (1.0 / 6.0)
+    }
+}
+
+/// A driven coordinate, compiled.
+#[derive(Clone, Copy, Debug)]
+struct FastDof {
+    index: usize,
+    channel: usize,
+    inc: FastSpline,
+    dec: FastSpline,
+    limits: (f64, f64),
+}
+
+/// The rotation of a rotation vector without `sqrt` or `sin_cos`: `cos(t/2)` and `sin(t/2)/t` as even power
+/// series in `t^2`, accurate to about 1e-12 for angles up to pi (larger angles take the exact path).
+#[inline]
+fn exp_rotation(x: f64, y: f64, z: f64) -> Quat {
+    let t2 = x * x + y * y + z * z;
+    if t2 > std::f64::consts::PI * std::f64::consts::PI {
+        return Quat::from_rotation_vector(crate::math::Vec3::new(x, y, z));
+    }
+    let q = 0.25 * t2;
+    // cos(t/2) = sum (-q)^k / (2k)!,  sin(t/2)/t = 1/2 sum (-q)^k / (2k+1)!
+    let c = 1.0
+        - q * (1.0 / 2.0
+            - q * (1.0 / 24.0
+                - q * (1.0 / 720.0
+                    - q * (1.0 / 40_320.0
+                        - q * (1.0 / 3_628_800.0
+                            - q * (1.0 / 479_001_600.0
+                                - q * (1.0 / 87_178_291_200.0
+                                    - q * (1.0 / 20_922_789_888_000.0))))))));
+    let s = 0.5
+        * (1.0
+            - q * (1.0 / 6.0
+                - q * (1.0 / 120.0
+                    - q * (1.0 / 5_040.0
+                        - q * (1.0 / 362_880.0
+                            - q * (1.0 / 39_916_800.0
+                                - q * (1.0 / 6_227_020_800.0
+                                    - q * (1.0 / 1_307_674_368_000.0
+                                        - q * (1.0 / 355_687_428_096_000.0)))))))));
+    Quat::new(c, x * s, y * s, z * s)
 }
 
 /// A fixed-capacity ring buffer of (time, value).
@@ -114,6 +217,10 @@ struct ChannelState {
 #[derive(Clone, Debug)]
 pub struct Controller {
     cal: Calibration,
+    fast: Vec<FastDof>,
+    arena: Vec<f64>,
+    /// Joints with at least one driven rotation coordinate, with the indices of their x, y, z coordinates.
+    driven_joints: Vec<(usize, [usize; 3])>,
     drivers: Vec<DriverState>,
     channels: Vec<ChannelState>,
     held: Vec<Option<f64>>,
@@ -167,8 +274,42 @@ impl Controller {
         };
         let held = vec![None; cal.dofs.len()];
         let last_wrist = cal.wrist_height;
+        let mut arena = Vec::new();
+        let fast = cal
+            .dofs
+            .iter()
+            .enumerate()
+            .filter(|(_, d)| d.category != Category::Exceptional)
+            .filter_map(|(index, d)| {
+                let (channel, inc, dec) = (d.channel?, d.inc.as_ref()?, d.dec.as_ref()?);
+                Some(FastDof {
+                    index,
+                    channel,
+                    inc: FastSpline::new(inc, &mut arena, cal.settings.extrapolation),
+                    dec: FastSpline::new(dec, &mut arena, cal.settings.extrapolation),
+                    limits: d.limits,
+                })
+            })
+            .collect::<Vec<_>>();
+        let mut driven_joints: Vec<(usize, [usize; 3])> = Vec::new();
+        for (k, d) in cal.basis.dofs.iter().enumerate() {
+            if let DofKind::Rotation { joint, axis } = *d {
+                match driven_joints.iter_mut().find(|(j, _)| *j == joint) {
+                    Some((_, idx)) => idx[axis] = k,
+                    None => {
+                        let mut idx = [usize::MAX; 3];
+                        idx[axis] = k;
+                        driven_joints.push((joint, idx));
+                    }
+                }
+            }
+        }
+        driven_joints.retain(|(_, idx)| idx.iter().any(|k| fast.iter().any(|f| f.index == *k)));
         Controller {
             cal,
+            fast,
+            arena,
+            driven_joints,
             drivers,
             channels,
             held,
@@ -327,28 +468,32 @@ impl Controller {
         self.out.rest_blend += (target - self.out.rest_blend) * k;
         let blend = self.out.rest_blend;
 
-        // Mapping functions, extrapolation, joint limits.
-        for (i, dof) in self.cal.dofs.iter().enumerate() {
-            let rest = self.rest[i];
-            let live = match (dof.category, dof.channel, &dof.inc, &dof.dec) {
-                (Category::Exceptional, ..) | (_, None, ..) | (_, _, None, _) | (_, _, _, None) => {
-                    rest
-                }
-                (_, Some(ch), Some(inc), Some(dec)) => {
-                    let c = &self.channels[ch];
-                    let f = if c.rising { inc } else { dec };
-                    let y = f.eval_extrapolated(c.x, settings.extrapolation);
-                    if y < dof.limits.0 || y > dof.limits.1 {
-                        self.held[i].unwrap_or_else(|| y.clamp(dof.limits.0, dof.limits.1))
-                    } else {
-                        self.held[i] = Some(y);
-                        y
-                    }
-                }
+        // Mapping functions, extrapolation, joint limits (exceptional coordinates stay at rest).
+        for f in &self.fast {
+            let i = f.index;
+            let c = &self.channels[f.channel];
+            let y = if c.rising {
+                f.inc.eval(c.x, &self.arena)
+            } else {
+                f.dec.eval(c.x, &self.arena)
             };
+            let live = if y < f.limits.0 || y > f.limits.1 {
+                self.held[i].unwrap_or_else(|| y.clamp(f.limits.0, f.limits.1))
+            } else {
+                self.held[i] = Some(y);
+                y
+            };
+            let rest = self.rest[i];
             self.out.dofs[i] = live + (rest - live) * blend;
         }
-        self.cal.basis.pose(&self.out.dofs, &mut self.out.pose);
+        // The pose: the root height, and the joints that have a driven coordinate (the others keep their rest
+        // rotation from construction).
+        self.out.pose.translations[0][1] = self.out.dofs[0];
+        for (joint, [a, b, c]) in &self.driven_joints {
+            let d = &self.out.dofs;
+            let r = exp_rotation(d[*a], d[*b], d[*c]);
+            self.out.pose.rotations[*joint] = self.cal.basis.mean_rotations[*joint].mul_quat(r);
+        }
 
         // Locomotion.
         let cycle = self
@@ -384,5 +529,39 @@ impl Controller {
             0.0
         };
         &self.out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_series_exponential_matches_the_exact_one() {
+        let mut rng = glove_device::synthetic::SplitMix64::new(4);
+        for _ in 0..10_000 {
+            let v = [rng.normal(), rng.normal(), rng.normal()].map(|c| c * 1.2);
+            let fast = exp_rotation(v[0], v[1], v[2]);
+            let exact = Quat::from_rotation_vector(crate::math::Vec3::new(v[0], v[1], v[2]));
+            assert!(fast.dot(exact).abs() > 1.0 - 1e-12, "{v:?}");
+            assert!((fast.dot(fast) - 1.0).abs() < 1e-10);
+        }
+    }
+
+    #[test]
+    fn compiled_splines_match_the_reference() {
+        let samples: Vec<(f64, f64)> = (0..200)
+            .map(|i| (i as f64 / 199.0, (i as f64 / 30.0).sin()))
+            .collect();
+        let f = crate::spline::BSpline1::fit(&samples, 0.0, 1.0, 12, 1e-4).unwrap();
+        let mut arena = Vec::new();
+        let fast = FastSpline::new(&f, &mut arena, 0.15);
+        for i in -60..=260 {
+            let x = f64::from(i) / 200.0;
+            assert!(
+                (fast.eval(x, &arena) - f.eval_extrapolated(x, 0.15)).abs() < 1e-12,
+                "{x}"
+            );
+        }
     }
 }

@@ -221,8 +221,19 @@ impl Quat {
     }
 }
 
-/// `d` wrapped into (-180, 180].
+/// `d` wrapped into (-180, 180]. Values within a few turns (the per-frame case) are wrapped by adding or
+/// subtracting whole turns, which is much cheaper than the floating remainder used for the rest.
 pub fn wrap_degrees(d: f64) -> f64 {
+    if d.abs() < 3600.0 {
+        let mut r = d;
+        while r > 180.0 {
+            r -= 360.0;
+        }
+        while r <= -180.0 {
+            r += 360.0;
+        }
+        return r;
+    }
     let r = (d + 180.0).rem_euclid(360.0) - 180.0;
     if r == -180.0 { 180.0 } else { r }
 }
@@ -287,6 +298,25 @@ mod tests {
                 let other = q.to_euler(order, [0.0; 3]);
                 assert!(Quat::from_euler(order, other).dot(q).abs() > 1.0 - 1e-12);
             }
+        }
+    }
+
+    #[test]
+    fn wraps_degrees_into_the_half_open_turn() {
+        for (d, w) in [
+            (0.0, 0.0),
+            (180.0, 180.0),
+            (-180.0, 180.0),
+            (190.0, -170.0),
+            (-190.0, 170.0),
+            (725.0, 5.0),
+            (10_810.0, 10.0),
+        ] {
+            assert!(
+                (wrap_degrees(d) - w).abs() < 1e-6,
+                "{d} -> {}",
+                wrap_degrees(d)
+            );
         }
     }
 
