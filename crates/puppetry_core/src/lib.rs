@@ -3,6 +3,7 @@
 //! the per-frame controller.
 
 pub mod analysis;
+pub mod author;
 pub mod blend;
 pub mod bvh;
 pub mod dofs;

@@ -684,3 +684,99 @@ fn a_hop_is_mimicked_with_the_wrist() {
     }
     assert!(top - bottom > 2.0, "root height swing {}", top - bottom);
 }
+
+/// The project's own authored clips: the biped walk calibrates with its hips bob and chest pitch as half-cycle
+/// coordinates, the quadruped trot finds the front legs' phase shift, the hop calibrates from the wrist.
+#[test]
+fn the_authored_robot_clips_calibrate() {
+    use puppetry_core::author;
+    let walk = author::biped_walk(60.0);
+    let a = analyse_clip(&walk, &Default::default()).unwrap();
+    assert!(
+        a.loops && (a.period - 1.0).abs() < 0.02,
+        "{} {}",
+        a.loops,
+        a.period
+    );
+    let cal = calibrate(
+        &walk,
+        &mimic(
+            &walk,
+            MimicSettings {
+                seconds: 12.0,
+                ..Default::default()
+            },
+        ),
+        &Default::default(),
+    )
+    .unwrap();
+    assert!(cal.quality.rms_degrees < 3.0, "{:?}", cal.quality);
+    assert_eq!(
+        driver_of(&cal, "LeftThigh"),
+        Some(DriverSignal::Finger(Finger::Index))
+    );
+    assert_eq!(
+        driver_of(&cal, "RightUpperArm"),
+        Some(DriverSignal::Finger(Finger::Index))
+    );
+    let half: Vec<String> = cal
+        .dofs
+        .iter()
+        .filter(|d| d.category == Category::Half)
+        .map(|d| d.kind.name(&cal.skeleton))
+        .collect();
+    assert!(half.iter().any(|n| n == "Hips.height"), "{half:?}");
+    assert!(half.iter().any(|n| n.starts_with("Chest")), "{half:?}");
+    assert!(
+        (cal.stride_length - 1.2).abs() < 0.05,
+        "{}",
+        cal.stride_length
+    );
+
+    let trot = author::quadruped_trot(60.0);
+    let cal = calibrate(
+        &trot,
+        &mimic(
+            &trot,
+            MimicSettings {
+                seconds: 10.0,
+                ..Default::default()
+            },
+        ),
+        &Default::default(),
+    )
+    .unwrap();
+    // The trot's cycle is 0.6 s: the direction hysteresis at each finger turn costs a larger share of each
+    // half cycle than in a 1 s walk, hence 4.5 degrees.
+    assert!(cal.quality.rms_degrees < 4.5, "{:?}", cal.quality);
+    // One pair of legs follows the fingers directly; the other keeps its 0.2-cycle lag (or lead) as a phase shift.
+    let shifts: Vec<f64> = cal
+        .effectors
+        .iter()
+        .filter(|e| e.delay > 0.0)
+        .map(|e| e.delay / cal.clip_period)
+        .collect();
+    assert!(!shifts.is_empty(), "{:?}", cal.effectors);
+    assert!(
+        shifts
+            .iter()
+            .all(|s| (s - 0.2).abs() < 0.05 || (s - 0.8).abs() < 0.05),
+        "{shifts:?}"
+    );
+
+    let hop = author::biped_hop(60.0);
+    let a = analyse_clip(&hop, &Default::default()).unwrap();
+    let rec = synthesize_mimic(
+        &hop,
+        &a,
+        &MimicSettings {
+            wrist: true,
+            seconds: 8.0,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let cal = calibrate(&hop, &rec, &Default::default()).unwrap();
+    assert_eq!(cal.drivers[0].signal, DriverSignal::WristHeight);
+    assert!(cal.quality.rms_degrees < 3.0, "{:?}", cal.quality);
+}

@@ -94,6 +94,15 @@ enum Command {
         #[arg(long)]
         drop_first_frame: bool,
     },
+    /// Write the project's authored robot clips (walk, hop, trot) as BVH into a folder.
+    Author {
+        /// The folder (e.g. assets/clips).
+        #[arg(long)]
+        out_dir: PathBuf,
+        /// Frame rate.
+        #[arg(long, default_value_t = 60.0)]
+        fps: f64,
+    },
     /// Summarize a calibration; with --plot, draw its mapping functions as SVG.
     Inspect {
         /// The calibration (RON).
@@ -133,6 +142,7 @@ fn main() -> ExitCode {
             drop_first_frame,
         } => cmd_loop(&clip, &out, drop_first_frame),
         Command::Inspect { calibration, plot } => cmd_inspect(&calibration, plot.as_deref()),
+        Command::Author { out_dir, fps } => cmd_author(&out_dir, fps),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -341,6 +351,24 @@ fn cmd_inspect(path: &Path, plot: Option<&Path>) -> Result<(), String> {
             }
         }
         eprintln!("wrote {n} plots to {}", dir.display());
+    }
+    Ok(())
+}
+
+fn cmd_author(dir: &Path, fps: f64) -> Result<(), String> {
+    if !(fps.is_finite() && (10.0..=240.0).contains(&fps)) {
+        return Err(format!("--fps {fps} must be between 10 and 240"));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    for (file, clip) in puppetry_core::author::all_clips(fps) {
+        let path = dir.join(file);
+        std::fs::write(&path, write_bvh(&clip)).map_err(|e| format!("{}: {e}", path.display()))?;
+        eprintln!(
+            "wrote {} ({} frames, {:.2} s)",
+            path.display(),
+            clip.frames.len(),
+            clip.duration()
+        );
     }
     Ok(())
 }
