@@ -3,5 +3,6 @@
 
 pub mod monitor;
 pub mod puppet_demo;
+pub mod robots;
 pub mod screenshot;
 pub mod source_args;

@@ -4,7 +4,7 @@
 //!
 //! ```text
 //! glove-games [--source p5|virtual|synth[:HZ]|udp[:PORT]|replay:FILE.csv] [--screenshot OUT.png [--frames N]]
-//! glove-games --demo fox [--fox PATH/Fox.glb] [--source bot|...] [--record-cycles N] [--review]
+//! glove-games --demo fox|robot [--fox PATH/Fox.glb] [--source bot|...] [--record-cycles N] [--review]
 //!             [--also FRAME:OUT.png]...
 //! ```
 //!
@@ -92,14 +92,19 @@ fn main() -> ExitCode {
         None => {
             monitor_app(&source, request).run();
         }
-        Some("fox") => {
+        Some(kind @ ("fox" | "robot")) => {
             let settings = puppetry::PuppetrySettings {
                 auto_accept,
                 record_cycles,
                 countdown: 1.0,
                 ..Default::default()
             };
-            match glove_games::puppet_demo::fox_app(&fox, &fox_source, settings) {
+            let app = if kind == "fox" {
+                glove_games::puppet_demo::fox_app(&fox, &fox_source, settings)
+            } else {
+                glove_games::puppet_demo::robot_app(&fox_source, settings)
+            };
+            match app {
                 Ok(mut app) => {
                     if let Some(r) = request {
                         app.add_plugins(glove_games::screenshot::ScreenshotPlugin(r));
@@ -113,7 +118,7 @@ fn main() -> ExitCode {
             }
         }
         Some(other) => {
-            eprintln!("glove-games: unknown demo {other:?}; the demos are: fox");
+            eprintln!("glove-games: unknown demo {other:?}; the demos are: fox, robot");
             return ExitCode::from(2);
         }
     }

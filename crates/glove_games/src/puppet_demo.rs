@@ -35,25 +35,62 @@ pub fn fox_app(path: &Path, source: &str, settings: PuppetrySettings) -> Result<
     let file = path
         .file_name()
         .map_or_else(String::new, |f| f.to_string_lossy().into_owned());
+    let mut app = base_app(
+        &clip,
+        source,
+        settings,
+        "glove-puppetry: Fox puppet",
+        Some(&dir),
+    )?;
+    app.insert_resource(FoxClip(clip, file))
+        .add_systems(Startup, setup);
+    Ok(app)
+}
+
+/// The project's biped robot with its authored walk, calibrated on screen and then puppeteered.
+///
+/// # Errors
+/// When the source is unknown.
+pub fn robot_app(source: &str, settings: PuppetrySettings) -> Result<App, String> {
+    let clip = Arc::new(puppetry_core::author::biped_walk(60.0));
+    let mut app = base_app(
+        &clip,
+        source,
+        settings,
+        "glove-puppetry: robot puppet",
+        None,
+    )?;
+    app.insert_resource(RobotClip(clip))
+        .add_systems(Startup, setup_robot);
+    Ok(app)
+}
+
+#[derive(Resource)]
+struct RobotClip(Arc<puppetry_core::Clip>);
+
+fn base_app(
+    clip: &Arc<puppetry_core::Clip>,
+    source: &str,
+    settings: PuppetrySettings,
+    title: &str,
+    assets: Option<&Path>,
+) -> Result<App, String> {
     let mut app = App::new();
-    app.add_plugins(
-        DefaultPlugins
-            .set(AssetPlugin {
-                file_path: dir.display().to_string(),
-                ..Default::default()
-            })
-            .set(WindowPlugin {
-                primary_window: Some(Window {
-                    title: "glove-puppetry: Fox puppet".into(),
-                    resolution: (1280, 720).into(),
-                    ..Default::default()
-                }),
-                ..Default::default()
-            }),
-    );
+    let mut asset_plugin = AssetPlugin::default();
+    if let Some(dir) = assets {
+        asset_plugin.file_path = dir.display().to_string();
+    }
+    app.add_plugins(DefaultPlugins.set(asset_plugin).set(WindowPlugin {
+        primary_window: Some(Window {
+            title: title.into(),
+            resolution: (1280, 720).into(),
+            ..Default::default()
+        }),
+        ..Default::default()
+    }));
     let gloves = if source == "bot" {
-        let a = analyse_clip(&clip, &Default::default()).map_err(|e| e.to_string())?;
-        let rec = puppetry_core::mimic::synthesize_mimic(&clip, &a, &Default::default())?;
+        let a = analyse_clip(clip, &Default::default()).map_err(|e| e.to_string())?;
+        let rec = puppetry_core::mimic::synthesize_mimic(clip, &a, &Default::default())?;
         app.insert_resource(Bot(rec)).add_systems(Update, start_bot);
         GloveInputPlugin::empty()
     } else {
@@ -62,8 +99,6 @@ pub fn fox_app(path: &Path, source: &str, settings: PuppetrySettings) -> Result<
     app.add_plugins(gloves)
         .add_plugins(PuppetryPlugin { settings })
         .add_plugins(puppetry::ui::PuppetryUiPlugin)
-        .insert_resource(FoxClip(clip, file))
-        .add_systems(Startup, setup)
         .add_systems(
             Update,
             (
@@ -72,6 +107,41 @@ pub fn fox_app(path: &Path, source: &str, settings: PuppetrySettings) -> Result<
             ),
         );
     Ok(app)
+}
+
+fn setup_robot(
+    mut commands: Commands,
+    robot: Res<RobotClip>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+) {
+    commands.spawn((
+        Camera3d::default(),
+        Transform::from_xyz(3.6, 1.4, 1.2).looking_at(Vec3::new(0.0, 0.85, 0.0), Vec3::Y),
+    ));
+    commands.spawn((
+        DirectionalLight::default(),
+        Transform::from_xyz(3.0, 6.0, 2.0).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+    commands.spawn((
+        Mesh3d(meshes.add(Plane3d::default().mesh().size(12.0, 12.0))),
+        MeshMaterial3d(materials.add(Color::srgb(0.35, 0.4, 0.5))),
+    ));
+    let root = crate::robots::spawn_robot(
+        &mut commands,
+        &mut meshes,
+        &mut materials,
+        &robot.0.skeleton,
+        1.0,
+        Color::srgb(0.85, 0.45, 0.1),
+    );
+    // The puppet is a parent of the skeleton, so the game can turn it while the plugin drives the joints.
+    let mut puppet = Puppet::new(robot.0.clone());
+    puppet.metres_per_unit = 1.0;
+    let holder = commands
+        .spawn((puppet, Transform::default(), Visibility::default()))
+        .id();
+    commands.entity(root).insert(ChildOf(holder));
 }
 
 fn start_bot(

@@ -123,3 +123,51 @@ fn the_fox_is_puppeteered_by_a_synthetic_glove() {
         let _ = std::fs::copy(&a, docs.join("fox_puppet.png"));
     }
 }
+
+/// The project's robot, calibrated on screen from a bot mimicking its authored walk, then puppeteered: two
+/// frames of live control differ.
+#[test]
+#[ignore = "needs a display: run under xvfb-run (see .ci/run)"]
+fn the_robot_is_puppeteered_by_a_synthetic_glove() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let (a, b) = (dir.join("robot_a.png"), dir.join("robot_b.png"));
+    let _ = std::fs::remove_file(&a);
+    let _ = std::fs::remove_file(&b);
+    let status = Command::new(env!("CARGO_BIN_EXE_glove-games"))
+        .args([
+            "--demo",
+            "robot",
+            "--source",
+            "bot",
+            "--record-cycles",
+            "3",
+            "--screenshot",
+        ])
+        .arg(&a)
+        .args(["--frames", "80", "--also"])
+        .arg(format!("86:{}", b.display()))
+        .status()
+        .expect("start the demo");
+    assert!(status.success(), "demo exited with {status}");
+    let (_, _, pa) = read_png(&a);
+    let (_, _, pb) = read_png(&b);
+    let differing = pa
+        .chunks(4)
+        .zip(pb.chunks(4))
+        .filter(|(x, y)| x.iter().zip(y.iter()).any(|(p, q)| p.abs_diff(*q) > 24))
+        .count();
+    assert!(
+        differing > 300,
+        "the robot did not move between frames ({differing} pixels differ)"
+    );
+    // The robot's orange body is on screen.
+    let orange = pa
+        .chunks(4)
+        .filter(|p| p[0] > 150 && p[1] > 50 && p[1] < 140 && p[2] < 60)
+        .count();
+    assert!(orange > 1000, "no robot on screen ({orange} orange pixels)");
+    let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/screenshots");
+    if std::fs::create_dir_all(&docs).is_ok() {
+        let _ = std::fs::copy(&a, docs.join("robot_puppet.png"));
+    }
+}

@@ -22,7 +22,7 @@ pub use asset::{CalibrationAsset, CalibrationAssetLoader, CalibrationLoadError};
 pub use components::StageStep;
 pub use components::*;
 pub use puppetry_core;
-pub use systems::spawn_skeleton;
+pub use systems::{spawn_skeleton, spawn_skeleton_joints};
 
 use bevy::prelude::*;
 

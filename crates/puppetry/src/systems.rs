@@ -17,6 +17,15 @@ fn to_bevy(q: puppetry_core::Quat) -> Quat {
 /// Spawn a bare skeleton (one entity per joint, with `Name` and `Transform`, parented as in the skeleton) and
 /// return its root. Offsets are multiplied by `scale` (give the same value as [`Puppet::joint_units`]).
 pub fn spawn_skeleton(commands: &mut Commands, skeleton: &Skeleton, scale: f32) -> Entity {
+    spawn_skeleton_joints(commands, skeleton, scale)[0]
+}
+
+/// [`spawn_skeleton`], returning every joint's entity in skeleton order (to attach meshes to bones).
+pub fn spawn_skeleton_joints(
+    commands: &mut Commands,
+    skeleton: &Skeleton,
+    scale: f32,
+) -> Vec<Entity> {
     let mut entities: Vec<Entity> = Vec::with_capacity(skeleton.len());
     for j in &skeleton.joints {
         let t = Vec3::new(j.offset[0] as f32, j.offset[1] as f32, j.offset[2] as f32) * scale;
@@ -26,7 +35,7 @@ pub fn spawn_skeleton(commands: &mut Commands, skeleton: &Skeleton, scale: f32) 
         }
         entities.push(e.id());
     }
-    entities[0]
+    entities
 }
 
 /// Find each puppet's joints among its descendants by name (including the puppet itself).

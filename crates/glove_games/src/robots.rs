@@ -1,0 +1,56 @@
+//! The project's robot characters: a skeleton from `puppetry_core::author` with a box for every bone.
+
+use bevy::prelude::*;
+use puppetry_core::skeleton::Skeleton;
+
+/// Spawn a robot: joints (via `puppetry::spawn_skeleton`, offsets times `scale`) with one box per bone, from each
+/// joint to each child (or to its end site). Returns the root joint.
+pub fn spawn_robot(
+    commands: &mut Commands,
+    meshes: &mut Assets<Mesh>,
+    materials: &mut Assets<StandardMaterial>,
+    skeleton: &Skeleton,
+    scale: f32,
+    colour: Color,
+) -> Entity {
+    let ids = puppetry::spawn_skeleton_joints(commands, skeleton, scale);
+    let body = materials.add(StandardMaterial {
+        base_color: colour,
+        metallic: 0.3,
+        perceptual_roughness: 0.5,
+        ..Default::default()
+    });
+    let head = materials.add(StandardMaterial {
+        base_color: Color::srgb(0.9, 0.9, 0.95),
+        ..Default::default()
+    });
+    let children = skeleton.children();
+    for (i, j) in skeleton.joints.iter().enumerate() {
+        let mut ends: Vec<[f64; 3]> = children[i]
+            .iter()
+            .map(|&c| skeleton.joints[c].offset)
+            .collect();
+        if let Some(e) = j.end_site {
+            ends.push(e);
+        }
+        for end in ends {
+            let v = Vec3::new(end[0] as f32, end[1] as f32, end[2] as f32) * scale;
+            let len = v.length();
+            if len < 1e-4 {
+                continue;
+            }
+            let thick = (0.09 * scale).min(len * 0.6).max(0.02 * scale);
+            let is_head = j.name.contains("Head");
+            let mesh = meshes.add(Cuboid::new(thick, len, thick));
+            let material = if is_head { head.clone() } else { body.clone() };
+            commands.spawn((
+                Mesh3d(mesh),
+                MeshMaterial3d(material),
+                Transform::from_translation(v * 0.5)
+                    .with_rotation(Quat::from_rotation_arc(Vec3::Y, v / len)),
+                ChildOf(ids[i]),
+            ));
+        }
+    }
+    ids[0]
+}
