@@ -4,7 +4,7 @@
 //!
 //! ```text
 //! glove-games [--source p5|virtual|synth[:HZ]|udp[:PORT]|replay:FILE.csv] [--screenshot OUT.png [--frames N]]
-//! glove-games --demo fox|robot [--fox PATH/Fox.glb] [--source bot|...] [--record-cycles N] [--review]
+//! glove-games --demo fox|robot|dog [--fox PATH/Fox.glb] [--source bot|...] [--record-cycles N] [--review]
 //!             [--also FRAME:OUT.png]...
 //! ```
 //!
@@ -92,7 +92,7 @@ fn main() -> ExitCode {
         None => {
             monitor_app(&source, request).run();
         }
-        Some(kind @ ("fox" | "robot")) => {
+        Some(kind @ ("fox" | "robot" | "dog")) => {
             let settings = puppetry::PuppetrySettings {
                 auto_accept,
                 record_cycles,
@@ -102,7 +102,7 @@ fn main() -> ExitCode {
             let app = if kind == "fox" {
                 glove_games::puppet_demo::fox_app(&fox, &fox_source, settings)
             } else {
-                glove_games::puppet_demo::robot_app(&fox_source, settings)
+                glove_games::puppet_demo::robot_app(&fox_source, settings, kind == "dog")
             };
             match app {
                 Ok(mut app) => {
@@ -118,7 +118,7 @@ fn main() -> ExitCode {
             }
         }
         Some(other) => {
-            eprintln!("glove-games: unknown demo {other:?}; the demos are: fox, robot");
+            eprintln!("glove-games: unknown demo {other:?}; the demos are: fox, robot, dog");
             return ExitCode::from(2);
         }
     }

@@ -47,12 +47,17 @@ pub fn fox_app(path: &Path, source: &str, settings: PuppetrySettings) -> Result<
     Ok(app)
 }
 
-/// The project's biped robot with its authored walk, calibrated on screen and then puppeteered.
+/// The project's biped robot with its authored walk (or, with `quadruped`, the four-legged robot with its
+/// trot), calibrated on screen and then puppeteered.
 ///
 /// # Errors
 /// When the source is unknown.
-pub fn robot_app(source: &str, settings: PuppetrySettings) -> Result<App, String> {
-    let clip = Arc::new(puppetry_core::author::biped_walk(60.0));
+pub fn robot_app(source: &str, settings: PuppetrySettings, quadruped: bool) -> Result<App, String> {
+    let clip = Arc::new(if quadruped {
+        puppetry_core::author::quadruped_trot(60.0)
+    } else {
+        puppetry_core::author::biped_walk(60.0)
+    });
     let mut app = base_app(
         &clip,
         source,

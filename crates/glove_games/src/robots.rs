@@ -25,6 +25,23 @@ pub fn spawn_robot(
         ..Default::default()
     });
     let children = skeleton.children();
+    // A torso box on the root, spanning where its children attach (a quadruped's body, a biped's pelvis).
+    if let Some(kids) = children.first().filter(|k| k.len() > 1) {
+        let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
+        for &c in kids {
+            let o = skeleton.joints[c].offset;
+            let v = Vec3::new(o[0] as f32, o[1] as f32, o[2] as f32) * scale;
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+        let size = (hi - lo).max(Vec3::splat(0.08 * scale));
+        commands.spawn((
+            Mesh3d(meshes.add(Cuboid::new(size.x, size.y.min(0.25 * scale), size.z))),
+            MeshMaterial3d(body.clone()),
+            Transform::from_translation((lo + hi) * 0.5),
+            ChildOf(ids[0]),
+        ));
+    }
     for (i, j) in skeleton.joints.iter().enumerate() {
         let mut ends: Vec<[f64; 3]> = children[i]
             .iter()
