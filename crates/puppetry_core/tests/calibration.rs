@@ -780,3 +780,23 @@ fn the_authored_robot_clips_calibrate() {
     assert_eq!(cal.drivers[0].signal, DriverSignal::WristHeight);
     assert!(cal.quality.rms_degrees < 3.0, "{:?}", cal.quality);
 }
+
+/// CesiumMan's single unnamed clip (selected by index) calibrates too.
+#[test]
+fn calibrates_cesium_man() {
+    let Some(path) = mocap("CesiumMan.glb") else {
+        return;
+    };
+    let clip = load_gltf_clip(&path, &ClipSelector::Index(0), 60.0).unwrap();
+    let rec = mimic(
+        &clip,
+        MimicSettings {
+            seconds: 16.0,
+            ..Default::default()
+        },
+    );
+    let cal = calibrate(&clip, &rec, &Default::default()).unwrap();
+    eprintln!("{}", cal.report());
+    assert!(cal.quality.rms_degrees < 3.0, "{:?}", cal.quality);
+    assert!(cal.quality.speed_error < 0.05, "{:?}", cal.quality);
+}
