@@ -1,7 +1,7 @@
 //! Rendering tests: real windows under Xvfb with Mesa's software Vulkan. Ignored by default (they need a
 //! display); `.ci/run` runs them with `xvfb-run cargo test --test rendering -- --ignored`.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// Decode a PNG and return (width, height, RGBA pixels).
@@ -19,6 +19,46 @@ fn read_png(path: &Path) -> (u32, u32, Vec<u8>) {
         other => panic!("unexpected PNG colour type {other:?}"),
     };
     (info.width, info.height, rgba)
+}
+
+/// Copy a screenshot into `docs/screenshots/` for the README.
+fn publish(shot: &Path, name: &str) {
+    let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/screenshots");
+    if std::fs::create_dir_all(&docs).is_ok() {
+        let _ = std::fs::copy(shot, docs.join(name));
+    }
+}
+
+/// Run a `glove-games` demo that captures frames 80 and 86 (live control by then), and return both pictures.
+fn two_frames_of(tag: &str, args: &[&std::ffi::OsStr]) -> (PathBuf, Vec<u8>, Vec<u8>) {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let (a, b) = (
+        dir.join(format!("{tag}_a.png")),
+        dir.join(format!("{tag}_b.png")),
+    );
+    let _ = std::fs::remove_file(&a);
+    let _ = std::fs::remove_file(&b);
+    let status = Command::new(env!("CARGO_BIN_EXE_glove-games"))
+        .args(args)
+        .arg("--screenshot")
+        .arg(&a)
+        .args(["--frames", "80", "--also"])
+        .arg(format!("86:{}", b.display()))
+        .status()
+        .expect("start the demo");
+    assert!(status.success(), "demo exited with {status}");
+    let (w, h, pa) = read_png(&a);
+    let (_, _, pb) = read_png(&b);
+    assert_eq!((w, h), (1280, 720));
+    (a, pa, pb)
+}
+
+/// Pixels that differ clearly between two pictures.
+fn differing(pa: &[u8], pb: &[u8]) -> usize {
+    pa.chunks(4)
+        .zip(pb.chunks(4))
+        .filter(|(x, y)| x.iter().zip(y.iter()).any(|(p, q)| p.abs_diff(*q) > 24))
+        .count()
 }
 
 /// The glove monitor, driven by a synthetic glove, opens a real window, draws the glove's panel and traces,
@@ -57,10 +97,7 @@ fn glove_monitor_draws_a_synthetic_glove() {
         })
         .count();
     assert!(blue > 200, "no index-finger trace drawn ({blue} pixels)");
-    let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/screenshots");
-    if std::fs::create_dir_all(&docs).is_ok() {
-        let _ = std::fs::copy(&out, docs.join("glove_monitor.png"));
-    }
+    publish(&out, "glove_monitor.png");
 }
 
 /// The Fox, puppeteered by a bot that mimics its walk, moves its legs: two frames of the live control stage
@@ -78,12 +115,9 @@ fn the_fox_is_puppeteered_by_a_synthetic_glove() {
         eprintln!("skipping: {} is missing", fox.display());
         return;
     }
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
-    let (a, b) = (dir.join("fox_a.png"), dir.join("fox_b.png"));
-    let _ = std::fs::remove_file(&a);
-    let _ = std::fs::remove_file(&b);
-    let status = Command::new(env!("CARGO_BIN_EXE_glove-games"))
-        .args([
+    let (a, pa, pb) = two_frames_of(
+        "fox",
+        &[
             "--demo",
             "fox",
             "--source",
@@ -91,23 +125,13 @@ fn the_fox_is_puppeteered_by_a_synthetic_glove() {
             "--record-cycles",
             "3",
             "--fox",
-        ])
-        .arg(&fox)
-        .arg("--screenshot")
-        .arg(&a)
-        .args(["--frames", "80", "--also"])
-        .arg(format!("86:{}", b.display()))
-        .status()
-        .expect("start the demo");
-    assert!(status.success(), "demo exited with {status}");
-    let (w, h, pa) = read_png(&a);
-    let (_, _, pb) = read_png(&b);
-    assert_eq!((w, h), (1280, 720));
-    let differing = pa
-        .chunks(4)
-        .zip(pb.chunks(4))
-        .filter(|(x, y)| x.iter().zip(y.iter()).any(|(p, q)| p.abs_diff(*q) > 24))
-        .count();
+        ]
+        .map(std::ffi::OsStr::new)
+        .into_iter()
+        .chain([fox.as_os_str()])
+        .collect::<Vec<_>>(),
+    );
+    let differing = differing(&pa, &pb);
     assert!(
         differing > 500,
         "the Fox did not move between frames ({differing} pixels differ)"
@@ -118,10 +142,7 @@ fn the_fox_is_puppeteered_by_a_synthetic_glove() {
         .map(|p| [p[0] >> 3, p[1] >> 3, p[2] >> 3])
         .collect();
     assert!(colours.len() > 30, "screenshot looks blank");
-    let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/screenshots");
-    if std::fs::create_dir_all(&docs).is_ok() {
-        let _ = std::fs::copy(&a, docs.join("fox_puppet.png"));
-    }
+    publish(&a, "fox_puppet.png");
 }
 
 /// The project's robot, calibrated on screen from a bot mimicking its authored walk, then puppeteered: two
@@ -129,33 +150,11 @@ fn the_fox_is_puppeteered_by_a_synthetic_glove() {
 #[test]
 #[ignore = "needs a display: run under xvfb-run (see .ci/run)"]
 fn the_robot_is_puppeteered_by_a_synthetic_glove() {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
-    let (a, b) = (dir.join("robot_a.png"), dir.join("robot_b.png"));
-    let _ = std::fs::remove_file(&a);
-    let _ = std::fs::remove_file(&b);
-    let status = Command::new(env!("CARGO_BIN_EXE_glove-games"))
-        .args([
-            "--demo",
-            "robot",
-            "--source",
-            "bot",
-            "--record-cycles",
-            "3",
-            "--screenshot",
-        ])
-        .arg(&a)
-        .args(["--frames", "80", "--also"])
-        .arg(format!("86:{}", b.display()))
-        .status()
-        .expect("start the demo");
-    assert!(status.success(), "demo exited with {status}");
-    let (_, _, pa) = read_png(&a);
-    let (_, _, pb) = read_png(&b);
-    let differing = pa
-        .chunks(4)
-        .zip(pb.chunks(4))
-        .filter(|(x, y)| x.iter().zip(y.iter()).any(|(p, q)| p.abs_diff(*q) > 24))
-        .count();
+    let (a, pa, pb) = two_frames_of(
+        "robot",
+        &["--demo", "robot", "--source", "bot", "--record-cycles", "3"].map(std::ffi::OsStr::new),
+    );
+    let differing = differing(&pa, &pb);
     assert!(
         differing > 300,
         "the robot did not move between frames ({differing} pixels differ)"
@@ -166,8 +165,5 @@ fn the_robot_is_puppeteered_by_a_synthetic_glove() {
         .filter(|p| p[0] > 150 && p[1] > 50 && p[1] < 140 && p[2] < 60)
         .count();
     assert!(orange > 1000, "no robot on screen ({orange} orange pixels)");
-    let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/screenshots");
-    if std::fs::create_dir_all(&docs).is_ok() {
-        let _ = std::fs::copy(&a, docs.join("robot_puppet.png"));
-    }
+    publish(&a, "robot_puppet.png");
 }

@@ -80,15 +80,7 @@ impl FastSpline {
         let s = (x - self.lo) * self.scale;
         let i = (s as usize).min(self.spans - 1);
         let u = s - i as f64;
-        let c = &arena[self.offset + i..self.offset + i + 4];
-        let v = 1.0 - u;
-        let u2 = u * u;
-        let u3 = u2 * u;
-        (v * v * v * c[0]
-            + (3.0 * u3 - 6.0 * u2 + 4.0) * c[1]
-            + (-3.0 * u3 + 3.0 * u2 + 3.0 * u + 1.0) * c[2]
-            + u3 * c[3])
-            * (1.0 / 6.0)
+        crate::spline::cubic(u, &arena[self.offset + i..self.offset + i + 4])
     }
 }
 

@@ -17,6 +17,19 @@ pub struct BSpline1 {
     pub control: Vec<f64>,
 }
 
+/// One span of a uniform cubic B-spline at local parameter `u` in `[0, 1]`, from its four control values.
+#[inline]
+pub(crate) fn cubic(u: f64, c: &[f64]) -> f64 {
+    let v = 1.0 - u;
+    let u2 = u * u;
+    let u3 = u2 * u;
+    (v * v * v * c[0]
+        + (3.0 * u3 - 6.0 * u2 + 4.0) * c[1]
+        + (-3.0 * u3 + 3.0 * u2 + 3.0 * u + 1.0) * c[2]
+        + u3 * c[3])
+        * (1.0 / 6.0)
+}
+
 /// Cubic B-spline basis weights for local parameter `u` in `[0, 1]`.
 fn basis(u: f64) -> [f64; 4] {
     let u2 = u * u;
@@ -59,18 +72,7 @@ impl BSpline1 {
     #[inline]
     pub fn eval(&self, x: f64) -> f64 {
         let (i, u) = self.locate(x);
-        let Some(c) = self.control.get(i..i + 4) else {
-            return 0.0;
-        };
-        // Cubic B-spline basis, expanded.
-        let v = 1.0 - u;
-        let u2 = u * u;
-        let u3 = u2 * u;
-        (v * v * v * c[0]
-            + (3.0 * u3 - 6.0 * u2 + 4.0) * c[1]
-            + (-3.0 * u3 + 3.0 * u2 + 3.0 * u + 1.0) * c[2]
-            + u3 * c[3])
-            * (1.0 / 6.0)
+        self.control.get(i..i + 4).map_or(0.0, |c| cubic(u, c))
     }
 
     /// dy/dx at `x` within the domain.
