@@ -3,7 +3,7 @@
 //!
 //! Layout facts: `shared/reference/p5-protocol.md` (bits numbered MSB-first from bit 7 of byte 0).
 
-use crate::math::{Vec3, rotation_from_point_pairs};
+use crate::math::{Mat3, Vec3, rotation_from_point_pairs};
 use crate::sample::{Buttons, FINGER_COUNT, GloveSample, Hand, Orientation, WristPose};
 use serde::Serialize;
 use thiserror::Error;
@@ -470,6 +470,31 @@ impl P5Tracker {
         [a_up, a_low, hh].map(|a| (a.tan() * TAN_SCALE).round() as i32)
     }
 
+    /// The LED slots a glove at `origin` (tower frame, metres) rotated by `rotation` would report for the
+    /// given LEDs (at most four): the inverse of the tracker, for synthetic P5s, benchmarks and tests.
+    pub fn led_slots_for_pose(
+        &self,
+        rotation: &Mat3,
+        origin: Vec3,
+        leds: &[usize],
+    ) -> [Option<LedReading>; LED_SLOTS] {
+        let mut slots = [None; LED_SLOTS];
+        for (slot, &led) in slots
+            .iter_mut()
+            .zip(leds.iter().filter(|l| **l < LED_COUNT))
+        {
+            let p = origin + rotation.mul_vec(Vec3::from(self.geometry.leds[led]));
+            let v = self.led_values_for(p);
+            *slot = Some(LedReading {
+                led: led as u8,
+                upper_vertical: v[0] as i16,
+                lower_vertical: v[1] as i16,
+                horizontal: v[2] as i16,
+            });
+        }
+        slots
+    }
+
     /// Process one decoded report into a sample at `time` (seconds).
     pub fn process(&mut self, report: &InputReport, time: f64) -> GloveSample {
         let mut sample = GloveSample::from_raw_bends(time, report.bends);
@@ -628,7 +653,6 @@ pub fn encode_input_report(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::Mat3;
 
     const VECTOR: &str = "01 29 47 A8 C8 53 FF F1 93 9C 7F C0 00 00 00 00 00 00 00 00 00 00 00 00";
     const FEATURE_12: &str = "0c 00 ff 01 00 0c 00 ad ff 0d ff e5 ff e4 ff 50 00 1e ff cf ff dc 00 66 ff f6 00 a9 ff ef \
@@ -774,18 +798,7 @@ mod tests {
         let rotation =
             Mat3::from_yaw_pitch_roll(25f64.to_radians(), -10f64.to_radians(), 5f64.to_radians());
         let origin = Vec3::new(0.05, 0.02, 0.35);
-        let leds = [3usize, 4, 5, 0];
-        let mut slots = [None; LED_SLOTS];
-        for (slot, &led) in slots.iter_mut().zip(&leds) {
-            let p = origin + rotation.mul_vec(Vec3::from(t.geometry().leds[led]));
-            let v = t.led_values_for(p);
-            *slot = Some(LedReading {
-                led: led as u8,
-                upper_vertical: v[0] as i16,
-                lower_vertical: v[1] as i16,
-                horizontal: v[2] as i16,
-            });
-        }
+        let slots = t.led_slots_for_pose(&rotation, origin, &[3, 4, 5, 0]);
         let bytes = encode_input_report([1, 2, 3, 4, 5], 0, &slots);
         let report = decode_input_report(&bytes).unwrap();
         let sample = t.process(&report, 0.5);

@@ -111,6 +111,8 @@ pub struct Stage {
     pub(crate) record_start: f64,
     /// Whether the clip has started advancing (it shows frame 0 in the stage's first frame).
     pub(crate) running: bool,
+    /// The clip's pose this frame (a reused buffer).
+    pub(crate) pose: puppetry_core::Pose,
 }
 
 impl Stage {
@@ -134,6 +136,10 @@ impl Stage {
             period,
             record_start: 0.0,
             running: false,
+            pose: puppetry_core::Pose {
+                translations: Vec::new(),
+                rotations: Vec::new(),
+            },
         }
     }
 }

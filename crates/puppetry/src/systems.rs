@@ -266,12 +266,9 @@ pub(crate) fn run_calibration_stage(
         }
         // The reference clip loops on the puppet throughout the stage.
         if let Some(joints) = joints {
-            let mut pose = Pose {
-                translations: Vec::new(),
-                rotations: Vec::new(),
-            };
-            puppet.clip.sample(stage.clip_time, true, &mut pose);
-            write_pose(&pose, joints, puppet.joint_units, &mut transforms);
+            // The stage keeps its pose buffer, so looping the clip allocates nothing per frame.
+            puppet.clip.sample(stage.clip_time, true, &mut stage.pose);
+            write_pose(&stage.pose, joints, puppet.joint_units, &mut transforms);
         }
         if settings.auto_accept
             && let PuppetMode::Calibrating(stage) = &mut *mode

@@ -90,38 +90,7 @@ enum Command {
         hex: Vec<String>,
     },
     /// Write a synthetic finger-walking or hop recording.
-    Synth {
-        /// Gait cycles per second.
-        #[arg(long, default_value_t = 1.0)]
-        cadence: f64,
-        /// Length, seconds.
-        #[arg(long, default_value_t = 20.0)]
-        seconds: f64,
-        /// Cadence keyframes TIME:HZ,... (overrides --cadence), e.g. "0:1,10:2.5".
-        #[arg(long)]
-        tempo_ramp: Option<String>,
-        /// Finger walking or wrist hop.
-        #[arg(long, value_enum, default_value = "walk")]
-        motion: Motion,
-        /// Peak-to-peak bend of the walking fingers, 0..1.
-        #[arg(long, default_value_t = 0.6)]
-        amplitude: f64,
-        /// Bend noise (standard deviation, 0..1 units).
-        #[arg(long, default_value_t = 0.01)]
-        noise: f64,
-        /// Wrist yaw keyframes TIME:DEGREES,...
-        #[arg(long)]
-        yaw: Option<String>,
-        /// Sample rate, Hz.
-        #[arg(long, default_value_t = 60.0)]
-        rate: f64,
-        /// Random seed.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// The recording to write.
-        #[arg(long)]
-        out: PathBuf,
-    },
+    Synth(SynthArgs),
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -156,29 +125,7 @@ fn main() -> ExitCode {
             seconds,
         } => replay(&file, fast, looping, seconds),
         Command::Decode { hex } => decode(&hex.join(" ")),
-        Command::Synth {
-            cadence,
-            seconds,
-            tempo_ramp,
-            motion,
-            amplitude,
-            noise,
-            yaw,
-            rate,
-            seed,
-            out,
-        } => synth(SynthArgs {
-            cadence,
-            seconds,
-            tempo_ramp,
-            motion,
-            amplitude,
-            noise,
-            yaw,
-            rate,
-            seed,
-            out,
-        }),
+        Command::Synth(args) => synth(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -491,16 +438,38 @@ fn decode(hex: &str) -> CliResult {
     Ok(())
 }
 
+/// Arguments of `glove synth`.
+#[derive(clap::Args)]
 struct SynthArgs {
+    /// Gait cycles per second.
+    #[arg(long, default_value_t = 1.0)]
     cadence: f64,
+    /// Length, seconds.
+    #[arg(long, default_value_t = 20.0)]
     seconds: f64,
+    /// Cadence keyframes TIME:HZ,... (overrides --cadence), e.g. "0:1,10:2.5".
+    #[arg(long)]
     tempo_ramp: Option<String>,
+    /// Finger walking or wrist hop.
+    #[arg(long, value_enum, default_value = "walk")]
     motion: Motion,
+    /// Peak-to-peak bend of the walking fingers, 0..1.
+    #[arg(long, default_value_t = 0.6)]
     amplitude: f64,
+    /// Bend noise (standard deviation, 0..1 units).
+    #[arg(long, default_value_t = 0.01)]
     noise: f64,
+    /// Wrist yaw keyframes TIME:DEGREES,...
+    #[arg(long)]
     yaw: Option<String>,
+    /// Sample rate, Hz.
+    #[arg(long, default_value_t = 60.0)]
     rate: f64,
+    /// Random seed.
+    #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// The recording to write.
+    #[arg(long)]
     out: PathBuf,
 }
 
