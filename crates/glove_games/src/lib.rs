@@ -1,8 +1,16 @@
-//! The glove-puppetry demo application: the glove monitor today; the hop, zigzag and maze games, keyboard
-//! mode and the evaluation runner as they land.
+//! The glove-puppetry games: hop over obstacles, zigzag between boxes and shoot, and the maze; keyboard mode
+//! (the paper's baseline), bots, headless runs, evaluation sessions and their report, the launcher, and the
+//! glove monitor.
 
+pub mod controls;
+pub mod evaluation;
+pub mod game;
+pub mod headless;
+pub mod level;
 pub mod monitor;
+pub mod play;
 pub mod puppet_demo;
+pub mod report;
 pub mod robots;
 pub mod screenshot;
 pub mod source_args;

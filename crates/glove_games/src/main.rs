@@ -1,25 +1,439 @@
-//! `glove-games`: the glove-puppetry demo application.
-//!
-//! Today it opens the glove monitor (the games, launcher and evaluation runner are being built; see the README).
+//! `glove-games`: the glove-puppetry games, their headless runs, evaluation sessions and reports.
 //!
 //! ```text
-//! glove-games [--source p5|virtual|synth[:HZ]|udp[:PORT]|replay:FILE.csv] [--screenshot OUT.png [--frames N]]
+//! glove-games                                  the launcher (pick a game, character, input, profile, session)
+//! glove-games play --game hop|zigzag|maze [--level FILE.ron] [--input INPUT] [--character robot|dog]
+//!                  [--profile NAME] [--keys faster=Up,...] [--screenshot OUT.png [--frames N] [--also F:OUT.png]]
+//! glove-games run --headless --game maze [--level FILE.ron] --input glove-bot|keyboard-bot [--seed N]
+//!                 [--character robot|dog] [--hop-lead M] [--replay REC.csv --calibration CAL.ron]
+//!                 [--results OUT.csv] [--save-trial DIR]
+//! glove-games session SESSION.ron --headless [--results OUT.csv]
+//! glove-games report RESULTS.csv [--chart OUT.svg]
+//! glove-games levels [DIR]
+//! glove-games monitor [--source p5|virtual|synth[:HZ]|udp[:PORT]|replay:FILE.csv] [--screenshot OUT.png]
 //! glove-games --demo fox|robot|dog [--fox PATH/Fox.glb] [--source bot|...] [--record-cycles N] [--review]
-//!             [--also FRAME:OUT.png]...
 //! ```
 //!
-//! `--review` waits for Accept in the calibration panel instead of accepting a successful calibration.
-//!
-//! ```text
-//! ```
+//! INPUT is `keyboard`, `p5`, `virtual`, `replay:FILE.csv`, `glove-bot` or `keyboard-bot`. `run` prints the
+//! trial's result as one line of JSON on stdout.
+
+use glove_games::controls::{
+    CharacterKind, ControlMode, GloveBotSettings, KeyBindings, PlayerSetup,
+};
+use glove_games::evaluation::{ResultRow, ResultsWriter, Session};
+use glove_games::game::TrialInfo;
+use glove_games::level::{GameKind, Level};
+use glove_games::play::{InputChoice, LauncherChoice, PlayOptions, play_app};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let result = match args.first().map(String::as_str) {
+        None => launch(PlayOptions {
+            launcher: true,
+            choice: LauncherChoice::default(),
+            screenshot: None,
+        }),
+        Some("play") => play(&args[1..]),
+        Some("run") => run(&args[1..]),
+        Some("session") => session(&args[1..]),
+        Some("report") => report(&args[1..]),
+        Some("levels") => levels(&args[1..]),
+        Some("monitor") => return demos(args[1..].to_vec()),
+        Some("-h" | "--help") => {
+            println!("{}", USAGE);
+            Ok(())
+        }
+        Some(_) => return demos(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("glove-games: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+const USAGE: &str =
+    "glove-games [play|run|session|report|levels|monitor] ... (see the crate docs or docs/games.md)
+  glove-games                       the launcher
+  glove-games play --game maze --input keyboard
+  glove-games run --headless --game maze --input glove-bot --seed 1 [--results OUT.csv]
+  glove-games session assets/sessions/pilot.ron --headless
+  glove-games report RESULTS.csv --chart chart.svg
+  glove-games levels";
+
+/// Command-line options shared by `play` and `run`.
+#[derive(Default)]
+struct Options {
+    game: Option<GameKind>,
+    level: Option<PathBuf>,
+    input: Option<String>,
+    character: Option<String>,
+    seed: u64,
+    hop_lead: Option<f32>,
+    replay: Option<PathBuf>,
+    calibration: Option<PathBuf>,
+    results: Option<PathBuf>,
+    save_trial: Option<PathBuf>,
+    headless: bool,
+    profile: Option<String>,
+    keys: Option<String>,
+    screenshot: Option<PathBuf>,
+    frames: u32,
+    also: Vec<(u32, PathBuf)>,
+    positional: Vec<String>,
+    chart: Option<PathBuf>,
+}
+
+fn parse(args: &[String]) -> Result<Options, String> {
+    let mut o = Options {
+        seed: 1,
+        frames: 240,
+        ..Default::default()
+    };
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        let mut value = || {
+            it.next()
+                .cloned()
+                .ok_or_else(|| format!("{a} needs a value"))
+        };
+        let num = |v: String, what: &str| -> Result<f64, String> {
+            v.parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| format!("{what} {v:?} is not a number"))
+        };
+        match a.as_str() {
+            "--game" => o.game = Some(GameKind::parse(&value()?)?),
+            "--level" => o.level = Some(value()?.into()),
+            "--input" => o.input = Some(value()?),
+            "--character" => o.character = Some(value()?),
+            "--seed" => {
+                let v = value()?;
+                o.seed = v
+                    .parse()
+                    .map_err(|_| format!("--seed {v:?} is not a whole number"))?;
+            }
+            "--hop-lead" => o.hop_lead = Some(num(value()?, "--hop-lead")? as f32),
+            "--replay" => o.replay = Some(value()?.into()),
+            "--calibration" => o.calibration = Some(value()?.into()),
+            "--results" => o.results = Some(value()?.into()),
+            "--save-trial" => o.save_trial = Some(value()?.into()),
+            "--headless" => o.headless = true,
+            "--profile" => o.profile = Some(value()?),
+            "--keys" => o.keys = Some(value()?),
+            "--screenshot" => o.screenshot = Some(value()?.into()),
+            "--frames" => o.frames = num(value()?, "--frames")? as u32,
+            "--chart" => o.chart = Some(value()?.into()),
+            "--also" => {
+                let v = value()?;
+                let (f, p) = v
+                    .split_once(':')
+                    .ok_or_else(|| format!("--also {v:?}: use FRAME:OUT.png"))?;
+                let f = num(f.to_owned(), "--also frame")? as u32;
+                o.also.push((f, p.into()));
+            }
+            flag if flag.starts_with("--") => {
+                return Err(format!("unknown option {flag:?}; see --help"));
+            }
+            other => o.positional.push(other.to_owned()),
+        }
+    }
+    Ok(o)
+}
+
+impl Options {
+    fn level(&self) -> Result<Level, String> {
+        let path = match (&self.level, self.game) {
+            (Some(p), _) => p.clone(),
+            (None, Some(g)) => g.default_level(),
+            (None, None) => {
+                return Err("say which game: --game hop|zigzag|maze (or --level FILE.ron)".into());
+            }
+        };
+        let level = Level::load(&path).map_err(|e| e.to_string())?;
+        if let Some(g) = self.game
+            && g != level.game
+        {
+            return Err(format!(
+                "{} is a {} level, not {}",
+                path.display(),
+                level.game.name(),
+                g.name()
+            ));
+        }
+        Ok(level)
+    }
+
+    fn character(&self) -> Result<CharacterKind, String> {
+        self.character
+            .as_deref()
+            .map_or(Ok(CharacterKind::Robot), CharacterKind::parse)
+    }
+}
+
+fn launch(options: PlayOptions) -> Result<(), String> {
+    play_app(options)?.run();
+    Ok(())
+}
+
+fn play(args: &[String]) -> Result<(), String> {
+    let o = parse(args)?;
+    let level_path = match (&o.level, o.game) {
+        (Some(p), _) => p.clone(),
+        (None, Some(g)) => g.default_level(),
+        (None, None) => GameKind::Maze.default_level(),
+    };
+    let (input, replay) = InputChoice::parse(o.input.as_deref().unwrap_or("keyboard"))?;
+    let choice = LauncherChoice {
+        level: level_path,
+        character: o.character()?,
+        input,
+        replay,
+        profile: o.profile.clone().unwrap_or_else(|| "player".into()),
+        ..Default::default()
+    };
+    let screenshot = o
+        .screenshot
+        .clone()
+        .map(|path| glove_games::screenshot::ScreenshotRequest {
+            path,
+            after_frames: o.frames,
+            exit_after: Some(15),
+            also: o.also.clone(),
+        });
+    let mut app = play_app(PlayOptions {
+        launcher: false,
+        choice,
+        screenshot,
+    })?;
+    if let Some(k) = &o.keys {
+        app.insert_resource(KeyBindings::parse(k)?);
+    }
+    app.run();
+    Ok(())
+}
+
+fn run(args: &[String]) -> Result<(), String> {
+    let o = parse(args)?;
+    if !o.headless {
+        return play(args);
+    }
+    let level = o.level()?;
+    let character = o.character()?;
+    let input = o.input.as_deref().unwrap_or(if o.replay.is_some() {
+        "replay"
+    } else {
+        "glove-bot"
+    });
+    let mode = match (input, &o.replay) {
+        (_, Some(rec)) => {
+            let recording = glove_device::Recording::load(rec).map_err(|e| e.to_string())?;
+            ControlMode::Replay(Arc::new(recording))
+        }
+        ("glove-bot", None) => {
+            let mut bot = GloveBotSettings {
+                seed: o.seed,
+                ..Default::default()
+            };
+            if let Some(l) = o.hop_lead {
+                bot.hop_lead = l;
+            }
+            ControlMode::GloveBot(bot)
+        }
+        ("keyboard-bot", None) => ControlMode::KeyboardBot,
+        (other, None) => {
+            return Err(format!(
+                "headless runs take --input glove-bot or keyboard-bot, or --replay REC.csv (not {other:?}); a person plays with `glove-games play`"
+            ));
+        }
+    };
+    let mut setup = PlayerSetup::prepared(mode, character)?;
+    if let ControlMode::Replay(_) = setup.mode {
+        let cal = match &o.calibration {
+            Some(p) => puppetry_core::Calibration::load(p).map_err(|e| e.to_string())?,
+            None => {
+                // A recording saved next to its calibration (`--save-trial`) replays with it.
+                let rec = o.replay.as_ref().expect("replay mode has a recording");
+                let name = rec.file_name().and_then(|f| f.to_str()).unwrap_or("");
+                let guess = rec.with_file_name(name.replace(".glove.csv", ".calibration.ron"));
+                if name.ends_with(".glove.csv") && guess.exists() {
+                    puppetry_core::Calibration::load(&guess).map_err(|e| e.to_string())?
+                } else {
+                    return Err("--replay needs the calibration the trial was played with: --calibration CAL.ron".into());
+                }
+            }
+        };
+        setup.calibration = Some(Arc::new(cal));
+    }
+    let calibration = setup.calibration.clone();
+    let info = TrialInfo {
+        input: setup.mode.name().into(),
+        condition: setup.mode.condition().into(),
+        seed: o.seed,
+        ..Default::default()
+    };
+    let run = glove_games::headless::run_headless(level, setup, info)?;
+    println!(
+        "{}",
+        serde_json::to_string(&run.result).map_err(|e| e.to_string())?
+    );
+    if let Some(dir) = &o.save_trial {
+        glove_games::headless::save_trial(dir, "trial", &run, calibration.as_deref())?;
+    }
+    if let Some(path) = &o.results {
+        ResultsWriter::open(path)
+            .and_then(|mut w| w.append(&ResultRow::from_result(&run.result)))
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+fn session(args: &[String]) -> Result<(), String> {
+    let o = parse(args)?;
+    let file = PathBuf::from(
+        o.positional
+            .first()
+            .ok_or("say which session: glove-games session SESSION.ron --headless")?,
+    );
+    let s = Session::load(&file).map_err(|e| e.to_string())?;
+    if !o.headless {
+        let choice = LauncherChoice {
+            session: file.display().to_string(),
+            ..Default::default()
+        };
+        return launch(PlayOptions {
+            launcher: true,
+            choice,
+            screenshot: None,
+        });
+    }
+    let level = Level::load(s.level_path(&file)).map_err(|e| e.to_string())?;
+    let results = o
+        .results
+        .clone()
+        .unwrap_or_else(|| Session::resolve(&file, &s.results));
+    let done = match glove_games::evaluation::read_results(&results) {
+        Ok(r) => {
+            if let Some(partial) = &r.incomplete {
+                eprintln!(
+                    "glove-games: an interrupted row is dropped and its trial run again: {partial:?}"
+                );
+            }
+            r.rows
+        }
+        Err(glove_games::evaluation::EvaluationError::Io { source, .. })
+            if source.kind() == std::io::ErrorKind::NotFound =>
+        {
+            Vec::new()
+        }
+        Err(e) => return Err(e.to_string()),
+    };
+    let mut writer = ResultsWriter::open(&results).map_err(|e| e.to_string())?;
+    let pending = s.pending(&done);
+    eprintln!(
+        "glove-games: session {:?}: {} trials done, {} to run (bots play: glove-bot and keyboard-bot)",
+        s.name,
+        done.len(),
+        pending.iter().filter(|t| !t.is_practice()).count()
+    );
+    for t in pending.into_iter().filter(|t| !t.is_practice()) {
+        let seed = 1000 * (t.participant_index as u64 + 1) + u64::from(t.trial);
+        let mode = match t.condition {
+            glove_games::evaluation::Condition::Glove => ControlMode::GloveBot(GloveBotSettings {
+                seed,
+                ..Default::default()
+            }),
+            glove_games::evaluation::Condition::Keyboard => ControlMode::KeyboardBot,
+        };
+        let setup = PlayerSetup::prepared(mode, o.character()?)?;
+        let calibration = setup.calibration.clone();
+        let info = TrialInfo {
+            input: setup.mode.name().into(),
+            condition: t.condition.name().into(),
+            participant: t.participant.clone(),
+            trial: t.trial,
+            seed,
+            practice: false,
+        };
+        let run = glove_games::headless::run_headless(level.clone(), setup, info)?;
+        if s.save_trials {
+            glove_games::headless::save_trial(
+                &results.with_extension("trials"),
+                &t.stem(),
+                &run,
+                calibration.as_deref(),
+            )?;
+        }
+        writer
+            .append(&ResultRow::from_result(&run.result))
+            .map_err(|e| e.to_string())?;
+        println!(
+            "{}",
+            serde_json::to_string(&run.result).map_err(|e| e.to_string())?
+        );
+    }
+    Ok(())
+}
+
+fn report(args: &[String]) -> Result<(), String> {
+    let o = parse(args)?;
+    let file = PathBuf::from(
+        o.positional
+            .first()
+            .ok_or("say which results: glove-games report RESULTS.csv [--chart OUT.svg]")?,
+    );
+    let results = glove_games::evaluation::read_results(&file).map_err(|e| e.to_string())?;
+    if let Some(p) = &results.incomplete {
+        eprintln!("glove-games: ignoring an interrupted last row: {p:?}");
+    }
+    if results.rows.iter().all(|r| r.trial == 0) {
+        return Err(format!("{}: no timed trials to report", file.display()));
+    }
+    print!("{}", glove_games::report::render(&results.rows));
+    if let Some(chart) = &o.chart {
+        std::fs::write(chart, glove_games::report::chart_svg(&results.rows))
+            .map_err(|e| format!("{}: {e}", chart.display()))?;
+        eprintln!("glove-games: chart written to {}", chart.display());
+    }
+    Ok(())
+}
+
+fn levels(args: &[String]) -> Result<(), String> {
+    let dir = args.first().map_or_else(
+        || glove_games::level::assets_dir().join("levels"),
+        PathBuf::from,
+    );
+    let mut bad = 0;
+    for (path, level) in Level::list(&dir) {
+        match level {
+            Ok(l) => println!("{}: {} ({})", path.display(), l.name, l.game.name()),
+            Err(e) => {
+                bad += 1;
+                println!("{e}");
+            }
+        }
+    }
+    if bad > 0 {
+        return Err(format!(
+            "{bad} level file(s) in {} have errors",
+            dir.display()
+        ));
+    }
+    Ok(())
+}
 
 use glove_games::monitor::monitor_app;
 use glove_games::screenshot::ScreenshotRequest;
 use glove_games::source_args::SourceChoice;
 use std::process::ExitCode;
 
-fn main() -> ExitCode {
-    let mut args = std::env::args().skip(1);
+fn demos(raw: Vec<String>) -> ExitCode {
+    let mut args = raw.into_iter();
     let mut source = SourceChoice::Virtual;
     let mut screenshot: Option<std::path::PathBuf> = None;
     let mut frames = 120u32;
@@ -30,7 +444,7 @@ fn main() -> ExitCode {
     let mut auto_accept = true;
     let mut also: Vec<(u32, std::path::PathBuf)> = Vec::new();
     while let Some(arg) = args.next() {
-        let value = |args: &mut std::iter::Skip<std::env::Args>| {
+        let value = |args: &mut std::vec::IntoIter<String>| {
             args.next().ok_or_else(|| format!("{arg} needs a value"))
         };
         let result = match arg.as_str() {

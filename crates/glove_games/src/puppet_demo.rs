@@ -139,7 +139,7 @@ fn setup_robot(
         &robot.0.skeleton,
         1.0,
         Color::srgb(0.85, 0.45, 0.1),
-    );
+    )[0];
     // The puppet is a parent of the skeleton, so the game can turn it while the plugin drives the joints.
     let mut puppet = Puppet::new(robot.0.clone());
     puppet.metres_per_unit = 1.0;

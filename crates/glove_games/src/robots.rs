@@ -4,7 +4,7 @@ use bevy::prelude::*;
 use puppetry_core::skeleton::Skeleton;
 
 /// Spawn a robot: joints (via `puppetry::spawn_skeleton`, offsets times `scale`) with one box per bone, from each
-/// joint to each child (or to its end site). Returns the root joint.
+/// joint to each child (or to its end site). Returns the joint entities in skeleton order (the root first).
 pub fn spawn_robot(
     commands: &mut Commands,
     meshes: &mut Assets<Mesh>,
@@ -12,8 +12,12 @@ pub fn spawn_robot(
     skeleton: &Skeleton,
     scale: f32,
     colour: Color,
-) -> Entity {
+) -> Vec<Entity> {
     let ids = puppetry::spawn_skeleton_joints(commands, skeleton, scale);
+    // The joints carry meshes, so they take part in visibility like any parent of a mesh.
+    for &id in &ids {
+        commands.entity(id).insert(Visibility::default());
+    }
     let body = materials.add(StandardMaterial {
         base_color: colour,
         metallic: 0.3,
@@ -69,5 +73,5 @@ pub fn spawn_robot(
             ));
         }
     }
-    ids[0]
+    ids
 }

@@ -1,5 +1,5 @@
 //! Rendering tests: real windows under Xvfb with Mesa's software Vulkan. Ignored by default (they need a
-//! display); `.ci/run` runs them with `xvfb-run cargo test --test rendering -- --ignored`.
+//! display); `.ci/run` runs them with `xvfb-run cargo test --test games -- --ignored`.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -166,4 +166,43 @@ fn the_robot_is_puppeteered_by_a_synthetic_glove() {
         .count();
     assert!(orange > 1000, "no robot on screen ({orange} orange pixels)");
     publish(&a, "robot_puppet.png");
+}
+
+/// Each game opens in a real window with a bot playing; after a few seconds the picture is not blank and the
+/// robot (orange) is on screen.
+#[test]
+#[ignore = "needs a display: run under xvfb-run (see .ci/run)"]
+fn each_game_shows_the_robot_playing() {
+    for (game, input) in [
+        ("maze", "glove-bot"),
+        ("hop", "glove-bot"),
+        ("zigzag", "keyboard-bot"),
+    ] {
+        let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("game_{game}.png"));
+        let _ = std::fs::remove_file(&out);
+        let status = Command::new(env!("CARGO_BIN_EXE_glove-games"))
+            .args(["play", "--game", game, "--input", input, "--screenshot"])
+            .arg(&out)
+            .args(["--frames", "150"])
+            .status()
+            .expect("start the game");
+        assert!(status.success(), "{game} exited with {status}");
+        let (w, h, px) = read_png(&out);
+        assert_eq!((w, h), (1280, 720));
+        let colours: std::collections::HashSet<[u8; 3]> = px
+            .chunks(4)
+            .step_by(5)
+            .map(|p| [p[0] >> 3, p[1] >> 3, p[2] >> 3])
+            .collect();
+        assert!(colours.len() > 30, "{game}: screenshot looks blank");
+        let orange = px
+            .chunks(4)
+            .filter(|p| p[0] > 150 && p[1] > 50 && p[1] < 140 && p[2] < 60)
+            .count();
+        assert!(
+            orange > 500,
+            "{game}: no robot on screen ({orange} orange pixels)"
+        );
+        publish(&out, &format!("game_{game}.png"));
+    }
 }

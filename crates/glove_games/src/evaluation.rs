@@ -1,0 +1,641 @@
+//! Evaluation sessions (the paper's experiment): participants, conditions in a counterbalanced order, an
+//! untimed practice per condition, then timed maze trials, every finished trial appended to a CSV results file
+//! and flushed at once. A session that was interrupted resumes where it stopped: trials already in the results
+//! file are not run again.
+//!
+//! Formats: `docs/evaluation.md`.
+
+use crate::game::TrialResult;
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// The session file format's version.
+pub const SESSION_VERSION: u32 = 1;
+
+/// The header of a results file.
+pub const RESULTS_HEADER: &str = "participant,condition,trial,input,game,level,seed,time_s,collisions,reached_goal,obstacles_cleared,obstacles_total,hit,timed_out,frames";
+
+/// An input condition of the experiment.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
+pub enum Condition {
+    /// The sensing glove (the puppetry controller).
+    Glove,
+    /// The keyboard baseline.
+    Keyboard,
+}
+
+impl Condition {
+    /// Lower-case name, as in results files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Condition::Glove => "glove",
+            Condition::Keyboard => "keyboard",
+        }
+    }
+}
+
+/// An evaluation session, from a RON file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Session {
+    /// Format version ([`SESSION_VERSION`]).
+    pub version: u32,
+    /// Name, for the launcher.
+    pub name: String,
+    /// The level file (relative paths are relative to the session file's folder, then `assets/levels/`).
+    pub level: String,
+    /// Participant ids (letters, digits, `-` and `_`).
+    pub participants: Vec<String>,
+    /// The conditions; each participant gets them in a rotated order (participant `i` starts with condition
+    /// `i mod n`), which counterbalances two conditions as AB, BA, AB, ...
+    pub conditions: Vec<Condition>,
+    /// Timed trials per participant and condition.
+    pub trials: u32,
+    /// Seconds of untimed practice before each condition's first trial (0: none).
+    #[serde(default = "default_practice")]
+    pub practice_seconds: f32,
+    /// The results file (relative to the session file's folder).
+    pub results: String,
+    /// Save each trial's glove recording, path and calibration next to the results.
+    #[serde(default = "default_true")]
+    pub save_trials: bool,
+}
+
+fn default_practice() -> f32 {
+    60.0
+}
+fn default_true() -> bool {
+    true
+}
+
+/// One trial of the plan.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct PlannedTrial {
+    /// Participant id.
+    pub participant: String,
+    /// Index of the participant in the session.
+    pub participant_index: usize,
+    /// Condition.
+    pub condition: Condition,
+    /// Trial number within the condition, 1-based; 0 is the practice.
+    pub trial: u32,
+}
+
+impl PlannedTrial {
+    /// Whether this is the untimed practice.
+    pub fn is_practice(&self) -> bool {
+        self.trial == 0
+    }
+
+    /// The file stem of its saved recording.
+    pub fn stem(&self) -> String {
+        format!(
+            "{}_{}_{}",
+            self.participant,
+            self.condition.name(),
+            self.trial
+        )
+    }
+}
+
+/// Why a session or results file cannot be used.
+#[derive(Debug, Error)]
+pub enum EvaluationError {
+    /// Reading or writing failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The session file is wrong.
+    #[error("{path}: {message}")]
+    Session {
+        /// The file.
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A results row is wrong.
+    #[error("{path}:{line}: {message}")]
+    Results {
+        /// The file.
+        path: String,
+        /// Line, 1-based.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> EvaluationError + '_ {
+    move |source| EvaluationError::Io {
+        path: path.display().to_string(),
+        source,
+    }
+}
+
+impl Session {
+    /// Load and check a session file.
+    ///
+    /// # Errors
+    /// [`EvaluationError::Session`] saying what is wrong.
+    pub fn load(path: &Path) -> Result<Session, EvaluationError> {
+        let text = std::fs::read_to_string(path).map_err(io_error(path))?;
+        let bad = |message: String| EvaluationError::Session {
+            path: path.display().to_string(),
+            message,
+        };
+        let s: Session = ron::from_str(&text).map_err(|e| {
+            bad(format!(
+                "line {}: {} (the session format is in docs/evaluation.md)",
+                e.position.line, e.code
+            ))
+        })?;
+        s.validate().map_err(bad)?;
+        Ok(s)
+    }
+
+    /// Check the session makes sense.
+    ///
+    /// # Errors
+    /// What is wrong.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.version != SESSION_VERSION {
+            return Err(format!(
+                "session format version {} is not supported; this build reads version {SESSION_VERSION}",
+                self.version
+            ));
+        }
+        if self.participants.is_empty() {
+            return Err("the session has no participants".into());
+        }
+        for p in &self.participants {
+            if p.is_empty()
+                || !p
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+            {
+                return Err(format!(
+                    "participant id {p:?} must be letters, digits, '-' or '_' (it names files and CSV cells)"
+                ));
+            }
+        }
+        let mut seen = std::collections::HashSet::new();
+        if let Some(d) = self.participants.iter().find(|p| !seen.insert(*p)) {
+            return Err(format!("participant {d:?} is listed twice"));
+        }
+        if self.conditions.is_empty() {
+            return Err("the session has no conditions (use [Glove, Keyboard])".into());
+        }
+        if self.trials == 0 {
+            return Err("trials must be at least 1".into());
+        }
+        if !self.practice_seconds.is_finite() || self.practice_seconds < 0.0 {
+            return Err("practice_seconds must be 0 or more".into());
+        }
+        Ok(())
+    }
+
+    /// The conditions in participant `index`'s order.
+    pub fn order(&self, index: usize) -> Vec<Condition> {
+        let n = self.conditions.len();
+        (0..n).map(|k| self.conditions[(index + k) % n]).collect()
+    }
+
+    /// Every trial of the session in the order they are run (practices included).
+    pub fn plan(&self) -> Vec<PlannedTrial> {
+        let mut out = Vec::new();
+        for (i, p) in self.participants.iter().enumerate() {
+            for c in self.order(i) {
+                let first = if self.practice_seconds > 0.0 { 0 } else { 1 };
+                for trial in first..=self.trials {
+                    out.push(PlannedTrial {
+                        participant: p.clone(),
+                        participant_index: i,
+                        condition: c,
+                        trial,
+                    });
+                }
+            }
+        }
+        out
+    }
+
+    /// The trials still to run, given the rows already in the results file: done trials are skipped, and a
+    /// condition's practice is skipped once any of its timed trials is done.
+    pub fn pending(&self, done: &[ResultRow]) -> Vec<PlannedTrial> {
+        let is_done = |p: &str, c: Condition, t: u32| {
+            done.iter()
+                .any(|r| r.participant == p && r.condition == c.name() && r.trial == t)
+        };
+        self.plan()
+            .into_iter()
+            .filter(|t| {
+                if t.is_practice() {
+                    !(1..=self.trials).any(|k| is_done(&t.participant, t.condition, k))
+                } else {
+                    !is_done(&t.participant, t.condition, t.trial)
+                }
+            })
+            .collect()
+    }
+
+    /// Resolve a path of the session file (relative to the session's folder).
+    pub fn resolve(session_file: &Path, relative: &str) -> PathBuf {
+        let p = Path::new(relative);
+        if p.is_absolute() {
+            return p.to_path_buf();
+        }
+        session_file
+            .parent()
+            .unwrap_or_else(|| Path::new("."))
+            .join(p)
+    }
+
+    /// The level file: relative to the session file, or a bundled level's name.
+    pub fn level_path(&self, session_file: &Path) -> PathBuf {
+        let near = Session::resolve(session_file, &self.level);
+        if near.exists() {
+            near
+        } else {
+            crate::level::assets_dir().join("levels").join(&self.level)
+        }
+    }
+}
+
+/// One row of a results file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ResultRow {
+    /// Participant id.
+    pub participant: String,
+    /// `glove` or `keyboard`.
+    pub condition: String,
+    /// Trial number.
+    pub trial: u32,
+    /// Input name.
+    pub input: String,
+    /// Game.
+    pub game: String,
+    /// Level name.
+    pub level: String,
+    /// Bot seed.
+    pub seed: u64,
+    /// Seconds.
+    pub time_s: f64,
+    /// Collision onsets.
+    pub collisions: u32,
+    /// Goal reached.
+    pub reached_goal: bool,
+    /// Hop obstacles cleared.
+    pub obstacles_cleared: u32,
+    /// Hop obstacles in all.
+    pub obstacles_total: u32,
+    /// Zigzag shot (empty: none).
+    pub hit: Option<bool>,
+    /// Ended by the time limit.
+    pub timed_out: bool,
+    /// Frames.
+    pub frames: u64,
+}
+
+impl ResultRow {
+    /// The row of a trial result.
+    pub fn from_result(r: &TrialResult) -> Self {
+        ResultRow {
+            participant: r.participant.clone(),
+            condition: r.condition.clone(),
+            trial: r.trial,
+            input: r.input.clone(),
+            game: r.game.clone(),
+            level: r.level.clone(),
+            seed: r.seed,
+            time_s: r.time_s,
+            collisions: r.collisions,
+            reached_goal: r.reached_goal,
+            obstacles_cleared: r.obstacles_cleared,
+            obstacles_total: r.obstacles_total,
+            hit: r.hit,
+            timed_out: r.timed_out,
+            frames: r.frames,
+        }
+    }
+
+    /// The CSV line (no newline). Text cells lose commas and quotes (ids cannot have them).
+    pub fn to_csv(&self) -> String {
+        let clean = |s: &str| s.replace([',', '"', '\n', '\r'], " ");
+        format!(
+            "{},{},{},{},{},{},{},{:.3},{},{},{},{},{},{},{}",
+            clean(&self.participant),
+            clean(&self.condition),
+            self.trial,
+            clean(&self.input),
+            clean(&self.game),
+            clean(&self.level),
+            self.seed,
+            self.time_s,
+            self.collisions,
+            self.reached_goal,
+            self.obstacles_cleared,
+            self.obstacles_total,
+            self.hit.map_or(String::new(), |h| h.to_string()),
+            self.timed_out,
+            self.frames
+        )
+    }
+
+    fn parse(line: &str) -> Result<Self, String> {
+        let cells: Vec<&str> = line.split(',').collect();
+        if cells.len() != 15 {
+            return Err(format!(
+                "expected 15 cells ({RESULTS_HEADER}), found {}",
+                cells.len()
+            ));
+        }
+        fn num<T: std::str::FromStr>(cell: &str, what: &str) -> Result<T, String> {
+            cell.trim()
+                .parse()
+                .map_err(|_| format!("{what} {cell:?} is not a number"))
+        }
+        fn flag(cell: &str, what: &str) -> Result<bool, String> {
+            match cell.trim() {
+                "true" => Ok(true),
+                "false" => Ok(false),
+                _ => Err(format!("{what} {cell:?} is not true or false")),
+            }
+        }
+        let time_s: f64 = num(cells[7], "time_s")?;
+        if !time_s.is_finite() || time_s < 0.0 {
+            return Err(format!("time_s {time_s} is not a duration"));
+        }
+        Ok(ResultRow {
+            participant: cells[0].trim().into(),
+            condition: cells[1].trim().into(),
+            trial: num(cells[2], "trial")?,
+            input: cells[3].trim().into(),
+            game: cells[4].trim().into(),
+            level: cells[5].trim().into(),
+            seed: num(cells[6], "seed")?,
+            time_s,
+            collisions: num(cells[8], "collisions")?,
+            reached_goal: flag(cells[9], "reached_goal")?,
+            obstacles_cleared: num(cells[10], "obstacles_cleared")?,
+            obstacles_total: num(cells[11], "obstacles_total")?,
+            hit: match cells[12].trim() {
+                "" => None,
+                c => Some(flag(c, "hit")?),
+            },
+            timed_out: flag(cells[13], "timed_out")?,
+            frames: num(cells[14], "frames")?,
+        })
+    }
+}
+
+/// Read a results file. A last line without its newline is an interrupted write: it is reported in
+/// `incomplete` and not returned (the trial will be run again).
+///
+/// # Errors
+/// A row that does not parse (with its line), or a file that is not a results file.
+pub fn read_results(path: &Path) -> Result<ResultsFile, EvaluationError> {
+    let text = std::fs::read_to_string(path).map_err(io_error(path))?;
+    parse_results(&text, path)
+}
+
+/// What [`read_results`] found.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ResultsFile {
+    /// Complete rows.
+    pub rows: Vec<ResultRow>,
+    /// A trailing partial row, if a write was interrupted.
+    pub incomplete: Option<String>,
+}
+
+/// Parse results text (see [`read_results`]).
+///
+/// # Errors
+/// As [`read_results`].
+pub fn parse_results(text: &str, path: &Path) -> Result<ResultsFile, EvaluationError> {
+    let mut out = ResultsFile::default();
+    let complete = text.ends_with('\n');
+    let lines: Vec<&str> = text.lines().collect();
+    for (i, line) in lines.iter().enumerate() {
+        let n = i + 1;
+        let bad = |message: String| EvaluationError::Results {
+            path: path.display().to_string(),
+            line: n,
+            message,
+        };
+        if i == 0 {
+            if line.trim() != RESULTS_HEADER {
+                return Err(bad(format!(
+                    "this is not a glove-games results file: the header should be {RESULTS_HEADER}"
+                )));
+            }
+            continue;
+        }
+        if line.trim().is_empty() {
+            continue;
+        }
+        match ResultRow::parse(line) {
+            Ok(r) => out.rows.push(r),
+            Err(_) if i + 1 == lines.len() && !complete => {
+                out.incomplete = Some((*line).to_owned());
+            }
+            Err(e) => return Err(bad(e)),
+        }
+    }
+    Ok(out)
+}
+
+/// Appends trial results to a CSV file, one flushed and synced row per trial.
+#[derive(Debug)]
+pub struct ResultsWriter {
+    path: PathBuf,
+    file: std::fs::File,
+}
+
+impl ResultsWriter {
+    /// Open `path` for appending (created with its header if new). A partial last row left by an interrupted
+    /// write is cut off first, so the file stays well-formed.
+    ///
+    /// # Errors
+    /// I/O errors; a file that is not a results file.
+    pub fn open(path: &Path) -> Result<Self, EvaluationError> {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(io_error(dir))?;
+        }
+        let existing = match std::fs::read_to_string(path) {
+            Ok(t) => Some(t),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+            Err(e) => return Err(io_error(path)(e)),
+        };
+        let mut file = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(path)
+            .map_err(io_error(path))?;
+        match existing {
+            None => {
+                writeln!(file, "{RESULTS_HEADER}").map_err(io_error(path))?;
+            }
+            Some(t) if t.is_empty() => {
+                writeln!(file, "{RESULTS_HEADER}").map_err(io_error(path))?;
+            }
+            Some(t) => {
+                let parsed = parse_results(&t, path)?;
+                if let Some(partial) = parsed.incomplete {
+                    let keep = t.len() - partial.len();
+                    file.set_len(keep as u64).map_err(io_error(path))?;
+                }
+            }
+        }
+        file.sync_all().map_err(io_error(path))?;
+        Ok(ResultsWriter {
+            path: path.to_path_buf(),
+            file,
+        })
+    }
+
+    /// Append one row and make it durable before returning.
+    ///
+    /// # Errors
+    /// I/O errors.
+    pub fn append(&mut self, row: &ResultRow) -> Result<(), EvaluationError> {
+        let line = row.to_csv() + "\n";
+        self.file
+            .write_all(line.as_bytes())
+            .and_then(|()| self.file.flush())
+            .and_then(|()| self.file.sync_data())
+            .map_err(io_error(&self.path))
+    }
+
+    /// The file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn session() -> Session {
+        Session {
+            version: 1,
+            name: "t".into(),
+            level: "maze.ron".into(),
+            participants: vec!["P1".into(), "P2".into(), "P3".into()],
+            conditions: vec![Condition::Glove, Condition::Keyboard],
+            trials: 2,
+            practice_seconds: 30.0,
+            results: "r.csv".into(),
+            save_trials: false,
+        }
+    }
+
+    fn row(p: &str, c: &str, t: u32) -> ResultRow {
+        ResultRow {
+            participant: p.into(),
+            condition: c.into(),
+            trial: t,
+            input: "glove-bot".into(),
+            game: "maze".into(),
+            level: "Maze".into(),
+            seed: 3,
+            time_s: 41.25,
+            collisions: 2,
+            reached_goal: true,
+            obstacles_cleared: 0,
+            obstacles_total: 0,
+            hit: None,
+            timed_out: false,
+            frames: 2475,
+        }
+    }
+
+    #[test]
+    fn orders_are_counterbalanced_and_practice_comes_first() {
+        let s = session();
+        assert_eq!(s.order(0), vec![Condition::Glove, Condition::Keyboard]);
+        assert_eq!(s.order(1), vec![Condition::Keyboard, Condition::Glove]);
+        assert_eq!(s.order(2), vec![Condition::Glove, Condition::Keyboard]);
+        let plan = s.plan();
+        assert_eq!(plan.len(), 3 * 2 * 3);
+        assert!(plan[0].is_practice() && plan[0].condition == Condition::Glove);
+        assert_eq!(plan[3].condition, Condition::Keyboard);
+        assert!(plan[3].is_practice());
+        assert_eq!(plan[6].participant, "P2");
+        assert_eq!(plan[6].condition, Condition::Keyboard);
+    }
+
+    #[test]
+    fn done_trials_are_not_run_again() {
+        let s = session();
+        let done = vec![row("P1", "glove", 1)];
+        let pending = s.pending(&done);
+        assert_eq!(
+            pending.len(),
+            s.plan().len() - 2,
+            "the trial and its practice"
+        );
+        assert_eq!(pending[0].trial, 2);
+        assert_eq!(pending[0].condition, Condition::Glove);
+    }
+
+    #[test]
+    fn bad_sessions_are_explained() {
+        let mut s = session();
+        s.participants.push("P1".into());
+        assert!(s.validate().unwrap_err().contains("twice"));
+        s.participants = vec!["a,b".into()];
+        assert!(s.validate().unwrap_err().contains("letters, digits"));
+        let s = Session {
+            trials: 0,
+            ..session()
+        };
+        assert!(s.validate().unwrap_err().contains("at least 1"));
+    }
+
+    #[test]
+    fn rows_round_trip_and_a_torn_last_row_is_cut_off() {
+        let dir = std::env::temp_dir().join(format!("gp-results-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let path = dir.join("r.csv");
+        let mut w = ResultsWriter::open(&path).unwrap();
+        w.append(&row("P1", "glove", 1)).unwrap();
+        let mut r2 = row("P1", "keyboard", 1);
+        r2.hit = Some(false);
+        w.append(&r2).unwrap();
+        drop(w);
+        // A write torn by a kill: half a row, no newline.
+        let mut f = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .unwrap();
+        f.write_all(b"P2,glove,1,glove-bot,ma").unwrap();
+        drop(f);
+        let read = read_results(&path).unwrap();
+        assert_eq!(read.rows, vec![row("P1", "glove", 1), r2.clone()]);
+        assert!(read.incomplete.is_some());
+        let mut w = ResultsWriter::open(&path).unwrap();
+        w.append(&row("P2", "glove", 1)).unwrap();
+        let read = read_results(&path).unwrap();
+        assert_eq!(read.rows.len(), 3);
+        assert!(read.incomplete.is_none());
+        // A corrupt row in the middle is an error that names its line.
+        let text = std::fs::read_to_string(&path).unwrap();
+        std::fs::write(&path, text.replace("41.250", "fast")).unwrap();
+        let e = read_results(&path).unwrap_err().to_string();
+        assert!(e.contains(":2:") && e.contains("time_s"), "{e}");
+        std::fs::write(&path, "a,b\n").unwrap();
+        assert!(
+            read_results(&path)
+                .unwrap_err()
+                .to_string()
+                .contains("not a glove-games results file")
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

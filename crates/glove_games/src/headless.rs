@@ -1,0 +1,164 @@
+//! Headless trials: the same simulation as the windowed games (rapier, the glove pipeline, the puppetry
+//! controller), with no window, stepped at a fixed 60 Hz as fast as the machine allows. For tests, benchmarks,
+//! evaluation sessions run by bots, and re-running a recorded trial.
+
+use crate::controls::{ControlsPlugin, GloveLog, PlayerSetup};
+use crate::game::{GamePlugin, PathPoint, Trial, TrialInfo, TrialPhase, TrialResult};
+use crate::level::Level;
+use bevy::prelude::*;
+use bevy::time::TimeUpdateStrategy;
+use glove_device::GloveSample;
+use glove_input::GloveInputPlugin;
+use puppetry::{PuppetryPlugin, PuppetrySettings};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+/// The simulation rate of headless runs.
+pub const HEADLESS_HZ: f64 = 60.0;
+
+/// What a headless trial produced.
+#[derive(Debug, Clone)]
+pub struct HeadlessRun {
+    /// The result.
+    pub result: TrialResult,
+    /// The glove samples it received (trial clock).
+    pub glove: Vec<GloveSample>,
+    /// The character's path.
+    pub path: Vec<PathPoint>,
+}
+
+/// A headless app for one trial of `level` with `setup`.
+pub fn headless_app(level: Level, setup: PlayerSetup, info: TrialInfo) -> App {
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins,
+        bevy::transform::TransformPlugin,
+        AssetPlugin::default(),
+    ))
+    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
+        1.0 / HEADLESS_HZ,
+    )))
+    .add_plugins(GloveInputPlugin::empty())
+    .add_plugins(PuppetryPlugin {
+        settings: PuppetrySettings {
+            auto_accept: true,
+            ..Default::default()
+        },
+    })
+    .add_plugins(GamePlugin { level })
+    .add_plugins(ControlsPlugin)
+    .insert_resource(setup)
+    .insert_resource(info);
+    app.finish();
+    app.cleanup();
+    app
+}
+
+/// Run one trial to its end (goal, shot or time limit).
+///
+/// # Errors
+/// When the trial never starts (a glove mode without a usable calibration) or does not end.
+pub fn run_headless(
+    level: Level,
+    setup: PlayerSetup,
+    info: TrialInfo,
+) -> Result<HeadlessRun, String> {
+    let limit = level.time_limit;
+    let mut app = headless_app(level, setup, info);
+    let max_frames = ((f64::from(limit) + 10.0) * HEADLESS_HZ) as u64;
+    for frame in 0..max_frames {
+        app.update();
+        let trial = app.world().resource::<Trial>();
+        if trial.phase == TrialPhase::Finished {
+            break;
+        }
+        if frame == 10 * HEADLESS_HZ as u64 && trial.phase != TrialPhase::Running {
+            return Err(
+                "the trial did not start within 10 s: the glove input never became ready (no calibration?)"
+                    .into(),
+            );
+        }
+    }
+    let world = app.world_mut();
+    let path = std::mem::take(&mut world.resource_mut::<Trial>().path);
+    let result = world
+        .resource::<Trial>()
+        .result
+        .clone()
+        .ok_or("the trial did not end (this is a bug: the time limit should end it)")?;
+    let glove = std::mem::take(&mut world.resource_mut::<GloveLog>().0);
+    Ok(HeadlessRun {
+        result,
+        glove,
+        path,
+    })
+}
+
+/// The files a saved trial consists of.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialFiles {
+    /// The result as JSON.
+    pub result: PathBuf,
+    /// The glove samples (recording CSV), when the input was a glove.
+    pub glove: Option<PathBuf>,
+    /// The path (CSV: time_s,x,lift,z,heading_deg,speed).
+    pub path: PathBuf,
+    /// The calibration the trial ran with, when it had one.
+    pub calibration: Option<PathBuf>,
+}
+
+/// Save a trial for replay and audit: `<dir>/<stem>.json`, `.path.csv`, and for glove inputs `.glove.csv`
+/// and `.calibration.ron` (what `glove-games run --replay` needs).
+///
+/// # Errors
+/// I/O errors, with the file named.
+pub fn save_trial(
+    dir: &Path,
+    stem: &str,
+    run: &HeadlessRun,
+    calibration: Option<&puppetry_core::Calibration>,
+) -> Result<TrialFiles, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+    let result = dir.join(format!("{stem}.json"));
+    let json = serde_json::to_string_pretty(&run.result).expect("results serialize");
+    std::fs::write(&result, json + "\n").map_err(|e| io(&result, e))?;
+    let path = dir.join(format!("{stem}.path.csv"));
+    let mut text = String::from("time_s,x,lift,z,heading_deg,speed\n");
+    for p in &run.path {
+        text.push_str(&format!(
+            "{:.4},{:.4},{:.4},{:.4},{:.3},{:.4}\n",
+            p.time, p.x, p.lift, p.z, p.heading, p.speed
+        ));
+    }
+    std::fs::write(&path, text).map_err(|e| io(&path, e))?;
+    let glove = if run.glove.is_empty() {
+        None
+    } else {
+        let g = dir.join(format!("{stem}.glove.csv"));
+        let file = std::fs::File::create(&g).map_err(|e| io(&g, e))?;
+        let mut w = glove_device::RecordingWriter::new(std::io::BufWriter::new(file))
+            .map_err(|e| io(&g, e))?;
+        for s in &run.glove {
+            w.write(s).map_err(|e| io(&g, e))?;
+        }
+        w.flush().map_err(|e| io(&g, e))?;
+        w.into_inner().flush().map_err(|e| io(&g, e))?;
+        Some(g)
+    };
+    let calibration = match calibration {
+        Some(c) => {
+            let p = dir.join(format!("{stem}.calibration.ron"));
+            c.save(&p).map_err(|e| e.to_string())?;
+            Some(p)
+        }
+        None => None,
+    };
+    Ok(TrialFiles {
+        result,
+        glove,
+        path,
+        calibration,
+    })
+}

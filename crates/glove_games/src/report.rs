@@ -1,0 +1,344 @@
+//! `glove-games report`: the paper's two tables (time and collisions per participant and condition, with
+//! averages), plus standard deviations and each participant's keyboard-minus-glove difference, and a bar
+//! chart (SVG).
+
+use crate::evaluation::ResultRow;
+use std::collections::BTreeMap;
+use std::fmt::Write;
+
+/// Mean and sample standard deviation (0 for one value).
+pub fn mean_sd(values: &[f64]) -> (f64, f64) {
+    if values.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    if values.len() < 2 {
+        return (mean, 0.0);
+    }
+    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    (mean, var.sqrt())
+}
+
+/// Per participant and condition: the mean of a measure over that participant's timed trials.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    /// What is measured.
+    pub measure: String,
+    /// Conditions (columns), in order of first appearance.
+    pub conditions: Vec<String>,
+    /// Participants (rows), in order of first appearance, with a mean per condition (`None`: no trials).
+    pub rows: Vec<(String, Vec<Option<f64>>)>,
+}
+
+impl Table {
+    /// Build a table of `measure` over the timed trials in `rows`.
+    pub fn build(rows: &[ResultRow], measure: &str, value: impl Fn(&ResultRow) -> f64) -> Table {
+        let mut conditions: Vec<String> = Vec::new();
+        let mut participants: Vec<String> = Vec::new();
+        let mut cells: BTreeMap<(String, String), Vec<f64>> = BTreeMap::new();
+        for r in rows.iter().filter(|r| r.trial > 0) {
+            if !conditions.contains(&r.condition) {
+                conditions.push(r.condition.clone());
+            }
+            if !participants.contains(&r.participant) {
+                participants.push(r.participant.clone());
+            }
+            cells
+                .entry((r.participant.clone(), r.condition.clone()))
+                .or_default()
+                .push(value(r));
+        }
+        // Glove first, as in the paper.
+        conditions.sort_by_key(|c| (c != "glove", c.clone()));
+        let rows = participants
+            .into_iter()
+            .map(|p| {
+                let means = conditions
+                    .iter()
+                    .map(|c| cells.get(&(p.clone(), c.clone())).map(|v| mean_sd(v).0))
+                    .collect();
+                (p, means)
+            })
+            .collect();
+        Table {
+            measure: measure.into(),
+            conditions,
+            rows,
+        }
+    }
+
+    /// Column `c`'s values over participants that have one.
+    pub fn column(&self, c: usize) -> Vec<f64> {
+        self.rows.iter().filter_map(|(_, v)| v[c]).collect()
+    }
+
+    /// The per-participant differences `second - first` (keyboard minus glove).
+    pub fn differences(&self) -> Vec<Option<f64>> {
+        self.rows
+            .iter()
+            .map(
+                |(_, v)| match (v.first().copied().flatten(), v.get(1).copied().flatten()) {
+                    (Some(a), Some(b)) => Some(b - a),
+                    _ => None,
+                },
+            )
+            .collect()
+    }
+
+    /// The table as text.
+    pub fn render(&self) -> String {
+        let mut out = String::new();
+        let _ = writeln!(out, "{}", self.measure);
+        let two = self.conditions.len() == 2;
+        let mut header = format!("{:<14}", "participant");
+        for c in &self.conditions {
+            let _ = write!(header, "{c:>12}");
+        }
+        if two {
+            let _ = write!(
+                header,
+                "{:>20}",
+                format!("{} - {}", self.conditions[1], self.conditions[0])
+            );
+        }
+        let _ = writeln!(out, "{header}");
+        let cell =
+            |v: Option<f64>| v.map_or_else(|| format!("{:>12}", "-"), |v| format!("{v:>12.2}"));
+        let diffs = self.differences();
+        for ((p, vals), d) in self.rows.iter().zip(&diffs) {
+            let mut line = format!("{p:<14}");
+            for v in vals {
+                line.push_str(&cell(*v));
+            }
+            if two {
+                line.push_str(&d.map_or_else(|| format!("{:>20}", "-"), |d| format!("{d:>+20.2}")));
+            }
+            let _ = writeln!(out, "{line}");
+        }
+        let d: Vec<f64> = diffs.iter().flatten().copied().collect();
+        for (name, pick) in [("average", 0usize), ("std. dev.", 1)] {
+            let mut line = format!("{name:<14}");
+            for c in 0..self.conditions.len() {
+                let (m, s) = mean_sd(&self.column(c));
+                line.push_str(&cell(Some(if pick == 0 { m } else { s })).replace("NaN", "-"));
+            }
+            if two {
+                let (m, s) = mean_sd(&d);
+                let v = if pick == 0 { m } else { s };
+                if v.is_finite() {
+                    line.push_str(&format!("{v:>+20.2}"));
+                }
+            }
+            let _ = writeln!(out, "{line}");
+        }
+        out
+    }
+}
+
+/// The two tables of the paper.
+pub fn tables(rows: &[ResultRow]) -> (Table, Table) {
+    (
+        Table::build(rows, "Table 1: time to goal (s), mean over trials", |r| {
+            r.time_s
+        }),
+        Table::build(rows, "Table 2: collisions, mean over trials", |r| {
+            f64::from(r.collisions)
+        }),
+    )
+}
+
+/// The whole printed report.
+pub fn render(rows: &[ResultRow]) -> String {
+    let timed = rows.iter().filter(|r| r.trial > 0).count();
+    let unfinished = rows
+        .iter()
+        .filter(|r| r.trial > 0 && !r.reached_goal)
+        .count();
+    let (t, c) = tables(rows);
+    let mut out = format!("{timed} timed trials");
+    if unfinished > 0 {
+        let _ = write!(
+            out,
+            " ({unfinished} did not reach the goal; their time is the time limit)"
+        );
+    }
+    out.push_str("\n\n");
+    out.push_str(&t.render());
+    out.push('\n');
+    out.push_str(&c.render());
+    out
+}
+
+/// A grouped bar chart of both tables (participants along x, one bar per condition, error bars on the
+/// average group), as SVG.
+pub fn chart_svg(rows: &[ResultRow]) -> String {
+    let (t, c) = tables(rows);
+    let (w, h) = (900.0f64, 420.0f64);
+    let mut svg = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+    );
+    let colours = ["#d9731a", "#3377bb", "#55aa55", "#aa4488"];
+    for (panel, table) in [t, c].iter().enumerate() {
+        let x0 = 60.0 + panel as f64 * (w / 2.0);
+        let (pw, ph, y0) = (w / 2.0 - 90.0, h - 120.0, 50.0);
+        let mut groups: Vec<(String, Vec<Option<f64>>, Vec<Option<f64>>)> = table
+            .rows
+            .iter()
+            .map(|(p, v)| (p.clone(), v.clone(), vec![None; v.len()]))
+            .collect();
+        let avg: Vec<Option<f64>> = (0..table.conditions.len())
+            .map(|k| Some(mean_sd(&table.column(k)).0).filter(|v| v.is_finite()))
+            .collect();
+        let sd: Vec<Option<f64>> = (0..table.conditions.len())
+            .map(|k| Some(mean_sd(&table.column(k)).1).filter(|v| v.is_finite()))
+            .collect();
+        groups.push(("average".into(), avg, sd));
+        let max = groups
+            .iter()
+            .flat_map(|(_, v, s)| {
+                v.iter()
+                    .zip(s)
+                    .map(|(v, s)| v.unwrap_or(0.0) + s.unwrap_or(0.0))
+            })
+            .fold(0.0f64, f64::max)
+            .max(1e-9)
+            * 1.1;
+        let title = table.measure.split(':').next_back().unwrap_or("").trim();
+        let _ = writeln!(
+            svg,
+            "<text x=\"{:.1}\" y=\"30\" font-size=\"15\" text-anchor=\"middle\">{title}</text>",
+            x0 + pw / 2.0
+        );
+        let _ = writeln!(
+            svg,
+            "<line x1=\"{x0}\" y1=\"{y0}\" x2=\"{x0}\" y2=\"{:.1}\" stroke=\"black\"/><line x1=\"{x0}\" y1=\"{:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"black\"/>",
+            y0 + ph,
+            y0 + ph,
+            x0 + pw,
+            y0 + ph
+        );
+        for k in 0..=4 {
+            let v = max * f64::from(k) / 4.0;
+            let y = y0 + ph - ph * f64::from(k) / 4.0;
+            let _ = writeln!(
+                svg,
+                "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{v:.1}</text><line x1=\"{:.1}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{y:.1}\" stroke=\"#ddd\"/>",
+                x0 - 5.0,
+                y + 4.0,
+                x0,
+                x0 + pw
+            );
+        }
+        let gw = pw / groups.len() as f64;
+        let nc = table.conditions.len().max(1) as f64;
+        let bw = gw * 0.8 / nc;
+        for (g, (name, vals, sds)) in groups.iter().enumerate() {
+            let gx = x0 + g as f64 * gw + gw * 0.1;
+            for (k, v) in vals.iter().enumerate() {
+                let Some(v) = v else { continue };
+                let bh = ph * v / max;
+                let x = gx + k as f64 * bw;
+                let _ = writeln!(
+                    svg,
+                    "<rect x=\"{x:.1}\" y=\"{:.1}\" width=\"{:.1}\" height=\"{bh:.1}\" fill=\"{}\"/>",
+                    y0 + ph - bh,
+                    bw - 2.0,
+                    colours[k % colours.len()]
+                );
+                if let Some(s) = sds[k] {
+                    let cx = x + bw / 2.0 - 1.0;
+                    let (ya, yb) = (
+                        y0 + ph - ph * (v + s) / max,
+                        y0 + ph - ph * (v - s).max(0.0) / max,
+                    );
+                    let _ = writeln!(
+                        svg,
+                        "<line x1=\"{cx:.1}\" y1=\"{ya:.1}\" x2=\"{cx:.1}\" y2=\"{yb:.1}\" stroke=\"black\"/>"
+                    );
+                }
+            }
+            let _ = writeln!(
+                svg,
+                "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{name}</text>",
+                gx + gw * 0.4,
+                y0 + ph + 18.0
+            );
+        }
+    }
+    let (t, _) = tables(rows);
+    for (k, name) in t.conditions.iter().enumerate() {
+        let x = 60.0 + k as f64 * 130.0;
+        let _ = writeln!(
+            svg,
+            "<rect x=\"{x}\" y=\"{:.1}\" width=\"14\" height=\"14\" fill=\"{}\"/><text x=\"{:.1}\" y=\"{:.1}\">{name}</text>",
+            h - 35.0,
+            colours[k % colours.len()],
+            x + 20.0,
+            h - 23.0
+        );
+    }
+    let _ = writeln!(
+        svg,
+        "<text x=\"{:.1}\" y=\"{:.1}\" fill=\"#555\">bars: mean per participant; average: mean over participants, with one standard deviation</text>",
+        360.0,
+        h - 23.0
+    );
+    svg.push_str("</svg>\n");
+    svg
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(p: &str, c: &str, trial: u32, time: f64, coll: u32) -> ResultRow {
+        ResultRow {
+            participant: p.into(),
+            condition: c.into(),
+            trial,
+            input: c.into(),
+            game: "maze".into(),
+            level: "Maze".into(),
+            seed: 0,
+            time_s: time,
+            collisions: coll,
+            reached_goal: true,
+            obstacles_cleared: 0,
+            obstacles_total: 0,
+            hit: None,
+            timed_out: false,
+            frames: 0,
+        }
+    }
+
+    #[test]
+    fn tables_average_trials_and_participants() {
+        let rows = vec![
+            row("A", "keyboard", 1, 30.0, 4),
+            row("A", "glove", 1, 40.0, 1),
+            row("A", "glove", 2, 20.0, 3),
+            row("B", "glove", 1, 50.0, 0),
+            row("B", "keyboard", 1, 45.0, 2),
+            row("B", "keyboard", 0, 99.0, 9), // practice is not counted
+        ];
+        let (t, c) = tables(&rows);
+        assert_eq!(t.conditions, vec!["glove", "keyboard"]);
+        assert_eq!(t.rows[0], ("A".into(), vec![Some(30.0), Some(30.0)]));
+        assert_eq!(t.rows[1], ("B".into(), vec![Some(50.0), Some(45.0)]));
+        assert_eq!(t.differences(), vec![Some(0.0), Some(-5.0)]);
+        let (m, s) = mean_sd(&t.column(0));
+        assert_eq!(m, 40.0);
+        assert!((s - 200f64.sqrt()).abs() < 1e-12);
+        assert_eq!(c.rows[0].1, vec![Some(2.0), Some(4.0)]);
+        let text = render(&rows);
+        assert!(
+            text.contains("Table 1") && text.contains("Table 2"),
+            "{text}"
+        );
+        assert!(text.contains("average") && text.contains("std. dev."));
+        assert!(text.contains("keyboard - glove"));
+        let svg = chart_svg(&rows);
+        assert!(svg.starts_with("<svg") && svg.contains("average") && svg.contains("<rect"));
+    }
+}

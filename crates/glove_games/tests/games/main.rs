@@ -1,0 +1,7 @@
+//! The games' integration tests, in one binary: headless trials with bots, collision counting, evaluation
+//! sessions killed mid-run, the command line, and (ignored unless a display is there) rendering.
+
+mod cli;
+mod collisions;
+mod headless;
+mod rendering;
