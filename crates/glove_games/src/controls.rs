@@ -391,8 +391,8 @@ pub struct BotNav {
 }
 
 /// Seconds the trial has waited for a keyboard countdown.
-#[derive(Resource, Default)]
-struct Countdown(f32);
+#[derive(Resource, Default, Debug)]
+pub struct Countdown(pub f32);
 
 /// The glove bot's and the replay's state.
 #[derive(Resource)]
@@ -512,12 +512,10 @@ impl BotGlove {
         } else {
             0.0
         };
-        let mut out = [0.0; 5];
-        for k in 0..5 {
+        std::array::from_fn(|k| {
             let v = a.bends[k] + (b.bends[k] - a.bends[k]) * f;
-            out[k] = f32::from(glove_device::sample::quantize_bend(v)) / 63.0;
-        }
-        out
+            f32::from(glove_device::sample::quantize_bend(v)) / 63.0
+        })
     }
 }
 
@@ -611,8 +609,22 @@ fn attach_character(
     mut materials: Option<ResMut<Assets<StandardMaterial>>>,
     mut log: ResMut<GloveLog>,
     mut countdown: ResMut<Countdown>,
+    bot: Option<Res<BotGlove>>,
+    mut raw: MessageWriter<RawGloveEvent>,
 ) {
     for player in &players {
+        let bot_mode = matches!(
+            setup.mode,
+            ControlMode::GloveBot(_) | ControlMode::Replay(_)
+        );
+        if bot.is_some() && !bot_mode {
+            // A real player takes over from a bot: its mock glove goes away.
+            commands.remove_resource::<BotGlove>();
+            raw.write(RawGloveEvent::Disconnected {
+                id: BOT_GLOVE,
+                reason: "the bot stopped playing".into(),
+            });
+        }
         log.0.clear();
         countdown.0 = 0.0;
         let skeleton = &setup.clip.skeleton;
@@ -707,15 +719,6 @@ fn start_when_ready(
     }
 }
 
-/// Seconds left of a keyboard trial's countdown (for the HUD).
-pub fn countdown_left(world: &World) -> f32 {
-    let total = world
-        .get_resource::<PlayerSetup>()
-        .map_or(0.0, |s| s.countdown);
-    let done = world.get_resource::<Countdown>().map_or(0.0, |c| c.0);
-    (total - done).max(0.0)
-}
-
 #[expect(clippy::too_many_arguments, reason = "a Bevy system's parameters")]
 fn keyboard_control(
     time: Res<Time>,
@@ -808,7 +811,6 @@ fn glove_control(
     }
 }
 
-#[expect(clippy::too_many_arguments, reason = "a Bevy system's parameters")]
 fn drive_bot_glove(
     time: Res<Time>,
     setup: Option<Res<PlayerSetup>>,
@@ -935,20 +937,25 @@ fn play_clips(
         let p = &mut *player;
         p.clip.sample(t, true, &mut p.pose);
         let rest = p.clip.skeleton.joints[0].offset;
+        // Standing still, the character settles into its rest pose (walking slowly, part way).
+        let walk = (motion.speed / 0.4).clamp(0.0, 1.0);
         for (j, e) in p.joints.iter().enumerate() {
             let (Some(r), Some(tr)) = (p.pose.rotations.get(j), p.pose.translations.get(j)) else {
                 continue;
             };
             if let Ok(mut tf) = transforms.get_mut(*e) {
-                tf.rotation =
+                let playing =
                     Quat::from_xyzw(r.x as f32, r.y as f32, r.z as f32, r.w as f32).normalize();
+                tf.rotation = Quat::IDENTITY.slerp(playing, walk);
                 // In place: the root keeps its rest position on the ground plane.
+                let offset = p.clip.skeleton.joints[j].offset;
                 let (x, z) = if j == 0 {
                     (rest[0], rest[2])
                 } else {
                     (tr[0], tr[2])
                 };
-                tf.translation = Vec3::new(x as f32, tr[1] as f32, z as f32);
+                let y = offset[1] + (tr[1] - offset[1]) * f64::from(walk);
+                tf.translation = Vec3::new(x as f32, y as f32, z as f32);
             }
         }
     }

@@ -466,20 +466,19 @@ fn spawn_level(mut commands: Commands, level: Res<ActiveLevel>, mut trial: ResMu
     trial.phase = TrialPhase::Waiting;
 }
 
-fn move_character(
-    time: Res<Time>,
-    trial: Res<Trial>,
-    mut q: Query<
-        (
-            &CharacterInput,
-            &mut CharacterMotion,
-            &mut KinematicCharacterController,
-            Option<&KinematicCharacterControllerOutput>,
-            &mut Transform,
-        ),
-        With<Player>,
-    >,
-) {
+/// What `move_character` reads and writes on the player.
+type CharacterParts = (
+    &'static CharacterInput,
+    &'static mut CharacterMotion,
+    &'static mut KinematicCharacterController,
+    Option<&'static KinematicCharacterControllerOutput>,
+    &'static mut Transform,
+);
+
+/// Obstacles other than the bars (which have their own query) and the player.
+type OtherObstacles = (Without<Player>, Without<RisingBar>);
+
+fn move_character(time: Res<Time>, trial: Res<Trial>, mut q: Query<CharacterParts, With<Player>>) {
     let dt = time.delta_secs();
     for (input, mut m, mut kcc, out, mut tf) in &mut q {
         m.lift = (tf.translation.y - CENTER_HEIGHT).max(0.0);
@@ -528,7 +527,7 @@ fn move_obstacles(
     trial: Res<Trial>,
     player: Query<&Transform, (With<Player>, Without<Obstacle>)>,
     mut bars: Query<(&mut RisingBar, &mut Transform), Without<Player>>,
-    mut obstacles: Query<(&Obstacle, &mut Transform), (Without<Player>, Without<RisingBar>)>,
+    mut obstacles: Query<(&Obstacle, &mut Transform), OtherObstacles>,
 ) {
     let running = trial.phase == TrialPhase::Running;
     let Ok(p) = player.single() else { return };
@@ -606,6 +605,7 @@ fn count_collisions(
         .retain(|_, seen| now - *seen < CONTACT_RELEASE);
 }
 
+#[expect(clippy::too_many_arguments, reason = "a Bevy system's parameters")]
 fn shoot(
     mut commands: Commands,
     context: ReadRapierContext,
@@ -722,11 +722,6 @@ fn finish(
     mut finished: MessageWriter<TrialFinished>,
 ) {
     if trial.phase != TrialPhase::Running || !(trial.reached_goal || trial.timed_out) {
-        return;
-    }
-    // Practice has no time limit: it ends at the goal (or when the runner ends it).
-    if info.practice && !trial.reached_goal {
-        trial.timed_out = false;
         return;
     }
     trial.phase = TrialPhase::Finished;

@@ -36,6 +36,7 @@ fn main() -> ExitCode {
             screenshot: None,
         }),
         Some("play") => play(&args[1..]),
+        Some("launcher") => launcher(&args[1..]),
         Some("run") => run(&args[1..]),
         Some("session") => session(&args[1..]),
         Some("report") => report(&args[1..]),
@@ -181,6 +182,27 @@ fn launch(options: PlayOptions) -> Result<(), String> {
     Ok(())
 }
 
+fn screenshot_request(o: &Options) -> Option<glove_games::screenshot::ScreenshotRequest> {
+    o.screenshot
+        .clone()
+        .map(|path| glove_games::screenshot::ScreenshotRequest {
+            path,
+            after_frames: o.frames,
+            exit_after: Some(15),
+            also: o.also.clone(),
+        })
+}
+
+/// The launcher, optionally with a screenshot (for the docs and the rendering test).
+fn launcher(args: &[String]) -> Result<(), String> {
+    let o = parse(args)?;
+    launch(PlayOptions {
+        launcher: true,
+        choice: LauncherChoice::default(),
+        screenshot: screenshot_request(&o),
+    })
+}
+
 fn play(args: &[String]) -> Result<(), String> {
     let o = parse(args)?;
     let level_path = match (&o.level, o.game) {
@@ -197,15 +219,7 @@ fn play(args: &[String]) -> Result<(), String> {
         profile: o.profile.clone().unwrap_or_else(|| "player".into()),
         ..Default::default()
     };
-    let screenshot = o
-        .screenshot
-        .clone()
-        .map(|path| glove_games::screenshot::ScreenshotRequest {
-            path,
-            after_frames: o.frames,
-            exit_after: Some(15),
-            also: o.also.clone(),
-        });
+    let screenshot = screenshot_request(&o);
     let mut app = play_app(PlayOptions {
         launcher: false,
         choice,

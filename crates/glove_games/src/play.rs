@@ -429,10 +429,13 @@ fn decorate_ground(
     }
 }
 
+/// The player, told apart from the camera for the borrow checker.
+type PlayerNotCamera = (With<Player>, Without<GameCamera>);
+
 fn follow_camera(
     time: Res<Time>,
     level: Res<ActiveLevel>,
-    players: Query<(&Transform, &CharacterMotion), (With<Player>, Without<GameCamera>)>,
+    players: Query<(&Transform, &CharacterMotion), PlayerNotCamera>,
     mut cameras: Query<&mut Transform, With<GameCamera>>,
 ) {
     let (Ok((p, m)), Ok(mut cam)) = (players.single(), cameras.single_mut()) else {
@@ -594,6 +597,9 @@ fn keys_after_trial(world: &mut World) {
             if let Err(e) = start_game(world, &choice, level, info) {
                 world.resource_mut::<LauncherChoice>().error = Some(e);
             }
+        }
+        Screen::Launcher if escape => {
+            world.write_message(AppExit::Success);
         }
         Screen::Playing | Screen::Between(_) if escape => {
             world.remove_resource::<SessionRun>();
@@ -799,6 +805,7 @@ fn hud_ui(
     players: Query<&CharacterMotion, With<Player>>,
     puppets: Query<(&PuppetMode, &LocomotionIntent)>,
     gloves: Query<(), With<GloveConnected>>,
+    countdown: Res<crate::controls::Countdown>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?;
     if let Screen::Between(msg) = &*screen {
@@ -875,7 +882,10 @@ fn hud_ui(
             }
             match trial.phase {
                 TrialPhase::Waiting if !setup.mode.uses_glove() => {
-                    ui.heading(format!("{:.0}", (setup.countdown).ceil()));
+                    ui.heading(format!(
+                        "{:.0}",
+                        (setup.countdown - countdown.0).max(0.0).ceil()
+                    ));
                 }
                 TrialPhase::Waiting => {
                     ui.label("calibrate the glove to start");

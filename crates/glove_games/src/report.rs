@@ -127,7 +127,11 @@ impl Table {
                 let (m, s) = mean_sd(&d);
                 let v = if pick == 0 { m } else { s };
                 if v.is_finite() {
-                    line.push_str(&format!("{v:>+20.2}"));
+                    line.push_str(&if pick == 0 {
+                        format!("{v:>+20.2}")
+                    } else {
+                        format!("{v:>20.2}")
+                    });
                 }
             }
             let _ = writeln!(out, "{line}");
@@ -170,6 +174,9 @@ pub fn render(rows: &[ResultRow]) -> String {
     out
 }
 
+/// A group of bars: its label, a value per condition and an error bar per condition.
+type BarGroup = (String, Vec<Option<f64>>, Vec<Option<f64>>);
+
 /// A grouped bar chart of both tables (participants along x, one bar per condition, error bars on the
 /// average group), as SVG.
 pub fn chart_svg(rows: &[ResultRow]) -> String {
@@ -182,7 +189,7 @@ pub fn chart_svg(rows: &[ResultRow]) -> String {
     for (panel, table) in [t, c].iter().enumerate() {
         let x0 = 60.0 + panel as f64 * (w / 2.0);
         let (pw, ph, y0) = (w / 2.0 - 90.0, h - 120.0, 50.0);
-        let mut groups: Vec<(String, Vec<Option<f64>>, Vec<Option<f64>>)> = table
+        let mut groups: Vec<BarGroup> = table
             .rows
             .iter()
             .map(|(p, v)| (p.clone(), v.clone(), vec![None; v.len()]))
@@ -202,7 +209,7 @@ pub fn chart_svg(rows: &[ResultRow]) -> String {
                     .map(|(v, s)| v.unwrap_or(0.0) + s.unwrap_or(0.0))
             })
             .fold(0.0f64, f64::max)
-            .max(1e-9)
+            .max(1.0)
             * 1.1;
         let title = table.measure.split(':').next_back().unwrap_or("").trim();
         let _ = writeln!(
@@ -280,8 +287,8 @@ pub fn chart_svg(rows: &[ResultRow]) -> String {
     }
     let _ = writeln!(
         svg,
-        "<text x=\"{:.1}\" y=\"{:.1}\" fill=\"#555\">bars: mean per participant; average: mean over participants, with one standard deviation</text>",
-        360.0,
+        "<text x=\"{:.1}\" y=\"{:.1}\" fill=\"#555\" font-size=\"11\">bars: mean per participant; average: mean over participants, with one standard deviation</text>",
+        320.0,
         h - 23.0
     );
     svg.push_str("</svg>\n");

@@ -32,9 +32,14 @@ fn take_screenshot(
     mut commands: Commands,
     request: Res<ScreenshotRequest>,
     mut frame: Local<u32>,
+    mut started: Local<Option<std::time::Instant>>,
     mut exit: MessageWriter<AppExit>,
 ) {
     *frame += 1;
+    // Frame rate from frame 30 on (after start-up and shader compilation), printed at exit.
+    if *frame == 30 {
+        *started = Some(std::time::Instant::now());
+    }
     if *frame == request.after_frames {
         commands
             .spawn(Screenshot::primary_window())
@@ -57,6 +62,14 @@ fn take_screenshot(
     if let Some(after) = request.exit_after
         && *frame >= last + after
     {
+        if let Some(t) = *started {
+            let n = *frame - 30;
+            let secs = t.elapsed().as_secs_f64();
+            eprintln!(
+                "frame rate: {n} frames in {secs:.1} s = {:.1} fps",
+                f64::from(n) / secs.max(1e-9)
+            );
+        }
         exit.write(AppExit::Success);
     }
 }

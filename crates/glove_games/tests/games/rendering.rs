@@ -206,3 +206,26 @@ fn each_game_shows_the_robot_playing() {
         publish(&out, &format!("game_{game}.png"));
     }
 }
+
+/// The launcher opens with its choices (level, character, input, profile, session).
+#[test]
+#[ignore = "needs a display: run under xvfb-run (see .ci/run)"]
+fn the_launcher_opens() {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("launcher.png");
+    let _ = std::fs::remove_file(&out);
+    let status = Command::new(env!("CARGO_BIN_EXE_glove-games"))
+        .args(["launcher", "--screenshot"])
+        .arg(&out)
+        .args(["--frames", "40"])
+        .status()
+        .expect("start the launcher");
+    assert!(status.success(), "launcher exited with {status}");
+    let (_, _, px) = read_png(&out);
+    // egui's dark window on the light sky: many dark pixels.
+    let dark = px
+        .chunks(4)
+        .filter(|p| p[0] < 40 && p[1] < 40 && p[2] < 40)
+        .count();
+    assert!(dark > 50_000, "no launcher window ({dark} dark pixels)");
+    publish(&out, "launcher.png");
+}
