@@ -793,13 +793,18 @@ fn glove_control(
     puppets: Query<(&LocomotionIntent, &ChildOf), With<CharacterModel>>,
     mut players: Query<&mut CharacterInput, With<Player>>,
     mut buttons: MessageReader<GloveButtonEvent>,
+    mut trial: ResMut<Trial>,
 ) {
     if !setup.mode.uses_glove() {
         buttons.clear();
+        trial.input_lost = false;
         return;
     }
     let fire = buttons.read().any(|b| b.pressed);
     for (intent, parent) in &puppets {
+        if trial.phase == TrialPhase::Running {
+            trial.input_lost = !intent.glove_active;
+        }
         if let Ok(mut input) = players.get_mut(parent.parent()) {
             *input = CharacterInput {
                 speed: intent.speed,

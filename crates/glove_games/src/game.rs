@@ -253,6 +253,8 @@ pub struct Trial {
     pub path: Vec<PathPoint>,
     /// A hint for the HUD (e.g. "stop inside the circle to shoot").
     pub message: Option<String>,
+    /// The glove stopped sending (unplugged, out of range): the clock and the character wait for it.
+    pub input_lost: bool,
     /// The result once finished.
     pub result: Option<TrialResult>,
 }
@@ -483,7 +485,7 @@ fn move_character(time: Res<Time>, trial: Res<Trial>, mut q: Query<CharacterPart
     for (input, mut m, mut kcc, out, mut tf) in &mut q {
         m.lift = (tf.translation.y - CENTER_HEIGHT).max(0.0);
         let grounded = out.is_none_or(|o| o.grounded) && m.lift < 0.02;
-        let running = trial.phase == TrialPhase::Running;
+        let running = trial.phase == TrialPhase::Running && !trial.input_lost;
         let (target_speed, turn, hop) = if running {
             (
                 input.speed.clamp(0.0, MAX_SPEED),
@@ -676,6 +678,13 @@ fn score(
     }
     let Ok((tf, m)) = player.single() else { return };
     let level = &level.0;
+    if trial.input_lost {
+        trial.message = Some(LOST_MESSAGE.into());
+        return;
+    }
+    if trial.message.as_deref() == Some(LOST_MESSAGE) {
+        trial.message = None;
+    }
     trial.time += time.delta_secs();
     trial.frames += 1;
     let point = PathPoint {
@@ -714,6 +723,9 @@ fn score(
         trial.timed_out = true;
     }
 }
+
+/// What the HUD says while the glove is lost.
+pub const LOST_MESSAGE: &str = "glove lost: reconnect it to go on (the clock is paused)";
 
 fn finish(
     level: Res<ActiveLevel>,

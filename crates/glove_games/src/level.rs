@@ -53,9 +53,16 @@ impl GameKind {
     }
 }
 
-/// The repository's `assets/` folder (where the bundled levels and clips are).
+/// The `assets/` folder with the bundled levels and clips: `./assets` when the program runs from the repository
+/// (as `cargo run` does), else the repository it was built from.
 pub fn assets_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets")
+    let here = Path::new("assets");
+    let dir = if here.join("levels").is_dir() {
+        here.to_path_buf()
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets")
+    };
+    std::fs::canonicalize(&dir).unwrap_or(dir)
 }
 
 /// Where the character starts.

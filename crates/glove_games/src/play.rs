@@ -728,13 +728,18 @@ fn launcher_ui(
                 ui.label("Player profile");
                 ui.text_edit_singleline(&mut choice.profile);
             });
-            let saved = profile_path(&choice.profile);
-            ui.label(if saved.exists() {
-                format!("calibration saved in {}", saved.display())
-            } else {
-                "no saved calibration: the glove is calibrated first".into()
-            });
-            ui.checkbox(&mut choice.recalibrate, "Calibrate again");
+            if matches!(
+                choice.input,
+                InputChoice::P5 | InputChoice::VirtualGlove | InputChoice::Replay
+            ) {
+                let saved = profile_path(&choice.profile);
+                ui.label(if saved.exists() {
+                    format!("calibration saved in {}", saved.display())
+                } else {
+                    "no saved calibration: the glove is calibrated first".into()
+                });
+                ui.checkbox(&mut choice.recalibrate, "Calibrate again");
+            }
             if ui.button("Start").clicked() {
                 commands.insert_resource(LauncherRequest::Play);
             }

@@ -123,3 +123,72 @@ fn a_glove_mode_without_a_calibration_or_glove_never_starts_and_says_so() {
     let e = run_headless(level(GameKind::Maze), setup, TrialInfo::default()).unwrap_err();
     assert!(e.contains("never became ready"), "{e}");
 }
+
+/// The glove is unplugged mid-trial: the character stops, the clock waits, and both go on when it is back.
+#[test]
+fn a_glove_lost_mid_trial_pauses_the_clock_until_it_returns() {
+    use glove_games::controls::{BOT_GLOVE, BotGlove};
+    use glove_games::game::{LOST_MESSAGE, Trial, TrialPhase};
+    use glove_input::RawGloveEvent;
+    let setup = PlayerSetup::prepared(glove_bot(1), CharacterKind::Robot).unwrap();
+    let (rec, period) = (
+        setup.mimicry.clone().unwrap(),
+        setup.calibration.as_ref().unwrap().clip_period,
+    );
+    let mut app =
+        glove_games::headless::headless_app(level(GameKind::Maze), setup, TrialInfo::default());
+    for _ in 0..300 {
+        app.update();
+    }
+    let trial = app.world().resource::<Trial>();
+    assert_eq!(trial.phase, TrialPhase::Running);
+    let t0 = trial.time;
+    // Unplug: the bot stops sending and the glove disconnects.
+    app.world_mut().remove_resource::<BotGlove>();
+    app.world_mut()
+        .resource_mut::<bevy::ecs::message::Messages<RawGloveEvent>>()
+        .write(RawGloveEvent::Disconnected {
+            id: BOT_GLOVE,
+            reason: "unplugged".into(),
+        });
+    for _ in 0..60 {
+        app.update();
+    }
+    let paused_at = app.world().resource::<Trial>().time;
+    let position = app
+        .world()
+        .resource::<Trial>()
+        .path
+        .last()
+        .copied()
+        .unwrap();
+    for _ in 0..180 {
+        app.update();
+    }
+    let trial = app.world().resource::<Trial>();
+    assert!(trial.input_lost);
+    assert_eq!(trial.message.as_deref(), Some(LOST_MESSAGE));
+    assert!(
+        paused_at - t0 < 0.5,
+        "the clock stopped within the glove timeout"
+    );
+    assert_eq!(trial.time, paused_at, "the clock waits for the glove");
+    assert_eq!(
+        trial.path.last().copied().unwrap(),
+        position,
+        "the character waits too"
+    );
+    // Plugged back in: it goes on and finishes.
+    app.world_mut()
+        .insert_resource(BotGlove::mimic((*rec).clone(), period));
+    for _ in 0..(200 * 60) {
+        app.update();
+        if app.world().resource::<Trial>().phase == TrialPhase::Finished {
+            break;
+        }
+    }
+    let trial = app.world().resource::<Trial>();
+    assert!(!trial.input_lost && trial.message.is_none());
+    let result = trial.result.clone().unwrap();
+    assert!(result.reached_goal, "{result:?}");
+}
