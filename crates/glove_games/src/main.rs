@@ -3,7 +3,8 @@
 //! ```text
 //! glove-games                                  the launcher (pick a game, character, input, profile, session)
 //! glove-games play --game hop|zigzag|maze [--level FILE.ron] [--input INPUT] [--character robot|dog]
-//!                  [--profile NAME] [--keys faster=Up,...] [--screenshot OUT.png [--frames N] [--also F:OUT.png]]
+//!                  [--profile NAME] [--keys faster=Up,...] [--save-trial DIR]
+//!                  [--screenshot OUT.png [--frames N] [--also F:OUT.png]]
 //! glove-games run --headless --game maze [--level FILE.ron] --input glove-bot|keyboard-bot [--seed N]
 //!                 [--character robot|dog] [--hop-lead M] [--replay REC.csv --calibration CAL.ron]
 //!                 [--results OUT.csv] [--save-trial DIR]
@@ -227,6 +228,9 @@ fn play(args: &[String]) -> Result<(), String> {
     })?;
     if let Some(k) = &o.keys {
         app.insert_resource(KeyBindings::parse(k)?);
+    }
+    if let Some(dir) = &o.save_trial {
+        app.insert_resource(glove_games::play::SaveTrials(dir.clone()));
     }
     app.run();
     Ok(())

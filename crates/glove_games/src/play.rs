@@ -472,6 +472,14 @@ fn keep_calibration(
     }
 }
 
+/// Save every finished trial of free play (result, path, glove recording, calibration) in this folder.
+#[derive(Resource, Clone, Debug)]
+pub struct SaveTrials(pub PathBuf);
+
+#[derive(Default)]
+struct SavedCount(u32);
+
+#[expect(clippy::too_many_arguments, reason = "a Bevy system's parameters")]
 fn session_results(
     mut commands: Commands,
     mut finished: MessageReader<TrialFinished>,
@@ -479,8 +487,27 @@ fn session_results(
     trial: Res<Trial>,
     log: Res<GloveLog>,
     setup: Res<PlayerSetup>,
+    save: Option<Res<SaveTrials>>,
+    mut count: Local<SavedCount>,
 ) {
     let Some(mut run) = run else {
+        if let Some(dir) = save.as_ref().map(|s| s.0.clone()) {
+            for f in finished.read() {
+                let n = count.0;
+                count.0 += 1;
+                let saved = crate::headless::HeadlessRun {
+                    result: f.0.clone(),
+                    glove: log.0.clone(),
+                    path: trial.path.clone(),
+                };
+                let stem = format!("{}-{}-{n}", f.0.game, f.0.input);
+                match crate::headless::save_trial(&dir, &stem, &saved, setup.calibration.as_deref())
+                {
+                    Ok(files) => info!("trial saved: {}", files.result.display()),
+                    Err(e) => error!("cannot save the trial: {e}"),
+                }
+            }
+        }
         finished.clear();
         return;
     };
