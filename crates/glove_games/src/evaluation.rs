@@ -266,63 +266,10 @@ impl Session {
     }
 }
 
-/// One row of a results file.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ResultRow {
-    /// Participant id.
-    pub participant: String,
-    /// `glove` or `keyboard`.
-    pub condition: String,
-    /// Trial number.
-    pub trial: u32,
-    /// Input name.
-    pub input: String,
-    /// Game.
-    pub game: String,
-    /// Level name.
-    pub level: String,
-    /// Bot seed.
-    pub seed: u64,
-    /// Seconds.
-    pub time_s: f64,
-    /// Collision onsets.
-    pub collisions: u32,
-    /// Goal reached.
-    pub reached_goal: bool,
-    /// Hop obstacles cleared.
-    pub obstacles_cleared: u32,
-    /// Hop obstacles in all.
-    pub obstacles_total: u32,
-    /// Zigzag shot (empty: none).
-    pub hit: Option<bool>,
-    /// Ended by the time limit.
-    pub timed_out: bool,
-    /// Frames.
-    pub frames: u64,
-}
+/// One row of a results file: a trial's result.
+pub type ResultRow = TrialResult;
 
-impl ResultRow {
-    /// The row of a trial result.
-    pub fn from_result(r: &TrialResult) -> Self {
-        ResultRow {
-            participant: r.participant.clone(),
-            condition: r.condition.clone(),
-            trial: r.trial,
-            input: r.input.clone(),
-            game: r.game.clone(),
-            level: r.level.clone(),
-            seed: r.seed,
-            time_s: r.time_s,
-            collisions: r.collisions,
-            reached_goal: r.reached_goal,
-            obstacles_cleared: r.obstacles_cleared,
-            obstacles_total: r.obstacles_total,
-            hit: r.hit,
-            timed_out: r.timed_out,
-            frames: r.frames,
-        }
-    }
-
+impl TrialResult {
     /// The CSV line (no newline). Text cells lose commas and quotes (ids cannot have them).
     pub fn to_csv(&self) -> String {
         let clean = |s: &str| s.replace([',', '"', '\n', '\r'], " ");

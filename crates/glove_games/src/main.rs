@@ -21,7 +21,7 @@
 use glove_games::controls::{
     CharacterKind, ControlMode, GloveBotSettings, KeyBindings, PlayerSetup,
 };
-use glove_games::evaluation::{ResultRow, ResultsWriter, Session};
+use glove_games::evaluation::{ResultsWriter, Session};
 use glove_games::game::TrialInfo;
 use glove_games::level::{GameKind, Level};
 use glove_games::play::{InputChoice, LauncherChoice, PlayOptions, play_app};
@@ -305,7 +305,7 @@ fn run(args: &[String]) -> Result<(), String> {
     }
     if let Some(path) = &o.results {
         ResultsWriter::open(path)
-            .and_then(|mut w| w.append(&ResultRow::from_result(&run.result)))
+            .and_then(|mut w| w.append(&run.result.clone()))
             .map_err(|e| e.to_string())?;
     }
     Ok(())
@@ -388,7 +388,7 @@ fn session(args: &[String]) -> Result<(), String> {
             )?;
         }
         writer
-            .append(&ResultRow::from_result(&run.result))
+            .append(&run.result.clone())
             .map_err(|e| e.to_string())?;
         println!(
             "{}",

@@ -4,7 +4,7 @@
 use crate::controls::{
     CharacterKind, ControlMode, ControlsPlugin, GloveBotSettings, GloveLog, PlayerSetup,
 };
-use crate::evaluation::{Condition, PlannedTrial, ResultRow, ResultsWriter, Session};
+use crate::evaluation::{Condition, PlannedTrial, ResultsWriter, Session};
 use crate::game::{
     ActiveLevel, CharacterMotion, GamePlugin, GameSystems, LevelEntity, Obstacle, ObstacleKind,
     Player, Trial, TrialFinished, TrialInfo, TrialPhase, reset_trial,
@@ -520,7 +520,7 @@ fn session_results(
             commands.insert_resource(Screen::Between(format!("Practice over. {next}")));
             continue;
         }
-        let row = ResultRow::from_result(&f.0);
+        let row = f.0.clone();
         let msg = match run.writer.append(&row) {
             Ok(()) => format!(
                 "Trial saved: {:.1} s, {} collisions. {next}",
