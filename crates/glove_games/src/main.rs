@@ -12,7 +12,8 @@
 //! glove-games report RESULTS.csv [--chart OUT.svg]
 //! glove-games levels [DIR]
 //! glove-games monitor [--source p5|virtual|synth[:HZ]|udp[:PORT]|replay:FILE.csv] [--screenshot OUT.png]
-//! glove-games --demo fox|robot|dog [--fox PATH/Fox.glb] [--source bot|...] [--record-cycles N] [--review]
+//! glove-games --demo fox|cesium|robot|dog [--fox PATH/Fox.glb] [--cesium PATH/CesiumMan.glb] [--source bot|...]
+//!             [--record-cycles N] [--review]
 //! ```
 //!
 //! INPUT is `keyboard`, `p5`, `virtual`, `replay:FILE.csv`, `glove-bot` or `keyboard-bot`. `run` prints the
@@ -457,6 +458,7 @@ fn demos(raw: Vec<String>) -> ExitCode {
     let mut frames = 120u32;
     let mut demo: Option<String> = None;
     let mut fox = std::path::PathBuf::from("../shared/data/mocap/Fox.glb");
+    let mut cesium = std::path::PathBuf::from("../shared/data/mocap/CesiumMan.glb");
     let mut fox_source = "bot".to_owned();
     let mut record_cycles = 8.0f32;
     let mut auto_accept = true;
@@ -480,6 +482,7 @@ fn demos(raw: Vec<String>) -> ExitCode {
                 Ok(())
             }
             "--fox" => value(&mut args).map(|v| fox = v.into()),
+            "--cesium" => value(&mut args).map(|v| cesium = v.into()),
             "--record-cycles" => value(&mut args).and_then(|v| {
                 v.parse()
                     .map(|n| record_cycles = n)
@@ -524,7 +527,7 @@ fn demos(raw: Vec<String>) -> ExitCode {
         None => {
             monitor_app(&source, request).run();
         }
-        Some(kind @ ("fox" | "robot" | "dog")) => {
+        Some(kind @ ("fox" | "cesium" | "robot" | "dog")) => {
             let settings = puppetry::PuppetrySettings {
                 auto_accept,
                 record_cycles,
@@ -533,6 +536,8 @@ fn demos(raw: Vec<String>) -> ExitCode {
             };
             let app = if kind == "fox" {
                 glove_games::puppet_demo::fox_app(&fox, &fox_source, settings)
+            } else if kind == "cesium" {
+                glove_games::puppet_demo::cesium_app(&cesium, &fox_source, settings)
             } else {
                 glove_games::puppet_demo::robot_app(&fox_source, settings, kind == "dog")
             };
@@ -550,7 +555,9 @@ fn demos(raw: Vec<String>) -> ExitCode {
             }
         }
         Some(other) => {
-            eprintln!("glove-games: unknown demo {other:?}; the demos are: fox, robot, dog");
+            eprintln!(
+                "glove-games: unknown demo {other:?}; the demos are: fox, cesium, robot, dog"
+            );
             return ExitCode::from(2);
         }
     }

@@ -1,5 +1,6 @@
-//! The Fox puppet demo: the Fox from a glTF file, calibrated on screen from a glove (or a bot that mimics the
-//! walk), then puppeteered. Used by `examples/puppet_fox.rs`, `glove-games --demo fox` and the rendering test.
+//! The puppet demos: a glTF character (the Fox, CesiumMan) or the project's robots, calibrated on screen from a
+//! glove (or a bot that mimics the walk), then puppeteered. Used by `examples/puppet_fox.rs`,
+//! `examples/puppet_cesium.rs`, `glove-games --demo fox|cesium|robot|dog` and the rendering tests.
 
 use bevy::prelude::*;
 use glove_input::{GloveInputPlugin, ReplaySource};
@@ -8,9 +9,16 @@ use puppetry_core::{ClipSelector, analysis::analyse_clip, load_gltf_clip};
 use std::path::Path;
 use std::sync::Arc;
 
-/// The reference clip and the scene's file name.
+/// The reference clip, the scene's file name, the puppet's scale and where the camera looks from and at.
 #[derive(Resource)]
-struct FoxClip(Arc<puppetry_core::Clip>, String);
+struct SceneClip {
+    clip: Arc<puppetry_core::Clip>,
+    file: String,
+    metres_per_unit: f32,
+    eye: Vec3,
+    target: Vec3,
+    ground: f32,
+}
 
 /// The bot's mimicry, replayed from the moment the calibration stage starts (as a player starts mimicking
 /// when the clip appears).
@@ -23,10 +31,71 @@ struct Bot(glove_device::Recording);
 /// # Errors
 /// When the file is not a glTF with a `Walk` clip, or the source is unknown.
 pub fn fox_app(path: &Path, source: &str, settings: PuppetrySettings) -> Result<App, String> {
-    let clip = Arc::new(
-        load_gltf_clip(path, &ClipSelector::Name("Walk".into()), 60.0)
-            .map_err(|e| e.to_string())?,
-    );
+    gltf_app(
+        path,
+        &ClipSelector::Name("Walk".into()),
+        GltfView {
+            metres_per_unit: 0.01,
+            eye: Vec3::new(120.0, 90.0, 170.0),
+            target: Vec3::new(0.0, 25.0, 0.0),
+            ground: 600.0,
+        },
+        source,
+        settings,
+        "glove-puppetry: Fox puppet",
+    )
+}
+
+/// CesiumMan (glTF sample model, one unnamed clip, chosen by index) calibrated and puppeteered like the Fox.
+///
+/// # Errors
+/// When the file is not a glTF with a clip, the source is unknown, or the build lacks the `jpeg` feature.
+pub fn cesium_app(path: &Path, source: &str, settings: PuppetrySettings) -> Result<App, String> {
+    if !cfg!(feature = "jpeg") {
+        return Err("CesiumMan's skin is a JPEG texture, which this build cannot decode: build with `--features glove_games/jpeg` (pure Rust, no system packages)".into());
+    }
+    gltf_app(
+        path,
+        &ClipSelector::Index(0),
+        GltfView {
+            metres_per_unit: 1.0,
+            eye: Vec3::new(2.2, 1.3, 2.6),
+            target: Vec3::new(0.0, 0.75, 0.0),
+            ground: 8.0,
+        },
+        source,
+        settings,
+        "glove-puppetry: CesiumMan puppet",
+    )
+}
+
+/// How a glTF character is shown.
+#[derive(Clone, Copy, Debug)]
+pub struct GltfView {
+    /// Metres per unit of the file (the Fox is in centimetres).
+    pub metres_per_unit: f32,
+    /// Camera position, file units.
+    pub eye: Vec3,
+    /// Where the camera looks, file units.
+    pub target: Vec3,
+    /// Size of the ground plane, file units.
+    pub ground: f32,
+}
+
+/// Any skinned glTF character with a walk clip: the clip from `selector`, calibrated on screen from `source`
+/// (`bot` or a [`crate::source_args::SourceChoice`]), then puppeteered.
+///
+/// # Errors
+/// When the file or its clip cannot be loaded, or the source is unknown.
+pub fn gltf_app(
+    path: &Path,
+    selector: &ClipSelector,
+    view: GltfView,
+    source: &str,
+    settings: PuppetrySettings,
+    title: &str,
+) -> Result<App, String> {
+    let clip = Arc::new(load_gltf_clip(path, selector, 60.0).map_err(|e| e.to_string())?);
     // Bevy resolves a relative asset folder against the executable's folder: make it absolute.
     let dir = path
         .parent()
@@ -35,15 +104,16 @@ pub fn fox_app(path: &Path, source: &str, settings: PuppetrySettings) -> Result<
     let file = path
         .file_name()
         .map_or_else(String::new, |f| f.to_string_lossy().into_owned());
-    let mut app = base_app(
-        &clip,
-        source,
-        settings,
-        "glove-puppetry: Fox puppet",
-        Some(&dir),
-    )?;
-    app.insert_resource(FoxClip(clip, file))
-        .add_systems(Startup, setup);
+    let mut app = base_app(&clip, source, settings, title, Some(&dir))?;
+    app.insert_resource(SceneClip {
+        clip,
+        file,
+        metres_per_unit: view.metres_per_unit,
+        eye: view.eye,
+        target: view.target,
+        ground: view.ground,
+    })
+    .add_systems(Startup, setup);
     Ok(app)
 }
 
@@ -162,29 +232,29 @@ fn start_bot(
 fn setup(
     mut commands: Commands,
     assets: Res<AssetServer>,
-    fox: Res<FoxClip>,
+    scene: Res<SceneClip>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
 ) {
     commands.spawn((
         Camera3d::default(),
-        Transform::from_xyz(120.0, 90.0, 170.0).looking_at(Vec3::new(0.0, 25.0, 0.0), Vec3::Y),
+        Transform::from_translation(scene.eye).looking_at(scene.target, Vec3::Y),
     ));
     commands.spawn((
         DirectionalLight {
             shadow_maps_enabled: false,
             ..Default::default()
         },
-        Transform::from_xyz(50.0, 200.0, 100.0).looking_at(Vec3::ZERO, Vec3::Y),
+        Transform::from_xyz(1.0, 4.0, 2.0).looking_at(Vec3::ZERO, Vec3::Y),
     ));
     commands.spawn((
-        Mesh3d(meshes.add(Plane3d::default().mesh().size(600.0, 600.0))),
+        Mesh3d(meshes.add(Plane3d::default().mesh().size(scene.ground, scene.ground))),
         MeshMaterial3d(materials.add(Color::srgb(0.35, 0.5, 0.3))),
     ));
-    let scene = assets.load(GltfAssetLabel::Scene(0).from_asset(fox.1.clone()));
-    let mut puppet = Puppet::new(fox.0.clone());
-    puppet.metres_per_unit = 0.01;
-    commands.spawn((WorldAssetRoot(scene), puppet, Transform::default()));
+    let handle = assets.load(GltfAssetLabel::Scene(0).from_asset(scene.file.clone()));
+    let mut puppet = Puppet::new(scene.clip.clone());
+    puppet.metres_per_unit = scene.metres_per_unit;
+    commands.spawn((WorldAssetRoot(handle), puppet, Transform::default()));
 }
 
 /// The game's side of locomotion. The demo keeps the Fox on a treadmill (it turns with the wrist but does not

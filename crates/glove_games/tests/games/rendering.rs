@@ -229,3 +229,50 @@ fn the_launcher_opens() {
     assert!(dark > 50_000, "no launcher window ({dark} dark pixels)");
     publish(&out, "launcher.png");
 }
+
+/// CesiumMan (one unnamed clip, chosen by index) is calibrated from a bot and puppeteered: two frames of live
+/// control differ and the picture is not blank. Its texture is a JPEG: needs the `jpeg` feature.
+#[cfg(feature = "jpeg")]
+#[test]
+#[ignore = "needs a display: run under xvfb-run (see .ci/run)"]
+fn cesium_man_is_puppeteered_by_a_synthetic_glove() {
+    let file =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/mocap/CesiumMan.glb");
+    if !file.is_file() {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "{} is missing",
+            file.display()
+        );
+        eprintln!("skipping: {} is missing", file.display());
+        return;
+    }
+    let (a, pa, pb) = two_frames_of(
+        "cesium",
+        &[
+            "--demo",
+            "cesium",
+            "--source",
+            "bot",
+            "--record-cycles",
+            "3",
+            "--cesium",
+        ]
+        .map(std::ffi::OsStr::new)
+        .into_iter()
+        .chain([file.as_os_str()])
+        .collect::<Vec<_>>(),
+    );
+    let differing = differing(&pa, &pb);
+    assert!(
+        differing > 300,
+        "CesiumMan did not move between frames ({differing} pixels differ)"
+    );
+    let colours: std::collections::HashSet<[u8; 3]> = pa
+        .chunks(4)
+        .step_by(5)
+        .map(|p| [p[0] >> 3, p[1] >> 3, p[2] >> 3])
+        .collect();
+    assert!(colours.len() > 30, "screenshot looks blank");
+    publish(&a, "cesium_puppet.png");
+}
