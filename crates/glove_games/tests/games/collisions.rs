@@ -158,3 +158,36 @@ fn bevy_rapier_alone_never_clears_its_collision_events() {
     );
     assert!(kept <= 4, "registered first, the buffer is cleared: {kept}");
 }
+
+/// The zigzag's shot: refused outside the circle, a miss when aimed away from the target, a hit when aimed at
+/// it.
+#[test]
+fn shots_fire_only_from_the_circle_and_hit_only_what_they_aim_at() {
+    let zigzag = Level::load(glove_games::level::GameKind::Zigzag.default_level()).unwrap();
+    let zone = zigzag.fire_zone.unwrap().position;
+    let shoot_from = |position: (f32, f32), heading: f32| {
+        let mut level = zigzag.clone();
+        level.start = glove_games::level::Start { position, heading };
+        let setup = PlayerSetup::new(ControlMode::Keyboard, CharacterKind::Robot);
+        let mut app = headless_app(level, setup, TrialInfo::default());
+        app.insert_resource(ButtonInput::<KeyCode>::default());
+        for _ in 0..3 {
+            app.update();
+        }
+        app.world_mut()
+            .resource_mut::<ButtonInput<KeyCode>>()
+            .press(KeyCode::Enter);
+        app.update();
+        let trial = app.world().resource::<Trial>();
+        (trial.shot, trial.message.clone(), trial.phase)
+    };
+    let (shot, message, phase) = shoot_from((0.0, -15.0), 0.0);
+    assert_eq!(shot, None);
+    assert_eq!(phase, TrialPhase::Running);
+    assert!(message.unwrap().contains("inside the circle"));
+    let (shot, _, phase) = shoot_from(zone, 90.0);
+    assert_eq!(shot, Some(false), "aimed along +x, away from the target");
+    assert_eq!(phase, TrialPhase::Finished);
+    let (shot, _, _) = shoot_from(zone, 0.0);
+    assert_eq!(shot, Some(true), "aimed straight at the target");
+}
