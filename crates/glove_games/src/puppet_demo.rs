@@ -69,6 +69,38 @@ pub fn cesium_app(path: &Path, source: &str, settings: PuppetrySettings) -> Resu
     )
 }
 
+/// The examples' command line: `[PATH.glb] [--source SOURCE]`, with `default` as the path and `bot` as the
+/// source when not given. Runs the app `make` builds (calibration auto-accepted), or exits with 2 and the error.
+pub fn run_example(
+    name: &str,
+    default: &str,
+    make: fn(&Path, &str, PuppetrySettings) -> Result<App, String>,
+) {
+    let mut path = std::path::PathBuf::from(default);
+    let mut source = "bot".to_owned();
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        if a == "--source" {
+            source = args.next().unwrap_or_default();
+        } else {
+            path = std::path::PathBuf::from(a);
+        }
+    }
+    let settings = PuppetrySettings {
+        auto_accept: true,
+        ..Default::default()
+    };
+    match make(&path, &source, settings) {
+        Ok(mut app) => {
+            app.run();
+        }
+        Err(e) => {
+            eprintln!("{name}: {e}");
+            std::process::exit(2);
+        }
+    }
+}
+
 /// How a glTF character is shown.
 #[derive(Clone, Copy, Debug)]
 pub struct GltfView {

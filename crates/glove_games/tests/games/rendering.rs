@@ -105,36 +105,46 @@ fn glove_monitor_draws_a_synthetic_glove() {
 #[test]
 #[ignore = "needs a display: run under xvfb-run (see .ci/run)"]
 fn the_fox_is_puppeteered_by_a_synthetic_glove() {
-    let fox = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/mocap/Fox.glb");
-    if !fox.is_file() {
+    gltf_demo_moves("fox", "Fox.glb", 500);
+}
+
+/// Run `--demo NAME` on the shared glTF `file` with a bot, and check that two frames of live control differ by
+/// more than `min_differing` pixels and are not blank; publish the first as `NAME_puppet.png`. The mocap must
+/// be there under CI; elsewhere the test skips with a reason.
+fn gltf_demo_moves(name: &str, file: &str, min_differing: usize) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/data/mocap")
+        .join(file);
+    if !path.is_file() {
         assert!(
             std::env::var_os("CI").is_none(),
             "{} is missing",
-            fox.display()
+            path.display()
         );
-        eprintln!("skipping: {} is missing", fox.display());
+        eprintln!("skipping: {} is missing", path.display());
         return;
     }
+    let flag = format!("--{name}");
     let (a, pa, pb) = two_frames_of(
-        "fox",
+        name,
         &[
             "--demo",
-            "fox",
+            name,
             "--source",
             "bot",
             "--record-cycles",
             "3",
-            "--fox",
+            &flag,
         ]
         .map(std::ffi::OsStr::new)
         .into_iter()
-        .chain([fox.as_os_str()])
+        .chain([path.as_os_str()])
         .collect::<Vec<_>>(),
     );
     let differing = differing(&pa, &pb);
     assert!(
-        differing > 500,
-        "the Fox did not move between frames ({differing} pixels differ)"
+        differing > min_differing,
+        "{name} did not move between frames ({differing} pixels differ)"
     );
     let colours: std::collections::HashSet<[u8; 3]> = pa
         .chunks(4)
@@ -142,7 +152,7 @@ fn the_fox_is_puppeteered_by_a_synthetic_glove() {
         .map(|p| [p[0] >> 3, p[1] >> 3, p[2] >> 3])
         .collect();
     assert!(colours.len() > 30, "screenshot looks blank");
-    publish(&a, "fox_puppet.png");
+    publish(&a, &format!("{name}_puppet.png"));
 }
 
 /// The project's robot, calibrated on screen from a bot mimicking its authored walk, then puppeteered: two
@@ -236,43 +246,5 @@ fn the_launcher_opens() {
 #[test]
 #[ignore = "needs a display: run under xvfb-run (see .ci/run)"]
 fn cesium_man_is_puppeteered_by_a_synthetic_glove() {
-    let file =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/mocap/CesiumMan.glb");
-    if !file.is_file() {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "{} is missing",
-            file.display()
-        );
-        eprintln!("skipping: {} is missing", file.display());
-        return;
-    }
-    let (a, pa, pb) = two_frames_of(
-        "cesium",
-        &[
-            "--demo",
-            "cesium",
-            "--source",
-            "bot",
-            "--record-cycles",
-            "3",
-            "--cesium",
-        ]
-        .map(std::ffi::OsStr::new)
-        .into_iter()
-        .chain([file.as_os_str()])
-        .collect::<Vec<_>>(),
-    );
-    let differing = differing(&pa, &pb);
-    assert!(
-        differing > 300,
-        "CesiumMan did not move between frames ({differing} pixels differ)"
-    );
-    let colours: std::collections::HashSet<[u8; 3]> = pa
-        .chunks(4)
-        .step_by(5)
-        .map(|p| [p[0] >> 3, p[1] >> 3, p[2] >> 3])
-        .collect();
-    assert!(colours.len() > 30, "screenshot looks blank");
-    publish(&a, "cesium_puppet.png");
+    gltf_demo_moves("cesium", "CesiumMan.glb", 300);
 }
