@@ -472,12 +472,12 @@ pub fn bot_calibration(clip: &Clip, seed: u64) -> Result<(Calibration, Recording
 impl BotGlove {
     /// A bot that plays `mimicry` (a recording of mimicking the clip whose period is `period`), looping whole
     /// cycles from its third.
-    pub fn mimic(mimicry: Recording, period: f64) -> Self {
+    pub fn mimic(mimicry: Arc<Recording>, period: f64) -> Self {
         let duration = mimicry.duration();
         let start = (2.0 * period).min(duration * 0.25);
         let cycles = ((duration - start) / period).floor().max(1.0);
         BotGlove {
-            recording: Arc::new(mimicry),
+            recording: mimicry,
             loop_start: start,
             loop_len: cycles * period,
             phase_time: 0.0,
@@ -572,10 +572,7 @@ fn want_hop(
     let track = heading_vector(level.start.heading.to_radians());
     let track = Vec2::new(track.x, track.z);
     let next = level
-        .bars
-        .iter()
-        .map(|b| b.position)
-        .chain(level.bouncers.iter().map(|b| b.position))
+        .hop_obstacles()
         .enumerate()
         .filter(|(i, _)| !trial.passed.get(*i).copied().unwrap_or(true))
         .map(|(i, p)| (i, (Vec2::new(p.0, p.1) - position).dot(track)))
@@ -674,7 +671,7 @@ fn attach_character(
         if let (ControlMode::GloveBot(_), Some(rec), Some(cal)) =
             (&setup.mode, &setup.mimicry, &setup.calibration)
         {
-            commands.insert_resource(BotGlove::mimic((**rec).clone(), cal.clip_period));
+            commands.insert_resource(BotGlove::mimic(rec.clone(), cal.clip_period));
         }
         if let ControlMode::Replay(rec) = &setup.mode {
             commands.insert_resource(BotGlove::replay(rec.clone()));

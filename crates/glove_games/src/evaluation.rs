@@ -350,6 +350,26 @@ pub fn read_results(path: &Path) -> Result<ResultsFile, EvaluationError> {
     parse_results(&text, path)
 }
 
+/// [`read_results`], with a file that does not exist yet read as empty (a session not started).
+///
+/// # Errors
+/// As [`read_results`], except a missing file.
+pub fn read_results_if_any(path: &Path) -> Result<ResultsFile, EvaluationError> {
+    match read_results(path) {
+        Err(EvaluationError::Io { source, .. })
+            if source.kind() == std::io::ErrorKind::NotFound =>
+        {
+            Ok(ResultsFile::default())
+        }
+        other => other,
+    }
+}
+
+/// Where the trials of a results file keep their recordings: `RESULTS.trials/` beside it.
+pub fn trials_dir(results: &Path) -> PathBuf {
+    results.with_extension("trials")
+}
+
 /// What [`read_results`] found.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ResultsFile {

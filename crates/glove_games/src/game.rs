@@ -462,7 +462,7 @@ fn spawn_level(mut commands: Commands, level: Res<ActiveLevel>, mut trial: ResMu
             Sensor,
             ActiveCollisionTypes::all(),
         ));
-    let n = level.bars.len() + level.bouncers.len();
+    let n = level.hop_obstacles().count();
     trial.touched = vec![false; n];
     trial.passed = vec![false; n];
     trial.phase = TrialPhase::Waiting;
@@ -699,17 +699,9 @@ fn score(
     let here = Vec2::new(point.x, point.z);
     // Hop obstacles count as passed once the character is past them along the track's direction.
     let track = heading_vector(level.start.heading.to_radians());
-    let positions: Vec<(f32, f32)> = level
-        .bars
-        .iter()
-        .map(|b| b.position)
-        .chain(level.bouncers.iter().map(|b| b.position))
-        .collect();
-    for (i, p) in positions.into_iter().enumerate() {
+    for (p, passed) in level.hop_obstacles().zip(trial.passed.iter_mut()) {
         let ahead = (Vec3::new(point.x - p.0, 0.0, point.z - p.1)).dot(track);
-        if ahead > CAPSULE_RADIUS + 0.3
-            && let Some(passed) = trial.passed.get_mut(i)
-        {
+        if ahead > CAPSULE_RADIUS + 0.3 {
             *passed = true;
         }
     }

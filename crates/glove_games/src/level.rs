@@ -403,6 +403,15 @@ impl Level {
         Ok(())
     }
 
+    /// The hop obstacles' positions in index order, bars first, then bouncers: bouncer `i` is obstacle
+    /// `bars.len() + i` (the order of `Trial::passed` and `Trial::touched`).
+    pub fn hop_obstacles(&self) -> impl Iterator<Item = (f32, f32)> + '_ {
+        self.bars
+            .iter()
+            .map(|b| b.position)
+            .chain(self.bouncers.iter().map(|b| b.position))
+    }
+
     /// Every level file in `dir`, sorted by file name, with its load result.
     pub fn list(dir: &Path) -> Vec<(PathBuf, Result<Level, LevelError>)> {
         let mut files: Vec<PathBuf> = std::fs::read_dir(dir)

@@ -25,8 +25,12 @@ use glove_games::controls::{
 use glove_games::evaluation::{ResultsWriter, Session};
 use glove_games::game::TrialInfo;
 use glove_games::level::{GameKind, Level};
+use glove_games::monitor::monitor_app;
 use glove_games::play::{InputChoice, LauncherChoice, PlayOptions, play_app};
+use glove_games::screenshot::ScreenshotRequest;
+use glove_games::source_args::SourceChoice;
 use std::path::PathBuf;
+use std::process::ExitCode;
 use std::sync::Arc;
 
 fn main() -> ExitCode {
@@ -306,7 +310,7 @@ fn run(args: &[String]) -> Result<(), String> {
     }
     if let Some(path) = &o.results {
         ResultsWriter::open(path)
-            .and_then(|mut w| w.append(&run.result.clone()))
+            .and_then(|mut w| w.append(&run.result))
             .map_err(|e| e.to_string())?;
     }
     Ok(())
@@ -336,22 +340,14 @@ fn session(args: &[String]) -> Result<(), String> {
         .results
         .clone()
         .unwrap_or_else(|| Session::resolve(&file, &s.results));
-    let done = match glove_games::evaluation::read_results(&results) {
-        Ok(r) => {
-            if let Some(partial) = &r.incomplete {
-                eprintln!(
-                    "glove-games: an interrupted row is dropped and its trial run again: {partial:?}"
-                );
-            }
-            r.rows
-        }
-        Err(glove_games::evaluation::EvaluationError::Io { source, .. })
-            if source.kind() == std::io::ErrorKind::NotFound =>
-        {
-            Vec::new()
-        }
-        Err(e) => return Err(e.to_string()),
-    };
+    let existing =
+        glove_games::evaluation::read_results_if_any(&results).map_err(|e| e.to_string())?;
+    if let Some(partial) = &existing.incomplete {
+        eprintln!(
+            "glove-games: an interrupted row is dropped and its trial run again: {partial:?}"
+        );
+    }
+    let done = existing.rows;
     let mut writer = ResultsWriter::open(&results).map_err(|e| e.to_string())?;
     let pending = s.pending(&done);
     eprintln!(
@@ -382,15 +378,13 @@ fn session(args: &[String]) -> Result<(), String> {
         let run = glove_games::headless::run_headless(level.clone(), setup, info)?;
         if s.save_trials {
             glove_games::headless::save_trial(
-                &results.with_extension("trials"),
+                &glove_games::evaluation::trials_dir(&results),
                 &t.stem(),
                 &run,
                 calibration.as_deref(),
             )?;
         }
-        writer
-            .append(&run.result.clone())
-            .map_err(|e| e.to_string())?;
+        writer.append(&run.result).map_err(|e| e.to_string())?;
         println!(
             "{}",
             serde_json::to_string(&run.result).map_err(|e| e.to_string())?
@@ -445,11 +439,6 @@ fn levels(args: &[String]) -> Result<(), String> {
     }
     Ok(())
 }
-
-use glove_games::monitor::monitor_app;
-use glove_games::screenshot::ScreenshotRequest;
-use glove_games::source_args::SourceChoice;
-use std::process::ExitCode;
 
 fn demos(raw: Vec<String>) -> ExitCode {
     let mut args = raw.into_iter();

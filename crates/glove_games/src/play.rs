@@ -455,20 +455,16 @@ fn follow_camera(
 }
 
 /// Keep an accepted calibration for the next trials (sessions calibrate once per participant).
-fn keep_calibration(
-    mut finished: MessageReader<CalibrationFinished>,
-    puppets: Query<&PuppetMode>,
-    mut setup: ResMut<PlayerSetup>,
-) {
-    if finished.read().count() == 0 && setup.calibration.is_some() {
+fn keep_calibration(puppets: Query<&PuppetMode>, mut setup: ResMut<PlayerSetup>) {
+    if setup.calibration.is_some() {
         return;
     }
-    for mode in &puppets {
-        if let PuppetMode::Controlling(c) = mode
-            && setup.calibration.is_none()
-        {
-            setup.calibration = Some(Arc::new(c.controller.calibration().clone()));
-        }
+    let controlling = puppets.iter().find_map(|m| match m {
+        PuppetMode::Controlling(c) => Some(c.controller.calibration().clone()),
+        _ => None,
+    });
+    if let Some(cal) = controlling {
+        setup.calibration = Some(Arc::new(cal));
     }
 }
 
@@ -520,8 +516,7 @@ fn session_results(
             commands.insert_resource(Screen::Between(format!("Practice over. {next}")));
             continue;
         }
-        let row = f.0.clone();
-        let msg = match run.writer.append(&row) {
+        let msg = match run.writer.append(&f.0) {
             Ok(()) => format!(
                 "Trial saved: {:.1} s, {} collisions. {next}",
                 f.0.time_s, f.0.collisions
@@ -647,15 +642,9 @@ fn start_session(world: &mut World, choice: &LauncherChoice) -> Result<(), Strin
     let session = Session::load(&file).map_err(|e| e.to_string())?;
     let level = Level::load(session.level_path(&file)).map_err(|e| e.to_string())?;
     let results = Session::resolve(&file, &session.results);
-    let done = match crate::evaluation::read_results(&results) {
-        Ok(r) => r.rows,
-        Err(crate::evaluation::EvaluationError::Io { source, .. })
-            if source.kind() == std::io::ErrorKind::NotFound =>
-        {
-            Vec::new()
-        }
-        Err(e) => return Err(e.to_string()),
-    };
+    let done = crate::evaluation::read_results_if_any(&results)
+        .map_err(|e| e.to_string())?
+        .rows;
     let participant = session
         .participants
         .get(choice.participant)
@@ -671,7 +660,7 @@ fn start_session(world: &mut World, choice: &LauncherChoice) -> Result<(), Strin
         InputChoice::Keyboard | InputChoice::KeyboardBot => InputChoice::P5,
         other => other,
     };
-    let trials_dir = results.with_extension("trials");
+    let trials_dir = crate::evaluation::trials_dir(&results);
     let run = SessionRun {
         session,
         level,

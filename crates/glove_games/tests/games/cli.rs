@@ -1,11 +1,21 @@
 //! The `glove-games` command line: headless runs, sessions (killed mid-run and resumed), reports, levels.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 fn exe() -> Command {
     Command::new(env!("CARGO_BIN_EXE_glove-games"))
+}
+
+/// The output of a command that must succeed (its stderr shown when it does not).
+fn succeeded(out: Output) -> Output {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
 }
 
 fn temp(name: &str) -> PathBuf {
@@ -29,23 +39,20 @@ fn a_headless_run_prints_one_json_line_and_appends_to_the_results() {
     let dir = temp("run");
     let results = dir.join("r.csv");
     for _ in 0..2 {
-        let out = exe()
-            .args([
-                "run",
-                "--headless",
-                "--game",
-                "maze",
-                "--input",
-                "glove-bot",
-            ])
-            .args(["--seed", "1", "--results"])
-            .arg(&results)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
+        let out = succeeded(
+            exe()
+                .args([
+                    "run",
+                    "--headless",
+                    "--game",
+                    "maze",
+                    "--input",
+                    "glove-bot",
+                ])
+                .args(["--seed", "1", "--results"])
+                .arg(&results)
+                .output()
+                .unwrap(),
         );
         let stdout = String::from_utf8(out.stdout).unwrap();
         assert_eq!(stdout.lines().count(), 1, "{stdout}");
@@ -98,8 +105,7 @@ fn bad_command_lines_say_what_is_wrong() {
 
 #[test]
 fn the_bundled_levels_check_out() {
-    let out = exe().arg("levels").output().unwrap();
-    assert!(out.status.success());
+    let out = succeeded(exe().arg("levels").output().unwrap());
     let text = String::from_utf8_lossy(&out.stdout);
     for name in ["hop.ron", "maze.ron", "zigzag.ron"] {
         assert!(text.contains(name), "{text}");
@@ -173,16 +179,13 @@ fn a_killed_session_loses_at_most_the_unfinished_trial_and_resumes() {
     assert_eq!(before.rows[0].condition, "glove");
     // Each finished glove trial's recording was saved for replay.
     assert!(dir.join("results.trials/P01_glove_1.glove.csv").is_file());
-    let out = exe()
-        .arg("session")
-        .arg(&file)
-        .arg("--headless")
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    succeeded(
+        exe()
+            .arg("session")
+            .arg(&file)
+            .arg("--headless")
+            .output()
+            .unwrap(),
     );
     let after = glove_games::evaluation::read_results(&results).unwrap();
     assert_eq!(
@@ -213,17 +216,14 @@ fn a_killed_session_loses_at_most_the_unfinished_trial_and_resumes() {
 
     // The report prints both tables and writes the chart.
     let chart = dir.join("chart.svg");
-    let out = exe()
-        .arg("report")
-        .arg(&results)
-        .arg("--chart")
-        .arg(&chart)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = succeeded(
+        exe()
+            .arg("report")
+            .arg(&results)
+            .arg("--chart")
+            .arg(&chart)
+            .output()
+            .unwrap(),
     );
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(

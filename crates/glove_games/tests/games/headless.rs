@@ -180,7 +180,7 @@ fn a_glove_lost_mid_trial_pauses_the_clock_until_it_returns() {
     );
     // Plugged back in: it goes on and finishes.
     app.world_mut()
-        .insert_resource(BotGlove::mimic((*rec).clone(), period));
+        .insert_resource(BotGlove::mimic(rec.clone(), period));
     for _ in 0..(200 * 60) {
         app.update();
         if app.world().resource::<Trial>().phase == TrialPhase::Finished {

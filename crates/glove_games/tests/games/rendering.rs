@@ -53,6 +53,22 @@ fn two_frames_of(tag: &str, args: &[&std::ffi::OsStr]) -> (PathBuf, Vec<u8>, Vec
     (a, pa, pb)
 }
 
+/// Distinct colours (5 bits a channel) among every `step`-th pixel: a blank or uniform picture has few.
+fn distinct_colours(px: &[u8], step: usize) -> usize {
+    px.chunks(4)
+        .step_by(step)
+        .map(|p| [p[0] >> 3, p[1] >> 3, p[2] >> 3])
+        .collect::<std::collections::HashSet<_>>()
+        .len()
+}
+
+/// Pixels of the biped robot's orange body.
+fn orange_pixels(px: &[u8]) -> usize {
+    px.chunks(4)
+        .filter(|p| p[0] > 150 && p[1] > 50 && p[1] < 140 && p[2] < 60)
+        .count()
+}
+
 /// Pixels that differ clearly between two pictures.
 fn differing(pa: &[u8], pb: &[u8]) -> usize {
     pa.chunks(4)
@@ -78,15 +94,8 @@ fn glove_monitor_draws_a_synthetic_glove() {
     let (w, h, px) = read_png(&out);
     assert_eq!((w, h), (1280, 720));
     // Distinct colours: the finger traces use five colours on a dark plot.
-    let mut colours = std::collections::HashSet::new();
-    for p in px.chunks(4).step_by(7) {
-        colours.insert([p[0] >> 3, p[1] >> 3, p[2] >> 3]);
-    }
-    assert!(
-        colours.len() > 20,
-        "screenshot looks blank: {} colours",
-        colours.len()
-    );
+    let colours = distinct_colours(&px, 7);
+    assert!(colours > 20, "screenshot looks blank: {colours} colours");
     // The plot area is there: a trace colour (index finger blue, 86,180,233) appears.
     let blue = px
         .chunks(4)
@@ -146,12 +155,7 @@ fn gltf_demo_moves(name: &str, file: &str, min_differing: usize) {
         differing > min_differing,
         "{name} did not move between frames ({differing} pixels differ)"
     );
-    let colours: std::collections::HashSet<[u8; 3]> = pa
-        .chunks(4)
-        .step_by(5)
-        .map(|p| [p[0] >> 3, p[1] >> 3, p[2] >> 3])
-        .collect();
-    assert!(colours.len() > 30, "screenshot looks blank");
+    assert!(distinct_colours(&pa, 5) > 30, "screenshot looks blank");
     publish(&a, &format!("{name}_puppet.png"));
 }
 
@@ -170,10 +174,7 @@ fn the_robot_is_puppeteered_by_a_synthetic_glove() {
         "the robot did not move between frames ({differing} pixels differ)"
     );
     // The robot's orange body is on screen.
-    let orange = pa
-        .chunks(4)
-        .filter(|p| p[0] > 150 && p[1] > 50 && p[1] < 140 && p[2] < 60)
-        .count();
+    let orange = orange_pixels(&pa);
     assert!(orange > 1000, "no robot on screen ({orange} orange pixels)");
     publish(&a, "robot_puppet.png");
 }
@@ -199,16 +200,11 @@ fn each_game_shows_the_robot_playing() {
         assert!(status.success(), "{game} exited with {status}");
         let (w, h, px) = read_png(&out);
         assert_eq!((w, h), (1280, 720));
-        let colours: std::collections::HashSet<[u8; 3]> = px
-            .chunks(4)
-            .step_by(5)
-            .map(|p| [p[0] >> 3, p[1] >> 3, p[2] >> 3])
-            .collect();
-        assert!(colours.len() > 30, "{game}: screenshot looks blank");
-        let orange = px
-            .chunks(4)
-            .filter(|p| p[0] > 150 && p[1] > 50 && p[1] < 140 && p[2] < 60)
-            .count();
+        assert!(
+            distinct_colours(&px, 5) > 30,
+            "{game}: screenshot looks blank"
+        );
+        let orange = orange_pixels(&px);
         assert!(
             orange > 500,
             "{game}: no robot on screen ({orange} orange pixels)"
