@@ -302,6 +302,12 @@ fn several_puppets_follow_their_own_gloves() {
         app.update();
         std::thread::sleep(Duration::from_millis(1));
     }
+    // One asset, one compiled mapping for both puppets; each has its own controller state.
+    let compiled = |p: Entity| match app.world().get::<PuppetMode>(p).unwrap() {
+        PuppetMode::Controlling(c) => c.controller.compiled().clone(),
+        _ => unreachable!(),
+    };
+    assert!(compiled(puppets[0]).ptr_eq(&compiled(puppets[1])));
     let rec = mimicry(&clip, 4.0);
     for (i, s) in rec.samples.iter().enumerate() {
         let t = 10.0 + i as f64 * DT;

@@ -647,7 +647,7 @@ fn attach_character(
             let mut puppet = Puppet::new(setup.clip.clone());
             puppet.profile.clone_from(&setup.profile);
             if let Some(cal) = &setup.calibration {
-                puppet.calibration = Some(calibrations.add(CalibrationAsset((**cal).clone())));
+                puppet.calibration = Some(calibrations.add(CalibrationAsset::new((**cal).clone())));
             }
             if !matches!(setup.mode, ControlMode::Glove) {
                 puppet.glove = PuppetGlove::Id(BOT_GLOVE);

@@ -90,10 +90,10 @@ pub(crate) fn load_calibrations(
             if let Some(asset) = assets.get(handle) {
                 info!(
                     "puppet {entity}: loaded calibration for clip {:?}",
-                    asset.0.clip_name
+                    asset.calibration().clip_name
                 );
                 *mode = PuppetMode::Controlling(Box::new(Control {
-                    controller: Controller::new(asset.0.clone()),
+                    controller: Controller::from_compiled(asset.compiled().clone()),
                     last: None,
                     last_seen: 0.0,
                 }));

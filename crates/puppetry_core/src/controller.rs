@@ -7,6 +7,7 @@ use crate::math::Quat;
 use crate::math::wrap_degrees;
 use crate::skeleton::Pose;
 use glove_device::GloveSample;
+use std::sync::Arc;
 
 /// Samples of driver history kept for phase-shifted joints (at 240 Hz, about 4 s).
 const HISTORY: usize = 1024;
@@ -126,56 +127,94 @@ fn exp_rotation(x: f64, y: f64, z: f64) -> Quat {
     Quat::new(c, x * s, y * s, z * s)
 }
 
-/// A fixed-capacity ring buffer of (time, value).
+/// A fixed-capacity ring buffer of (time, value), addressed by sample number (the count of pushes before it).
 #[derive(Clone, Debug)]
 struct History {
-    times: Vec<f64>,
-    values: Vec<f64>,
-    head: usize,
+    times: Box<[f64; HISTORY]>,
+    values: Box<[f64; HISTORY]>,
+    /// Samples pushed so far; the newest is number `count - 1`.
+    count: usize,
     len: usize,
 }
+
+/// How far a hinted lookup walks before it falls back to a binary search.
+const WALK: usize = 8;
 
 impl History {
     fn new() -> Self {
         History {
-            times: vec![0.0; HISTORY],
-            values: vec![0.0; HISTORY],
-            head: 0,
+            times: Box::new([0.0; HISTORY]),
+            values: Box::new([0.0; HISTORY]),
+            count: 0,
             len: 0,
         }
     }
 
     fn push(&mut self, t: f64, v: f64) {
-        self.times[self.head] = t;
-        self.values[self.head] = v;
-        self.head = (self.head + 1) % HISTORY;
+        let slot = self.count % HISTORY;
+        self.times[slot] = t;
+        self.values[slot] = v;
+        self.count += 1;
         self.len = (self.len + 1).min(HISTORY);
+    }
+
+    #[inline]
+    fn time(&self, n: usize) -> f64 {
+        self.times[n % HISTORY]
     }
 
     /// The value at time `t`, linearly interpolated; the oldest value before the history starts.
     fn at(&self, t: f64) -> f64 {
+        let mut hint = usize::MAX;
+        self.at_hinted(t, &mut hint)
+    }
+
+    /// [`Self::at`], starting from the sample a previous lookup ended on (`hint`, updated). A lookup that moves
+    /// with the clock finds its samples in a step or two and touches one or two cache lines instead of a
+    /// binary search's ten.
+    fn at_hinted(&self, t: f64, hint: &mut usize) -> f64 {
         if self.len == 0 {
             return 0.0;
         }
-        let idx = |k: usize| (self.head + HISTORY - self.len + k) % HISTORY;
-        // Binary search over the logical order.
-        let (mut lo, mut hi) = (0usize, self.len - 1);
-        if t <= self.times[idx(0)] {
-            return self.values[idx(0)];
+        let (first, last) = (self.count - self.len, self.count - 1);
+        if t <= self.time(first) {
+            *hint = first;
+            return self.values[first % HISTORY];
         }
-        if t >= self.times[idx(hi)] {
-            return self.values[idx(hi)];
+        if t >= self.time(last) {
+            *hint = last;
+            return self.values[last % HISTORY];
         }
-        while hi - lo > 1 {
-            let m = (lo + hi) / 2;
-            if self.times[idx(m)] <= t {
-                lo = m;
-            } else {
-                hi = m;
+        // Find `lo` with time(lo) <= t < time(lo + 1): here first <= lo < last.
+        let mut lo = None;
+        if (first..last).contains(hint) {
+            let mut n = *hint;
+            for _ in 0..WALK {
+                if self.time(n) > t {
+                    n -= 1; // time(first) < t, so n > first here
+                } else if self.time(n + 1) <= t {
+                    n += 1; // time(last) > t, so n + 1 < last here
+                } else {
+                    lo = Some(n);
+                    break;
+                }
             }
         }
-        let (ta, tb) = (self.times[idx(lo)], self.times[idx(hi)]);
-        let (va, vb) = (self.values[idx(lo)], self.values[idx(hi)]);
+        let lo = lo.unwrap_or_else(|| {
+            let (mut lo, mut hi) = (first, last);
+            while hi - lo > 1 {
+                let m = lo + (hi - lo) / 2;
+                if self.time(m) <= t {
+                    lo = m;
+                } else {
+                    hi = m;
+                }
+            }
+            lo
+        });
+        *hint = lo;
+        let (ta, tb) = (self.time(lo), self.time(lo + 1));
+        let (va, vb) = (self.values[lo % HISTORY], self.values[(lo + 1) % HISTORY]);
         if tb > ta {
             va + (vb - va) * (t - ta) / (tb - ta)
         } else {
@@ -203,69 +242,31 @@ struct ChannelState {
     rising: bool,
     extreme: f64,
     started: bool,
+    /// Where a delayed channel's three history lookups (now, ahead, behind) ended last frame.
+    hints: [usize; 3],
 }
 
-/// Drives one character from one glove with a [`Calibration`].
+/// A [`Calibration`] compiled for the per-frame loop: the mapping functions' control points in one arena, the
+/// driven joints listed. Immutable and cheap to clone (shared), so that every controller made from one
+/// calibration reads the same memory: a thousand puppets of one calibration keep one copy in the cache, as a
+/// thousand animation players of one clip do.
 #[derive(Clone, Debug)]
-pub struct Controller {
+pub struct CompiledCalibration(Arc<Compiled>);
+
+#[derive(Debug)]
+struct Compiled {
     cal: Calibration,
     fast: Vec<FastDof>,
     arena: Vec<f64>,
     /// Joints with at least one driven rotation coordinate, with the indices of their x, y, z coordinates.
     driven_joints: Vec<(usize, [usize; 3])>,
-    drivers: Vec<DriverState>,
-    channels: Vec<ChannelState>,
-    held: Vec<Option<f64>>,
     rest: Vec<f64>,
-    out: ControlOutput,
-    last_time: Option<f64>,
-    last_wrist: f64,
 }
 
-impl Controller {
-    /// A controller at rest.
+impl CompiledCalibration {
+    /// Compile a calibration.
     pub fn new(cal: Calibration) -> Self {
-        let drivers = cal
-            .drivers
-            .iter()
-            .map(|d| DriverState {
-                value: 0.5 * (d.lo + d.hi),
-                above: None,
-                last_up: None,
-                last_down: None,
-                last_crossing: f64::NEG_INFINITY,
-                cycle: d.period,
-                measured: d.period,
-                history: History::new(),
-            })
-            .collect();
-        let channels = vec![
-            ChannelState {
-                x: 0.0,
-                rising: true,
-                extreme: 0.0,
-                started: false
-            };
-            cal.channels.len()
-        ];
         let rest: Vec<f64> = cal.dofs.iter().map(|d| d.rest).collect();
-        let mut pose = Pose {
-            translations: Vec::new(),
-            rotations: Vec::new(),
-        };
-        cal.basis.pose(&rest, &mut pose);
-        let out = ControlOutput {
-            dofs: rest.clone(),
-            pose,
-            speed: 0.0,
-            turn_rate: 0.0,
-            hop: 0.0,
-            cycle: cal.clip_period,
-            moving: false,
-            rest_blend: 1.0,
-        };
-        let held = vec![None; cal.dofs.len()];
-        let last_wrist = cal.wrist_height;
         let mut arena = Vec::new();
         let fast = cal
             .dofs
@@ -297,31 +298,123 @@ impl Controller {
             }
         }
         driven_joints.retain(|(_, idx)| idx.iter().any(|k| fast.iter().any(|f| f.index == *k)));
-        Controller {
+        CompiledCalibration(Arc::new(Compiled {
             cal,
             fast,
             arena,
             driven_joints,
-            drivers,
-            channels,
-            held,
             rest,
-            out,
-            last_time: None,
-            last_wrist,
-        }
+        }))
     }
 
     /// The calibration.
     pub fn calibration(&self) -> &Calibration {
-        &self.cal
+        &self.0.cal
+    }
+
+    /// Whether two values share one compiled copy.
+    pub fn ptr_eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+impl From<Calibration> for CompiledCalibration {
+    fn from(cal: Calibration) -> Self {
+        CompiledCalibration::new(cal)
+    }
+}
+
+/// Drives one character from one glove with a [`Calibration`].
+#[derive(Clone, Debug)]
+pub struct Controller {
+    compiled: CompiledCalibration,
+    drivers: Vec<DriverState>,
+    channels: Vec<ChannelState>,
+    held: Vec<Option<f64>>,
+    out: ControlOutput,
+    last_time: Option<f64>,
+    last_wrist: f64,
+}
+
+impl Controller {
+    /// A controller at rest, compiling the calibration for itself.
+    pub fn new(cal: Calibration) -> Self {
+        Controller::from_compiled(CompiledCalibration::new(cal))
+    }
+
+    /// A controller at rest on a compiled calibration that it shares with others (one per character, one
+    /// compiled copy for all of them).
+    pub fn from_compiled(compiled: CompiledCalibration) -> Self {
+        let cal = &compiled.0.cal;
+        let drivers = cal
+            .drivers
+            .iter()
+            .map(|d| DriverState {
+                value: 0.5 * (d.lo + d.hi),
+                above: None,
+                last_up: None,
+                last_down: None,
+                last_crossing: f64::NEG_INFINITY,
+                cycle: d.period,
+                measured: d.period,
+                history: History::new(),
+            })
+            .collect();
+        let channels = vec![
+            ChannelState {
+                x: 0.0,
+                rising: true,
+                extreme: 0.0,
+                started: false,
+                hints: [usize::MAX; 3],
+            };
+            cal.channels.len()
+        ];
+        let rest = &compiled.0.rest;
+        let mut pose = Pose {
+            translations: Vec::new(),
+            rotations: Vec::new(),
+        };
+        cal.basis.pose(rest, &mut pose);
+        let out = ControlOutput {
+            dofs: rest.clone(),
+            pose,
+            speed: 0.0,
+            turn_rate: 0.0,
+            hop: 0.0,
+            cycle: cal.clip_period,
+            moving: false,
+            rest_blend: 1.0,
+        };
+        let held = vec![None; cal.dofs.len()];
+        let last_wrist = cal.wrist_height;
+        Controller {
+            drivers,
+            channels,
+            held,
+            out,
+            last_time: None,
+            last_wrist,
+            compiled,
+        }
+    }
+
+    /// The compiled calibration (clone it to make more controllers that share it).
+    pub fn compiled(&self) -> &CompiledCalibration {
+        &self.compiled
+    }
+
+    /// The calibration.
+    pub fn calibration(&self) -> &Calibration {
+        &self.compiled.0.cal
     }
 
     /// The current phase shift D1 = D0 * C1 / C0 of a channel, seconds.
     pub fn channel_delay(&self, channel: usize) -> f64 {
-        let ch = &self.cal.channels[channel];
+        let cal = self.calibration();
+        let ch = &cal.channels[channel];
         let d = &self.drivers[ch.driver];
-        ch.delay * d.cycle / self.cal.drivers[ch.driver].period
+        ch.delay * d.cycle / cal.drivers[ch.driver].period
     }
 
     /// The first driver's live amplitude: its range over about the last cycle (0 before any history).
@@ -357,11 +450,13 @@ impl Controller {
         if let Some(w) = sample.wrist {
             self.last_wrist = f64::from(w.position[1]);
         }
-        let settings = &self.cal.settings;
+        let compiled = &*self.compiled.0;
+        let cal = &compiled.cal;
+        let settings = &cal.settings;
 
         // Drivers: value, history, online cycle C1 from crossings of the calibration mid-value.
         let mut moving = false;
-        for (state, cal) in self.drivers.iter_mut().zip(&self.cal.drivers) {
+        for (state, cal) in self.drivers.iter_mut().zip(&cal.drivers) {
             let x = cal.signal.value(sample, self.last_wrist);
             state.value = x;
             state.history.push(t, x);
@@ -401,18 +496,18 @@ impl Controller {
         }
 
         // Channels: (possibly delayed) driver value and direction with hysteresis.
-        for (state, ch) in self.channels.iter_mut().zip(&self.cal.channels) {
+        for (state, ch) in self.channels.iter_mut().zip(&cal.channels) {
             let d = &self.drivers[ch.driver];
-            let dc = &self.cal.drivers[ch.driver];
+            let dc = &cal.drivers[ch.driver];
             let h = settings.hysteresis * (dc.hi - dc.lo);
             if ch.delay > 0.0 {
                 // A delayed channel can see its own near future in the history: take the direction from a
                 // centred difference instead of waiting for the hysteresis to be crossed.
                 let d1 = ch.delay * d.cycle / dc.period;
-                let x = d.history.at(t - d1);
+                let x = d.history.at_hinted(t - d1, &mut state.hints[0]);
                 let look = d1.min(0.08 * d.cycle);
-                let ahead = d.history.at(t - d1 + look);
-                let behind = d.history.at(t - d1 - look);
+                let ahead = d.history.at_hinted(t - d1 + look, &mut state.hints[1]);
+                let behind = d.history.at_hinted(t - d1 - look, &mut state.hints[2]);
                 let eps = 0.02 * (dc.hi - dc.lo);
                 if !state.started {
                     state.started = true;
@@ -433,6 +528,7 @@ impl Controller {
                     rising: true,
                     extreme: x,
                     started: true,
+                    hints: state.hints,
                 };
             } else if state.rising {
                 if x > state.extreme {
@@ -458,16 +554,21 @@ impl Controller {
             1.0
         };
         self.out.rest_blend += (target - self.out.rest_blend) * k;
+        // Snap onto the target once there: an exponential approach to 0 otherwise ends stuck on a subnormal
+        // number after a few minutes of play, and every product with a subnormal costs a hundred cycles.
+        if (target - self.out.rest_blend).abs() < 1e-9 {
+            self.out.rest_blend = target;
+        }
         let blend = self.out.rest_blend;
 
         // Mapping functions, extrapolation, joint limits (exceptional coordinates stay at rest).
-        for f in &self.fast {
+        for f in &compiled.fast {
             let i = f.index;
             let c = &self.channels[f.channel];
             let y = if c.rising {
-                f.inc.eval(c.x, &self.arena)
+                f.inc.eval(c.x, &compiled.arena)
             } else {
-                f.dec.eval(c.x, &self.arena)
+                f.dec.eval(c.x, &compiled.arena)
             };
             let live = if y < f.limits.0 || y > f.limits.1 {
                 self.held[i].unwrap_or_else(|| y.clamp(f.limits.0, f.limits.1))
@@ -475,30 +576,29 @@ impl Controller {
                 self.held[i] = Some(y);
                 y
             };
-            let rest = self.rest[i];
+            let rest = compiled.rest[i];
             self.out.dofs[i] = live + (rest - live) * blend;
         }
         // The pose: the root height, and the joints that have a driven coordinate (the others keep their rest
         // rotation from construction).
         self.out.pose.translations[0][1] = self.out.dofs[0];
-        for (joint, [a, b, c]) in &self.driven_joints {
+        for (joint, [a, b, c]) in &compiled.driven_joints {
             let d = &self.out.dofs;
             let r = exp_rotation(d[*a], d[*b], d[*c]);
-            self.out.pose.rotations[*joint] = self.cal.basis.mean_rotations[*joint].mul_quat(r);
+            self.out.pose.rotations[*joint] = cal.basis.mean_rotations[*joint].mul_quat(r);
         }
 
         // Locomotion.
-        let cycle = self
-            .cal
+        let cycle = cal
             .drivers
             .iter()
             .zip(&self.drivers)
             .find(|(c, _)| !matches!(c.signal, DriverSignal::Difference(..)))
-            .map_or(self.cal.clip_period, |(_, d)| d.cycle);
+            .map_or(cal.clip_period, |(_, d)| d.cycle);
         self.out.cycle = cycle;
         self.out.moving = moving;
         let base = if cycle > 0.0 {
-            self.cal.stride_length / cycle
+            cal.stride_length / cycle
         } else {
             0.0
         };
@@ -506,15 +606,15 @@ impl Controller {
         let yaw = sample
             .wrist
             .and_then(|w| w.orientation)
-            .map_or(self.cal.wrist_yaw, |o| f64::from(o.yaw));
-        let off = wrap_degrees(yaw - self.cal.wrist_yaw);
+            .map_or(cal.wrist_yaw, |o| f64::from(o.yaw));
+        let off = wrap_degrees(yaw - cal.wrist_yaw);
         let dz = settings.yaw_deadzone;
         self.out.turn_rate = if off.abs() <= dz {
             0.0
         } else {
             settings.turn_gain * (off - dz * off.signum())
         };
-        let rise = self.last_wrist - self.cal.wrist_height;
+        let rise = self.last_wrist - cal.wrist_height;
         self.out.hop = if rise > settings.hop_threshold {
             rise
         } else {
@@ -537,6 +637,35 @@ mod tests {
             let exact = Quat::from_rotation_vector(crate::math::Vec3::new(v[0], v[1], v[2]));
             assert!(fast.dot(exact).abs() > 1.0 - 1e-12, "{v:?}");
             assert!((fast.dot(fast) - 1.0).abs() < 1e-10);
+        }
+    }
+
+    #[test]
+    fn hinted_history_lookups_match_the_binary_search() {
+        let mut rng = glove_device::synthetic::SplitMix64::new(9);
+        let mut h = History::new();
+        let mut t = 0.0;
+        let mut hints = [usize::MAX; 3];
+        // Three times round the ring, with jittered steps, repeated timestamps and lookups that move with the
+        // clock, jump back, and fall before or after the history.
+        for step in 0..3 * HISTORY {
+            t += if step % 97 == 0 {
+                0.0
+            } else {
+                0.004 * (0.5 + rng.uniform())
+            };
+            h.push(t, (t * 7.0).sin() + rng.normal() * 0.01);
+            let queries = [t - 0.3, t - 0.3 + 0.02, t - 0.3 - 0.02];
+            for (q, hint) in queries.into_iter().zip(&mut hints) {
+                let q = if step % 211 == 0 { q - 2.0 } else { q };
+                let binary = h.at(q);
+                assert_eq!(h.at_hinted(q, hint), binary, "step {step}, t {q}");
+            }
+            let far = [t - 10.0, t + 1.0, t];
+            for q in far {
+                let mut hint = rng.next_u64() as usize % (h.count + 2);
+                assert_eq!(h.at_hinted(q, &mut hint), h.at(q), "step {step}, t {q}");
+            }
         }
     }
 

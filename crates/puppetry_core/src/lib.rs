@@ -28,4 +28,4 @@ pub mod controller;
 pub use calibration::{
     Calibration, CalibrationError, CalibrationOptions, Category, DriverSignal, calibrate,
 };
-pub use controller::{ControlOutput, Controller};
+pub use controller::{CompiledCalibration, ControlOutput, Controller};

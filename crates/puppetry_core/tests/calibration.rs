@@ -6,7 +6,7 @@ use puppetry_core::analysis::analyse_clip;
 use puppetry_core::calibration::{
     CalibrationError, CalibrationOptions, Category, DriverSignal, calibrate,
 };
-use puppetry_core::controller::Controller;
+use puppetry_core::controller::{CompiledCalibration, Controller};
 use puppetry_core::dofs::DofKind;
 use puppetry_core::looping::make_loop;
 use puppetry_core::mimic::{MimicSettings, synthesize_mimic};
@@ -26,6 +26,13 @@ fn fox_walk() -> Option<Clip> {
 fn mimic(clip: &Clip, s: MimicSettings) -> Recording {
     let a = analyse_clip(clip, &Default::default()).unwrap();
     synthesize_mimic(clip, &a, &s).unwrap()
+}
+
+fn for_seconds(seconds: f64) -> MimicSettings {
+    MimicSettings {
+        seconds,
+        ..Default::default()
+    }
 }
 
 fn category(cal: &puppetry_core::Calibration, joint: &str) -> Vec<Category> {
@@ -141,13 +148,7 @@ fn calibrates_the_cmu_walk_from_synthesized_mimicry() {
 #[test]
 fn calibrates_the_fox_walk() {
     let Some(clip) = fox_walk() else { return };
-    let rec = mimic(
-        &clip,
-        MimicSettings {
-            seconds: 12.0,
-            ..Default::default()
-        },
-    );
+    let rec = mimic(&clip, for_seconds(12.0));
     let cal = calibrate(&clip, &rec, &CalibrationOptions::default()).unwrap();
     eprintln!(
         "fox quality: {:.2} deg, worst {:?}",
@@ -185,13 +186,7 @@ fn calibrates_the_fox_walk() {
 #[test]
 fn the_quadruped_phase_shift_scales_with_the_cycle() {
     let Some(clip) = fox_walk() else { return };
-    let rec = mimic(
-        &clip,
-        MimicSettings {
-            seconds: 12.0,
-            ..Default::default()
-        },
-    );
+    let rec = mimic(&clip, for_seconds(12.0));
     let cal = calibrate(&clip, &rec, &CalibrationOptions::default()).unwrap();
     let ch = cal
         .channels
@@ -256,13 +251,7 @@ fn failures_say_what_was_wrong() {
     assert!(matches!(e, CalibrationError::PeriodMismatch { .. }), "{e}");
 
     // Too short.
-    let short = mimic(
-        &clip,
-        MimicSettings {
-            seconds: 1.5,
-            ..Default::default()
-        },
-    );
+    let short = mimic(&clip, for_seconds(1.5));
     let e = calibrate(&clip, &short, &Default::default()).unwrap_err();
     assert!(matches!(e, CalibrationError::TooShort { .. }), "{e}");
 
@@ -436,13 +425,7 @@ fn faster_fingers_give_a_shorter_cycle_and_extrapolation_is_bounded() {
 #[test]
 fn calibrations_round_trip_through_ron_and_bad_files_are_explained() {
     let Some(clip) = cmu_walk_loop() else { return };
-    let rec = mimic(
-        &clip,
-        MimicSettings {
-            seconds: 8.0,
-            ..Default::default()
-        },
-    );
+    let rec = mimic(&clip, for_seconds(8.0));
     let cal = calibrate(&clip, &rec, &Default::default()).unwrap();
     let dir = std::env::temp_dir().join(format!("gp-cal-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -483,13 +466,7 @@ fn calibrations_round_trip_through_ron_and_bad_files_are_explained() {
 #[test]
 fn fingers_stopping_settle_into_the_rest_pose() {
     let Some(clip) = cmu_walk_loop() else { return };
-    let rec = mimic(
-        &clip,
-        MimicSettings {
-            seconds: 10.0,
-            ..Default::default()
-        },
-    );
+    let rec = mimic(&clip, for_seconds(10.0));
     let cal = calibrate(&clip, &rec, &Default::default()).unwrap();
     let mut ctl = Controller::new(cal.clone());
     for s in &rec.samples {
@@ -515,6 +492,61 @@ fn fingers_stopping_settle_into_the_rest_pose() {
     for (k, d) in cal.dofs.iter().enumerate() {
         assert!((out.dofs[k] - d.rest).abs() <= 0.05 * (d.clip_range.1 - d.clip_range.0) + 1e-9);
     }
+}
+
+#[test]
+fn controllers_sharing_one_compiled_calibration_stay_independent() {
+    let Some(clip) = cmu_walk_loop() else { return };
+    let rec = mimic(&clip, MimicSettings::default());
+    let cal = calibrate(&clip, &rec, &Default::default()).unwrap();
+    let fast = mimic(
+        &clip,
+        MimicSettings {
+            tempo: Script::constant(1.5),
+            seed: 11,
+            ..Default::default()
+        },
+    );
+    let compiled = CompiledCalibration::new(cal.clone());
+    let mut shared = [
+        Controller::from_compiled(compiled.clone()),
+        Controller::from_compiled(compiled.clone()),
+    ];
+    assert!(shared[0].compiled().ptr_eq(shared[1].compiled()));
+    let mut own = [Controller::new(cal.clone()), Controller::new(cal)];
+    assert!(!own[0].compiled().ptr_eq(&compiled));
+    for (a, b) in rec.samples.iter().zip(&fast.samples) {
+        for (k, s) in [a, b].into_iter().enumerate() {
+            shared[k].update(s);
+            own[k].update(s);
+            assert_eq!(shared[k].output().dofs, own[k].output().dofs);
+            assert_eq!(shared[k].output().speed, own[k].output().speed);
+        }
+    }
+    // The two recordings differ, so the two shared controllers ended in different states.
+    assert_ne!(shared[0].output().cycle, shared[1].output().cycle);
+}
+
+#[test]
+fn minutes_of_play_leave_the_rest_blend_exactly_live() {
+    let Some(clip) = cmu_walk_loop() else { return };
+    let rec = mimic(&clip, for_seconds(10.0));
+    let cal = calibrate(&clip, &rec, &Default::default()).unwrap();
+    let mut ctl = Controller::new(cal);
+    // Four minutes at 30 Hz: long enough for an unsnapped exponential approach to reach the subnormals
+    // (a factor 0.875 a frame passes 1e-308 after about 5300 frames).
+    let span = rec.samples.last().unwrap().time + 1.0 / 240.0;
+    let frames = 240 * 30;
+    for f in 0..frames {
+        let t = f64::from(f) / 30.0;
+        let mut s = rec.samples[((t % span) * 240.0) as usize % rec.samples.len()];
+        s.time = t;
+        ctl.update(&s);
+        let b = ctl.output().rest_blend;
+        assert!(b == 0.0 || b.is_normal(), "frame {f}: rest blend {b:e}");
+    }
+    assert!(ctl.output().moving);
+    assert_eq!(ctl.output().rest_blend, 0.0);
 }
 
 /// Walk and run of one character, each mimicked once: fast fingers give the run's pose, not a sped-up walk,
@@ -788,13 +820,7 @@ fn calibrates_cesium_man() {
         return;
     };
     let clip = load_gltf_clip(&path, &ClipSelector::Index(0), 60.0).unwrap();
-    let rec = mimic(
-        &clip,
-        MimicSettings {
-            seconds: 16.0,
-            ..Default::default()
-        },
-    );
+    let rec = mimic(&clip, for_seconds(16.0));
     let cal = calibrate(&clip, &rec, &Default::default()).unwrap();
     eprintln!("{}", cal.report());
     assert!(cal.quality.rms_degrees < 3.0, "{:?}", cal.quality);
