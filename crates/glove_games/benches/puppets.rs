@@ -6,6 +6,8 @@
 //! - `skeletons`: nothing animates them (transform propagation and the schedule alone: the baseline);
 //! - `puppetry`: `GloveInputPlugin` + `PuppetryPlugin`, every puppet calibrated and under control, one mock
 //!   glove fed one mimicry sample per frame (each puppet runs its own controller on it);
+//! - `puppetry_own_calibrations`: the same, but each puppet from its own calibration asset (as if each had
+//!   been calibrated by another player: no shared mapping in the cache);
 //! - `animation_player`: `AnimationPlugin`, each character an `AnimationPlayer` looping the same clip as an
 //!   `AnimationClip` (a rotation curve per joint, the root's translation; linear keys at the clip's frames).
 //!
@@ -87,11 +89,14 @@ struct PuppetryBench {
 }
 
 impl PuppetryBench {
+    /// `shared`: all puppets start from one calibration asset (one compiled mapping); otherwise each has its own
+    /// copy, as if every puppet had been calibrated by a different player.
     fn new(
         clip: &Arc<Clip>,
         calibration: &puppetry_core::Calibration,
         rec: Recording,
         n: usize,
+        shared: bool,
     ) -> Self {
         let mut app = base_app();
         app.add_plugins(GloveInputPlugin::empty().with_filter(FilterSettings {
@@ -108,7 +113,13 @@ impl PuppetryBench {
         for joints in spawn_skeletons(&mut app, clip, n) {
             last_hip = Some(joints[hip_index(clip)]);
             let mut puppet = Puppet::new(clip.clone());
-            puppet.calibration = Some(handle.clone());
+            puppet.calibration = Some(if shared {
+                handle.clone()
+            } else {
+                app.world_mut()
+                    .resource_mut::<Assets<CalibrationAsset>>()
+                    .add(CalibrationAsset::new(calibration.clone()))
+            });
             app.world_mut().entity_mut(joints[0]).insert(puppet);
         }
         mock::connect(app.world_mut(), 0);
@@ -263,11 +274,15 @@ fn frame_cost(c: &mut Criterion) {
             b.iter(|| app.update())
         });
         drop(app);
-        let mut puppets = PuppetryBench::new(&clip, &calibration, rec.clone(), n);
-        group.bench_with_input(BenchmarkId::new("puppetry", n), &n, |b, _| {
-            b.iter(|| puppets.step())
-        });
-        drop(puppets);
+        for (name, shared) in [("puppetry", true), ("puppetry_own_calibrations", false)] {
+            if n == 1 && !shared {
+                continue;
+            }
+            let mut puppets = PuppetryBench::new(&clip, &calibration, rec.clone(), n, shared);
+            group.bench_with_input(BenchmarkId::new(name, n), &n, |b, _| {
+                b.iter(|| puppets.step())
+            });
+        }
         let mut app = animation_app(&clip, n);
         group.bench_with_input(BenchmarkId::new("animation_player", n), &n, |b, _| {
             b.iter(|| app.update())

@@ -310,39 +310,43 @@ pub(crate) fn run_controllers(
     let new: Vec<(Entity, glove_device::GloveSample)> =
         samples.read().map(|s| (s.entity, s.sample)).collect();
     let now = time.elapsed_secs_f64();
-    for (puppet, mut mode, mut intent) in &mut puppets {
-        let PuppetMode::Controlling(control) = &mut *mode else {
-            continue;
-        };
-        let glove = resolve_glove(puppet.glove, &registry, &gloves);
-        let connected = glove.is_some_and(|g| gloves.get(g).is_ok_and(|(_, c)| c));
-        let mut fed = false;
-        if let Some(g) = glove {
-            for (_, s) in new.iter().filter(|(e, _)| *e == g) {
-                control.controller.update(s);
-                control.last = Some(*s);
-                control.last_seen = now;
-                fed = true;
+    let dt = time.delta_secs_f64();
+    // Puppets are independent: their controllers run in parallel (as Bevy's animation players do).
+    puppets
+        .par_iter_mut()
+        .for_each(|(puppet, mut mode, mut intent)| {
+            let PuppetMode::Controlling(control) = &mut *mode else {
+                return;
+            };
+            let glove = resolve_glove(puppet.glove, &registry, &gloves);
+            let connected = glove.is_some_and(|g| gloves.get(g).is_ok_and(|(_, c)| c));
+            let mut fed = false;
+            if let Some(g) = glove {
+                for (_, s) in new.iter().filter(|(e, _)| *e == g) {
+                    control.controller.update(s);
+                    control.last = Some(*s);
+                    control.last_seen = now;
+                    fed = true;
+                }
             }
-        }
-        let stale = now - control.last_seen > f64::from(settings.glove_timeout);
-        if !fed && (stale || !connected) {
-            // No input: keep the controller's clock running on the last sample so it settles into rest.
-            if let Some(mut last) = control.last {
-                last.time += time.delta_secs_f64();
-                control.controller.update(&last);
-                control.last = Some(last);
+            let stale = now - control.last_seen > f64::from(settings.glove_timeout);
+            if !fed && (stale || !connected) {
+                // No input: keep the controller's clock running on the last sample so it settles into rest.
+                if let Some(mut last) = control.last {
+                    last.time += dt;
+                    control.controller.update(&last);
+                    control.last = Some(last);
+                }
             }
-        }
-        let out = control.controller.output();
-        *intent = LocomotionIntent {
-            speed: out.speed as f32 * puppet.metres_per_unit,
-            turn_rate: (out.turn_rate as f32).to_radians(),
-            hop: out.hop as f32,
-            moving: out.moving,
-            glove_active: connected && !stale,
-        };
-    }
+            let out = control.controller.output();
+            *intent = LocomotionIntent {
+                speed: out.speed as f32 * puppet.metres_per_unit,
+                turn_rate: (out.turn_rate as f32).to_radians(),
+                hop: out.hop as f32,
+                moving: out.moving,
+                glove_active: connected && !stale,
+            };
+        });
 }
 
 /// Write each controlled puppet's pose to its joints' transforms.

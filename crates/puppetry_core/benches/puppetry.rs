@@ -32,6 +32,10 @@ fn benches(c: &mut Criterion) {
         cal.to_ron().len()
     );
     let mut ctl = Controller::new(cal);
+    println!(
+        "compiled mapping: {} bytes on the heap (shared by the controllers of one calibration)",
+        ctl.compiled().heap_bytes()
+    );
     let mut i = 0;
     c.bench_function("controller update, 31-joint CMU skeleton", |b| {
         b.iter(|| {

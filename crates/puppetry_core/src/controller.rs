@@ -312,6 +312,15 @@ impl CompiledCalibration {
         &self.0.cal
     }
 
+    /// Bytes of the compiled mapping on the heap, not counting the calibration it was compiled from.
+    pub fn heap_bytes(&self) -> usize {
+        let c = &self.0;
+        std::mem::size_of_val(c.fast.as_slice())
+            + std::mem::size_of_val(c.arena.as_slice())
+            + std::mem::size_of_val(c.driven_joints.as_slice())
+            + std::mem::size_of_val(c.rest.as_slice())
+    }
+
     /// Whether two values share one compiled copy.
     pub fn ptr_eq(&self, other: &Self) -> bool {
         Arc::ptr_eq(&self.0, &other.0)
