@@ -40,7 +40,7 @@ fn mimicry(clip: &Clip, seconds: f64) -> Recording {
 
 fn app(asset_dir: &std::path::Path, settings: PuppetrySettings) -> App {
     let mut app = App::new();
-    app.add_plugins(MinimalPlugins)
+    app.add_plugins((MinimalPlugins, TransformPlugin))
         .add_plugins(bevy::asset::AssetPlugin {
             file_path: asset_dir.display().to_string(),
             ..Default::default()
@@ -334,4 +334,52 @@ fn several_puppets_follow_their_own_gloves() {
             .rotation
     };
     assert!(knee(puppets[0]).angle_between(knee(puppets[1])) > 1e-3);
+}
+
+/// CesiumMan's skeleton hangs below two rotated glTF nodes, which the core bakes into its clip. The plugin
+/// spawns that frame as the skeleton's top entity and writes each joint in its parent's frame, so the joints'
+/// world positions are the clip's.
+#[test]
+fn a_skeleton_below_rotated_nodes_takes_the_clips_world_pose() {
+    let Some(path) = puppetry_core::testdata::mocap("CesiumMan.glb") else {
+        return;
+    };
+    let clip = Arc::new(
+        puppetry_core::load_gltf_clip(path, &puppetry_core::ClipSelector::Index(0), 60.0).unwrap(),
+    );
+    assert!(clip.skeleton.parent_frame.is_some());
+    let dir = tempfile::tempdir().unwrap();
+    let mut app = app(dir.path(), PuppetrySettings::default());
+    let top = spawn_puppet(&mut app, &clip);
+    for _ in 0..20 {
+        app.update();
+    }
+    let root = joint(&app, top, "Skeleton_torso_joint_1", &clip);
+    assert_ne!(
+        root, top,
+        "the parent frame is an entity above the root joint"
+    );
+    let PuppetMode::Calibrating(stage) = app.world().get::<PuppetMode>(top).unwrap() else {
+        panic!("the stage shows the clip");
+    };
+    let mut pose = clip.frames[0].clone();
+    clip.sample(stage.clip_time, true, &mut pose);
+    let (world, _) = puppetry_core::skeleton::forward_kinematics(&clip.skeleton, &pose);
+    for (j, expected) in world.iter().enumerate() {
+        let name = &clip.skeleton.joints[j].name;
+        let e = joint(&app, top, name, &clip);
+        let got = app.world().get::<GlobalTransform>(e).unwrap().translation();
+        let want = Vec3::new(expected.x as f32, expected.y as f32, expected.z as f32);
+        assert!(got.distance(want) < 1e-4, "{name}: {got} != {want}");
+    }
+    // Standing: the head is half a metre above the hips.
+    let head = joint(&app, top, "Skeleton_neck_joint_2", &clip);
+    let y = |e: Entity| {
+        app.world()
+            .get::<GlobalTransform>(e)
+            .unwrap()
+            .translation()
+            .y
+    };
+    assert!(y(head) - y(root) > 0.4);
 }

@@ -15,27 +15,63 @@ fn to_bevy(q: puppetry_core::Quat) -> Quat {
 }
 
 /// Spawn a bare skeleton (one entity per joint, with `Name` and `Transform`, parented as in the skeleton) and
-/// return its root. Offsets are multiplied by `scale` (give the same value as [`Puppet::joint_units`]).
+/// return its top entity: the root joint, or for a glTF skeleton with a parent frame
+/// ([`Skeleton::parent_frame`]) an entity carrying that frame with the root joint below it, as in the file.
+/// Offsets are multiplied by `scale` (give the same value as [`Puppet::joint_units`]).
 pub fn spawn_skeleton(commands: &mut Commands, skeleton: &Skeleton, scale: f32) -> Entity {
-    spawn_skeleton_joints(commands, skeleton, scale)[0]
+    let (top, _) = spawn_skeleton_parts(commands, skeleton, scale);
+    top
 }
 
-/// [`spawn_skeleton`], returning every joint's entity in skeleton order (to attach meshes to bones).
+/// [`spawn_skeleton`], returning every joint's entity in skeleton order (to attach meshes to bones). The first
+/// is the root joint, which for a skeleton with a parent frame is not the top entity (see [`spawn_skeleton`]).
 pub fn spawn_skeleton_joints(
     commands: &mut Commands,
     skeleton: &Skeleton,
     scale: f32,
 ) -> Vec<Entity> {
+    spawn_skeleton_parts(commands, skeleton, scale).1
+}
+
+fn spawn_skeleton_parts(
+    commands: &mut Commands,
+    skeleton: &Skeleton,
+    scale: f32,
+) -> (Entity, Vec<Entity>) {
+    let frame_entity = skeleton.parent_frame.map(|f| {
+        let t = f.translation;
+        commands
+            .spawn((
+                Name::new("parent frame"),
+                Transform {
+                    translation: Vec3::new(t[0] as f32, t[1] as f32, t[2] as f32) * scale,
+                    rotation: to_bevy(f.rotation),
+                    scale: Vec3::splat(f.scale as f32),
+                },
+            ))
+            .id()
+    });
     let mut entities: Vec<Entity> = Vec::with_capacity(skeleton.len());
     for j in &skeleton.joints {
-        let t = Vec3::new(j.offset[0] as f32, j.offset[1] as f32, j.offset[2] as f32) * scale;
+        let offset = match (&skeleton.parent_frame, j.parent) {
+            (None, _) => j.offset,
+            (Some(f), None) => f.local_root(j.offset, puppetry_core::Quat::IDENTITY).0,
+            (Some(f), Some(_)) => f.local_translation(j.offset),
+        };
+        let t = Vec3::new(offset[0] as f32, offset[1] as f32, offset[2] as f32) * scale;
         let mut e = commands.spawn((Name::new(j.name.clone()), Transform::from_translation(t)));
-        if let Some(p) = j.parent {
-            e.insert(ChildOf(entities[p]));
+        match (j.parent, frame_entity) {
+            (Some(p), _) => {
+                e.insert(ChildOf(entities[p]));
+            }
+            (None, Some(top)) => {
+                e.insert(ChildOf(top));
+            }
+            (None, None) => {}
         }
         entities.push(e.id());
     }
-    entities
+    (frame_entity.unwrap_or(entities[0]), entities)
 }
 
 /// Find each puppet's joints among its descendants by name (including the puppet itself).
@@ -268,7 +304,13 @@ pub(crate) fn run_calibration_stage(
         if let Some(joints) = joints {
             // The stage keeps its pose buffer, so looping the clip allocates nothing per frame.
             puppet.clip.sample(stage.clip_time, true, &mut stage.pose);
-            write_pose(&stage.pose, joints, puppet.joint_units, &mut transforms);
+            write_pose(
+                &stage.pose,
+                &puppet.clip.skeleton,
+                joints,
+                puppet.joint_units,
+                &mut transforms,
+            );
         }
         if settings.auto_accept
             && let PuppetMode::Calibrating(stage) = &mut *mode
@@ -279,19 +321,31 @@ pub(crate) fn run_calibration_stage(
     }
 }
 
+/// Write a pose of the clip's skeleton to the joint entities' local transforms (a glTF skeleton's baked
+/// parent frame taken back out: the engine keeps the nodes above the root joint).
 fn write_pose(
     pose: &Pose,
+    skeleton: &Skeleton,
     joints: &PuppetJoints,
     scale: f32,
     transforms: &mut Query<&mut Transform>,
 ) {
     for (j, e) in joints.0.iter().enumerate() {
-        let (Some(e), Some(r), Some(t)) = (e, pose.rotations.get(j), pose.translations.get(j))
-        else {
+        let (Some(e), Some(r), Some(t), Some(joint)) = (
+            e,
+            pose.rotations.get(j),
+            pose.translations.get(j),
+            skeleton.joints.get(j),
+        ) else {
             continue;
         };
+        let (t, r) = match (&skeleton.parent_frame, joint.parent) {
+            (None, _) => (*t, *r),
+            (Some(frame), None) => frame.local_root(*t, *r),
+            (Some(frame), Some(_)) => (frame.local_translation(*t), *r),
+        };
         if let Ok(mut tf) = transforms.get_mut(*e) {
-            tf.rotation = to_bevy(*r);
+            tf.rotation = to_bevy(r);
             tf.translation = Vec3::new(t[0] as f32, t[1] as f32, t[2] as f32) * scale;
         }
     }
@@ -358,6 +412,7 @@ pub(crate) fn write_joint_transforms(
         if let PuppetMode::Controlling(control) = mode {
             write_pose(
                 &control.output().pose,
+                &puppet.clip.skeleton,
                 joints,
                 puppet.joint_units,
                 &mut transforms,

@@ -70,7 +70,10 @@ pub fn biped_skeleton() -> Skeleton {
             Some([0.0, 0.0, 0.05]),
         );
     }
-    Skeleton { joints: j }
+    Skeleton {
+        joints: j,
+        parent_frame: None,
+    }
 }
 
 /// The quadruped robot: body, neck, head, tail, four legs (upper, lower, paw). 17 joints.
@@ -95,7 +98,10 @@ pub fn quadruped_skeleton() -> Skeleton {
             );
         }
     }
-    Skeleton { joints: j }
+    Skeleton {
+        joints: j,
+        parent_frame: None,
+    }
 }
 
 fn rest_pose(sk: &Skeleton) -> Pose {

@@ -185,7 +185,10 @@ pub fn parse_bvh(text: &str, path: &str, options: BvhOptions) -> Result<Clip, Bv
             message: format!("frame time {frame_time} s is not between 0.00001 and 10"),
         });
     }
-    let skeleton = Skeleton { joints };
+    let skeleton = Skeleton {
+        joints,
+        parent_frame: None,
+    };
     let per_frame = skeleton.channel_count();
     let mut raw: Vec<Vec<f64>> = Vec::with_capacity(frame_count);
     for f in 0..frame_count {

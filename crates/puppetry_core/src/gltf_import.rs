@@ -3,7 +3,7 @@
 //! CesiumMan, have unnamed clips).
 
 use crate::math::Quat;
-use crate::skeleton::{Clip, Joint, Pose, Skeleton};
+use crate::skeleton::{Clip, Joint, ParentFrame, Pose, Skeleton};
 use std::collections::HashMap;
 use std::path::Path;
 use thiserror::Error;
@@ -196,7 +196,19 @@ pub fn load_gltf_clip(
             .normalize(),
         );
     }
-    let skeleton = Skeleton { joints };
+    let parent_frame = match order.first() {
+        Some(&root) => {
+            ancestors_frame(&nodes, &parent_of, root).map_err(|message| GltfError::File {
+                path: pstr.clone(),
+                message,
+            })?
+        }
+        None => None,
+    };
+    let skeleton = Skeleton {
+        joints,
+        parent_frame,
+    };
 
     let available = || {
         doc.animations()
@@ -360,13 +372,108 @@ pub fn load_gltf_clip(
             }
         })
         .collect();
-    Ok(Clip {
+    let mut clip = Clip {
         name: clip_name,
         skeleton,
         frame_time,
         frames,
         raw_channels: None,
-    })
+    };
+    if let Some(frame) = clip.skeleton.parent_frame {
+        bake_parent_frame(&mut clip, &frame);
+    }
+    Ok(clip)
+}
+
+/// The transform of the nodes above `node` (not including it), or `None` when it is the identity.
+fn ancestors_frame(
+    nodes: &[gltf::Node],
+    parent_of: &HashMap<usize, usize>,
+    node: usize,
+) -> Result<Option<ParentFrame>, String> {
+    let mut m = IDENTITY;
+    let mut p = parent_of.get(&node).copied();
+    while let Some(q) = p {
+        m = mat_mul(&to_f64(nodes[q].transform().matrix()), &m);
+        p = parent_of.get(&q).copied();
+    }
+    let mf = m.map(|c| c.map(|x| x as f32));
+    let (t, r, sc) = gltf::scene::Transform::Matrix { matrix: mf }.decomposed();
+    let (lo, hi) = sc
+        .iter()
+        .fold((f32::MAX, f32::MIN), |(lo, hi), s| (lo.min(*s), hi.max(*s)));
+    if lo <= 0.0 || (hi - lo) > 1e-4 * hi {
+        return Err(format!(
+            "the nodes above the skeleton's root joint scale it by {sc:?}; only a uniform positive scale is \
+             supported: apply the scale to the armature in your modelling tool and export again"
+        ));
+    }
+    let frame = ParentFrame {
+        translation: [f64::from(t[0]), f64::from(t[1]), f64::from(t[2])],
+        rotation: Quat::new(
+            f64::from(r[3]),
+            f64::from(r[0]),
+            f64::from(r[1]),
+            f64::from(r[2]),
+        )
+        .normalize(),
+        scale: f64::from(sc[0] + sc[1] + sc[2]) / 3.0,
+    };
+    let identity = frame.translation.iter().all(|c| c.abs() < 1e-9)
+        && frame.rotation.w.abs() > 1.0 - 1e-12
+        && (frame.scale - 1.0).abs() < 1e-6;
+    Ok((!identity).then_some(frame))
+}
+
+/// Bake a parent frame into a clip: every translation scaled, the root joints moved into the scene's frame.
+fn bake_parent_frame(clip: &mut Clip, frame: &ParentFrame) {
+    let roots: Vec<bool> = clip
+        .skeleton
+        .joints
+        .iter()
+        .map(|j| j.parent.is_none())
+        .collect();
+    for (j, joint) in clip.skeleton.joints.iter_mut().enumerate() {
+        joint.offset = if roots[j] {
+            frame.bake_root(joint.offset, Quat::IDENTITY).0
+        } else {
+            joint.offset.map(|c| c * frame.scale)
+        };
+    }
+    for pose in &mut clip.frames {
+        for (j, root) in roots.iter().enumerate() {
+            if *root {
+                (pose.translations[j], pose.rotations[j]) =
+                    frame.bake_root(pose.translations[j], pose.rotations[j]);
+            } else {
+                pose.translations[j] = pose.translations[j].map(|c| c * frame.scale);
+            }
+        }
+    }
+}
+
+type Mat4 = [[f64; 4]; 4];
+
+const IDENTITY: Mat4 = [
+    [1.0, 0.0, 0.0, 0.0],
+    [0.0, 1.0, 0.0, 0.0],
+    [0.0, 0.0, 1.0, 0.0],
+    [0.0, 0.0, 0.0, 1.0],
+];
+
+fn to_f64(m: [[f32; 4]; 4]) -> Mat4 {
+    m.map(|c| c.map(f64::from))
+}
+
+/// Product of two column-major matrices (`a * b`).
+fn mat_mul(a: &Mat4, b: &Mat4) -> Mat4 {
+    let mut out = [[0.0; 4]; 4];
+    for (c, col) in out.iter_mut().enumerate() {
+        for (r, v) in col.iter_mut().enumerate() {
+            *v = (0..4).map(|k| a[k][r] * b[c][k]).sum();
+        }
+    }
+    out
 }
 
 fn bracket(times: &[f32], t: f32, interp: gltf::animation::Interpolation) -> (usize, usize, f32) {
@@ -438,6 +545,59 @@ mod tests {
         assert_eq!(clip.skeleton.len(), 19);
         assert!((clip.duration() - 2.0).abs() < 0.05, "{}", clip.duration());
         assert!(load_gltf_clip(&p, &ClipSelector::Index(3), 60.0).is_err());
+    }
+
+    /// CesiumMan's skeleton hangs below two rotated nodes (`Z_UP`, `Armature`): baked in, the character stands
+    /// up (Y) facing glTF's front (+Z), its `_L` joints on its left (+X).
+    #[test]
+    fn cesium_man_stands_up_in_the_scene_frame() {
+        let Some(p) = mocap("CesiumMan.glb") else {
+            return;
+        };
+        let clip = load_gltf_clip(&p, &ClipSelector::Index(0), 60.0).unwrap();
+        let frame = clip.skeleton.parent_frame.expect("rotated parent nodes");
+        assert!((frame.scale - 1.0).abs() < 1e-6);
+        let g = &clip.global_positions()[0];
+        let at = |name: &str| g[clip.skeleton.find(name).unwrap()];
+        let (hips, head) = (at("Skeleton_torso_joint_1"), at("Skeleton_neck_joint_2"));
+        let (left_foot, right_foot) = (at("leg_joint_L_5"), at("leg_joint_R_5"));
+        assert!(head.y - hips.y > 0.4, "head {head:?} hips {hips:?}");
+        assert!(hips.y - left_foot.y > 0.3 && hips.y - right_foot.y > 0.3);
+        assert!(at("leg_joint_L_1").x - at("leg_joint_R_1").x > 0.1);
+        assert!(at("Skeleton_arm_joint_L__4_").x - at("Skeleton_arm_joint_R").x > 0.1);
+        // Taking the frame back out gives the file's local root transform.
+        let node = [1.575_54e-8, 0.004_999_837, 0.678_999_9];
+        let (t, _) = frame.local_root(clip.skeleton.joints[0].offset, Quat::IDENTITY);
+        for k in 0..3 {
+            assert!((t[k] - node[k]).abs() < 1e-6, "{t:?}");
+        }
+        // The Fox's ancestors are identities: nothing to bake.
+        let fox = load_gltf_clip(
+            mocap("Fox.glb").unwrap(),
+            &ClipSelector::parse("Walk"),
+            60.0,
+        );
+        assert_eq!(fox.unwrap().skeleton.parent_frame, None);
+    }
+
+    #[test]
+    fn parent_frames_round_trip() {
+        let frame = ParentFrame {
+            translation: [0.3, -1.0, 2.0],
+            rotation: Quat::from_axis_angle(crate::Vec3::new(0.6, 0.0, 0.8), 1.1),
+            scale: 0.01,
+        };
+        let r = Quat::from_axis_angle(crate::Vec3::new(0.0, 1.0, 0.0), 0.4);
+        let (t, q) = frame.bake_root([10.0, 20.0, -5.0], r);
+        let (t2, q2) = frame.local_root(t, q);
+        for (a, b) in t2.iter().zip([10.0, 20.0, -5.0]) {
+            assert!((a - b).abs() < 1e-9, "{t2:?}");
+        }
+        assert!(q2.dot(r).abs() > 1.0 - 1e-12);
+        assert_eq!(
+            frame.local_translation([1.0, 2.0, 3.0]),
+            [100.0, 200.0, 300.0]
+        );
     }
 
     #[test]

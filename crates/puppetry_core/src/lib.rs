@@ -21,7 +21,7 @@ pub mod testdata;
 pub use bvh::{BvhError, BvhOptions, load_bvh, parse_bvh, write_bvh};
 pub use gltf_import::{ClipSelector, GltfError, load_gltf_clip};
 pub use math::{Axis, Quat, Vec3};
-pub use skeleton::{Channel, Clip, Joint, Pose, Skeleton};
+pub use skeleton::{Channel, Clip, Joint, ParentFrame, Pose, Skeleton};
 pub mod calibration;
 pub mod controller;
 

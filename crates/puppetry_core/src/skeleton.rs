@@ -64,6 +64,47 @@ pub struct Joint {
 pub struct Skeleton {
     /// The joints, each after its parent.
     pub joints: Vec<Joint>,
+    /// The transform of the nodes above the root joint in the file it came from (a glTF `Armature` or
+    /// `Z_UP` node), baked into the clip: joint translations are scaled by it and the root joint is in the
+    /// scene's frame (Y up), so analysis and export need not know about it. `None`: the identity (BVH, and glTF
+    /// files whose skeleton has no transformed ancestor).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub parent_frame: Option<ParentFrame>,
+}
+
+/// A similarity transform (uniform scale, rotation, translation), applied as `translation + rotation *
+/// (scale * v)`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ParentFrame {
+    /// Translation.
+    pub translation: [f64; 3],
+    /// Rotation.
+    pub rotation: Quat,
+    /// Uniform scale.
+    pub scale: f64,
+}
+
+impl ParentFrame {
+    /// A joint translation of the baked clip, back in the file's units below the parent nodes: `t / scale`
+    /// for every joint but the root.
+    pub fn local_translation(&self, t: [f64; 3]) -> [f64; 3] {
+        t.map(|c| c / self.scale)
+    }
+
+    /// The root joint's baked translation and rotation, back in its parent nodes' frame (what an engine that
+    /// keeps those nodes writes to the root joint's local transform).
+    pub fn local_root(&self, t: [f64; 3], r: Quat) -> ([f64; 3], Quat) {
+        let inv = self.rotation.conjugate();
+        let d = Vec3::from(t) - Vec3::from(self.translation);
+        let v = inv.rotate(d) * (1.0 / self.scale);
+        ([v.x, v.y, v.z], inv.mul_quat(r))
+    }
+
+    /// The inverse of [`Self::local_root`]: bake a root joint's local translation and rotation.
+    pub fn bake_root(&self, t: [f64; 3], r: Quat) -> ([f64; 3], Quat) {
+        let v = Vec3::from(self.translation) + self.rotation.rotate(Vec3::from(t) * self.scale);
+        ([v.x, v.y, v.z], self.rotation.mul_quat(r).normalize())
+    }
 }
 
 impl Skeleton {

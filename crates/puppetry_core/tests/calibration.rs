@@ -825,4 +825,11 @@ fn calibrates_cesium_man() {
     eprintln!("{}", cal.report());
     assert!(cal.quality.rms_degrees < 3.0, "{:?}", cal.quality);
     assert!(cal.quality.speed_error < 0.05, "{:?}", cal.quality);
+    // As for the CMU walk: the index finger drives the left leg and the right arm.
+    let index = Some(DriverSignal::Finger(Finger::Index));
+    let middle = Some(DriverSignal::Finger(Finger::Middle));
+    assert_eq!(driver_of(&cal, "leg_joint_L_1"), index);
+    assert_eq!(driver_of(&cal, "Skeleton_arm_joint_R"), index);
+    assert_eq!(driver_of(&cal, "leg_joint_R_1"), middle);
+    assert_eq!(driver_of(&cal, "Skeleton_arm_joint_L__4_"), middle);
 }
