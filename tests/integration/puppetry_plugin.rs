@@ -5,7 +5,7 @@ use bevy::time::TimeUpdateStrategy;
 use glove_device::{FilterSettings, GloveSample, Recording};
 use glove_input::{GloveInputPlugin, mock};
 use puppetry::prelude::*;
-use puppetry::{PuppetJoints, spawn_skeleton};
+use puppetry::{PuppetJoints, StageStep, spawn_skeleton};
 use puppetry_core::analysis::analyse_clip;
 use puppetry_core::looping::make_loop;
 use puppetry_core::mimic::{MimicSettings, synthesize_mimic};
@@ -364,6 +364,16 @@ fn a_skeleton_below_rotated_nodes_takes_the_clips_world_pose() {
     };
     let mut pose = clip.frames[0].clone();
     clip.sample(stage.clip_time, true, &mut pose);
+    // Shown in place: the root's horizontal position is the clip's mean.
+    let n = clip.frames.len() as f64;
+    for k in [0, 2] {
+        pose.translations[0][k] = clip
+            .frames
+            .iter()
+            .map(|f| f.translations[0][k])
+            .sum::<f64>()
+            / n;
+    }
     let (world, _) = puppetry_core::skeleton::forward_kinematics(&clip.skeleton, &pose);
     for (j, expected) in world.iter().enumerate() {
         let name = &clip.skeleton.joints[j].name;
@@ -382,4 +392,82 @@ fn a_skeleton_below_rotated_nodes_takes_the_clips_world_pose() {
             .y
     };
     assert!(y(head) - y(root) > 0.4);
+}
+
+/// The stage shows the glove live from the countdown on: its trace holds the fingers' bends as they arrive and
+/// keeps only the last window of them.
+#[test]
+fn the_stage_traces_the_fingers_live_from_the_countdown_on() {
+    let Some(clip) = walk_loop() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let mut app = app(dir.path(), PuppetrySettings::default());
+    let puppet = spawn_puppet(&mut app, &clip);
+    mock::connect(app.world_mut(), 0);
+    let stage = |app: &App| match app.world().get::<PuppetMode>(puppet).unwrap() {
+        PuppetMode::Calibrating(stage) => {
+            let points: Vec<puppetry::TracePoint> = stage.trace.points().copied().collect();
+            (
+                stage.step.clone(),
+                stage.clip_time,
+                stage.trace.window(),
+                points,
+            )
+        }
+        _ => panic!("in the stage"),
+    };
+    let raw = |f: usize| (f * 7 % 64) as u8;
+    for f in 0..400 {
+        step(
+            &mut app,
+            GloveSample::from_raw_bends(f as f64 * DT, [0, raw(f), 63 - raw(f), 0, 0]),
+            f as f64 * DT,
+        );
+        if f == 30 {
+            let (step, _, _, points) = stage(&app);
+            assert!(matches!(step, StageStep::Countdown(_)), "{step:?}");
+            assert!(points.len() >= 25, "{} points", points.len());
+            let last = points.last().unwrap();
+            assert_eq!(last.index, f32::from(raw(f)) / 63.0);
+            assert_eq!(last.middle, f32::from(63 - raw(f)) / 63.0);
+            assert_eq!(last.wrist_height, None);
+        }
+    }
+    let (step, now, window, points) = stage(&app);
+    assert!(matches!(step, StageStep::Recording(_)), "{step:?}");
+    assert!(points.first().unwrap().time >= now - window - 1e-9);
+    let expected = window / DT;
+    assert!(
+        (points.len() as f64 - expected).abs() <= 2.0,
+        "{} points for a {window} s window",
+        points.len()
+    );
+}
+
+/// The stage loops the clip in place: the CMU walk travels forward, but on the puppet its root only bobs.
+#[test]
+fn the_stage_shows_the_clip_in_place() {
+    let Some(clip) = walk_loop() else { return };
+    let travel = clip.frames.last().unwrap().translations[0][2] - clip.frames[0].translations[0][2];
+    assert!(travel.abs() > 10.0, "the clip travels ({travel} units)");
+    let dir = tempfile::tempdir().unwrap();
+    let mut app = app(dir.path(), PuppetrySettings::default());
+    let puppet = spawn_puppet(&mut app, &clip);
+    let root = |app: &App| {
+        let e = joint(app, puppet, "Hips", &clip);
+        app.world().get::<Transform>(e).unwrap().translation
+    };
+    app.update();
+    app.update();
+    let first = root(&app);
+    let (mut lo, mut hi) = (first.y, first.y);
+    for _ in 0..60 {
+        app.update();
+        let now = root(&app);
+        assert!(
+            (now.x - first.x).abs() < 1e-4 && (now.z - first.z).abs() < 1e-4,
+            "{now} vs {first}"
+        );
+        (lo, hi) = (lo.min(now.y), hi.max(now.y));
+    }
+    assert!(hi - lo > 0.1, "the hips bob ({lo}..{hi})");
 }

@@ -13,7 +13,7 @@
 //! glove-games levels [DIR]
 //! glove-games monitor [--source p5|virtual|synth[:HZ]|udp[:PORT]|replay:FILE.csv] [--screenshot OUT.png]
 //! glove-games --demo fox|cesium|robot|dog [--fox PATH/Fox.glb] [--cesium PATH/CesiumMan.glb] [--source bot|...]
-//!             [--record-cycles N] [--review]
+//!             [--countdown SECONDS] [--record-cycles N] [--review]
 //! ```
 //!
 //! INPUT is `keyboard`, `p5`, `virtual`, `replay:FILE.csv`, `glove-bot` or `keyboard-bot`. `run` prints the
@@ -450,6 +450,7 @@ fn demos(raw: Vec<String>) -> ExitCode {
     let mut cesium = std::path::PathBuf::from("../shared/data/mocap/CesiumMan.glb");
     let mut fox_source = "bot".to_owned();
     let mut record_cycles = 8.0f32;
+    let mut countdown = 1.0f32;
     let mut auto_accept = true;
     let mut also: Vec<(u32, std::path::PathBuf)> = Vec::new();
     while let Some(arg) = args.next() {
@@ -476,6 +477,13 @@ fn demos(raw: Vec<String>) -> ExitCode {
                 v.parse()
                     .map(|n| record_cycles = n)
                     .map_err(|_| format!("--record-cycles {v:?} is not a number"))
+            }),
+            "--countdown" => value(&mut args).and_then(|v| {
+                v.parse()
+                    .ok()
+                    .filter(|s: &f32| s.is_finite() && *s >= 0.0)
+                    .map(|s| countdown = s)
+                    .ok_or_else(|| format!("--countdown {v:?} is not a number of seconds"))
             }),
             "--also" => value(&mut args).and_then(|v| {
                 let (f, p) = v
@@ -520,7 +528,7 @@ fn demos(raw: Vec<String>) -> ExitCode {
             let settings = puppetry::PuppetrySettings {
                 auto_accept,
                 record_cycles,
-                countdown: 1.0,
+                countdown,
                 ..Default::default()
             };
             let app = if kind == "fox" {

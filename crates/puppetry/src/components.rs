@@ -113,6 +113,71 @@ pub struct Stage {
     pub(crate) running: bool,
     /// The clip's pose this frame (a reused buffer).
     pub(crate) pose: puppetry_core::Pose,
+    /// The clip's mean horizontal root position, where the looping clip is shown (in place).
+    pub(crate) root_xz: [f64; 2],
+    /// The puppet's glove over the last few seconds, for the stage's live trace.
+    pub trace: FingerTrace,
+}
+
+/// One point of a [`FingerTrace`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TracePoint {
+    /// Clip time of the sample, seconds (the stage's clock: the newest sample of a frame is that frame's clip
+    /// time, earlier ones of the same frame are placed back by their own timestamps).
+    pub time: f64,
+    /// Index finger bend, 0..1.
+    pub index: f32,
+    /// Middle finger bend, 0..1.
+    pub middle: f32,
+    /// Wrist height, metres (`None` when the wrist was not tracked).
+    pub wrist_height: Option<f32>,
+}
+
+/// The glove's recent fingers and wrist height, on the calibration stage's clock: what the stage shows live
+/// beside the looping clip, so the player sees whether the fingers follow it. Keeps the last `window` seconds
+/// in a buffer allocated once.
+#[derive(Clone, Debug)]
+pub struct FingerTrace {
+    points: std::collections::VecDeque<TracePoint>,
+    window: f64,
+}
+
+impl FingerTrace {
+    /// An empty trace keeping `window` seconds.
+    pub fn new(window: f64) -> Self {
+        FingerTrace {
+            // Up to 240 samples a second.
+            points: std::collections::VecDeque::with_capacity((window * 240.0).ceil() as usize + 1),
+            window,
+        }
+    }
+
+    /// Seconds kept.
+    pub fn window(&self) -> f64 {
+        self.window
+    }
+
+    /// Add a sample at clip time `time`, and forget what is older than the window before it.
+    pub fn push(&mut self, time: f64, sample: &GloveSample) {
+        self.points.push_back(TracePoint {
+            time,
+            index: sample.bends[glove_device::Finger::Index as usize],
+            middle: sample.bends[glove_device::Finger::Middle as usize],
+            wrist_height: sample.wrist.map(|w| w.position[1]),
+        });
+        while self
+            .points
+            .front()
+            .is_some_and(|p| p.time < time - self.window)
+        {
+            self.points.pop_front();
+        }
+    }
+
+    /// The points, oldest first.
+    pub fn points(&self) -> impl ExactSizeIterator<Item = &TracePoint> {
+        self.points.iter()
+    }
 }
 
 impl Stage {
@@ -126,8 +191,17 @@ impl Stage {
         self.period
     }
 
-    pub(crate) fn new(countdown: f32, period: f64) -> Self {
+    /// A stage for a clip, counting down from `countdown` seconds.
+    pub(crate) fn new(countdown: f32, clip: &Clip) -> Self {
+        let period = puppetry_core::analysis::analyse_clip(clip, &Default::default())
+            .map_or(clip.duration(), |a| a.period);
+        let n = clip.frames.len().max(1) as f64;
+        let root_xz = clip.frames.iter().fold([0.0; 2], |[x, z], f| {
+            let t = f.translations.first().copied().unwrap_or_default();
+            [x + t[0] / n, z + t[2] / n]
+        });
         Stage {
+            root_xz,
             step: StageStep::Countdown(countdown),
             clip_time: 0.0,
             recording: Vec::new(),
@@ -140,6 +214,8 @@ impl Stage {
                 translations: Vec::new(),
                 rotations: Vec::new(),
             },
+            // Two gait cycles, at least 3 s and at most 8 s.
+            trace: FingerTrace::new((2.0 * period).clamp(3.0, 8.0)),
         }
     }
 }

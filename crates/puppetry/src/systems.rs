@@ -142,17 +142,9 @@ pub(crate) fn load_calibrations(
                 _ => continue,
             }
         }
-        *mode = PuppetMode::Calibrating(Box::new(Stage::new(
-            settings.countdown,
-            clip_period(&puppet.clip),
-        )));
+        *mode = PuppetMode::Calibrating(Box::new(Stage::new(settings.countdown, &puppet.clip)));
         started.write(CalibrationStarted { puppet: entity });
     }
-}
-
-fn clip_period(clip: &puppetry_core::Clip) -> f64 {
-    puppetry_core::analysis::analyse_clip(clip, &Default::default())
-        .map_or(clip.duration(), |a| a.period)
 }
 
 /// Resolve a puppet's glove to an entity.
@@ -190,10 +182,8 @@ pub(crate) fn handle_commands(
                 }
             }
             PuppetCommand::Retry(_) | PuppetCommand::Recalibrate(_) => {
-                *mode = PuppetMode::Calibrating(Box::new(Stage::new(
-                    settings.countdown,
-                    clip_period(&puppet.clip),
-                )));
+                *mode =
+                    PuppetMode::Calibrating(Box::new(Stage::new(settings.countdown, &puppet.clip)));
                 started.write(CalibrationStarted { puppet: e });
             }
         }
@@ -239,6 +229,16 @@ pub(crate) fn run_calibration_stage(
             stage.clip_time += dt;
         }
         stage.running = true;
+        let glove = resolve_glove(puppet.glove, &registry, &gloves);
+        if let Some(glove) = glove {
+            // The newest sample is now; a slow frame's burst is spread back over the times it was sampled.
+            let mut mine = new.iter().filter(|(e, _)| *e == glove).map(|(_, s)| s);
+            if let Some(newest) = mine.clone().map(|s| s.time).reduce(f64::max) {
+                for s in &mut mine {
+                    stage.trace.push(stage.clip_time - (newest - s.time), s);
+                }
+            }
+        }
         match &mut stage.step {
             StageStep::Countdown(left) => {
                 *left -= dt as f32;
@@ -251,7 +251,7 @@ pub(crate) fn run_calibration_stage(
             }
             StageStep::Recording(elapsed) => {
                 *elapsed = (stage.clip_time - stage.record_start) as f32;
-                if let Some(glove) = resolve_glove(puppet.glove, &registry, &gloves) {
+                if let Some(glove) = glove {
                     // The glove's clock is mapped onto the clip's by the newest sample of the first frame
                     // that brings any (a slow frame brings a burst; its last sample is the one shown now).
                     let newest = new
@@ -304,6 +304,10 @@ pub(crate) fn run_calibration_stage(
         if let Some(joints) = joints {
             // The stage keeps its pose buffer, so looping the clip allocates nothing per frame.
             puppet.clip.sample(stage.clip_time, true, &mut stage.pose);
+            // In place, as under control: the game, not the clip, moves the character.
+            if let Some(root) = stage.pose.translations.first_mut() {
+                (root[0], root[2]) = (stage.root_xz[0], stage.root_xz[1]);
+            }
             write_pose(
                 &stage.pose,
                 &puppet.clip.skeleton,

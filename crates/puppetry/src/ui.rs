@@ -54,6 +54,7 @@ fn stage_contents(
         StageStep::Countdown(left) => {
             ui.label("Watch the character and mimic it with the glove: walk the index and middle fingers like its legs (extend a finger as its leg swings forward), or move the hand up and down for a hop.");
             ui.heading(format!("Recording starts in {:.0}", left.max(0.0).ceil()));
+            finger_trace(ui, stage);
         }
         StageStep::Recording(elapsed) => {
             let total = f64::from(settings.record_cycles) * stage.period();
@@ -63,10 +64,12 @@ fn stage_contents(
                     .text(format!("{elapsed:.1} / {total:.1} s")),
             );
             ui.label(format!("{} glove samples", stage.recording.len()));
+            finger_trace(ui, stage);
         }
         StageStep::Failed(message) => {
             ui.colored_label(egui::Color32::LIGHT_RED, "Calibration failed");
             ui.label(message);
+            finger_trace(ui, stage);
             if ui.button("Retry").clicked() {
                 commands.write(PuppetCommand::Retry(entity));
             }
@@ -99,6 +102,59 @@ fn stage_contents(
             });
         }
     }
+}
+
+/// What a trace line plots of a point (`None`: no point there).
+type TraceValue<'a> = dyn Fn(&crate::TracePoint) -> Option<f32> + 'a;
+
+const INDEX: egui::Color32 = egui::Color32::from_rgb(255, 127, 14);
+const MIDDLE: egui::Color32 = egui::Color32::from_rgb(44, 160, 44);
+const WRIST: egui::Color32 = egui::Color32::from_gray(170);
+
+/// The glove's last seconds beside the clip's cycles: index and middle bends (0 straight at the bottom, 1 bent
+/// at the top), the wrist height scaled to the panel, and a tick where each of the clip's gait cycles begins.
+fn finger_trace(ui: &mut egui::Ui, stage: &Stage) {
+    let (rect, _) = ui.allocate_exact_size(egui::vec2(420.0, 90.0), egui::Sense::hover());
+    let painter = ui.painter_at(rect);
+    painter.rect_filled(rect, 2.0, egui::Color32::from_gray(28));
+    let (now, window, period) = (stage.clip_time, stage.trace.window(), stage.period());
+    let x = |t: f64| rect.right() - ((now - t) / window) as f32 * rect.width();
+    let y = |v: f32| rect.bottom() - v.clamp(0.0, 1.0) * rect.height();
+    if period > 0.0 {
+        let mut k = ((now - window) / period).ceil().max(0.0);
+        while k * period <= now {
+            let tx = x(k * period);
+            painter.line_segment(
+                [egui::pos2(tx, rect.top()), egui::pos2(tx, rect.bottom())],
+                egui::Stroke::new(1.0, egui::Color32::from_gray(70)),
+            );
+            k += 1.0;
+        }
+    }
+    let heights = stage.trace.points().filter_map(|p| p.wrist_height);
+    let (lo, hi) = heights.fold((f32::MAX, f32::MIN), |(lo, hi), h| (lo.min(h), hi.max(h)));
+    let span = (hi - lo).max(0.02);
+    let series: [(egui::Color32, &TraceValue); 3] = [
+        (WRIST, &|p| p.wrist_height.map(|h| (h - lo) / span)),
+        (INDEX, &|p| Some(p.index)),
+        (MIDDLE, &|p| Some(p.middle)),
+    ];
+    for (colour, value) in series {
+        let pts: Vec<egui::Pos2> = stage
+            .trace
+            .points()
+            .filter_map(|p| value(p).map(|v| egui::pos2(x(p.time), y(v))))
+            .collect();
+        if pts.len() > 1 {
+            painter.add(egui::Shape::line(pts, egui::Stroke::new(1.5, colour)));
+        }
+    }
+    ui.horizontal(|ui| {
+        ui.colored_label(INDEX, "index");
+        ui.colored_label(MIDDLE, "middle");
+        ui.colored_label(WRIST, "wrist height");
+        ui.weak(format!("ticks: the clip's {period:.2} s cycles"));
+    });
 }
 
 /// The driven rotation coordinates with the largest ranges.

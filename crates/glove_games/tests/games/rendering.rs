@@ -53,6 +53,44 @@ fn two_frames_of(tag: &str, args: &[&std::ffi::OsStr]) -> (PathBuf, Vec<u8>, Vec
     (a, pa, pb)
 }
 
+/// Run `glove-games ARGS --screenshot NAME.png --frames FRAMES` in the test's temporary folder and return the
+/// picture's path and RGBA pixels (asserting that it exited cleanly and the picture is 1280x720).
+fn screenshot_of(name: &str, args: &[&str], frames: u32) -> (PathBuf, Vec<u8>) {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("{name}.png"));
+    let _ = std::fs::remove_file(&out);
+    let status = Command::new(env!("CARGO_BIN_EXE_glove-games"))
+        .args(args)
+        .arg("--screenshot")
+        .arg(&out)
+        .args(["--frames", &frames.to_string()])
+        .status()
+        .expect("start glove-games");
+    assert!(
+        status.success(),
+        "glove-games {args:?} exited with {status}"
+    );
+    let (w, h, px) = read_png(&out);
+    assert_eq!((w, h), (1280, 720));
+    (out, px)
+}
+
+/// Pixels within `tolerance` of `rgb` in each channel, among those with x < `max_x` and y < `max_y` of a
+/// 1280-wide picture.
+fn pixels_near(px: &[u8], rgb: [u8; 3], tolerance: u8, (max_x, max_y): (u32, u32)) -> usize {
+    px.chunks_exact(4)
+        .enumerate()
+        .filter(|(i, p)| {
+            let (x, y) = (*i as u32 % 1280, *i as u32 / 1280);
+            x < max_x
+                && y < max_y
+                && p[..3]
+                    .iter()
+                    .zip(rgb)
+                    .all(|(a, b)| a.abs_diff(b) <= tolerance)
+        })
+        .count()
+}
+
 /// Distinct colours (5 bits a channel) among every `step`-th pixel: a blank or uniform picture has few.
 fn distinct_colours(px: &[u8], step: usize) -> usize {
     px.chunks(4)
@@ -82,29 +120,12 @@ fn differing(pa: &[u8], pb: &[u8]) -> usize {
 #[test]
 #[ignore = "needs a display: run under xvfb-run (see .ci/run)"]
 fn glove_monitor_draws_a_synthetic_glove() {
-    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("glove_monitor.png");
-    let _ = std::fs::remove_file(&out);
-    let status = Command::new(env!("CARGO_BIN_EXE_glove-games"))
-        .args(["--source", "synth:1.5", "--screenshot"])
-        .arg(&out)
-        .args(["--frames", "150"])
-        .status()
-        .expect("start the monitor");
-    assert!(status.success(), "monitor exited with {status}");
-    let (w, h, px) = read_png(&out);
-    assert_eq!((w, h), (1280, 720));
+    let (out, px) = screenshot_of("glove_monitor", &["--source", "synth:1.5"], 150);
     // Distinct colours: the finger traces use five colours on a dark plot.
     let colours = distinct_colours(&px, 7);
     assert!(colours > 20, "screenshot looks blank: {colours} colours");
     // The plot area is there: a trace colour (index finger blue, 86,180,233) appears.
-    let blue = px
-        .chunks(4)
-        .filter(|p| {
-            (p[0] as i32 - 86).abs() < 25
-                && (p[1] as i32 - 180).abs() < 25
-                && (p[2] as i32 - 233).abs() < 25
-        })
-        .count();
+    let blue = pixels_near(&px, [86, 180, 233], 24, (1280, 720));
     assert!(blue > 200, "no index-finger trace drawn ({blue} pixels)");
     publish(&out, "glove_monitor.png");
 }
@@ -179,6 +200,27 @@ fn the_robot_is_puppeteered_by_a_synthetic_glove() {
     publish(&a, "robot_puppet.png");
 }
 
+/// The calibration stage traces the glove live beside the looping clip: during a long countdown, the stage
+/// panel shows the bot's index (orange) and middle (green) fingers.
+#[test]
+#[ignore = "needs a display: run under xvfb-run (see .ci/run)"]
+fn the_calibration_stage_traces_the_fingers() {
+    let (out, px) = screenshot_of(
+        "calibration_stage",
+        &["--demo", "robot", "--source", "bot", "--countdown", "600"],
+        40,
+    );
+    // In the panel at the top left, where the trace is drawn.
+    let panel = (480, 300);
+    let index = pixels_near(&px, [255, 127, 14], 11, panel);
+    let middle = pixels_near(&px, [44, 160, 44], 11, panel);
+    assert!(
+        index > 150 && middle > 150,
+        "no live trace in the stage panel ({index} index, {middle} middle pixels)"
+    );
+    publish(&out, "calibration_stage.png");
+}
+
 /// Each game opens in a real window with a bot playing; after a few seconds the picture is not blank and the
 /// robot (orange) is on screen.
 #[test]
@@ -189,17 +231,11 @@ fn each_game_shows_the_robot_playing() {
         ("hop", "glove-bot"),
         ("zigzag", "keyboard-bot"),
     ] {
-        let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("game_{game}.png"));
-        let _ = std::fs::remove_file(&out);
-        let status = Command::new(env!("CARGO_BIN_EXE_glove-games"))
-            .args(["play", "--game", game, "--input", input, "--screenshot"])
-            .arg(&out)
-            .args(["--frames", "150"])
-            .status()
-            .expect("start the game");
-        assert!(status.success(), "{game} exited with {status}");
-        let (w, h, px) = read_png(&out);
-        assert_eq!((w, h), (1280, 720));
+        let (out, px) = screenshot_of(
+            &format!("game_{game}"),
+            &["play", "--game", game, "--input", input],
+            150,
+        );
         assert!(
             distinct_colours(&px, 5) > 30,
             "{game}: screenshot looks blank"
@@ -217,16 +253,7 @@ fn each_game_shows_the_robot_playing() {
 #[test]
 #[ignore = "needs a display: run under xvfb-run (see .ci/run)"]
 fn the_launcher_opens() {
-    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("launcher.png");
-    let _ = std::fs::remove_file(&out);
-    let status = Command::new(env!("CARGO_BIN_EXE_glove-games"))
-        .args(["launcher", "--screenshot"])
-        .arg(&out)
-        .args(["--frames", "40"])
-        .status()
-        .expect("start the launcher");
-    assert!(status.success(), "launcher exited with {status}");
-    let (_, _, px) = read_png(&out);
+    let (out, px) = screenshot_of("launcher", &["launcher"], 40);
     // egui's dark window on the light sky: many dark pixels.
     let dark = px
         .chunks(4)
