@@ -52,12 +52,8 @@ fn spawn_skeleton_parts(
             .id()
     });
     let mut entities: Vec<Entity> = Vec::with_capacity(skeleton.len());
-    for j in &skeleton.joints {
-        let offset = match (&skeleton.parent_frame, j.parent) {
-            (None, _) => j.offset,
-            (Some(f), None) => f.local_root(j.offset, puppetry_core::Quat::IDENTITY).0,
-            (Some(f), Some(_)) => f.local_translation(j.offset),
-        };
+    for (k, j) in skeleton.joints.iter().enumerate() {
+        let (offset, _) = skeleton.file_local(k, j.offset, puppetry_core::Quat::IDENTITY);
         let t = Vec3::new(offset[0] as f32, offset[1] as f32, offset[2] as f32) * scale;
         let mut e = commands.spawn((Name::new(j.name.clone()), Transform::from_translation(t)));
         match (j.parent, frame_entity) {
@@ -335,19 +331,14 @@ fn write_pose(
     transforms: &mut Query<&mut Transform>,
 ) {
     for (j, e) in joints.0.iter().enumerate() {
-        let (Some(e), Some(r), Some(t), Some(joint)) = (
-            e,
-            pose.rotations.get(j),
-            pose.translations.get(j),
-            skeleton.joints.get(j),
-        ) else {
+        let (Some(e), Some(r), Some(t)) = (e, pose.rotations.get(j), pose.translations.get(j))
+        else {
             continue;
         };
-        let (t, r) = match (&skeleton.parent_frame, joint.parent) {
-            (None, _) => (*t, *r),
-            (Some(frame), None) => frame.local_root(*t, *r),
-            (Some(frame), Some(_)) => (frame.local_translation(*t), *r),
-        };
+        if j >= skeleton.len() {
+            continue;
+        }
+        let (t, r) = skeleton.file_local(j, *t, *r);
         if let Ok(mut tf) = transforms.get_mut(*e) {
             tf.rotation = to_bevy(r);
             tf.translation = Vec3::new(t[0] as f32, t[1] as f32, t[2] as f32) * scale;

@@ -113,6 +113,17 @@ impl Skeleton {
         self.joints.len()
     }
 
+    /// Joint `j`'s translation and rotation of a (baked) clip pose, back in the frame of its parent node in
+    /// the file: what an engine that keeps the file's nodes writes to the joint's local transform. The same
+    /// values for a skeleton without a [`Self::parent_frame`].
+    pub fn file_local(&self, j: usize, t: [f64; 3], r: Quat) -> ([f64; 3], Quat) {
+        match (&self.parent_frame, self.joints[j].parent) {
+            (None, _) => (t, r),
+            (Some(frame), None) => frame.local_root(t, r),
+            (Some(frame), Some(_)) => (frame.local_translation(t), r),
+        }
+    }
+
     /// Whether there are no joints.
     pub fn is_empty(&self) -> bool {
         self.joints.is_empty()
