@@ -208,13 +208,16 @@ pub(crate) fn run_calibration_stage(
     registry: Res<GloveRegistry>,
     gloves: Query<(Entity, Has<GloveConnected>), With<Glove>>,
     mut samples: MessageReader<GloveSampleEvent>,
+    mut new: Local<Vec<(Entity, glove_device::GloveSample)>>,
     mut puppets: Query<(Entity, &Puppet, &mut PuppetMode, Option<&PuppetJoints>)>,
     mut transforms: Query<&mut Transform>,
     mut finished: MessageWriter<CalibrationFinished>,
     mut failed: MessageWriter<CalibrationFailed>,
 ) {
-    let new: Vec<(Entity, glove_device::GloveSample)> =
-        samples.read().map(|s| (s.entity, s.sample)).collect();
+    // This frame's samples, in a buffer kept between frames.
+    new.clear();
+    new.extend(samples.read().map(|s| (s.entity, s.sample)));
+    let new = &*new;
     let dt = time.delta_secs_f64();
     for (entity, puppet, mut mode, joints) in &mut puppets {
         let PuppetMode::Calibrating(stage) = &mut *mode else {
@@ -354,10 +357,13 @@ pub(crate) fn run_controllers(
     registry: Res<GloveRegistry>,
     gloves: Query<(Entity, Has<GloveConnected>), With<Glove>>,
     mut samples: MessageReader<GloveSampleEvent>,
+    mut new: Local<Vec<(Entity, glove_device::GloveSample)>>,
     mut puppets: Query<(&Puppet, &mut PuppetMode, &mut LocomotionIntent)>,
 ) {
-    let new: Vec<(Entity, glove_device::GloveSample)> =
-        samples.read().map(|s| (s.entity, s.sample)).collect();
+    // This frame's samples, in a buffer kept between frames.
+    new.clear();
+    new.extend(samples.read().map(|s| (s.entity, s.sample)));
+    let new = &*new;
     let now = time.elapsed_secs_f64();
     let dt = time.delta_secs_f64();
     // Puppets are independent: their controllers run in parallel (as Bevy's animation players do).
