@@ -14,3 +14,16 @@ pub mod report;
 pub mod robots;
 pub mod screenshot;
 pub mod source_args;
+
+/// The window every `glove-games` app opens: 1280x720 (the size of the docs' screenshots and of the rendering
+/// tests' pictures), with `title`.
+pub fn window_plugin(title: &str) -> bevy::window::WindowPlugin {
+    bevy::window::WindowPlugin {
+        primary_window: Some(bevy::window::Window {
+            title: title.into(),
+            resolution: (1280, 720).into(),
+            ..Default::default()
+        }),
+        ..Default::default()
+    }
+}

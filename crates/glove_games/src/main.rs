@@ -154,6 +154,14 @@ fn parse(args: &[String]) -> Result<Options, String> {
 }
 
 impl Options {
+    /// The first positional argument as a path, or `usage` as the error.
+    fn file(&self, usage: &str) -> Result<PathBuf, String> {
+        self.positional
+            .first()
+            .map(PathBuf::from)
+            .ok_or_else(|| usage.to_owned())
+    }
+
     fn level(&self) -> Result<Level, String> {
         let path = match (&self.level, self.game) {
             (Some(p), _) => p.clone(),
@@ -318,11 +326,7 @@ fn run(args: &[String]) -> Result<(), String> {
 
 fn session(args: &[String]) -> Result<(), String> {
     let o = parse(args)?;
-    let file = PathBuf::from(
-        o.positional
-            .first()
-            .ok_or("say which session: glove-games session SESSION.ron --headless")?,
-    );
+    let file = o.file("say which session: glove-games session SESSION.ron --headless")?;
     let s = Session::load(&file).map_err(|e| e.to_string())?;
     if !o.headless {
         let choice = LauncherChoice {
@@ -395,11 +399,7 @@ fn session(args: &[String]) -> Result<(), String> {
 
 fn report(args: &[String]) -> Result<(), String> {
     let o = parse(args)?;
-    let file = PathBuf::from(
-        o.positional
-            .first()
-            .ok_or("say which results: glove-games report RESULTS.csv [--chart OUT.svg]")?,
-    );
+    let file = o.file("say which results: glove-games report RESULTS.csv [--chart OUT.svg]")?;
     let results = glove_games::evaluation::read_results(&file).map_err(|e| e.to_string())?;
     if let Some(p) = &results.incomplete {
         eprintln!("glove-games: ignoring an interrupted last row: {p:?}");

@@ -197,16 +197,9 @@ pub fn monitor_app(
     screenshot: Option<crate::screenshot::ScreenshotRequest>,
 ) -> App {
     let mut app = App::new();
-    app.add_plugins(DefaultPlugins.set(WindowPlugin {
-        primary_window: Some(Window {
-            title: "glove-puppetry: glove monitor".into(),
-            resolution: (1280, 720).into(),
-            ..Default::default()
-        }),
-        ..Default::default()
-    }))
-    .add_plugins(source.plugin())
-    .add_plugins(GloveMonitorPlugin);
+    app.add_plugins(DefaultPlugins.set(crate::window_plugin("glove-puppetry: glove monitor")))
+        .add_plugins(source.plugin())
+        .add_plugins(GloveMonitorPlugin);
     if let Some(request) = screenshot {
         app.add_plugins(crate::screenshot::ScreenshotPlugin(request));
     }

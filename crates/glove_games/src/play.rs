@@ -165,53 +165,46 @@ pub struct PlayOptions {
 pub fn play_app(options: PlayOptions) -> Result<App, String> {
     let level = Level::load(&options.choice.level).map_err(|e| e.to_string())?;
     let mut app = App::new();
-    app.add_plugins(DefaultPlugins.set(WindowPlugin {
-        primary_window: Some(Window {
-            title: "glove-puppetry games".into(),
-            resolution: (1280, 720).into(),
-            ..Default::default()
-        }),
-        ..Default::default()
-    }))
-    .add_plugins(EguiPlugin::default())
-    .add_plugins(GloveInputPlugin::empty())
-    .add_plugins(PuppetryPlugin {
-        settings: PuppetrySettings {
-            countdown: 3.0,
-            ..Default::default()
-        },
-    })
-    .add_plugins(puppetry::ui::PuppetryUiPlugin)
-    .add_plugins(GamePlugin {
-        level: level.clone(),
-    })
-    .add_plugins(ControlsPlugin)
-    .insert_resource(PlayerSetup::new(
-        ControlMode::Keyboard,
-        CharacterKind::Robot,
-    ))
-    .insert_resource(options.choice.clone())
-    .insert_resource(ClearColor(Color::srgb(0.55, 0.7, 0.85)))
-    .insert_resource(Screen::Launcher)
-    .add_systems(Startup, setup_scene)
-    .add_systems(
-        Update,
-        (decorate_level, decorate_ground)
-            .after(GameSystems::Spawn)
-            .before(GameSystems::Input),
-    )
-    .add_systems(
-        Update,
-        (
-            follow_camera,
-            keep_calibration,
-            session_results,
-            keys_after_trial,
+    app.add_plugins(DefaultPlugins.set(crate::window_plugin("glove-puppetry games")))
+        .add_plugins(EguiPlugin::default())
+        .add_plugins(GloveInputPlugin::empty())
+        .add_plugins(PuppetryPlugin {
+            settings: PuppetrySettings {
+                countdown: 3.0,
+                ..Default::default()
+            },
+        })
+        .add_plugins(puppetry::ui::PuppetryUiPlugin)
+        .add_plugins(GamePlugin {
+            level: level.clone(),
+        })
+        .add_plugins(ControlsPlugin)
+        .insert_resource(PlayerSetup::new(
+            ControlMode::Keyboard,
+            CharacterKind::Robot,
+        ))
+        .insert_resource(options.choice.clone())
+        .insert_resource(ClearColor(Color::srgb(0.55, 0.7, 0.85)))
+        .insert_resource(Screen::Launcher)
+        .add_systems(Startup, setup_scene)
+        .add_systems(
+            Update,
+            (decorate_level, decorate_ground)
+                .after(GameSystems::Spawn)
+                .before(GameSystems::Input),
         )
-            .after(GameSystems::Score),
-    )
-    .add_systems(Update, apply_launcher_request.before(GameSystems::Spawn))
-    .add_systems(EguiPrimaryContextPass, (launcher_ui, hud_ui));
+        .add_systems(
+            Update,
+            (
+                follow_camera,
+                keep_calibration,
+                session_results,
+                keys_after_trial,
+            )
+                .after(GameSystems::Score),
+        )
+        .add_systems(Update, apply_launcher_request.before(GameSystems::Spawn))
+        .add_systems(EguiPrimaryContextPass, (launcher_ui, hud_ui));
     // Below 20 frames per second the game slows down rather than taking physics steps too long for the
     // character controller (a slow software renderer stays playable and collisions stay exact).
     app.world_mut()

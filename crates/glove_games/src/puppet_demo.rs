@@ -187,14 +187,11 @@ fn base_app(
     if let Some(dir) = assets {
         asset_plugin.file_path = dir.display().to_string();
     }
-    app.add_plugins(DefaultPlugins.set(asset_plugin).set(WindowPlugin {
-        primary_window: Some(Window {
-            title: title.into(),
-            resolution: (1280, 720).into(),
-            ..Default::default()
-        }),
-        ..Default::default()
-    }));
+    app.add_plugins(
+        DefaultPlugins
+            .set(asset_plugin)
+            .set(crate::window_plugin(title)),
+    );
     let gloves = if source == "bot" {
         let a = analyse_clip(clip, &Default::default()).map_err(|e| e.to_string())?;
         let rec = puppetry_core::mimic::synthesize_mimic(clip, &a, &Default::default())?;

@@ -229,13 +229,18 @@ pub(crate) fn run_calibration_stage(
         }
         stage.running = true;
         let glove = resolve_glove(puppet.glove, &registry, &gloves);
-        if let Some(glove) = glove {
-            // The newest sample is now; a slow frame's burst is spread back over the times it was sampled.
-            let mut mine = new.iter().filter(|(e, _)| *e == glove).map(|(_, s)| s);
-            if let Some(newest) = mine.clone().map(|s| s.time).reduce(f64::max) {
-                for s in &mut mine {
-                    stage.trace.push(stage.clip_time - (newest - s.time), s);
-                }
+        // This frame's samples of the puppet's glove. A slow frame brings a burst; its newest sample is the one
+        // shown now.
+        let mine = || {
+            new.iter()
+                .filter(move |(e, _)| Some(*e) == glove)
+                .map(|(_, s)| s)
+        };
+        let newest = mine().map(|s| s.time).reduce(f64::max);
+        if let Some(newest) = newest {
+            // The trace places the burst's earlier samples back by their own timestamps.
+            for s in mine() {
+                stage.trace.push(stage.clip_time - (newest - s.time), s);
             }
         }
         match &mut stage.step {
@@ -250,15 +255,10 @@ pub(crate) fn run_calibration_stage(
             }
             StageStep::Recording(elapsed) => {
                 *elapsed = (stage.clip_time - stage.record_start) as f32;
-                if let Some(glove) = glove {
+                if let Some(newest) = newest {
                     // The glove's clock is mapped onto the clip's by the newest sample of the first frame
-                    // that brings any (a slow frame brings a burst; its last sample is the one shown now).
-                    let newest = new
-                        .iter()
-                        .filter(|(e, _)| *e == glove)
-                        .map(|(_, s)| s.time)
-                        .fold(f64::MIN, f64::max);
-                    for (_, s) in new.iter().filter(|(e, _)| *e == glove) {
+                    // that brings any.
+                    for s in mine() {
                         let origin = *stage.record_origin.get_or_insert(newest - stage.clip_time);
                         let mut s = *s;
                         s.time -= origin;
