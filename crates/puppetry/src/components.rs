@@ -39,8 +39,20 @@ pub struct Puppet {
 }
 
 impl Puppet {
-    /// A puppet for a clip, driven by the first connected glove, to be calibrated on screen.
+    /// A puppet for a clip, driven by the first connected glove, to be calibrated on screen. A clip that does
+    /// not loop (a motion-capture take) is replaced by its best loop of whole cycles
+    /// ([`puppetry_core::prepare_reference`]), so the stage shows the loop the calibration is made for; a clip
+    /// that cannot be prepared is kept, and the stage reports why it cannot calibrate.
     pub fn new(clip: Arc<Clip>) -> Self {
+        let prepared = puppetry_core::prepare_reference(
+            (*clip).clone(),
+            Default::default(),
+            &Default::default(),
+        );
+        let clip = match prepared {
+            Ok(r) if !r.cut.unchanged || !r.notes.is_empty() => Arc::new(r.clip),
+            _ => clip,
+        };
         Puppet {
             clip,
             glove: PuppetGlove::Any,

@@ -1,6 +1,7 @@
 //! Analysis of a reference clip: heading frame, end effectors' motion relative to the root, the gait period,
 //! whether the clip loops, stride length, and the period of every generalized coordinate.
 
+use crate::body::Body;
 use crate::dofs::DofBasis;
 use crate::math::{Vec3, cross};
 use crate::signal::{PeriodSettings, find_period, std_dev, tips_and_pits};
@@ -32,9 +33,9 @@ impl HeadingFrame {
 pub struct EffectorTrack {
     /// Its joint.
     pub joint: usize,
-    /// Position relative to the root, in the heading frame (left, up, forward), per frame.
+    /// Position relative to the pelvis, in the heading frame (left, up, forward), per frame.
     pub relative: Vec<Vec3>,
-    /// Velocity relative to the root, in the heading frame, per frame (units/s).
+    /// Velocity relative to the pelvis, in the heading frame, per frame (units/s).
     pub velocity: Vec<Vec3>,
     /// Mean speed relative to the root.
     pub mean_speed: f64,
@@ -49,7 +50,8 @@ pub struct ClipAnalysis {
     pub curves: Vec<Vec<f64>>,
     /// The heading frame.
     pub heading: HeadingFrame,
-    /// End effectors (leaves) and their motion.
+    /// End effectors (the leaves that end a limb, [`Body::effectors`]) and their motion relative to the
+    /// pelvis.
     pub effectors: Vec<EffectorTrack>,
     /// Gait period, seconds.
     pub period: f64,
@@ -63,43 +65,144 @@ pub struct ClipAnalysis {
     pub dof_periods: Vec<Option<f64>>,
     /// The clip's seconds per frame.
     pub frame_time: f64,
+    /// Where the body is in the rig.
+    pub body: Body,
+    /// The pelvis's height above the origin per frame, clip units (the hop's signal).
+    pub height: Vec<f64>,
+    /// The frames in which the limbs move (`start..end`; the whole clip for a loop).
+    pub active: (usize, usize),
+}
+
+impl ClipAnalysis {
+    /// The effectors of the legs: those whose mean height is within 30% of the body's height of the lowest
+    /// effector's (feet and paws; toes beside them).
+    pub fn leg_effectors(&self) -> Vec<usize> {
+        let heights: Vec<f64> = self
+            .effectors
+            .iter()
+            .map(|e| e.relative.iter().map(|p| p.y).sum::<f64>() / e.relative.len().max(1) as f64)
+            .collect();
+        let lowest = heights.iter().cloned().fold(f64::MAX, f64::min);
+        (0..self.effectors.len())
+            .filter(|&e| heights[e] <= lowest + 0.3 * self.body.size)
+            .collect()
+    }
 }
 
 /// Why a clip cannot be used as a reference.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ClipError {
     /// Too short.
-    #[error("the clip has only {0} frames; a reference clip needs at least one full gait cycle")]
-    TooShort(usize),
+    #[error(
+        "clip {clip:?}: only {frames} frames; a reference clip needs at least one full gait cycle"
+    )]
+    TooShort {
+        /// The clip's name.
+        clip: String,
+        /// Its frames.
+        frames: usize,
+    },
     /// No periodic limb motion.
     #[error(
-        "no periodic limb motion found in the clip; puppetry needs a cyclic locomotion clip (walk, trot, run, hop)"
+        "clip {clip:?}: no periodic limb motion found; puppetry needs a cyclic locomotion clip (walk, trot, run, \
+         hop) with at least one whole cycle of steady motion"
     )]
-    NotPeriodic,
+    NotPeriodic {
+        /// The clip's name.
+        clip: String,
+    },
+    /// No loop of whole cycles could be cut from the take.
+    #[error("clip {clip:?}: {message}")]
+    NoLoop {
+        /// The clip's name.
+        clip: String,
+        /// Why.
+        message: String,
+    },
+}
+
+/// How different two frames of a clip are: the sum over joints of the angle between their rotations
+/// (radians), plus the change of every translation that is not travel, in body sizes.
+pub fn frame_distance(clip: &Clip, body: &Body, a: usize, b: usize) -> f64 {
+    let (fa, fb) = (&clip.frames[a], &clip.frames[b]);
+    let rot: f64 = fa
+        .rotations
+        .iter()
+        .zip(&fb.rotations)
+        .map(|(p, q)| p.conjugate().mul_quat(*q).angle())
+        .sum();
+    let mut moved = 0.0;
+    for (j, (ta, tb)) in fa.translations.iter().zip(&fb.translations).enumerate() {
+        for k in 0..3 {
+            if !body.travel_axes[j][k] {
+                moved += (ta[k] - tb[k]).abs();
+            }
+        }
+    }
+    rot + moved / body.size.max(1e-12)
 }
 
 /// Whether the clip's last frame flows into its first as smoothly as consecutive frames flow (within 3x the
 /// typical frame-to-frame change).
 pub fn clip_loops(clip: &Clip) -> bool {
+    clip_loops_with(clip, &Body::find(clip))
+}
+
+fn clip_loops_with(clip: &Clip, body: &Body) -> bool {
     let n = clip.frames.len();
     if n < 3 {
         return false;
     }
-    let change = |a: usize, b: usize| -> f64 {
-        let (fa, fb) = (&clip.frames[a], &clip.frames[b]);
-        let rot: f64 = fa
-            .rotations
-            .iter()
-            .zip(&fb.rotations)
-            .map(|(p, q)| p.conjugate().mul_quat(*q).angle())
-            .sum();
-        let up = (fa.translations[0][1] - fb.translations[0][1]).abs();
-        rot + up * 0.05
-    };
-    let mut steps: Vec<f64> = (0..n - 1).map(|i| change(i, i + 1)).collect();
+    let mut steps: Vec<f64> = (0..n - 1)
+        .map(|i| frame_distance(clip, body, i, i + 1))
+        .collect();
     steps.sort_by(f64::total_cmp);
     let typical = steps[steps.len() / 2].max(1e-6);
-    change(n - 1, 0) <= 3.0 * typical + 1e-9
+    frame_distance(clip, body, n - 1, 0) <= 3.0 * typical + 1e-9
+}
+
+/// The longest run of frames in which the limbs move (a take's standing start and stop left out): frames whose
+/// limb speed, smoothed over a quarter of a second, is at least a third of the take's typical walking speed
+/// (its 90th percentile). The whole clip for a loop.
+fn active_span(effectors: &[EffectorTrack], dt: f64, loops: bool) -> (usize, usize) {
+    let n = effectors.first().map_or(0, |e| e.velocity.len());
+    if loops || n < 8 {
+        return (0, n);
+    }
+    let raw: Vec<f64> = (0..n)
+        .map(|f| effectors.iter().map(|e| e.velocity[f].length()).sum())
+        .collect();
+    let half = ((0.125 / dt).round() as usize).max(1);
+    let mut prefix = vec![0.0; n + 1];
+    for i in 0..n {
+        prefix[i + 1] = prefix[i] + raw[i];
+    }
+    let smooth: Vec<f64> = (0..n)
+        .map(|i| {
+            let (a, b) = (i.saturating_sub(half), (i + half + 1).min(n));
+            (prefix[b] - prefix[a]) / (b - a) as f64
+        })
+        .collect();
+    let mut sorted = smooth.clone();
+    sorted.sort_by(f64::total_cmp);
+    let threshold = sorted[n * 9 / 10] / 3.0;
+    let (mut best, mut start) = ((0, n), None);
+    let mut best_len = 0;
+    for i in 0..=n {
+        let on = i < n && smooth[i] >= threshold;
+        match (on, start) {
+            (true, None) => start = Some(i),
+            (false, Some(s)) => {
+                if i - s > best_len {
+                    best_len = i - s;
+                    best = (s, i);
+                }
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    best
 }
 
 /// Analyse a clip.
@@ -109,28 +212,28 @@ pub fn clip_loops(clip: &Clip) -> bool {
 pub fn analyse_clip(clip: &Clip, settings: &PeriodSettings) -> Result<ClipAnalysis, ClipError> {
     let n = clip.frames.len();
     if n < 8 {
-        return Err(ClipError::TooShort(n));
+        return Err(ClipError::TooShort {
+            clip: clip.name.clone(),
+            frames: n,
+        });
     }
     let dt = clip.frame_time;
-    let loops = clip_loops(clip);
-    let basis = DofBasis::of_clip(clip);
+    let body = Body::find(clip);
+    let loops = clip_loops_with(clip, &body);
+    let basis = DofBasis::of_clip(clip, &body);
     let curves = basis.curves(clip);
     let global = clip.global_positions();
-    let leaves = clip.skeleton.leaves();
+    let pelvis = body.pelvis;
+    let height: Vec<f64> = global.iter().map(|f| f[pelvis].y).collect();
 
-    // Heading: the root's horizontal travel, or for an in-place clip the axis along which the feet swing.
-    let travel = global[n - 1][0] - global[0][0];
+    // Heading: the pelvis's horizontal travel, or for an in-place clip the axis along which the feet swing.
+    let travel = global[n - 1][pelvis] - global[0][pelvis];
     let travel_h = Vec3::new(travel.x, 0.0, travel.z);
-    let height = {
-        let ys: Vec<f64> = global[0].iter().map(|p| p.y).collect();
-        ys.iter().cloned().fold(f64::MIN, f64::max) - ys.iter().cloned().fold(f64::MAX, f64::min)
-    }
-    .max(1e-6);
-    let traveling = travel_h.length() > 0.25 * height;
+    let traveling = travel_h.length() > 0.25 * body.size;
     let forward = if traveling {
         travel_h * (1.0 / travel_h.length())
     } else {
-        swing_axis(&global, &leaves, dt)
+        swing_axis(&global, &body.effectors, pelvis, dt)
     };
     let up = Vec3::new(0.0, 1.0, 0.0);
     let left = cross(up, forward);
@@ -139,11 +242,12 @@ pub fn analyse_clip(clip: &Clip, settings: &PeriodSettings) -> Result<ClipAnalys
         left: [left.x, left.y, left.z],
     };
 
-    let effectors: Vec<EffectorTrack> = leaves
+    let effectors: Vec<EffectorTrack> = body
+        .effectors
         .iter()
         .map(|&j| {
             let relative: Vec<Vec3> = (0..n)
-                .map(|f| heading.local(global[f][j] - global[f][0]))
+                .map(|f| heading.local(global[f][j] - global[f][pelvis]))
                 .collect();
             let velocity: Vec<Vec3> = (0..n)
                 .map(|f| {
@@ -165,24 +269,30 @@ pub fn analyse_clip(clip: &Clip, settings: &PeriodSettings) -> Result<ClipAnalys
             }
         })
         .collect();
+    let active = active_span(&effectors, dt, loops);
+    let (a0, a1) = active;
 
-    // Gait period: median of the periods of the effectors' forward motion (those that move).
+    // Gait period: median of the periods of the effectors' forward motion (those that move), over the part of
+    // the take where the limbs move.
     let max_speed = effectors.iter().map(|e| e.mean_speed).fold(0.0, f64::max);
     let mut periods: Vec<f64> = effectors
         .iter()
         .filter(|e| e.mean_speed > 0.2 * max_speed)
         .filter_map(|e| {
-            let fwd: Vec<f64> = e.relative.iter().map(|p| p.z).collect();
+            let fwd: Vec<f64> = e.relative[a0..a1].iter().map(|p| p.z).collect();
             find_period(&fwd, dt, settings, loops).map(|p| p.samples * dt)
         })
         .collect();
     if periods.is_empty() {
-        // No limb swings forward and back (a hop in place): the period of the root's bounce instead.
-        let bounce = find_period(&curves[0], dt, settings, loops).map(|p| p.samples * dt);
-        periods.extend(bounce.filter(|_| std_dev(&curves[0]) > 1e-6));
+        // No limb swings forward and back (a hop in place): the period of the pelvis's bounce instead.
+        let h = &height[a0..a1];
+        let bounce = find_period(h, dt, settings, loops).map(|p| p.samples * dt);
+        periods.extend(bounce.filter(|_| std_dev(h) > 1e-4 * body.size));
     }
     if periods.is_empty() {
-        return Err(ClipError::NotPeriodic);
+        return Err(ClipError::NotPeriodic {
+            clip: clip.name.clone(),
+        });
     }
     periods.sort_by(f64::total_cmp);
     let period = periods[periods.len() / 2];
@@ -190,6 +300,7 @@ pub fn analyse_clip(clip: &Clip, settings: &PeriodSettings) -> Result<ClipAnalys
     let dof_periods = curves
         .iter()
         .map(|c| {
+            let c = &c[a0..a1];
             if std_dev(c) < 1e-4 {
                 None
             } else {
@@ -198,7 +309,7 @@ pub fn analyse_clip(clip: &Clip, settings: &PeriodSettings) -> Result<ClipAnalys
         })
         .collect();
 
-    // Stride: root travel per cycle, or (in place) estimated from how far the fastest foot slides back
+    // Stride: pelvis travel per cycle, or (in place) estimated from how far the fastest foot slides back
     // during stance: about 0.6 of a cycle, so stride = excursion / 0.6.
     let duration = n as f64 * dt;
     let (stride_length, stride_measured) = if traveling {
@@ -225,11 +336,14 @@ pub fn analyse_clip(clip: &Clip, settings: &PeriodSettings) -> Result<ClipAnalys
         stride_measured,
         dof_periods,
         frame_time: dt,
+        body,
+        height,
+        active,
     })
 }
 
 /// The horizontal axis along which the lowest leaves swing, signed so that the fast (swing) phase is forward.
-fn swing_axis(global: &[Vec<Vec3>], leaves: &[usize], dt: f64) -> Vec3 {
+fn swing_axis(global: &[Vec<Vec3>], leaves: &[usize], root: usize, dt: f64) -> Vec3 {
     let n = global.len();
     // The lowest third of the leaves (feet).
     let mut by_height: Vec<(usize, f64)> = leaves
@@ -246,11 +360,11 @@ fn swing_axis(global: &[Vec<Vec3>], leaves: &[usize], dt: f64) -> Vec3 {
     let (mut sxx, mut sxz, mut szz) = (0.0, 0.0, 0.0);
     for &j in &feet {
         let (mx, mz) = (
-            global.iter().map(|f| f[j].x - f[0].x).sum::<f64>() / n as f64,
-            global.iter().map(|f| f[j].z - f[0].z).sum::<f64>() / n as f64,
+            global.iter().map(|f| f[j].x - f[root].x).sum::<f64>() / n as f64,
+            global.iter().map(|f| f[j].z - f[root].z).sum::<f64>() / n as f64,
         );
         for f in global {
-            let (x, z) = (f[j].x - f[0].x - mx, f[j].z - f[0].z - mz);
+            let (x, z) = (f[j].x - f[root].x - mx, f[j].z - f[root].z - mz);
             sxx += x * x;
             sxz += x * z;
             szz += z * z;
@@ -262,8 +376,8 @@ fn swing_axis(global: &[Vec<Vec3>], leaves: &[usize], dt: f64) -> Vec3 {
     let mut speeds: Vec<(f64, f64)> = Vec::new();
     for &j in &feet {
         for f in 1..n {
-            let a = global[f - 1][j] - global[f - 1][0];
-            let b = global[f][j] - global[f][0];
+            let a = global[f - 1][j] - global[f - 1][root];
+            let b = global[f][j] - global[f][root];
             let v = (b - a) * (1.0 / dt);
             speeds.push((v.length(), v.dot(axis)));
         }

@@ -3,9 +3,10 @@
 //! exceptional), match end effectors to fingers by velocity direction, synchronize by tips and pits, measure
 //! phase shifts, and fit the increasing and decreasing mapping functions.
 
-use crate::analysis::{ClipAnalysis, ClipError, HeadingFrame, analyse_clip, fingertip};
+use crate::analysis::{ClipAnalysis, ClipError, HeadingFrame, fingertip};
 use crate::dofs::{DofBasis, DofKind};
 use crate::math::Vec3;
+use crate::reference::{PrepareOptions, Reference, prepare_reference};
 use crate::signal::{
     Extremum, PeriodSettings, correlation, find_period, sample_circular, sample_linear, std_dev,
     tips_and_pits,
@@ -186,6 +187,9 @@ pub struct Calibration {
     pub version: u32,
     /// The clip's name.
     pub clip_name: String,
+    /// What part of the clip is the reference (e.g. "2 cycles, 0.40-2.60 s of the take").
+    #[serde(default)]
+    pub reference: String,
     /// The clip's skeleton.
     pub skeleton: Skeleton,
     /// The generalized coordinates' basis (mean rotations and translations).
@@ -200,6 +204,9 @@ pub struct Calibration {
     pub stride_measured: bool,
     /// The clip's heading frame.
     pub heading: HeadingFrame,
+    /// The joint that carries the travel ([`crate::body::Body::travel_joint`]): where root motion goes.
+    #[serde(default)]
+    pub travel_joint: usize,
     /// The driving signals.
     pub drivers: Vec<DriverCal>,
     /// Driver channels (drivers with their phase shifts).
@@ -286,6 +293,33 @@ pub enum CalibrationError {
          as its leg swings forward"
     )]
     UnmatchedFinger(Finger),
+    /// The best limb a finger matched agrees with it too little.
+    #[error(
+        "the {finger} finger's motion agrees with its best limb ({limb}) only {score:.2} on average (at least \
+         {needed:.2} is needed; 1 is the same direction throughout); extend the finger as that leg swings forward \
+         and bend it as the leg pushes back, in time with the character"
+    )]
+    WeakMatch {
+        /// The finger.
+        finger: Finger,
+        /// Its best limb.
+        limb: String,
+        /// The mean cosine.
+        score: f64,
+        /// The threshold.
+        needed: f64,
+    },
+    /// No leg coordinate is driven: the profile would move nothing.
+    #[error(
+        "no coordinate of the legs ({limbs}) follows the fingers: the clip's leg joints have no period matching \
+         the {period:.2} s gait cycle; use a clip of steady, cyclic locomotion (walk, run, trot, hop)"
+    )]
+    NothingDriven {
+        /// The legs looked at.
+        limbs: String,
+        /// The gait cycle.
+        period: f64,
+    },
     /// Synchronization failed.
     #[error(
         "could not line up the finger cycles with the clip's cycles; mimic more steadily and try again"
@@ -302,7 +336,16 @@ pub struct CalibrationOptions {
     pub control: ControlSettings,
     /// Tolerance on the period ratios for classification and for the finger-vs-clip check.
     pub period_tolerance: f64,
+    /// How a clip given to [`calibrate`] is prepared as a reference.
+    pub prepare: PrepareOptions,
+    /// The lowest mean cosine between a finger's velocity and its primary limb's that counts as a match
+    /// ([`MIN_MATCH_SCORE`]).
+    pub min_match_score: f64,
 }
+
+/// The default [`CalibrationOptions::min_match_score`]: a finger whose best limb agrees with it in direction
+/// less than this on average (1 is always the same direction, 0 unrelated) followed nothing on screen.
+pub const MIN_MATCH_SCORE: f64 = 0.3;
 
 impl Default for CalibrationOptions {
     fn default() -> Self {
@@ -310,6 +353,8 @@ impl Default for CalibrationOptions {
             periods: PeriodSettings::default(),
             control: ControlSettings::default(),
             period_tolerance: 0.15,
+            prepare: PrepareOptions::default(),
+            min_match_score: MIN_MATCH_SCORE,
         }
     }
 }
@@ -437,7 +482,7 @@ fn clip_reference(
             (Some(ea), Some(eb)) => fwd(ea).iter().zip(fwd(eb)).map(|(x, y)| x - y).collect(),
             _ => Vec::new(),
         },
-        DriverSignal::WristHeight => analysis.curves[0].clone(),
+        DriverSignal::WristHeight => analysis.height.clone(),
     }
 }
 
@@ -534,25 +579,34 @@ fn clip_value(curve: &[f64], clip_time_unwrapped: f64, dt: f64, loops: bool) -> 
     }
 }
 
-/// Calibrate: match the recording's mimicry to the clip.
+/// Calibrate: match the recording's mimicry to the clip. A clip that does not loop is first prepared as
+/// [`prepare_reference`] does (its best loop of whole cycles cut from the take): the recording must have been
+/// made against that loop, as the calibration stage and `puppetry synth` show it.
 ///
 /// # Errors
-/// A [`CalibrationError`] saying what was wrong with the mimicry and what to do.
+/// A [`CalibrationError`] saying what was wrong with the clip or the mimicry and what to do.
 pub fn calibrate(
     clip: &Clip,
     recording: &Recording,
     options: &CalibrationOptions,
 ) -> Result<Calibration, CalibrationError> {
-    let analysis = analyse_clip(clip, &options.periods)?;
+    let reference = prepare_reference(clip.clone(), options.prepare, &options.periods)?;
+    calibrate_reference(&reference, recording, options)
+}
+
+/// Calibrate against a prepared reference clip (see [`calibrate`]).
+///
+/// # Errors
+/// As [`calibrate`].
+pub fn calibrate_reference(
+    reference: &Reference,
+    recording: &Recording,
+    options: &CalibrationOptions,
+) -> Result<Calibration, CalibrationError> {
+    let clip = &reference.clip;
+    let analysis = &reference.analysis;
     let period = analysis.period;
-    let mut warnings = Vec::new();
-    if !analysis.loops {
-        warnings.push(format!(
-            "the clip {:?} does not loop cleanly (its last frame does not flow into its first); users mimic the jump at \
-             the seam. Cut it into a loop first: `puppetry loop`",
-            clip.name
-        ));
-    }
+    let warnings = Vec::new();
     let needed = 2.0 * period;
     if recording.duration() < needed {
         return Err(CalibrationError::TooShort {
@@ -562,6 +616,12 @@ pub fn calibrate(
     }
     let u = resample(recording);
     let dt = u.dt;
+    // Periods of the recording are looked for up to a few clip periods: a longer one fails the period check
+    // anyway, and the bound keeps the search linear in the recording's length.
+    let rec_periods = PeriodSettings {
+        max_period: 3.0 * period,
+        ..options.periods
+    };
 
     // Which signals move, and with what period.
     let ranges: Vec<f64> = u
@@ -593,12 +653,12 @@ pub fn calibrate(
         .iter()
         .filter_map(|f| {
             let x = &u.bends[f.index()];
-            find_period(x, dt, &options.periods, false).map(|p| (*f, p.samples * dt, std_dev(x)))
+            find_period(x, dt, &rec_periods, false).map(|p| (*f, p.samples * dt, std_dev(x)))
         })
         .collect();
     periodic.sort_by(|a, b| b.2.total_cmp(&a.2));
     let wrist_period = if wrist_moves {
-        find_period(&u.wrist_y, dt, &options.periods, false).map(|p| p.samples * dt)
+        find_period(&u.wrist_y, dt, &rec_periods, false).map(|p| p.samples * dt)
     } else {
         None
     };
@@ -773,8 +833,18 @@ pub fn calibrate(
     }
     if !hop {
         for (j, p) in primary.iter().enumerate() {
-            if p.is_none() {
+            let Some(p) = *p else {
                 return Err(CalibrationError::UnmatchedFinger(fingers[j]));
+            };
+            if assignment[p].1 < options.min_match_score {
+                return Err(CalibrationError::WeakMatch {
+                    finger: fingers[j],
+                    limb: clip.skeleton.joints[analysis.effectors[p].joint]
+                        .name
+                        .clone(),
+                    score: assignment[p].1,
+                    needed: options.min_match_score,
+                });
             }
         }
     }
@@ -783,8 +853,8 @@ pub fn calibrate(
     let mut warps = Vec::with_capacity(drivers.len());
     let mut driver_cals = Vec::with_capacity(drivers.len());
     for (d, signal) in drivers.iter().enumerate() {
-        let reference = clip_reference(&analysis, &primary, signal, &fingers);
-        let events = clip_extrema(&reference, cdt, analysis.loops);
+        let clip_signal = clip_reference(analysis, &primary, signal, &fingers);
+        let events = clip_extrema(&clip_signal, cdt, analysis.loops);
         let warp = build_warp(
             &driver_values[d],
             &u.times,
@@ -807,7 +877,7 @@ pub fn calibrate(
             v.iter().sum::<f64>() / v.len().max(1) as f64
         };
         let (lo, hi) = (mean_of(Extremum::Pit), mean_of(Extremum::Tip));
-        let p = find_period(&driver_values[d], dt, &options.periods, false)
+        let p = find_period(&driver_values[d], dt, &rec_periods, false)
             .map_or(finger_period, |p| p.samples * dt);
         driver_cals.push(DriverCal {
             signal: *signal,
@@ -891,28 +961,33 @@ pub fn calibrate(
         channels.len() - 1
     };
     let sk = &clip.skeleton;
-    let joint_channel: Vec<usize> = (0..sk.len())
-        .map(|j| {
-            let below: Vec<usize> = (0..n_eff)
-                .filter(|&e| sk.is_ancestor(j, leaves[e]))
-                .collect();
-            if hop {
-                return channel_of(0, 0.0);
+    // A joint follows the effectors below it: one finger's (with its phase shift when they agree), the
+    // difference for a joint above both limbs, and its parent's channel when no limb end hangs below it (a
+    // toe or twist bone beside a longer chain).
+    let mut joint_channel: Vec<usize> = Vec::with_capacity(sk.len());
+    for j in 0..sk.len() {
+        if hop {
+            joint_channel.push(channel_of(0, 0.0));
+            continue;
+        }
+        let below: Vec<usize> = (0..n_eff)
+            .filter(|&e| sk.is_ancestor(j, leaves[e]))
+            .collect();
+        let mut ds: Vec<usize> = below.iter().map(|&e| assignment[e].0).collect();
+        ds.sort();
+        ds.dedup();
+        let ch = match (ds.as_slice(), sk.joints[j].parent) {
+            ([single], _) => {
+                let delays: Vec<f64> = below.iter().map(|&e| effector_delay[e]).collect();
+                let d0 = delays.first().copied().unwrap_or(0.0);
+                let same = delays.iter().all(|d| (d - d0).abs() < 0.05 * period);
+                channel_of(*single, if same { d0 } else { 0.0 })
             }
-            let mut ds: Vec<usize> = below.iter().map(|&e| assignment[e].0).collect();
-            ds.sort();
-            ds.dedup();
-            match ds.as_slice() {
-                [single] => {
-                    let delays: Vec<f64> = below.iter().map(|&e| effector_delay[e]).collect();
-                    let d0 = delays.first().copied().unwrap_or(0.0);
-                    let same = delays.iter().all(|d| (d - d0).abs() < 0.05 * period);
-                    channel_of(*single, if same { d0 } else { 0.0 })
-                }
-                _ => channel_of(2, 0.0),
-            }
-        })
-        .collect();
+            ([], Some(p)) => joint_channel[p],
+            _ => channel_of(2, 0.0),
+        };
+        joint_channel.push(ch);
+    }
 
     // Classify and fit every coordinate.
     let tol = options.period_tolerance;
@@ -926,7 +1001,7 @@ pub fn calibrate(
         let rest = curve.iter().sum::<f64>() / curve.len() as f64;
         let range = cmax - cmin;
         let tiny = match kind {
-            DofKind::RootHeight => range < 1e-6,
+            DofKind::RootHeight | DofKind::Translation { .. } => range < 1e-3 * analysis.body.size,
             DofKind::Rotation { .. } => range < 0.5f64.to_radians(),
         };
         let p = analysis.dof_periods[k];
@@ -938,7 +1013,7 @@ pub fn calibrate(
             Some(_) => Category::Exceptional,
         };
         let margin = (0.25 * range).max(match kind {
-            DofKind::RootHeight => 1e-3,
+            DofKind::RootHeight | DofKind::Translation { .. } => 1e-3 * analysis.body.size,
             DofKind::Rotation { .. } => 1f64.to_radians(),
         });
         let mut dof = DofCal {
@@ -1019,6 +1094,7 @@ pub fn calibrate(
     let mut cal = Calibration {
         version: CALIBRATION_VERSION,
         clip_name: clip.name.clone(),
+        reference: reference.describe(),
         skeleton: clip.skeleton.clone(),
         basis: analysis.basis.clone(),
         clip_period: period,
@@ -1026,6 +1102,7 @@ pub fn calibrate(
         stride_length: analysis.stride_length,
         stride_measured: analysis.stride_measured,
         heading: analysis.heading,
+        travel_joint: analysis.body.travel_joint,
         drivers: driver_cals,
         channels,
         dofs,
@@ -1037,8 +1114,42 @@ pub fn calibrate(
         quality: Quality::default(),
         warnings,
     };
-    cal.quality = measure_quality(&cal, &analysis, recording, &warps);
+    check_legs_driven(&cal, analysis)?;
+    cal.quality = measure_quality(&cal, analysis, recording, &warps);
     Ok(cal)
+}
+
+/// A calibration that drives none of the legs' coordinates moves nothing: refuse it.
+fn check_legs_driven(cal: &Calibration, analysis: &ClipAnalysis) -> Result<(), CalibrationError> {
+    let sk = &cal.skeleton;
+    let pelvis = analysis.body.pelvis;
+    let legs: Vec<usize> = analysis
+        .leg_effectors()
+        .into_iter()
+        .map(|e| analysis.effectors[e].joint)
+        .collect();
+    let on_leg = |j: usize| j != pelvis && legs.iter().any(|&l| sk.is_ancestor(j, l));
+    let driven = cal
+        .dofs
+        .iter()
+        .any(|d| d.category != Category::Exceptional && on_leg(d.kind.joint()));
+    // A hop moves the body as a whole: the pelvis's bob counts.
+    let hop = cal
+        .drivers
+        .iter()
+        .any(|d| d.signal == DriverSignal::WristHeight);
+    let bob = hop && cal.dofs.iter().any(|d| d.category != Category::Exceptional);
+    if driven || bob {
+        return Ok(());
+    }
+    Err(CalibrationError::NothingDriven {
+        limbs: legs
+            .iter()
+            .map(|&l| sk.joints[l].name.as_str())
+            .collect::<Vec<_>>()
+            .join(", "),
+        period: cal.clip_period,
+    })
 }
 
 /// Replay the calibration recording through the controller and compare with the clip at the synchronized time.
@@ -1150,6 +1261,36 @@ pub enum CalibrationFileError {
 }
 
 impl Calibration {
+    /// Place a pose in the world: the travel joint moved to horizontal `position` (clip units, the joint's
+    /// height kept) and turned by `heading` radians about the vertical, through its parents' transforms.
+    pub fn place(&self, pose: &mut crate::skeleton::Pose, position: [f64; 2], heading: f64) {
+        use crate::math::Quat;
+        let t = self.travel_joint.min(self.skeleton.len().saturating_sub(1));
+        let (mut ppos, mut prot) = (Vec3::default(), Quat::IDENTITY);
+        if let Some(p) = self.skeleton.joints.get(t).and_then(|j| j.parent) {
+            let (pos, rot) = crate::skeleton::forward_kinematics(&self.skeleton, pose);
+            (ppos, prot) = (pos[p], rot[p]);
+        }
+        let world = ppos + prot.rotate(Vec3::from(pose.translations[t]));
+        let turn = Quat::from_axis_angle(Vec3::new(0.0, 1.0, 0.0), heading);
+        let moved = Vec3::new(position[0], world.y, position[1]) - ppos;
+        let local = prot.conjugate().rotate(moved);
+        pose.translations[t] = [local.x, local.y, local.z];
+        pose.rotations[t] = prot
+            .conjugate()
+            .mul_quat(turn)
+            .mul_quat(prot)
+            .mul_quat(pose.rotations[t])
+            .normalize();
+    }
+
+    /// The travel joint's horizontal world position in a pose (clip units).
+    pub fn travel_position(&self, pose: &crate::skeleton::Pose) -> [f64; 2] {
+        let t = self.travel_joint.min(self.skeleton.len().saturating_sub(1));
+        let (pos, _) = crate::skeleton::forward_kinematics(&self.skeleton, pose);
+        [pos[t].x, pos[t].z]
+    }
+
     /// Approximate heap memory held by this calibration, bytes.
     pub fn heap_bytes(&self) -> usize {
         use std::mem::size_of;
@@ -1332,6 +1473,9 @@ impl Calibration {
             self.clip_name,
             sk.len()
         );
+        if !self.reference.is_empty() {
+            let _ = writeln!(s, "  reference: {}", self.reference);
+        }
         let _ = writeln!(
             s,
             "  clip gait cycle {:.3} s{}; stride {:.2} units ({}); your lag behind the screen {:.2} s",
@@ -1407,16 +1551,24 @@ impl Calibration {
         for (j, labels) in by_joint {
             let _ = writeln!(s, "  {:<18} {}", sk.joints[j].name, labels.join("; "));
         }
-        let _ = writeln!(
-            s,
-            "Quality on the calibration recording: RMS {:.2} deg over driven joints{}; root speed error {:.1}%",
-            self.quality.rms_degrees,
-            self.quality
-                .worst
-                .as_ref()
-                .map_or(String::new(), |(n, e)| format!(" (worst {n}: {e:.1} deg)")),
-            100.0 * self.quality.speed_error
-        );
+        if self.quality.per_dof.is_empty() {
+            let _ = writeln!(
+                s,
+                "Quality on the calibration recording: not measured (no driven joint could be compared with the clip)"
+            );
+        } else {
+            let _ = writeln!(
+                s,
+                "Quality on the calibration recording: RMS {:.2} deg over {} driven coordinates{}; root speed error {:.1}%",
+                self.quality.rms_degrees,
+                self.quality.per_dof.len(),
+                self.quality
+                    .worst
+                    .as_ref()
+                    .map_or(String::new(), |(n, e)| format!(" (worst {n}: {e:.1} deg)")),
+                100.0 * self.quality.speed_error
+            );
+        }
         for w in &self.warnings {
             let _ = writeln!(s, "Warning: {w}");
         }

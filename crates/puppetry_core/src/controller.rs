@@ -260,6 +260,8 @@ struct Compiled {
     arena: Vec<f64>,
     /// Joints with at least one driven rotation coordinate, with the indices of their x, y, z coordinates.
     driven_joints: Vec<(usize, [usize; 3])>,
+    /// Translation coordinates: (coordinate, joint, component).
+    translations: Vec<(usize, usize, usize)>,
     rest: Vec<f64>,
 }
 
@@ -298,11 +300,19 @@ impl CompiledCalibration {
             }
         }
         driven_joints.retain(|(_, idx)| idx.iter().any(|k| fast.iter().any(|f| f.index == *k)));
+        let translations = cal
+            .basis
+            .dofs
+            .iter()
+            .enumerate()
+            .filter_map(|(k, d)| d.translation().map(|(j, a)| (k, j, a)))
+            .collect();
         CompiledCalibration(Arc::new(Compiled {
             cal,
             fast,
             arena,
             driven_joints,
+            translations,
             rest,
         }))
     }
@@ -318,6 +328,7 @@ impl CompiledCalibration {
         std::mem::size_of_val(c.fast.as_slice())
             + std::mem::size_of_val(c.arena.as_slice())
             + std::mem::size_of_val(c.driven_joints.as_slice())
+            + std::mem::size_of_val(c.translations.as_slice())
             + std::mem::size_of_val(c.rest.as_slice())
     }
 
@@ -588,9 +599,11 @@ impl Controller {
             let rest = compiled.rest[i];
             self.out.dofs[i] = live + (rest - live) * blend;
         }
-        // The pose: the root height, and the joints that have a driven coordinate (the others keep their rest
-        // rotation from construction).
-        self.out.pose.translations[0][1] = self.out.dofs[0];
+        // The pose: the moving translations, and the joints that have a driven coordinate (the others keep their
+        // rest rotation from construction).
+        for &(k, joint, axis) in &compiled.translations {
+            self.out.pose.translations[joint][axis] = self.out.dofs[k];
+        }
         for (joint, [a, b, c]) in &compiled.driven_joints {
             let d = &self.out.dofs;
             let r = exp_rotation(d[*a], d[*b], d[*c]);

@@ -1,7 +1,14 @@
-//! Generalized coordinates: the root height, and for each joint the three components of the rotation vector
-//! of its rotation relative to its mean rotation in the clip (`q = mean * exp(v)`). Reconstruction is exact,
-//! the coordinates are continuous (no Euler wrap or gimbal lock), and zero is the mean pose.
+//! Generalized coordinates: the translations that move in the clip, and for each joint the three components
+//! of the rotation vector of its rotation relative to its mean rotation in the clip (`q = mean * exp(v)`).
+//! Reconstruction is exact, the coordinates are continuous (no Euler wrap or gimbal lock), and zero rotation is
+//! the mean pose.
+//!
+//! Translations: every local translation component that moves in the clip is a coordinate (its value, in clip
+//! units), a foot animated by translation as much as the pelvis's bob. The horizontal translation of the joints
+//! from the file's root down to the pelvis ([`crate::body::Body::chain`]) is travel, not a coordinate: the
+//! controller's locomotion moves the character, and the pose holds those components at their mean.
 
+use crate::body::Body;
 use crate::math::{Quat, Vec3, mean_rotation};
 use crate::skeleton::{Clip, Pose, Skeleton};
 use serde::{Deserialize, Serialize};
@@ -9,8 +16,16 @@ use serde::{Deserialize, Serialize};
 /// One generalized coordinate.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum DofKind {
-    /// Height of the root joint (clip units).
+    /// Height of the root joint (clip units): the same as `Translation { joint: 0, axis: 1 }`, kept so that
+    /// calibrations written before translations became coordinates still load.
     RootHeight,
+    /// Component `axis` of a joint's local translation (clip units).
+    Translation {
+        /// The joint.
+        joint: usize,
+        /// The component.
+        axis: usize,
+    },
     /// Component `axis` (0 = x, 1 = y, 2 = z) of a joint's rotation vector relative to its mean, radians.
     Rotation {
         /// The joint.
@@ -28,6 +43,13 @@ impl DofKind {
                 "{}.height",
                 skeleton.joints.first().map_or("root", |j| j.name.as_str())
             ),
+            DofKind::Translation { joint, axis } => {
+                format!(
+                    "{}.t{}",
+                    skeleton.joints[*joint].name,
+                    ["x", "y", "z"][*axis]
+                )
+            }
             DofKind::Rotation { joint, axis } => {
                 format!(
                     "{}.r{}",
@@ -42,15 +64,29 @@ impl DofKind {
     pub fn joint(&self) -> usize {
         match self {
             DofKind::RootHeight => 0,
-            DofKind::Rotation { joint, .. } => *joint,
+            DofKind::Translation { joint, .. } | DofKind::Rotation { joint, .. } => *joint,
         }
+    }
+
+    /// The joint and component of a translation coordinate.
+    pub fn translation(&self) -> Option<(usize, usize)> {
+        match self {
+            DofKind::RootHeight => Some((0, 1)),
+            DofKind::Translation { joint, axis } => Some((*joint, *axis)),
+            DofKind::Rotation { .. } => None,
+        }
+    }
+
+    /// Whether this is a rotation coordinate (radians).
+    pub fn is_rotation(&self) -> bool {
+        matches!(self, DofKind::Rotation { .. })
     }
 }
 
 /// The rest frame of the generalized coordinates of a clip.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct DofBasis {
-    /// Every coordinate, root height first, then three per joint.
+    /// Every coordinate: the moving translations first, then three rotation components per joint.
     pub dofs: Vec<DofKind>,
     /// Mean rotation of each joint over the clip.
     pub mean_rotations: Vec<Quat>,
@@ -59,10 +95,24 @@ pub struct DofBasis {
 }
 
 impl DofBasis {
-    /// The basis of a clip.
-    pub fn of_clip(clip: &Clip) -> DofBasis {
+    /// The basis of a clip whose body is `body`.
+    pub fn of_clip(clip: &Clip, body: &Body) -> DofBasis {
         let n = clip.skeleton.len();
-        let mut dofs = vec![DofKind::RootHeight];
+        let mut dofs = Vec::new();
+        for joint in 0..n {
+            for axis in 0..3 {
+                let (lo, hi) = clip
+                    .frames
+                    .iter()
+                    .fold((f64::MAX, f64::MIN), |(lo, hi), f| {
+                        let v = f.translations[joint][axis];
+                        (lo.min(v), hi.max(v))
+                    });
+                if hi - lo > 1e-4 * body.size && !body.travel_axes[joint][axis] {
+                    dofs.push(DofKind::Translation { joint, axis });
+                }
+            }
+        }
         for joint in 0..n {
             for axis in 0..3 {
                 dofs.push(DofKind::Rotation { joint, axis });
@@ -95,6 +145,7 @@ impl DofBasis {
         for (k, d) in self.dofs.iter().enumerate() {
             out[k] = match d {
                 DofKind::RootHeight => pose.translations[0][1],
+                DofKind::Translation { joint, axis } => pose.translations[*joint][*axis],
                 DofKind::Rotation { joint, axis } => {
                     let v = self.mean_rotations[*joint]
                         .conjugate()
@@ -140,6 +191,7 @@ impl DofBasis {
         for (k, d) in self.dofs.iter().enumerate() {
             match d {
                 DofKind::RootHeight => out.translations[0][1] = values[k],
+                DofKind::Translation { joint, axis } => out.translations[*joint][*axis] = values[k],
                 DofKind::Rotation { joint, axis } => {
                     let j = *joint;
                     rv[*axis] = values[k];
@@ -162,7 +214,7 @@ mod tests {
     fn reconstruction_is_exact() {
         let text = "HIERARCHY\nROOT A\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\nJOINT B\n{\nOFFSET 0 1 0\nCHANNELS 3 Zrotation Yrotation Xrotation\nEnd Site\n{\nOFFSET 0 1 0\n}\n}\n}\nMOTION\nFrames: 3\nFrame Time: 0.1\n0 5 0 10 20 30 40 -50 60\n1 6 0 -10 25 35 170 -20 10\n2 7 0 0 0 0 -175 10 -5\n";
         let clip = parse_bvh(text, "t", BvhOptions::default()).unwrap();
-        let basis = DofBasis::of_clip(&clip);
+        let basis = DofBasis::of_clip(&clip, &Body::find(&clip));
         let mut v = vec![0.0; basis.dofs.len()];
         let mut pose = clip.frames[0].clone();
         for f in &clip.frames {

@@ -5,13 +5,17 @@
 pub mod analysis;
 pub mod author;
 pub mod blend;
+pub mod body;
 pub mod bvh;
 pub mod dofs;
+pub mod eval;
 pub mod gltf_import;
 pub mod looping;
 pub mod math;
 pub mod mimic;
+pub mod player;
 pub mod plot;
+pub mod reference;
 pub mod signal;
 pub mod skeleton;
 pub mod spline;
@@ -27,5 +31,7 @@ pub mod controller;
 
 pub use calibration::{
     Calibration, CalibrationError, CalibrationOptions, Category, DriverSignal, calibrate,
+    calibrate_reference,
 };
 pub use controller::{CompiledCalibration, ControlOutput, Controller};
+pub use reference::{PrepareOptions, Reference, prepare_reference};

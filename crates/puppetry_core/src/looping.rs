@@ -1,7 +1,7 @@
 //! Cutting a motion-capture take of several cycles into a seamless loop of whole cycles, so that a user shown
 //! the clip looping mimics a walk rather than the jump at the seam.
 
-use crate::analysis::{ClipAnalysis, clip_loops};
+use crate::analysis::{ClipAnalysis, frame_distance};
 use crate::math::Quat;
 use crate::skeleton::Clip;
 
@@ -18,42 +18,72 @@ pub struct LoopCut {
     pub cycles: usize,
     /// Sum of joint rotation differences across the seam before correction, degrees.
     pub seam_error_degrees: f64,
+    /// Whether the clip already looped and was passed through unchanged.
+    pub unchanged: bool,
 }
 
-/// Cut the longest run of whole cycles whose ends match best, and spread the small remaining difference
-/// across the loop so it closes exactly. Horizontal root travel is kept (a loop moves forward by its stride).
+impl LoopCut {
+    /// What was used, in words: "2 cycles, 0.40-2.60 s of the take" or "the clip already loops".
+    pub fn describe(&self) -> String {
+        if self.unchanged {
+            return format!(
+                "the clip already loops ({:.2} s, used whole)",
+                self.clip.duration()
+            );
+        }
+        let dt = self.clip.frame_time;
+        format!(
+            "{} cycle{}, {:.2}-{:.2} s of the take",
+            self.cycles,
+            if self.cycles == 1 { "" } else { "s" },
+            self.start as f64 * dt,
+            (self.start + self.frames) as f64 * dt
+        )
+    }
+}
+
+/// Cut the longest run of whole cycles from the part of the take where the limbs move (a standing start and a
+/// stop left out) whose ends match best, and spread the small remaining difference across the loop so it
+/// closes exactly. Horizontal travel is kept (a loop moves forward by its stride). A clip that already loops
+/// is returned unchanged.
 ///
 /// # Errors
-/// When the clip holds less than one whole cycle.
+/// When the moving part of the clip holds less than one whole cycle.
 pub fn make_loop(clip: &Clip, analysis: &ClipAnalysis) -> Result<LoopCut, String> {
     let n = clip.frames.len();
+    if analysis.loops {
+        return Ok(LoopCut {
+            clip: clip.clone(),
+            start: 0,
+            frames: n,
+            cycles: (clip.duration() / analysis.period).round().max(1.0) as usize,
+            seam_error_degrees: 0.0,
+            unchanged: true,
+        });
+    }
+    let body = &analysis.body;
     let per = analysis.period / clip.frame_time;
-    let cycles = (n as f64 / per).floor() as usize;
+    let (a0, a1) = analysis.active;
+    // The seam frame (start + len) must exist, so a window uses len + 1 frames.
+    let span = a1.saturating_sub(a0);
+    let cycles = ((span.saturating_sub(1)) as f64 / (per - 2.0).max(1.0)).floor() as usize;
     if cycles == 0 {
         return Err(format!(
-            "the clip holds {:.2} s, less than one gait cycle of {:.2} s; nothing to loop",
-            clip.duration(),
+            "the moving part of the clip holds {:.2} s, less than one gait cycle of {:.2} s; nothing to loop",
+            span as f64 * clip.frame_time,
             analysis.period
         ));
     }
-    let distance = |a: usize, b: usize| -> f64 {
-        let (fa, fb) = (&clip.frames[a], &clip.frames[b]);
-        fa.rotations
-            .iter()
-            .zip(&fb.rotations)
-            .map(|(p, q)| p.conjugate().mul_quat(*q).angle())
-            .sum::<f64>()
-            + 0.05 * (fa.translations[0][1] - fb.translations[0][1]).abs()
-    };
+    let distance = |a: usize, b: usize| frame_distance(clip, body, a, b);
     let mut best: Option<(f64, usize, usize, usize)> = None;
     for c in (1..=cycles).rev() {
         let len = (c as f64 * per).round() as usize;
-        if len >= n {
-            continue;
-        }
         // Search a little around the exact period length too, for the best-matching seam.
-        for l in len.saturating_sub(2)..=(len + 2).min(n - 1) {
-            for s in 0..n - l {
+        for l in len.saturating_sub(2)..=len + 2 {
+            if a0 + l >= a1 {
+                continue;
+            }
+            for s in a0..a1 - l {
                 let d = distance(s, s + l);
                 if best.is_none_or(|b| d < b.0) {
                     best = Some((d, s, l, c));
@@ -64,7 +94,12 @@ pub fn make_loop(clip: &Clip, analysis: &ClipAnalysis) -> Result<LoopCut, String
             break;
         }
     }
-    let (err, start, len, c) = best.ok_or("the clip is too short to cut a loop from")?;
+    let (err, start, len, c) = best.ok_or_else(|| {
+        format!(
+            "the clip is too short to cut a loop of whole {:.2} s cycles from",
+            analysis.period
+        )
+    })?;
     // Corrections that take frame start+len onto frame start, spread linearly.
     let first = &clip.frames[start];
     let after = &clip.frames[start + len];
@@ -74,7 +109,22 @@ pub fn make_loop(clip: &Clip, analysis: &ClipAnalysis) -> Result<LoopCut, String
         .zip(&first.rotations)
         .map(|(a, f)| a.conjugate().mul_quat(*f))
         .collect();
-    let dy = first.translations[0][1] - after.translations[0][1];
+    // Translations that are not travel close the loop too (the bob, feet animated by translation).
+    let dt: Vec<[f64; 3]> = first
+        .translations
+        .iter()
+        .zip(&after.translations)
+        .enumerate()
+        .map(|(j, (f, a))| {
+            let mut d = [0.0; 3];
+            for k in 0..3 {
+                if !body.travel_axes[j][k] {
+                    d[k] = f[k] - a[k];
+                }
+            }
+            d
+        })
+        .collect();
     let mut frames = Vec::with_capacity(len);
     for i in 0..len {
         let s = i as f64 / len as f64;
@@ -82,7 +132,11 @@ pub fn make_loop(clip: &Clip, analysis: &ClipAnalysis) -> Result<LoopCut, String
         for (j, r) in p.rotations.iter_mut().enumerate() {
             *r = r.mul_quat(Quat::IDENTITY.slerp(corr[j], s)).normalize();
         }
-        p.translations[0][1] += dy * s;
+        for (t, d) in p.translations.iter_mut().zip(&dt) {
+            for k in 0..3 {
+                t[k] += d[k] * s;
+            }
+        }
         frames.push(p);
     }
     let out = Clip {
@@ -92,12 +146,12 @@ pub fn make_loop(clip: &Clip, analysis: &ClipAnalysis) -> Result<LoopCut, String
         frames,
         raw_channels: None,
     };
-    debug_assert!(clip_loops(&out) || len < 8);
     Ok(LoopCut {
         clip: out,
         start,
         frames: len,
         cycles: c,
         seam_error_degrees: err.to_degrees(),
+        unchanged: false,
     })
 }

@@ -142,7 +142,7 @@ pub fn synthesize_mimic(
         }
     };
     let (el, er) = (extremes(left), extremes(right));
-    let root_y: Vec<f64> = analysis.curves[0].clone();
+    let root_y: Vec<f64> = analysis.height.clone();
     let (ylo, yhi) = (
         root_y.iter().cloned().fold(f64::MAX, f64::min),
         root_y.iter().cloned().fold(f64::MIN, f64::max),

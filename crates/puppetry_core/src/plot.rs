@@ -159,6 +159,99 @@ pub fn mapping_svg(cal: &Calibration, dof: &DofCal) -> Option<String> {
     Some(s)
 }
 
+/// One line of a [`time_series_svg`].
+pub struct Series<'a> {
+    /// Legend.
+    pub label: &'a str,
+    /// Stroke colour.
+    pub colour: &'a str,
+    /// Dash pattern ("" for solid).
+    pub dash: &'a str,
+    /// Points (x, y).
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Lines over time as an SVG document (the eval command's clip and generated angles).
+pub fn time_series_svg(title: &str, x_label: &str, y_label: &str, series: &[Series]) -> String {
+    let all = || series.iter().flat_map(|s| s.points.iter());
+    let (x0, x1) = all().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
+    let (mut y0, mut y1) = all().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    let (x0, x1) = if x1 > x0 { (x0, x1) } else { (0.0, 1.0) };
+    if !(y1 - y0 > 1e-9) {
+        y0 = -1.0;
+        y1 = 1.0;
+    }
+    let pad = 0.06 * (y1 - y0);
+    let (y0, y1) = (y0 - pad, y1 + pad);
+    let (w, h) = (2.0 * W, H);
+    let sx = |x: f64| M + (x - x0) / (x1 - x0) * (w - 1.5 * M);
+    let sy = |y: f64| h - M - (y - y0) / (y1 - y0) * (h - 1.8 * M);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="11">"#
+    );
+    let _ = writeln!(s, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
+    let _ = writeln!(
+        s,
+        r##"<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#888"/>"##,
+        sx(x0),
+        sy(y1),
+        sx(x1) - sx(x0),
+        sy(y0) - sy(y1)
+    );
+    for (i, line) in series.iter().enumerate() {
+        let d: Vec<String> = line
+            .points
+            .iter()
+            .map(|(x, y)| format!("{:.1},{:.1}", sx(*x), sy(*y)))
+            .collect();
+        let _ = writeln!(
+            s,
+            r#"<polyline points="{}" fill="none" stroke="{}" stroke-width="1.5" stroke-dasharray="{}"/>"#,
+            d.join(" "),
+            line.colour,
+            line.dash
+        );
+        let _ = writeln!(
+            s,
+            r#"<text x="{}" y="36" fill="{}">{}</text>"#,
+            M + 190.0 * i as f64,
+            line.colour,
+            xml(line.label)
+        );
+    }
+    let _ = writeln!(
+        s,
+        r#"<text x="{M}" y="20" font-size="13">{}</text>"#,
+        xml(title)
+    );
+    let _ = writeln!(
+        s,
+        r#"<text x="{}" y="{}" text-anchor="middle">{} ({x0:.1} .. {x1:.1})</text>"#,
+        (sx(x0) + sx(x1)) / 2.0,
+        h - 12.0,
+        xml(x_label)
+    );
+    let _ = writeln!(
+        s,
+        r#"<text x="12" y="{0}" transform="rotate(-90 12 {0})" text-anchor="middle">{1}</text>"#,
+        (sy(y0) + sy(y1)) / 2.0,
+        xml(y_label)
+    );
+    for (v, y) in [(y0, sy(y0)), (y1, sy(y1))] {
+        let _ = writeln!(
+            s,
+            r#"<text x="{}" y="{:.1}" text-anchor="end">{:.1}</text>"#,
+            M - 4.0,
+            y + 4.0,
+            v
+        );
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
 fn xml(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")

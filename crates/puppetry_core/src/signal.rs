@@ -62,6 +62,14 @@ pub struct PeriodSettings {
     pub min_period: f64,
     /// Longest lag examined, as a fraction of the signal length (the overlap must stay meaningful).
     pub max_lag_fraction: f64,
+    /// Longest period considered, seconds. Calibration sets it to a few clip periods, which keeps the search
+    /// linear in the length of the recording.
+    #[serde(default = "unbounded")]
+    pub max_period: f64,
+}
+
+fn unbounded() -> f64 {
+    f64::INFINITY
 }
 
 impl Default for PeriodSettings {
@@ -70,6 +78,7 @@ impl Default for PeriodSettings {
             threshold: 0.7,
             min_period: 0.12,
             max_lag_fraction: 0.7,
+            max_period: f64::INFINITY,
         }
     }
 }
@@ -110,6 +119,11 @@ pub fn find_period(
         n - 1
     } else {
         ((n as f64) * settings.max_lag_fraction) as usize
+    };
+    let max_lag = if settings.max_period.is_finite() && settings.max_period > 0.0 {
+        max_lag.min((settings.max_period / dt).ceil() as usize + 1)
+    } else {
+        max_lag
     };
     if min_lag + 2 > max_lag {
         return circular.then_some(Period {

@@ -4,13 +4,17 @@
 use clap::{Parser, Subcommand};
 use glove_device::Recording;
 use glove_device::synthetic::Script;
-use puppetry_core::analysis::analyse_clip;
 use puppetry_core::bvh::{BvhOptions, ensure_channels, load_bvh, write_bvh};
+use puppetry_core::eval::{PlayerKind, evaluate};
 use puppetry_core::gltf_import::{ClipSelector, load_gltf_clip};
-use puppetry_core::looping::make_loop;
 use puppetry_core::math::{Quat, Vec3};
 use puppetry_core::mimic::{MimicSettings, synthesize_mimic};
-use puppetry_core::{Calibration, CalibrationOptions, Category, Clip, Controller, calibrate};
+use puppetry_core::player::{PlayerSettings, play};
+use puppetry_core::plot::{Series, time_series_svg};
+use puppetry_core::{
+    Calibration, CalibrationOptions, Category, Clip, Controller, PrepareOptions, Reference,
+    calibrate_reference, prepare_reference,
+};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -58,11 +62,34 @@ enum Command {
         #[arg(long)]
         fps: Option<f64>,
     },
+    /// Measure fidelity: calibrate on one take of a player, drive the character from another take, compare
+    /// with the pose the player followed; also the period at 1.5x tempo and the root speed.
+    Eval {
+        /// The clip: FILE.bvh, or FILE.glb#CLIP (a raw take is cut into a loop first).
+        #[arg(long)]
+        clip: String,
+        /// Who plays: `realistic` (a nonlinear, lagging, wobbling, noisy 6-bit player) or `synth` (the
+        /// project's mimic synthesizer).
+        #[arg(long, default_value = "realistic")]
+        player: String,
+        /// Folder for an SVG of the clip's and the generated hip and knee angles over time.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Per-joint errors.
+        #[arg(long)]
+        verbose: bool,
+        /// Drop the first BVH frame (detected without the flag when it is a T-pose).
+        #[arg(long)]
+        drop_first_frame: bool,
+    },
     /// Write the glove recording a user would make mimicking a clip.
     Synth {
         /// The clip: FILE.bvh, or FILE.glb#CLIP.
         #[arg(long)]
         clip: String,
+        /// Who plays: `synth` (the mimic synthesizer) or `realistic`.
+        #[arg(long, default_value = "synth")]
+        player: String,
         /// Tempo relative to the clip (1.5: fingers 1.5 times faster), or keyframes TIME:TEMPO,...
         #[arg(long, default_value = "1")]
         tempo: String,
@@ -129,13 +156,30 @@ fn main() -> ExitCode {
         } => cmd_apply(&calibration, &glove, &out, fps),
         Command::Synth {
             clip,
+            player,
             tempo,
             seconds,
             wrist,
             seed,
             out,
             drop_first_frame,
-        } => cmd_synth(&clip, &tempo, seconds, wrist, seed, &out, drop_first_frame),
+        } => cmd_synth(
+            &clip,
+            &player,
+            &tempo,
+            seconds,
+            wrist,
+            seed,
+            &out,
+            drop_first_frame,
+        ),
+        Command::Eval {
+            clip,
+            player,
+            plot,
+            verbose,
+            drop_first_frame,
+        } => cmd_eval(&clip, &player, plot.as_deref(), verbose, drop_first_frame),
         Command::Loop {
             clip,
             out,
@@ -178,11 +222,37 @@ fn load_clip(spec: &str, drop_first_frame: bool) -> Result<Clip, String> {
     }
 }
 
-fn cmd_calibrate(clip: &str, glove: &Path, out: Option<&Path>, drop: bool) -> Result<(), String> {
-    let clip = load_clip(clip, drop)?;
+/// Load a clip and prepare it as a reference: a T-pose first frame dropped (detected, or by the flag), a BVH
+/// file turned Y-up, a take cut into its best loop of whole cycles.
+fn load_reference(spec: &str, drop_first_frame: bool) -> Result<Reference, String> {
+    let clip = load_clip(spec, false)?;
+    let options = PrepareOptions {
+        detect_up: spec.to_ascii_lowercase().ends_with(".bvh"),
+        drop_first_frame: drop_first_frame.then_some(true),
+    };
+    prepare_reference(clip, options, &Default::default()).map_err(|e| format!("{spec}: {e}"))
+}
+
+fn parse_player(player: &str) -> Result<PlayerKind, String> {
+    match player {
+        "realistic" => Ok(PlayerKind::Realistic),
+        "synth" => Ok(PlayerKind::Synth),
+        other => Err(format!(
+            "--player {other:?}: expected `realistic` or `synth`"
+        )),
+    }
+}
+
+fn cmd_calibrate(spec: &str, glove: &Path, out: Option<&Path>, drop: bool) -> Result<(), String> {
+    let reference = load_reference(spec, drop)?;
     let rec = Recording::load(glove).map_err(|e| e.to_string())?;
-    let cal = calibrate(&clip, &rec, &CalibrationOptions::default())
-        .map_err(|e| format!("calibration failed: {e}"))?;
+    let cal =
+        calibrate_reference(&reference, &rec, &CalibrationOptions::default()).map_err(|e| {
+            format!(
+                "calibration of clip {spec} against recording {} failed: {e}",
+                glove.display()
+            )
+        })?;
     print!("{}", cal.report());
     if let Some(out) = out {
         cal.save(out).map_err(|e| e.to_string())?;
@@ -223,14 +293,11 @@ fn cmd_apply(
     let t0 = rec.samples[0].time;
     let end = rec.samples[rec.samples.len() - 1].time;
     let forward = Vec3::from(cal.heading.forward);
-    let (mut pos, mut heading) = (
-        Vec3::new(
-            cal.basis.mean_translations[0][0],
-            0.0,
-            cal.basis.mean_translations[0][2],
-        ),
-        0.0f64,
-    );
+    let start = match &ctl {
+        Driver::One(c) => cal.travel_position(&c.output().pose),
+        Driver::Blend(b) => cal.travel_position(&b.output().pose),
+    };
+    let (mut pos, mut heading) = (Vec3::new(start[0], 0.0, start[1]), 0.0f64);
     let mut next = 0;
     let mut t = t0;
     while t <= end + 1e-9 {
@@ -253,9 +320,7 @@ fn cmd_apply(
         let turn = Quat::from_axis_angle(Vec3::new(0.0, 1.0, 0.0), heading);
         pos = pos + turn.rotate(forward) * (o.speed * dt);
         let mut pose = o.pose.clone();
-        pose.translations[0][0] = pos.x;
-        pose.translations[0][2] = pos.z;
-        pose.rotations[0] = turn.mul_quat(pose.rotations[0]);
+        cal.place(&mut pose, [pos.x, pos.z], heading);
         frames.push(pose);
         t += dt;
     }
@@ -277,8 +342,10 @@ fn cmd_apply(
     Ok(())
 }
 
+#[allow(clippy::too_many_arguments)]
 fn cmd_synth(
     clip: &str,
+    player: &str,
     tempo: &str,
     seconds: f64,
     wrist: bool,
@@ -289,46 +356,131 @@ fn cmd_synth(
     if !(seconds.is_finite() && seconds > 0.0 && seconds <= 3600.0) {
         return Err(format!("--seconds {seconds} must be between 0 and 3600"));
     }
-    let tempo = match tempo.parse::<f64>() {
+    let kind = parse_player(player)?;
+    let tempo_script = match tempo.parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 && v <= 5.0 => Script::constant(v),
         Ok(v) => return Err(format!("--tempo {v} must be between 0 and 5")),
         Err(_) => Script::parse(tempo).map_err(|e| e.to_string())?,
     };
-    let clip = load_clip(clip, drop)?;
-    let a = analyse_clip(&clip, &Default::default()).map_err(|e| e.to_string())?;
-    let settings = MimicSettings {
-        seconds,
-        tempo,
-        wrist,
-        seed,
-        ..Default::default()
+    let reference = load_reference(clip, drop)?;
+    let rec = match kind {
+        PlayerKind::Synth => {
+            let settings = MimicSettings {
+                seconds,
+                tempo: tempo_script,
+                wrist,
+                seed,
+                ..Default::default()
+            };
+            synthesize_mimic(&reference.clip, &reference.analysis, &settings)?
+        }
+        PlayerKind::Realistic => {
+            let tempo = tempo.parse::<f64>().map_err(|_| {
+                "--tempo: the realistic player takes one tempo (a number), not keyframes"
+                    .to_string()
+            })?;
+            let settings = PlayerSettings {
+                seconds,
+                tempo,
+                wrist,
+                seed,
+                ..Default::default()
+            };
+            play(&reference.clip, &reference.analysis, &settings)?.recording
+        }
     };
-    let rec = synthesize_mimic(&clip, &a, &settings)?;
     rec.save(out).map_err(|e| e.to_string())?;
     eprintln!(
-        "wrote {} samples ({seconds:.1} s) to {}",
+        "wrote {} samples ({seconds:.1} s) to {}, mimicking {}",
         rec.samples.len(),
-        out.display()
+        out.display(),
+        reference.describe()
     );
     Ok(())
 }
 
+fn cmd_eval(
+    clip: &str,
+    player: &str,
+    plot: Option<&Path>,
+    verbose: bool,
+    drop: bool,
+) -> Result<(), String> {
+    let kind = parse_player(player)?;
+    let reference = load_reference(clip, drop)?;
+    let f = evaluate(&reference, kind, &CalibrationOptions::default())
+        .map_err(|e| format!("{clip}: {e}"))?;
+    println!("clip {clip}: {}", reference.describe());
+    print!("{}", f.summary(verbose));
+    if let Some(dir) = plot {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let col = |k: usize| f.trace.iter().map(|r| (r[0], r[k])).collect::<Vec<_>>();
+        let labels = [
+            format!("clip {}", f.plotted[0]),
+            format!("generated {}", f.plotted[0]),
+            format!("clip {}", f.plotted[1]),
+            format!("generated {}", f.plotted[1]),
+        ];
+        let series = [
+            Series {
+                label: &labels[0],
+                colour: "#1f77b4",
+                dash: "",
+                points: col(1),
+            },
+            Series {
+                label: &labels[1],
+                colour: "#1f77b4",
+                dash: "4 3",
+                points: col(2),
+            },
+            Series {
+                label: &labels[2],
+                colour: "#d62728",
+                dash: "",
+                points: col(3),
+            },
+            Series {
+                label: &labels[3],
+                colour: "#d62728",
+                dash: "4 3",
+                points: col(4),
+            },
+        ];
+        let title = format!(
+            "{clip}: hip and knee, clip (solid) and generated (dashed), another take of the {player} player"
+        );
+        let svg = time_series_svg(&title, "time (s)", "degrees", &series);
+        let file = dir.join("eval_hip_knee.svg");
+        std::fs::write(&file, svg).map_err(|e| format!("{}: {e}", file.display()))?;
+        eprintln!("wrote {}", file.display());
+    }
+    Ok(())
+}
+
 fn cmd_loop(clip: &str, out: &Path, drop: bool) -> Result<(), String> {
-    let clip = load_clip(clip, drop)?;
-    let a = analyse_clip(&clip, &Default::default()).map_err(|e| e.to_string())?;
-    let cut = make_loop(&clip, &a)?;
-    let mut c = cut.clip;
+    let reference = load_reference(clip, drop)?;
+    let mut c = reference.clip.clone();
     ensure_channels(&mut c);
     std::fs::write(out, write_bvh(&c)).map_err(|e| format!("{}: {e}", out.display()))?;
-    eprintln!(
-        "loop of {} cycles: frames {}..{} ({:.3} s), seam difference {:.1} deg spread over the loop; wrote {}",
-        cut.cycles,
-        cut.start,
-        cut.start + cut.frames,
-        c.duration(),
-        cut.seam_error_degrees,
-        out.display()
-    );
+    let cut = &reference.cut;
+    if cut.unchanged {
+        eprintln!(
+            "{clip}: {}; wrote it unchanged to {}",
+            reference.describe(),
+            out.display()
+        );
+    } else {
+        eprintln!(
+            "loop of {}: frames {}..{} ({:.3} s), seam difference {:.1} deg spread over the loop; wrote {}",
+            reference.describe(),
+            cut.start,
+            cut.start + cut.frames,
+            c.duration(),
+            cut.seam_error_degrees,
+            out.display()
+        );
+    }
     Ok(())
 }
 

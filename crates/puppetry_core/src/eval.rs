@@ -1,0 +1,355 @@
+//! Fidelity of a calibration for a player, measured the way a user meets it: calibrate on one take of a
+//! player, then drive the character from **another take** of the same player (new noise and wobble, 30 ms more
+//! lag) and compare each generated pose with the pose the player was following at that instant (the clip at
+//! the player's own clip time), at the best constant lag of the whole system. Also: the period of the
+//! generated hip at 1.5x tempo against the clip's, and the root speed against the clip's.
+//!
+//! This is what `puppetry eval` prints and what docs/fidelity.md tabulates.
+
+use crate::calibration::{Calibration, CalibrationError, CalibrationOptions, calibrate_reference};
+use crate::controller::Controller;
+use crate::mimic::{MimicSettings, synthesize_mimic};
+use crate::player::{PlayerSettings, PlayerTake, play};
+use crate::reference::Reference;
+use crate::signal::{PeriodSettings, find_period};
+use crate::skeleton::Pose;
+
+/// Who plays.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PlayerKind {
+    /// The realistic player ([`crate::player`]).
+    Realistic,
+    /// The project's mimic synthesizer ([`crate::mimic`]).
+    Synth,
+}
+
+/// What an evaluation measured.
+#[derive(Clone, Debug)]
+pub struct Fidelity {
+    /// The calibration, fitted on the first take.
+    pub calibration: Calibration,
+    /// RMS joint-angle error over the legs on the other take, degrees.
+    pub leg_rms: f64,
+    /// Per leg joint, RMS degrees, worst first.
+    pub per_joint: Vec<(String, f64)>,
+    /// The system's constant lag at which the error is least, seconds.
+    pub best_lag: f64,
+    /// At 1.5x tempo: clip period / period of the generated hip (1.5 is exact).
+    pub tempo_ratio: f64,
+    /// At 1x tempo: relative error of the mean root speed against the clip's stride / period.
+    pub speed_error: f64,
+    /// For plots, on the other take: time, then clip and generated angles (degrees) of the hip and knee
+    /// coordinates named in [`Self::plotted`].
+    pub trace: Vec<[f64; 5]>,
+    /// The hip and knee coordinates in [`Self::trace`].
+    pub plotted: [String; 2],
+}
+
+/// Why an evaluation failed.
+#[derive(Debug, thiserror::Error)]
+pub enum EvalError {
+    /// The player could not play the clip.
+    #[error("{0}")]
+    Player(String),
+    /// Calibration on the first take failed.
+    #[error("calibration on the player's first take failed: {0}")]
+    Calibration(#[from] CalibrationError),
+}
+
+/// Seconds of each take.
+const TAKE_SECONDS: f64 = 20.0;
+
+fn take(
+    reference: &Reference,
+    kind: PlayerKind,
+    settings: &PlayerSettings,
+) -> Result<PlayerTake, EvalError> {
+    match kind {
+        PlayerKind::Realistic => play(&reference.clip, &reference.analysis, settings),
+        PlayerKind::Synth => {
+            let m = MimicSettings {
+                seconds: settings.seconds,
+                tempo: glove_device::synthetic::Script::constant(settings.tempo),
+                lag: settings.lag,
+                wrist: settings.wrist,
+                seed: settings.seed,
+                ..Default::default()
+            };
+            synthesize_mimic(&reference.clip, &reference.analysis, &m).map(|recording| {
+                let followed = recording
+                    .samples
+                    .iter()
+                    .map(|s| settings.tempo * s.time - settings.lag)
+                    .collect();
+                PlayerTake {
+                    recording,
+                    followed,
+                }
+            })
+        }
+    }
+    .map_err(EvalError::Player)
+}
+
+/// The leg joints: joints between the pelvis and the effectors near the floor (within 30% of the body's height
+/// of the lowest), whose rotation moves by at least 2 degrees in the clip.
+fn leg_joints(reference: &Reference) -> Vec<usize> {
+    let a = &reference.analysis;
+    let sk = &reference.clip.skeleton;
+    let pelvis = a.body.pelvis;
+    let mut legs = Vec::new();
+    for e in a.leg_effectors().into_iter().map(|e| &a.effectors[e]) {
+        let mut j = Some(e.joint);
+        while let Some(k) = j {
+            if k == pelvis {
+                break;
+            }
+            if !legs.contains(&k) {
+                legs.push(k);
+            }
+            j = sk.joints[k].parent;
+        }
+    }
+    let range = |j: usize| {
+        let mean = a.basis.mean_rotations[j];
+        reference
+            .clip
+            .frames
+            .iter()
+            .map(|f| mean.conjugate().mul_quat(f.rotations[j]).angle())
+            .fold(0.0, f64::max)
+    };
+    legs.retain(|&j| range(j) > 2f64.to_radians());
+    legs.sort();
+    legs
+}
+
+/// Whether a clip is a hop (mimicked with the wrist): it has no left and right legs to follow, or they swing
+/// together rather than in turn.
+pub fn is_hop(reference: &Reference) -> bool {
+    let a = &reference.analysis;
+    let Some((l, r)) = crate::player::followed_limbs(a) else {
+        return true;
+    };
+    let fwd = |e: usize| -> Vec<f64> { a.effectors[e].relative.iter().map(|p| p.z).collect() };
+    crate::signal::correlation(&fwd(l), &fwd(r)).is_some_and(|c| c > 0.5)
+}
+
+/// Drive a controller from a take; the poses and root speeds per sample.
+fn drive(cal: &Calibration, take: &PlayerTake) -> (Vec<Pose>, Vec<f64>, Vec<Vec<f64>>) {
+    let mut ctl = Controller::new(cal.clone());
+    let mut poses = Vec::with_capacity(take.recording.samples.len());
+    let mut speeds = Vec::with_capacity(poses.capacity());
+    let mut dofs = Vec::with_capacity(poses.capacity());
+    for s in &take.recording.samples {
+        let o = ctl.update(s);
+        poses.push(o.pose.clone());
+        speeds.push(o.speed);
+        dofs.push(o.dofs.clone());
+    }
+    (poses, speeds, dofs)
+}
+
+/// The hip and knee rotation coordinates of the index finger's leg: of the leg joints on its chain, the first
+/// two that move by at least half as much as the most moving one; for each, its coordinate of largest range.
+fn hip_and_knee(reference: &Reference, cal: &Calibration, legs: &[usize]) -> [Option<usize>; 2] {
+    let a = &reference.analysis;
+    let primary = cal.effectors.iter().find(|e| {
+        cal.drivers[e.driver].signal
+            == crate::calibration::DriverSignal::Finger(glove_device::Finger::Index)
+            && e.delay == 0.0
+            && legs.iter().any(|&j| cal.skeleton.is_ancestor(j, e.joint))
+    });
+    let chain: Vec<usize> = legs
+        .iter()
+        .copied()
+        .filter(|&j| primary.is_some_and(|p| cal.skeleton.is_ancestor(j, p.joint)))
+        .collect();
+    let best_dof = |j: usize| {
+        (0..a.basis.dofs.len())
+            .filter(|&k| {
+                matches!(a.basis.dofs[k], crate::dofs::DofKind::Rotation { joint, .. } if joint == j)
+            })
+            .map(|k| {
+                let c = &a.curves[k];
+                let r = c.iter().cloned().fold(f64::MIN, f64::max)
+                    - c.iter().cloned().fold(f64::MAX, f64::min);
+                (k, r)
+            })
+            .max_by(|x, y| x.1.total_cmp(&y.1))
+    };
+    let ranges: Vec<(usize, f64)> = chain.iter().filter_map(|&j| best_dof(j)).collect();
+    let top = ranges.iter().map(|r| r.1).fold(0.0, f64::max);
+    let mut big = ranges.into_iter().filter(|r| r.1 >= 0.5 * top).map(|r| r.0);
+    [big.next(), big.next()]
+}
+
+/// Evaluate a reference clip for a player (see the module docs).
+///
+/// # Errors
+/// When the player cannot follow the clip or calibration on the first take fails.
+pub fn evaluate(
+    reference: &Reference,
+    kind: PlayerKind,
+    options: &CalibrationOptions,
+) -> Result<Fidelity, EvalError> {
+    let clip = &reference.clip;
+    let wrist = is_hop(reference);
+    let player = PlayerSettings {
+        seconds: TAKE_SECONDS,
+        wrist,
+        ..Default::default()
+    };
+    let first = take(reference, kind, &player)?;
+    let cal = calibrate_reference(reference, &first.recording, options)?;
+
+    // The other take, against the pose followed at each instant, at the best constant lag.
+    let other = take(reference, kind, &player.another_take(2, 0.03))?;
+    let (poses, speeds, _) = drive(&cal, &other);
+    let legs = leg_joints(reference);
+    let period = reference.analysis.period;
+    let rate = player.rate_hz;
+    let warm = (2.0 * period * rate).ceil() as usize;
+    let mut clip_pose = clip.frames[0].clone();
+    // The generated pose may trail the followed one (filtering, hysteresis) or lead it (the mapping learned the
+    // calibration take's lag): lags from -0.15 s to +0.3 s, as steps behind a lead of 0.15 s.
+    let lead = (0.15 * rate).round() as usize;
+    let end = poses.len().saturating_sub(lead);
+    let error_at = |lag_steps: usize, per_joint: &mut [f64], clip_pose: &mut Pose| -> f64 {
+        let mut total = 0.0;
+        let mut count = 0usize;
+        for i in warm.max(lag_steps)..end {
+            clip.sample(other.followed[i + lead - lag_steps], true, clip_pose);
+            for (k, &j) in legs.iter().enumerate() {
+                let e = poses[i].rotations[j]
+                    .conjugate()
+                    .mul_quat(clip_pose.rotations[j])
+                    .angle();
+                per_joint[k] += e * e;
+                total += e * e;
+                count += 1;
+            }
+        }
+        let samples = end.saturating_sub(warm.max(lag_steps)).max(1) as f64;
+        for v in per_joint.iter_mut() {
+            *v = (*v / samples).sqrt().to_degrees();
+        }
+        (total / count.max(1) as f64).sqrt().to_degrees()
+    };
+    let mut best = (f64::MAX, 0usize, vec![0.0; legs.len()]);
+    for lag_steps in 0..=(0.45 * rate) as usize {
+        let mut per = vec![0.0; legs.len()];
+        let rms = error_at(lag_steps, &mut per, &mut clip_pose);
+        if rms < best.0 {
+            best = (rms, lag_steps, per);
+        }
+    }
+    let mut per_joint: Vec<(String, f64)> = legs
+        .iter()
+        .zip(&best.2)
+        .map(|(&j, &e)| (clip.skeleton.joints[j].name.clone(), e))
+        .collect();
+    per_joint.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let clip_speed = cal.stride_length / cal.clip_period;
+    let steady = &speeds[warm.min(speeds.len())..];
+    let mean_speed = steady.iter().sum::<f64>() / steady.len().max(1) as f64;
+    let speed_error = if clip_speed > 0.0 {
+        (mean_speed - clip_speed).abs() / clip_speed
+    } else {
+        0.0
+    };
+
+    // The hip's period at 1.5x tempo.
+    let [hip, knee] = hip_and_knee(reference, &cal, &legs);
+    let fast = take(
+        reference,
+        kind,
+        &PlayerSettings {
+            tempo: 1.5,
+            seed: 3,
+            ..player.clone()
+        },
+    )?;
+    let (_, _, fast_dofs) = drive(&cal, &fast);
+    let tempo_ratio = hip
+        .and_then(|k| {
+            let x: Vec<f64> = fast_dofs[warm.min(fast_dofs.len())..]
+                .iter()
+                .map(|d| d[k])
+                .collect();
+            let settings = PeriodSettings {
+                max_period: 2.0 * period,
+                ..Default::default()
+            };
+            find_period(&x, 1.0 / rate, &settings, false).map(|p| period / (p.samples / rate))
+        })
+        .unwrap_or(f64::NAN);
+
+    // The trace for plots.
+    let (_, _, other_dofs) = drive(&cal, &other);
+    let lag = best.1;
+    let names = [hip, knee].map(|k| {
+        k.map_or(String::new(), |k| {
+            reference.analysis.basis.dofs[k].name(&clip.skeleton)
+        })
+    });
+    let trace = (warm.max(lag)..end)
+        .map(|i| {
+            let c = other.followed[i + lead - lag];
+            let value = |k: Option<usize>, generated: bool| {
+                k.map_or(0.0, |k| {
+                    if generated {
+                        other_dofs[i][k].to_degrees()
+                    } else {
+                        let curve = &reference.analysis.curves[k];
+                        let f = c.rem_euclid(clip.duration()) / clip.frame_time;
+                        crate::signal::sample_circular(curve, f).to_degrees()
+                    }
+                })
+            };
+            [
+                other.recording.samples[i].time,
+                value(hip, false),
+                value(hip, true),
+                value(knee, false),
+                value(knee, true),
+            ]
+        })
+        .collect();
+    Ok(Fidelity {
+        calibration: cal,
+        leg_rms: best.0,
+        per_joint,
+        best_lag: (best.1 as f64 - lead as f64) / rate,
+        tempo_ratio,
+        speed_error,
+        trace,
+        plotted: names,
+    })
+}
+
+impl Fidelity {
+    /// The summary lines `puppetry eval` prints.
+    pub fn summary(&self, verbose: bool) -> String {
+        use std::fmt::Write as _;
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "leg RMS {:.2} deg on another take (best system lag {:.3} s)",
+            self.leg_rms, self.best_lag
+        );
+        if verbose {
+            for (name, e) in &self.per_joint {
+                let _ = writeln!(s, "  {name:<28} {e:.2} deg");
+            }
+        }
+        let _ = writeln!(
+            s,
+            "tempo 1.5x: period ratio {:.3} ({:+.1}% off 1.5)",
+            self.tempo_ratio,
+            100.0 * (self.tempo_ratio / 1.5 - 1.0)
+        );
+        let _ = writeln!(s, "root speed error {:.1}%", 100.0 * self.speed_error);
+        s
+    }
+}
