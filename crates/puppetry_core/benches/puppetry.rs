@@ -9,7 +9,10 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use puppetry_core::analysis::analyse_clip;
 use puppetry_core::looping::make_loop;
 use puppetry_core::mimic::{MimicSettings, synthesize_mimic};
-use puppetry_core::{CalibrationOptions, Controller, calibrate, load_bvh};
+use puppetry_core::{
+    CalibrationOptions, Controller, PrepareOptions, calibrate, calibrate_reference, load_bvh,
+    prepare_reference,
+};
 use std::hint::black_box;
 
 fn benches(c: &mut Criterion) {
@@ -25,6 +28,29 @@ fn benches(c: &mut Criterion) {
     c.bench_function("calibrate 20 s recording vs 02_01 (31 joints)", |b| {
         b.iter(|| calibrate(black_box(&clip), black_box(&rec), &options).unwrap())
     });
+    // Linear in the recording's length: 20 s and 10 minutes against the prepared reference (the take's loop
+    // cut once, as the stage and the CLI do).
+    let reference =
+        prepare_reference(raw.clone(), PrepareOptions::default(), &Default::default()).unwrap();
+    for seconds in [20.0, 600.0] {
+        let rec = synthesize_mimic(
+            &reference.clip,
+            &reference.analysis,
+            &MimicSettings {
+                seconds,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let mut group = c.benchmark_group("calibrate_reference vs 02_01 take");
+        group.sample_size(10);
+        group.bench_function(format!("{seconds:.0} s recording"), |b| {
+            b.iter(|| {
+                calibrate_reference(black_box(&reference), black_box(&rec), &options).unwrap()
+            })
+        });
+        group.finish();
+    }
     let cal = calibrate(&clip, &rec, &options).unwrap();
     println!(
         "calibration memory: {} bytes on the heap, {} bytes as RON",

@@ -43,6 +43,9 @@ pub struct Fidelity {
     pub trace: Vec<[f64; 5]>,
     /// The hip and knee coordinates in [`Self::trace`].
     pub plotted: [String; 2],
+    /// RMS leg error by the phase of the gait cycle the player followed, in ten bins from the clip's frame 0,
+    /// degrees: where in the cycle the error is made.
+    pub by_phase: [f64; 10],
 }
 
 /// Why an evaluation failed.
@@ -244,6 +247,22 @@ pub fn evaluate(
             best = (rms, lag_steps, per);
         }
     }
+    // Where in the cycle the error is made, at the best lag.
+    let mut bins = [(0.0, 0usize); 10];
+    for i in warm.max(best.1)..end {
+        let c = other.followed[i + lead - best.1];
+        clip.sample(c, true, &mut clip_pose);
+        let bin = ((c.rem_euclid(period) / period * 10.0) as usize).min(9);
+        for &j in &legs {
+            let e = poses[i].rotations[j]
+                .conjugate()
+                .mul_quat(clip_pose.rotations[j])
+                .angle();
+            bins[bin].0 += e * e;
+            bins[bin].1 += 1;
+        }
+    }
+    let by_phase = bins.map(|(sq, n)| (sq / n.max(1) as f64).sqrt().to_degrees());
     let mut per_joint: Vec<(String, f64)> = legs
         .iter()
         .zip(&best.2)
@@ -325,6 +344,7 @@ pub fn evaluate(
         speed_error,
         trace,
         plotted: names,
+        by_phase,
     })
 }
 
@@ -342,6 +362,8 @@ impl Fidelity {
             for (name, e) in &self.per_joint {
                 let _ = writeln!(s, "  {name:<28} {e:.2} deg");
             }
+            let bins: Vec<String> = self.by_phase.iter().map(|e| format!("{e:.1}")).collect();
+            let _ = writeln!(s, "  by tenth of the cycle: {} deg", bins.join(" "));
         }
         let _ = writeln!(
             s,

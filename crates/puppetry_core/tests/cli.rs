@@ -128,3 +128,55 @@ fn errors_go_to_stderr_with_a_nonzero_exit() {
     assert!(err.contains("unknown clip format"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn raw_takes_work_everywhere_and_eval_measures_another_take() {
+    let Some(walk) = puppetry_core::testdata::mocap("02_01.bvh") else {
+        return;
+    };
+    let walk = walk.display().to_string();
+    let dir = std::env::temp_dir().join(format!("gp-cli-raw-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = |n: &str| dir.join(n).display().to_string();
+    // synth and calibrate straight on the raw take: both use its loop, and the report says which part.
+    let (code, _, err) = puppetry(&[
+        "synth",
+        "--clip",
+        &walk,
+        "--player",
+        "realistic",
+        "--seconds",
+        "16",
+        "--out",
+        &p("take.csv"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, out, err) = puppetry(&["calibrate", "--clip", &walk, "--glove", &p("take.csv")]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("2 cycles, 0.") && out.contains("s of the take"),
+        "{out}"
+    );
+    // A loop passes through `loop` unchanged.
+    let (code, _, err) = puppetry(&["loop", "--clip", &walk, "--out", &p("loop.bvh")]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = puppetry(&["loop", "--clip", &p("loop.bvh"), "--out", &p("again.bvh")]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("already loops") && err.contains("unchanged"),
+        "{err}"
+    );
+    // eval: figures on another take, and a plot.
+    let (code, out, err) = puppetry(&["eval", "--clip", &walk, "--verbose", "--plot", &p("plots")]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("leg RMS") && out.contains("period ratio") && out.contains("LeftUpLeg"),
+        "{out}"
+    );
+    let svg = std::fs::read_to_string(dir.join("plots/eval_hip_knee.svg")).unwrap();
+    assert!(svg.contains("<polyline") && !svg.contains("NaN"), "{svg}");
+    let (code, _, err) = puppetry(&["eval", "--clip", &walk, "--player", "nobody"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("realistic"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
