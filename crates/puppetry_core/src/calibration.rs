@@ -155,7 +155,7 @@ impl Default for ControlSettings {
     fn default() -> Self {
         ControlSettings {
             extrapolation: 0.15,
-            hysteresis: 0.06,
+            hysteresis: 0.1,
             stop_after_cycles: 1.5,
             rest_time_constant: 0.25,
             turn_gain: 2.0,

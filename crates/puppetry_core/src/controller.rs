@@ -9,6 +9,9 @@ use crate::skeleton::Pose;
 use glove_device::GloveSample;
 use std::sync::Arc;
 
+/// A finger turns (tip or pit) only within this fraction of its calibrated range from the end it turns at.
+const TURN_BAND: f64 = 0.4;
+
 /// Samples of driver history kept for phase-shifted joints (at 240 Hz, about 4 s).
 const HISTORY: usize = 1024;
 
@@ -240,6 +243,9 @@ struct DriverState {
 struct ChannelState {
     x: f64,
     rising: bool,
+    /// Weight of the other phase's mapping, 0..1: how far the finger has come back from its running extreme,
+    /// as a fraction of the hysteresis (a soft turn: noise at a tip or pit blends, it does not jump).
+    turning: f64,
     extreme: f64,
     started: bool,
     /// Where a delayed channel's three history lookups (now, ahead, behind) ended last frame.
@@ -384,6 +390,7 @@ impl Controller {
             ChannelState {
                 x: 0.0,
                 rising: true,
+                turning: 0.0,
                 extreme: 0.0,
                 started: false,
                 hints: [usize::MAX; 3],
@@ -528,41 +535,57 @@ impl Controller {
                 let look = d1.min(0.08 * d.cycle);
                 let ahead = d.history.at_hinted(t - d1 + look, &mut state.hints[1]);
                 let behind = d.history.at_hinted(t - d1 - look, &mut state.hints[2]);
-                let eps = 0.02 * (dc.hi - dc.lo);
-                if !state.started {
-                    state.started = true;
-                    state.rising = ahead >= behind;
-                } else if ahead > behind + eps {
-                    state.rising = true;
-                } else if ahead < behind - eps {
-                    state.rising = false;
-                }
+                // A soft turn: where the centred difference is small (at a tip or pit, or in noise) the two
+                // phases' mappings are blended, half and half at a flat point, rather than switched.
+                let diff = ahead - behind;
+                state.started = true;
+                state.rising = diff >= 0.0;
+                state.turning = if h > 0.0 {
+                    0.5 * (1.0 - diff.abs() / h).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
                 state.x = x;
                 state.extreme = x;
                 continue;
             }
             let x = d.value;
+            let turn_above = dc.lo + (1.0 - TURN_BAND) * (dc.hi - dc.lo);
+            let turn_below = dc.lo + TURN_BAND * (dc.hi - dc.lo);
             if !state.started {
                 *state = ChannelState {
                     x,
                     rising: true,
+                    turning: 0.0,
                     extreme: x,
                     started: true,
                     hints: state.hints,
                 };
             } else if state.rising {
+                // A finger is monotonic between its tip and its pit (the paper's assumption): it turns down
+                // only from the upper part of its range, so noise in mid-swing is not a turn.
                 if x > state.extreme {
                     state.extreme = x;
-                } else if x < state.extreme - h {
+                } else if x < state.extreme - h && state.extreme > turn_above {
                     state.rising = false;
                     state.extreme = x;
                 }
             } else if x < state.extreme {
                 state.extreme = x;
-            } else if x > state.extreme + h {
+            } else if x > state.extreme + h && state.extreme < turn_below {
                 state.rising = true;
                 state.extreme = x;
             }
+            let may_turn = if state.rising {
+                state.extreme > turn_above
+            } else {
+                state.extreme < turn_below
+            };
+            state.turning = if may_turn && h > 0.0 {
+                ((state.extreme - x).abs() / h).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
             state.x = x;
         }
 
@@ -585,11 +608,15 @@ impl Controller {
         for f in &compiled.fast {
             let i = f.index;
             let c = &self.channels[f.channel];
-            let y = if c.rising {
-                f.inc.eval(c.x, &compiled.arena)
+            let (now, other) = if c.rising {
+                (&f.inc, &f.dec)
             } else {
-                f.dec.eval(c.x, &compiled.arena)
+                (&f.dec, &f.inc)
             };
+            let mut y = now.eval(c.x, &compiled.arena);
+            if c.turning > 0.0 {
+                y += (other.eval(c.x, &compiled.arena) - y) * c.turning;
+            }
             let live = if y < f.limits.0 || y > f.limits.1 {
                 self.held[i].unwrap_or_else(|| y.clamp(f.limits.0, f.limits.1))
             } else {

@@ -75,9 +75,12 @@ enum Command {
         /// Folder for an SVG of the clip's and the generated hip and knee angles over time.
         #[arg(long)]
         plot: Option<PathBuf>,
-        /// Per-joint errors.
+        /// Per-joint errors and the error by phase of the cycle.
         #[arg(long)]
         verbose: bool,
+        /// Direction hysteresis of the controller, as a fraction of the finger's range (default 0.1).
+        #[arg(long)]
+        hysteresis: Option<f64>,
         /// Drop the first BVH frame (detected without the flag when it is a T-pose).
         #[arg(long)]
         drop_first_frame: bool,
@@ -178,8 +181,16 @@ fn main() -> ExitCode {
             player,
             plot,
             verbose,
+            hysteresis,
             drop_first_frame,
-        } => cmd_eval(&clip, &player, plot.as_deref(), verbose, drop_first_frame),
+        } => cmd_eval(
+            &clip,
+            &player,
+            plot.as_deref(),
+            verbose,
+            hysteresis,
+            drop_first_frame,
+        ),
         Command::Loop {
             clip,
             out,
@@ -404,12 +415,19 @@ fn cmd_eval(
     player: &str,
     plot: Option<&Path>,
     verbose: bool,
+    hysteresis: Option<f64>,
     drop: bool,
 ) -> Result<(), String> {
     let kind = parse_player(player)?;
+    let mut options = CalibrationOptions::default();
+    if let Some(h) = hysteresis {
+        if !(h.is_finite() && (0.0..=0.5).contains(&h)) {
+            return Err(format!("--hysteresis {h} must be between 0 and 0.5"));
+        }
+        options.control.hysteresis = h;
+    }
     let reference = load_reference(clip, drop)?;
-    let f = evaluate(&reference, kind, &CalibrationOptions::default())
-        .map_err(|e| format!("{clip}: {e}"))?;
+    let f = evaluate(&reference, kind, &options).map_err(|e| format!("{clip}: {e}"))?;
     println!("clip {clip}: {}", reference.describe());
     print!("{}", f.summary(verbose));
     if let Some(dir) = plot {
