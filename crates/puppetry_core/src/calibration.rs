@@ -20,6 +20,9 @@ use thiserror::Error;
 /// Version of the calibration file format.
 pub const CALIBRATION_VERSION: u32 = 1;
 
+/// RMS error on the calibration recording itself above which the report warns that the mapping is poor.
+pub const POOR_QUALITY_DEGREES: f64 = 8.0;
+
 /// Calibration samples kept per mapping function, for plots.
 const PLOT_SAMPLES: usize = 60;
 
@@ -411,22 +414,36 @@ fn resample(rec: &Recording) -> Uniform {
     out
 }
 
+/// A tip or pit of the recording matched to one of the clip's.
+#[derive(Clone, Copy, Debug)]
+struct WarpEvent {
+    /// Recording time, seconds.
+    time: f64,
+    /// Unwrapped clip time it is matched to, seconds.
+    clip_time: f64,
+    /// Whether the segment from this event to the next advances the clip by a plausible half cycle.
+    valid: bool,
+    /// Whether the finger rises over that segment (the event is a pit).
+    rising: bool,
+}
+
 /// A piecewise-linear map from recording time to unwrapped clip time, between matched tips and pits.
 #[derive(Clone, Debug)]
 pub(crate) struct Warp {
-    /// (recording time, unwrapped clip time, segment valid, segment rising) per event.
-    events: Vec<(f64, f64, bool, bool)>,
+    events: Vec<WarpEvent>,
 }
 
 impl Warp {
     fn segment(&self, t: f64) -> Option<usize> {
-        if self.events.len() < 2 || t < self.events[0].0 || t > self.events[self.events.len() - 1].0
+        if self.events.len() < 2
+            || t < self.events[0].time
+            || t > self.events[self.events.len() - 1].time
         {
             return None;
         }
         let k = self
             .events
-            .partition_point(|e| e.0 <= t)
+            .partition_point(|e| e.time <= t)
             .saturating_sub(1)
             .min(self.events.len() - 2);
         Some(k)
@@ -436,11 +453,11 @@ impl Warp {
     pub(crate) fn at(&self, t: f64) -> Option<(f64, bool)> {
         let k = self.segment(t)?;
         let (a, b) = (self.events[k], self.events[k + 1]);
-        if !a.2 {
+        if !a.valid {
             return None;
         }
-        let u = (t - a.0) / (b.0 - a.0).max(1e-9);
-        Some((a.1 + (b.1 - a.1) * u, a.3))
+        let u = (t - a.time) / (b.time - a.time).max(1e-9);
+        Some((a.clip_time + (b.clip_time - a.clip_time) * u, a.rising))
     }
 
     /// Recording time at unwrapped clip time `c`.
@@ -448,16 +465,19 @@ impl Warp {
         if self.events.len() < 2 {
             return None;
         }
-        let k = self.events.partition_point(|e| e.1 <= c).checked_sub(1)?;
+        let k = self
+            .events
+            .partition_point(|e| e.clip_time <= c)
+            .checked_sub(1)?;
         if k >= self.events.len() - 1 {
             return None;
         }
         let (a, b) = (self.events[k], self.events[k + 1]);
-        if !a.2 {
+        if !a.valid {
             return None;
         }
-        let u = (c - a.1) / (b.1 - a.1).max(1e-9);
-        Some(a.0 + (b.0 - a.0) * u)
+        let u = (c - a.clip_time) / (b.clip_time - a.clip_time).max(1e-9);
+        Some(a.time + (b.time - a.time) * u)
     }
 }
 
@@ -518,7 +538,7 @@ fn build_warp(
     loops: bool,
 ) -> Warp {
     let events = tips_and_pits(x);
-    let mut out: Vec<(f64, f64, bool, bool)> = Vec::new();
+    let mut out: Vec<WarpEvent> = Vec::new();
     let mut prev_m: Option<f64> = None;
     let mut u = 0.0;
     for (i, kind) in events {
@@ -554,7 +574,7 @@ fn build_warp(
                     (m - p).rem_euclid(duration)
                 };
                 if let Some(last) = out.last_mut() {
-                    last.2 = false;
+                    last.valid = false;
                 }
             } else {
                 u += step;
@@ -563,7 +583,12 @@ fn build_warp(
             u = m;
         }
         let rising = kind == Extremum::Pit;
-        out.push((t, u, valid, rising));
+        out.push(WarpEvent {
+            time: t,
+            clip_time: u,
+            valid,
+            rising,
+        });
         prev_m = Some(m);
     }
     Warp { events: out }
@@ -594,19 +619,27 @@ pub fn calibrate(
     calibrate_reference(&reference, recording, options)
 }
 
-/// Calibrate against a prepared reference clip (see [`calibrate`]).
-///
-/// # Errors
-/// As [`calibrate`].
-pub fn calibrate_reference(
-    reference: &Reference,
+/// What the recording shows: the signals that drive (two fingers and their difference, or the wrist for a hop),
+/// on a uniform time grid.
+struct Mimicry {
+    u: Uniform,
+    hop: bool,
+    fingers: Vec<Finger>,
+    finger_period: f64,
+    drivers: Vec<DriverSignal>,
+    values: Vec<Vec<f64>>,
+    /// Period search over the recording (bounded by a few clip periods).
+    periods: PeriodSettings,
+}
+
+/// Stage 1, drivers and periods: which signals move, their periods against the clip's gait cycle, and the
+/// drivers they make.
+fn read_mimicry(
+    analysis: &ClipAnalysis,
     recording: &Recording,
     options: &CalibrationOptions,
-) -> Result<Calibration, CalibrationError> {
-    let clip = &reference.clip;
-    let analysis = &reference.analysis;
+) -> Result<Mimicry, CalibrationError> {
     let period = analysis.period;
-    let warnings = Vec::new();
     let needed = 2.0 * period;
     if recording.duration() < needed {
         return Err(CalibrationError::TooShort {
@@ -710,7 +743,39 @@ pub fn calibrate_reference(
         })
         .collect();
 
-    // Topology matching by velocity direction, with a search over the user's lag.
+    Ok(Mimicry {
+        u,
+        hop,
+        fingers,
+        finger_period,
+        drivers,
+        values: driver_values,
+        periods: rec_periods,
+    })
+}
+
+/// How the effectors follow the fingers.
+struct Matching {
+    /// The user's lag behind the screen, seconds.
+    user_lag: f64,
+    /// Per effector, the mean cosine with each finger.
+    scores: Vec<[f64; 2]>,
+    /// Per effector, its finger driver and score.
+    assignment: Vec<(usize, f64)>,
+    /// Per finger driver, its primary limb (an effector index).
+    primary: Vec<Option<usize>>,
+}
+
+/// Stage 2, topology matching: each end effector to the finger whose velocity direction agrees best with it
+/// (the mean cosine, maximized), searching the user's lag.
+fn match_limbs(
+    analysis: &ClipAnalysis,
+    clip: &Clip,
+    m: &Mimicry,
+    options: &CalibrationOptions,
+) -> Result<Matching, CalibrationError> {
+    let (u, dt, hop, fingers) = (&m.u, m.u.dt, m.hop, &m.fingers);
+    let period = analysis.period;
     let duration = clip.duration();
     let cdt = clip.frame_time;
     let effector_velocity = |e: usize, c: f64| -> Vec3 {
@@ -802,7 +867,7 @@ pub fn calibrate_reference(
         }
         (best.1, best.2)
     };
-    let mut assignment: Vec<(usize, f64)> = all_scores
+    let assignment: Vec<(usize, f64)> = all_scores
         .iter()
         .map(|s| if s[0] >= s[1] { (0, s[0]) } else { (1, s[1]) })
         .collect();
@@ -849,7 +914,26 @@ pub fn calibrate_reference(
         }
     }
 
-    // Synchronization: a warp per driver from tips and pits.
+    Ok(Matching {
+        user_lag,
+        scores: all_scores,
+        assignment,
+        primary,
+    })
+}
+
+/// Stage 3, synchronization: per driver, a warp from recording time to clip time through matched tips and
+/// pits (which removes the user's reaction lag), and the driver's calibrated range and period.
+fn synchronize(
+    analysis: &ClipAnalysis,
+    clip: &Clip,
+    m: &Mimicry,
+    matching: &Matching,
+) -> Result<(Vec<Warp>, Vec<DriverCal>), CalibrationError> {
+    let (u, dt, fingers, finger_period) = (&m.u, m.u.dt, &m.fingers, m.finger_period);
+    let (drivers, driver_values, rec_periods) = (&m.drivers, &m.values, &m.periods);
+    let (primary, user_lag) = (&matching.primary, matching.user_lag);
+    let (period, duration, cdt) = (analysis.period, clip.duration(), clip.frame_time);
     let mut warps = Vec::with_capacity(drivers.len());
     let mut driver_cals = Vec::with_capacity(drivers.len());
     for (d, signal) in drivers.iter().enumerate() {
@@ -864,7 +948,7 @@ pub fn calibrate_reference(
             user_lag,
             analysis.loops,
         );
-        if warp.events.iter().filter(|e| e.2).count() < 3 {
+        if warp.events.iter().filter(|e| e.valid).count() < 3 {
             return Err(CalibrationError::NoSync);
         }
         let ext = tips_and_pits(&driver_values[d]);
@@ -887,7 +971,22 @@ pub fn calibrate_reference(
         });
         warps.push(warp);
     }
+    Ok((warps, driver_cals))
+}
 
+/// Stage 4, phase shifts: the delay of each non-primary limb behind a finger's primary limb in the clip (a
+/// trotting dog's diagonal legs), kept so the control stage can scale it with the player's cycle.
+fn phase_shifts(
+    analysis: &ClipAnalysis,
+    clip: &Clip,
+    hop: bool,
+    matching: &mut Matching,
+) -> Vec<f64> {
+    let (period, cdt) = (analysis.period, clip.frame_time);
+    let n_eff = analysis.effectors.len();
+    let primary = matching.primary.clone();
+    let all_scores = &matching.scores;
+    let assignment = &mut matching.assignment;
     // Phase shifts of non-primary limbs behind a finger's primary limb. Where the velocity match does not
     // clearly prefer one finger (a quadruped's front legs, a quarter cycle off the hind legs), the finger whose
     // limb the chain follows with the shorter delay drives it: a shorter delay tracks tempo changes better.
@@ -946,8 +1045,20 @@ pub fn calibrate_reference(
             }
         }
     }
+    effector_delay
+}
 
-    // Which channel drives each joint.
+/// Stage 5, which channel drives each joint: a joint follows the effectors below it.
+fn joint_channels(
+    analysis: &ClipAnalysis,
+    clip: &Clip,
+    hop: bool,
+    matching: &Matching,
+    effector_delay: &[f64],
+) -> (Vec<ChannelCal>, Vec<usize>) {
+    let period = analysis.period;
+    let n_eff = analysis.effectors.len();
+    let assignment = &matching.assignment;
     let leaves: Vec<usize> = analysis.effectors.iter().map(|e| e.joint).collect();
     let mut channels: Vec<ChannelCal> = Vec::new();
     let mut channel_of = |driver: usize, delay: f64| -> usize {
@@ -988,8 +1099,25 @@ pub fn calibrate_reference(
         };
         joint_channel.push(ch);
     }
+    (channels, joint_channel)
+}
 
-    // Classify and fit every coordinate.
+/// Stage 6, classification and fitting: each coordinate full cycle, half cycle or exceptional against the
+/// gait period, and for the driven ones the increasing and decreasing mapping functions, fitted to (finger value,
+/// coordinate at the synchronized clip time) samples and pinned to meet at the ends.
+#[allow(clippy::too_many_arguments)]
+fn fit_coordinates(
+    analysis: &ClipAnalysis,
+    clip: &Clip,
+    m: &Mimicry,
+    warps: &[Warp],
+    driver_cals: &[DriverCal],
+    channels: &[ChannelCal],
+    joint_channel: &[usize],
+    options: &CalibrationOptions,
+) -> Vec<DofCal> {
+    let (u, dt, driver_values) = (&m.u, m.u.dt, &m.values);
+    let (period, cdt) = (analysis.period, clip.frame_time);
     let tol = options.period_tolerance;
     let mut dofs = Vec::with_capacity(analysis.basis.dofs.len());
     for (k, kind) in analysis.basis.dofs.iter().enumerate() {
@@ -1080,7 +1208,43 @@ pub fn calibrate_reference(
         }
         dofs.push(dof);
     }
+    dofs
+}
 
+/// Calibrate against a prepared reference clip (see [`calibrate`]). The paper's stages, in order: drivers and
+/// periods (`read_mimicry`), topology matching (`match_limbs`), synchronization (`synchronize`), phase shifts
+/// (`phase_shifts`), the channel of each joint (`joint_channels`), classification and fitting
+/// (`fit_coordinates`), then the checks and the quality measured on the recording.
+///
+/// # Errors
+/// As [`calibrate`].
+pub fn calibrate_reference(
+    reference: &Reference,
+    recording: &Recording,
+    options: &CalibrationOptions,
+) -> Result<Calibration, CalibrationError> {
+    let clip = &reference.clip;
+    let analysis = &reference.analysis;
+    let mimicry = read_mimicry(analysis, recording, options)?;
+    let mut matching = match_limbs(analysis, clip, &mimicry, options)?;
+    let (warps, driver_cals) = synchronize(analysis, clip, &mimicry, &matching)?;
+    let effector_delay = phase_shifts(analysis, clip, mimicry.hop, &mut matching);
+    let (channels, joint_channel) =
+        joint_channels(analysis, clip, mimicry.hop, &matching, &effector_delay);
+    let dofs = fit_coordinates(
+        analysis,
+        clip,
+        &mimicry,
+        &warps,
+        &driver_cals,
+        &channels,
+        &joint_channel,
+        options,
+    );
+    let (u, user_lag, assignment) = (&mimicry.u, matching.user_lag, &matching.assignment);
+    let (period, warnings, sk) = (analysis.period, Vec::new(), &clip.skeleton);
+    let n_eff = analysis.effectors.len();
+    let leaves: Vec<usize> = analysis.effectors.iter().map(|e| e.joint).collect();
     let effectors = (0..n_eff)
         .map(|e| EffectorMatch {
             joint: leaves[e],
@@ -1116,6 +1280,16 @@ pub fn calibrate_reference(
     };
     check_legs_driven(&cal, analysis)?;
     cal.quality = measure_quality(&cal, analysis, recording, &warps);
+    if cal.quality.rms_degrees > POOR_QUALITY_DEGREES {
+        cal.warnings.push(format!(
+            "the mapping reproduces clip {:?} poorly even on this recording (RMS {:.1} deg, worst {}): the \
+             fingers may not follow one limb each (a gallop or bound, where the legs move together, is mimicked \
+             better with the wrist); calibrate again following one leg per finger",
+            cal.clip_name,
+            cal.quality.rms_degrees,
+            cal.quality.worst.as_ref().map_or("-", |w| w.0.as_str())
+        ));
+    }
     Ok(cal)
 }
 

@@ -290,7 +290,19 @@ pub fn evaluate(
         },
     )?;
     let (_, _, fast_dofs) = drive(&cal, &fast);
-    let tempo_ratio = hip
+    // A hop has no index-finger leg: the driven coordinate that moves most stands in for the hip.
+    let hip_or_any = hip.or_else(|| {
+        cal.dofs
+            .iter()
+            .enumerate()
+            .filter(|(_, d)| d.category == crate::calibration::Category::Full)
+            .max_by(|a, b| {
+                let r = |d: &crate::calibration::DofCal| d.clip_range.1 - d.clip_range.0;
+                r(a.1).total_cmp(&r(b.1))
+            })
+            .map(|(k, _)| k)
+    });
+    let tempo_ratio = hip_or_any
         .and_then(|k| {
             let x: Vec<f64> = fast_dofs[warm.min(fast_dofs.len())..]
                 .iter()
