@@ -188,8 +188,12 @@ fn active_span(effectors: &[EffectorTrack], dt: f64, loops: bool) -> (usize, usi
     let threshold = sorted[n * 9 / 10] / 3.0;
     let (mut best, mut start) = ((0, n), None);
     let mut best_len = 0;
-    for i in 0..=n {
-        let on = i < n && smooth[i] >= threshold;
+    for (i, on) in smooth
+        .iter()
+        .map(|v| *v >= threshold)
+        .chain(std::iter::once(false))
+        .enumerate()
+    {
         match (on, start) {
             (true, None) => start = Some(i),
             (false, Some(s)) => {

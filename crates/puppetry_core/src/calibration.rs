@@ -937,7 +937,7 @@ fn synchronize(
     let mut warps = Vec::with_capacity(drivers.len());
     let mut driver_cals = Vec::with_capacity(drivers.len());
     for (d, signal) in drivers.iter().enumerate() {
-        let clip_signal = clip_reference(analysis, &primary, signal, &fingers);
+        let clip_signal = clip_reference(analysis, primary, signal, fingers);
         let events = clip_extrema(&clip_signal, cdt, analysis.loops);
         let warp = build_warp(
             &driver_values[d],
@@ -961,7 +961,7 @@ fn synchronize(
             v.iter().sum::<f64>() / v.len().max(1) as f64
         };
         let (lo, hi) = (mean_of(Extremum::Pit), mean_of(Extremum::Tip));
-        let p = find_period(&driver_values[d], dt, &rec_periods, false)
+        let p = find_period(&driver_values[d], dt, rec_periods, false)
             .map_or(finger_period, |p| p.samples * dt);
         driver_cals.push(DriverCal {
             signal: *signal,

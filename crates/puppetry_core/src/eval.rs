@@ -221,10 +221,10 @@ pub fn evaluate(
     let error_at = |lag_steps: usize, per_joint: &mut [f64], clip_pose: &mut Pose| -> f64 {
         let mut total = 0.0;
         let mut count = 0usize;
-        for i in warm.max(lag_steps)..end {
+        for (i, pose) in poses.iter().enumerate().take(end).skip(warm.max(lag_steps)) {
             clip.sample(other.followed[i + lead - lag_steps], true, clip_pose);
             for (k, &j) in legs.iter().enumerate() {
-                let e = poses[i].rotations[j]
+                let e = pose.rotations[j]
                     .conjugate()
                     .mul_quat(clip_pose.rotations[j])
                     .angle();
@@ -249,12 +249,12 @@ pub fn evaluate(
     }
     // Where in the cycle the error is made, at the best lag.
     let mut bins = [(0.0, 0usize); 10];
-    for i in warm.max(best.1)..end {
+    for (i, pose) in poses.iter().enumerate().take(end).skip(warm.max(best.1)) {
         let c = other.followed[i + lead - best.1];
         clip.sample(c, true, &mut clip_pose);
         let bin = ((c.rem_euclid(period) / period * 10.0) as usize).min(9);
         for &j in &legs {
-            let e = poses[i].rotations[j]
+            let e = pose.rotations[j]
                 .conjugate()
                 .mul_quat(clip_pose.rotations[j])
                 .angle();

@@ -177,7 +177,7 @@ pub fn time_series_svg(title: &str, x_label: &str, y_label: &str, series: &[Seri
     let (x0, x1) = all().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
     let (mut y0, mut y1) = all().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
     let (x0, x1) = if x1 > x0 { (x0, x1) } else { (0.0, 1.0) };
-    if !(y1 - y0 > 1e-9) {
+    if y1 - y0 <= 1e-9 || !(y1 - y0).is_finite() {
         y0 = -1.0;
         y1 = 1.0;
     }
