@@ -471,3 +471,21 @@ fn the_stage_shows_the_clip_in_place() {
     }
     assert!(hi - lo > 0.1, "the hips bob ({lo}..{hi})");
 }
+
+#[test]
+fn a_puppet_made_from_a_raw_take_shows_its_loop() {
+    let Some(path) = puppetry_core::testdata::mocap("02_01.bvh") else {
+        return;
+    };
+    let take = Arc::new(puppetry_core::load_bvh(path, Default::default()).unwrap());
+    assert!(!analyse_clip(&take, &Default::default()).unwrap().loops);
+    let puppet = Puppet::new(take.clone());
+    // The stage shows the take's loop of two whole cycles, which calibrate() then uses unchanged.
+    let shown = analyse_clip(&puppet.clip, &Default::default()).unwrap();
+    assert!(shown.loops);
+    assert!(puppet.clip.frames.len() < take.frames.len());
+    assert!((puppet.clip.duration() - 2.0 * shown.period).abs() < 0.05);
+    // A loop is kept as it is (the same Arc).
+    let looped = walk_loop().unwrap();
+    assert!(Arc::ptr_eq(&Puppet::new(looped.clone()).clip, &looped));
+}

@@ -344,6 +344,17 @@ pub struct CalibrationOptions {
     /// The lowest mean cosine between a finger's velocity and its primary limb's that counts as a match
     /// ([`MIN_MATCH_SCORE`]).
     pub min_match_score: f64,
+    /// A finger moves when its bend swings by at least this (0..1, between the 3rd and 97th percentiles;
+    /// default 4 steps of the P5's 63).
+    pub min_finger_swing: f64,
+    /// The wrist moves (a hop) when its height swings by at least this, metres (default 0.01).
+    pub min_wrist_swing: f64,
+    /// The user's lag behind the screen is searched over this range, in clip periods (default -0.15 to 0.35:
+    /// a little ahead, up to a third of a cycle behind).
+    pub lag_search: (f64, f64),
+    /// Only limbs moving at least this fraction of the fastest limb's mean speed decide the lag and can be a
+    /// finger's primary limb (default 0.3).
+    pub limb_speed_fraction: f64,
 }
 
 /// The default [`CalibrationOptions::min_match_score`]: a finger whose best limb agrees with it in direction
@@ -358,6 +369,10 @@ impl Default for CalibrationOptions {
             period_tolerance: 0.15,
             prepare: PrepareOptions::default(),
             min_match_score: MIN_MATCH_SCORE,
+            min_finger_swing: 4.0 / 63.0,
+            min_wrist_swing: 0.01,
+            lag_search: (-0.15, 0.35),
+            limb_speed_fraction: 0.3,
         }
     }
 }
@@ -673,9 +688,9 @@ fn read_mimicry(
     };
     let moving: Vec<Finger> = Finger::ALL
         .into_iter()
-        .filter(|f| ranges[f.index()] >= 4.0 / 63.0)
+        .filter(|f| ranges[f.index()] >= options.min_finger_swing)
         .collect();
-    let wrist_moves = wrist_range >= 0.01;
+    let wrist_moves = wrist_range >= options.min_wrist_swing;
     if moving.is_empty() && !wrist_moves {
         return Err(CalibrationError::FlatSignal {
             finger_range: ranges.iter().cloned().fold(0.0, f64::max) * 63.0,
@@ -828,7 +843,7 @@ fn match_limbs(
         if count > 0.0 { sum / count } else { 0.0 }
     };
     let lag_steps: Vec<f64> = {
-        let (lo, hi) = (-0.15 * period, 0.35 * period);
+        let (lo, hi) = (options.lag_search.0 * period, options.lag_search.1 * period);
         let step = (period / 60.0).max(dt);
         let mut v = Vec::new();
         let mut l = lo;
@@ -856,7 +871,10 @@ fn match_limbs(
             let total: f64 = (0..2)
                 .map(|j| {
                     (0..n_eff)
-                        .filter(|&e| analysis.effectors[e].mean_speed > 0.3 * max_speed)
+                        .filter(|&e| {
+                            analysis.effectors[e].mean_speed
+                                > options.limb_speed_fraction * max_speed
+                        })
                         .map(|e| scores[e][j])
                         .fold(f64::MIN, f64::max)
                 })
@@ -881,7 +899,7 @@ fn match_limbs(
         .fold(0.0, f64::max);
     let mut primary: Vec<Option<usize>> = vec![None; finger_drivers];
     for (e, (j, s)) in assignment.iter().enumerate() {
-        if analysis.effectors[e].mean_speed < 0.3 * max_speed {
+        if analysis.effectors[e].mean_speed < options.limb_speed_fraction * max_speed {
             continue;
         }
         let key = |e: usize, s: f64| {
