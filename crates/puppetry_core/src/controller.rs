@@ -9,8 +9,11 @@ use crate::skeleton::Pose;
 use glove_device::GloveSample;
 use std::sync::Arc;
 
-/// A finger turns (tip or pit) only within this fraction of its calibrated range from the end it turns at.
-const TURN_BAND: f64 = 0.4;
+/// A finger turns (tip or pit) within this fraction of its calibrated range from the end it turns at ...
+const TURN_BAND: f64 = 0.15;
+/// ... or anywhere, once it has come back this many hysteresis widths (a short swing that stops before the
+/// band still turns).
+const FORCED_TURN: f64 = 3.0;
 
 /// Samples of driver history kept for phase-shifted joints (at 240 Hz, about 4 s).
 const HISTORY: usize = 1024;
@@ -566,13 +569,17 @@ impl Controller {
                 // only from the upper part of its range, so noise in mid-swing is not a turn.
                 if x > state.extreme {
                     state.extreme = x;
-                } else if x < state.extreme - h && state.extreme > turn_above {
+                } else if x < state.extreme - h && state.extreme > turn_above
+                    || x < state.extreme - FORCED_TURN * h
+                {
                     state.rising = false;
                     state.extreme = x;
                 }
             } else if x < state.extreme {
                 state.extreme = x;
-            } else if x > state.extreme + h && state.extreme < turn_below {
+            } else if x > state.extreme + h && state.extreme < turn_below
+                || x > state.extreme + FORCED_TURN * h
+            {
                 state.rising = true;
                 state.extreme = x;
             }

@@ -38,8 +38,8 @@ pub struct Fidelity {
     pub tempo_ratio: f64,
     /// At 1x tempo: relative error of the mean root speed against the clip's stride / period.
     pub speed_error: f64,
-    /// For plots, on the other take: time, then clip and generated angles (degrees) of the hip and knee
-    /// coordinates named in [`Self::plotted`].
+    /// For plots, five cycles of the other take: time, then clip and generated angles (degrees) of the hip
+    /// and knee coordinates named in [`Self::plotted`].
     pub trace: Vec<[f64; 5]>,
     /// The hip and knee coordinates in [`Self::trace`].
     pub plotted: [String; 2],
@@ -324,7 +324,9 @@ pub fn evaluate(
             reference.analysis.basis.dofs[k].name(&clip.skeleton)
         })
     });
-    let trace = (warm.max(lag)..end)
+    // Five cycles after the warm-up: enough to see the shape, few enough to read.
+    let shown = (5.0 * period * rate).ceil() as usize;
+    let trace = (warm.max(lag)..end.min(warm.max(lag) + shown))
         .map(|i| {
             let c = other.followed[i + lead - lag];
             let value = |k: Option<usize>, generated: bool| {

@@ -6,6 +6,7 @@
 //!   how far back the leg is between its forward and backward extremes. The finger extends (bend falls) as its
 //!   leg swings forward. Each finger has its own range of raw values (a hand does not bend its index and middle
 //!   fingers alike).
+//! - **Swing.** The swing varies slowly from step to step (by up to ±10% of the range, around its middle).
 //! - **Timing.** The player follows the screen 80 to 200 ms late, and the tempo wobbles slowly by up to ±4%:
 //!   the phase drifts away and comes back. The clip time the player follows at each instant is recorded
 //!   ([`PlayerTake::followed`]), so fidelity can be judged against the pose the player was actually following.
@@ -37,6 +38,9 @@ pub struct PlayerSettings {
     pub exponents: [f64; 2],
     /// Raw bend ranges (0..63) of the index and middle fingers.
     pub ranges: [(f64, f64); 2],
+    /// Peak variation of the swing from step to step, as a fraction of the range (0.1: the swing is 90% to
+    /// 110% of the range, slowly varying): a player does not reach the same tip and pit every step.
+    pub swing_wobble: f64,
     /// Mimic with the wrist (a hop) instead of two fingers.
     pub wrist: bool,
     /// Random seed: noise and the wobble's phases.
@@ -54,6 +58,7 @@ impl Default for PlayerSettings {
             noise_steps: 1.0,
             exponents: [1.3, 1.45],
             ranges: [(9.0, 52.0), (15.0, 44.0)],
+            swing_wobble: 0.1,
             wrist: false,
             seed: 1,
         }
@@ -168,6 +173,10 @@ pub fn play(
             .map(|(f, ph, w)| s.wobble * w * ((ph).cos() - (TAU * f * t + ph).cos()) / (TAU * f))
             .sum()
     };
+    // The swing's variation: a slow sinusoid per finger (periods of 4 to 7 s), random phases.
+    let swings: Vec<(f64, f64)> = (0..2)
+        .map(|_| (1.0 / (4.0 + 3.0 * rng.uniform()), TAU * rng.uniform()))
+        .collect();
     let count = (s.seconds * s.rate_hz).round() as usize;
     let mut samples = Vec::with_capacity(count);
     let mut followed = Vec::with_capacity(count);
@@ -184,7 +193,10 @@ pub fn play(
             for (k, finger) in [Finger::Index, Finger::Middle].into_iter().enumerate() {
                 let back = at(&signals[k], c).clamp(0.0, 1.0);
                 let (lo, hi) = s.ranges[k];
-                let raw = lo + (hi - lo) * back.powf(s.exponents[k]);
+                let (f, ph) = swings[k];
+                let swing = 1.0 + s.swing_wobble * (TAU * f * t + ph).sin();
+                let shaped = 0.5 + (back.powf(s.exponents[k]) - 0.5) * swing;
+                let raw = lo + (hi - lo) * shaped;
                 let noisy = raw / 63.0 + s.noise_steps * step * rng.normal();
                 bends[finger.index()] = ((noisy.clamp(0.0, 1.0) * 63.0).round() / 63.0) as f32;
             }
