@@ -2,7 +2,7 @@
 
 use crate::sample::{FINGER_COUNT, Finger, GloveSample, RAW_BEND_MAX};
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use thiserror::Error;
 
 /// Smallest raw range (of 0..=63) a finger must cover for its calibration to be usable.
@@ -207,7 +207,7 @@ impl BendProfileStore {
         };
         std::fs::create_dir_all(&self.dir).map_err(io)?;
         let text = serde_json::to_string_pretty(cal).unwrap_or_default();
-        write_atomically(&path, text.as_bytes()).map_err(io)?;
+        crate::files::write_file(&path, text.as_bytes()).map_err(io)?;
         Ok(path)
     }
 
@@ -232,22 +232,6 @@ impl BendProfileStore {
             .map_err(|message| BendCalibrationError::Corrupt { path, message })?;
         Ok(Some(cal))
     }
-}
-
-/// Write `bytes` to `path` through a temporary file in the same folder and a rename.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    use std::io::Write;
-    let tmp = path.with_extension(format!(
-        "{}.tmp{}",
-        path.extension().and_then(|e| e.to_str()).unwrap_or(""),
-        std::process::id()
-    ));
-    {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-    }
-    std::fs::rename(&tmp, path)
 }
 
 #[cfg(test)]

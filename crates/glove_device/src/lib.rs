@@ -16,6 +16,7 @@
 //! | `hid` | yes | [`hid::HidApiBackend`], real P5 gloves through hidapi (pure Rust on Linux) |
 
 pub mod calibration;
+pub mod files;
 pub mod filter;
 #[cfg(feature = "hid")]
 pub mod hid;

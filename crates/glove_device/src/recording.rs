@@ -238,7 +238,7 @@ impl Recording {
         Ok(Recording { samples })
     }
 
-    /// Write the recording to a file.
+    /// Write the recording to a file, atomically (a failure leaves the old file; see [`crate::files`]).
     ///
     /// # Errors
     /// I/O errors.
@@ -248,12 +248,14 @@ impl Recording {
             path: path.to_owned(),
             source,
         };
-        let file = std::fs::File::create(path).map_err(io)?;
-        let mut w = RecordingWriter::new(std::io::BufWriter::new(file)).map_err(io)?;
-        for s in &self.samples {
-            w.write(s).map_err(io)?;
-        }
-        w.flush().map_err(io)
+        crate::files::write_file_with(path, |out| {
+            let mut w = RecordingWriter::new(out)?;
+            for s in &self.samples {
+                w.write(s)?;
+            }
+            w.flush()
+        })
+        .map_err(io)
     }
 }
 

@@ -1561,13 +1561,13 @@ impl Calibration {
         Ok(cal)
     }
 
-    /// Save as RON (atomically: a crash leaves the old file or the new one).
+    /// Save as RON (atomically: a crash leaves the old file or the new one; see `glove_device::files`).
     ///
     /// # Errors
     /// I/O errors.
     pub fn save(&self, path: impl AsRef<std::path::Path>) -> Result<(), CalibrationFileError> {
         let path = path.as_ref();
-        glove_device::calibration::write_atomically(path, self.to_ron().as_bytes()).map_err(|e| {
+        glove_device::files::write_file(path, self.to_ron().as_bytes()).map_err(|e| {
             CalibrationFileError::Io {
                 path: path.display().to_string(),
                 message: e.to_string(),

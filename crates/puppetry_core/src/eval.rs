@@ -62,10 +62,22 @@ pub enum EvalError {
 /// Seconds of each take.
 const TAKE_SECONDS: f64 = 20.0;
 
+/// The glove processing a game applies before the puppet sees a sample (glove_input's default 1€ filter).
+fn processed(mut take: PlayerTake, filter: bool) -> PlayerTake {
+    if filter {
+        let mut f = glove_device::GloveFilter::new(glove_device::FilterSettings::default());
+        for s in &mut take.recording.samples {
+            *s = f.apply(s);
+        }
+    }
+    take
+}
+
 fn take(
     reference: &Reference,
     kind: PlayerKind,
     settings: &PlayerSettings,
+    filter: bool,
 ) -> Result<PlayerTake, EvalError> {
     match kind {
         PlayerKind::Realistic => play(&reference.clip, &reference.analysis, settings),
@@ -91,6 +103,7 @@ fn take(
             })
         }
     }
+    .map(|t| processed(t, filter))
     .map_err(EvalError::Player)
 }
 
@@ -187,7 +200,9 @@ fn hip_and_knee(reference: &Reference, cal: &Calibration, legs: &[usize]) -> [Op
     [big.next(), big.next()]
 }
 
-/// Evaluate a reference clip for a player (see the module docs).
+/// Evaluate a reference clip for a player (see the module docs). With `filter`, every take goes through the
+/// glove processing a game applies (glove_input's default 1€ filter), as the calibration stage and the
+/// puppet see it; without, the raw samples.
 ///
 /// # Errors
 /// When the player cannot follow the clip or calibration on the first take fails.
@@ -195,19 +210,35 @@ pub fn evaluate(
     reference: &Reference,
     kind: PlayerKind,
     options: &CalibrationOptions,
+    filter: bool,
+) -> Result<Fidelity, EvalError> {
+    evaluate_player(reference, kind, options, filter, &PlayerSettings::default())
+}
+
+/// [`evaluate`] with a given player (its length and whether it mimics with the wrist are set here): to
+/// measure what each of a player's traits costs.
+///
+/// # Errors
+/// As [`evaluate`].
+pub fn evaluate_player(
+    reference: &Reference,
+    kind: PlayerKind,
+    options: &CalibrationOptions,
+    filter: bool,
+    player: &PlayerSettings,
 ) -> Result<Fidelity, EvalError> {
     let clip = &reference.clip;
     let wrist = is_hop(reference);
     let player = PlayerSettings {
         seconds: TAKE_SECONDS,
         wrist,
-        ..Default::default()
+        ..player.clone()
     };
-    let first = take(reference, kind, &player)?;
+    let first = take(reference, kind, &player, filter)?;
     let cal = calibrate_reference(reference, &first.recording, options)?;
 
     // The other take, against the pose followed at each instant, at the best constant lag.
-    let other = take(reference, kind, &player.another_take(2, 0.03))?;
+    let other = take(reference, kind, &player.another_take(2, 0.03), filter)?;
     let (poses, speeds, _) = drive(&cal, &other);
     let legs = leg_joints(reference);
     let period = reference.analysis.period;
@@ -288,6 +319,7 @@ pub fn evaluate(
             seed: 3,
             ..player.clone()
         },
+        filter,
     )?;
     let (_, _, fast_dofs) = drive(&cal, &fast);
     // A hop has no index-finger leg: the driven coordinate that moves most stands in for the hip.

@@ -178,6 +178,10 @@ pub fn find_period(
     })
 }
 
+/// Samples within this fraction of the signal's range of a tip or pit belong to its plateau; the extremum is
+/// the plateau's middle.
+pub const PLATEAU: f64 = 0.012;
+
 /// A maximum (tip) or minimum (pit) of a cycle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Extremum {
@@ -212,13 +216,23 @@ pub fn tips_and_pits(x: &[f64]) -> Vec<(usize, Extremum)> {
             return;
         }
         let seg = &x[from..to];
-        let (i, _) = if above {
+        let (i, &m) = if above {
             seg.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1))
         } else {
             seg.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1))
         }
         .unwrap_or((0, &0.0));
-        let at = from + i;
+        // A flat top (a quantized or resting finger) has its extremum in the middle of the plateau, not at
+        // its first sample: the run of samples around the extreme within `PLATEAU` of the range of it.
+        let near = |v: f64| (v - m).abs() <= PLATEAU * (hi - lo);
+        let (mut a, mut b) = (i, i);
+        while a > 0 && near(seg[a - 1]) {
+            a -= 1;
+        }
+        while b + 1 < seg.len() && near(seg[b + 1]) {
+            b += 1;
+        }
+        let at = from + (a + b) / 2;
         // An extremum at the very edge of the record may be cut off; skip those.
         if at == 0 || at == x.len() - 1 {
             return;

@@ -180,3 +180,100 @@ fn raw_takes_work_everywhere_and_eval_measures_another_take() {
     assert!(err.contains("realistic"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn outputs_never_overwrite_inputs() {
+    let Some(walk) = puppetry_core::testdata::mocap("02_01.bvh") else {
+        return;
+    };
+    let dir = std::env::temp_dir().join(format!("gp-cli-inputs-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = |n: &str| dir.join(n).display().to_string();
+    std::fs::copy(&walk, dir.join("walk.bvh")).unwrap();
+    let before = std::fs::read(dir.join("walk.bvh")).unwrap();
+    for args in [
+        vec!["loop", "--clip", &p("walk.bvh"), "--out", &p("walk.bvh")],
+        vec!["synth", "--clip", &p("walk.bvh"), "--out", &p("walk.bvh")],
+    ] {
+        let (code, _, err) = puppetry(&args);
+        assert_ne!(code, 0, "{args:?}");
+        assert!(err.contains("destroy the input"), "{err}");
+    }
+    assert_eq!(std::fs::read(dir.join("walk.bvh")).unwrap(), before);
+    let (code, _, err) = puppetry(&[
+        "synth",
+        "--clip",
+        &p("walk.bvh"),
+        "--seconds",
+        "8",
+        "--out",
+        &p("r.csv"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let rec = std::fs::read(dir.join("r.csv")).unwrap();
+    for args in [
+        vec![
+            "calibrate",
+            "--clip",
+            &p("walk.bvh"),
+            "--glove",
+            &p("r.csv"),
+            "--out",
+            &p("r.csv"),
+        ],
+        vec![
+            "calibrate",
+            "--clip",
+            &p("walk.bvh"),
+            "--glove",
+            &p("r.csv"),
+            "--out",
+            &p("walk.bvh"),
+        ],
+    ] {
+        let (code, _, err) = puppetry(&args);
+        assert_ne!(code, 0, "{args:?}");
+        assert!(err.contains("destroy the input"), "{err}");
+    }
+    assert_eq!(std::fs::read(dir.join("r.csv")).unwrap(), rec);
+    let (code, _, err) = puppetry(&[
+        "calibrate",
+        "--clip",
+        &p("walk.bvh"),
+        "--glove",
+        &p("r.csv"),
+        "--out",
+        &p("c.ron"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = puppetry(&[
+        "apply",
+        "--calibration",
+        &p("c.ron"),
+        "--glove",
+        &p("r.csv"),
+        "--out",
+        &p("r.csv"),
+    ]);
+    assert_ne!(code, 0);
+    assert!(err.contains("destroy the input"), "{err}");
+    assert_eq!(std::fs::read(dir.join("r.csv")).unwrap(), rec);
+    // A folder is not a file to write.
+    let (code, _, err) = puppetry(&[
+        "loop",
+        "--clip",
+        &p("walk.bvh"),
+        "--out",
+        &dir.display().to_string(),
+    ]);
+    assert_ne!(code, 0);
+    assert!(err.contains("not a regular file"), "{err}");
+    // No temporary files are left behind.
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -69,6 +69,10 @@ enum Command {
         /// UDP port for `--source udp`.
         #[arg(long, default_value_t = DEFAULT_PORT)]
         port: u16,
+        /// Replace an existing recording (once the new take holds at least one sample; until then, and if
+        /// none arrives, the old one is kept).
+        #[arg(long)]
+        force: bool,
     },
     /// Print a recording's samples as CSV rows, at real time.
     Replay {
@@ -117,7 +121,8 @@ fn main() -> ExitCode {
             seconds,
             source,
             port,
-        } => record(&out, seconds, source, port),
+            force,
+        } => record(&out, seconds, source, port, force),
         Command::Replay {
             file,
             fast,
@@ -327,44 +332,101 @@ fn monitor(kind: SourceKind, port: u16, seconds: Option<f64>) -> CliResult {
     Ok(())
 }
 
-fn record(path: &PathBuf, seconds: Option<f64>, kind: SourceKind, port: u16) -> CliResult {
+/// Record a live glove. The take is written row by row (flushed, so a crash or Ctrl-C keeps what arrived) to
+/// the target when it does not exist; an existing file is refused without `--force`, and with it the new take
+/// goes beside it and replaces it only when the recording ends with samples: the old take is never emptied.
+fn record(
+    path: &PathBuf,
+    seconds: Option<f64>,
+    kind: SourceKind,
+    port: u16,
+    force: bool,
+) -> CliResult {
+    let exists = std::fs::symlink_metadata(path).is_ok();
+    if exists && !force {
+        return Err(format!(
+            "{} exists; give another --out, or --force to replace it once the new take has samples",
+            path.display()
+        ));
+    }
+    let target = glove_device::files::resolve_target(path).map_err(|e| e.to_string())?;
+    let writing = if exists {
+        let name = target
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        target.with_file_name(format!("{name}.recording-{}", std::process::id()))
+    } else {
+        target.clone()
+    };
     let mut live = Live::open(kind, port)?;
-    let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let file = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&writing)
+        .map_err(|e| format!("{}: {e}", writing.display()))?;
     let mut w = RecordingWriter::new(std::io::BufWriter::new(file))
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+        .map_err(|e| format!("{}: {e}", writing.display()))?;
     let start = Instant::now();
     let mut t0: Option<f64> = None;
     let mut rows = 0u64;
     eprintln!(
         "recording to {} (Ctrl-C to stop; every row is saved as it comes)",
-        path.display()
+        writing.display()
     );
-    while seconds.is_none_or(|s| start.elapsed().as_secs_f64() < s) {
-        for e in live.poll(Duration::from_millis(20)) {
-            match e {
-                DeviceEvent::Sample { mut sample, .. } => {
-                    let base = *t0.get_or_insert(sample.time);
-                    sample.time -= base;
-                    w.write(&sample)
-                        .and_then(|()| w.flush())
-                        .map_err(|e| format!("{}: {e}", path.display()))?;
-                    rows += 1;
+    let result = (|| -> CliResult {
+        while seconds.is_none_or(|s| start.elapsed().as_secs_f64() < s) {
+            for e in live.poll(Duration::from_millis(20)) {
+                match e {
+                    DeviceEvent::Sample { mut sample, .. } => {
+                        let base = *t0.get_or_insert(sample.time);
+                        sample.time -= base;
+                        w.write(&sample)
+                            .and_then(|()| w.flush())
+                            .map_err(|e| format!("{}: {e}", writing.display()))?;
+                        rows += 1;
+                    }
+                    DeviceEvent::Connected { slot, info } => {
+                        eprintln!("glove {slot} connected ({})", info.path)
+                    }
+                    DeviceEvent::Disconnected { slot, reason } => {
+                        eprintln!("glove {slot} disconnected: {reason}")
+                    }
+                    DeviceEvent::OpenFailed { error, .. }
+                    | DeviceEvent::BackendFailed { error } => {
+                        eprintln!("{}", hint_of(&error))
+                    }
+                    DeviceEvent::BadReport { .. } => {}
                 }
-                DeviceEvent::Connected { slot, info } => {
-                    eprintln!("glove {slot} connected ({})", info.path)
-                }
-                DeviceEvent::Disconnected { slot, reason } => {
-                    eprintln!("glove {slot} disconnected: {reason}")
-                }
-                DeviceEvent::OpenFailed { error, .. } | DeviceEvent::BackendFailed { error } => {
-                    eprintln!("{}", hint_of(&error))
-                }
-                DeviceEvent::BadReport { .. } => {}
             }
         }
+        Ok(())
+    })();
+    drop(w);
+    if rows == 0 {
+        let _ = std::fs::remove_file(&writing);
+        return Err(result.err().unwrap_or_else(|| {
+            format!(
+                "no samples arrived from the glove; nothing was written{}",
+                if exists {
+                    format!(" and {} is unchanged", path.display())
+                } else {
+                    String::new()
+                }
+            )
+        }));
     }
-    eprintln!("recorded {rows} samples");
-    Ok(())
+    if exists {
+        std::fs::rename(&writing, &target).map_err(|e| {
+            format!(
+                "{}: {e}; the new take is in {}",
+                target.display(),
+                writing.display()
+            )
+        })?;
+    }
+    eprintln!("recorded {rows} samples to {}", path.display());
+    result
 }
 
 fn replay(path: &PathBuf, fast: bool, looping: bool, seconds: Option<f64>) -> CliResult {

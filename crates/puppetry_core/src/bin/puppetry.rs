@@ -81,6 +81,9 @@ enum Command {
         /// Direction hysteresis of the controller, as a fraction of the finger's range (default 0.1).
         #[arg(long)]
         hysteresis: Option<f64>,
+        /// Feed the raw samples, without the 1€ filter a game's glove input applies.
+        #[arg(long)]
+        raw: bool,
         /// Drop the first BVH frame (detected without the flag when it is a T-pose).
         #[arg(long)]
         drop_first_frame: bool,
@@ -182,6 +185,7 @@ fn main() -> ExitCode {
             plot,
             verbose,
             hysteresis,
+            raw,
             drop_first_frame,
         } => cmd_eval(
             &clip,
@@ -189,6 +193,7 @@ fn main() -> ExitCode {
             plot.as_deref(),
             verbose,
             hysteresis,
+            raw,
             drop_first_frame,
         ),
         Command::Loop {
@@ -206,6 +211,21 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// Write an output file atomically (a failure leaves the old file whole and no temporary file).
+fn write_out(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    glove_device::files::write_file(path, bytes).map_err(|e| e.to_string())
+}
+
+/// The file of a clip argument (`FILE.glb#CLIP` names `FILE.glb`).
+fn clip_file(spec: &str) -> &Path {
+    Path::new(spec.rsplit_once('#').map_or(spec, |(f, _)| f))
+}
+
+/// Refuse an output that is one of the inputs.
+fn refuse_inputs(out: &Path, inputs: &[&Path]) -> Result<(), String> {
+    glove_device::files::refuse_inputs(out, inputs)
 }
 
 /// Load `FILE.bvh` or `FILE.glb#CLIP`.
@@ -255,6 +275,9 @@ fn parse_player(player: &str) -> Result<PlayerKind, String> {
 }
 
 fn cmd_calibrate(spec: &str, glove: &Path, out: Option<&Path>, drop: bool) -> Result<(), String> {
+    if let Some(out) = out {
+        refuse_inputs(out, &[clip_file(spec), glove])?;
+    }
     let reference = load_reference(spec, drop)?;
     let rec = Recording::load(glove).map_err(|e| e.to_string())?;
     let cal =
@@ -278,6 +301,9 @@ fn cmd_apply(
     out: &Path,
     fps: Option<f64>,
 ) -> Result<(), String> {
+    let mut inputs: Vec<&Path> = cal_paths.iter().map(PathBuf::as_path).collect();
+    inputs.push(glove);
+    refuse_inputs(out, &inputs)?;
     let cals: Vec<Calibration> = cal_paths
         .iter()
         .map(|p| Calibration::load(p).map_err(|e| e.to_string()))
@@ -343,7 +369,7 @@ fn cmd_apply(
         raw_channels: None,
     };
     ensure_channels(&mut clip);
-    std::fs::write(out, write_bvh(&clip)).map_err(|e| format!("{}: {e}", out.display()))?;
+    write_out(out, write_bvh(&clip).as_bytes())?;
     eprintln!(
         "wrote {} frames ({:.1} s at {rate:.0} fps) to {}",
         clip.frames.len(),
@@ -367,6 +393,7 @@ fn cmd_synth(
     if !(seconds.is_finite() && seconds > 0.0 && seconds <= 3600.0) {
         return Err(format!("--seconds {seconds} must be between 0 and 3600"));
     }
+    refuse_inputs(out, &[clip_file(clip)])?;
     let kind = parse_player(player)?;
     let tempo_script = match tempo.parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 && v <= 5.0 => Script::constant(v),
@@ -416,6 +443,7 @@ fn cmd_eval(
     plot: Option<&Path>,
     verbose: bool,
     hysteresis: Option<f64>,
+    raw: bool,
     drop: bool,
 ) -> Result<(), String> {
     let kind = parse_player(player)?;
@@ -427,7 +455,7 @@ fn cmd_eval(
         options.control.hysteresis = h;
     }
     let reference = load_reference(clip, drop)?;
-    let f = evaluate(&reference, kind, &options).map_err(|e| format!("{clip}: {e}"))?;
+    let f = evaluate(&reference, kind, &options, !raw).map_err(|e| format!("{clip}: {e}"))?;
     println!("clip {clip}: {}", reference.describe());
     print!("{}", f.summary(verbose));
     if let Some(dir) = plot {
@@ -470,17 +498,18 @@ fn cmd_eval(
         );
         let svg = time_series_svg(&title, "time (s)", "degrees", &series);
         let file = dir.join("eval_hip_knee.svg");
-        std::fs::write(&file, svg).map_err(|e| format!("{}: {e}", file.display()))?;
+        write_out(&file, svg.as_bytes())?;
         eprintln!("wrote {}", file.display());
     }
     Ok(())
 }
 
 fn cmd_loop(clip: &str, out: &Path, drop: bool) -> Result<(), String> {
+    refuse_inputs(out, &[clip_file(clip)])?;
     let reference = load_reference(clip, drop)?;
     let mut c = reference.clip.clone();
     ensure_channels(&mut c);
-    std::fs::write(out, write_bvh(&c)).map_err(|e| format!("{}: {e}", out.display()))?;
+    write_out(out, write_bvh(&c).as_bytes())?;
     let cut = &reference.cut;
     if cut.unchanged {
         eprintln!(
@@ -516,7 +545,7 @@ fn cmd_inspect(path: &Path, plot: Option<&Path>) -> Result<(), String> {
             if let Some(svg) = puppetry_core::plot::mapping_svg(&cal, d) {
                 let name = d.kind.name(&cal.skeleton).replace(['/', '\\', ' '], "_");
                 let file = dir.join(format!("{name}.svg"));
-                std::fs::write(&file, svg).map_err(|e| format!("{}: {e}", file.display()))?;
+                write_out(&file, svg.as_bytes())?;
                 n += 1;
             }
         }
@@ -532,7 +561,7 @@ fn cmd_author(dir: &Path, fps: f64) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     for (file, clip) in puppetry_core::author::all_clips(fps) {
         let path = dir.join(file);
-        std::fs::write(&path, write_bvh(&clip)).map_err(|e| format!("{}: {e}", path.display()))?;
+        write_out(&path, write_bvh(&clip).as_bytes())?;
         eprintln!(
             "wrote {} ({} frames, {:.2} s)",
             path.display(),
