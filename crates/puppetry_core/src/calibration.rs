@@ -323,6 +323,11 @@ pub enum CalibrationError {
         /// The gait cycle.
         period: f64,
     },
+    /// The fitted calibration failed its own check (corrupt values in the recording or the clip).
+    #[error(
+        "the calibration came out invalid ({0}); the recording or the clip holds corrupt values: record again"
+    )]
+    Invalid(String),
     /// Synchronization failed.
     #[error(
         "could not line up the finger cycles with the clip's cycles; mimic more steadily and try again"
@@ -1297,6 +1302,7 @@ pub fn calibrate_reference(
         warnings,
     };
     check_legs_driven(&cal, analysis)?;
+    cal.validate().map_err(CalibrationError::Invalid)?;
     cal.quality = measure_quality(&cal, analysis, recording, &warps);
     if cal.quality.rms_degrees > POOR_QUALITY_DEGREES {
         cal.warnings.push(format!(
@@ -1588,68 +1594,234 @@ impl Calibration {
         Calibration::from_ron(&text, &path.display().to_string())
     }
 
-    fn validate(&self) -> Result<(), String> {
+    /// Check a calibration whole: every index in range, sizes consistent, every number finite and plausible,
+    /// limits ordered. The message names the field (`dofs[12].limits`), so a hand-edited or corrupt file says
+    /// where it is wrong.
+    pub fn validate(&self) -> Result<(), String> {
+        let finite = |v: f64, field: &str| -> Result<(), String> {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err(format!("{field} is {v}, not a finite number"))
+            }
+        };
+        let within = |v: f64, lo: f64, hi: f64, field: &str| -> Result<(), String> {
+            if (lo..=hi).contains(&v) {
+                Ok(())
+            } else {
+                Err(format!("{field} is {v:.6}, not between {lo} and {hi}"))
+            }
+        };
         let joints = self.skeleton.len();
-        if self.basis.mean_rotations.len() != joints || self.basis.mean_translations.len() != joints
-        {
-            return Err(format!(
-                "{joints} joints but {} mean rotations",
-                self.basis.mean_rotations.len()
-            ));
+        if joints == 0 {
+            return Err("skeleton.joints is empty".into());
         }
-        if self.dofs.len() != self.basis.dofs.len() {
+        if joints > crate::bvh::MAX_JOINTS {
             return Err(format!(
-                "{} coordinates but {} calibrated",
-                self.basis.dofs.len(),
-                self.dofs.len()
+                "skeleton.joints holds {joints} joints, more than {}",
+                crate::bvh::MAX_JOINTS
             ));
         }
         for (i, j) in self.skeleton.joints.iter().enumerate() {
             if j.parent.is_some_and(|p| p >= i) {
-                return Err(format!("joint {} comes before its parent", j.name));
-            }
-        }
-        for c in &self.channels {
-            if c.driver >= self.drivers.len() || !(c.delay.is_finite() && c.delay >= 0.0) {
-                return Err("a channel names a missing driver or a bad delay".into());
-            }
-        }
-        for d in &self.drivers {
-            if !(d.hi > d.lo && d.period > 0.0 && d.period.is_finite()) {
                 return Err(format!(
-                    "driver {} has range {}..{} and period {}",
-                    d.signal.describe(),
-                    d.lo,
-                    d.hi,
-                    d.period
+                    "skeleton.joints[{i}] ({}) comes before its parent",
+                    j.name
+                ));
+            }
+            for (k, v) in j
+                .offset
+                .iter()
+                .chain(j.end_site.iter().flatten())
+                .enumerate()
+            {
+                within(*v, -1e6, 1e6, &format!("skeleton.joints[{i}].offset[{k}]"))?;
+            }
+        }
+        if let Some(f) = &self.skeleton.parent_frame {
+            for (k, v) in f.translation.iter().enumerate() {
+                within(
+                    *v,
+                    -1e6,
+                    1e6,
+                    &format!("skeleton.parent_frame.translation[{k}]"),
+                )?;
+            }
+            for (k, v) in [f.rotation.w, f.rotation.x, f.rotation.y, f.rotation.z]
+                .iter()
+                .enumerate()
+            {
+                finite(*v, &format!("skeleton.parent_frame.rotation[{k}]"))?;
+            }
+            within(f.scale, 1e-6, 1e6, "skeleton.parent_frame.scale")?;
+        }
+        if self.basis.mean_rotations.len() != joints || self.basis.mean_translations.len() != joints
+        {
+            return Err(format!(
+                "basis holds {} mean rotations and {} mean translations for {joints} joints",
+                self.basis.mean_rotations.len(),
+                self.basis.mean_translations.len()
+            ));
+        }
+        for (i, q) in self.basis.mean_rotations.iter().enumerate() {
+            let n = q.dot(*q).sqrt();
+            if !(n.is_finite() && (n - 1.0).abs() < 1e-3) {
+                return Err(format!(
+                    "basis.mean_rotations[{i}] has length {n}, not a unit quaternion"
                 ));
             }
         }
-        for d in &self.dofs {
-            if d.channel.is_some_and(|c| c >= self.channels.len()) {
-                return Err("a coordinate names a missing channel".into());
-            }
-            if let DofKind::Rotation { joint, axis } = d.kind
-                && (joint >= joints || axis > 2)
-            {
-                return Err("a coordinate names a missing joint".into());
-            }
-            for f in [&d.inc, &d.dec].into_iter().flatten() {
-                if f.control.len() < 4
-                    || f.hi.is_nan()
-                    || f.lo.is_nan()
-                    || f.hi <= f.lo
-                    || f.control.iter().any(|c| !c.is_finite())
-                {
-                    return Err(format!(
-                        "mapping of {} is malformed",
-                        d.kind.name(&self.skeleton)
-                    ));
-                }
+        for (i, t) in self.basis.mean_translations.iter().enumerate() {
+            for (k, v) in t.iter().enumerate() {
+                within(*v, -1e6, 1e6, &format!("basis.mean_translations[{i}][{k}]"))?;
             }
         }
-        if !(self.clip_period > 0.0 && self.stride_length.is_finite()) {
-            return Err("bad clip period or stride".into());
+        let kind_ok = |d: &DofKind| match *d {
+            DofKind::RootHeight => true,
+            DofKind::Translation { joint, axis } | DofKind::Rotation { joint, axis } => {
+                joint < joints && axis < 3
+            }
+        };
+        for (k, d) in self.basis.dofs.iter().enumerate() {
+            if !kind_ok(d) {
+                return Err(format!(
+                    "basis.dofs[{k}] names joint or axis {d:?} of a {joints}-joint skeleton"
+                ));
+            }
+        }
+        if self.dofs.len() != self.basis.dofs.len() {
+            return Err(format!(
+                "{} coordinates in basis.dofs but {} in dofs",
+                self.basis.dofs.len(),
+                self.dofs.len()
+            ));
+        }
+        if self.travel_joint >= joints {
+            return Err(format!(
+                "travel_joint is {}, the skeleton has {joints} joints",
+                self.travel_joint
+            ));
+        }
+        within(self.clip_period, 1e-3, 1e3, "clip_period")?;
+        within(self.stride_length, 0.0, 1e9, "stride_length")?;
+        within(self.user_lag, -10.0, 10.0, "user_lag")?;
+        within(self.wrist_yaw, -1e4, 1e4, "wrist_yaw")?;
+        within(self.wrist_height, -1e3, 1e3, "wrist_height")?;
+        for (k, v) in self
+            .heading
+            .forward
+            .iter()
+            .chain(&self.heading.left)
+            .enumerate()
+        {
+            within(*v, -1.0 - 1e-6, 1.0 + 1e-6, &format!("heading[{k}]"))?;
+        }
+        let st = &self.settings;
+        within(st.extrapolation, 0.0, 1.0, "settings.extrapolation")?;
+        within(st.hysteresis, 0.0, 0.5, "settings.hysteresis")?;
+        within(
+            st.stop_after_cycles,
+            0.1,
+            100.0,
+            "settings.stop_after_cycles",
+        )?;
+        within(
+            st.rest_time_constant,
+            0.0,
+            100.0,
+            "settings.rest_time_constant",
+        )?;
+        within(st.turn_gain, -1e3, 1e3, "settings.turn_gain")?;
+        within(st.yaw_deadzone, 0.0, 180.0, "settings.yaw_deadzone")?;
+        within(st.hop_threshold, -10.0, 10.0, "settings.hop_threshold")?;
+        if self.drivers.is_empty() {
+            return Err("drivers is empty".into());
+        }
+        for (i, d) in self.drivers.iter().enumerate() {
+            finite(d.lo, &format!("drivers[{i}].lo"))?;
+            finite(d.hi, &format!("drivers[{i}].hi"))?;
+            if d.hi <= d.lo {
+                return Err(format!(
+                    "drivers[{i}] ({}) has range {:.4}..{:.4}: the end must be above the start",
+                    d.signal.describe(),
+                    d.lo,
+                    d.hi
+                ));
+            }
+            within(d.period, 1e-3, 1e3, &format!("drivers[{i}].period"))?;
+        }
+        for (i, c) in self.channels.iter().enumerate() {
+            if c.driver >= self.drivers.len() {
+                return Err(format!(
+                    "channels[{i}].driver is {}, there are {} drivers",
+                    c.driver,
+                    self.drivers.len()
+                ));
+            }
+            within(c.delay, 0.0, 1e3, &format!("channels[{i}].delay"))?;
+        }
+        for (i, e) in self.effectors.iter().enumerate() {
+            if e.joint >= joints || e.driver >= self.drivers.len() {
+                return Err(format!(
+                    "effectors[{i}] names joint {} or driver {} out of range",
+                    e.joint, e.driver
+                ));
+            }
+            finite(e.score, &format!("effectors[{i}].score"))?;
+            within(e.delay, 0.0, 1e3, &format!("effectors[{i}].delay"))?;
+        }
+        for (k, d) in self.dofs.iter().enumerate() {
+            let field = |f: &str| format!("dofs[{k}].{f}");
+            if d.kind != self.basis.dofs[k] {
+                return Err(format!("{} differs from basis.dofs[{k}]", field("kind")));
+            }
+            if d.channel.is_some_and(|c| c >= self.channels.len()) {
+                return Err(format!(
+                    "{} names channel {:?}, there are {}",
+                    field("channel"),
+                    d.channel,
+                    self.channels.len()
+                ));
+            }
+            within(d.rest, -1e9, 1e9, &field("rest"))?;
+            for (v, f) in [
+                (d.clip_range.0, "clip_range"),
+                (d.clip_range.1, "clip_range"),
+                (d.limits.0, "limits"),
+                (d.limits.1, "limits"),
+            ] {
+                within(v, -1e9, 1e9, &field(f))?;
+            }
+            if d.limits.0 > d.limits.1 {
+                return Err(format!(
+                    "{} are {:.4}..{:.4}: the lower limit is above the upper",
+                    field("limits"),
+                    d.limits.0,
+                    d.limits.1
+                ));
+            }
+            for (f, name) in [(&d.inc, "inc"), (&d.dec, "dec")] {
+                let Some(f) = f else { continue };
+                if f.control.len() < 4 || f.control.len() > 1024 {
+                    return Err(format!(
+                        "{} has {} control points (4 to 1024 expected)",
+                        field(name),
+                        f.control.len()
+                    ));
+                }
+                finite(f.lo, &field(&format!("{name}.lo")))?;
+                finite(f.hi, &field(&format!("{name}.hi")))?;
+                if f.hi <= f.lo {
+                    return Err(format!("{} has an empty domain", field(name)));
+                }
+                for (c, v) in f.control.iter().enumerate() {
+                    within(*v, -1e9, 1e9, &field(&format!("{name}.control[{c}]")))?;
+                }
+            }
+            for (x, y) in d.samples_inc.iter().chain(&d.samples_dec) {
+                finite(*x, &field("samples"))?;
+                finite(*y, &field("samples"))?;
+            }
         }
         Ok(())
     }
