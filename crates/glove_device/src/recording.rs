@@ -62,7 +62,40 @@ pub enum RecordingError {
         /// The file.
         path: PathBuf,
     },
+    /// The header is not comma-separated.
+    #[error(
+        "{path}:{line}: the header is separated by {separator}; a glove recording is comma-separated (CSV): \
+         save it with commas, e.g. `tr '{raw}' ','`"
+    )]
+    Separator {
+        /// The file.
+        path: PathBuf,
+        /// The header's line number.
+        line: usize,
+        /// The separator found, in words.
+        separator: String,
+        /// The separator character.
+        raw: char,
+    },
+    /// The timestamps are not in seconds.
+    #[error("{path}: {problem}")]
+    Timing {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, and the likely cause.
+        problem: String,
+    },
 }
+
+/// The longest gap between two consecutive samples a recording may hold, seconds: longer ones are refused (a
+/// glove that was away that long is two recordings).
+pub const MAX_GAP_S: f64 = 60.0;
+/// The largest timestamp accepted, seconds (about 116 days): larger ones are epoch times.
+pub const MAX_TIME_S: f64 = 1e7;
+/// The largest wrist coordinate accepted, metres.
+pub const MAX_POSITION_M: f64 = 100.0;
+/// The largest wrist angle accepted, degrees.
+pub const MAX_ANGLE_DEG: f64 = 3600.0;
 
 /// A glove recording in memory.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -122,13 +155,26 @@ impl Recording {
                 }
                 Some((n, line)) => {
                     let line = line.map_err(io)?;
-                    let t = line.trim();
+                    // A byte-order mark (spreadsheets write one) is not part of the first column's name.
+                    let t = line.trim_start_matches('\u{feff}').trim();
                     if !t.is_empty() && !t.starts_with('#') {
                         break (n + 1, t.to_owned());
                     }
                 }
             }
         };
+        if !header.contains(',') {
+            for (raw, separator) in [(';', "semicolons"), ('\t', "tabs"), ('|', "bars")] {
+                if header.contains(raw) {
+                    return Err(RecordingError::Separator {
+                        path: path.to_owned(),
+                        line: header_line,
+                        separator: separator.into(),
+                        raw,
+                    });
+                }
+            }
+        }
         let columns: Vec<String> = header
             .split(',')
             .map(|c| c.trim().to_ascii_lowercase())
@@ -177,16 +223,36 @@ impl Recording {
                 }
             };
             let time = number(time_col)?.ok_or_else(|| bad(time_col, "missing time".into()))?;
-            if let Some(prev) = samples.last()
-                && time < prev.time
-            {
+            if time.abs() > MAX_TIME_S {
                 return Err(bad(
                     time_col,
                     format!(
-                        "time {time} goes back from {} on the previous row",
-                        prev.time
+                        "time {time:.6e} s is beyond {MAX_TIME_S:.0e} s: it looks like an epoch timestamp; write \
+                         seconds from the start of the recording (subtract the first time)"
                     ),
                 ));
+            }
+            if let Some(prev) = samples.last() {
+                if time < prev.time {
+                    return Err(bad(
+                        time_col,
+                        format!(
+                            "time {time} goes back from {} on the previous row",
+                            prev.time
+                        ),
+                    ));
+                }
+                if time - prev.time > MAX_GAP_S {
+                    return Err(bad(
+                        time_col,
+                        format!(
+                            "time {time:.3} s comes {:.1} s after the previous row, more than the {MAX_GAP_S:.0} s \
+                             a recording may skip; split it into two recordings, or check that the times are \
+                             in seconds",
+                            time - prev.time
+                        ),
+                    ));
+                }
             }
             let mut bends = [0.0f32; FINGER_COUNT];
             for (i, &col) in finger_cols.iter().enumerate() {
@@ -205,6 +271,26 @@ impl Recording {
                 .iter()
                 .map(|c| c.map_or(Ok(None), number))
                 .collect::<Result<_, _>>()?;
+            for (k, v) in pos.iter().enumerate() {
+                if let (Some(v), Some(col)) = (v, pos_cols[k])
+                    && v.abs() > MAX_POSITION_M
+                {
+                    return Err(bad(
+                        col,
+                        format!("wrist position {v:.3e} m is beyond {MAX_POSITION_M} m"),
+                    ));
+                }
+            }
+            for (k, v) in ang.iter().enumerate() {
+                if let (Some(v), Some(col)) = (v, ang_cols[k])
+                    && v.abs() > MAX_ANGLE_DEG
+                {
+                    return Err(bad(
+                        col,
+                        format!("wrist angle {v:.3e} degrees is beyond {MAX_ANGLE_DEG}"),
+                    ));
+                }
+            }
             if let (Some(x), Some(y), Some(z)) = (pos[0], pos[1], pos[2]) {
                 let orientation = match (ang[0], ang[1], ang[2]) {
                     (Some(yaw), Some(pitch), Some(roll)) => Some(Orientation {
@@ -234,6 +320,21 @@ impl Recording {
             return Err(RecordingError::NoSamples {
                 path: path.to_owned(),
             });
+        }
+        // A glove samples at tens of Hz: a median step of a second or more is milliseconds written as seconds.
+        if samples.len() >= 3 {
+            let mut steps: Vec<f64> = samples.windows(2).map(|w| w[1].time - w[0].time).collect();
+            steps.sort_by(f64::total_cmp);
+            let median = steps[steps.len() / 2];
+            if median >= 1.0 {
+                return Err(RecordingError::Timing {
+                    path: path.to_owned(),
+                    problem: format!(
+                        "time_s steps by {median:.3} s from row to row (a glove sends tens of samples a second): the \
+                         times look like milliseconds; divide them by 1000"
+                    ),
+                });
+            }
         }
         Ok(Recording { samples })
     }
@@ -521,5 +622,48 @@ mod tests {
         assert!((times[3] - 0.3).abs() < 1e-9, "{times:?}");
         assert!(times.windows(2).all(|w| w[1] > w[0]));
         assert!(!l.finished());
+    }
+
+    #[test]
+    fn hostile_timing_and_values_are_explained() {
+        let read = |text: &str| Recording::read(text.as_bytes(), Path::new("r.csv"));
+        let head = "time_s,thumb,index,middle,ring,pinky,x,y,z,yaw,pitch,roll\n";
+        // A byte-order mark is ignored.
+        let ok = read(&format!("\u{feff}{head}0,1,2,3,4,5,0,0,0,0,0,0\n")).unwrap();
+        assert_eq!(ok.samples.len(), 1);
+        // Other separators are named.
+        let e = read("time_s;thumb;index;middle;ring;pinky\n0;1;2;3;4;5\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("semicolons") && e.contains("r.csv:1"), "{e}");
+        let e = read("time_s\tthumb\tindex\n").unwrap_err().to_string();
+        assert!(e.contains("tabs"), "{e}");
+        // A wrist value that is finite as f64 but not as f32 is refused.
+        let e = read(&format!("{head}0,1,2,3,4,5,0,1e39,0,0,0,0\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(":2:") && e.contains("`y`"), "{e}");
+        let e = read(&format!("{head}0,1,2,3,4,5,0,0,0,1e39,0,0\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`yaw`"), "{e}");
+        // Epoch seconds, a long gap, milliseconds.
+        let e = read(&format!("{head}1765800000000,1,2,3,4,5,0,0,0,0,0,0\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("epoch"), "{e}");
+        let e = read(&format!(
+            "{head}0,1,2,3,4,5,0,0,0,0,0,0\n1000000,1,2,3,4,5,0,0,0,0,0,0\n"
+        ))
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains(":3:") && e.contains("skip"), "{e}");
+        let ms: String = (0..10)
+            .map(|i| format!("{},1,2,3,4,5\n", f64::from(i) * 16.7))
+            .collect();
+        let e = read(&format!("time_s,thumb,index,middle,ring,pinky\n{ms}"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("milliseconds"), "{e}");
     }
 }

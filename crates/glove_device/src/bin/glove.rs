@@ -545,6 +545,15 @@ fn synth(a: SynthArgs) -> CliResult {
     if !(a.rate.is_finite() && (1.0..=2000.0).contains(&a.rate)) {
         return Err(format!("--rate {} must be between 1 and 2000 Hz", a.rate));
     }
+    const MAX_SAMPLES: f64 = 10_000_000.0;
+    if a.seconds * a.rate > MAX_SAMPLES {
+        return Err(format!(
+            "--seconds {} at --rate {} is {:.0} samples, more than {MAX_SAMPLES:.0}; make it shorter or slower",
+            a.seconds,
+            a.rate,
+            a.seconds * a.rate
+        ));
+    }
     if !(a.cadence.is_finite() && (0.0..=20.0).contains(&a.cadence)) {
         return Err(format!(
             "--cadence {} must be between 0 and 20 Hz",

@@ -213,6 +213,9 @@ fn main() -> ExitCode {
     }
 }
 
+/// The most frames `apply` writes (an hour at 240 fps is 864 000).
+const MAX_OUTPUT_FRAMES: usize = 1_000_000;
+
 /// Write an output file atomically (a failure leaves the old file whole and no temporary file).
 fn write_out(path: &Path, bytes: &[u8]) -> Result<(), String> {
     glove_device::files::write_file(path, bytes).map_err(|e| e.to_string())
@@ -336,8 +339,19 @@ fn cmd_apply(
     };
     let (mut pos, mut heading) = (Vec3::new(start[0], 0.0, start[1]), 0.0f64);
     let mut next = 0;
-    let mut t = t0;
-    while t <= end + 1e-9 {
+    // Frame i is at t0 + i / rate (never an accumulated sum), and their number is bounded by the data.
+    let count = ((end - t0) * rate + 1e-6).floor() as usize + 1;
+    if count > MAX_OUTPUT_FRAMES {
+        return Err(format!(
+            "{}: {:.0} s at {rate:.0} fps would be {count} frames, more than {MAX_OUTPUT_FRAMES}; give a lower --fps \
+             or a shorter recording",
+            glove.display(),
+            end - t0
+        ));
+    }
+    frames.reserve(count);
+    for i in 0..count {
+        let t = t0 + i as f64 / rate;
         while next < rec.samples.len() && rec.samples[next].time <= t + 1e-9 {
             match &mut ctl {
                 Driver::One(c) => {
@@ -359,7 +373,6 @@ fn cmd_apply(
         let mut pose = o.pose.clone();
         cal.place(&mut pose, [pos.x, pos.z], heading);
         frames.push(pose);
-        t += dt;
     }
     let mut clip = Clip {
         name: format!("{}_generated", cal.clip_name),
