@@ -470,9 +470,10 @@ impl Replayer {
         !self.looping && self.next >= self.recording.samples.len()
     }
 
-    /// Length of one pass, including the gap before the loop restarts.
+    /// Length of one pass, including the gap before the loop restarts: at least one 60 Hz frame, so a
+    /// recording whose samples share one timestamp still advances the replay clock.
     fn period(&self) -> f64 {
-        self.recording.duration() + self.recording.mean_interval()
+        (self.recording.duration() + self.recording.mean_interval()).max(1.0 / 60.0)
     }
 
     /// Hand out, in order, the next sample due at or before `elapsed` seconds of replay, with its time
@@ -665,5 +666,18 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("milliseconds"), "{e}");
+    }
+
+    #[test]
+    fn a_loop_of_equal_timestamps_advances() {
+        let samples = vec![GloveSample::from_bends(2.0, [0.5; 5]); 3];
+        let mut r = Replayer::new(Recording { samples }, true);
+        let mut n = 0;
+        while r.next_due(1.0).is_some() {
+            n += 1;
+            assert!(n < 1000, "the replay clock does not advance");
+        }
+        // One pass per 60 Hz frame, three samples a pass, for one second.
+        assert!((150..=200).contains(&n), "{n}");
     }
 }

@@ -116,8 +116,37 @@ impl<'a> Lexer<'a> {
         parse_number(t).ok_or_else(|| BvhError::Syntax {
             path: self.path.clone(),
             line,
-            message: format!("{what}: `{t}` is not a finite number within +-{MAX_VALUE:e}"),
+            message: format!(
+                "{what}: `{}` is not a finite number within +-{MAX_VALUE:e}",
+                if t.len() > 24 {
+                    format!(
+                        "{}... ({} characters)",
+                        &t[..t.char_indices().nth(20).map_or(t.len(), |c| c.0)],
+                        t.len()
+                    )
+                } else {
+                    t.to_owned()
+                }
+            ),
         })
+    }
+}
+
+/// A number for a message: at most 6 significant digits, however many the file wrote.
+fn short_number(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let decimals = 5 - v.abs().log10().floor() as i64;
+    if (0..=15).contains(&decimals) {
+        let s = format!("{v:.*}", decimals as usize);
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_owned()
+        } else {
+            s
+        }
+    } else {
+        format!("{v:.5e}")
     }
 }
 
@@ -150,6 +179,8 @@ pub fn load_bvh(path: impl AsRef<Path>, options: BvhOptions) -> Result<Clip, Bvh
 /// # Errors
 /// The first malformed line.
 pub fn parse_bvh(text: &str, path: &str, options: BvhOptions) -> Result<Clip, BvhError> {
+    // A byte-order mark (some editors write one) is not part of `HIERARCHY`.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut lx = Lexer::new(text, path);
     lx.expect("HIERARCHY")?;
     let mut joints: Vec<Joint> = Vec::new();
@@ -182,7 +213,10 @@ pub fn parse_bvh(text: &str, path: &str, options: BvhOptions) -> Result<Clip, Bv
         return Err(BvhError::Syntax {
             path: path.to_owned(),
             line,
-            message: format!("frame time {frame_time} s is not between 0.00001 and 10"),
+            message: format!(
+                "frame time {} s is not above 0.00001 and below 10",
+                short_number(frame_time)
+            ),
         });
     }
     let skeleton = Skeleton {
@@ -206,6 +240,20 @@ pub fn parse_bvh(text: &str, path: &str, options: BvhOptions) -> Result<Clip, Bv
                 });
             }
             values.push(lx.number("channel value")?);
+        }
+        // One frame per line: a value left on this frame's line means the line holds more values than the
+        // hierarchy's channels (blame that line, not the end of the file).
+        let last_line = lx.tokens[lx.pos - 1].0;
+        if lx.tokens.get(lx.pos).is_some_and(|t| t.0 == last_line) {
+            let on_line = lx.tokens.iter().filter(|t| t.0 == last_line).count();
+            return Err(BvhError::Syntax {
+                path: path.to_owned(),
+                line: last_line,
+                message: format!(
+                    "frame {} holds {on_line} values, but the hierarchy declares {per_frame} channels",
+                    f + 1
+                ),
+            });
         }
         raw.push(values);
     }
@@ -579,7 +627,26 @@ mod tests {
             "0 1 2 10 20 30 0 -1 0 5 6 7",
             "0 1 2 10 20 30 0 -1 0 5 6 7 8",
         ));
-        assert!(e.contains("do not match the motion lines"), "{e}");
+        // The line with one value too many is blamed, not the end of the file.
+        assert!(
+            e.starts_with("bad.bvh:19:")
+                && e.contains("holds 13 values")
+                && e.contains("12 channels"),
+            "{e}"
+        );
+        // A byte-order mark is not part of `HIERARCHY`.
+        assert!(parse_bvh(&format!("\u{feff}{lf}"), "bom.bvh", BvhOptions::default()).is_ok());
+        let e = err(&lf.replace("Frame Time: .0083333", "Frame Time: 0.000001"));
+        assert!(
+            e.contains("frame time 0.000001 s is not above 0.00001"),
+            "{e}"
+        );
+        let long = format!("1{}", "0".repeat(300));
+        let e = err(&lf.replace(
+            "0 1 2 10 20 30 0 -1 0 5 6 7",
+            &format!("0 1 2 10 20 30 0 -1 0 5 6 {long}"),
+        ));
+        assert!(e.len() < 200 && e.contains("301 characters"), "{e}");
         let e = err(&lf.replace("Frames: 2", "Frames: -2"));
         assert!(e.starts_with("bad.bvh:17:"), "{e}");
         let e = err(&lf.replace("Frame Time: .0083333", "Frame Time: 0"));
