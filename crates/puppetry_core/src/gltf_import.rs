@@ -123,6 +123,29 @@ pub fn load_gltf_clip(
     fps: f64,
 ) -> Result<Clip, GltfError> {
     let path = path.as_ref();
+    if !(fps.is_finite() && (1.0..=1000.0).contains(&fps)) {
+        return Err(GltfError::File {
+            path: path.display().to_string(),
+            message: format!("sampling rate {fps} fps is not between 1 and 1000"),
+        });
+    }
+    // The glTF library indexes accessors and buffers as the file says; a corrupt file can make it panic. That
+    // panic is this file's error, not the program's end.
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| load_clip(path, clip, fps)))
+        .unwrap_or_else(|_| {
+            Err(GltfError::File {
+                path: path.display().to_string(),
+                message: "the file is corrupt (the glTF reader failed on its accessors or buffers); export it \
+                          again"
+                    .into(),
+            })
+        })
+}
+
+/// The longest clip accepted, seconds: a keyframe time beyond it is corruption, not animation.
+pub const MAX_CLIP_SECONDS: f64 = 600.0;
+
+fn load_clip(path: &Path, clip: &ClipSelector, fps: f64) -> Result<Clip, GltfError> {
     let pstr = path.display().to_string();
     let (doc, buffers) = open(path)?;
     let skin = doc
@@ -135,6 +158,23 @@ pub fn load_gltf_clip(
     for n in doc.nodes() {
         for c in n.children() {
             parent_of.insert(c.index(), n.index());
+        }
+    }
+    // A node that is its own ancestor would make every walk up the hierarchy endless.
+    let node_count = doc.nodes().count();
+    for n in 0..node_count {
+        let (mut p, mut steps) = (parent_of.get(&n).copied(), 0);
+        while let Some(q) = p {
+            steps += 1;
+            if steps > node_count {
+                return Err(GltfError::File {
+                    path: pstr,
+                    message: format!(
+                        "node {n} is its own ancestor: the node hierarchy has a cycle; the file is corrupt"
+                    ),
+                });
+            }
+            p = parent_of.get(&q).copied();
         }
     }
     let is_joint: HashMap<usize, ()> = joint_nodes.iter().map(|n| (n.index(), ())).collect();
@@ -250,6 +290,30 @@ pub fn load_gltf_clip(
             continue;
         };
         let times: Vec<f32> = inputs.collect();
+        let bad_time = times
+            .iter()
+            .position(|t| !(t.is_finite() && f64::from(*t).abs() <= MAX_CLIP_SECONDS));
+        if let Some(k) = bad_time {
+            return Err(GltfError::File {
+                path: pstr,
+                message: format!(
+                    "clip {clip_name:?}: keyframe {k} of channel {} is at {:.6e} s, not a time within \
+                     {MAX_CLIP_SECONDS} s",
+                    ch.index(),
+                    times[k]
+                ),
+            });
+        }
+        if let Some(k) = times.windows(2).position(|w| w[1] < w[0]) {
+            return Err(GltfError::File {
+                path: pstr,
+                message: format!(
+                    "clip {clip_name:?}: the keyframe times of channel {} go back at keyframe {}",
+                    ch.index(),
+                    k + 1
+                ),
+            });
+        }
         if let (Some(a), Some(b)) = (times.first(), times.last()) {
             t_min = t_min.min(*a);
             t_max = t_max.max(*b);
