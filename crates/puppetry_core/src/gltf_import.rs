@@ -329,6 +329,19 @@ fn load_clip(path: &Path, clip: &ClipSelector, fps: f64) -> Result<Clip, GltfErr
         match reader.read_outputs() {
             Some(gltf::animation::util::ReadOutputs::Translations(v)) => {
                 let all: Vec<[f32; 3]> = v.collect();
+                if let Some(k) = all
+                    .iter()
+                    .position(|t| t.iter().any(|c| !(c.is_finite() && c.abs() <= 1e6)))
+                {
+                    return Err(GltfError::File {
+                        path: pstr,
+                        message: format!(
+                            "clip {clip_name:?}: translation {k} of channel {} is {:?}, not a finite position",
+                            ch.index(),
+                            all[k]
+                        ),
+                    });
+                }
                 let vals = (0..times.len())
                     .filter_map(|k| all.get(take_value(k, all.len())).copied())
                     .collect();
@@ -336,6 +349,19 @@ fn load_clip(path: &Path, clip: &ClipSelector, fps: f64) -> Result<Clip, GltfErr
             }
             Some(gltf::animation::util::ReadOutputs::Rotations(v)) => {
                 let all: Vec<[f32; 4]> = v.into_f32().collect();
+                if let Some(k) = all.iter().position(|q| {
+                    let n = q.iter().map(|c| c * c).sum::<f32>();
+                    !(n.is_finite() && n > 1e-12)
+                }) {
+                    return Err(GltfError::File {
+                        path: pstr,
+                        message: format!(
+                            "clip {clip_name:?}: rotation {k} of channel {} is {:?}, not a rotation",
+                            ch.index(),
+                            all[k]
+                        ),
+                    });
+                }
                 let vals = (0..times.len())
                     .filter_map(|k| all.get(take_value(k, all.len())).copied())
                     .collect();
