@@ -360,6 +360,9 @@ pub struct CalibrationOptions {
     /// Only limbs moving at least this fraction of the fastest limb's mean speed decide the lag and can be a
     /// finger's primary limb (default 0.3).
     pub limb_speed_fraction: f64,
+    /// Standard deviation of the centred smoothing of the finger values the mapping functions are fitted to,
+    /// seconds (default 0.025; 0 for none).
+    pub fit_smoothing_s: f64,
 }
 
 /// The default [`CalibrationOptions::min_match_score`]: a finger whose best limb agrees with it in direction
@@ -378,6 +381,7 @@ impl Default for CalibrationOptions {
             min_wrist_swing: 0.01,
             lag_search: (-0.15, 0.35),
             limb_speed_fraction: 0.3,
+            fit_smoothing_s: 0.025,
         }
     }
 }
@@ -1125,6 +1129,34 @@ fn joint_channels(
     (channels, joint_channel)
 }
 
+/// A zero-phase Gaussian smoothing of a series, standard deviation `sigma` samples (none below 0.3).
+fn centred_smooth(x: &[f64], sigma: f64) -> Vec<f64> {
+    if !(sigma >= 0.3) || x.len() < 3 {
+        return x.to_vec();
+    }
+    let r = (3.0 * sigma).ceil() as usize;
+    let w: Vec<f64> = (0..=r)
+        .map(|k| (-0.5 * (k as f64 / sigma).powi(2)).exp())
+        .collect();
+    (0..x.len())
+        .map(|i| {
+            let (mut sum, mut norm) = (0.0, 0.0);
+            for (k, wk) in w.iter().enumerate() {
+                for j in [i.checked_sub(k), (k > 0).then_some(i + k)]
+                    .into_iter()
+                    .flatten()
+                {
+                    if let Some(v) = x.get(j) {
+                        sum += wk * v;
+                        norm += wk;
+                    }
+                }
+            }
+            sum / norm
+        })
+        .collect()
+}
+
 /// Stage 6, classification and fitting: each coordinate full cycle, half cycle or exceptional against the
 /// gait period, and for the driven ones the increasing and decreasing mapping functions, fitted to (finger value,
 /// coordinate at the synchronized clip time) samples and pinned to meet at the ends.
@@ -1139,7 +1171,16 @@ fn fit_coordinates(
     joint_channel: &[usize],
     options: &CalibrationOptions,
 ) -> Vec<DofCal> {
-    let (u, dt, driver_values) = (&m.u, m.u.dt, &m.values);
+    let (u, dt) = (&m.u, m.u.dt);
+    // The mapping's x samples from the drivers smoothed without delay: the sensor's 6-bit steps hold one value
+    // for several samples while the limb moves on, and a column of poses at one x fits to their mean, cutting
+    // the limb's peaks. Offline, a centred smoothing recovers the value between the steps.
+    let smoothed: Vec<Vec<f64>> = m
+        .values
+        .iter()
+        .map(|v| centred_smooth(v, options.fit_smoothing_s / dt))
+        .collect();
+    let driver_values = &smoothed;
     let (period, cdt) = (analysis.period, clip.frame_time);
     let tol = options.period_tolerance;
     let mut dofs = Vec::with_capacity(analysis.basis.dofs.len());

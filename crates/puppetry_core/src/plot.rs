@@ -45,39 +45,34 @@ pub fn mapping_svg(cal: &Calibration, dof: &DofCal) -> Option<String> {
             .chain(&dof.samples_dec)
             .map(|s| s.1 * scale),
     );
-    let (mut y0, mut y1) = (
+    let y_range = (
         ys.iter().cloned().fold(f64::MAX, f64::min),
         ys.iter().cloned().fold(f64::MIN, f64::max),
     );
-    if y1 - y0 < 1e-9 {
-        y0 -= 1.0;
-        y1 += 1.0;
-    }
-    let pad = 0.06 * (y1 - y0);
-    let (y0, y1) = (y0 - pad, y1 + pad);
-    let sx = |x: f64| M + (x - x0) / (x1 - x0) * (W - 1.5 * M);
-    let sy = |y: f64| H - M - (y - y0) / (y1 - y0) * (H - 1.8 * M);
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" font-family="sans-serif" font-size="11">"#
+    let c = Canvas::new(W, H, (x0, x1), y_range);
+    let title = format!(
+        "{} ({}) from {}{}",
+        dof.kind.name(&cal.skeleton),
+        match dof.category {
+            Category::Full => "full cycle",
+            Category::Half => "half cycle",
+            Category::Exceptional => "exceptional",
+        },
+        driver.signal.describe(),
+        if ch.delay > 0.0 {
+            format!(", phase shift {:.2} s", ch.delay)
+        } else {
+            String::new()
+        }
     );
-    let _ = writeln!(s, r#"<rect width="{W}" height="{H}" fill="white"/>"#);
-    let _ = writeln!(
-        s,
-        r##"<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#888"/>"##,
-        sx(x0),
-        sy(y1),
-        sx(x1) - sx(x0),
-        sy(y0) - sy(y1)
-    );
+    let mut s = c.open(&title);
     for x in [inc.lo, inc.hi] {
         let _ = writeln!(
             s,
             r##"<line x1="{0}" x2="{0}" y1="{1}" y2="{2}" stroke="#bbb" stroke-dasharray="2 2"/>"##,
-            sx(x),
-            sy(y1),
-            sy(y0)
+            c.sx(x),
+            c.sy(c.y.1),
+            c.sy(c.y.0)
         );
     }
     for (px, py, colour) in dof
@@ -89,74 +84,26 @@ pub fn mapping_svg(cal: &Calibration, dof: &DofCal) -> Option<String> {
         let _ = writeln!(
             s,
             r#"<circle cx="{:.1}" cy="{:.1}" r="1.6" fill="{colour}" fill-opacity="0.45"/>"#,
-            sx(px),
-            sy(py * scale)
+            c.sx(px),
+            c.sy(py * scale)
         );
     }
     for (pts, colour, dash) in &parts {
-        let d: Vec<String> = pts
-            .iter()
-            .map(|(x, y)| format!("{:.1},{:.1}", sx(*x), sy(*y)))
-            .collect();
-        let _ = writeln!(
-            s,
-            r#"<polyline points="{}" fill="none" stroke="{colour}" stroke-width="2" stroke-dasharray="{dash}"/>"#,
-            d.join(" ")
-        );
+        c.line(&mut s, pts, colour, 2.0, dash);
     }
-    let title = format!(
-        "{} ({}{}) from {}{}",
-        dof.kind.name(&cal.skeleton),
-        match dof.category {
-            Category::Full => "full cycle",
-            Category::Half => "half cycle",
-            Category::Exceptional => "exceptional",
-        },
-        "",
-        driver.signal.describe(),
-        if ch.delay > 0.0 {
-            format!(", phase shift {:.2} s", ch.delay)
-        } else {
-            String::new()
-        }
-    );
-    let _ = writeln!(
-        s,
-        r#"<text x="{M}" y="20" font-size="13">{}</text>"#,
-        xml(&title)
-    );
     let _ = writeln!(
         s,
         r##"<text x="{M}" y="36" fill="#d62728">f_inc (finger bending)</text><text x="{}" y="36" fill="#1f77b4">f_dec (finger extending)</text>"##,
         M + 160.0
     );
     let unit = if scale > 1.0 { "deg" } else { "units" };
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="{}" text-anchor="middle">{} ({:.2} .. {:.2}, dashed: extrapolation)</text>"#,
-        (sx(x0) + sx(x1)) / 2.0,
-        H - 12.0,
-        xml(&driver.signal.describe()),
+    let x_label = format!(
+        "{} ({:.2} .. {:.2}, dashed: extrapolation)",
+        driver.signal.describe(),
         x0,
         x1
     );
-    let _ = writeln!(
-        s,
-        r#"<text x="12" y="{}" transform="rotate(-90 12 {})" text-anchor="middle">{unit}</text>"#,
-        (sy(y0) + sy(y1)) / 2.0,
-        (sy(y0) + sy(y1)) / 2.0
-    );
-    for (v, y) in [(y0, sy(y0)), (y1, sy(y1))] {
-        let _ = writeln!(
-            s,
-            r#"<text x="{}" y="{:.1}" text-anchor="end">{:.1}</text>"#,
-            M - 4.0,
-            y + 4.0,
-            v
-        );
-    }
-    s.push_str("</svg>\n");
-    Some(s)
+    Some(c.close(s, &x_label, unit))
 }
 
 /// One line of a [`time_series_svg`].
@@ -174,45 +121,13 @@ pub struct Series<'a> {
 /// Lines over time as an SVG document (the eval command's clip and generated angles).
 pub fn time_series_svg(title: &str, x_label: &str, y_label: &str, series: &[Series]) -> String {
     let all = || series.iter().flat_map(|s| s.points.iter());
-    let (x0, x1) = all().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
-    let (mut y0, mut y1) = all().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
-    let (x0, x1) = if x1 > x0 { (x0, x1) } else { (0.0, 1.0) };
-    if y1 - y0 <= 1e-9 || !(y1 - y0).is_finite() {
-        y0 = -1.0;
-        y1 = 1.0;
-    }
-    let pad = 0.06 * (y1 - y0);
-    let (y0, y1) = (y0 - pad, y1 + pad);
-    let (w, h) = (2.0 * W, H);
-    let sx = |x: f64| M + (x - x0) / (x1 - x0) * (w - 1.5 * M);
-    let sy = |y: f64| h - M - (y - y0) / (y1 - y0) * (h - 1.8 * M);
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="11">"#
-    );
-    let _ = writeln!(s, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
-    let _ = writeln!(
-        s,
-        r##"<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#888"/>"##,
-        sx(x0),
-        sy(y1),
-        sx(x1) - sx(x0),
-        sy(y0) - sy(y1)
-    );
+    let x = all().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
+    let y = all().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    let x = if x.1 > x.0 { x } else { (0.0, 1.0) };
+    let c = Canvas::new(2.0 * W, H, x, y);
+    let mut s = c.open(title);
     for (i, line) in series.iter().enumerate() {
-        let d: Vec<String> = line
-            .points
-            .iter()
-            .map(|(x, y)| format!("{:.1},{:.1}", sx(*x), sy(*y)))
-            .collect();
-        let _ = writeln!(
-            s,
-            r#"<polyline points="{}" fill="none" stroke="{}" stroke-width="1.5" stroke-dasharray="{}"/>"#,
-            d.join(" "),
-            line.colour,
-            line.dash
-        );
+        c.line(&mut s, &line.points, line.colour, 1.5, line.dash);
         let _ = writeln!(
             s,
             r#"<text x="{}" y="36" fill="{}">{}</text>"#,
@@ -221,35 +136,112 @@ pub fn time_series_svg(title: &str, x_label: &str, y_label: &str, series: &[Seri
             xml(line.label)
         );
     }
-    let _ = writeln!(
-        s,
-        r#"<text x="{M}" y="20" font-size="13">{}</text>"#,
-        xml(title)
-    );
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="{}" text-anchor="middle">{} ({x0:.1} .. {x1:.1})</text>"#,
-        (sx(x0) + sx(x1)) / 2.0,
-        h - 12.0,
-        xml(x_label)
-    );
-    let _ = writeln!(
-        s,
-        r#"<text x="12" y="{0}" transform="rotate(-90 12 {0})" text-anchor="middle">{1}</text>"#,
-        (sy(y0) + sy(y1)) / 2.0,
-        xml(y_label)
-    );
-    for (v, y) in [(y0, sy(y0)), (y1, sy(y1))] {
+    let x_label = format!("{x_label} ({:.1} .. {:.1})", c.x.0, c.x.1);
+    c.close(s, &x_label, y_label)
+}
+
+/// A plot's frame: the document size, the data ranges, and the mapping of data to the page.
+struct Canvas {
+    w: f64,
+    h: f64,
+    x: (f64, f64),
+    y: (f64, f64),
+}
+
+impl Canvas {
+    /// A canvas over `x` and `y` (the y range padded by 6%, a flat one widened to +-1).
+    fn new(w: f64, h: f64, x: (f64, f64), y: (f64, f64)) -> Canvas {
+        let (mut y0, mut y1) = y;
+        if y1 - y0 <= 1e-9 || !(y1 - y0).is_finite() {
+            (y0, y1) = if y0.is_finite() {
+                (y0 - 1.0, y0 + 1.0)
+            } else {
+                (-1.0, 1.0)
+            };
+        }
+        let pad = 0.06 * (y1 - y0);
+        let x = if x.1 > x.0 { x } else { (x.0, x.0 + 1.0) };
+        Canvas {
+            w,
+            h,
+            x,
+            y: (y0 - pad, y1 + pad),
+        }
+    }
+
+    fn sx(&self, x: f64) -> f64 {
+        M + (x - self.x.0) / (self.x.1 - self.x.0) * (self.w - 1.5 * M)
+    }
+
+    fn sy(&self, y: f64) -> f64 {
+        self.h - M - (y - self.y.0) / (self.y.1 - self.y.0) * (self.h - 1.8 * M)
+    }
+
+    /// The document's start: white page, plot frame, title.
+    fn open(&self, title: &str) -> String {
+        let (w, h) = (self.w, self.h);
+        let mut s = String::new();
         let _ = writeln!(
             s,
-            r#"<text x="{}" y="{:.1}" text-anchor="end">{:.1}</text>"#,
-            M - 4.0,
-            y + 4.0,
-            v
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="11">"#
+        );
+        let _ = writeln!(s, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
+        let _ = writeln!(
+            s,
+            r##"<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#888"/>"##,
+            self.sx(self.x.0),
+            self.sy(self.y.1),
+            self.sx(self.x.1) - self.sx(self.x.0),
+            self.sy(self.y.0) - self.sy(self.y.1)
+        );
+        let _ = writeln!(
+            s,
+            r#"<text x="{M}" y="20" font-size="13">{}</text>"#,
+            xml(title)
+        );
+        s
+    }
+
+    /// A polyline through data points.
+    fn line(&self, s: &mut String, points: &[(f64, f64)], colour: &str, width: f64, dash: &str) {
+        let d: Vec<String> = points
+            .iter()
+            .map(|(x, y)| format!("{:.1},{:.1}", self.sx(*x), self.sy(*y)))
+            .collect();
+        let _ = writeln!(
+            s,
+            r#"<polyline points="{}" fill="none" stroke="{colour}" stroke-width="{width}" stroke-dasharray="{dash}"/>"#,
+            d.join(" ")
         );
     }
-    s.push_str("</svg>\n");
-    s
+
+    /// The axis labels and the y range's ends, and the document's end.
+    fn close(&self, mut s: String, x_label: &str, y_label: &str) -> String {
+        let _ = writeln!(
+            s,
+            r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
+            (self.sx(self.x.0) + self.sx(self.x.1)) / 2.0,
+            self.h - 12.0,
+            xml(x_label)
+        );
+        let mid = (self.sy(self.y.0) + self.sy(self.y.1)) / 2.0;
+        let _ = writeln!(
+            s,
+            r#"<text x="12" y="{mid}" transform="rotate(-90 12 {mid})" text-anchor="middle">{}</text>"#,
+            xml(y_label)
+        );
+        for v in [self.y.0, self.y.1] {
+            let _ = writeln!(
+                s,
+                r#"<text x="{}" y="{:.1}" text-anchor="end">{:.1}</text>"#,
+                M - 4.0,
+                self.sy(v) + 4.0,
+                v
+            );
+        }
+        s.push_str("</svg>\n");
+        s
+    }
 }
 
 fn xml(s: &str) -> String {

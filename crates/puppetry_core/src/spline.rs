@@ -153,19 +153,28 @@ impl BSpline1 {
         Some(spline)
     }
 
-    /// Shift the curve by a linear blend so that it passes through `y_lo` at `lo` and `y_hi` at `hi`
-    /// (how f_inc and f_dec are made to meet at the ends).
+    /// Move the curve's ends onto `y_lo` at `lo` and `y_hi` at `hi` (how f_inc and f_dec are made to meet at
+    /// the ends), changing only the last spans at each end: the three control points that define an end value
+    /// move together, so the end slope stays and the middle of the curve is untouched. (A linear blend across the
+    /// whole domain, as before, pulled a limb's peak near one end down by half the ends' disagreement.)
     pub fn pin_ends(&mut self, y_lo: f64, y_hi: f64) {
         let (a, b) = (self.eval(self.lo), self.eval(self.hi));
         let m = self.control.len();
-        // Control points of the linear function blended in: a uniform B-spline reproduces linear functions
-        // from linearly spaced control values (the end ones extend one knot beyond the domain).
-        let n = self.spans() as f64;
-        for (k, c) in self.control.iter_mut().enumerate() {
-            let s = (k as f64 - 1.0) / n;
-            *c += (y_lo - a) * (1.0 - s) + (y_hi - b) * s;
+        if m < 6 {
+            // Too few control points for separate ends: the linear blend.
+            let n = self.spans() as f64;
+            for (k, c) in self.control.iter_mut().enumerate() {
+                let s = (k as f64 - 1.0) / n;
+                *c += (y_lo - a) * (1.0 - s) + (y_hi - b) * s;
+            }
+            return;
         }
-        debug_assert_eq!(m, self.control.len());
+        for c in &mut self.control[..3] {
+            *c += y_lo - a;
+        }
+        for c in &mut self.control[m - 3..] {
+            *c += y_hi - b;
+        }
     }
 }
 

@@ -474,38 +474,20 @@ fn cmd_eval(
     if let Some(dir) = plot {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         let col = |k: usize| f.trace.iter().map(|r| (r[0], r[k])).collect::<Vec<_>>();
-        let labels = [
-            format!("clip {}", f.plotted[0]),
-            format!("generated {}", f.plotted[0]),
-            format!("clip {}", f.plotted[1]),
-            format!("generated {}", f.plotted[1]),
-        ];
-        let series = [
-            Series {
-                label: &labels[0],
-                colour: "#1f77b4",
-                dash: "",
-                points: col(1),
-            },
-            Series {
-                label: &labels[1],
-                colour: "#1f77b4",
-                dash: "4 3",
-                points: col(2),
-            },
-            Series {
-                label: &labels[2],
-                colour: "#d62728",
-                dash: "",
-                points: col(3),
-            },
-            Series {
-                label: &labels[3],
-                colour: "#d62728",
-                dash: "4 3",
-                points: col(4),
-            },
-        ];
+        let labels: Vec<String> = (0..4)
+            .map(|k| {
+                let which = if k % 2 == 0 { "clip" } else { "generated" };
+                format!("{which} {}", f.plotted[k / 2])
+            })
+            .collect();
+        let series: Vec<Series> = (0..4)
+            .map(|k| Series {
+                label: &labels[k],
+                colour: if k < 2 { "#1f77b4" } else { "#d62728" },
+                dash: if k % 2 == 0 { "" } else { "4 3" },
+                points: col(k + 1),
+            })
+            .collect();
         let title = format!(
             "{clip}: hip and knee, clip (solid) and generated (dashed), another take of the {player} player"
         );
