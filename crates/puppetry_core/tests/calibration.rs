@@ -1153,7 +1153,7 @@ mod fidelity {
         )
         .unwrap();
         let f = evaluate(&r, PlayerKind::Realistic, &Default::default(), true).unwrap();
-        assert!(f.leg_rms < 4.5, "{}", f.summary(true));
+        assert!(f.leg_rms < 4.2, "{}", f.summary(true));
         assert!(
             (f.tempo_ratio / 1.5 - 1.0).abs() < 0.02,
             "{}",
