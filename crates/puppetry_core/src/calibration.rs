@@ -1131,7 +1131,7 @@ fn joint_channels(
 
 /// A zero-phase Gaussian smoothing of a series, standard deviation `sigma` samples (none below 0.3).
 fn centred_smooth(x: &[f64], sigma: f64) -> Vec<f64> {
-    if !(sigma >= 0.3) || x.len() < 3 {
+    if sigma.is_nan() || sigma < 0.3 || x.len() < 3 {
         return x.to_vec();
     }
     let r = (3.0 * sigma).ceil() as usize;
