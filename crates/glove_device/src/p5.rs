@@ -59,12 +59,6 @@ pub enum DecodeError {
         /// The id received.
         got: u8,
     },
-    /// Two slots of one report named the same LED.
-    #[error("P5 input report names LED {led} in two slots; the report is corrupt")]
-    DuplicateLed {
-        /// The LED index seen twice.
-        led: u8,
-    },
     /// Feature report 12 named a glove type other than right (0) or left (1).
     #[error("unknown P5 glove type {0} in feature report 12 (expected 0 = right or 1 = left)")]
     UnknownGloveType(u8),
@@ -99,8 +93,12 @@ pub struct InputReport {
     pub bends: [u8; FINGER_COUNT],
     /// Buttons held.
     pub buttons: u8,
-    /// The four LED slots, in the glove's quality order; `None` for an empty slot.
+    /// The four LED slots, in the glove's quality order; `None` for an empty slot, and for slots dropped
+    /// because they named an LED another slot also named.
     pub slots: [Option<LedReading>; LED_SLOTS],
+    /// Slots dropped because two or more slots named the same LED (which reading is right cannot be told; the
+    /// report's bends and buttons are kept).
+    pub conflicting_slots: u8,
 }
 
 impl InputReport {
@@ -130,7 +128,9 @@ fn signed10(v: u16) -> i16 {
 /// Decode input report 1 (24 bytes including the id).
 ///
 /// # Errors
-/// [`DecodeError::WrongLength`], [`DecodeError::WrongReportId`] or [`DecodeError::DuplicateLed`].
+/// [`DecodeError::WrongLength`] or [`DecodeError::WrongReportId`]. A report whose slots name one LED twice
+/// keeps its bends, buttons and other slots; the conflicting slots are dropped and counted in
+/// [`InputReport::conflicting_slots`].
 pub fn decode_input_report(data: &[u8]) -> Result<InputReport, DecodeError> {
     if data.len() != INPUT_REPORT_LEN {
         return Err(DecodeError::WrongLength {
@@ -150,16 +150,18 @@ pub fn decode_input_report(data: &[u8]) -> Result<InputReport, DecodeError> {
     let bends = [wire[4], wire[0], wire[1], wire[2], wire[3]];
     let buttons = get_bits(data, 40, 4) as u8;
     let mut slots = [None; LED_SLOTS];
-    let mut seen = 0u8;
+    let leds: [u8; LED_SLOTS] = std::array::from_fn(|i| get_bits(data, 44 + 4 * i, 4) as u8);
+    let named = |led: u8| leds.iter().filter(|&&l| l == led).count();
+    let mut conflicting_slots = 0u8;
     for (i, slot) in slots.iter_mut().enumerate() {
-        let led = get_bits(data, 44 + 4 * i, 4) as u8;
+        let led = leds[i];
         if led & 0x8 != 0 {
             continue; // empty slot
         }
-        if seen & (1 << led) != 0 {
-            return Err(DecodeError::DuplicateLed { led });
+        if named(led) > 1 {
+            conflicting_slots += 1;
+            continue;
         }
-        seen |= 1 << led;
         let base = 60 + 30 * i;
         *slot = Some(LedReading {
             led,
@@ -172,6 +174,7 @@ pub fn decode_input_report(data: &[u8]) -> Result<InputReport, DecodeError> {
         bends,
         buttons,
         slots,
+        conflicting_slots,
     })
 }
 
@@ -740,13 +743,14 @@ mod tests {
                 got: 2
             })
         );
-        // Two slots naming LED 3.
+        // Two slots naming LED 3: the bends and buttons are kept, both conflicting slots dropped and counted.
+        let good = decode_input_report(&parse_hex(VECTOR).unwrap()).unwrap();
         let mut dup = parse_hex(VECTOR).unwrap();
         dup[6] = 0x3F;
-        assert_eq!(
-            decode_input_report(&dup),
-            Err(DecodeError::DuplicateLed { led: 3 })
-        );
+        let r = decode_input_report(&dup).unwrap();
+        assert_eq!((r.bends, r.buttons), (good.bends, good.buttons));
+        assert_eq!(r.conflicting_slots, 2);
+        assert!(r.slots.iter().flatten().all(|l| l.led != 3));
         let mut g = parse_hex(FEATURE_12).unwrap();
         g[1] = 7;
         assert_eq!(
