@@ -89,6 +89,9 @@ impl ClipAnalysis {
     }
 }
 
+/// The longest gait cycle looked for, seconds (a very slow walk takes about 2 s).
+pub const MAX_GAIT_PERIOD: f64 = 5.0;
+
 /// Why a clip cannot be used as a reference.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ClipError {
@@ -278,19 +281,25 @@ pub fn analyse_clip(clip: &Clip, settings: &PeriodSettings) -> Result<ClipAnalys
 
     // Gait period: median of the periods of the effectors' forward motion (those that move), over the part of
     // the take where the limbs move.
+    // The search stops at `MAX_GAIT_PERIOD` (and every coordinate's at three gait periods), which keeps the
+    // analysis of a long take linear in its length.
+    let gait_settings = PeriodSettings {
+        max_period: settings.max_period.min(MAX_GAIT_PERIOD),
+        ..*settings
+    };
     let max_speed = effectors.iter().map(|e| e.mean_speed).fold(0.0, f64::max);
     let mut periods: Vec<f64> = effectors
         .iter()
         .filter(|e| e.mean_speed > 0.2 * max_speed)
         .filter_map(|e| {
             let fwd: Vec<f64> = e.relative[a0..a1].iter().map(|p| p.z).collect();
-            find_period(&fwd, dt, settings, loops).map(|p| p.samples * dt)
+            find_period(&fwd, dt, &gait_settings, loops).map(|p| p.samples * dt)
         })
         .collect();
     if periods.is_empty() {
         // No limb swings forward and back (a hop in place): the period of the pelvis's bounce instead.
         let h = &height[a0..a1];
-        let bounce = find_period(h, dt, settings, loops).map(|p| p.samples * dt);
+        let bounce = find_period(h, dt, &gait_settings, loops).map(|p| p.samples * dt);
         periods.extend(bounce.filter(|_| std_dev(h) > 1e-4 * body.size));
     }
     if periods.is_empty() {
@@ -301,6 +310,10 @@ pub fn analyse_clip(clip: &Clip, settings: &PeriodSettings) -> Result<ClipAnalys
     periods.sort_by(f64::total_cmp);
     let period = periods[periods.len() / 2];
 
+    let dof_settings = PeriodSettings {
+        max_period: settings.max_period.min(3.0 * period),
+        ..*settings
+    };
     let dof_periods = curves
         .iter()
         .map(|c| {
@@ -308,7 +321,7 @@ pub fn analyse_clip(clip: &Clip, settings: &PeriodSettings) -> Result<ClipAnalys
             if std_dev(c) < 1e-4 {
                 None
             } else {
-                find_period(c, dt, settings, loops).map(|p| p.samples * dt)
+                find_period(c, dt, &dof_settings, loops).map(|p| p.samples * dt)
             }
         })
         .collect();

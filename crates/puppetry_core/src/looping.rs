@@ -5,6 +5,10 @@ use crate::analysis::{ClipAnalysis, frame_distance};
 use crate::math::Quat;
 use crate::skeleton::Clip;
 
+/// The most whole cycles a loop cut from a take holds: a player follows a few cycles on screen, not a whole
+/// long take (the best-matching seam is searched over the whole take).
+pub const MAX_LOOP_CYCLES: usize = 4;
+
 /// The result of [`make_loop`].
 #[derive(Clone, Debug)]
 pub struct LoopCut {
@@ -66,7 +70,8 @@ pub fn make_loop(clip: &Clip, analysis: &ClipAnalysis) -> Result<LoopCut, String
     let (a0, a1) = analysis.active;
     // The seam frame (start + len) must exist, so a window uses len + 1 frames.
     let span = a1.saturating_sub(a0);
-    let cycles = ((span.saturating_sub(1)) as f64 / (per - 2.0).max(1.0)).floor() as usize;
+    let cycles = (((span.saturating_sub(1)) as f64 / (per - 2.0).max(1.0)).floor() as usize)
+        .min(MAX_LOOP_CYCLES);
     if cycles == 0 {
         return Err(format!(
             "the moving part of the clip holds {:.2} s, less than one gait cycle of {:.2} s; nothing to loop",

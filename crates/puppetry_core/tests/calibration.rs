@@ -1044,6 +1044,31 @@ mod rigs {
     }
 
     #[test]
+    fn a_long_take_gives_a_loop_of_a_few_cycles() {
+        let Some(p) = mocap("02_01.bvh") else { return };
+        let r = prepared(load_bvh(p, Default::default()).unwrap());
+        // Twelve and a half cycles: the loop six times over, then half of it (so the take does not loop).
+        let mut long = r.clip.clone();
+        long.frames.clear();
+        for _ in 0..6 {
+            long.frames.extend(r.clip.frames.iter().cloned());
+        }
+        long.frames
+            .extend(r.clip.frames[..r.clip.frames.len() / 2].iter().cloned());
+        let started = std::time::Instant::now();
+        let l = prepared(long);
+        assert!(!l.cut.unchanged, "{}", l.describe());
+        assert_eq!(
+            l.cut.cycles,
+            puppetry_core::looping::MAX_LOOP_CYCLES,
+            "{}",
+            l.describe()
+        );
+        assert!((l.analysis.period - r.analysis.period).abs() < 0.02);
+        eprintln!("a 14 s take prepared in {:?}", started.elapsed());
+    }
+
+    #[test]
     fn the_character_creator_rig_finds_its_pelvis_and_limbs() {
         let Some(p) = mocap("cc_002_01.bvh") else {
             return;
