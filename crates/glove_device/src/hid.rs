@@ -55,6 +55,7 @@ impl HidBackend for HidApiBackend {
                 interface_number: d.interface_number(),
                 usage_page: d.usage_page(),
                 usage: d.usage(),
+                serial_number: d.serial_number().map(str::to_owned),
             })
             .collect())
     }

@@ -30,6 +30,8 @@ pub struct DeviceDescriptor {
     pub usage_page: u16,
     /// HID usage, 0 when the platform does not say.
     pub usage: u16,
+    /// USB serial number, when the platform reports one (the glove's identity across device paths).
+    pub serial_number: Option<String>,
 }
 
 impl DeviceDescriptor {
@@ -295,14 +297,20 @@ fn scan_loop<B, F>(
     };
     let (closed_tx, closed_rx) = unbounded::<String>();
     let mut open: HashMap<String, (GloveSlot, Reader)> = HashMap::new();
-    let mut slot_of_path: HashMap<String, GloveSlot> = HashMap::new();
+    // A glove keeps its slot (and so its entity in a game) across unplug and replug, also when it comes back on
+    // another device path (a /dev/hidrawN can change): by its serial number where the platform reports one,
+    // else, for a path never seen, the slot of the glove that left most recently.
+    let mut slot_of_key: HashMap<String, GloveSlot> = HashMap::new();
+    let mut left: Vec<GloveSlot> = Vec::new();
     let mut retry: HashMap<String, (Instant, Duration)> = HashMap::new();
     let mut reported: HashSet<(String, String)> = HashSet::new();
 
     while !stop.load(Ordering::SeqCst) {
         for path in closed_rx.try_iter() {
-            if let Some((_, reader)) = open.remove(&path) {
+            if let Some((slot, reader)) = open.remove(&path) {
                 let _ = reader.handle.join();
+                left.retain(|s| *s != slot);
+                left.push(slot);
             }
             retry.insert(
                 path,
@@ -346,16 +354,26 @@ fn scan_loop<B, F>(
                             retry.remove(&dev.path);
                             reported.retain(|(p, _)| p != &dev.path);
                             let used: HashSet<GloveSlot> = open.values().map(|(s, _)| *s).collect();
-                            let slot = match slot_of_path.get(&dev.path) {
-                                Some(s) if !used.contains(s) => *s,
+                            let key = match dev.serial_number.as_deref().map(str::trim) {
+                                Some(serial) if !serial.is_empty() => format!("serial {serial}"),
+                                _ => format!("path {}", dev.path),
+                            };
+                            let known =
+                                slot_of_key.get(&key).copied().filter(|s| !used.contains(s));
+                            let returning = (known.is_none() && key.starts_with("path "))
+                                .then(|| left.iter().rev().copied().find(|s| !used.contains(s)))
+                                .flatten();
+                            let slot = match known.or(returning) {
+                                Some(s) => s,
                                 // Prefer a slot no other glove has held, so each keeps its number across replugs.
-                                _ => (0..)
+                                None => (0..)
                                     .find(|s| {
-                                        !used.contains(s) && !slot_of_path.values().any(|v| v == s)
+                                        !used.contains(s) && !slot_of_key.values().any(|v| v == s)
                                     })
                                     .unwrap_or(0),
                             };
-                            slot_of_path.insert(dev.path.clone(), slot);
+                            left.retain(|s| *s != slot);
+                            slot_of_key.insert(key, slot);
                             let info = read_features(device.as_mut(), &dev.path);
                             let tracker = P5Tracker::new(info.geometry.clone(), info.head);
                             let _ = tx.send(DeviceEvent::Connected {
@@ -533,8 +551,18 @@ pub mod scripted {
                 interface_number: GLOVE_INTERFACE,
                 usage_page: USAGE_PAGE,
                 usage: 1,
+                serial_number: None,
             });
             dev.present = true;
+        }
+
+        /// Plug in a P5 glove interface at `path` that reports a USB serial number.
+        pub fn plug_with_serial(&self, path: &str, serial: &str) {
+            self.plug(path);
+            let mut d = lock(&self.devices);
+            if let Some(desc) = d.get_mut(path).and_then(|dev| dev.descriptor.as_mut()) {
+                desc.serial_number = Some(serial.to_owned());
+            }
         }
 
         /// Plug in a device with any descriptor (e.g. the P5's mouse interface, which must be ignored).
@@ -737,6 +765,7 @@ mod tests {
             interface_number: 0,
             usage_page: 1,
             usage: 2,
+            serial_number: None,
         });
         bus.push(
             "glove",
@@ -822,6 +851,74 @@ mod tests {
         );
         assert!(events.iter().any(|e| matches!(e, DeviceEvent::Sample { slot, sample } if *slot == slot_a && sample.raw_bends[1] == 33)));
         assert_eq!(bus.opens("a"), 2);
+    }
+
+    /// The slot of each path's latest connection, once `count` connections have been seen.
+    fn connections(service: &P5Service, count: usize) -> HashMap<String, GloveSlot> {
+        let events = until(service, |e| {
+            e.iter()
+                .filter(|e| matches!(e, DeviceEvent::Connected { .. }))
+                .count()
+                >= count
+        });
+        events
+            .iter()
+            .filter_map(|e| match e {
+                DeviceEvent::Connected { slot, info } => Some((info.path.clone(), *slot)),
+                _ => None,
+            })
+            .collect()
+    }
+
+    fn disconnected(service: &P5Service, count: usize) {
+        until(service, |e| {
+            e.iter()
+                .filter(|e| matches!(e, DeviceEvent::Disconnected { .. }))
+                .count()
+                >= count
+        });
+    }
+
+    #[test]
+    fn a_glove_back_on_another_path_keeps_its_slot() {
+        // By serial number: two gloves come back on each other's paths.
+        let bus = ScriptedHid::new();
+        bus.plug_with_serial("/dev/hidraw1", "AAA");
+        bus.plug_with_serial("/dev/hidraw2", "BBB");
+        let b = bus.clone();
+        let service = P5Service::spawn(move || Ok(b.clone()), fast());
+        let first = connections(&service, 2);
+        bus.unplug("/dev/hidraw1");
+        bus.unplug("/dev/hidraw2");
+        disconnected(&service, 2);
+        bus.plug_with_serial("/dev/hidraw1", "BBB");
+        bus.plug_with_serial("/dev/hidraw2", "AAA");
+        let back = connections(&service, 2);
+        assert_eq!(
+            back["/dev/hidraw2"], first["/dev/hidraw1"],
+            "{first:?} {back:?}"
+        );
+        assert_eq!(
+            back["/dev/hidraw1"], first["/dev/hidraw2"],
+            "{first:?} {back:?}"
+        );
+        drop(service);
+
+        // Without serial numbers: a new path takes the slot of the glove that left.
+        let bus = ScriptedHid::new();
+        bus.plug("/dev/hidraw1");
+        bus.plug("/dev/hidraw2");
+        let b = bus.clone();
+        let service = P5Service::spawn(move || Ok(b.clone()), fast());
+        let first = connections(&service, 2);
+        bus.unplug("/dev/hidraw2");
+        disconnected(&service, 1);
+        bus.plug("/dev/hidraw5");
+        let back = connections(&service, 1);
+        assert_eq!(
+            back["/dev/hidraw5"], first["/dev/hidraw2"],
+            "{first:?} {back:?}"
+        );
     }
 
     #[test]
