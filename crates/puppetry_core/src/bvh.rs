@@ -13,6 +13,9 @@ use thiserror::Error;
 
 /// Largest magnitude accepted for a channel value or offset; larger values are treated as corruption.
 pub const MAX_VALUE: f64 = 1e6;
+/// Channel values up to which a clip keeps the values it was read from (for exact write-back): 2 million
+/// (16 MB; for the 96 channels of a CMU skeleton at 120 fps, about 3 minutes).
+pub const KEEP_RAW_VALUES: usize = 2_000_000;
 /// Most joints accepted in one file.
 pub const MAX_JOINTS: usize = 1024;
 
@@ -50,20 +53,34 @@ struct Lexer<'a> {
     tokens: Vec<(usize, &'a str)>,
     pos: usize,
     path: String,
+    /// The lines after the header (the motion), not tokenized up front: a long file's motion is read line by
+    /// line instead of being held as a token list as well as values.
+    motion: std::iter::Skip<std::iter::Enumerate<std::str::Lines<'a>>>,
 }
 
 impl<'a> Lexer<'a> {
     fn new(text: &'a str, path: &str) -> Self {
         let mut tokens = Vec::new();
+        let mut header_lines = 0;
         for (n, line) in text.lines().enumerate() {
-            for tok in line.split_whitespace() {
+            let mut words = line.split_whitespace().peekable();
+            let frame_time = words
+                .peek()
+                .is_some_and(|w| w.eq_ignore_ascii_case("Frame"));
+            for tok in words {
                 tokens.push((n + 1, tok));
+            }
+            header_lines = n + 1;
+            // The header ends with the `Frame Time:` line.
+            if frame_time && line.to_ascii_lowercase().contains("time:") {
+                break;
             }
         }
         Lexer {
             tokens,
             pos: 0,
             path: path.to_owned(),
+            motion: text.lines().enumerate().skip(header_lines),
         }
     }
 
@@ -129,6 +146,14 @@ impl<'a> Lexer<'a> {
                 }
             ),
         })
+    }
+}
+
+/// A token for a message: at most 20 characters of it.
+fn short_token(t: &str) -> String {
+    match t.char_indices().nth(20) {
+        Some((end, _)) => format!("{}... ({} characters)", &t[..end], t.chars().count()),
+        None => t.to_owned(),
     }
 }
 
@@ -224,65 +249,108 @@ pub fn parse_bvh(text: &str, path: &str, options: BvhOptions) -> Result<Clip, Bv
         parent_frame: None,
     };
     let per_frame = skeleton.channel_count();
-    let mut raw: Vec<Vec<f64>> = Vec::with_capacity(frame_count);
-    for f in 0..frame_count {
-        let mut values = Vec::with_capacity(per_frame);
-        for _ in 0..per_frame {
-            if lx.pos >= lx.tokens.len() {
+    if lx.peek().is_some() {
+        let extra = lx.peek().unwrap_or_default();
+        return Err(lx.err(format!(
+            "unexpected `{extra}` after the frame time; the motion starts on the next line"
+        )));
+    }
+    // The declared count is the file's word: reserve no more than the file can hold.
+    let mut raw: Vec<Vec<f64>> =
+        Vec::with_capacity(frame_count.min(text.len() / (2 * per_frame.max(1)) + 1));
+    let mut values: Vec<f64> = Vec::with_capacity(per_frame);
+    let mut last_line = lx.tokens.last().map_or(1, |t| t.0);
+    for (n, line) in lx.motion.by_ref() {
+        let line_no = n + 1;
+        let mut words = line.split_whitespace().peekable();
+        if words.peek().is_none() {
+            continue;
+        }
+        last_line = line_no;
+        while let Some(w) = words.next() {
+            if raw.len() == frame_count {
                 return Err(BvhError::Syntax {
                     path: path.to_owned(),
-                    line: lx.line(),
+                    line: line_no,
                     message: format!(
-                        "motion is truncated: the header declares {frame_count} frames of {per_frame} channels, \
-                         the file ends in frame {}",
-                        f + 1
+                        "unexpected `{}` after the {frame_count} declared frames: the channel counts in the \
+                         hierarchy do not match the motion lines",
+                        short_token(w)
                     ),
                 });
             }
-            values.push(lx.number("channel value")?);
-        }
-        // One frame per line: a value left on this frame's line means the line holds more values than the
-        // hierarchy's channels (blame that line, not the end of the file).
-        let last_line = lx.tokens[lx.pos - 1].0;
-        if lx.tokens.get(lx.pos).is_some_and(|t| t.0 == last_line) {
-            let on_line = lx.tokens.iter().filter(|t| t.0 == last_line).count();
-            return Err(BvhError::Syntax {
+            let v = parse_number(w).ok_or_else(|| BvhError::Syntax {
                 path: path.to_owned(),
-                line: last_line,
+                line: line_no,
                 message: format!(
-                    "frame {} holds {on_line} values, but the hierarchy declares {per_frame} channels",
-                    f + 1
+                    "channel value: `{}` is not a finite number within +-{MAX_VALUE:e}",
+                    short_token(w)
                 ),
-            });
+            })?;
+            values.push(v);
+            if values.len() == per_frame {
+                // One frame per line: a value left on this frame's line means the line holds more values than
+                // the hierarchy's channels (blame that line, not the end of the file).
+                if words.peek().is_some() {
+                    let on_line = line.split_whitespace().count();
+                    return Err(BvhError::Syntax {
+                        path: path.to_owned(),
+                        line: line_no,
+                        message: format!(
+                            "frame {} holds {on_line} values, but the hierarchy declares {per_frame} channels",
+                            raw.len() + 1
+                        ),
+                    });
+                }
+                raw.push(std::mem::replace(
+                    &mut values,
+                    Vec::with_capacity(per_frame),
+                ));
+            }
         }
-        raw.push(values);
     }
-    if let Some(extra) = lx.peek() {
-        return Err(lx.err(format!(
-            "unexpected `{extra}` after the {frame_count} declared frames: the channel counts in the hierarchy do \
-             not match the motion lines"
-        )));
+    if raw.len() < frame_count {
+        return Err(BvhError::Syntax {
+            path: path.to_owned(),
+            line: last_line,
+            message: format!(
+                "motion is truncated: the header declares {frame_count} frames of {per_frame} channels, the file \
+                 ends in frame {}",
+                raw.len() + 1
+            ),
+        });
     }
     if options.drop_first_frame {
         if raw.len() < 2 {
             return Err(BvhError::Syntax {
                 path: path.to_owned(),
-                line: lx.line(),
+                line: last_line,
                 message: "cannot drop the first frame of a one-frame clip".into(),
             });
         }
         raw.remove(0);
     }
-    let frames = raw
-        .iter()
-        .map(|v| pose_from_channels(&skeleton, v))
-        .collect();
+    // The channel values are kept for exact write-back, except for a very long file, where they would add
+    // a third to the memory the poses take (reading stays under about 3x the file's size).
+    let (frames, raw_channels) = if raw.len() * per_frame <= KEEP_RAW_VALUES {
+        let frames = raw
+            .iter()
+            .map(|v| pose_from_channels(&skeleton, v))
+            .collect();
+        (frames, Some(raw))
+    } else {
+        let frames = raw
+            .into_iter()
+            .map(|v| pose_from_channels(&skeleton, &v))
+            .collect();
+        (frames, None)
+    };
     Ok(Clip {
         name: "clip".into(),
         skeleton,
         frame_time,
         frames,
-        raw_channels: Some(raw),
+        raw_channels,
     })
 }
 
