@@ -86,6 +86,9 @@ fn open(path: &Path) -> Result<(gltf::Document, Vec<Vec<u8>>), GltfError> {
         message,
     };
     let bytes = std::fs::read(path).map_err(|e| err(e.to_string()))?;
+    if bytes.starts_with(b"glTF") {
+        check_glb(&bytes).map_err(err)?;
+    }
     let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| err(e.to_string()))?;
     let mut buffers = Vec::new();
     for b in gltf.document.buffers() {
@@ -111,6 +114,49 @@ fn open(path: &Path) -> Result<(gltf::Document, Vec<Vec<u8>>), GltfError> {
         }
     }
     Ok((gltf.document, buffers))
+}
+
+/// Check a binary glTF container's header and chunk lengths before the gltf crate reads it (it would index
+/// past the end, or underflow, on a corrupt length).
+fn check_glb(bytes: &[u8]) -> Result<(), String> {
+    let word = |at: usize| -> Option<usize> {
+        bytes
+            .get(at..at + 4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+    };
+    let corrupt =
+        |what: &str| format!("not a valid .glb: {what}; the file is corrupt or truncated");
+    let version = word(4).ok_or_else(|| corrupt("the header is cut short"))?;
+    if version != 2 {
+        return Err(format!(
+            "binary glTF version {version}; this reader reads version 2 (export again as glTF 2.0)"
+        ));
+    }
+    let length = word(8).ok_or_else(|| corrupt("the header is cut short"))?;
+    if length < 20 || length > bytes.len() {
+        return Err(corrupt(&format!(
+            "the header gives a length of {length} bytes, the file holds {}",
+            bytes.len()
+        )));
+    }
+    let mut at = 12;
+    let mut chunk = 0;
+    while at < length {
+        let (Some(size), Some(kind)) = (word(at), word(at + 4)) else {
+            return Err(corrupt(&format!("chunk {chunk}'s header is cut short")));
+        };
+        if chunk == 0 && kind != 0x4E4F_534A {
+            return Err(corrupt("the first chunk is not JSON"));
+        }
+        let end = at
+            .checked_add(8)
+            .and_then(|a| a.checked_add(size))
+            .filter(|e| *e <= length)
+            .ok_or_else(|| corrupt(&format!("chunk {chunk} of {size} bytes runs past the end")))?;
+        at = end;
+        chunk += 1;
+    }
+    Ok(())
 }
 
 /// Load one clip of a skinned glTF character, resampled at `fps`.
