@@ -176,9 +176,13 @@ pub fn load_gltf_clip(
         });
     }
     // The glTF library indexes accessors and buffers as the file says; a corrupt file can make it panic. That
-    // panic is this file's error, not the program's end.
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| load_clip(path, clip, fps)))
-        .unwrap_or_else(|_| {
+    // panic is this file's error, not the program's end, and not a message of its own on stderr.
+    quiet_panics_while_loading();
+    LOADING.with(|l| l.set(true));
+    let result =
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| load_clip(path, clip, fps)));
+    LOADING.with(|l| l.set(false));
+    result.unwrap_or_else(|_| {
             Err(GltfError::File {
                 path: path.display().to_string(),
                 message: "the file is corrupt (the glTF reader failed on its accessors or buffers); export it \
@@ -186,6 +190,25 @@ pub fn load_gltf_clip(
                     .into(),
             })
         })
+}
+
+thread_local! {
+    /// Whether this thread is inside [`load_gltf_clip`], whose panics are caught and reported as errors.
+    static LOADING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Install, once, a panic hook that stays silent for panics inside [`load_gltf_clip`] (they become its error)
+/// and hands every other panic to the hook that was there before.
+fn quiet_panics_while_loading() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !LOADING.with(std::cell::Cell::get) {
+                previous(info);
+            }
+        }));
+    });
 }
 
 /// The longest clip accepted, seconds: a keyframe time beyond it is corruption, not animation.
