@@ -191,73 +191,49 @@ fn outputs_never_overwrite_inputs() {
     let p = |n: &str| dir.join(n).display().to_string();
     std::fs::copy(&walk, dir.join("walk.bvh")).unwrap();
     let before = std::fs::read(dir.join("walk.bvh")).unwrap();
-    for args in [
-        vec!["loop", "--clip", &p("walk.bvh"), "--out", &p("walk.bvh")],
-        vec!["synth", "--clip", &p("walk.bvh"), "--out", &p("walk.bvh")],
-    ] {
-        let (code, _, err) = puppetry(&args);
+    let refused = |args: &[&str]| {
+        let (code, _, err) = puppetry(args);
         assert_ne!(code, 0, "{args:?}");
-        assert!(err.contains("destroy the input"), "{err}");
-    }
+        assert!(err.contains("destroy the input"), "{args:?}: {err}");
+    };
+    let (walk, rec, ron) = (p("walk.bvh"), p("r.csv"), p("c.ron"));
+    refused(&["loop", "--clip", &walk, "--out", &walk]);
+    refused(&["synth", "--clip", &walk, "--out", &walk]);
     assert_eq!(std::fs::read(dir.join("walk.bvh")).unwrap(), before);
-    let (code, _, err) = puppetry(&[
-        "synth",
-        "--clip",
-        &p("walk.bvh"),
-        "--seconds",
-        "8",
-        "--out",
-        &p("r.csv"),
-    ]);
+    let (code, _, err) = puppetry(&["synth", "--clip", &walk, "--seconds", "8", "--out", &rec]);
     assert_eq!(code, 0, "{err}");
-    let rec = std::fs::read(dir.join("r.csv")).unwrap();
-    for args in [
-        vec![
-            "calibrate",
-            "--clip",
-            &p("walk.bvh"),
-            "--glove",
-            &p("r.csv"),
-            "--out",
-            &p("r.csv"),
-        ],
-        vec![
-            "calibrate",
-            "--clip",
-            &p("walk.bvh"),
-            "--glove",
-            &p("r.csv"),
-            "--out",
-            &p("walk.bvh"),
-        ],
-    ] {
-        let (code, _, err) = puppetry(&args);
-        assert_ne!(code, 0, "{args:?}");
-        assert!(err.contains("destroy the input"), "{err}");
-    }
-    assert_eq!(std::fs::read(dir.join("r.csv")).unwrap(), rec);
-    let (code, _, err) = puppetry(&[
+    let recorded = std::fs::read(dir.join("r.csv")).unwrap();
+    refused(&["calibrate", "--clip", &walk, "--glove", &rec, "--out", &rec]);
+    refused(&[
         "calibrate",
         "--clip",
-        &p("walk.bvh"),
+        &walk,
         "--glove",
-        &p("r.csv"),
+        &rec,
         "--out",
-        &p("c.ron"),
+        &walk,
     ]);
+    let (code, _, err) = puppetry(&["calibrate", "--clip", &walk, "--glove", &rec, "--out", &ron]);
     assert_eq!(code, 0, "{err}");
-    let (code, _, err) = puppetry(&[
+    refused(&[
         "apply",
         "--calibration",
-        &p("c.ron"),
+        &ron,
         "--glove",
-        &p("r.csv"),
+        &rec,
         "--out",
-        &p("r.csv"),
+        &rec,
     ]);
-    assert_ne!(code, 0);
-    assert!(err.contains("destroy the input"), "{err}");
-    assert_eq!(std::fs::read(dir.join("r.csv")).unwrap(), rec);
+    refused(&[
+        "apply",
+        "--calibration",
+        &ron,
+        "--glove",
+        &rec,
+        "--out",
+        &ron,
+    ]);
+    assert_eq!(std::fs::read(dir.join("r.csv")).unwrap(), recorded);
     // A folder is not a file to write.
     let (code, _, err) = puppetry(&[
         "loop",
