@@ -8,8 +8,9 @@
 //! end a limb. This module finds what the analysis needs without hand preparation:
 //!
 //! - **Up** ([`detect_up`], BVH only; glTF is Y-up by its specification and its armature nodes are baked on
-//!   import): the axis along which the skeleton is tallest, excluding the axis it travels along, signed so that
-//!   the side where most leaves gather (feet and toes) is down. A Z-up file is turned Y-up by baking a rotation
+//!   import): among the axes along which the leaves spread nearly as far as along the longest (excluding the
+//!   axis the body travels along), the one at one end of which most leaves gather (the feet; a quadruped
+//!   standing in place is longer than it is tall), signed so that end is down. A Z-up file is turned Y-up by baking a rotation
 //!   into [`Skeleton::parent_frame`] ([`bake_up`]).
 //! - **Pelvis**: the lowest common ancestor of the leaves near the floor (the feet), in the mean pose; or,
 //!   where that joint holds only the legs, its first ancestor that also holds the upper body.
@@ -253,23 +254,39 @@ pub fn detect_up(clip: &Clip) -> Vec3 {
         .max_by(|&a, &b| travel[a].total_cmp(&travel[b]))
         .unwrap_or(2);
     let travels = travel[along] > 0.5 * extents.iter().cloned().fold(0.0, f64::max);
-    let k = (0..3)
-        .filter(|&k| !(travels && k == along))
-        .max_by(|&a, &b| extents[a].total_cmp(&extents[b]))
+    // Per axis: how many leaves gather within the foot band of its lower and of its upper end.
+    let gathered = |k: usize| {
+        let (lo, hi) = leaves.iter().fold((f64::MAX, f64::MIN), |(lo, hi), &j| {
+            (lo.min(axis(p0[j], k)), hi.max(axis(p0[j], k)))
+        });
+        let band = FOOT_BAND * (hi - lo);
+        let near_lo = leaves
+            .iter()
+            .filter(|&&j| axis(p0[j], k) <= lo + band)
+            .count();
+        let near_hi = leaves
+            .iter()
+            .filter(|&&j| axis(p0[j], k) >= hi - band)
+            .count();
+        (near_lo, near_hi)
+    };
+    // Among the axes nearly as long as the longest (a quadruped standing in place is longer than tall), the one
+    // whose leaves gather most at one end (the feet) is vertical; then the longest.
+    let candidates: Vec<usize> = (0..3).filter(|&k| !(travels && k == along)).collect();
+    let longest = candidates.iter().map(|&k| extents[k]).fold(0.0, f64::max);
+    let k = candidates
+        .iter()
+        .copied()
+        .filter(|&k| extents[k] >= 0.5 * longest)
+        .max_by(|&a, &b| {
+            let (ga, gb) = (gathered(a), gathered(b));
+            ga.0.max(ga.1)
+                .cmp(&gb.0.max(gb.1))
+                .then(extents[a].total_cmp(&extents[b]))
+        })
         .unwrap_or(1);
     // Sign: the end where more leaves gather (feet, toes) is down.
-    let (lo, hi) = leaves.iter().fold((f64::MAX, f64::MIN), |(lo, hi), &j| {
-        (lo.min(axis(p0[j], k)), hi.max(axis(p0[j], k)))
-    });
-    let band = FOOT_BAND * (hi - lo);
-    let near_lo = leaves
-        .iter()
-        .filter(|&&j| axis(p0[j], k) <= lo + band)
-        .count();
-    let near_hi = leaves
-        .iter()
-        .filter(|&&j| axis(p0[j], k) >= hi - band)
-        .count();
+    let (near_lo, near_hi) = gathered(k);
     let sign = if near_hi > near_lo { -1.0 } else { 1.0 };
     let mut e = [0.0; 3];
     e[k] = sign;

@@ -1044,6 +1044,35 @@ mod rigs {
     }
 
     #[test]
+    fn the_up_axis_of_a_quadruped_standing_in_place_is_found() {
+        // The authored trot without its travel (longer than tall), turned Z-up and written as a file.
+        let mut trot = puppetry_core::author::quadruped_trot(60.0);
+        let z0 = trot.frames[0].translations[0][2];
+        for f in &mut trot.frames {
+            f.translations[0][2] = z0;
+        }
+        let turn = Quat::from_axis_angle(Vec3::new(1.0, 0.0, 0.0), std::f64::consts::FRAC_PI_2);
+        for f in &mut trot.frames {
+            let t = turn.rotate(Vec3::from(f.translations[0]));
+            f.translations[0] = [t.x, t.y, t.z];
+            f.rotations[0] = turn.mul_quat(f.rotations[0]);
+        }
+        puppetry_core::bvh::ensure_channels(&mut trot);
+        let file = as_file(&trot);
+        let up = puppetry_core::body::detect_up(&file);
+        assert!(up.z > 0.99, "{up:?}");
+        // And the CMU walk, in place, Y-up as it is.
+        let Some(p) = mocap("02_01.bvh") else { return };
+        let mut walk = load_bvh(p, Default::default()).unwrap();
+        for f in &mut walk.frames {
+            f.translations[0][0] = 0.0;
+            f.translations[0][2] = 0.0;
+        }
+        let up = puppetry_core::body::detect_up(&walk);
+        assert!(up.y > 0.99, "{up:?}");
+    }
+
+    #[test]
     fn a_long_take_gives_a_loop_of_a_few_cycles() {
         let Some(p) = mocap("02_01.bvh") else { return };
         let r = prepared(load_bvh(p, Default::default()).unwrap());
