@@ -10,7 +10,10 @@
 //! - **Up** ([`detect_up`], BVH only; glTF is Y-up by its specification and its armature nodes are baked on
 //!   import): among the axes along which the leaves spread nearly as far as along the longest (excluding the
 //!   axis the body travels along), the one at one end of which most leaves gather (the feet; a quadruped
-//!   standing in place is longer than it is tall), signed so that end is down. A Z-up file is turned Y-up by baking a rotation
+//!   standing in place is longer than it is tall), signed so that end is down. BVH is Y-up by convention: a
+//!   file whose vertical axis is found to be Y is taken as +Y-up (never flipped), and another axis is taken
+//!   over a Y that competes (not the travel axis, nearly as long) only when its end gathers at least as many
+//!   leaves as Y's ends. A Z-up file is turned Y-up by baking a rotation
 //!   into [`Skeleton::parent_frame`] ([`bake_up`]).
 //! - **Pelvis**: the lowest common ancestor of the leaves near the floor (the feet), in the mean pose; or,
 //!   where that joint holds only the legs, its first ancestor that also holds the upper body.
@@ -285,8 +288,16 @@ pub fn detect_up(clip: &Clip) -> Vec3 {
                 .then(extents[a].total_cmp(&extents[b]))
         })
         .unwrap_or(1);
-    // Sign: the end where more leaves gather (feet, toes) is down.
+    // BVH is Y-up by convention: a file is taken for Y-up when Y is the vertical axis found, whatever the sign
+    // (raised arms gather leaves at the top of a pose), and for another axis only when that one gathers at
+    // least as many leaves at one end as Y does.
     let (near_lo, near_hi) = gathered(k);
+    let y_competes = candidates.contains(&1) && extents[1] >= 0.5 * longest;
+    let (y_lo, y_hi) = gathered(1);
+    if k == 1 || (y_competes && near_lo.max(near_hi) < y_lo.max(y_hi)) {
+        return Vec3::new(0.0, 1.0, 0.0);
+    }
+    // Sign: the end where more leaves gather (feet, toes) is down.
     let sign = if near_hi > near_lo { -1.0 } else { 1.0 };
     let mut e = [0.0; 3];
     e[k] = sign;

@@ -842,7 +842,7 @@ mod rigs {
     use puppetry_core::math::{Axis, Quat, Vec3};
     use puppetry_core::skeleton::{Channel, Joint};
     use puppetry_core::{
-        PrepareOptions, Reference, calibrate_reference, parse_bvh, prepare_reference,
+        BvhOptions, PrepareOptions, Reference, calibrate_reference, parse_bvh, prepare_reference,
     };
 
     const ALL6: [Channel; 6] = [
@@ -1069,6 +1069,17 @@ mod rigs {
             f.translations[0][2] = 0.0;
         }
         let up = puppetry_core::body::detect_up(&walk);
+        assert!(up.y > 0.99, "{up:?}");
+        // The CMU jumps, Y-up, start with the arms raised: not upside down.
+        let Some(p) = mocap("01_01.bvh") else { return };
+        let jumps = load_bvh(
+            p,
+            BvhOptions {
+                drop_first_frame: true,
+            },
+        )
+        .unwrap();
+        let up = puppetry_core::body::detect_up(&jumps);
         assert!(up.y > 0.99, "{up:?}");
     }
 
