@@ -3,5 +3,6 @@
 
 mod cli;
 mod collisions;
+mod files;
 mod headless;
 mod rendering;
