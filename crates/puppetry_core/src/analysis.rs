@@ -128,12 +128,7 @@ pub enum ClipError {
 /// (radians), plus the change of every translation that is not travel, in body sizes.
 pub fn frame_distance(clip: &Clip, body: &Body, a: usize, b: usize) -> f64 {
     let (fa, fb) = (&clip.frames[a], &clip.frames[b]);
-    let rot: f64 = fa
-        .rotations
-        .iter()
-        .zip(&fb.rotations)
-        .map(|(p, q)| p.conjugate().mul_quat(*q).angle())
-        .sum();
+    let rot = rotation_change(clip, a, b);
     let mut moved = 0.0;
     for (j, (ta, tb)) in fa.translations.iter().zip(&fb.translations).enumerate() {
         for k in 0..3 {
@@ -143,6 +138,16 @@ pub fn frame_distance(clip: &Clip, body: &Body, a: usize, b: usize) -> f64 {
         }
     }
     rot + moved / body.size.max(1e-12)
+}
+
+/// The sum over joints of the angle between their rotations in frames `a` and `b`, radians.
+pub(crate) fn rotation_change(clip: &Clip, a: usize, b: usize) -> f64 {
+    clip.frames[a]
+        .rotations
+        .iter()
+        .zip(&clip.frames[b].rotations)
+        .map(|(p, q)| p.conjugate().mul_quat(*q).angle())
+        .sum()
 }
 
 /// Whether the clip's last frame flows into its first as smoothly as consecutive frames flow (within 3x the

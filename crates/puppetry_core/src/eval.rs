@@ -239,7 +239,7 @@ pub fn evaluate_player(
 
     // The other take, against the pose followed at each instant, at the best constant lag.
     let other = take(reference, kind, &player.another_take(2, 0.03), filter)?;
-    let (poses, speeds, _) = drive(&cal, &other);
+    let (poses, speeds, other_dofs) = drive(&cal, &other);
     let legs = leg_joints(reference);
     let period = reference.analysis.period;
     let rate = player.rate_hz;
@@ -349,7 +349,6 @@ pub fn evaluate_player(
         .unwrap_or(f64::NAN);
 
     // The trace for plots.
-    let (_, _, other_dofs) = drive(&cal, &other);
     let lag = best.1;
     let names = [hip, knee].map(|k| {
         k.map_or(String::new(), |k| {

@@ -3,6 +3,7 @@
 
 use clap::{Parser, Subcommand};
 use glove_device::Recording;
+use glove_device::files::refuse_inputs;
 use glove_device::synthetic::Script;
 use puppetry_core::bvh::{BvhOptions, ensure_channels, load_bvh, write_bvh};
 use puppetry_core::eval::{PlayerKind, evaluate};
@@ -226,13 +227,9 @@ fn clip_file(spec: &str) -> &Path {
     Path::new(spec.rsplit_once('#').map_or(spec, |(f, _)| f))
 }
 
-/// Refuse an output that is one of the inputs.
-fn refuse_inputs(out: &Path, inputs: &[&Path]) -> Result<(), String> {
-    glove_device::files::refuse_inputs(out, inputs)
-}
-
 /// Load `FILE.bvh` or `FILE.glb#CLIP`.
-fn load_clip(spec: &str, drop_first_frame: bool) -> Result<Clip, String> {
+/// (A T-pose first frame is handled by [`load_reference`], which detects it or drops it on the flag.)
+fn load_clip(spec: &str) -> Result<Clip, String> {
     let (file, selector) = match spec.rsplit_once('#') {
         Some((f, c)) => (f, Some(c)),
         None => (spec, None),
@@ -245,7 +242,7 @@ fn load_clip(spec: &str, drop_first_frame: bool) -> Result<Clip, String> {
                 selector.unwrap_or("")
             ));
         }
-        load_bvh(file, BvhOptions { drop_first_frame }).map_err(|e| e.to_string())
+        load_bvh(file, BvhOptions::default()).map_err(|e| e.to_string())
     } else if lower.ends_with(".glb") || lower.ends_with(".gltf") {
         let sel = ClipSelector::parse(selector.unwrap_or("0"));
         load_gltf_clip(file, &sel, 60.0).map_err(|e| e.to_string())
@@ -259,7 +256,7 @@ fn load_clip(spec: &str, drop_first_frame: bool) -> Result<Clip, String> {
 /// Load a clip and prepare it as a reference: a T-pose first frame dropped (detected, or by the flag), a BVH
 /// file turned Y-up, a take cut into its best loop of whole cycles.
 fn load_reference(spec: &str, drop_first_frame: bool) -> Result<Reference, String> {
-    let clip = load_clip(spec, false)?;
+    let clip = load_clip(spec)?;
     let options = PrepareOptions {
         detect_up: spec.to_ascii_lowercase().ends_with(".bvh"),
         drop_first_frame: drop_first_frame.then_some(true),
