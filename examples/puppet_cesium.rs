@@ -6,7 +6,7 @@
 //! cargo run --release --features glove_games/jpeg --example puppet_cesium -- [PATH/TO/CesiumMan.glb] [--source bot|...]
 //! ```
 //!
-//! `bot` (the default) is a synthetic player who mimics CesiumMan's walk with two fingers. CesiumMan's skin is a
+//! `bot` (the default) is a simulated player who mimics CesiumMan's walk with two fingers. CesiumMan's skin is a
 //! JPEG texture, which Bevy decodes only with its `jpeg` feature (`glove_games/jpeg`); without it the scene does
 //! not load.
 

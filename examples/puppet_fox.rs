@@ -5,7 +5,7 @@
 //! cargo run --release --example puppet_fox -- [PATH/TO/Fox.glb] [--source bot|virtual|p5|udp[:PORT]]
 //! ```
 //!
-//! `bot` (the default) is a synthetic player who mimics the Fox's walk (index finger = left hind leg), so the
+//! `bot` (the default) is a simulated player who mimics the Fox's walk (index finger = left hind leg), so the
 //! example runs with no glove at all: the walk loops for a 3 s countdown, the bot's fingers are recorded for 8
 //! gait cycles, the calibration report is logged, and the Fox then walks from the bot's fingers.
 

@@ -28,6 +28,7 @@ fn app(plugin: GloveInputPlugin) -> App {
                 collect::<GloveButtonEvent>,
             ),
         );
+    crate::deny_ambiguities(&mut app);
     app.finish();
     app
 }
@@ -45,15 +46,6 @@ impl<M: Message> Default for Seen<M> {
 fn collect<M: Message + Clone>(mut reader: MessageReader<M>, mut seen: ResMut<Seen<M>>) {
     seen.0.clear();
     seen.0.extend(reader.read().cloned());
-}
-
-fn fast() -> ServiceConfig {
-    ServiceConfig {
-        scan_interval: Duration::from_millis(5),
-        backoff_initial: Duration::from_millis(5),
-        backoff_max: Duration::from_millis(20),
-        read_timeout: Duration::from_millis(2),
-    }
 }
 
 fn report(index: u8, buttons: u8) -> Step {
@@ -85,7 +77,7 @@ fn scripted_app(bus: &ScriptedHid) -> App {
         }),
     );
     let b = bus.clone();
-    let service = P5Service::spawn(move || Ok(b.clone()), fast());
+    let service = P5Service::spawn(move || Ok(b.clone()), ServiceConfig::responsive());
     app.insert_resource(PendingProbe(service.events().clone()));
     app.world_mut()
         .resource_mut::<ChannelSources>()
@@ -221,7 +213,7 @@ fn bend_calibration_and_filter_apply_per_glove() {
     app.world_mut()
         .get_mut::<GloveSettings>(e)
         .unwrap()
-        .bend_calibration = Some(glove_device::BendCalibration {
+        .bend_range = Some(glove_device::BendRange {
         version: 1,
         min: [0, 10, 0, 0, 0],
         max: [63, 40, 63, 63, 63],

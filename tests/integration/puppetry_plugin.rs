@@ -4,6 +4,7 @@ use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use glove_device::{FilterSettings, GloveSample, Recording};
 use glove_input::{GloveInputPlugin, mock};
+use puppetry::ToBevy;
 use puppetry::prelude::*;
 use puppetry::{PuppetJoints, StageStep, spawn_skeleton};
 use puppetry_core::analysis::analyse_clip;
@@ -53,6 +54,7 @@ fn app(asset_dir: &std::path::Path, settings: PuppetrySettings) -> App {
             ..Default::default()
         }))
         .add_plugins(PuppetryPlugin { settings });
+    crate::deny_ambiguities(&mut app);
     app.finish();
     app
 }
@@ -155,7 +157,7 @@ fn a_failed_calibration_stays_in_the_stage_with_its_message() {
     let puppet = spawn_puppet(&mut app, &clip);
     mock::connect(app.world_mut(), 0);
     app.init_resource::<Failures>()
-        .add_systems(Update, record_failures);
+        .add_systems(Update, record_failures.after(PuppetrySystems::Calibration));
     for i in 0..300 {
         step(
             &mut app,
@@ -248,7 +250,7 @@ fn a_sample_before_pre_update_is_in_that_frames_pose_and_disconnect_leads_to_res
         app.update();
         let want = reference.update(&s).pose.rotations[k];
         let got = app.world().get::<Transform>(knee).unwrap().rotation;
-        let want = Quat::from_xyzw(want.x as f32, want.y as f32, want.z as f32, want.w as f32);
+        let want = want.to_bevy();
         assert!(
             got.angle_between(want) < 1e-3,
             "frame {i}: pose lags the sample"
@@ -266,7 +268,7 @@ fn a_sample_before_pre_update_is_in_that_frames_pose_and_disconnect_leads_to_res
         "{intent:?}"
     );
     let rest = cal.basis.mean_rotations[k];
-    let rest = Quat::from_xyzw(rest.x as f32, rest.y as f32, rest.z as f32, rest.w as f32);
+    let rest = rest.to_bevy();
     let got = app.world().get::<Transform>(knee).unwrap().rotation;
     assert!(
         got.angle_between(rest) < 0.05,
@@ -379,7 +381,7 @@ fn a_skeleton_below_rotated_nodes_takes_the_clips_world_pose() {
         let name = &clip.skeleton.joints[j].name;
         let e = joint(&app, top, name, &clip);
         let got = app.world().get::<GlobalTransform>(e).unwrap().translation();
-        let want = Vec3::new(expected.x as f32, expected.y as f32, expected.z as f32);
+        let want = expected.to_bevy();
         assert!(got.distance(want) < 1e-4, "{name}: {got} != {want}");
     }
     // Standing: the head is half a metre above the hips.
@@ -488,4 +490,106 @@ fn a_puppet_made_from_a_raw_take_shows_its_loop() {
     // A loop is kept as it is (the same Arc).
     let looped = walk_loop().unwrap();
     assert!(Arc::ptr_eq(&Puppet::new(looped.clone()).clip, &looped));
+}
+
+/// Corrupt calibration files through the Bevy asset loader inside an app: each ends loaded (then valid, and
+/// driving finite poses) or failed with the project's message naming the file; the app never panics.
+#[test]
+fn corrupt_calibration_assets_fail_to_load_with_the_files_name() {
+    use bevy::asset::LoadState;
+    use glove_device::random::SplitMix64;
+    let Some(clip) = walk_loop() else { return };
+    let good = calibrated(&clip).to_ron();
+    let dir = tempfile::tempdir().unwrap();
+    let mut rng = SplitMix64::new(0xA55E7);
+    let cases = 400;
+    let mut names = Vec::new();
+    for case in 0..cases {
+        let mut bytes = good.clone().into_bytes();
+        match case % 4 {
+            // Cut short anywhere.
+            0 => bytes.truncate((rng.uniform() * bytes.len() as f64) as usize),
+            // A few bytes changed anywhere.
+            1 => {
+                for _ in 0..1 + case % 5 {
+                    let at = (rng.uniform() * bytes.len() as f64) as usize;
+                    bytes[at] = (rng.next_u64() & 0xFF) as u8;
+                }
+            }
+            // Digits changed (indices, counts, values), some to huge numbers.
+            2 => {
+                let digits: Vec<usize> = (0..bytes.len())
+                    .filter(|&i| bytes[i].is_ascii_digit())
+                    .collect();
+                for _ in 0..1 + case % 7 {
+                    let at = digits[(rng.uniform() * digits.len() as f64) as usize];
+                    bytes[at] = b'0' + (rng.next_u64() % 10) as u8;
+                }
+                if case % 8 == 2 {
+                    let at = digits[(rng.uniform() * digits.len() as f64) as usize];
+                    bytes.splice(at..at, b"99999999999".iter().copied());
+                }
+            }
+            // Whole lines dropped.
+            _ => {
+                let text = String::from_utf8_lossy(&bytes).into_owned();
+                let keep: Vec<&str> = text.lines().filter(|_| rng.uniform() > 0.01).collect();
+                bytes = keep.join("\n").into_bytes();
+            }
+        }
+        let name = format!("case{case}.calibration.ron");
+        std::fs::write(dir.path().join(&name), bytes).unwrap();
+        names.push(name);
+    }
+    let mut app = app(dir.path(), PuppetrySettings::default());
+    let handles: Vec<Handle<CalibrationAsset>> = names
+        .iter()
+        .map(|n| app.world().resource::<AssetServer>().load(n.clone()))
+        .collect();
+    let started = std::time::Instant::now();
+    let settled = |app: &App| {
+        let server = app.world().resource::<AssetServer>();
+        handles.iter().all(|h| {
+            matches!(
+                server.load_state(h.id()),
+                LoadState::Loaded | LoadState::Failed(_)
+            )
+        })
+    };
+    while !settled(&app) {
+        assert!(
+            started.elapsed().as_secs() < 120,
+            "the loads did not settle"
+        );
+        app.update();
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let (mut loaded, mut failed) = (0, 0);
+    let server = app.world().resource::<AssetServer>();
+    let assets = app.world().resource::<Assets<CalibrationAsset>>();
+    for (h, name) in handles.iter().zip(&names) {
+        match server.load_state(h.id()) {
+            LoadState::Failed(e) => {
+                failed += 1;
+                let message = e.to_string();
+                assert!(message.contains(name.as_str()), "{name}: {message}");
+            }
+            _ => {
+                loaded += 1;
+                let cal = assets.get(h).unwrap().calibration();
+                cal.validate().unwrap();
+                let mut ctl = Controller::new(cal.clone());
+                for i in 0..60 {
+                    let v = (i as f32 * 0.2).sin() * 0.5 + 0.5;
+                    let out = ctl.update(&GloveSample::from_bends(
+                        f64::from(i) / 30.0,
+                        [0.5, v, 1.0 - v, 0.5, 0.5],
+                    ));
+                    assert!(out.dofs.iter().all(|d| d.is_finite()), "{name}");
+                }
+            }
+        }
+    }
+    eprintln!("{cases} corrupt calibration assets: {loaded} loaded, {failed} failed");
+    assert!(failed > cases / 2 && loaded > 0);
 }

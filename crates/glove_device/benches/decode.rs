@@ -5,8 +5,9 @@
 )]
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use glove_device::math::{Mat3, Vec3};
+use glam::DVec3;
 use glove_device::p5::{P5Tracker, decode_input_report, encode_input_report, parse_hex};
+use glove_device::rigid::from_yaw_pitch_roll;
 use std::hint::black_box;
 
 fn benches(c: &mut Criterion) {
@@ -21,8 +22,8 @@ fn benches(c: &mut Criterion) {
 
     // A report with four tracked LEDs, so the tracker triangulates and estimates orientation.
     let mut tracker = P5Tracker::default();
-    let rot = Mat3::from_yaw_pitch_roll(0.3, -0.1, 0.05);
-    let slots = tracker.led_slots_for_pose(&rot, Vec3::new(0.02, 0.01, 0.35), &[3, 4, 5, 0]);
+    let rot = from_yaw_pitch_roll(0.3, -0.1, 0.05);
+    let slots = tracker.led_slots_for_pose(&rot, DVec3::new(0.02, 0.01, 0.35), &[3, 4, 5, 0]);
     let tracked = encode_input_report([10, 20, 30, 40, 50], 0, &slots);
     let mut t = 0.0;
     g.bench_function("decode + track 4 LEDs", |b| {

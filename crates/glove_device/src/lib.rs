@@ -6,7 +6,7 @@
 //! - [`transport`]: the HID backend trait, the background [`P5Service`] that finds, reads and reconnects
 //!   gloves, and a [`transport::scripted`] backend for tests.
 //! - [`filter`]: the 1€ filter for bends and wrist pose.
-//! - [`calibration`]: per-finger bend ranges, stored per user.
+//! - [`bend_range`]: per-finger bend ranges, stored per user.
 //! - [`recording`]: the glove recording CSV format, and replay.
 //! - [`synthetic`]: stand-in gloves: a synthetic finger-walking/hop generator and a keyboard/mouse glove.
 //! - [`network`]: samples from any hand tracker as UDP JSON datagrams on loopback.
@@ -15,20 +15,19 @@
 //! |---|---|---|
 //! | `hid` | yes | [`hid::HidApiBackend`], real P5 gloves through hidapi (pure Rust on Linux) |
 
-pub mod calibration;
-pub mod files;
-pub mod filter;
+pub mod bend_range;
 #[cfg(feature = "hid")]
 pub mod hid;
-pub mod math;
 pub mod network;
 pub mod p5;
-pub mod recording;
-pub mod sample;
+pub mod rigid;
 pub mod synthetic;
 pub mod transport;
 
-pub use calibration::{BendCalibration, BendCalibrationError, BendCalibrator, BendProfileStore};
+// The device-independent data lives in `glove_data`; re-exported so that a user of this crate needs only it.
+pub use glove_data::{angle, files, filter, random, recording, sample, script};
+
+pub use bend_range::{BendRange, BendRangeError, BendRangeRecorder, BendRangeStore};
 pub use filter::{FilterSettings, GloveFilter, OneEuroFilter, OneEuroParams};
 pub use network::{NetworkConfig, NetworkSource};
 pub use p5::{DecodeError, InputReport, P5Tracker, decode_input_report};

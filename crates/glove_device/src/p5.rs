@@ -3,8 +3,9 @@
 //!
 //! Layout facts: `shared/reference/p5-protocol.md` (bits numbered MSB-first from bit 7 of byte 0).
 
-use crate::math::{Mat3, Vec3, rotation_from_point_pairs};
+use crate::rigid::{centroid, rotation_from_point_pairs, to_yaw_pitch_roll};
 use crate::sample::{Buttons, FINGER_COUNT, GloveSample, Hand, Orientation, WristPose};
+use glam::{DMat3, DVec3};
 use serde::Serialize;
 use thiserror::Error;
 
@@ -439,7 +440,7 @@ impl P5Tracker {
 
     /// Position of one LED in the tower's frame (metres) from its three fixed tangent values, or `None` when
     /// the two vertical rays do not meet in front of the tower.
-    pub fn led_position(&self, values: [i32; 3]) -> Option<Vec3> {
+    pub fn led_position(&self, values: [i32; 3]) -> Option<DVec3> {
         let d = self.head.separation_m();
         let a_up = (f64::from(values[0]) / TAN_SCALE).atan() + self.head.upper_vertical();
         let a_low = (f64::from(values[1]) / TAN_SCALE).atan() + self.head.lower_vertical();
@@ -452,7 +453,7 @@ impl P5Tracker {
         if !(zp.is_finite() && zp > 0.0) {
             return None;
         }
-        Some(Vec3::new(
+        Some(DVec3::new(
             -h.sin() * zp,
             a_low.tan() * zp - d / 2.0,
             h.cos() * zp - 2.0 * d,
@@ -461,7 +462,7 @@ impl P5Tracker {
 
     /// The tangent values a LED at `position` (tower frame, metres) would produce: the inverse of
     /// [`Self::led_position`], used by tests and by the synthetic P5.
-    pub fn led_values_for(&self, position: Vec3) -> [i32; 3] {
+    pub fn led_values_for(&self, position: DVec3) -> [i32; 3] {
         let d = self.head.separation_m();
         let zp = (position.x * position.x + (position.z + 2.0 * d).powi(2)).sqrt();
         let h = (-position.x).atan2(position.z + 2.0 * d);
@@ -477,8 +478,8 @@ impl P5Tracker {
     /// given LEDs (at most four): the inverse of the tracker, for synthetic P5s, benchmarks and tests.
     pub fn led_slots_for_pose(
         &self,
-        rotation: &Mat3,
-        origin: Vec3,
+        rotation: &DMat3,
+        origin: DVec3,
         leds: &[usize],
     ) -> [Option<LedReading>; LED_SLOTS] {
         let mut slots = [None; LED_SLOTS];
@@ -486,7 +487,7 @@ impl P5Tracker {
             .iter_mut()
             .zip(leds.iter().filter(|l| **l < LED_COUNT))
         {
-            let p = origin + rotation.mul_vec(Vec3::from(self.geometry.leds[led]));
+            let p = origin + rotation.mul_vec3(DVec3::from(self.geometry.leds[led]));
             let v = self.led_values_for(p);
             *slot = Some(LedReading {
                 led: led as u8,
@@ -527,7 +528,7 @@ impl P5Tracker {
             let mut k = keep.iter();
             raw.retain(|_| *k.next().unwrap_or(&true));
         }
-        let mut points: Vec<(usize, Vec3)> = raw
+        let mut points: Vec<(usize, DVec3)> = raw
             .iter()
             .filter_map(|(led, v)| self.led_position(*v).map(|p| (*led, p)))
             .collect();
@@ -541,14 +542,14 @@ impl P5Tracker {
 
     /// Drop LEDs whose distances to the others disagree with the glove geometry by more than 20%, one at a
     /// time (the worst first), while at least three remain.
-    fn drop_inconsistent(&self, points: &mut Vec<(usize, Vec3)>) {
+    fn drop_inconsistent(&self, points: &mut Vec<(usize, DVec3)>) {
         while points.len() >= 3 {
             let mut bad = vec![0usize; points.len()];
             for a in 0..points.len() {
                 for b in a + 1..points.len() {
                     let measured = points[a].1.distance(points[b].1);
-                    let reference = Vec3::from(self.geometry.leds[points[a].0])
-                        .distance(Vec3::from(self.geometry.leds[points[b].0]));
+                    let reference = DVec3::from(self.geometry.leds[points[a].0])
+                        .distance(DVec3::from(self.geometry.leds[points[b].0]));
                     if reference > 0.0
                         && ((measured - reference) / reference).abs() > GEOMETRY_TOLERANCE
                     {
@@ -570,24 +571,24 @@ impl P5Tracker {
         }
     }
 
-    fn pose(&self, points: &[(usize, Vec3)]) -> (Option<WristPose>, Tracking) {
+    fn pose(&self, points: &[(usize, DVec3)]) -> (Option<WristPose>, Tracking) {
         if points.is_empty() {
             return (None, Tracking::NotTracked);
         }
-        let reference: Vec<Vec3> = points
+        let reference: Vec<DVec3> = points
             .iter()
-            .map(|(i, _)| Vec3::from(self.geometry.leds[*i]))
+            .map(|(i, _)| DVec3::from(self.geometry.leds[*i]))
             .collect();
-        let measured: Vec<Vec3> = points.iter().map(|(_, p)| *p).collect();
+        let measured: Vec<DVec3> = points.iter().map(|(_, p)| *p).collect();
         if points.len() >= 3
             && let Some(rotation) = rotation_from_point_pairs(&reference, &measured)
         {
-            let c_ref = Vec3::centroid(&reference);
-            let c_meas = Vec3::centroid(&measured);
-            let origin = c_meas - rotation.mul_vec(c_ref);
-            let (yaw, pitch, roll) = rotation.to_yaw_pitch_roll();
+            let c_ref = centroid(&reference);
+            let c_meas = centroid(&measured);
+            let origin = c_meas - rotation.mul_vec3(c_ref);
+            let (yaw, pitch, roll) = to_yaw_pitch_roll(&rotation);
             let pose = WristPose {
-                position: origin.to_f32(),
+                position: origin.as_vec3().to_array(),
                 orientation: Some(Orientation {
                     yaw: yaw.to_degrees() as f32,
                     pitch: pitch.to_degrees() as f32,
@@ -597,10 +598,10 @@ impl P5Tracker {
             return (Some(pose), Tracking::Full);
         }
         // Too few LEDs for a rotation: assume the reference orientation.
-        let offset = Vec3::centroid(&measured) - Vec3::centroid(&reference);
+        let offset = centroid(&measured) - centroid(&reference);
         (
             Some(WristPose {
-                position: offset.to_f32(),
+                position: offset.as_vec3().to_array(),
                 orientation: None,
             }),
             Tracking::PositionOnly,
@@ -656,6 +657,7 @@ pub fn encode_input_report(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rigid::from_yaw_pitch_roll;
 
     const VECTOR: &str = "01 29 47 A8 C8 53 FF F1 93 9C 7F C0 00 00 00 00 00 00 00 00 00 00 00 00";
     const FEATURE_12: &str = "0c 00 ff 01 00 0c 00 ad ff 0d ff e5 ff e4 ff 50 00 1e ff cf ff dc 00 66 ff f6 00 a9 ff ef \
@@ -785,9 +787,9 @@ mod tests {
     fn triangulation_round_trips() {
         let t = P5Tracker::default();
         for p in [
-            Vec3::new(0.0, 0.0, 0.3),
-            Vec3::new(0.1, -0.05, 0.2),
-            Vec3::new(-0.15, 0.12, 0.45),
+            DVec3::new(0.0, 0.0, 0.3),
+            DVec3::new(0.1, -0.05, 0.2),
+            DVec3::new(-0.15, 0.12, 0.45),
         ] {
             let v = t.led_values_for(p);
             let back = t.led_position(v).unwrap();
@@ -800,8 +802,8 @@ mod tests {
     fn recovers_wrist_pose_from_three_leds() {
         let mut t = P5Tracker::default();
         let rotation =
-            Mat3::from_yaw_pitch_roll(25f64.to_radians(), -10f64.to_radians(), 5f64.to_radians());
-        let origin = Vec3::new(0.05, 0.02, 0.35);
+            from_yaw_pitch_roll(25f64.to_radians(), -10f64.to_radians(), 5f64.to_radians());
+        let origin = DVec3::new(0.05, 0.02, 0.35);
         let slots = t.led_slots_for_pose(&rotation, origin, &[3, 4, 5, 0]);
         let bytes = encode_input_report([1, 2, 3, 4, 5], 0, &slots);
         let report = decode_input_report(&bytes).unwrap();
@@ -812,7 +814,7 @@ mod tests {
         assert!((o.yaw - 25.0).abs() < 3.0, "{o:?}");
         assert!((o.pitch + 10.0).abs() < 3.0, "{o:?}");
         assert!((o.roll - 5.0).abs() < 3.0, "{o:?}");
-        let pos = Vec3::new(
+        let pos = DVec3::new(
             f64::from(wrist.position[0]),
             f64::from(wrist.position[1]),
             f64::from(wrist.position[2]),

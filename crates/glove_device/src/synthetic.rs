@@ -5,123 +5,10 @@ use crate::sample::{
     Buttons, FINGER_COUNT, Finger, GloveSample, Orientation, WristPose, quantize_bend,
 };
 use serde::{Deserialize, Serialize};
+
+pub use glove_data::random::SplitMix64;
+pub use glove_data::script::{Script, ScriptParseError};
 use std::f64::consts::TAU;
-
-/// A small deterministic random number generator (SplitMix64), so synthetic runs repeat exactly per seed.
-#[derive(Clone, Debug)]
-pub struct SplitMix64(u64);
-
-impl SplitMix64 {
-    /// A generator from a seed.
-    pub fn new(seed: u64) -> Self {
-        SplitMix64(seed)
-    }
-
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    pub fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// Standard normal (Box-Muller).
-    pub fn normal(&mut self) -> f64 {
-        let u1 = self.uniform().max(1e-300);
-        let u2 = self.uniform();
-        (-2.0 * u1.ln()).sqrt() * (TAU * u2).cos()
-    }
-}
-
-/// A piecewise-linear value over time: keyframes `(time_s, value)`, held constant before the first and after
-/// the last.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Script {
-    /// Keyframes in increasing time.
-    pub keys: Vec<(f64, f64)>,
-}
-
-/// Why a script could not be parsed.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error(
-    "bad script {text:?}: {problem}; write keyframes as TIME:VALUE separated by commas, e.g. \"0:1.5,10:3\""
-)]
-pub struct ScriptParseError {
-    /// The text given.
-    pub text: String,
-    /// What was wrong.
-    pub problem: String,
-}
-
-impl Script {
-    /// A constant value.
-    pub fn constant(value: f64) -> Self {
-        Script {
-            keys: vec![(0.0, value)],
-        }
-    }
-
-    /// Parse `"0:1.5,10:3"` (time:value pairs in increasing time).
-    ///
-    /// # Errors
-    /// A malformed pair, a non-finite number or times out of order.
-    pub fn parse(text: &str) -> Result<Self, ScriptParseError> {
-        let err = |problem: String| ScriptParseError {
-            text: text.to_owned(),
-            problem,
-        };
-        let mut keys = Vec::new();
-        for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
-            let (t, v) = part
-                .split_once(':')
-                .ok_or_else(|| err(format!("{part:?} has no ':'")))?;
-            let t: f64 = t
-                .trim()
-                .parse()
-                .map_err(|_| err(format!("{t:?} is not a time")))?;
-            let v: f64 = v
-                .trim()
-                .parse()
-                .map_err(|_| err(format!("{v:?} is not a number")))?;
-            if !t.is_finite() || !v.is_finite() {
-                return Err(err("numbers must be finite".into()));
-            }
-            if let Some(&(prev, _)) = keys.last()
-                && t <= prev
-            {
-                return Err(err(format!("time {t} does not come after {prev}")));
-            }
-            keys.push((t, v));
-        }
-        if keys.is_empty() {
-            return Err(err("no keyframes".into()));
-        }
-        Ok(Script { keys })
-    }
-
-    /// The value at `time`.
-    pub fn at(&self, time: f64) -> f64 {
-        let Some(&(t0, v0)) = self.keys.first() else {
-            return 0.0;
-        };
-        if time <= t0 {
-            return v0;
-        }
-        for w in self.keys.windows(2) {
-            let ((ta, va), (tb, vb)) = (w[0], w[1]);
-            if time <= tb {
-                return va + (vb - va) * (time - ta) / (tb - ta);
-            }
-        }
-        self.keys.last().map_or(0.0, |k| k.1)
-    }
-}
 
 /// What a synthetic glove mimics.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -228,8 +115,8 @@ impl SyntheticGlove {
     pub fn advance(&mut self, dt: f64) -> GloveSample {
         let dt = dt.max(0.0);
         // Trapezoidal integration of the cadence keeps ramps exact.
-        let c0 = self.settings.cadence.at(self.time).max(0.0);
-        let c1 = self.settings.cadence.at(self.time + dt).max(0.0);
+        let c0 = self.settings.cadence.value_at(self.time).max(0.0);
+        let c1 = self.settings.cadence.value_at(self.time + dt).max(0.0);
         self.phase += 0.5 * (c0 + c1) * dt;
         self.time += dt;
         self.sample()
@@ -267,7 +154,7 @@ impl SyntheticGlove {
         sample.wrist = Some(WristPose {
             position: [0.0, y as f32, SYNTHETIC_WRIST_DEPTH],
             orientation: Some(Orientation {
-                yaw: s.yaw.at(self.time) as f32,
+                yaw: s.yaw.value_at(self.time) as f32,
                 pitch: 0.0,
                 roll: 0.0,
             }),
@@ -371,7 +258,8 @@ impl VirtualGlove {
         self.height += (h_target - self.height) * k;
         if input.mouse_dx.is_finite() {
             self.yaw =
-                (self.yaw - input.mouse_dx * s.yaw_per_pixel + 180.0).rem_euclid(360.0) - 180.0;
+                crate::angle::wrap_degrees(f64::from(self.yaw - input.mouse_dx * s.yaw_per_pixel))
+                    as f32;
         }
         let mut sample = GloveSample::from_bends(self.time, self.bends);
         sample.wrist = Some(WristPose {
@@ -402,9 +290,9 @@ mod tests {
     #[test]
     fn scripts_parse_and_interpolate() {
         let s = Script::parse("0:1.5, 10:3").unwrap();
-        assert_eq!(s.at(-1.0), 1.5);
-        assert_eq!(s.at(5.0), 2.25);
-        assert_eq!(s.at(20.0), 3.0);
+        assert_eq!(s.value_at(-1.0), 1.5);
+        assert_eq!(s.value_at(5.0), 2.25);
+        assert_eq!(s.value_at(20.0), 3.0);
         assert!(
             Script::parse("1:2,0:3")
                 .unwrap_err()

@@ -194,6 +194,19 @@ pub struct ServiceConfig {
     pub read_timeout: Duration,
 }
 
+impl ServiceConfig {
+    /// Timings that react within milliseconds: for scripted transports in tests, where the defaults (half a
+    /// second between scans) would make every reconnect slow.
+    pub fn responsive() -> Self {
+        ServiceConfig {
+            scan_interval: Duration::from_millis(5),
+            backoff_initial: Duration::from_millis(5),
+            backoff_max: Duration::from_millis(20),
+            read_timeout: Duration::from_millis(2),
+        }
+    }
+}
+
 impl Default for ServiceConfig {
     fn default() -> Self {
         ServiceConfig {
@@ -726,15 +739,6 @@ mod tests {
     use super::*;
     use crate::p5::{LED_SLOTS, encode_input_report};
 
-    fn fast() -> ServiceConfig {
-        ServiceConfig {
-            scan_interval: Duration::from_millis(5),
-            backoff_initial: Duration::from_millis(5),
-            backoff_max: Duration::from_millis(20),
-            read_timeout: Duration::from_millis(2),
-        }
-    }
-
     fn report(bend: u8) -> Step {
         Step::Report(encode_input_report([bend; 5], 0, &[None; LED_SLOTS]).to_vec())
     }
@@ -777,7 +781,7 @@ mod tests {
             ],
         );
         let b = bus.clone();
-        let service = P5Service::spawn(move || Ok(b.clone()), fast());
+        let service = P5Service::spawn(move || Ok(b.clone()), ServiceConfig::responsive());
         let events = until(&service, |e| {
             e.iter()
                 .filter(|e| matches!(e, DeviceEvent::Sample { .. }))
@@ -810,7 +814,7 @@ mod tests {
             "0c 01 ff 01 00 0c 00 ad ff 0d ff e5 ff e4 ff 50 00 1e ff cf ff dc 00 66 ff f6 00 a9 ff ef ff a5 00 cc 00 03 00 d6 fe ea ff c1 00 9b 00 c6 ff b8 00 d9 00 00 00 00 00 00 00 00 00 00 00 00",
         ).unwrap()), Some(vec![6, 0, 0, 0, 0, 79]));
         let b = bus.clone();
-        let service = P5Service::spawn(move || Ok(b.clone()), fast());
+        let service = P5Service::spawn(move || Ok(b.clone()), ServiceConfig::responsive());
         let events = until(&service, |e| {
             e.iter()
                 .filter(|e| matches!(e, DeviceEvent::Connected { .. }))
@@ -886,7 +890,7 @@ mod tests {
         bus.plug_with_serial("/dev/hidraw1", "AAA");
         bus.plug_with_serial("/dev/hidraw2", "BBB");
         let b = bus.clone();
-        let service = P5Service::spawn(move || Ok(b.clone()), fast());
+        let service = P5Service::spawn(move || Ok(b.clone()), ServiceConfig::responsive());
         let first = connections(&service, 2);
         bus.unplug("/dev/hidraw1");
         bus.unplug("/dev/hidraw2");
@@ -909,7 +913,7 @@ mod tests {
         bus.plug("/dev/hidraw1");
         bus.plug("/dev/hidraw2");
         let b = bus.clone();
-        let service = P5Service::spawn(move || Ok(b.clone()), fast());
+        let service = P5Service::spawn(move || Ok(b.clone()), ServiceConfig::responsive());
         let first = connections(&service, 2);
         bus.unplug("/dev/hidraw2");
         disconnected(&service, 1);
@@ -933,7 +937,7 @@ mod tests {
             }),
         );
         let b = bus.clone();
-        let service = P5Service::spawn(move || Ok(b.clone()), fast());
+        let service = P5Service::spawn(move || Ok(b.clone()), ServiceConfig::responsive());
         std::thread::sleep(Duration::from_millis(100));
         let failures: Vec<DeviceEvent> = service.events().try_iter().collect();
         assert_eq!(failures.len(), 1, "{failures:?}");
@@ -969,7 +973,7 @@ mod tests {
                     Ok(b.clone())
                 }
             },
-            fast(),
+            ServiceConfig::responsive(),
         );
         let events = until(&service, |e| {
             e.iter().any(|e| matches!(e, DeviceEvent::Connected { .. }))

@@ -31,6 +31,7 @@ use bevy::time::TimeUpdateStrategy;
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use glove_device::{FilterSettings, Recording};
 use glove_input::{GloveInputPlugin, mock};
+use puppetry::ToBevy;
 use puppetry::prelude::*;
 use puppetry::{CalibrationAsset, spawn_skeleton_joints};
 use puppetry_core::analysis::analyse_clip;
@@ -183,10 +184,7 @@ fn animation_clip(clip: &Clip) -> (AnimationClip, Vec<AnimationTargetId>) {
     for (j, target) in targets.iter().enumerate() {
         let rotations = times.iter().enumerate().map(|(f, t)| {
             let q = frame(f).rotations[j];
-            (
-                *t,
-                Quat::from_xyzw(q.x as f32, q.y as f32, q.z as f32, q.w as f32).normalize(),
-            )
+            (*t, q.to_bevy())
         });
         let curve = UnevenSampleAutoCurve::new(rotations).expect("at least two keys");
         out.add_curve_to_target(
@@ -196,7 +194,7 @@ fn animation_clip(clip: &Clip) -> (AnimationClip, Vec<AnimationTargetId>) {
     }
     let root = times.iter().enumerate().map(|(f, t)| {
         let p = frame(f).translations[0];
-        (*t, Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32))
+        (*t, p.to_bevy())
     });
     out.add_curve_to_target(
         targets[0],

@@ -12,6 +12,7 @@ use crate::level::{GameKind, Level};
 use bevy::prelude::*;
 use glove_device::{Buttons, GloveSample, Orientation, Recording, WristPose};
 use glove_input::{GloveButtonEvent, GloveId, GloveInputSystems, GloveSource, RawGloveEvent};
+use puppetry::ToBevy;
 use puppetry::prelude::*;
 use puppetry_core::{Calibration, Clip};
 use std::path::PathBuf;
@@ -27,7 +28,7 @@ pub enum ControlMode {
     /// A glove from `GloveInputPlugin` (P5, virtual, network, replay source); the puppet calibrates on screen
     /// unless a calibration is given.
     Glove,
-    /// A synthetic player that mimics the clip with its fingers, steers with its wrist and hops with its hand.
+    /// A simulated player that mimics the clip with its fingers, steers with its wrist and hops with its hand.
     GloveBot(GloveBotSettings),
     /// A recorded trial's glove samples, replayed on the trial's clock.
     Replay(Arc<Recording>),
@@ -451,7 +452,7 @@ pub const BOT_GLOVE: GloveId = GloveId {
     slot: 0,
 };
 
-/// A synthetic player's mimicry of `clip` and the calibration it gives (what a glove bot plays with).
+/// A simulated player's mimicry of `clip` and the calibration it gives (what a glove bot plays with).
 ///
 /// # Errors
 /// When the clip cannot be mimicked or calibrated.
@@ -946,8 +947,7 @@ fn play_clips(
                 continue;
             };
             if let Ok(mut tf) = transforms.get_mut(*e) {
-                let playing =
-                    Quat::from_xyzw(r.x as f32, r.y as f32, r.z as f32, r.w as f32).normalize();
+                let playing = r.to_bevy();
                 tf.rotation = Quat::IDENTITY.slerp(playing, walk);
                 // In place: the root keeps its rest position on the ground plane.
                 let offset = p.clip.skeleton.joints[j].offset;
@@ -957,7 +957,7 @@ fn play_clips(
                     (tr[0], tr[2])
                 };
                 let y = offset[1] + (tr[1] - offset[1]) * f64::from(walk);
-                tf.translation = Vec3::new(x as f32, y as f32, z as f32);
+                tf.translation = [x, y, z].to_bevy();
             }
         }
     }

@@ -335,7 +335,7 @@ pub fn reset_trial(world: &mut World, level: Level, info: TrialInfo) {
 }
 
 /// Ground position `(x, z)` as a 3D point at height `y`.
-pub fn at(p: (f32, f32), y: f32) -> Vec3 {
+pub fn ground_point(p: (f32, f32), y: f32) -> Vec3 {
     Vec3::new(p.0, y, p.1)
 }
 
@@ -394,7 +394,7 @@ fn spawn_level(mut commands: Commands, level: Res<ActiveLevel>, mut trial: ResMu
             LevelEntity,
             Name::new("box"),
             Obstacle(ObstacleKind::Box),
-            Transform::from_translation(at(b.center, 0.5 * b.height)),
+            Transform::from_translation(ground_point(b.center, 0.5 * b.height)),
             RigidBody::Fixed,
             Collider::cuboid(0.5 * b.size.0, 0.5 * b.height, 0.5 * b.size.1),
         ));
@@ -408,7 +408,7 @@ fn spawn_level(mut commands: Commands, level: Res<ActiveLevel>, mut trial: ResMu
                 index: i,
                 rising_for: 0.0,
             },
-            Transform::from_translation(at(b.position, bar_height(b, 0.0))),
+            Transform::from_translation(ground_point(b.position, bar_height(b, 0.0))),
             RigidBody::KinematicPositionBased,
             Collider::cuboid(0.5 * b.width, 0.5 * b.height, 0.08),
         ));
@@ -418,7 +418,7 @@ fn spawn_level(mut commands: Commands, level: Res<ActiveLevel>, mut trial: ResMu
             LevelEntity,
             Name::new("bouncer"),
             Obstacle(ObstacleKind::Bouncer(i)),
-            Transform::from_translation(at(b.position, bouncer_height(b, 0.0))),
+            Transform::from_translation(ground_point(b.position, bouncer_height(b, 0.0))),
             RigidBody::KinematicPositionBased,
             Collider::cuboid(0.5 * b.size, 0.5 * b.size, 0.5 * b.size),
         ));
@@ -428,7 +428,7 @@ fn spawn_level(mut commands: Commands, level: Res<ActiveLevel>, mut trial: ResMu
             LevelEntity,
             Name::new("target"),
             Obstacle(ObstacleKind::Target),
-            Transform::from_translation(at(t.position, t.height)),
+            Transform::from_translation(ground_point(t.position, t.height)),
             RigidBody::Fixed,
             Collider::cuboid(t.radius, t.radius, 0.05),
         ));
@@ -444,7 +444,7 @@ fn spawn_level(mut commands: Commands, level: Res<ActiveLevel>, mut trial: ResMu
                 heading,
                 ..Default::default()
             },
-            Transform::from_translation(at(level.start.position, CENTER_HEIGHT))
+            Transform::from_translation(ground_point(level.start.position, CENTER_HEIGHT))
                 .with_rotation(Quat::from_rotation_y(heading)),
             Visibility::default(),
             RigidBody::KinematicPositionBased,
@@ -512,12 +512,12 @@ fn move_character(time: Res<Time>, trial: Res<Trial>, mut q: Query<CharacterPart
     }
 }
 
-/// Wrap an angle into (-π, π].
+/// Wrap an angle into (-π, π] (the project's one wrap, in f64; a result a hair above -π that rounds to -π in
+/// f32 is turned to π, so the f32 result stays in the half-open range).
 pub fn wrap_radians(a: f32) -> f32 {
-    let tau = std::f32::consts::TAU;
-    let w = (a + std::f32::consts::PI).rem_euclid(tau) - std::f32::consts::PI;
+    let w = glove_device::angle::wrap_radians(f64::from(a)) as f32;
     if w <= -std::f32::consts::PI {
-        w + tau
+        std::f32::consts::PI
     } else {
         w
     }
@@ -756,7 +756,11 @@ mod tests {
 
     #[test]
     fn angles_wrap_and_headings_point_the_documented_way() {
-        assert!((wrap_radians(3.0 * std::f32::consts::PI) - std::f32::consts::PI).abs() < 1e-5);
+        use std::f32::consts::PI;
+        // 3 pi in f32 is a hair above 3 pi, so it wraps to a hair above -pi: the same direction as pi.
+        let w = wrap_radians(3.0 * PI);
+        assert!(w > -PI && w <= PI && (w.abs() - PI).abs() < 1e-5, "{w}");
+        assert!((wrap_radians(7.0) - (7.0 - 2.0 * PI)).abs() < 1e-5);
         assert!((wrap_radians(-0.5) + 0.5).abs() < 1e-6);
         let f = heading_vector(0.0);
         assert!((f - Vec3::Z).length() < 1e-6);

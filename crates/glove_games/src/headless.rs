@@ -32,7 +32,11 @@ pub struct HeadlessRun {
 pub fn headless_app(level: Level, setup: PlayerSetup, info: TrialInfo) -> App {
     let mut app = App::new();
     app.add_plugins((
-        MinimalPlugins,
+        // One thread (docs/benchmarks.md): a headless trial's frame is a fraction of a millisecond, and the
+        // multi-threaded executor spent more on waking and parking threads every frame than it saved.
+        MinimalPlugins.set(bevy::app::TaskPoolPlugin {
+            task_pool_options: bevy::app::TaskPoolOptions::with_num_threads(1),
+        }),
         bevy::transform::TransformPlugin,
         AssetPlugin::default(),
     ))
@@ -52,7 +56,16 @@ pub fn headless_app(level: Level, setup: PlayerSetup, info: TrialInfo) -> App {
     .insert_resource(info);
     app.finish();
     app.cleanup();
+    single_threaded(&mut app);
     app
+}
+
+/// Run every schedule of `app` on the calling thread, one system after another.
+pub fn single_threaded(app: &mut App) {
+    let mut schedules = app.world_mut().resource_mut::<Schedules>();
+    for (_, schedule) in schedules.iter_mut() {
+        schedule.set_executor(bevy::ecs::schedule::SingleThreadedExecutor::new());
+    }
 }
 
 /// Run one trial to its end (goal, shot or time limit).

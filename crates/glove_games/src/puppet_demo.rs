@@ -25,7 +25,7 @@ struct SceneClip {
 #[derive(Resource)]
 struct Bot(glove_device::Recording);
 
-/// A Fox demo app. `source` is `bot` (a synthetic player mimicking the walk) or any
+/// A Fox demo app. `source` is `bot` (a simulated player mimicking the walk) or any
 /// [`crate::source_args::SourceChoice`].
 ///
 /// # Errors

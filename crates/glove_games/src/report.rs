@@ -3,6 +3,7 @@
 //! chart (SVG).
 
 use crate::evaluation::ResultRow;
+use puppetry_core::plot::{Anchor, Svg};
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
@@ -182,11 +183,9 @@ type BarGroup = (String, Vec<Option<f64>>, Vec<Option<f64>>);
 pub fn chart_svg(rows: &[ResultRow]) -> String {
     let (t, c) = tables(rows);
     let (w, h) = (900.0f64, 420.0f64);
-    let mut svg = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-    );
+    let mut svg = Svg::new(w, h, 12.0);
     let colours = ["#d9731a", "#3377bb", "#55aa55", "#aa4488"];
-    for (panel, table) in [t, c].iter().enumerate() {
+    for (panel, table) in [&t, &c].iter().enumerate() {
         let x0 = 60.0 + panel as f64 * (w / 2.0);
         let (pw, ph, y0) = (w / 2.0 - 90.0, h - 120.0, 50.0);
         let mut groups: Vec<BarGroup> = table
@@ -212,30 +211,26 @@ pub fn chart_svg(rows: &[ResultRow]) -> String {
             .max(1.0)
             * 1.1;
         let title = table.measure.split(':').next_back().unwrap_or("").trim();
-        let _ = writeln!(
-            svg,
-            "<text x=\"{:.1}\" y=\"30\" font-size=\"15\" text-anchor=\"middle\">{title}</text>",
-            x0 + pw / 2.0
+        svg.text(
+            (x0 + pw / 2.0, 30.0),
+            title,
+            Anchor::Middle,
+            Some(15.0),
+            "black",
         );
-        let _ = writeln!(
-            svg,
-            "<line x1=\"{x0}\" y1=\"{y0}\" x2=\"{x0}\" y2=\"{:.1}\" stroke=\"black\"/><line x1=\"{x0}\" y1=\"{:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"black\"/>",
-            y0 + ph,
-            y0 + ph,
-            x0 + pw,
-            y0 + ph
-        );
+        svg.line((x0, y0), (x0, y0 + ph), "black", "");
+        svg.line((x0, y0 + ph), (x0 + pw, y0 + ph), "black", "");
         for k in 0..=4 {
             let v = max * f64::from(k) / 4.0;
             let y = y0 + ph - ph * f64::from(k) / 4.0;
-            let _ = writeln!(
-                svg,
-                "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{v:.1}</text><line x1=\"{:.1}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{y:.1}\" stroke=\"#ddd\"/>",
-                x0 - 5.0,
-                y + 4.0,
-                x0,
-                x0 + pw
+            svg.text(
+                (x0 - 5.0, y + 4.0),
+                &format!("{v:.1}"),
+                Anchor::End,
+                None,
+                "black",
             );
+            svg.line((x0, y), (x0 + pw, y), "#ddd", "");
         }
         let gw = pw / groups.len() as f64;
         let nc = table.conditions.len().max(1) as f64;
@@ -246,12 +241,13 @@ pub fn chart_svg(rows: &[ResultRow]) -> String {
                 let Some(v) = v else { continue };
                 let bh = ph * v / max;
                 let x = gx + k as f64 * bw;
-                let _ = writeln!(
-                    svg,
-                    "<rect x=\"{x:.1}\" y=\"{:.1}\" width=\"{:.1}\" height=\"{bh:.1}\" fill=\"{}\"/>",
+                svg.rect(
+                    x,
                     y0 + ph - bh,
                     bw - 2.0,
-                    colours[k % colours.len()]
+                    bh,
+                    colours[k % colours.len()],
+                    None,
                 );
                 if let Some(s) = sds[k] {
                     let cx = x + bw / 2.0 - 1.0;
@@ -259,40 +255,31 @@ pub fn chart_svg(rows: &[ResultRow]) -> String {
                         y0 + ph - ph * (v + s) / max,
                         y0 + ph - ph * (v - s).max(0.0) / max,
                     );
-                    let _ = writeln!(
-                        svg,
-                        "<line x1=\"{cx:.1}\" y1=\"{ya:.1}\" x2=\"{cx:.1}\" y2=\"{yb:.1}\" stroke=\"black\"/>"
-                    );
+                    svg.line((cx, ya), (cx, yb), "black", "");
                 }
             }
-            let _ = writeln!(
-                svg,
-                "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{name}</text>",
-                gx + gw * 0.4,
-                y0 + ph + 18.0
+            svg.text(
+                (gx + gw * 0.4, y0 + ph + 18.0),
+                name,
+                Anchor::Middle,
+                None,
+                "black",
             );
         }
     }
-    let (t, _) = tables(rows);
     for (k, name) in t.conditions.iter().enumerate() {
         let x = 60.0 + k as f64 * 130.0;
-        let _ = writeln!(
-            svg,
-            "<rect x=\"{x}\" y=\"{:.1}\" width=\"14\" height=\"14\" fill=\"{}\"/><text x=\"{:.1}\" y=\"{:.1}\">{name}</text>",
-            h - 35.0,
-            colours[k % colours.len()],
-            x + 20.0,
-            h - 23.0
-        );
+        svg.rect(x, h - 35.0, 14.0, 14.0, colours[k % colours.len()], None);
+        svg.text((x + 20.0, h - 23.0), name, Anchor::Start, None, "black");
     }
-    let _ = writeln!(
-        svg,
-        "<text x=\"{:.1}\" y=\"{:.1}\" fill=\"#555\" font-size=\"11\">bars: mean per participant; average: mean over participants, with one standard deviation</text>",
-        320.0,
-        h - 23.0
+    svg.text(
+        (320.0, h - 23.0),
+        "bars: mean per participant; average: mean over participants, with one standard deviation",
+        Anchor::Start,
+        Some(11.0),
+        "#555",
     );
-    svg.push_str("</svg>\n");
-    svg
+    svg.finish()
 }
 
 #[cfg(test)]

@@ -1,6 +1,7 @@
 //! The project's robot characters: a skeleton from `puppetry_core::author` with a box for every bone.
 
 use bevy::prelude::*;
+use puppetry::ToBevy;
 use puppetry_core::skeleton::Skeleton;
 
 /// Spawn a robot: joints (via `puppetry::spawn_skeleton`, offsets times `scale`) with one box per bone, from each
@@ -34,7 +35,7 @@ pub fn spawn_robot(
         let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
         for &c in kids {
             let o = skeleton.joints[c].offset;
-            let v = Vec3::new(o[0] as f32, o[1] as f32, o[2] as f32) * scale;
+            let v = o.to_bevy() * scale;
             lo = lo.min(v);
             hi = hi.max(v);
         }
@@ -55,7 +56,7 @@ pub fn spawn_robot(
             ends.push(e);
         }
         for end in ends {
-            let v = Vec3::new(end[0] as f32, end[1] as f32, end[2] as f32) * scale;
+            let v = end.to_bevy() * scale;
             let len = v.length();
             if len < 1e-4 {
                 continue;

@@ -1,5 +1,5 @@
 use bevy::prelude::*;
-use glove_device::{BendCalibration, FilterSettings, GloveFilter, GloveSample, GloveSlot};
+use glove_device::{BendRange, FilterSettings, GloveFilter, GloveSample, GloveSlot};
 use std::collections::HashMap;
 
 /// Where a glove's samples come from.
@@ -40,6 +40,7 @@ impl std::fmt::Display for GloveId {
 /// (and the glove's [`GloveSettings`]) survive a disconnect.
 #[derive(Component, Clone, Copy, Debug, PartialEq, Eq, Reflect)]
 #[require(GloveState, GloveSettings)]
+#[reflect(Component, Debug, PartialEq)]
 pub struct Glove {
     /// Its identity.
     pub id: GloveId,
@@ -53,12 +54,14 @@ impl std::fmt::Display for Glove {
 
 /// Marker present while the glove is connected.
 #[derive(Component, Clone, Copy, Debug, Default, Reflect)]
+#[reflect(Component, Default)]
 pub struct GloveConnected;
 
 /// The latest state of a glove.
-#[derive(Component, Clone, Debug, Default)]
+#[derive(Component, Clone, Debug, Default, Reflect)]
+#[reflect(Component, Default, Debug)]
 pub struct GloveState {
-    /// The latest sample, bend-calibrated and filtered.
+    /// The latest sample, normalized by its bend range and filtered.
     pub sample: GloveSample,
     /// The latest sample as the source gave it.
     pub raw: GloveSample,
@@ -77,16 +80,18 @@ pub struct GloveState {
 }
 
 /// Per-glove processing settings; kept across disconnects.
-#[derive(Component, Clone, Debug, Default)]
+#[derive(Component, Clone, Debug, Default, Reflect)]
+#[reflect(Component, Default, Debug)]
 pub struct GloveSettings {
     /// The 1€ filter's settings.
     pub filter: FilterSettings,
     /// The user's bend ranges; `None` uses raw / 63.
-    pub bend_calibration: Option<BendCalibration>,
+    pub bend_range: Option<BendRange>,
 }
 
 /// The settings new glove entities start with.
-#[derive(Resource, Clone, Debug, Default)]
+#[derive(Resource, Clone, Debug, Default, Reflect)]
+#[reflect(Resource, Default, Debug)]
 pub struct DefaultGloveSettings(pub GloveSettings);
 
 /// The filter state of a glove (reset on reconnect).
@@ -94,7 +99,8 @@ pub struct DefaultGloveSettings(pub GloveSettings);
 pub(crate) struct GloveFilterState(pub GloveFilter);
 
 /// Which entity is which glove.
-#[derive(Resource, Debug, Default)]
+#[derive(Resource, Debug, Default, Reflect)]
+#[reflect(Resource, Default, Debug)]
 pub struct GloveRegistry {
     pub(crate) entities: HashMap<GloveId, Entity>,
 }

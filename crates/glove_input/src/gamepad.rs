@@ -28,7 +28,8 @@ pub(crate) fn gamepad_gloves(
             0.0
         });
         let stick = pad.get(GamepadAxis::LeftStickX).unwrap_or(0.0);
-        *y = (*y - stick * YAW_RATE * time.delta_secs() + 180.0).rem_euclid(360.0) - 180.0;
+        *y = glove_device::angle::wrap_degrees(f64::from(*y - stick * YAW_RATE * time.delta_secs()))
+            as f32;
         let mut bends = [0.5, 0.2, 0.2, 0.8, 0.8];
         bends[Finger::Index.index()] =
             0.2 + 0.65 * pad.get(GamepadButton::LeftTrigger2).unwrap_or(0.0);

@@ -4,7 +4,8 @@ use glove_device::GloveSample;
 
 /// What a source reports, before processing. Written by [`crate::GloveInputSystems::Backend`]; a game's own
 /// source may write these too.
-#[derive(Message, Clone, Debug, PartialEq)]
+#[derive(Message, Clone, Debug, PartialEq, Reflect)]
+#[reflect(Debug, PartialEq)]
 pub enum RawGloveEvent {
     /// A glove connected.
     Connected {
@@ -37,7 +38,8 @@ pub enum RawGloveEvent {
 }
 
 /// A glove connected or disconnected.
-#[derive(Message, Clone, Debug, PartialEq)]
+#[derive(Message, Clone, Debug, PartialEq, Reflect)]
+#[reflect(Debug, PartialEq)]
 pub struct GloveConnectionEvent {
     /// The glove's entity.
     pub entity: Entity,
@@ -50,7 +52,8 @@ pub struct GloveConnectionEvent {
 }
 
 /// A processed (calibrated, filtered) sample.
-#[derive(Message, Clone, Debug, PartialEq)]
+#[derive(Message, Clone, Debug, PartialEq, Reflect)]
+#[reflect(Debug, PartialEq)]
 pub struct GloveSampleEvent {
     /// The glove's entity.
     pub entity: Entity,
@@ -59,7 +62,8 @@ pub struct GloveSampleEvent {
 }
 
 /// A glove button changed.
-#[derive(Message, Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Message, Clone, Copy, Debug, PartialEq, Eq, Reflect)]
+#[reflect(Debug, PartialEq)]
 pub struct GloveButtonEvent {
     /// The glove's entity.
     pub entity: Entity,

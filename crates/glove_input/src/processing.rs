@@ -110,7 +110,7 @@ pub(crate) fn process_samples(
             continue;
         };
         let mut s = *sample;
-        if let Some(cal) = &settings.bend_calibration {
+        if let Some(cal) = &settings.bend_range {
             cal.apply(&mut s);
         }
         if filter.0.settings() != settings.filter {

@@ -270,7 +270,8 @@ pub(crate) fn tick_synthetic(
 }
 
 /// Keys of the virtual glove.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Reflect)]
+#[reflect(Debug, PartialEq, Default)]
 pub struct VirtualKeys {
     /// Bends the index finger while held (default J).
     pub index: KeyCode,

@@ -7,7 +7,8 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 /// Which glove drives a puppet.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Reflect)]
+#[reflect(Debug, Default, PartialEq)]
 pub enum PuppetGlove {
     /// The first connected glove.
     #[default]
@@ -20,10 +21,13 @@ pub enum PuppetGlove {
 
 /// A character puppeteered by a glove. Put it on the root of the character's hierarchy: its descendants with a
 /// `Name` matching the clip's joint names are the joints it drives.
-#[derive(Component, Clone)]
+#[derive(Component, Clone, Reflect)]
 #[require(LocomotionIntent, PuppetMode)]
+#[reflect(Component, from_reflect = false)]
 pub struct Puppet {
-    /// The reference clip (load it with `puppetry_core::load_bvh` or `load_gltf_clip`).
+    /// The reference clip (load it with `puppetry_core::load_bvh` or `load_gltf_clip`). Not reflected: a clip
+    /// is the core's data, without Bevy.
+    #[reflect(ignore)]
     pub clip: Arc<Clip>,
     /// The glove that drives it.
     pub glove: PuppetGlove,
@@ -65,7 +69,8 @@ impl Puppet {
 }
 
 /// What the puppet asks of the game's character controller this frame.
-#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Reflect)]
+#[reflect(Component, Default, Debug, PartialEq)]
 pub struct LocomotionIntent {
     /// Forward speed, metres per second (stride / current finger cycle; 0 when the fingers stop).
     pub speed: f32,
@@ -80,7 +85,8 @@ pub struct LocomotionIntent {
 }
 
 /// A calibration-stage step.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Reflect)]
+#[reflect(Debug, PartialEq)]
 pub enum StageStep {
     /// The clip loops; recording starts when this reaches zero, seconds.
     Countdown(f32),
@@ -93,7 +99,10 @@ pub enum StageStep {
 }
 
 /// Where a puppet is: in the calibration stage or under control.
-#[derive(Component, Default)]
+///
+/// Reflected as one opaque value: its stage and controller are the core's data, without Bevy.
+#[derive(Component, Default, Clone, Reflect)]
+#[reflect(opaque, Component, Default)]
 pub enum PuppetMode {
     /// Waiting for its joints, glove or saved calibration.
     #[default]
@@ -105,6 +114,7 @@ pub enum PuppetMode {
 }
 
 /// The calibration stage of one puppet.
+#[derive(Clone)]
 pub struct Stage {
     /// The current step.
     pub step: StageStep,
@@ -233,6 +243,7 @@ impl Stage {
 }
 
 /// Live control of one puppet.
+#[derive(Clone)]
 pub struct Control {
     /// The controller.
     pub controller: Controller,
@@ -250,11 +261,13 @@ impl Control {
 }
 
 /// The joint entities of a puppet, by skeleton joint index.
-#[derive(Component, Debug, Default, Clone)]
+#[derive(Component, Debug, Default, Clone, Reflect)]
+#[reflect(Component, Default, Debug)]
 pub struct PuppetJoints(pub Vec<Option<Entity>>);
 
 /// Settings of the calibration stage.
-#[derive(Resource, Clone, Debug)]
+#[derive(Resource, Clone, Debug, Reflect)]
+#[reflect(Resource, Debug, Default)]
 pub struct PuppetrySettings {
     /// Seconds of the clip looping before recording starts.
     pub countdown: f32,
@@ -278,14 +291,16 @@ impl Default for PuppetrySettings {
 }
 
 /// The calibration stage started (or restarted) for a puppet.
-#[derive(Message, Clone, Debug)]
+#[derive(Message, Clone, Debug, Reflect)]
+#[reflect(Debug)]
 pub struct CalibrationStarted {
     /// The puppet.
     pub puppet: Entity,
 }
 
 /// Calibration succeeded; `report` is the plain-words report.
-#[derive(Message, Clone, Debug)]
+#[derive(Message, Clone, Debug, Reflect)]
+#[reflect(Debug)]
 pub struct CalibrationFinished {
     /// The puppet.
     pub puppet: Entity,
@@ -296,7 +311,8 @@ pub struct CalibrationFinished {
 }
 
 /// Calibration failed; `error` says what was wrong and what to do.
-#[derive(Message, Clone, Debug)]
+#[derive(Message, Clone, Debug, Reflect)]
+#[reflect(Debug)]
 pub struct CalibrationFailed {
     /// The puppet.
     pub puppet: Entity,
@@ -305,7 +321,8 @@ pub struct CalibrationFailed {
 }
 
 /// What the player decides in the calibration stage (buttons in the UI, keys, or glove buttons).
-#[derive(Message, Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Message, Clone, Copy, Debug, PartialEq, Eq, Reflect)]
+#[reflect(Debug, PartialEq)]
 pub enum PuppetCommand {
     /// Accept the calibration: save the profile and start control.
     Accept(Entity),

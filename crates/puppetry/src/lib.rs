@@ -14,13 +14,15 @@
 
 mod asset;
 mod components;
-mod systems;
 #[cfg(feature = "ui")]
+pub mod convert;
+mod systems;
 pub mod ui;
 
 pub use asset::{CalibrationAsset, CalibrationAssetLoader, CalibrationLoadError};
 pub use components::StageStep;
 pub use components::*;
+pub use convert::ToBevy;
 pub use puppetry_core;
 pub use systems::{spawn_skeleton, spawn_skeleton_joints};
 

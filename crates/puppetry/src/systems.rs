@@ -10,9 +10,7 @@ use puppetry_core::skeleton::{Pose, Skeleton};
 use puppetry_core::{CalibrationOptions, Controller, calibrate};
 use std::collections::HashMap;
 
-fn to_bevy(q: puppetry_core::Quat) -> Quat {
-    Quat::from_xyzw(q.x as f32, q.y as f32, q.z as f32, q.w as f32).normalize()
-}
+use crate::convert::ToBevy;
 
 /// Spawn a bare skeleton (one entity per joint, with `Name` and `Transform`, parented as in the skeleton) and
 /// return its top entity: the root joint, or for a glTF skeleton with a parent frame
@@ -44,8 +42,8 @@ fn spawn_skeleton_parts(
             .spawn((
                 Name::new("parent frame"),
                 Transform {
-                    translation: Vec3::new(t[0] as f32, t[1] as f32, t[2] as f32) * scale,
-                    rotation: to_bevy(f.rotation),
+                    translation: t.to_bevy() * scale,
+                    rotation: f.rotation.to_bevy(),
                     scale: Vec3::splat(f.scale as f32),
                 },
             ))
@@ -53,8 +51,8 @@ fn spawn_skeleton_parts(
     });
     let mut entities: Vec<Entity> = Vec::with_capacity(skeleton.len());
     for (k, j) in skeleton.joints.iter().enumerate() {
-        let (offset, _) = skeleton.file_local(k, j.offset, puppetry_core::Quat::IDENTITY);
-        let t = Vec3::new(offset[0] as f32, offset[1] as f32, offset[2] as f32) * scale;
+        let (offset, _) = skeleton.file_local(k, j.offset, puppetry_core::DQuat::IDENTITY);
+        let t = offset.to_bevy() * scale;
         let mut e = commands.spawn((Name::new(j.name.clone()), Transform::from_translation(t)));
         match (j.parent, frame_entity) {
             (Some(p), _) => {
@@ -343,8 +341,8 @@ fn write_pose(
         }
         let (t, r) = skeleton.file_local(j, *t, *r);
         if let Ok(mut tf) = transforms.get_mut(*e) {
-            tf.rotation = to_bevy(r);
-            tf.translation = Vec3::new(t[0] as f32, t[1] as f32, t[2] as f32) * scale;
+            tf.rotation = r.to_bevy();
+            tf.translation = t.to_bevy() * scale;
         }
     }
 }

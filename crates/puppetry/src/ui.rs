@@ -6,7 +6,8 @@ use crate::components::{Stage, StageStep};
 use crate::{Puppet, PuppetCommand, PuppetMode, PuppetrySettings};
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPlugin, EguiPrimaryContextPass, egui};
-use puppetry_core::calibration::{Calibration, Category, DofCal};
+use egui_plot::{Line, Plot, PlotPoints, Points, VLine};
+use puppetry_core::calibration::{Calibration, Category, CoordinateMapping};
 use puppetry_core::dofs::DofKind;
 
 /// Shows the calibration stage of every puppet in it.
@@ -111,55 +112,78 @@ const INDEX: egui::Color32 = egui::Color32::from_rgb(255, 127, 14);
 const MIDDLE: egui::Color32 = egui::Color32::from_rgb(44, 160, 44);
 const WRIST: egui::Color32 = egui::Color32::from_gray(170);
 
+/// A small fixed plot: no dragging, zooming or scrolling (the stage is watched, not explored), no legend.
+fn fixed_plot(id: &str, width: f32, height: f32) -> Plot<'static> {
+    Plot::new(id.to_owned())
+        .width(width)
+        .height(height)
+        .allow_drag(false)
+        .allow_zoom(false)
+        .allow_scroll(false)
+        .allow_boxed_zoom(false)
+        .allow_double_click_reset(false)
+        .show_x(false)
+        .show_y(false)
+}
+
 /// The glove's last seconds beside the clip's cycles: index and middle bends (0 straight at the bottom, 1 bent
-/// at the top), the wrist height scaled to the panel, and a tick where each of the clip's gait cycles begins.
+/// at the top), the wrist height scaled to the panel, and a line where each of the clip's gait cycles begins.
 fn finger_trace(ui: &mut egui::Ui, stage: &Stage) {
-    let (rect, _) = ui.allocate_exact_size(egui::vec2(420.0, 90.0), egui::Sense::hover());
-    let painter = ui.painter_at(rect);
-    painter.rect_filled(rect, 2.0, egui::Color32::from_gray(28));
     let (now, window, period) = (stage.clip_time, stage.trace.window(), stage.period());
-    let x = |t: f64| rect.right() - ((now - t) / window) as f32 * rect.width();
-    let y = |v: f32| rect.bottom() - v.clamp(0.0, 1.0) * rect.height();
-    if period > 0.0 {
-        let mut k = ((now - window) / period).ceil().max(0.0);
-        while k * period <= now {
-            let tx = x(k * period);
-            painter.line_segment(
-                [egui::pos2(tx, rect.top()), egui::pos2(tx, rect.bottom())],
-                egui::Stroke::new(1.0, egui::Color32::from_gray(70)),
-            );
-            k += 1.0;
-        }
-    }
     let heights = stage.trace.points().filter_map(|p| p.wrist_height);
     let (lo, hi) = heights.fold((f32::MAX, f32::MIN), |(lo, hi), h| (lo.min(h), hi.max(h)));
     let span = (hi - lo).max(0.02);
-    let series: [(egui::Color32, &TraceValue); 3] = [
-        (WRIST, &|p| p.wrist_height.map(|h| (h - lo) / span)),
-        (INDEX, &|p| Some(p.index)),
-        (MIDDLE, &|p| Some(p.middle)),
+    let series: [(&str, egui::Color32, &TraceValue); 3] = [
+        ("wrist height", WRIST, &|p| {
+            p.wrist_height.map(|h| (h - lo) / span)
+        }),
+        ("index", INDEX, &|p| Some(p.index)),
+        ("middle", MIDDLE, &|p| Some(p.middle)),
     ];
-    for (colour, value) in series {
-        let pts: Vec<egui::Pos2> = stage
-            .trace
-            .points()
-            .filter_map(|p| value(p).map(|v| egui::pos2(x(p.time), y(v))))
-            .collect();
-        if pts.len() > 1 {
-            painter.add(egui::Shape::line(pts, egui::Stroke::new(1.5, colour)));
-        }
-    }
+    fixed_plot("finger trace", 420.0, 90.0)
+        .include_x(now - window)
+        .include_x(now)
+        .include_y(0.0)
+        .include_y(1.0)
+        .show_axes([false, false])
+        .show(ui, |plot| {
+            if period > 0.0 {
+                let mut k = ((now - window) / period).ceil().max(0.0);
+                while k * period <= now {
+                    plot.vline(
+                        VLine::new("cycle", k * period)
+                            .color(egui::Color32::from_gray(90))
+                            .width(1.0),
+                    );
+                    k += 1.0;
+                }
+            }
+            for (name, colour, value) in series {
+                let pts: Vec<[f64; 2]> = stage
+                    .trace
+                    .points()
+                    .filter_map(|p| value(p).map(|v| [p.time, f64::from(v.clamp(0.0, 1.0))]))
+                    .collect();
+                if pts.len() > 1 {
+                    plot.line(
+                        Line::new(name, PlotPoints::from(pts))
+                            .color(colour)
+                            .width(1.5),
+                    );
+                }
+            }
+        });
     ui.horizontal(|ui| {
         ui.colored_label(INDEX, "index");
         ui.colored_label(MIDDLE, "middle");
         ui.colored_label(WRIST, "wrist height");
-        ui.weak(format!("ticks: the clip's {period:.2} s cycles"));
+        ui.weak(format!("lines: the clip's {period:.2} s cycles"));
     });
 }
 
 /// The driven rotation coordinates with the largest ranges.
-fn main_mappings(cal: &Calibration, n: usize) -> Vec<&DofCal> {
-    let mut v: Vec<&DofCal> = cal
+fn main_mappings(cal: &Calibration, n: usize) -> Vec<&CoordinateMapping> {
+    let mut v: Vec<&CoordinateMapping> = cal
         .dofs
         .iter()
         .filter(|d| {
@@ -175,41 +199,48 @@ fn main_mappings(cal: &Calibration, n: usize) -> Vec<&DofCal> {
     v
 }
 
-fn plot(ui: &mut egui::Ui, cal: &Calibration, dof: &DofCal) {
+/// One coordinate's mapping functions (f_inc red, f_dec blue) over the calibrated range, with the calibration
+/// samples as dots, between the joint limits.
+fn plot(ui: &mut egui::Ui, cal: &Calibration, dof: &CoordinateMapping) {
     let (Some(inc), Some(dec)) = (&dof.inc, &dof.dec) else {
         return;
     };
+    const RED: egui::Color32 = egui::Color32::from_rgb(214, 39, 40);
+    const BLUE: egui::Color32 = egui::Color32::from_rgb(31, 119, 180);
+    let name = dof.kind.name(&cal.skeleton);
     ui.vertical(|ui| {
-        ui.small(dof.kind.name(&cal.skeleton));
-        let (rect, _) = ui.allocate_exact_size(egui::vec2(200.0, 110.0), egui::Sense::hover());
-        let painter = ui.painter_at(rect);
-        painter.rect_filled(rect, 2.0, egui::Color32::from_gray(28));
-        let (y0, y1) = (dof.limits.0, dof.limits.1);
-        let to = |x: f64, y: f64| {
-            egui::pos2(
-                rect.left() + ((x - inc.lo) / (inc.hi - inc.lo)) as f32 * rect.width(),
-                rect.bottom() - ((y - y0) / (y1 - y0)) as f32 * rect.height(),
-            )
-        };
-        for (samples, colour) in [
-            (&dof.samples_inc, egui::Color32::from_rgb(214, 39, 40)),
-            (&dof.samples_dec, egui::Color32::from_rgb(31, 119, 180)),
-        ] {
-            for (x, y) in samples {
-                painter.circle_filled(to(*x, *y), 1.2, colour.gamma_multiply(0.5));
-            }
-        }
-        for (f, colour) in [
-            (inc, egui::Color32::from_rgb(214, 39, 40)),
-            (dec, egui::Color32::from_rgb(31, 119, 180)),
-        ] {
-            let pts: Vec<egui::Pos2> = (0..=40)
-                .map(|i| {
-                    let x = f.lo + (f.hi - f.lo) * f64::from(i) / 40.0;
-                    to(x, f.eval(x))
-                })
-                .collect();
-            painter.add(egui::Shape::line(pts, egui::Stroke::new(1.5, colour)));
-        }
+        ui.small(&name);
+        fixed_plot(&format!("mapping {name}"), 200.0, 110.0)
+            .include_x(inc.lo)
+            .include_x(inc.hi)
+            .include_y(dof.limits.0)
+            .include_y(dof.limits.1)
+            .show_axes([false, false])
+            .show(ui, |plot| {
+                for (label, samples, colour) in [
+                    ("samples rising", &dof.samples_inc, RED),
+                    ("samples falling", &dof.samples_dec, BLUE),
+                ] {
+                    let pts: Vec<[f64; 2]> = samples.iter().map(|(x, y)| [*x, *y]).collect();
+                    plot.points(
+                        Points::new(label, PlotPoints::from(pts))
+                            .radius(1.2)
+                            .color(colour.gamma_multiply(0.5)),
+                    );
+                }
+                for (label, f, colour) in [("f_inc", inc, RED), ("f_dec", dec, BLUE)] {
+                    let pts: Vec<[f64; 2]> = (0..=40)
+                        .map(|i| {
+                            let x = f.lo + (f.hi - f.lo) * f64::from(i) / 40.0;
+                            [x, f.eval(x)]
+                        })
+                        .collect();
+                    plot.line(
+                        Line::new(label, PlotPoints::from(pts))
+                            .color(colour)
+                            .width(1.5),
+                    );
+                }
+            });
     });
 }

@@ -3,9 +3,10 @@
 
 use crate::body::Body;
 use crate::dofs::DofBasis;
-use crate::math::{Vec3, cross};
+use crate::rotation::RotationExt;
 use crate::signal::{PeriodSettings, find_period, std_dev, tips_and_pits};
 use crate::skeleton::Clip;
+use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
 /// The character's frame for comparing motion: horizontal `forward`, `up` (+y), and `left = up x forward`.
@@ -19,11 +20,11 @@ pub struct HeadingFrame {
 
 impl HeadingFrame {
     /// Express a world vector as (left, up, forward).
-    pub fn local(&self, v: Vec3) -> Vec3 {
-        Vec3::new(
-            v.dot(Vec3::from(self.left)),
+    pub fn local(&self, v: DVec3) -> DVec3 {
+        DVec3::new(
+            v.dot(DVec3::from(self.left)),
             v.y,
-            v.dot(Vec3::from(self.forward)),
+            v.dot(DVec3::from(self.forward)),
         )
     }
 }
@@ -34,9 +35,9 @@ pub struct EffectorTrack {
     /// Its joint.
     pub joint: usize,
     /// Position relative to the pelvis, in the heading frame (left, up, forward), per frame.
-    pub relative: Vec<Vec3>,
+    pub relative: Vec<DVec3>,
     /// Velocity relative to the pelvis, in the heading frame, per frame (units/s).
-    pub velocity: Vec<Vec3>,
+    pub velocity: Vec<DVec3>,
     /// Mean speed relative to the root.
     pub mean_speed: f64,
 }
@@ -146,7 +147,7 @@ pub(crate) fn rotation_change(clip: &Clip, a: usize, b: usize) -> f64 {
         .rotations
         .iter()
         .zip(&clip.frames[b].rotations)
-        .map(|(p, q)| p.conjugate().mul_quat(*q).angle())
+        .map(|(p, q)| p.conjugate().mul_quat(*q).rotation_angle())
         .sum()
 }
 
@@ -240,15 +241,15 @@ pub fn analyse_clip(clip: &Clip, settings: &PeriodSettings) -> Result<ClipAnalys
 
     // Heading: the pelvis's horizontal travel, or for an in-place clip the axis along which the feet swing.
     let travel = global[n - 1][pelvis] - global[0][pelvis];
-    let travel_h = Vec3::new(travel.x, 0.0, travel.z);
+    let travel_h = DVec3::new(travel.x, 0.0, travel.z);
     let traveling = travel_h.length() > 0.25 * body.size;
     let forward = if traveling {
         travel_h * (1.0 / travel_h.length())
     } else {
         swing_axis(&global, &body.effectors, pelvis, dt)
     };
-    let up = Vec3::new(0.0, 1.0, 0.0);
-    let left = cross(up, forward);
+    let up = DVec3::new(0.0, 1.0, 0.0);
+    let left = up.cross(forward);
     let heading = HeadingFrame {
         forward: [forward.x, forward.y, forward.z],
         left: [left.x, left.y, left.z],
@@ -258,10 +259,10 @@ pub fn analyse_clip(clip: &Clip, settings: &PeriodSettings) -> Result<ClipAnalys
         .effectors
         .iter()
         .map(|&j| {
-            let relative: Vec<Vec3> = (0..n)
+            let relative: Vec<DVec3> = (0..n)
                 .map(|f| heading.local(global[f][j] - global[f][pelvis]))
                 .collect();
-            let velocity: Vec<Vec3> = (0..n)
+            let velocity: Vec<DVec3> = (0..n)
                 .map(|f| {
                     let (a, b) = if loops {
                         ((f + n - 1) % n, (f + 1) % n)
@@ -365,7 +366,7 @@ pub fn analyse_clip(clip: &Clip, settings: &PeriodSettings) -> Result<ClipAnalys
 }
 
 /// The horizontal axis along which the lowest leaves swing, signed so that the fast (swing) phase is forward.
-fn swing_axis(global: &[Vec<Vec3>], leaves: &[usize], root: usize, dt: f64) -> Vec3 {
+fn swing_axis(global: &[Vec<DVec3>], leaves: &[usize], root: usize, dt: f64) -> DVec3 {
     let n = global.len();
     // The lowest third of the leaves (feet).
     let mut by_height: Vec<(usize, f64)> = leaves
@@ -393,7 +394,7 @@ fn swing_axis(global: &[Vec<Vec3>], leaves: &[usize], root: usize, dt: f64) -> V
         }
     }
     let angle = 0.5 * (2.0 * sxz).atan2(sxx - szz);
-    let mut axis = Vec3::new(angle.cos(), 0.0, angle.sin());
+    let mut axis = DVec3::new(angle.cos(), 0.0, angle.sin());
     // Sign: during the fastest 30% of motion (swing), the feet move forward.
     let mut speeds: Vec<(f64, f64)> = Vec::new();
     for &j in &feet {
@@ -411,10 +412,10 @@ fn swing_axis(global: &[Vec<Vec3>], leaves: &[usize], root: usize, dt: f64) -> V
         .map(|s| s.1)
         .sum();
     if along < 0.0 {
-        axis = axis * -1.0;
+        axis *= -1.0;
     }
     if axis.length() < 0.5 {
-        Vec3::new(0.0, 0.0, 1.0)
+        DVec3::new(0.0, 0.0, 1.0)
     } else {
         axis
     }
@@ -438,14 +439,14 @@ pub fn clip_events(signal: &[f64], dt: f64) -> Vec<(f64, crate::signal::Extremum
 /// For matching, only the forward component of the fingertip velocity is used: a bend sensor sees flexion
 /// but not the lift of the fingertip that finger walking adds during the swing, so the model's vertical
 /// motion (up while bending) would oppose a real foot's (up while swinging forward).
-pub fn fingertip(bend: f64) -> Vec3 {
+pub fn fingertip(bend: f64) -> DVec3 {
     const LENGTHS: [f64; 3] = [0.045, 0.025, 0.020];
     const FLEX: [f64; 3] = [50.0, 60.0, 30.0];
     let mut angle = 20f64.to_radians();
-    let mut tip = Vec3::default();
+    let mut tip = DVec3::ZERO;
     for k in 0..3 {
         angle -= (FLEX[k] * bend.clamp(0.0, 1.2)).to_radians();
-        tip = tip + Vec3::new(0.0, -angle.cos(), angle.sin()) * LENGTHS[k];
+        tip += DVec3::new(0.0, -angle.cos(), angle.sin()) * LENGTHS[k];
     }
     tip
 }

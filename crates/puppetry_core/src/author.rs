@@ -4,8 +4,9 @@
 //!
 //! Units are metres, y up, walking along +z. Every clip is one seamless cycle.
 
-use crate::math::{Axis, Quat};
+use crate::rotation::{Axis, RotationExt};
 use crate::skeleton::{Channel, Clip, Joint, Pose, Skeleton};
+use glam::DQuat;
 use std::f64::consts::TAU;
 
 const ZYX: [Axis; 3] = [Axis::Z, Axis::Y, Axis::X];
@@ -107,12 +108,12 @@ pub fn quadruped_skeleton() -> Skeleton {
 fn rest_pose(sk: &Skeleton) -> Pose {
     Pose {
         translations: sk.joints.iter().map(|j| j.offset).collect(),
-        rotations: vec![Quat::IDENTITY; sk.len()],
+        rotations: vec![DQuat::IDENTITY; sk.len()],
     }
 }
 
-fn rot_x(deg: f64) -> Quat {
-    Quat::from_euler(ZYX, [0.0, 0.0, deg])
+fn rot_x(deg: f64) -> DQuat {
+    DQuat::from_bvh_euler(ZYX, [0.0, 0.0, deg])
 }
 
 /// Leg joint angles (hip pitch, knee bend, ankle pitch) at gait phase `p` (0..1; 0 = heel strike, leg
@@ -145,8 +146,8 @@ pub fn biped_walk(fps: f64) -> Clip {
         let mut pose = rest_pose(&sk);
         pose.translations[0][1] = 0.95 + 0.025 * (2.0 * TAU * p).cos();
         pose.translations[0][2] = stride * p;
-        pose.rotations[0] = Quat::from_euler(ZYX, [0.0, 5.0 * (TAU * p).sin(), 0.0]);
-        pose.rotations[find("Chest")] = Quat::from_euler(
+        pose.rotations[0] = DQuat::from_bvh_euler(ZYX, [0.0, 5.0 * (TAU * p).sin(), 0.0]);
+        pose.rotations[find("Chest")] = DQuat::from_bvh_euler(
             ZYX,
             [0.0, -8.0 * (TAU * p).sin(), 3.0 * (2.0 * TAU * p).cos()],
         );

@@ -4,8 +4,9 @@
 
 use crate::calibration::Calibration;
 use crate::controller::{ControlOutput, Controller};
+use crate::rotation::RotationExt;
 use crate::skeleton::Pose;
-use glove_device::GloveSample;
+use glove_data::GloveSample;
 
 /// Why clips cannot be blended.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -148,7 +149,7 @@ impl BlendController {
                     acc = acc.slerp(o.pose.rotations[j], w / w_acc);
                 }
             }
-            pose.rotations[j] = acc.normalize();
+            pose.rotations[j] = acc.unit_or_identity();
             pose.translations[j] = t;
         }
         let blend = |f: &dyn Fn(&ControlOutput) -> f64| -> f64 {

@@ -25,8 +25,9 @@
 //!   an end effector when it is also shorter than a quarter of the body's height; its joints follow the joint
 //!   they hang from.
 
-use crate::math::{Quat, Vec3};
+use crate::rotation::RotationExt;
 use crate::skeleton::{Clip, ParentFrame, forward_kinematics};
+use glam::{DQuat, DVec3};
 
 /// Leaves whose mean height is within this fraction of the body's height above the lowest leaf are feet.
 pub const FOOT_BAND: f64 = 0.15;
@@ -63,11 +64,11 @@ impl Body {
         let n = sk.len();
         let frames = clip.frames.len().max(1);
         // Mean global positions over the clip.
-        let mut mean = vec![Vec3::default(); n];
+        let mut mean = vec![DVec3::ZERO; n];
         for pose in &clip.frames {
             let (pos, _) = forward_kinematics(sk, pose);
             for (m, p) in mean.iter_mut().zip(pos) {
-                *m = *m + p * (1.0 / frames as f64);
+                *m += p * (1.0 / frames as f64);
             }
         }
         let leaves = sk.leaves();
@@ -120,7 +121,7 @@ impl Body {
             for (k, axis) in travel_axes[j].iter_mut().enumerate() {
                 let mut e = [0.0; 3];
                 e[k] = 1.0;
-                let world = parent_rot.rotate(Vec3::from(e));
+                let world = parent_rot.mul_vec3(DVec3::from(e));
                 *axis = world.y.abs() < 0.7;
             }
             if travel_joint.is_none() && (0..3).any(|k| moves(j, k)) {
@@ -147,15 +148,15 @@ impl Body {
 }
 
 /// The mean world rotation of a joint's parent over the clip (identity for a root joint).
-fn parent_mean_rotation(clip: &Clip, joint: usize) -> Quat {
+fn parent_mean_rotation(clip: &Clip, joint: usize) -> DQuat {
     let Some(p) = clip.skeleton.joints[joint].parent else {
-        return Quat::IDENTITY;
+        return DQuat::IDENTITY;
     };
     let rots = clip
         .frames
         .iter()
         .map(|pose| forward_kinematics(&clip.skeleton, pose).1[p]);
-    crate::math::mean_rotation(rots)
+    crate::rotation::mean_rotation(rots)
 }
 
 /// The deepest joint that is an ancestor of (or equal to) every joint in `joints`.
@@ -183,7 +184,7 @@ fn lowest_common_ancestor(clip: &Clip, joints: &[usize]) -> Option<usize> {
 fn limb_ends(clip: &Clip, pelvis: usize, children: &[Vec<usize>], size: f64) -> Vec<usize> {
     let sk = &clip.skeleton;
     let n = sk.len();
-    let len = |v: [f64; 3]| Vec3::from(v).length();
+    let len = |v: [f64; 3]| DVec3::from(v).length();
     // Distance of each joint from the root along the skeleton, leaves including their end site.
     let mut dist = vec![0.0; n];
     for (j, joint) in sk.joints.iter().enumerate() {
@@ -232,14 +233,14 @@ fn limb_ends(clip: &Clip, pelvis: usize, children: &[Vec<usize>], size: f64) -> 
 
 /// The file's up direction of a clip, as a unit vector along one of its axes (see the module docs). Only
 /// meaningful for files without an up convention of their own (BVH).
-pub fn detect_up(clip: &Clip) -> Vec3 {
+pub fn detect_up(clip: &Clip) -> DVec3 {
     let sk = &clip.skeleton;
     let (Some(first), Some(last)) = (clip.frames.first(), clip.frames.last()) else {
-        return Vec3::new(0.0, 1.0, 0.0);
+        return DVec3::new(0.0, 1.0, 0.0);
     };
     let (p0, _) = forward_kinematics(sk, first);
     let (p1, _) = forward_kinematics(sk, last);
-    let axis = |v: Vec3, k: usize| [v.x, v.y, v.z][k];
+    let axis = |v: DVec3, k: usize| [v.x, v.y, v.z][k];
     // The body's extent: its leaves (feet, hands, head), not a static reference joint left at the origin.
     let leaves = sk.leaves();
     let extent = |k: usize| {
@@ -249,7 +250,7 @@ pub fn detect_up(clip: &Clip) -> Vec3 {
         hi - lo
     };
     // The axis along which the body's centroid travels most is horizontal.
-    let centroid = |p: &[Vec3]| Vec3::centroid(p);
+    let centroid = |p: &[DVec3]| p.iter().sum::<DVec3>() / p.len().max(1) as f64;
     let (c0, c1) = (centroid(&p0), centroid(&p1));
     let travel: Vec<f64> = (0..3).map(|k| (axis(c1, k) - axis(c0, k)).abs()).collect();
     let extents: Vec<f64> = (0..3).map(extent).collect();
@@ -295,30 +296,30 @@ pub fn detect_up(clip: &Clip) -> Vec3 {
     let y_competes = candidates.contains(&1) && extents[1] >= 0.5 * longest;
     let (y_lo, y_hi) = gathered(1);
     if k == 1 || (y_competes && near_lo.max(near_hi) < y_lo.max(y_hi)) {
-        return Vec3::new(0.0, 1.0, 0.0);
+        return DVec3::new(0.0, 1.0, 0.0);
     }
     // Sign: the end where more leaves gather (feet, toes) is down.
     let sign = if near_hi > near_lo { -1.0 } else { 1.0 };
     let mut e = [0.0; 3];
     e[k] = sign;
-    Vec3::from(e)
+    DVec3::from(e)
 }
 
 /// Turn a clip whose up direction is `up` Y-up, by baking the rotation into [`Skeleton::parent_frame`] (as
 /// glTF armature nodes are baked). Returns whether anything changed.
-pub fn bake_up(clip: &mut Clip, up: Vec3) -> bool {
-    let y = Vec3::new(0.0, 1.0, 0.0);
+pub fn bake_up(clip: &mut Clip, up: DVec3) -> bool {
+    let y = DVec3::new(0.0, 1.0, 0.0);
     if up.dot(y) > 1.0 - 1e-9 {
         return false;
     }
     // The shortest rotation taking `up` to +Y (half-way vector; a flip about X when opposite).
     let rotation = if up.dot(y) < -1.0 + 1e-9 {
-        Quat::from_axis_angle(Vec3::new(1.0, 0.0, 0.0), std::f64::consts::PI)
+        DQuat::from_axis_angle(DVec3::new(1.0, 0.0, 0.0), std::f64::consts::PI)
     } else {
         let h = up + y;
         let h = h * (1.0 / h.length());
-        let c = crate::math::cross(up, h);
-        Quat::new(up.dot(h), c.x, c.y, c.z).normalize()
+        let c = up.cross(h);
+        DQuat::from_xyzw(c.x, c.y, c.z, up.dot(h)).unit_or_identity()
     };
     let frame = ParentFrame {
         translation: [0.0; 3],
@@ -327,7 +328,7 @@ pub fn bake_up(clip: &mut Clip, up: Vec3) -> bool {
     };
     for (j, joint) in clip.skeleton.joints.iter_mut().enumerate() {
         if joint.parent.is_none() {
-            joint.offset = frame.bake_root(joint.offset, Quat::IDENTITY).0;
+            joint.offset = frame.bake_root(joint.offset, DQuat::IDENTITY).0;
             for pose in &mut clip.frames {
                 (pose.translations[j], pose.rotations[j]) =
                     frame.bake_root(pose.translations[j], pose.rotations[j]);
@@ -338,10 +339,10 @@ pub fn bake_up(clip: &mut Clip, up: Vec3) -> bool {
         None => frame,
         Some(old) => ParentFrame {
             translation: {
-                let v = frame.rotation.rotate(Vec3::from(old.translation));
+                let v = frame.rotation.mul_vec3(DVec3::from(old.translation));
                 [v.x, v.y, v.z]
             },
-            rotation: frame.rotation.mul_quat(old.rotation).normalize(),
+            rotation: frame.rotation.mul_quat(old.rotation).unit_or_identity(),
             scale: old.scale,
         },
     });

@@ -5,8 +5,9 @@
 //! channels compose in the order listed (`Zrotation Yrotation Xrotation` is `Rz * Ry * Rx`). Malformed files
 //! give an error naming the line, never a panic.
 
-use crate::math::{Axis, Quat};
+use crate::rotation::{Axis, RotationExt};
 use crate::skeleton::{Channel, Clip, Joint, Pose, Skeleton};
+use glam::DQuat;
 use std::fmt::Write as _;
 use std::path::Path;
 use thiserror::Error;
@@ -462,14 +463,14 @@ pub fn pose_from_channels(skeleton: &Skeleton, values: &[f64]) -> Pose {
     let mut k = 0;
     for j in &skeleton.joints {
         let mut t = j.offset;
-        let mut q = Quat::IDENTITY;
+        let mut q = DQuat::IDENTITY;
         for c in &j.channels {
             let v = values.get(k).copied().unwrap_or(0.0);
             k += 1;
             match c {
                 Channel::Position(a) => t[a.index()] = v,
                 Channel::Rotation(a) => {
-                    q = q.mul_quat(Quat::from_axis_angle(a.unit(), v.to_radians()))
+                    q = q.mul_quat(DQuat::from_axis_angle(a.unit(), v.to_radians()))
                 }
             }
         }
@@ -502,7 +503,7 @@ pub fn channels_from_pose(skeleton: &Skeleton, pose: &Pose, previous: Option<&[f
         }
         // The rotation order lists the joint's own rotation channels first (completed with any missing axes,
         // whose angles are then about zero), so the first angles belong to its channels, in file order.
-        let angles = pose.rotations[i].to_euler(j.rotation_order, hint);
+        let angles = pose.rotations[i].to_bvh_euler(j.rotation_order, hint);
         let mut r = 0;
         for c in &j.channels {
             match c {
@@ -639,7 +640,7 @@ mod tests {
         assert_eq!(clip.frames[1].translations[1], [0.0, -1.5, 0.0]);
         assert_eq!(clip.skeleton.joints[1].end_site, Some([0.0, -1.0, 0.0]));
         let q = clip.frames[0].rotations[0];
-        let expect = Quat::from_euler([Axis::Z, Axis::Y, Axis::X], [10.0, 20.0, 30.0]);
+        let expect = DQuat::from_bvh_euler([Axis::Z, Axis::Y, Axis::X], [10.0, 20.0, 30.0]);
         assert!(q.dot(expect) > 1.0 - 1e-12);
     }
 
@@ -725,7 +726,7 @@ mod tests {
 
     #[test]
     fn random_bytes_and_mutations_never_panic() {
-        let mut rng = glove_device::synthetic::SplitMix64::new(7);
+        let mut rng = glove_data::SplitMix64::new(7);
         let base = SMALL.as_bytes();
         for _ in 0..20_000 {
             let mut bytes = base.to_vec();

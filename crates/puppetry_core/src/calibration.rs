@@ -5,15 +5,16 @@
 
 use crate::analysis::{ClipAnalysis, ClipError, HeadingFrame, fingertip};
 use crate::dofs::{DofBasis, DofKind};
-use crate::math::Vec3;
 use crate::reference::{PrepareOptions, Reference, prepare_reference};
+use crate::rotation::RotationExt;
 use crate::signal::{
     Extremum, PeriodSettings, correlation, find_period, sample_circular, sample_linear, std_dev,
     tips_and_pits,
 };
 use crate::skeleton::{Clip, Skeleton};
-use crate::spline::BSpline1;
-use glove_device::{Finger, GloveSample, Recording};
+use crate::spline::CubicBSpline;
+use glam::DVec3;
+use glove_data::{Finger, GloveSample, Recording};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -59,7 +60,7 @@ impl DriverSignal {
 
 /// A driver as calibrated.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct DriverCal {
+pub struct CalibratedDriver {
     /// The signal.
     pub signal: DriverSignal,
     /// Mean value at the pits (the mapping domain's start).
@@ -73,7 +74,7 @@ pub struct DriverCal {
 /// A driver, possibly delayed: joints whose chain lags its finger in the clip (a trotting dog's diagonal legs)
 /// read the finger value from `delay * C1 / C0` seconds ago.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ChannelCal {
+pub struct DelayedDriver {
     /// Index into [`Calibration::drivers`].
     pub driver: usize,
     /// Phase shift D0 during calibration, seconds (0 for none).
@@ -93,7 +94,7 @@ pub enum Category {
 
 /// One generalized coordinate as calibrated.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct DofCal {
+pub struct CoordinateMapping {
     /// Which coordinate.
     pub kind: DofKind,
     /// Its category.
@@ -105,9 +106,9 @@ pub struct DofCal {
     /// Rest value (the clip's mean).
     pub rest: f64,
     /// Mapping while the driver increases.
-    pub inc: Option<BSpline1>,
+    pub inc: Option<CubicBSpline>,
     /// Mapping while the driver decreases.
-    pub dec: Option<BSpline1>,
+    pub dec: Option<CubicBSpline>,
     /// The clip's range of this coordinate.
     pub clip_range: (f64, f64),
     /// Joint limits: the output holds when the mapping would cross them.
@@ -211,11 +212,11 @@ pub struct Calibration {
     #[serde(default)]
     pub travel_joint: usize,
     /// The driving signals.
-    pub drivers: Vec<DriverCal>,
+    pub drivers: Vec<CalibratedDriver>,
     /// Driver channels (drivers with their phase shifts).
-    pub channels: Vec<ChannelCal>,
+    pub channels: Vec<DelayedDriver>,
     /// Every generalized coordinate.
-    pub dofs: Vec<DofCal>,
+    pub dofs: Vec<CoordinateMapping>,
     /// End effector matching.
     pub effectors: Vec<EffectorMatch>,
     /// The user's lag behind the clip on screen, seconds.
@@ -474,7 +475,7 @@ impl Warp {
     }
 
     /// Unwrapped clip time at recording time `t`, and whether the finger is rising there.
-    pub(crate) fn at(&self, t: f64) -> Option<(f64, bool)> {
+    pub(crate) fn clip_time_at(&self, t: f64) -> Option<(f64, bool)> {
         let k = self.segment(t)?;
         let (a, b) = (self.events[k], self.events[k + 1]);
         if !a.valid {
@@ -630,7 +631,7 @@ fn clip_value(curve: &[f64], clip_time_unwrapped: f64, dt: f64, loops: bool) -> 
 
 /// Calibrate: match the recording's mimicry to the clip. A clip that does not loop is first prepared as
 /// [`prepare_reference`] does (its best loop of whole cycles cut from the take): the recording must have been
-/// made against that loop, as the calibration stage and `puppetry synth` show it.
+/// made against that loop, as the calibration stage and `puppetry mimic` show it.
 ///
 /// # Errors
 /// A [`CalibrationError`] saying what was wrong with the clip or the mimicry and what to do.
@@ -802,7 +803,7 @@ fn match_limbs(
     let period = analysis.period;
     let duration = clip.duration();
     let cdt = clip.frame_time;
-    let effector_velocity = |e: usize, c: f64| -> Vec3 {
+    let effector_velocity = |e: usize, c: f64| -> DVec3 {
         let v = &analysis.effectors[e].velocity;
         let f = c.rem_euclid(duration) / cdt;
         let i = (f.floor() as usize).min(v.len() - 1);
@@ -815,11 +816,11 @@ fn match_limbs(
         v[i] * (1.0 - w) + v[j] * w
     };
     let n_eff = analysis.effectors.len();
-    let finger_vel: Vec<Vec<Vec3>> = if hop {
+    let finger_vel: Vec<Vec<DVec3>> = if hop {
         vec![
             u.wrist_y
                 .windows(3)
-                .map(|w| Vec3::new(0.0, (w[2] - w[0]) / (2.0 * dt), 0.0))
+                .map(|w| DVec3::new(0.0, (w[2] - w[0]) / (2.0 * dt), 0.0))
                 .collect(),
         ]
     } else {
@@ -832,7 +833,7 @@ fn match_limbs(
                         // Flexion only: the sensor cannot see the fingertip lift that finger walking adds, so
                         // the model's velocity is taken along the walking direction (see `fingertip`).
                         let v = (fingertip(w[2]) - fingertip(w[0])) * (1.0 / (2.0 * dt));
-                        Vec3::new(0.0, 0.0, v.z)
+                        DVec3::new(0.0, 0.0, v.z)
                     })
                     .collect()
             })
@@ -956,7 +957,7 @@ fn synchronize(
     clip: &Clip,
     m: &Mimicry,
     matching: &Matching,
-) -> Result<(Vec<Warp>, Vec<DriverCal>), CalibrationError> {
+) -> Result<(Vec<Warp>, Vec<CalibratedDriver>), CalibrationError> {
     let (u, dt, fingers, finger_period) = (&m.u, m.u.dt, &m.fingers, m.finger_period);
     let (drivers, driver_values, rec_periods) = (&m.drivers, &m.values, &m.periods);
     let (primary, user_lag) = (&matching.primary, matching.user_lag);
@@ -990,7 +991,7 @@ fn synchronize(
         let (lo, hi) = (mean_of(Extremum::Pit), mean_of(Extremum::Tip));
         let p = find_period(&driver_values[d], dt, rec_periods, false)
             .map_or(finger_period, |p| p.samples * dt);
-        driver_cals.push(DriverCal {
+        driver_cals.push(CalibratedDriver {
             signal: *signal,
             lo,
             hi: if hi > lo { hi } else { lo + 1e-3 },
@@ -1082,12 +1083,12 @@ fn joint_channels(
     hop: bool,
     matching: &Matching,
     effector_delay: &[f64],
-) -> (Vec<ChannelCal>, Vec<usize>) {
+) -> (Vec<DelayedDriver>, Vec<usize>) {
     let period = analysis.period;
     let n_eff = analysis.effectors.len();
     let assignment = &matching.assignment;
     let leaves: Vec<usize> = analysis.effectors.iter().map(|e| e.joint).collect();
-    let mut channels: Vec<ChannelCal> = Vec::new();
+    let mut channels: Vec<DelayedDriver> = Vec::new();
     let mut channel_of = |driver: usize, delay: f64| -> usize {
         if let Some(i) = channels
             .iter()
@@ -1095,7 +1096,7 @@ fn joint_channels(
         {
             return i;
         }
-        channels.push(ChannelCal { driver, delay });
+        channels.push(DelayedDriver { driver, delay });
         channels.len() - 1
     };
     let sk = &clip.skeleton;
@@ -1166,11 +1167,11 @@ fn fit_coordinates(
     clip: &Clip,
     m: &Mimicry,
     warps: &[Warp],
-    driver_cals: &[DriverCal],
-    channels: &[ChannelCal],
+    driver_cals: &[CalibratedDriver],
+    channels: &[DelayedDriver],
     joint_channel: &[usize],
     options: &CalibrationOptions,
-) -> Vec<DofCal> {
+) -> Vec<CoordinateMapping> {
     let (u, dt) = (&m.u, m.u.dt);
     // The mapping's x samples from the drivers smoothed without delay: the sensor's 6-bit steps hold one value
     // for several samples while the limb moves on, and a column of poses at one x fits to their mean, cutting
@@ -1208,7 +1209,7 @@ fn fit_coordinates(
             DofKind::RootHeight | DofKind::Translation { .. } => 1e-3 * analysis.body.size,
             DofKind::Rotation { .. } => 1f64.to_radians(),
         });
-        let mut dof = DofCal {
+        let mut dof = CoordinateMapping {
             kind: *kind,
             category,
             period: p,
@@ -1223,22 +1224,28 @@ fn fit_coordinates(
         };
         if category != Category::Exceptional {
             let ch = joint_channel[kind.joint()];
-            let ChannelCal { driver, delay } = channels[ch];
+            let DelayedDriver { driver, delay } = channels[ch];
             let warp = &warps[driver];
             let (mut inc, mut dec) = (Vec::new(), Vec::new());
             for (i, &t) in u.times.iter().enumerate() {
-                let Some((c, _)) = warp.at(t) else { continue };
+                let Some((c, _)) = warp.clip_time_at(t) else {
+                    continue;
+                };
                 let (x, rising) = if delay > 0.0 {
                     let Some(t2) = warp.inverse(c - delay) else {
                         continue;
                     };
-                    let Some((_, r)) = warp.at(t2) else { continue };
+                    let Some((_, r)) = warp.clip_time_at(t2) else {
+                        continue;
+                    };
                     (
                         sample_linear(&driver_values[driver], (t2 - u.times[0]) / dt),
                         r,
                     )
                 } else {
-                    let Some((_, r)) = warp.at(t) else { continue };
+                    let Some((_, r)) = warp.clip_time_at(t) else {
+                        continue;
+                    };
                     (driver_values[driver][i], r)
                 };
                 let y = clip_value(curve, c, cdt, analysis.loops);
@@ -1250,8 +1257,8 @@ fn fit_coordinates(
             }
             let dc = &driver_cals[driver];
             let cps = if category == Category::Half { 16 } else { 10 };
-            let fi = BSpline1::fit(&inc, dc.lo, dc.hi, cps, 1e-3);
-            let fd = BSpline1::fit(&dec, dc.lo, dc.hi, cps, 1e-3);
+            let fi = CubicBSpline::fit(&inc, dc.lo, dc.hi, cps, 1e-3);
+            let fd = CubicBSpline::fit(&dec, dc.lo, dc.hi, cps, 1e-3);
             if let (Some(mut fi), Some(mut fd)) = (fi, fd) {
                 let y_lo = 0.5 * (fi.eval(dc.lo) + fd.eval(dc.lo));
                 let y_hi = 0.5 * (fi.eval(dc.hi) + fd.eval(dc.hi));
@@ -1416,7 +1423,7 @@ fn measure_quality(
             }
             let Some(ch) = d.channel else { continue };
             let warp = &warps[cal.channels[ch].driver];
-            let Some((c, _)) = warp.at(s.time) else {
+            let Some((c, _)) = warp.clip_time_at(s.time) else {
                 continue;
             };
             let want = clip_value(&analysis.curves[k], c, analysis.frame_time, cal.clip_loops);
@@ -1503,24 +1510,24 @@ impl Calibration {
     /// Place a pose in the world: the travel joint moved to horizontal `position` (clip units, the joint's
     /// height kept) and turned by `heading` radians about the vertical, through its parents' transforms.
     pub fn place(&self, pose: &mut crate::skeleton::Pose, position: [f64; 2], heading: f64) {
-        use crate::math::Quat;
+        use glam::DQuat;
         let t = self.travel_joint.min(self.skeleton.len().saturating_sub(1));
-        let (mut ppos, mut prot) = (Vec3::default(), Quat::IDENTITY);
+        let (mut ppos, mut prot) = (DVec3::ZERO, DQuat::IDENTITY);
         if let Some(p) = self.skeleton.joints.get(t).and_then(|j| j.parent) {
             let (pos, rot) = crate::skeleton::forward_kinematics(&self.skeleton, pose);
             (ppos, prot) = (pos[p], rot[p]);
         }
-        let world = ppos + prot.rotate(Vec3::from(pose.translations[t]));
-        let turn = Quat::from_axis_angle(Vec3::new(0.0, 1.0, 0.0), heading);
-        let moved = Vec3::new(position[0], world.y, position[1]) - ppos;
-        let local = prot.conjugate().rotate(moved);
+        let world = ppos + prot.mul_vec3(DVec3::from(pose.translations[t]));
+        let turn = DQuat::from_axis_angle(DVec3::new(0.0, 1.0, 0.0), heading);
+        let moved = DVec3::new(position[0], world.y, position[1]) - ppos;
+        let local = prot.conjugate().mul_vec3(moved);
         pose.translations[t] = [local.x, local.y, local.z];
         pose.rotations[t] = prot
             .conjugate()
             .mul_quat(turn)
             .mul_quat(prot)
             .mul_quat(pose.rotations[t])
-            .normalize();
+            .unit_or_identity();
     }
 
     /// The travel joint's horizontal world position in a pose (clip units).
@@ -1544,13 +1551,13 @@ impl Calibration {
             })
             .sum();
         let basis = self.basis.dofs.capacity() * size_of::<DofKind>()
-            + self.basis.mean_rotations.capacity() * size_of::<crate::math::Quat>()
+            + self.basis.mean_rotations.capacity() * size_of::<glam::DQuat>()
             + self.basis.mean_translations.capacity() * 24;
         let dofs: usize = self
             .dofs
             .iter()
             .map(|d| {
-                size_of::<DofCal>()
+                size_of::<CoordinateMapping>()
                     + [&d.inc, &d.dec]
                         .into_iter()
                         .flatten()
@@ -1567,8 +1574,8 @@ impl Calibration {
         sk + basis
             + dofs
             + eff
-            + self.drivers.capacity() * size_of::<DriverCal>()
-            + self.channels.capacity() * size_of::<ChannelCal>()
+            + self.drivers.capacity() * size_of::<CalibratedDriver>()
+            + self.channels.capacity() * size_of::<DelayedDriver>()
     }
 
     /// As RON text.
@@ -1608,13 +1615,13 @@ impl Calibration {
         Ok(cal)
     }
 
-    /// Save as RON (atomically: a crash leaves the old file or the new one; see `glove_device::files`).
+    /// Save as RON (atomically: a crash leaves the old file or the new one; see `glove_data::files`).
     ///
     /// # Errors
     /// I/O errors.
     pub fn save(&self, path: impl AsRef<std::path::Path>) -> Result<(), CalibrationFileError> {
         let path = path.as_ref();
-        glove_device::files::write_file(path, self.to_ron().as_bytes()).map_err(|e| {
+        glove_data::files::write_file(path, self.to_ron().as_bytes()).map_err(|e| {
             CalibrationFileError::Io {
                 path: path.display().to_string(),
                 message: e.to_string(),

@@ -3,10 +3,11 @@
 
 use crate::calibration::{Calibration, Category, DriverSignal};
 use crate::dofs::DofKind;
-use crate::math::Quat;
-use crate::math::wrap_degrees;
+use crate::rotation::wrap_degrees;
 use crate::skeleton::Pose;
-use glove_device::GloveSample;
+use glam::DQuat;
+use glam::DVec3;
+use glove_data::GloveSample;
 use std::sync::Arc;
 
 /// A finger turns (tip or pit) within this fraction of its calibrated range from the end it turns at ...
@@ -57,7 +58,7 @@ struct FastSpline {
 }
 
 impl FastSpline {
-    fn new(f: &crate::spline::BSpline1, arena: &mut Vec<f64>, limit: f64) -> Self {
+    fn new(f: &crate::spline::CubicBSpline, arena: &mut Vec<f64>, limit: f64) -> Self {
         let offset = arena.len();
         arena.extend_from_slice(&f.control);
         let spans = f.control.len().saturating_sub(3).max(1);
@@ -75,7 +76,7 @@ impl FastSpline {
         }
     }
 
-    /// Same result as `BSpline1::eval_extrapolated`.
+    /// Same result as `CubicBSpline::eval_extrapolated`.
     #[inline]
     fn eval(&self, x: f64, arena: &[f64]) -> f64 {
         if x < self.lo {
@@ -93,7 +94,7 @@ impl FastSpline {
 
 /// A driven coordinate, compiled.
 #[derive(Clone, Copy, Debug)]
-struct FastDof {
+struct CompiledCoordinate {
     index: usize,
     channel: usize,
     inc: FastSpline,
@@ -104,10 +105,10 @@ struct FastDof {
 /// The rotation of a rotation vector without `sqrt` or `sin_cos`: `cos(t/2)` and `sin(t/2)/t` as even power
 /// series in `t^2`, accurate to about 1e-12 for angles up to pi (larger angles take the exact path).
 #[inline]
-fn exp_rotation(x: f64, y: f64, z: f64) -> Quat {
+fn exp_rotation(x: f64, y: f64, z: f64) -> DQuat {
     let t2 = x * x + y * y + z * z;
     if t2 > std::f64::consts::PI * std::f64::consts::PI {
-        return Quat::from_rotation_vector(crate::math::Vec3::new(x, y, z));
+        return DQuat::from_scaled_axis(DVec3::new(x, y, z));
     }
     let q = 0.25 * t2;
     // cos(t/2) = sum (-q)^k / (2k)!,  sin(t/2)/t = 1/2 sum (-q)^k / (2k+1)!
@@ -130,7 +131,7 @@ fn exp_rotation(x: f64, y: f64, z: f64) -> Quat {
                                 - q * (1.0 / 6_227_020_800.0
                                     - q * (1.0 / 1_307_674_368_000.0
                                         - q * (1.0 / 355_687_428_096_000.0)))))))));
-    Quat::new(c, x * s, y * s, z * s)
+    DQuat::from_xyzw(x * s, y * s, z * s, c)
 }
 
 /// A fixed-capacity ring buffer of (time, value), addressed by sample number (the count of pushes before it).
@@ -170,12 +171,12 @@ impl History {
     }
 
     /// The value at time `t`, linearly interpolated; the oldest value before the history starts.
-    fn at(&self, t: f64) -> f64 {
+    fn value_at(&self, t: f64) -> f64 {
         let mut hint = usize::MAX;
         self.at_hinted(t, &mut hint)
     }
 
-    /// [`Self::at`], starting from the sample a previous lookup ended on (`hint`, updated). A lookup that moves
+    /// [`Self::value_at`], starting from the sample a previous lookup ended on (`hint`, updated). A lookup that moves
     /// with the clock finds its samples in a step or two and touches one or two cache lines instead of a
     /// binary search's ten.
     fn at_hinted(&self, t: f64, hint: &mut usize) -> f64 {
@@ -260,12 +261,12 @@ struct ChannelState {
 /// calibration reads the same memory: a thousand puppets of one calibration keep one copy in the cache, as a
 /// thousand animation players of one clip do.
 #[derive(Clone, Debug)]
-pub struct CompiledCalibration(Arc<Compiled>);
+pub struct CompiledCalibration(Arc<CalibrationTables>);
 
 #[derive(Debug)]
-struct Compiled {
+struct CalibrationTables {
     cal: Calibration,
-    fast: Vec<FastDof>,
+    fast: Vec<CompiledCoordinate>,
     arena: Vec<f64>,
     /// Joints with at least one driven rotation coordinate, with the indices of their x, y, z coordinates.
     driven_joints: Vec<(usize, [usize; 3])>,
@@ -286,7 +287,7 @@ impl CompiledCalibration {
             .filter(|(_, d)| d.category != Category::Exceptional)
             .filter_map(|(index, d)| {
                 let (channel, inc, dec) = (d.channel?, d.inc.as_ref()?, d.dec.as_ref()?);
-                Some(FastDof {
+                Some(CompiledCoordinate {
                     index,
                     channel,
                     inc: FastSpline::new(inc, &mut arena, cal.settings.extrapolation),
@@ -316,7 +317,7 @@ impl CompiledCalibration {
             .enumerate()
             .filter_map(|(k, d)| d.translation().map(|(j, a)| (k, j, a)))
             .collect();
-        CompiledCalibration(Arc::new(Compiled {
+        CompiledCalibration(Arc::new(CalibrationTables {
             cal,
             fast,
             arena,
@@ -359,7 +360,9 @@ pub struct Controller {
     compiled: CompiledCalibration,
     drivers: Vec<DriverState>,
     channels: Vec<ChannelState>,
-    held: Vec<Option<f64>>,
+    /// Per coordinate, the last value inside its joint limits: what the output holds while the mapping would
+    /// cross them.
+    held_at_limit: Vec<Option<f64>>,
     out: ControlOutput,
     last_time: Option<f64>,
     last_wrist: f64,
@@ -416,12 +419,12 @@ impl Controller {
             moving: false,
             rest_blend: 1.0,
         };
-        let held = vec![None; cal.dofs.len()];
+        let held_at_limit = vec![None; cal.dofs.len()];
         let last_wrist = cal.wrist_height;
         Controller {
             drivers,
             channels,
-            held,
+            held_at_limit,
             out,
             last_time: None,
             last_wrist,
@@ -456,7 +459,7 @@ impl Controller {
         let span = d.cycle.max(1e-3);
         let (mut lo, mut hi) = (f64::MAX, f64::MIN);
         for k in 0..16 {
-            let v = d.history.at(t - span * f64::from(k) / 16.0);
+            let v = d.history.value_at(t - span * f64::from(k) / 16.0);
             lo = lo.min(v);
             hi = hi.max(v);
         }
@@ -625,9 +628,9 @@ impl Controller {
                 y += (other.eval(c.x, &compiled.arena) - y) * c.turning;
             }
             let live = if y < f.limits.0 || y > f.limits.1 {
-                self.held[i].unwrap_or_else(|| y.clamp(f.limits.0, f.limits.1))
+                self.held_at_limit[i].unwrap_or_else(|| y.clamp(f.limits.0, f.limits.1))
             } else {
-                self.held[i] = Some(y);
+                self.held_at_limit[i] = Some(y);
                 y
             };
             let rest = compiled.rest[i];
@@ -686,11 +689,11 @@ mod tests {
 
     #[test]
     fn the_series_exponential_matches_the_exact_one() {
-        let mut rng = glove_device::synthetic::SplitMix64::new(4);
+        let mut rng = glove_data::SplitMix64::new(4);
         for _ in 0..10_000 {
             let v = [rng.normal(), rng.normal(), rng.normal()].map(|c| c * 1.2);
             let fast = exp_rotation(v[0], v[1], v[2]);
-            let exact = Quat::from_rotation_vector(crate::math::Vec3::new(v[0], v[1], v[2]));
+            let exact = DQuat::from_scaled_axis(DVec3::new(v[0], v[1], v[2]));
             assert!(fast.dot(exact).abs() > 1.0 - 1e-12, "{v:?}");
             assert!((fast.dot(fast) - 1.0).abs() < 1e-10);
         }
@@ -698,7 +701,7 @@ mod tests {
 
     #[test]
     fn hinted_history_lookups_match_the_binary_search() {
-        let mut rng = glove_device::synthetic::SplitMix64::new(9);
+        let mut rng = glove_data::SplitMix64::new(9);
         let mut h = History::new();
         let mut t = 0.0;
         let mut hints = [usize::MAX; 3];
@@ -714,13 +717,17 @@ mod tests {
             let queries = [t - 0.3, t - 0.3 + 0.02, t - 0.3 - 0.02];
             for (q, hint) in queries.into_iter().zip(&mut hints) {
                 let q = if step % 211 == 0 { q - 2.0 } else { q };
-                let binary = h.at(q);
+                let binary = h.value_at(q);
                 assert_eq!(h.at_hinted(q, hint), binary, "step {step}, t {q}");
             }
             let far = [t - 10.0, t + 1.0, t];
             for q in far {
                 let mut hint = rng.next_u64() as usize % (h.count + 2);
-                assert_eq!(h.at_hinted(q, &mut hint), h.at(q), "step {step}, t {q}");
+                assert_eq!(
+                    h.at_hinted(q, &mut hint),
+                    h.value_at(q),
+                    "step {step}, t {q}"
+                );
             }
         }
     }
@@ -730,7 +737,7 @@ mod tests {
         let samples: Vec<(f64, f64)> = (0..200)
             .map(|i| (i as f64 / 199.0, (i as f64 / 30.0).sin()))
             .collect();
-        let f = crate::spline::BSpline1::fit(&samples, 0.0, 1.0, 12, 1e-4).unwrap();
+        let f = crate::spline::CubicBSpline::fit(&samples, 0.0, 1.0, 12, 1e-4).unwrap();
         let mut arena = Vec::new();
         let fast = FastSpline::new(&f, &mut arena, 0.15);
         for i in -60..=260 {

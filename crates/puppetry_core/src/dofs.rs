@@ -9,8 +9,9 @@
 //! controller's locomotion moves the character, and the pose holds those components at their mean.
 
 use crate::body::Body;
-use crate::math::{Quat, Vec3, mean_rotation};
+use crate::rotation::{RotationExt, mean_rotation};
 use crate::skeleton::{Clip, Pose, Skeleton};
+use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
 /// One generalized coordinate.
@@ -89,7 +90,8 @@ pub struct DofBasis {
     /// Every coordinate: the moving translations first, then three rotation components per joint.
     pub dofs: Vec<DofKind>,
     /// Mean rotation of each joint over the clip.
-    pub mean_rotations: Vec<Quat>,
+    #[serde(with = "crate::rotation::stored_quats")]
+    pub mean_rotations: Vec<DQuat>,
     /// Mean local translation of each joint over the clip.
     pub mean_translations: Vec<[f64; 3]>,
 }
@@ -185,7 +187,7 @@ impl DofBasis {
     pub fn pose(&self, values: &[f64], out: &mut Pose) {
         let n = self.mean_rotations.len();
         out.translations.resize(n, [0.0; 3]);
-        out.rotations.resize(n, Quat::IDENTITY);
+        out.rotations.resize(n, DQuat::IDENTITY);
         out.translations.copy_from_slice(&self.mean_translations);
         let mut rv = [0.0; 3];
         for (k, d) in self.dofs.iter().enumerate() {
@@ -197,7 +199,7 @@ impl DofBasis {
                     rv[*axis] = values[k];
                     if *axis == 2 {
                         out.rotations[j] = self.mean_rotations[j]
-                            .mul_quat(Quat::from_rotation_vector(Vec3::new(rv[0], rv[1], rv[2])));
+                            .mul_quat(DQuat::from_scaled_axis(DVec3::new(rv[0], rv[1], rv[2])));
                     }
                 }
             }

@@ -11,6 +11,7 @@ use crate::controller::Controller;
 use crate::mimic::{MimicSettings, synthesize_mimic};
 use crate::player::{PlayerSettings, PlayerTake, play};
 use crate::reference::Reference;
+use crate::rotation::RotationExt;
 use crate::signal::{PeriodSettings, find_period};
 use crate::skeleton::Pose;
 
@@ -19,8 +20,8 @@ use crate::skeleton::Pose;
 pub enum PlayerKind {
     /// The realistic player ([`crate::player`]).
     Realistic,
-    /// The project's mimic synthesizer ([`crate::mimic`]).
-    Synth,
+    /// The ideal simulated player: the mimicry synthesizer ([`crate::mimic`]).
+    Ideal,
 }
 
 /// What an evaluation measured.
@@ -65,7 +66,7 @@ const TAKE_SECONDS: f64 = 20.0;
 /// The glove processing a game applies before the puppet sees a sample (glove_input's default 1€ filter).
 fn processed(mut take: PlayerTake, filter: bool) -> PlayerTake {
     if filter {
-        let mut f = glove_device::GloveFilter::new(glove_device::FilterSettings::default());
+        let mut f = glove_data::GloveFilter::new(glove_data::FilterSettings::default());
         for s in &mut take.recording.samples {
             *s = f.apply(s);
         }
@@ -81,10 +82,10 @@ fn take(
 ) -> Result<PlayerTake, EvalError> {
     match kind {
         PlayerKind::Realistic => play(&reference.clip, &reference.analysis, settings),
-        PlayerKind::Synth => {
+        PlayerKind::Ideal => {
             let m = MimicSettings {
                 seconds: settings.seconds,
-                tempo: glove_device::synthetic::Script::constant(settings.tempo),
+                tempo: glove_data::Script::constant(settings.tempo),
                 lag: settings.lag,
                 wrist: settings.wrist,
                 seed: settings.seed,
@@ -132,7 +133,7 @@ fn leg_joints(reference: &Reference) -> Vec<usize> {
             .clip
             .frames
             .iter()
-            .map(|f| mean.conjugate().mul_quat(f.rotations[j]).angle())
+            .map(|f| mean.conjugate().mul_quat(f.rotations[j]).rotation_angle())
             .fold(0.0, f64::max)
     };
     legs.retain(|&j| range(j) > 2f64.to_radians());
@@ -172,7 +173,7 @@ fn hip_and_knee(reference: &Reference, cal: &Calibration, legs: &[usize]) -> [Op
     let a = &reference.analysis;
     let primary = cal.effectors.iter().find(|e| {
         cal.drivers[e.driver].signal
-            == crate::calibration::DriverSignal::Finger(glove_device::Finger::Index)
+            == crate::calibration::DriverSignal::Finger(glove_data::Finger::Index)
             && e.delay == 0.0
             && legs.iter().any(|&j| cal.skeleton.is_ancestor(j, e.joint))
     });
@@ -258,7 +259,7 @@ pub fn evaluate_player(
                 let e = pose.rotations[j]
                     .conjugate()
                     .mul_quat(clip_pose.rotations[j])
-                    .angle();
+                    .rotation_angle();
                 per_joint[k] += e * e;
                 total += e * e;
                 count += 1;
@@ -288,7 +289,7 @@ pub fn evaluate_player(
             let e = pose.rotations[j]
                 .conjugate()
                 .mul_quat(clip_pose.rotations[j])
-                .angle();
+                .rotation_angle();
             bins[bin].0 += e * e;
             bins[bin].1 += 1;
         }
@@ -329,7 +330,7 @@ pub fn evaluate_player(
             .enumerate()
             .filter(|(_, d)| d.category == crate::calibration::Category::Full)
             .max_by(|a, b| {
-                let r = |d: &crate::calibration::DofCal| d.clip_range.1 - d.clip_range.0;
+                let r = |d: &crate::calibration::CoordinateMapping| d.clip_range.1 - d.clip_range.0;
                 r(a.1).total_cmp(&r(b.1))
             })
             .map(|(k, _)| k)

@@ -2,8 +2,9 @@
 //! animation a clip resampled at a fixed rate. Clips are chosen by name or by index (some files, such as
 //! CesiumMan, have unnamed clips).
 
-use crate::math::Quat;
+use crate::rotation::RotationExt;
 use crate::skeleton::{Clip, Joint, ParentFrame, Pose, Skeleton};
+use glam::DQuat;
 use std::collections::HashMap;
 use std::path::Path;
 use thiserror::Error;
@@ -113,7 +114,32 @@ fn open(path: &Path) -> Result<(gltf::Document, Vec<Vec<u8>>), GltfError> {
             }
         }
     }
+    check_animation_indices(gltf.document.as_json()).map_err(err)?;
     Ok((gltf.document, buffers))
+}
+
+/// Check the indices in every animation that the gltf crate's validation leaves to its readers (which unwrap
+/// them): each channel's sampler and target node.
+fn check_animation_indices(root: &gltf::json::Root) -> Result<(), String> {
+    for (a, anim) in root.animations.iter().enumerate() {
+        for (c, ch) in anim.channels.iter().enumerate() {
+            if ch.sampler.value() >= anim.samplers.len() {
+                return Err(format!(
+                    "animation {a}, channel {c} names sampler {} of {}; the file is corrupt",
+                    ch.sampler.value(),
+                    anim.samplers.len()
+                ));
+            }
+            if ch.target.node.value() >= root.nodes.len() {
+                return Err(format!(
+                    "animation {a}, channel {c} targets node {} of {}; the file is corrupt",
+                    ch.target.node.value(),
+                    root.nodes.len()
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Check a binary glTF container's header and chunk lengths before the gltf crate reads it (it would index
@@ -183,6 +209,7 @@ pub fn load_gltf_clip(
         std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| load_clip(path, clip, fps)));
     LOADING.with(|l| l.set(false));
     result.unwrap_or_else(|_| {
+            CAUGHT_PANICS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
             Err(GltfError::File {
                 path: path.display().to_string(),
                 message: "the file is corrupt (the glTF reader failed on its accessors or buffers); export it \
@@ -190,6 +217,17 @@ pub fn load_gltf_clip(
                     .into(),
             })
         })
+}
+
+/// How many times the glTF reader panicked inside [`load_gltf_clip`] (caught and reported as a corrupt file).
+/// Every item the importer reads is checked first, so this stays zero; the fuzz tests assert it.
+static CAUGHT_PANICS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+/// The number of glTF reader panics caught so far in this process (see [`load_gltf_clip`]); for the fuzz
+/// tests, which assert that validation left the reader nothing to panic on.
+#[doc(hidden)]
+pub fn caught_reader_panics() -> usize {
+    CAUGHT_PANICS.load(std::sync::atomic::Ordering::Relaxed)
 }
 
 thread_local! {
@@ -209,6 +247,126 @@ fn quiet_panics_while_loading() {
             }
         }));
     });
+}
+
+/// Check an animation channel's sampler accessors before the gltf crate reads them: each has a buffer view
+/// inside its buffer, every element inside the view, the element type the reader will take it for (times:
+/// scalar floats; translations and scales: float 3-vectors; rotations: 4-vectors of floats or normalized
+/// integers), and as many outputs as the interpolation needs for its inputs.
+fn check_channel(ch: &gltf::animation::Channel, buffers: &[Vec<u8>]) -> Result<(), String> {
+    use gltf::accessor::{DataType, Dimensions};
+    use gltf::animation::{Interpolation, Property};
+    let sampler = ch.sampler();
+    let (input, output) = (sampler.input(), sampler.output());
+    check_accessor(
+        &input,
+        buffers,
+        Dimensions::Scalar,
+        &[DataType::F32],
+        "keyframe times",
+    )?;
+    let (dims, types): (Dimensions, &[DataType]) = match ch.target().property() {
+        Property::Translation | Property::Scale => (Dimensions::Vec3, &[DataType::F32]),
+        Property::Rotation => (
+            Dimensions::Vec4,
+            &[
+                DataType::F32,
+                DataType::I8,
+                DataType::U8,
+                DataType::I16,
+                DataType::U16,
+            ],
+        ),
+        // Morph target weights are not read.
+        Property::MorphTargetWeights => return Ok(()),
+    };
+    check_accessor(&output, buffers, dims, types, "keyframe values")?;
+    let per_key = if sampler.interpolation() == Interpolation::CubicSpline {
+        3
+    } else {
+        1
+    };
+    if output.count() != input.count().saturating_mul(per_key) {
+        return Err(format!(
+            "{} keyframe times but {} values (the {:?} interpolation needs {per_key} per time); the file is \
+             corrupt",
+            input.count(),
+            output.count(),
+            sampler.interpolation()
+        ));
+    }
+    Ok(())
+}
+
+/// Check that the elements of one accessor lie inside its buffer view and buffer, and have the expected type.
+fn check_accessor(
+    acc: &gltf::Accessor,
+    buffers: &[Vec<u8>],
+    dims: gltf::accessor::Dimensions,
+    types: &[gltf::accessor::DataType],
+    what: &str,
+) -> Result<(), String> {
+    let name = format!("the {what} (accessor {})", acc.index());
+    if acc.sparse().is_some() {
+        return Err(format!(
+            "{name} is sparse, which this importer does not read; export without sparse accessors"
+        ));
+    }
+    if acc.dimensions() != dims || !types.contains(&acc.data_type()) {
+        return Err(format!(
+            "{name} holds {:?} of {:?}, not {dims:?} of {}; the file is corrupt",
+            acc.dimensions(),
+            acc.data_type(),
+            types
+                .iter()
+                .map(|t| format!("{t:?}"))
+                .collect::<Vec<_>>()
+                .join(" or ")
+        ));
+    }
+    let Some(view) = acc.view() else {
+        return Err(format!("{name} has no buffer view; the file is corrupt"));
+    };
+    let buffer = buffers.get(view.buffer().index()).ok_or_else(|| {
+        format!(
+            "{name} names buffer {}, which is missing",
+            view.buffer().index()
+        )
+    })?;
+    let view_end = view.offset().checked_add(view.length());
+    if view_end.is_none_or(|end| end > buffer.len()) {
+        return Err(format!(
+            "{name}: buffer view {} ({} bytes from byte {}) runs past the end of its {}-byte buffer; the file is \
+             corrupt or truncated",
+            view.index(),
+            view.length(),
+            view.offset(),
+            buffer.len()
+        ));
+    }
+    let size = acc.size();
+    let stride = view.stride().unwrap_or(size);
+    if stride < size {
+        return Err(format!(
+            "{name}: a stride of {stride} bytes is shorter than its {size}-byte elements; the file is corrupt"
+        ));
+    }
+    if acc.count() > 0 {
+        let end = (acc.count() - 1)
+            .checked_mul(stride)
+            .and_then(|v| v.checked_add(acc.offset()))
+            .and_then(|v| v.checked_add(size));
+        if end.is_none_or(|end| end > view.length()) {
+            return Err(format!(
+                "{name}: {} elements from byte {} run past the end of its {}-byte buffer view; the file is \
+                 corrupt or truncated",
+                acc.count(),
+                acc.offset(),
+                view.length()
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The longest clip accepted, seconds: a keyframe time beyond it is corruption, not animation.
@@ -295,15 +453,8 @@ fn load_clip(path: &Path, clip: &ClipSelector, fps: f64) -> Result<Clip, GltfErr
             end_site: None,
         });
         rest.translations.push(t);
-        rest.rotations.push(
-            Quat::new(
-                f64::from(r[3]),
-                f64::from(r[0]),
-                f64::from(r[1]),
-                f64::from(r[2]),
-            )
-            .normalize(),
-        );
+        rest.rotations
+            .push(DQuat::from_array(r.map(f64::from)).unit_or_identity());
     }
     let parent_frame = match order.first() {
         Some(&root) => {
@@ -354,6 +505,10 @@ fn load_clip(path: &Path, clip: &ClipSelector, fps: f64) -> Result<Clip, GltfErr
         let Some(&j) = index_of.get(&ch.target().node().index()) else {
             continue;
         };
+        check_channel(&ch, &buffers).map_err(|message| GltfError::File {
+            path: pstr.clone(),
+            message: format!("clip {clip_name:?}, channel {}: {message}", ch.index()),
+        })?;
         let reader = ch.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
         let Some(inputs) = reader.read_inputs() else {
             continue;
@@ -460,20 +615,8 @@ fn load_clip(path: &Path, clip: &ClipSelector, fps: f64) -> Result<Clip, GltfErr
                 Track::R(times, vals, interp) => {
                     let (a, b, u) = bracket(times, t as f32, *interp);
                     if let (Some(va), Some(vb)) = (vals.get(a), vals.get(b)) {
-                        let qa = Quat::new(
-                            f64::from(va[3]),
-                            f64::from(va[0]),
-                            f64::from(va[1]),
-                            f64::from(va[2]),
-                        )
-                        .normalize();
-                        let qb = Quat::new(
-                            f64::from(vb[3]),
-                            f64::from(vb[0]),
-                            f64::from(vb[1]),
-                            f64::from(vb[2]),
-                        )
-                        .normalize();
+                        let qa = DQuat::from_array(va.map(f64::from)).unit_or_identity();
+                        let qb = DQuat::from_array(vb.map(f64::from)).unit_or_identity();
                         pose.rotations[*j] = qa.slerp(qb, f64::from(u));
                     }
                 }
@@ -569,13 +712,7 @@ fn ancestors_frame(
     }
     let frame = ParentFrame {
         translation: [f64::from(t[0]), f64::from(t[1]), f64::from(t[2])],
-        rotation: Quat::new(
-            f64::from(r[3]),
-            f64::from(r[0]),
-            f64::from(r[1]),
-            f64::from(r[2]),
-        )
-        .normalize(),
+        rotation: DQuat::from_array(r.map(f64::from)).unit_or_identity(),
         scale: f64::from(sc[0] + sc[1] + sc[2]) / 3.0,
     };
     let identity = frame.translation.iter().all(|c| c.abs() < 1e-9)
@@ -594,7 +731,7 @@ fn bake_parent_frame(clip: &mut Clip, frame: &ParentFrame) {
         .collect();
     for (j, joint) in clip.skeleton.joints.iter_mut().enumerate() {
         joint.offset = if roots[j] {
-            frame.bake_root(joint.offset, Quat::IDENTITY).0
+            frame.bake_root(joint.offset, DQuat::IDENTITY).0
         } else {
             joint.offset.map(|c| c * frame.scale)
         };
@@ -726,7 +863,7 @@ mod tests {
         assert!(at("Skeleton_arm_joint_L__4_").x - at("Skeleton_arm_joint_R").x > 0.1);
         // Taking the frame back out gives the file's local root transform.
         let node = [1.575_54e-8, 0.004_999_837, 0.678_999_9];
-        let (t, _) = frame.local_root(clip.skeleton.joints[0].offset, Quat::IDENTITY);
+        let (t, _) = frame.local_root(clip.skeleton.joints[0].offset, DQuat::IDENTITY);
         for k in 0..3 {
             assert!((t[k] - node[k]).abs() < 1e-6, "{t:?}");
         }
@@ -743,10 +880,10 @@ mod tests {
     fn parent_frames_round_trip() {
         let frame = ParentFrame {
             translation: [0.3, -1.0, 2.0],
-            rotation: Quat::from_axis_angle(crate::Vec3::new(0.6, 0.0, 0.8), 1.1),
+            rotation: DQuat::from_axis_angle(crate::DVec3::new(0.6, 0.0, 0.8), 1.1),
             scale: 0.01,
         };
-        let r = Quat::from_axis_angle(crate::Vec3::new(0.0, 1.0, 0.0), 0.4);
+        let r = DQuat::from_axis_angle(crate::DVec3::new(0.0, 1.0, 0.0), 0.4);
         let (t, q) = frame.bake_root([10.0, 20.0, -5.0], r);
         let (t2, q2) = frame.local_root(t, q);
         for (a, b) in t2.iter().zip([10.0, 20.0, -5.0]) {

@@ -11,11 +11,11 @@ pub mod dofs;
 pub mod eval;
 pub mod gltf_import;
 pub mod looping;
-pub mod math;
 pub mod mimic;
 pub mod player;
 pub mod plot;
 pub mod reference;
+pub mod rotation;
 pub mod signal;
 pub mod skeleton;
 pub mod spline;
@@ -23,8 +23,11 @@ pub mod spline;
 pub mod testdata;
 
 pub use bvh::{BvhError, BvhOptions, load_bvh, parse_bvh, write_bvh};
+/// The f64 vector math of the core (glam's `DVec3` and `DQuat`); the same release as Bevy's.
+pub use glam;
+pub use glam::{DQuat, DVec3};
 pub use gltf_import::{ClipSelector, GltfError, load_gltf_clip};
-pub use math::{Axis, Quat, Vec3};
+pub use rotation::{Axis, RotationExt};
 pub use skeleton::{Channel, Clip, Joint, ParentFrame, Pose, Skeleton};
 pub mod calibration;
 pub mod controller;

@@ -2,8 +2,9 @@
 //! the clip looping mimics a walk rather than the jump at the seam.
 
 use crate::analysis::{ClipAnalysis, frame_distance};
-use crate::math::Quat;
+use crate::rotation::RotationExt;
 use crate::skeleton::Clip;
+use glam::DQuat;
 
 /// The most whole cycles a loop cut from a take holds: a player follows a few cycles on screen, not a whole
 /// long take (the best-matching seam is searched over the whole take).
@@ -108,7 +109,7 @@ pub fn make_loop(clip: &Clip, analysis: &ClipAnalysis) -> Result<LoopCut, String
     // Corrections that take frame start+len onto frame start, spread linearly.
     let first = &clip.frames[start];
     let after = &clip.frames[start + len];
-    let corr: Vec<Quat> = after
+    let corr: Vec<DQuat> = after
         .rotations
         .iter()
         .zip(&first.rotations)
@@ -135,7 +136,9 @@ pub fn make_loop(clip: &Clip, analysis: &ClipAnalysis) -> Result<LoopCut, String
         let s = i as f64 / len as f64;
         let mut p = clip.frames[start + i].clone();
         for (j, r) in p.rotations.iter_mut().enumerate() {
-            *r = r.mul_quat(Quat::IDENTITY.slerp(corr[j], s)).normalize();
+            *r = r
+                .mul_quat(DQuat::IDENTITY.slerp(corr[j], s))
+                .unit_or_identity();
         }
         for (t, d) in p.translations.iter_mut().zip(&dt) {
             for k in 0..3 {

@@ -7,8 +7,8 @@
 
 use crate::analysis::ClipAnalysis;
 use crate::skeleton::Clip;
-use glove_device::synthetic::{Script, SplitMix64};
-use glove_device::{Finger, GloveSample, Orientation, Recording, WristPose};
+use glove_data::{Finger, GloveSample, Orientation, Recording, WristPose};
+use glove_data::{Script, SplitMix64};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 
@@ -164,7 +164,7 @@ pub fn synthesize_mimic(
         let t = i as f64 / s.rate_hz;
         if i > 0 {
             let dt = 1.0 / s.rate_hz;
-            user_time += 0.5 * (s.tempo.at(t - dt) + s.tempo.at(t)) * dt;
+            user_time += 0.5 * (s.tempo.value_at(t - dt) + s.tempo.value_at(t)) * dt;
         }
         let drift: f64 = wobble
             .iter()
@@ -204,7 +204,7 @@ pub fn synthesize_mimic(
         sample.wrist = Some(WristPose {
             position: [0.0, y as f32, 0.35],
             orientation: Some(Orientation {
-                yaw: s.yaw.at(t) as f32,
+                yaw: s.yaw.value_at(t) as f32,
                 pitch: 0.0,
                 roll: 0.0,
             }),

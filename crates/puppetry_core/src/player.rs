@@ -15,8 +15,9 @@
 
 use crate::analysis::ClipAnalysis;
 use crate::skeleton::Clip;
-use glove_device::synthetic::SplitMix64;
-use glove_device::{Finger, GloveSample, Orientation, Recording, WristPose};
+use glam::DVec3;
+use glove_data::SplitMix64;
+use glove_data::{Finger, GloveSample, Orientation, Recording, WristPose};
 use std::f64::consts::TAU;
 
 /// One player, and one take of theirs.
@@ -89,7 +90,7 @@ pub struct PlayerTake {
 /// back. `None` when a side has none.
 pub fn followed_limbs(analysis: &ClipAnalysis) -> Option<(usize, usize)> {
     let e = &analysis.effectors;
-    let mean = |i: usize, f: fn(&crate::math::Vec3) -> f64| {
+    let mean = |i: usize, f: fn(&DVec3) -> f64| {
         e[i].relative.iter().map(f).sum::<f64>() / e[i].relative.len().max(1) as f64
     };
     let heights: Vec<f64> = (0..e.len()).map(|i| mean(i, |p| p.y)).collect();

@@ -1,16 +1,144 @@
-//! SVG plots of mapping functions: f_inc and f_dec over the calibrated range (solid), their limited
-//! extrapolation (dashed), and the calibration samples (dots).
+//! The project's one SVG writer ([`Svg`]), and the plots made with it: mapping functions (f_inc and f_dec over
+//! the calibrated range, solid; their limited extrapolation, dashed; the calibration samples, dots) and lines
+//! over time. The games' evaluation chart is drawn with [`Svg`] too.
 
-use crate::calibration::{Calibration, Category, DofCal};
+use crate::calibration::{Calibration, Category, CoordinateMapping};
 use crate::dofs::DofKind;
 use std::fmt::Write as _;
+
+/// How text is anchored at its position.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Anchor {
+    /// The text starts at the position.
+    Start,
+    /// The text is centred on the position.
+    Middle,
+    /// The text ends at the position.
+    End,
+}
+
+/// An SVG document being written: a white page, then shapes and text in page coordinates (pixels, y down).
+/// Text is escaped; numbers are written with one decimal.
+#[derive(Clone, Debug)]
+pub struct Svg {
+    body: String,
+}
+
+impl Svg {
+    /// A `width` x `height` page, white, in a sans-serif font of `font_size` pixels.
+    pub fn new(width: f64, height: f64, font_size: f64) -> Svg {
+        let mut body = String::new();
+        let _ = writeln!(
+            body,
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="sans-serif" font-size="{font_size}">"#
+        );
+        let _ = writeln!(
+            body,
+            r#"<rect width="{width}" height="{height}" fill="white"/>"#
+        );
+        Svg { body }
+    }
+
+    /// A rectangle; `fill` "none" for an outline (then `stroke` is used).
+    pub fn rect(&mut self, x: f64, y: f64, w: f64, h: f64, fill: &str, stroke: Option<&str>) {
+        let stroke = stroke.map_or(String::new(), |c| format!(r#" stroke="{c}""#));
+        let _ = writeln!(
+            self.body,
+            r#"<rect x="{x:.1}" y="{y:.1}" width="{w:.1}" height="{h:.1}" fill="{fill}"{stroke}/>"#
+        );
+    }
+
+    /// A straight line; `dash` "" for solid, else an SVG dash pattern ("4 3").
+    pub fn line(&mut self, from: (f64, f64), to: (f64, f64), stroke: &str, dash: &str) {
+        let dash = if dash.is_empty() {
+            String::new()
+        } else {
+            format!(r#" stroke-dasharray="{dash}""#)
+        };
+        let _ = writeln!(
+            self.body,
+            r#"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{stroke}"{dash}/>"#,
+            from.0, from.1, to.0, to.1
+        );
+    }
+
+    /// A polyline through page points.
+    pub fn polyline(&mut self, points: &[(f64, f64)], stroke: &str, width: f64, dash: &str) {
+        let d: Vec<String> = points
+            .iter()
+            .map(|(x, y)| format!("{x:.1},{y:.1}"))
+            .collect();
+        let _ = writeln!(
+            self.body,
+            r#"<polyline points="{}" fill="none" stroke="{stroke}" stroke-width="{width}" stroke-dasharray="{dash}"/>"#,
+            d.join(" ")
+        );
+    }
+
+    /// A dot.
+    pub fn circle(&mut self, centre: (f64, f64), r: f64, fill: &str, opacity: f64) {
+        let _ = writeln!(
+            self.body,
+            r#"<circle cx="{:.1}" cy="{:.1}" r="{r}" fill="{fill}" fill-opacity="{opacity}"/>"#,
+            centre.0, centre.1
+        );
+    }
+
+    /// Text at a page position (escaped), in the document's font size unless `size` is given.
+    pub fn text(
+        &mut self,
+        at: (f64, f64),
+        text: &str,
+        anchor: Anchor,
+        size: Option<f64>,
+        fill: &str,
+    ) {
+        self.text_rotated(at, text, anchor, size, fill, 0.0);
+    }
+
+    /// [`Self::text`], rotated by `degrees` about its position (-90 for a y-axis label).
+    pub fn text_rotated(
+        &mut self,
+        at: (f64, f64),
+        text: &str,
+        anchor: Anchor,
+        size: Option<f64>,
+        fill: &str,
+        degrees: f64,
+    ) {
+        let anchor = match anchor {
+            Anchor::Start => "start",
+            Anchor::Middle => "middle",
+            Anchor::End => "end",
+        };
+        let size = size.map_or(String::new(), |s| format!(r#" font-size="{s}""#));
+        let rotate = if degrees == 0.0 {
+            String::new()
+        } else {
+            format!(r#" transform="rotate({degrees} {:.1} {:.1})""#, at.0, at.1)
+        };
+        let _ = writeln!(
+            self.body,
+            r#"<text x="{:.1}" y="{:.1}" text-anchor="{anchor}" fill="{fill}"{size}{rotate}>{}</text>"#,
+            at.0,
+            at.1,
+            xml(text)
+        );
+    }
+
+    /// The finished document.
+    pub fn finish(mut self) -> String {
+        self.body.push_str("</svg>\n");
+        self.body
+    }
+}
 
 const W: f64 = 480.0;
 const H: f64 = 320.0;
 const M: f64 = 48.0;
 
 /// One coordinate's mapping functions as an SVG document; `None` for an undriven coordinate.
-pub fn mapping_svg(cal: &Calibration, dof: &DofCal) -> Option<String> {
+pub fn mapping_svg(cal: &Calibration, dof: &CoordinateMapping) -> Option<String> {
     let (inc, dec) = (dof.inc.as_ref()?, dof.dec.as_ref()?);
     let ch = &cal.channels[dof.channel?];
     let driver = &cal.drivers[ch.driver];
@@ -22,7 +150,7 @@ pub fn mapping_svg(cal: &Calibration, dof: &DofCal) -> Option<String> {
     let ext = cal.settings.extrapolation;
     let width = inc.hi - inc.lo;
     let (x0, x1) = (inc.lo - 1.3 * ext * width, inc.hi + 1.3 * ext * width);
-    let curve = |f: &crate::spline::BSpline1, a: f64, b: f64| -> Vec<(f64, f64)> {
+    let curve = |f: &crate::spline::CubicBSpline, a: f64, b: f64| -> Vec<(f64, f64)> {
         (0..=80)
             .map(|i| {
                 let x = a + (b - a) * f64::from(i) / 80.0;
@@ -67,12 +195,11 @@ pub fn mapping_svg(cal: &Calibration, dof: &DofCal) -> Option<String> {
     );
     let mut s = c.open(&title);
     for x in [inc.lo, inc.hi] {
-        let _ = writeln!(
-            s,
-            r##"<line x1="{0}" x2="{0}" y1="{1}" y2="{2}" stroke="#bbb" stroke-dasharray="2 2"/>"##,
-            c.sx(x),
-            c.sy(c.y.1),
-            c.sy(c.y.0)
+        s.line(
+            (c.sx(x), c.sy(c.y.1)),
+            (c.sx(x), c.sy(c.y.0)),
+            "#bbb",
+            "2 2",
         );
     }
     for (px, py, colour) in dof
@@ -81,20 +208,24 @@ pub fn mapping_svg(cal: &Calibration, dof: &DofCal) -> Option<String> {
         .map(|p| (p.0, p.1, "#d62728"))
         .chain(dof.samples_dec.iter().map(|p| (p.0, p.1, "#1f77b4")))
     {
-        let _ = writeln!(
-            s,
-            r#"<circle cx="{:.1}" cy="{:.1}" r="1.6" fill="{colour}" fill-opacity="0.45"/>"#,
-            c.sx(px),
-            c.sy(py * scale)
-        );
+        s.circle((c.sx(px), c.sy(py * scale)), 1.6, colour, 0.45);
     }
     for (pts, colour, dash) in &parts {
         c.line(&mut s, pts, colour, 2.0, dash);
     }
-    let _ = writeln!(
-        s,
-        r##"<text x="{M}" y="36" fill="#d62728">f_inc (finger bending)</text><text x="{}" y="36" fill="#1f77b4">f_dec (finger extending)</text>"##,
-        M + 160.0
+    s.text(
+        (M, 36.0),
+        "f_inc (finger bending)",
+        Anchor::Start,
+        None,
+        "#d62728",
+    );
+    s.text(
+        (M + 160.0, 36.0),
+        "f_dec (finger extending)",
+        Anchor::Start,
+        None,
+        "#1f77b4",
     );
     let unit = if scale > 1.0 { "deg" } else { "units" };
     let x_label = format!(
@@ -128,12 +259,12 @@ pub fn time_series_svg(title: &str, x_label: &str, y_label: &str, series: &[Seri
     let mut s = c.open(title);
     for (i, line) in series.iter().enumerate() {
         c.line(&mut s, &line.points, line.colour, 1.5, line.dash);
-        let _ = writeln!(
-            s,
-            r#"<text x="{}" y="36" fill="{}">{}</text>"#,
-            M + 190.0 * i as f64,
+        s.text(
+            (M + 190.0 * i as f64, 36.0),
+            line.label,
+            Anchor::Start,
+            None,
             line.colour,
-            xml(line.label)
         );
     }
     let x_label = format!("{x_label} ({:.1} .. {:.1})", c.x.0, c.x.1);
@@ -178,69 +309,51 @@ impl Canvas {
     }
 
     /// The document's start: white page, plot frame, title.
-    fn open(&self, title: &str) -> String {
-        let (w, h) = (self.w, self.h);
-        let mut s = String::new();
-        let _ = writeln!(
-            s,
-            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="11">"#
-        );
-        let _ = writeln!(s, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
-        let _ = writeln!(
-            s,
-            r##"<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#888"/>"##,
+    fn open(&self, title: &str) -> Svg {
+        let mut s = Svg::new(self.w, self.h, 11.0);
+        s.rect(
             self.sx(self.x.0),
             self.sy(self.y.1),
             self.sx(self.x.1) - self.sx(self.x.0),
-            self.sy(self.y.0) - self.sy(self.y.1)
+            self.sy(self.y.0) - self.sy(self.y.1),
+            "none",
+            Some("#888"),
         );
-        let _ = writeln!(
-            s,
-            r#"<text x="{M}" y="20" font-size="13">{}</text>"#,
-            xml(title)
-        );
+        s.text((M, 20.0), title, Anchor::Start, Some(13.0), "black");
         s
     }
 
     /// A polyline through data points.
-    fn line(&self, s: &mut String, points: &[(f64, f64)], colour: &str, width: f64, dash: &str) {
-        let d: Vec<String> = points
+    fn line(&self, s: &mut Svg, points: &[(f64, f64)], colour: &str, width: f64, dash: &str) {
+        let page: Vec<(f64, f64)> = points
             .iter()
-            .map(|(x, y)| format!("{:.1},{:.1}", self.sx(*x), self.sy(*y)))
+            .map(|(x, y)| (self.sx(*x), self.sy(*y)))
             .collect();
-        let _ = writeln!(
-            s,
-            r#"<polyline points="{}" fill="none" stroke="{colour}" stroke-width="{width}" stroke-dasharray="{dash}"/>"#,
-            d.join(" ")
-        );
+        s.polyline(&page, colour, width, dash);
     }
 
     /// The axis labels and the y range's ends, and the document's end.
-    fn close(&self, mut s: String, x_label: &str, y_label: &str) -> String {
-        let _ = writeln!(
-            s,
-            r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
-            (self.sx(self.x.0) + self.sx(self.x.1)) / 2.0,
-            self.h - 12.0,
-            xml(x_label)
+    fn close(&self, mut s: Svg, x_label: &str, y_label: &str) -> String {
+        let centre = (self.sx(self.x.0) + self.sx(self.x.1)) / 2.0;
+        s.text(
+            (centre, self.h - 12.0),
+            x_label,
+            Anchor::Middle,
+            None,
+            "black",
         );
         let mid = (self.sy(self.y.0) + self.sy(self.y.1)) / 2.0;
-        let _ = writeln!(
-            s,
-            r#"<text x="12" y="{mid}" transform="rotate(-90 12 {mid})" text-anchor="middle">{}</text>"#,
-            xml(y_label)
-        );
+        s.text_rotated((12.0, mid), y_label, Anchor::Middle, None, "black", -90.0);
         for v in [self.y.0, self.y.1] {
-            let _ = writeln!(
-                s,
-                r#"<text x="{}" y="{:.1}" text-anchor="end">{:.1}</text>"#,
-                M - 4.0,
-                self.sy(v) + 4.0,
-                v
+            s.text(
+                (M - 4.0, self.sy(v) + 4.0),
+                &format!("{v:.1}"),
+                Anchor::End,
+                None,
+                "black",
             );
         }
-        s.push_str("</svg>\n");
-        s
+        s.finish()
     }
 }
 

@@ -307,7 +307,7 @@ mod tests {
     fn flat_and_random_signals_have_no_period() {
         let s = PeriodSettings::default();
         assert!(find_period(&[0.5; 300], 1.0 / 60.0, &s, false).is_none());
-        let mut rng = glove_device::synthetic::SplitMix64::new(3);
+        let mut rng = glove_data::SplitMix64::new(3);
         let noise: Vec<f64> = (0..600).map(|_| rng.normal()).collect();
         assert!(find_period(&noise, 1.0 / 60.0, &s, false).is_none());
     }

@@ -1,6 +1,7 @@
 //! Skeletons, clips and forward kinematics.
 
-use crate::math::{Axis, Quat, Vec3};
+use crate::rotation::{Axis, RotationExt};
+use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
 /// One channel of a BVH joint.
@@ -79,7 +80,8 @@ pub struct ParentFrame {
     /// Translation.
     pub translation: [f64; 3],
     /// Rotation.
-    pub rotation: Quat,
+    #[serde(with = "crate::rotation::stored_quat")]
+    pub rotation: DQuat,
     /// Uniform scale.
     pub scale: f64,
 }
@@ -93,17 +95,20 @@ impl ParentFrame {
 
     /// The root joint's baked translation and rotation, back in its parent nodes' frame (what an engine that
     /// keeps those nodes writes to the root joint's local transform).
-    pub fn local_root(&self, t: [f64; 3], r: Quat) -> ([f64; 3], Quat) {
+    pub fn local_root(&self, t: [f64; 3], r: DQuat) -> ([f64; 3], DQuat) {
         let inv = self.rotation.conjugate();
-        let d = Vec3::from(t) - Vec3::from(self.translation);
-        let v = inv.rotate(d) * (1.0 / self.scale);
+        let d = DVec3::from(t) - DVec3::from(self.translation);
+        let v = inv.mul_vec3(d) * (1.0 / self.scale);
         ([v.x, v.y, v.z], inv.mul_quat(r))
     }
 
     /// The inverse of [`Self::local_root`]: bake a root joint's local translation and rotation.
-    pub fn bake_root(&self, t: [f64; 3], r: Quat) -> ([f64; 3], Quat) {
-        let v = Vec3::from(self.translation) + self.rotation.rotate(Vec3::from(t) * self.scale);
-        ([v.x, v.y, v.z], self.rotation.mul_quat(r).normalize())
+    pub fn bake_root(&self, t: [f64; 3], r: DQuat) -> ([f64; 3], DQuat) {
+        let v = DVec3::from(self.translation) + self.rotation.mul_vec3(DVec3::from(t) * self.scale);
+        (
+            [v.x, v.y, v.z],
+            self.rotation.mul_quat(r).unit_or_identity(),
+        )
     }
 }
 
@@ -116,7 +121,7 @@ impl Skeleton {
     /// Joint `j`'s translation and rotation of a (baked) clip pose, back in the frame of its parent node in
     /// the file: what an engine that keeps the file's nodes writes to the joint's local transform. The same
     /// values for a skeleton without a [`Self::parent_frame`].
-    pub fn file_local(&self, j: usize, t: [f64; 3], r: Quat) -> ([f64; 3], Quat) {
+    pub fn file_local(&self, j: usize, t: [f64; 3], r: DQuat) -> ([f64; 3], DQuat) {
         match (&self.parent_frame, self.joints[j].parent) {
             (None, _) => (t, r),
             (Some(frame), None) => frame.local_root(t, r),
@@ -180,7 +185,8 @@ pub struct Pose {
     /// Local translation of each joint (its offset, unless the clip animates it).
     pub translations: Vec<Vec3Ser>,
     /// Local rotation of each joint.
-    pub rotations: Vec<Quat>,
+    #[serde(with = "crate::rotation::stored_quats")]
+    pub rotations: Vec<DQuat>,
 }
 
 /// A serializable 3-vector.
@@ -231,7 +237,7 @@ impl Clip {
         };
         let (pa, pb) = (&self.frames[a], &self.frames[b]);
         out.translations.resize(pa.translations.len(), [0.0; 3]);
-        out.rotations.resize(pa.rotations.len(), Quat::IDENTITY);
+        out.rotations.resize(pa.rotations.len(), DQuat::IDENTITY);
         for j in 0..pa.rotations.len() {
             for k in 0..3 {
                 out.translations[j][k] =
@@ -242,7 +248,7 @@ impl Clip {
     }
 
     /// Global joint positions of every frame.
-    pub fn global_positions(&self) -> Vec<Vec<Vec3>> {
+    pub fn global_positions(&self) -> Vec<Vec<DVec3>> {
         self.frames
             .iter()
             .map(|p| forward_kinematics(&self.skeleton, p).0)
@@ -270,10 +276,10 @@ impl Clip {
 }
 
 /// Global positions and rotations of each joint in a pose.
-pub fn forward_kinematics(skeleton: &Skeleton, pose: &Pose) -> (Vec<Vec3>, Vec<Quat>) {
+pub fn forward_kinematics(skeleton: &Skeleton, pose: &Pose) -> (Vec<DVec3>, Vec<DQuat>) {
     let n = skeleton.joints.len();
-    let mut pos = vec![Vec3::default(); n];
-    let mut rot = vec![Quat::IDENTITY; n];
+    let mut pos = vec![DVec3::ZERO; n];
+    let mut rot = vec![DQuat::IDENTITY; n];
     forward_kinematics_into(skeleton, pose, &mut pos, &mut rot);
     (pos, rot)
 }
@@ -282,18 +288,18 @@ pub fn forward_kinematics(skeleton: &Skeleton, pose: &Pose) -> (Vec<Vec3>, Vec<Q
 pub fn forward_kinematics_into(
     skeleton: &Skeleton,
     pose: &Pose,
-    pos: &mut [Vec3],
-    rot: &mut [Quat],
+    pos: &mut [DVec3],
+    rot: &mut [DQuat],
 ) {
     for (i, j) in skeleton.joints.iter().enumerate() {
-        let t = Vec3::from(pose.translations[i]);
+        let t = DVec3::from(pose.translations[i]);
         match j.parent {
             None => {
                 pos[i] = t;
                 rot[i] = pose.rotations[i];
             }
             Some(p) => {
-                pos[i] = pos[p] + rot[p].rotate(t);
+                pos[i] = pos[p] + rot[p].mul_vec3(t);
                 rot[i] = rot[p].mul_quat(pose.rotations[i]);
             }
         }

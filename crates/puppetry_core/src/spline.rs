@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 /// A uniform cubic B-spline `y(x)` over `[lo, hi]`, with tangent extrapolation outside.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct BSpline1 {
+pub struct CubicBSpline {
     /// Start of the domain (the calibrated minimum finger value).
     pub lo: f64,
     /// End of the domain.
@@ -52,7 +52,7 @@ fn basis_derivative(u: f64) -> [f64; 4] {
     ]
 }
 
-impl BSpline1 {
+impl CubicBSpline {
     /// Number of spans.
     fn spans(&self) -> usize {
         self.control.len().saturating_sub(3).max(1)
@@ -108,12 +108,12 @@ impl BSpline1 {
         hi: f64,
         control_points: usize,
         smoothing: f64,
-    ) -> Option<BSpline1> {
+    ) -> Option<CubicBSpline> {
         let m = control_points.max(4);
         if hi.is_nan() || lo.is_nan() || hi <= lo || samples.is_empty() {
             return None;
         }
-        let mut spline = BSpline1 {
+        let mut spline = CubicBSpline {
             lo,
             hi,
             control: vec![0.0; m],
@@ -224,7 +224,7 @@ mod tests {
                 (x, (2.0 * std::f64::consts::PI * x).sin())
             })
             .collect();
-        let s = BSpline1::fit(&samples, 0.0, 1.0, 14, 1e-4).unwrap();
+        let s = CubicBSpline::fit(&samples, 0.0, 1.0, 14, 1e-4).unwrap();
         for &(x, y) in samples.iter().step_by(20) {
             assert!((s.eval(x) - y).abs() < 0.02, "{x}: {} vs {y}", s.eval(x));
         }
@@ -240,7 +240,7 @@ mod tests {
         let samples: Vec<(f64, f64)> = (0..50)
             .map(|i| (i as f64 / 49.0, 3.0 * i as f64 / 49.0 + 1.0))
             .collect();
-        let s = BSpline1::fit(&samples, 0.0, 1.0, 6, 1e-6).unwrap();
+        let s = CubicBSpline::fit(&samples, 0.0, 1.0, 6, 1e-6).unwrap();
         assert!((s.eval_extrapolated(1.1, 0.15) - 4.3).abs() < 1e-3);
         assert!((s.eval_extrapolated(1.3, 0.15) - 4.45).abs() < 1e-3);
         assert!((s.eval_extrapolated(-0.5, 0.15) - 0.55).abs() < 1e-3);
@@ -251,11 +251,11 @@ mod tests {
         let samples: Vec<(f64, f64)> = (0..50)
             .map(|i| (i as f64 / 49.0, (i as f64 / 49.0).powi(2)))
             .collect();
-        let mut s = BSpline1::fit(&samples, 0.0, 1.0, 8, 1e-4).unwrap();
+        let mut s = CubicBSpline::fit(&samples, 0.0, 1.0, 8, 1e-4).unwrap();
         s.pin_ends(0.5, -1.0);
         assert!((s.eval(0.0) - 0.5).abs() < 1e-9);
         assert!((s.eval(1.0) + 1.0).abs() < 1e-9);
-        assert!(BSpline1::fit(&[], 0.0, 1.0, 8, 0.0).is_none());
-        assert!(BSpline1::fit(&samples, 1.0, 1.0, 8, 0.0).is_none());
+        assert!(CubicBSpline::fit(&[], 0.0, 1.0, 8, 0.0).is_none());
+        assert!(CubicBSpline::fit(&samples, 1.0, 1.0, 8, 0.0).is_none());
     }
 }

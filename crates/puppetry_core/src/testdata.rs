@@ -1,8 +1,12 @@
-//! Locating the shared motion capture for tests: `../shared/data/mocap/` beside the repository.
+//! Helpers for the project's tests: locating the shared motion capture (`../shared/data/mocap/` beside the
+//! repository), and finding the numbers of a text file to corrupt in the fuzz tests.
 
+use std::io::Write;
 use std::path::PathBuf;
 
-/// The path of a shared mocap file, or `None` (with a printed reason) when it is missing outside CI.
+/// The path of a shared mocap file, or `None` when it is missing outside CI. The reason is written straight
+/// to the terminal's stderr, past the test harness's output capture, so a skip is never silent (the build
+/// script warns too).
 ///
 /// # Panics
 /// When `CI` is set and the file is missing: tests that need real data must fail, not skip, in CI.
@@ -17,6 +21,44 @@ pub fn mocap(name: &str) -> Option<PathBuf> {
         std::env::var_os("CI").is_none(),
         "{msg} (CI is set, so this test fails rather than skips)"
     );
-    eprintln!("skipping: {msg}");
+    // `eprintln!` would be captured by the test harness and shown only for a failing test.
+    let _ = writeln!(std::io::stderr(), "skipping a test: {msg}");
     None
+}
+
+/// Positions and lengths (in bytes) of the numbers in a text (RON, CSV, JSON): a run of digits, signs, points
+/// and exponents that starts with a digit or a minus not preceded by a letter, digit or underscore. The fuzz
+/// tests replace them with hostile values.
+pub fn number_spans(text: &str) -> Vec<(usize, usize)> {
+    let b = text.as_bytes();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < b.len() {
+        let starts = (b[i].is_ascii_digit() || b[i] == b'-')
+            && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_'));
+        if starts {
+            let s = i;
+            i += 1;
+            while i < b.len() && (b[i].is_ascii_digit() || b"-+.eE".contains(&b[i])) {
+                i += 1;
+            }
+            out.push((s, i - s));
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn finds_numbers_but_not_names() {
+        let text = "(a1: -2.5e3, b: [7, x_9], c: 0.1)";
+        let found: Vec<&str> = super::number_spans(text)
+            .into_iter()
+            .map(|(s, n)| &text[s..s + n])
+            .collect();
+        assert_eq!(found, ["-2.5e3", "7", "0.1"]);
+    }
 }

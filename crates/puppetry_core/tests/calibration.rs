@@ -1,7 +1,8 @@
 //! The paper's calibration and control on real motion capture, with synthesized and hand-made mimicry.
 
-use glove_device::synthetic::Script;
-use glove_device::{Finger, GloveSample, Recording};
+use glove_data::Script;
+use glove_data::{Finger, GloveSample, Recording};
+use puppetry_core::RotationExt;
 use puppetry_core::analysis::analyse_clip;
 use puppetry_core::calibration::{
     CalibrationError, CalibrationOptions, Category, DriverSignal, calibrate,
@@ -256,7 +257,7 @@ fn failures_say_what_was_wrong() {
     assert!(matches!(e, CalibrationError::TooShort { .. }), "{e}");
 
     // No rhythm: random finger motion.
-    let mut rng = glove_device::synthetic::SplitMix64::new(9);
+    let mut rng = glove_data::SplitMix64::new(9);
     let mut level = [0.5f64; 2];
     let noise = Recording {
         samples: (0..1200)
@@ -613,7 +614,7 @@ fn walk_and_run_blend_by_cadence() {
     let mut late = Vec::new();
     // A pop is the blend turning a joint further in one frame than either clip's own controller does.
     let mut max_pop: f64 = 0.0;
-    let mut prev: Option<[Vec<puppetry_core::Quat>; 3]> = None;
+    let mut prev: Option<[Vec<puppetry_core::DQuat>; 3]> = None;
     for s in &rec.samples {
         let rots = blend.update(s).pose.rotations.clone();
         let w = blend.weights();
@@ -630,7 +631,13 @@ fn walk_and_run_blend_by_cadence() {
         ];
         if let Some(p) = &prev {
             for j in 0..now[0].len() {
-                let step = |k: usize| p[k][j].conjugate().mul_quat(now[k][j]).angle().to_degrees();
+                let step = |k: usize| {
+                    p[k][j]
+                        .conjugate()
+                        .mul_quat(now[k][j])
+                        .rotation_angle()
+                        .to_degrees()
+                };
                 max_pop = max_pop.max(step(0) - step(1).max(step(2)));
             }
         }
@@ -839,7 +846,8 @@ mod rigs {
     //! the travel moved to a floor root, the take turned Z-up, and scaled by 100. Each must calibrate like the
     //! original: the same finger-to-limb matching, the same driven coordinates, the same generated motion.
     use super::*;
-    use puppetry_core::math::{Axis, Quat, Vec3};
+    use glam::{DQuat, DVec3};
+    use puppetry_core::rotation::{Axis, RotationExt};
     use puppetry_core::skeleton::{Channel, Joint};
     use puppetry_core::{
         BvhOptions, PrepareOptions, Reference, calibrate_reference, parse_bvh, prepare_reference,
@@ -876,7 +884,7 @@ mod rigs {
             let (top, below) = split(f.translations[0]);
             f.translations[0] = below;
             f.translations.insert(0, top);
-            f.rotations.insert(0, Quat::IDENTITY);
+            f.rotations.insert(0, DQuat::IDENTITY);
         }
         out
     }
@@ -934,11 +942,11 @@ mod rigs {
         let floor_root = add_root(&take, "Floor", |t| ([t[0], 0.0, t[2]], [0.0, t[1], 0.0]));
         let mut z_up = take.clone();
         z_up.raw_channels = None;
-        let turn = Quat::from_axis_angle(Vec3::new(1.0, 0.0, 0.0), std::f64::consts::FRAC_PI_2);
-        let o = turn.rotate(Vec3::from(z_up.skeleton.joints[0].offset));
+        let turn = DQuat::from_axis_angle(DVec3::new(1.0, 0.0, 0.0), std::f64::consts::FRAC_PI_2);
+        let o = turn.mul_vec3(DVec3::from(z_up.skeleton.joints[0].offset));
         z_up.skeleton.joints[0].offset = [o.x, o.y, o.z];
         for f in &mut z_up.frames {
-            let t = turn.rotate(Vec3::from(f.translations[0]));
+            let t = turn.mul_vec3(DVec3::from(f.translations[0]));
             f.translations[0] = [t.x, t.y, t.z];
             f.rotations[0] = turn.mul_quat(f.rotations[0]);
         }
@@ -997,7 +1005,7 @@ mod rigs {
                     let d = pa.rotations[ja]
                         .conjugate()
                         .mul_quat(pb.rotations[jb])
-                        .angle();
+                        .rotation_angle();
                     worst = worst.max(d.to_degrees());
                 }
             }
@@ -1051,9 +1059,9 @@ mod rigs {
         for f in &mut trot.frames {
             f.translations[0][2] = z0;
         }
-        let turn = Quat::from_axis_angle(Vec3::new(1.0, 0.0, 0.0), std::f64::consts::FRAC_PI_2);
+        let turn = DQuat::from_axis_angle(DVec3::new(1.0, 0.0, 0.0), std::f64::consts::FRAC_PI_2);
         for f in &mut trot.frames {
-            let t = turn.rotate(Vec3::from(f.translations[0]));
+            let t = turn.mul_vec3(DVec3::from(f.translations[0]));
             f.translations[0] = [t.x, t.y, t.z];
             f.rotations[0] = turn.mul_quat(f.rotations[0]);
         }
@@ -1274,30 +1282,8 @@ mod fuzz {
     //! Corrupt and hostile calibration files through the whole pipeline: load, drive the controller, report and
     //! plot. No case may panic, run away, or put a non-finite number into a pose.
     use super::*;
-    use glove_device::synthetic::SplitMix64;
+    use glove_data::SplitMix64;
     use puppetry_core::Calibration;
-
-    /// Positions and lengths of the numbers in a RON text.
-    fn numbers(text: &str) -> Vec<(usize, usize)> {
-        let b = text.as_bytes();
-        let mut out = Vec::new();
-        let mut i = 0;
-        while i < b.len() {
-            let starts = (b[i].is_ascii_digit() || b[i] == b'-')
-                && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_'));
-            if starts {
-                let s = i;
-                i += 1;
-                while i < b.len() && (b[i].is_ascii_digit() || b"-+.eE".contains(&b[i])) {
-                    i += 1;
-                }
-                out.push((s, i - s));
-            } else {
-                i += 1;
-            }
-        }
-        out
-    }
 
     #[test]
     fn corrupt_calibration_files_never_panic_or_poison_a_pose() {
@@ -1309,7 +1295,7 @@ mod fuzz {
             d.samples_dec.clear();
         }
         let text = cal.to_ron();
-        let nums = numbers(&text);
+        let nums = puppetry_core::testdata::number_spans(&text);
         assert!(nums.len() > 100, "{}", nums.len());
         let hostile = [
             "NaN", "inf", "-inf", "1e300", "-1e300", "0", "-1", "999", "1e-300", "3", "65536",
@@ -1399,7 +1385,7 @@ mod fuzz {
 mod fuzz_recordings {
     //! Corrupt recordings through the whole pipeline: read, calibrate, drive, write the BVH, read it back.
     use super::*;
-    use glove_device::synthetic::SplitMix64;
+    use glove_data::SplitMix64;
     use puppetry_core::Calibration;
 
     #[test]
@@ -1416,7 +1402,7 @@ mod fuzz_recordings {
         ];
         let mut rng = SplitMix64::new(5);
         let (mut calibrated, mut refused) = (0, 0);
-        let cases = 4000;
+        let cases = 10_000;
         for case in 0..cases {
             let mut rows: Vec<String> = lines.iter().map(|l| (*l).to_owned()).collect();
             for _ in 0..1 + rng.next_u64() % 6 {
@@ -1475,7 +1461,7 @@ mod fuzz_recordings {
 mod fuzz_gltf {
     //! Corrupt glTF characters through import and analysis: no panic, no hang, no runaway allocation.
     use super::*;
-    use glove_device::synthetic::SplitMix64;
+    use glove_data::SplitMix64;
 
     #[test]
     fn corrupt_gltf_files_never_panic_or_hang() {
@@ -1493,7 +1479,7 @@ mod fuzz_gltf {
         let file = dir.join("fox.glb");
         let mut rng = SplitMix64::new(9);
         let (mut loaded, mut refused) = (0, 0);
-        let cases = 3000;
+        let cases = 10_000;
         for case in 0..cases {
             let mut b = bytes.clone();
             for _ in 0..1 + rng.next_u64() % 4 {
@@ -1536,7 +1522,12 @@ mod fuzz_gltf {
             );
         }
         std::fs::remove_dir_all(&dir).ok();
-        eprintln!("{cases} corrupt glTF files: {loaded} imported, {refused} refused");
+        let caught = puppetry_core::gltf_import::caught_reader_panics();
+        eprintln!(
+            "{cases} corrupt glTF files: {loaded} imported, {refused} refused, {caught} reader panics caught"
+        );
         assert!(loaded > 0 && refused > 0);
+        // Every item the importer reads was checked first: the gltf crate was never left to panic.
+        assert_eq!(caught, 0, "the glTF reader panicked on {caught} files");
     }
 }

@@ -200,7 +200,7 @@ fn outputs_never_overwrite_inputs() {
     refused(&["loop", "--clip", &walk, "--out", &walk]);
     refused(&["synth", "--clip", &walk, "--out", &walk]);
     assert_eq!(std::fs::read(dir.join("walk.bvh")).unwrap(), before);
-    let (code, _, err) = puppetry(&["synth", "--clip", &walk, "--seconds", "8", "--out", &rec]);
+    let (code, _, err) = puppetry(&["mimic", "--clip", &walk, "--seconds", "8", "--out", &rec]);
     assert_eq!(code, 0, "{err}");
     let recorded = std::fs::read(dir.join("r.csv")).unwrap();
     refused(&["calibrate", "--clip", &walk, "--glove", &rec, "--out", &rec]);

@@ -1,7 +1,7 @@
 //! The games' own files, corrupted: levels, evaluation sessions and results tables. None may panic; every
 //! refusal names the file.
 
-use glove_device::synthetic::SplitMix64;
+use glove_device::random::SplitMix64;
 use glove_games::evaluation::{Session, parse_results};
 use glove_games::level::Level;
 use std::path::Path;
@@ -10,31 +10,9 @@ const HOSTILE: [&str; 12] = [
     "NaN", "inf", "-inf", "1e30", "-1", "0", "999999", "1e-30", "\"\"", "[]", "()", "-0",
 ];
 
-/// Positions and lengths of the numbers in a text.
-fn numbers(text: &str) -> Vec<(usize, usize)> {
-    let b = text.as_bytes();
-    let mut out = Vec::new();
-    let mut i = 0;
-    while i < b.len() {
-        if (b[i].is_ascii_digit() || b[i] == b'-')
-            && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_'))
-        {
-            let s = i;
-            i += 1;
-            while i < b.len() && (b[i].is_ascii_digit() || b".eE-+".contains(&b[i])) {
-                i += 1;
-            }
-            out.push((s, i - s));
-        } else {
-            i += 1;
-        }
-    }
-    out
-}
-
 /// `cases` corruptions of `text`: hostile numbers, or a cut anywhere.
 fn corruptions(text: &str, cases: usize, seed: u64) -> Vec<String> {
-    let nums = numbers(text);
+    let nums = puppetry_core::testdata::number_spans(text);
     let mut rng = SplitMix64::new(seed);
     (0..cases)
         .map(|case| {

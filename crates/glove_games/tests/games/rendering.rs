@@ -142,18 +142,10 @@ fn the_fox_is_puppeteered_by_a_synthetic_glove() {
 /// more than `min_differing` pixels and are not blank; publish the first as `NAME_puppet.png`. The mocap must
 /// be there under CI; elsewhere the test skips with a reason.
 fn gltf_demo_moves(name: &str, file: &str, min_differing: usize) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data/mocap")
-        .join(file);
-    if !path.is_file() {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "{} is missing",
-            path.display()
-        );
-        eprintln!("skipping: {} is missing", path.display());
+    // Fails under CI, skips elsewhere with a reason written past the harness's capture.
+    let Some(path) = puppetry_core::testdata::mocap(file) else {
         return;
-    }
+    };
     let flag = format!("--{name}");
     let (a, pa, pb) = two_frames_of(
         name,

@@ -2,13 +2,13 @@
 //! mimic recordings, cut loops, and inspect calibrations. Errors go to stderr with a nonzero exit status.
 
 use clap::{Parser, Subcommand};
-use glove_device::Recording;
-use glove_device::files::refuse_inputs;
-use glove_device::synthetic::Script;
+use glam::{DQuat, DVec3};
+use glove_data::Recording;
+use glove_data::Script;
+use glove_data::files::refuse_inputs;
 use puppetry_core::bvh::{BvhOptions, ensure_channels, load_bvh, write_bvh};
 use puppetry_core::eval::{PlayerKind, evaluate};
 use puppetry_core::gltf_import::{ClipSelector, load_gltf_clip};
-use puppetry_core::math::{Quat, Vec3};
 use puppetry_core::mimic::{MimicSettings, synthesize_mimic};
 use puppetry_core::player::{PlayerSettings, play};
 use puppetry_core::plot::{Series, time_series_svg};
@@ -69,8 +69,8 @@ enum Command {
         /// The clip: FILE.bvh, or FILE.glb#CLIP (a raw take is cut into a loop first).
         #[arg(long)]
         clip: String,
-        /// Who plays: `realistic` (a nonlinear, lagging, wobbling, noisy 6-bit player) or `synth` (the
-        /// project's mimic synthesizer).
+        /// Which simulated player: `realistic` (a nonlinear, lagging, wobbling, noisy 6-bit player) or `ideal`
+        /// (the project's mimicry synthesizer).
         #[arg(long, default_value = "realistic")]
         player: String,
         /// Folder for an SVG of the clip's and the generated hip and knee angles over time.
@@ -89,13 +89,14 @@ enum Command {
         #[arg(long)]
         drop_first_frame: bool,
     },
-    /// Write the glove recording a user would make mimicking a clip.
-    Synth {
+    /// Write the glove recording a simulated player makes mimicking a clip (`synth` is the old name).
+    #[command(alias = "synth")]
+    Mimic {
         /// The clip: FILE.bvh, or FILE.glb#CLIP.
         #[arg(long)]
         clip: String,
-        /// Who plays: `synth` (the mimic synthesizer) or `realistic`.
-        #[arg(long, default_value = "synth")]
+        /// Which simulated player: `ideal` (the mimicry synthesizer) or `realistic`.
+        #[arg(long, default_value = "ideal")]
         player: String,
         /// Tempo relative to the clip (1.5: fingers 1.5 times faster), or keyframes TIME:TEMPO,...
         #[arg(long, default_value = "1")]
@@ -161,7 +162,7 @@ fn main() -> ExitCode {
             out,
             fps,
         } => cmd_apply(&calibration, &glove, &out, fps),
-        Command::Synth {
+        Command::Mimic {
             clip,
             player,
             tempo,
@@ -170,7 +171,7 @@ fn main() -> ExitCode {
             seed,
             out,
             drop_first_frame,
-        } => cmd_synth(
+        } => cmd_mimic(
             &clip,
             &player,
             &tempo,
@@ -219,7 +220,7 @@ const MAX_OUTPUT_FRAMES: usize = 1_000_000;
 
 /// Write an output file atomically (a failure leaves the old file whole and no temporary file).
 fn write_out(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    glove_device::files::write_file(path, bytes).map_err(|e| e.to_string())
+    glove_data::files::write_file(path, bytes).map_err(|e| e.to_string())
 }
 
 /// The file of a clip argument (`FILE.glb#CLIP` names `FILE.glb`).
@@ -267,9 +268,10 @@ fn load_reference(spec: &str, drop_first_frame: bool) -> Result<Reference, Strin
 fn parse_player(player: &str) -> Result<PlayerKind, String> {
     match player {
         "realistic" => Ok(PlayerKind::Realistic),
-        "synth" => Ok(PlayerKind::Synth),
+        // `synth` was the ideal player's name before the glossary (docs/glossary.md).
+        "ideal" | "synth" => Ok(PlayerKind::Ideal),
         other => Err(format!(
-            "--player {other:?}: expected `realistic` or `synth`"
+            "--player {other:?}: expected `realistic` or `ideal`"
         )),
     }
 }
@@ -329,12 +331,12 @@ fn cmd_apply(
     let dt = 1.0 / rate;
     let t0 = rec.samples[0].time;
     let end = rec.samples[rec.samples.len() - 1].time;
-    let forward = Vec3::from(cal.heading.forward);
+    let forward = DVec3::from(cal.heading.forward);
     let start = match &ctl {
         Driver::One(c) => cal.travel_position(&c.output().pose),
         Driver::Blend(b) => cal.travel_position(&b.output().pose),
     };
-    let (mut pos, mut heading) = (Vec3::new(start[0], 0.0, start[1]), 0.0f64);
+    let (mut pos, mut heading) = (DVec3::new(start[0], 0.0, start[1]), 0.0f64);
     let mut next = 0;
     // Frame i is at t0 + i / rate (never an accumulated sum), and their number is bounded by the data.
     let count = ((end - t0) * rate + 1e-6).floor() as usize + 1;
@@ -365,8 +367,8 @@ fn cmd_apply(
             Driver::Blend(b) => b.output(),
         };
         heading += o.turn_rate.to_radians() * dt;
-        let turn = Quat::from_axis_angle(Vec3::new(0.0, 1.0, 0.0), heading);
-        pos = pos + turn.rotate(forward) * (o.speed * dt);
+        let turn = DQuat::from_axis_angle(DVec3::new(0.0, 1.0, 0.0), heading);
+        pos += turn.mul_vec3(forward) * (o.speed * dt);
         let mut pose = o.pose.clone();
         cal.place(&mut pose, [pos.x, pos.z], heading);
         frames.push(pose);
@@ -390,7 +392,7 @@ fn cmd_apply(
 }
 
 #[allow(clippy::too_many_arguments)]
-fn cmd_synth(
+fn cmd_mimic(
     clip: &str,
     player: &str,
     tempo: &str,
@@ -412,7 +414,7 @@ fn cmd_synth(
     };
     let reference = load_reference(clip, drop)?;
     let rec = match kind {
-        PlayerKind::Synth => {
+        PlayerKind::Ideal => {
             let settings = MimicSettings {
                 seconds,
                 tempo: tempo_script,

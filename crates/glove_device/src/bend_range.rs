@@ -1,19 +1,20 @@
-//! Bend calibration: each finger's raw range, from the "make a fist, open the hand" step, stored per user.
+//! Bend ranges: each finger's raw range, from the "make a fist, open the hand" step, stored per user.
 
 use crate::sample::{FINGER_COUNT, Finger, GloveSample, RAW_BEND_MAX};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use thiserror::Error;
 
-/// Smallest raw range (of 0..=63) a finger must cover for its calibration to be usable.
+/// Smallest raw range (of 0..=63) a finger must cover for its bend range to be usable.
 pub const MIN_BEND_RANGE: u8 = 8;
 
-/// Version of the bend calibration file format.
+/// Version of the bend range file format.
 pub const BEND_CALIBRATION_VERSION: u32 = 1;
 
 /// Per-finger raw bend range: `min` maps to 0, `max` to 1.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct BendCalibration {
+#[cfg_attr(feature = "bevy_reflect", derive(bevy_reflect::Reflect))]
+pub struct BendRange {
     /// File format version.
     pub version: u32,
     /// Raw value of each finger held straight.
@@ -22,10 +23,10 @@ pub struct BendCalibration {
     pub max: [u8; FINGER_COUNT],
 }
 
-impl Default for BendCalibration {
+impl Default for BendRange {
     /// The full 0..=63 range for every finger.
     fn default() -> Self {
-        BendCalibration {
+        BendRange {
             version: BEND_CALIBRATION_VERSION,
             min: [0; FINGER_COUNT],
             max: [RAW_BEND_MAX; FINGER_COUNT],
@@ -33,17 +34,17 @@ impl Default for BendCalibration {
     }
 }
 
-/// Why a bend calibration or profile could not be made, read or written.
+/// Why a bend range could not be made, read or written.
 #[derive(Debug, Error)]
-pub enum BendCalibrationError {
+pub enum BendRangeError {
     /// No sample was observed.
     #[error(
-        "no glove samples were recorded during bend calibration; check that the glove is connected"
+        "no glove samples were recorded while measuring the bend range; check that the glove is connected"
     )]
     NoSamples,
     /// Some fingers hardly moved.
     #[error(
-        "these fingers hardly moved during bend calibration: {}; make a tight fist, then open the hand fully, and try again",
+        "these fingers hardly moved while measuring the bend range: {}; make a tight fist, then open the hand fully, and try again",
         .0.iter().map(|(f, r)| format!("{f} (range {r} of 63)")).collect::<Vec<_>>().join(", ")
     )]
     FingersDidNotMove(Vec<(Finger, u8)>),
@@ -59,7 +60,9 @@ pub enum BendCalibrationError {
         source: std::io::Error,
     },
     /// A profile file is not valid.
-    #[error("{path}: not a valid bend calibration ({message}); delete it and calibrate again")]
+    #[error(
+        "{path}: not a valid bend range file ({message}); delete it and measure the bend range again"
+    )]
     Corrupt {
         /// The file.
         path: PathBuf,
@@ -68,8 +71,8 @@ pub enum BendCalibrationError {
     },
 }
 
-impl BendCalibration {
-    /// Normalized bends (0..=1, clamped) of raw values under this calibration.
+impl BendRange {
+    /// Normalized bends (0..=1, clamped) of raw values under this bend range.
     pub fn normalize(&self, raw: [u8; FINGER_COUNT]) -> [f32; FINGER_COUNT] {
         std::array::from_fn(|i| {
             let lo = f32::from(self.min[i]);
@@ -81,7 +84,7 @@ impl BendCalibration {
         })
     }
 
-    /// Rewrite a sample's normalized bends from its raw bends under this calibration.
+    /// Rewrite a sample's normalized bends from its raw bends under this bend range.
     pub fn apply(&self, sample: &mut GloveSample) {
         sample.bends = self.normalize(sample.raw_bends);
     }
@@ -107,15 +110,15 @@ impl BendCalibration {
     }
 }
 
-/// Watches samples during the "make a fist, open the hand" step and produces a [`BendCalibration`].
+/// Watches samples during the "make a fist, open the hand" step and produces a [`BendRange`].
 #[derive(Clone, Debug, Default)]
-pub struct BendCalibrator {
+pub struct BendRangeRecorder {
     range: Option<([u8; FINGER_COUNT], [u8; FINGER_COUNT])>,
     samples: usize,
 }
 
-impl BendCalibrator {
-    /// A calibrator that has seen nothing.
+impl BendRangeRecorder {
+    /// A recorder that has seen nothing.
     pub fn new() -> Self {
         Self::default()
     }
@@ -137,14 +140,14 @@ impl BendCalibrator {
         self.samples
     }
 
-    /// The calibration, or an error naming the fingers that did not move enough. Fingers listed in
+    /// The bend range, or an error naming the fingers that did not move enough. Fingers listed in
     /// `optional` (e.g. a thumb the game does not use) fall back to the full range instead of failing.
     ///
     /// # Errors
-    /// [`BendCalibrationError::NoSamples`] or [`BendCalibrationError::FingersDidNotMove`].
-    pub fn finish(&self, optional: &[Finger]) -> Result<BendCalibration, BendCalibrationError> {
-        let (lo, hi) = self.range.ok_or(BendCalibrationError::NoSamples)?;
-        let mut cal = BendCalibration::default();
+    /// [`BendRangeError::NoSamples`] or [`BendRangeError::FingersDidNotMove`].
+    pub fn finish(&self, optional: &[Finger]) -> Result<BendRange, BendRangeError> {
+        let (lo, hi) = self.range.ok_or(BendRangeError::NoSamples)?;
+        let mut cal = BendRange::default();
         let mut still = Vec::new();
         for f in Finger::ALL {
             let i = f.index();
@@ -159,18 +162,18 @@ impl BendCalibrator {
         if still.is_empty() {
             Ok(cal)
         } else {
-            Err(BendCalibrationError::FingersDidNotMove(still))
+            Err(BendRangeError::FingersDidNotMove(still))
         }
     }
 }
 
-/// A folder of per-user bend calibrations (`<user>.bends.json`).
+/// A folder of per-user bend ranges (`<user>.bends.json`).
 #[derive(Clone, Debug)]
-pub struct BendProfileStore {
+pub struct BendRangeStore {
     dir: PathBuf,
 }
 
-fn check_user(user: &str) -> Result<(), BendCalibrationError> {
+fn check_user(user: &str) -> Result<(), BendRangeError> {
     let ok = !user.is_empty()
         && user.len() <= 64
         && user
@@ -179,29 +182,29 @@ fn check_user(user: &str) -> Result<(), BendCalibrationError> {
     if ok {
         Ok(())
     } else {
-        Err(BendCalibrationError::BadUserName(user.to_owned()))
+        Err(BendRangeError::BadUserName(user.to_owned()))
     }
 }
 
-impl BendProfileStore {
+impl BendRangeStore {
     /// A store in `dir` (created on first save).
     pub fn new(dir: impl Into<PathBuf>) -> Self {
-        BendProfileStore { dir: dir.into() }
+        BendRangeStore { dir: dir.into() }
     }
 
-    /// The file that holds `user`'s calibration.
+    /// The file that holds `user`'s bend range.
     pub fn path(&self, user: &str) -> PathBuf {
         self.dir.join(format!("{user}.bends.json"))
     }
 
-    /// Save `user`'s calibration, atomically (a crash leaves the old file or the new one, never half).
+    /// Save `user`'s bend range, atomically (a crash leaves the old file or the new one, never half).
     ///
     /// # Errors
     /// A bad user name, or an I/O error.
-    pub fn save(&self, user: &str, cal: &BendCalibration) -> Result<PathBuf, BendCalibrationError> {
+    pub fn save(&self, user: &str, cal: &BendRange) -> Result<PathBuf, BendRangeError> {
         check_user(user)?;
         let path = self.path(user);
-        let io = |source| BendCalibrationError::Io {
+        let io = |source| BendRangeError::Io {
             path: path.clone(),
             source,
         };
@@ -211,25 +214,24 @@ impl BendProfileStore {
         Ok(path)
     }
 
-    /// Load `user`'s calibration; `Ok(None)` when the user has none yet.
+    /// Load `user`'s bend range; `Ok(None)` when the user has none yet.
     ///
     /// # Errors
     /// A bad user name, an I/O error, or a corrupt file.
-    pub fn load(&self, user: &str) -> Result<Option<BendCalibration>, BendCalibrationError> {
+    pub fn load(&self, user: &str) -> Result<Option<BendRange>, BendRangeError> {
         check_user(user)?;
         let path = self.path(user);
         let text = match std::fs::read_to_string(&path) {
             Ok(t) => t,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-            Err(source) => return Err(BendCalibrationError::Io { path, source }),
+            Err(source) => return Err(BendRangeError::Io { path, source }),
         };
-        let cal: BendCalibration =
-            serde_json::from_str(&text).map_err(|e| BendCalibrationError::Corrupt {
-                path: path.clone(),
-                message: e.to_string(),
-            })?;
+        let cal: BendRange = serde_json::from_str(&text).map_err(|e| BendRangeError::Corrupt {
+            path: path.clone(),
+            message: e.to_string(),
+        })?;
         cal.validate()
-            .map_err(|message| BendCalibrationError::Corrupt { path, message })?;
+            .map_err(|message| BendRangeError::Corrupt { path, message })?;
         Ok(Some(cal))
     }
 }
@@ -244,7 +246,7 @@ mod tests {
 
     #[test]
     fn fist_and_open_hand_give_ranges() {
-        let mut c = BendCalibrator::new();
+        let mut c = BendRangeRecorder::new();
         c.observe(&sample([5, 4, 6, 8, 10]));
         c.observe(&sample([50, 60, 58, 55, 40]));
         let cal = c.finish(&[]).unwrap();
@@ -255,7 +257,7 @@ mod tests {
 
     #[test]
     fn still_fingers_are_named() {
-        let mut c = BendCalibrator::new();
+        let mut c = BendRangeRecorder::new();
         c.observe(&sample([5, 4, 6, 8, 10]));
         c.observe(&sample([7, 60, 58, 12, 40]));
         let err = c.finish(&[]).unwrap_err();
@@ -269,17 +271,17 @@ mod tests {
         let err = c.finish(&[Finger::Thumb]).unwrap_err().to_string();
         assert!(!err.contains("thumb"));
         assert!(matches!(
-            BendCalibrator::new().finish(&[]),
-            Err(BendCalibrationError::NoSamples)
+            BendRangeRecorder::new().finish(&[]),
+            Err(BendRangeError::NoSamples)
         ));
     }
 
     #[test]
     fn profiles_round_trip_and_reject_corruption() {
         let dir = tempfile::tempdir().unwrap();
-        let store = BendProfileStore::new(dir.path().join("profiles"));
+        let store = BendRangeStore::new(dir.path().join("profiles"));
         assert!(store.load("ana").unwrap().is_none());
-        let cal = BendCalibration {
+        let cal = BendRange {
             version: 1,
             min: [1, 2, 3, 4, 5],
             max: [40, 41, 42, 43, 44],
@@ -289,7 +291,7 @@ mod tests {
         std::fs::write(store.path("bob"), "{ not json").unwrap();
         let err = store.load("bob").unwrap_err().to_string();
         assert!(
-            err.contains("bob.bends.json") && err.contains("calibrate again"),
+            err.contains("bob.bends.json") && err.contains("measure the bend range again"),
             "{err}"
         );
         std::fs::write(
@@ -306,7 +308,7 @@ mod tests {
         );
         assert!(matches!(
             store.save("../x", &cal),
-            Err(BendCalibrationError::BadUserName(_))
+            Err(BendRangeError::BadUserName(_))
         ));
     }
 }

@@ -10,6 +10,7 @@ pub const RAW_BEND_MAX: u8 = 63;
 
 /// A finger, in the order of the recording format's columns.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[cfg_attr(feature = "bevy_reflect", derive(bevy_reflect::Reflect))]
 pub enum Finger {
     /// The thumb.
     Thumb,
@@ -63,6 +64,7 @@ impl std::fmt::Display for Finger {
 
 /// Which hand a glove is worn on.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "bevy_reflect", derive(bevy_reflect::Reflect))]
 pub enum Hand {
     /// Right hand (the P5's glove type 0).
     #[default]
@@ -73,6 +75,7 @@ pub enum Hand {
 
 /// Glove buttons as a bit mask (P5: A = 1, B = 2, C = 4, D = 8).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "bevy_reflect", derive(bevy_reflect::Reflect))]
 pub struct Buttons(pub u8);
 
 impl Buttons {
@@ -104,6 +107,7 @@ impl Buttons {
 /// Wrist orientation in degrees: yaw about the vertical axis, pitch about the lateral axis, roll about the
 /// forearm axis.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "bevy_reflect", derive(bevy_reflect::Reflect))]
 pub struct Orientation {
     /// Rotation about the vertical axis, degrees, positive turns left (counter-clockwise seen from above).
     pub yaw: f32,
@@ -115,6 +119,7 @@ pub struct Orientation {
 
 /// Wrist pose in the tracker's frame: metres, x right, y up, z toward the user.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "bevy_reflect", derive(bevy_reflect::Reflect))]
 pub struct WristPose {
     /// Wrist position, metres.
     pub position: [f32; 3],
@@ -124,6 +129,7 @@ pub struct WristPose {
 
 /// One reading of a glove, whatever its source.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "bevy_reflect", derive(bevy_reflect::Reflect))]
 pub struct GloveSample {
     /// Seconds on the source's clock (monotonic within one source).
     pub time: f64,
@@ -131,7 +137,7 @@ pub struct GloveSample {
     pub hand: Hand,
     /// Raw bends 0..=63 in [`Finger`] order; 0 straight, 63 fully bent.
     pub raw_bends: [u8; FINGER_COUNT],
-    /// Bends normalized to 0..=1 (raw / 63, or through a [`crate::BendCalibration`]).
+    /// Bends normalized to 0..=1 (raw / 63, or through a per-user bend range such as `glove_device::BendRange`).
     pub bends: [f32; FINGER_COUNT],
     /// Wrist pose, `None` when the glove's wrist is not tracked (too few LEDs seen, or a source without one).
     pub wrist: Option<WristPose>,

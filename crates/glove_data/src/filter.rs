@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 /// The two parameters of the 1€ filter, and the cutoff of its speed estimate.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "bevy_reflect", derive(bevy_reflect::Reflect))]
 pub struct OneEuroParams {
     /// Cutoff at rest, Hz. Lower removes more jitter when still.
     pub min_cutoff: f64,
@@ -92,6 +93,7 @@ impl OneEuroFilter {
 
 /// Which parts of a sample to smooth, and how.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "bevy_reflect", derive(bevy_reflect::Reflect))]
 pub struct FilterSettings {
     /// Whether filtering is on at all.
     pub enabled: bool,
@@ -207,7 +209,7 @@ impl GloveFilter {
                         .zip(self.angles.iter_mut())
                         .map(|(v, f)| f.filter(t, *v))
                         .collect();
-                    let wrap = |d: f64| ((d + 180.0).rem_euclid(360.0) - 180.0) as f32;
+                    let wrap = |d: f64| crate::angle::wrap_degrees(d) as f32;
                     pose.orientation = Some(Orientation {
                         yaw: wrap(f[0]),
                         pitch: wrap(f[1]),

@@ -1,0 +1,28 @@
+//! What a sensing glove produces, independent of any device or engine.
+//!
+//! The vocabulary shared by the device layer (`glove_device`), the puppetry core (`puppetry_core`) and the
+//! Bevy plugins:
+//!
+//! - [`GloveSample`]: one reading of a glove (finger bends, wrist pose, buttons), whatever produced it.
+//! - [`recording`]: the glove recording CSV format, a reader with line-numbered errors, a writer and replay.
+//! - [`filter`]: the 1€ filter for bends and wrist pose.
+//! - [`script`]: values scripted over time (a tempo, a turn) for synthetic gloves and simulated players.
+//! - [`random`]: a seeded generator, so that synthetic runs repeat exactly.
+//! - [`angle`]: angle wrapping.
+//! - [`files`]: writes that never leave a partial file or overwrite an input.
+
+pub mod angle;
+pub mod files;
+pub mod filter;
+pub mod random;
+pub mod recording;
+pub mod sample;
+pub mod script;
+
+pub use filter::{FilterSettings, GloveFilter, OneEuroFilter, OneEuroParams};
+pub use random::SplitMix64;
+pub use recording::{Recording, RecordingError, RecordingWriter, Replayer};
+pub use sample::{
+    Buttons, FINGER_COUNT, Finger, GloveSample, Hand, Orientation, RAW_BEND_MAX, WristPose,
+};
+pub use script::{Script, ScriptParseError};
