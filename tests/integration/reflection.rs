@@ -69,5 +69,5 @@ fn a_gloves_bends_are_reachable_by_reflection() {
     let index = *state.path::<f32>("sample.bends[1]").unwrap();
     assert!((index - 0.8).abs() < 0.05, "{index}");
     let intent = LocomotionIntent::default();
-    assert_eq!(*intent.path::<bool>("moving").unwrap(), false);
+    assert!(!*intent.path::<bool>("moving").unwrap());
 }

@@ -2,7 +2,7 @@
 //! the character on rapier's kinematic character controller, moving obstacles, collision counting, shooting,
 //! and the trial's clock and result.
 //!
-//! Nothing here draws: [`crate::visuals`] adds meshes, a camera and the HUD when there is a window.
+//! Nothing here draws: [`crate::play`] adds meshes, a camera and the HUD when there is a window.
 //!
 //! # Collision counting
 //!

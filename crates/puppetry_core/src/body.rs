@@ -14,7 +14,7 @@
 //!   file whose vertical axis is found to be Y is taken as +Y-up (never flipped), and another axis is taken
 //!   over a Y that competes (not the travel axis, nearly as long) only when its end gathers at least as many
 //!   leaves as Y's ends. A Z-up file is turned Y-up by baking a rotation
-//!   into [`Skeleton::parent_frame`] ([`bake_up`]).
+//!   into [`Skeleton::parent_frame`](crate::Skeleton::parent_frame) ([`bake_up`]).
 //! - **Pelvis**: the lowest common ancestor of the leaves near the floor (the feet), in the mean pose; or,
 //!   where that joint holds only the legs, its first ancestor that also holds the upper body.
 //! - **Chain**: the joints from the file's root down to the pelvis. Their horizontal translation is travel (the
@@ -305,7 +305,7 @@ pub fn detect_up(clip: &Clip) -> DVec3 {
     DVec3::from(e)
 }
 
-/// Turn a clip whose up direction is `up` Y-up, by baking the rotation into [`Skeleton::parent_frame`] (as
+/// Turn a clip whose up direction is `up` Y-up, by baking the rotation into [`Skeleton::parent_frame`](crate::Skeleton::parent_frame) (as
 /// glTF armature nodes are baked). Returns whether anything changed.
 pub fn bake_up(clip: &mut Clip, up: DVec3) -> bool {
     let y = DVec3::new(0.0, 1.0, 0.0);
