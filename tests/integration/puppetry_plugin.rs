@@ -593,3 +593,165 @@ fn corrupt_calibration_assets_fail_to_load_with_the_files_name() {
     eprintln!("{cases} corrupt calibration assets: {loaded} loaded, {failed} failed");
     assert!(failed > cases / 2 && loaded > 0);
 }
+
+/// Messages of one type, collected by a reader system ordered after the plugin's.
+#[derive(Resource)]
+struct Collected<M: Message + Clone>(Vec<M>);
+
+impl<M: Message + Clone> Default for Collected<M> {
+    fn default() -> Self {
+        Collected(Vec::new())
+    }
+}
+
+fn collect<M: Message + Clone>(mut r: MessageReader<M>, mut c: ResMut<Collected<M>>) {
+    c.0.extend(r.read().cloned());
+}
+
+fn clip_asset_app(dir: &std::path::Path) -> App {
+    let mut app = app(dir, PuppetrySettings::default());
+    app.init_resource::<Collected<CalibrationStarted>>()
+        .init_resource::<Collected<CalibrationFailed>>()
+        .add_systems(
+            Update,
+            (collect::<CalibrationStarted>, collect::<CalibrationFailed>)
+                .after(PuppetrySystems::Control),
+        );
+    app
+}
+
+fn update_until(app: &mut App, what: &str, done: impl Fn(&App) -> bool) {
+    for _ in 0..2000 {
+        if done(app) {
+            return;
+        }
+        app.update();
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    panic!("timed out waiting for {what}");
+}
+
+/// A BVH reference clip through the `AssetServer`: the puppet waits for it, binds its joints and starts the
+/// stage; when the asset changes (hot reload) it starts over with the new clip.
+#[test]
+fn a_bvh_clip_asset_drives_the_stage_and_a_changed_file_restarts_it() {
+    use puppetry::ClipLibrary;
+    let source =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/clips/robot_walk.bvh");
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(&source, dir.path().join("walk.bvh")).unwrap();
+    let mut app = clip_asset_app(dir.path());
+    let handle: Handle<ClipLibrary> = app.world().resource::<AssetServer>().load("walk.bvh");
+    let clip = puppetry_core::load_bvh(&source, Default::default()).unwrap();
+    let puppet = {
+        let world = app.world_mut();
+        let mut commands = world.commands();
+        let root = spawn_skeleton(&mut commands, &clip.skeleton, 1.0);
+        commands
+            .entity(root)
+            .insert(Puppet::from_asset(handle.clone(), None));
+        world.flush();
+        root
+    };
+    update_until(&mut app, "the stage", |app| {
+        mode_name(app, puppet) == "calibrating"
+    });
+    let got = &app.world().get::<Puppet>(puppet).unwrap().clip;
+    assert_eq!(got.skeleton.joints.len(), clip.skeleton.joints.len());
+    assert_eq!(got.frames.len(), clip.frames.len());
+    assert!(app.world().get::<PuppetJoints>(puppet).is_some());
+    assert_eq!(
+        app.world()
+            .resource::<Collected<CalibrationStarted>>()
+            .0
+            .len(),
+        1
+    );
+    // The file changes: here the asset is replaced in place, as the file watcher's reload does.
+    let mut slower = clip.clone();
+    slower.frame_time *= 1.25;
+    app.world_mut()
+        .resource_mut::<Assets<ClipLibrary>>()
+        .insert(
+            handle.id(),
+            ClipLibrary::new(vec![("walk".into(), Arc::new(slower.clone()))]),
+        )
+        .unwrap();
+    update_until(&mut app, "the restarted stage", |app| {
+        app.world()
+            .resource::<Collected<CalibrationStarted>>()
+            .0
+            .len()
+            == 2
+    });
+    let got = &app.world().get::<Puppet>(puppet).unwrap().clip;
+    assert!((got.frame_time - slower.frame_time).abs() < 1e-12);
+    assert_eq!(mode_name(&app, puppet), "calibrating");
+}
+
+/// Every animation of a glTF file is a clip of one `ClipLibrary`, asked for by type; a corrupt BVH is a
+/// failed load whose message names the file and reaches the puppet as `CalibrationFailed`.
+#[test]
+fn gltf_animations_load_as_a_library_and_a_corrupt_clip_file_is_reported() {
+    use puppetry::ClipLibrary;
+    let Some(fox) = puppetry_core::testdata::mocap("Fox.glb") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(&fox, dir.path().join("Fox.glb")).unwrap();
+    std::fs::write(
+        dir.path().join("bad.bvh"),
+        "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n",
+    )
+    .unwrap();
+    let mut app = clip_asset_app(dir.path());
+    let server = app.world().resource::<AssetServer>().clone();
+    let library: Handle<ClipLibrary> = server.load("Fox.glb");
+    let bad: Handle<ClipLibrary> = server.load("bad.bvh");
+    let puppet = app
+        .world_mut()
+        .spawn(Puppet::from_asset(bad.clone(), None))
+        .id();
+    update_until(&mut app, "both loads", |app| {
+        app.world()
+            .resource::<Assets<ClipLibrary>>()
+            .get(&library)
+            .is_some()
+            && app
+                .world()
+                .resource::<Collected<CalibrationFailed>>()
+                .0
+                .len()
+                == 1
+    });
+    let names: Vec<String> = app
+        .world()
+        .resource::<Assets<ClipLibrary>>()
+        .get(&library)
+        .unwrap()
+        .names()
+        .map(str::to_owned)
+        .collect();
+    assert_eq!(names, ["Survey", "Walk", "Run"]);
+    let walk = app
+        .world()
+        .resource::<Assets<ClipLibrary>>()
+        .get(&library)
+        .unwrap();
+    assert_eq!(walk.get(Some("Walk")).unwrap().skeleton.joints.len(), 24);
+    let failure = &app.world().resource::<Collected<CalibrationFailed>>().0[0];
+    assert_eq!(failure.puppet, puppet);
+    assert!(failure.error.contains("bad.bvh"), "{}", failure.error);
+    assert_eq!(mode_name(&app, puppet), "starting");
+    // Reported once, not every frame.
+    for _ in 0..10 {
+        app.update();
+    }
+    assert_eq!(
+        app.world()
+            .resource::<Collected<CalibrationFailed>>()
+            .0
+            .len(),
+        1
+    );
+}

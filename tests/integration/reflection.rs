@@ -49,6 +49,19 @@ fn public_types_are_registered() {
         ("CalibrationFailed", TypeId::of::<CalibrationFailed>()),
         ("PuppetCommand", TypeId::of::<PuppetCommand>()),
         ("GloveSample", TypeId::of::<glove_device::GloveSample>()),
+        (
+            "ChannelSources",
+            TypeId::of::<glove_input::ChannelSources>(),
+        ),
+        ("ReplaySource", TypeId::of::<glove_input::ReplaySource>()),
+        (
+            "SyntheticSources",
+            TypeId::of::<glove_input::SyntheticSources>(),
+        ),
+        (
+            "VirtualGloveSource",
+            TypeId::of::<glove_input::VirtualGloveSource>(),
+        ),
     ] {
         assert!(
             registered(&registry, id),

@@ -188,6 +188,7 @@ pub struct VirtualGloveInput {
 
 /// Settings of a [`VirtualGlove`].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "bevy_reflect", derive(bevy_reflect::Reflect))]
 pub struct VirtualGloveSettings {
     /// Bend of a finger whose key is up.
     pub relaxed: f32,

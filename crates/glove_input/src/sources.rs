@@ -35,8 +35,12 @@ impl EventChannel for Receiver<DeviceEvent> {
 }
 
 /// The threaded sources the backend drains every frame. Add your own with [`ChannelSources::add`].
-#[derive(Resource, Default)]
+///
+/// Reflected for inspectors by name only: its channels are not data.
+#[derive(Resource, Default, Reflect)]
+#[reflect(Resource, Default)]
 pub struct ChannelSources {
+    #[reflect(ignore)]
     sources: Vec<(GloveSource, Box<dyn EventChannel>)>,
 }
 
@@ -134,8 +138,13 @@ impl ReplayConfig {
 }
 
 /// A recording being replayed (glove `Replay` 0), paced by `Time`.
-#[derive(Resource)]
+///
+/// Reflected without its replayer (the recording being played), and not as a reflected resource: it cannot
+/// be made from reflected data.
+#[derive(Resource, Reflect)]
+#[reflect(from_reflect = false)]
 pub struct ReplaySource {
+    #[reflect(ignore)]
     replayer: Replayer,
     real_time: bool,
     started: bool,
@@ -211,8 +220,10 @@ pub(crate) fn tick_replay(
 }
 
 /// Synthetic gloves (`Synthetic` 0, 1, ...), paced by `Time`.
-#[derive(Resource, Default)]
+#[derive(Resource, Default, Reflect)]
+#[reflect(Resource, Default)]
 pub struct SyntheticSources {
+    #[reflect(ignore)]
     gloves: Vec<(SyntheticGlove, bool)>,
     elapsed: f64,
 }
@@ -296,7 +307,8 @@ impl Default for VirtualKeys {
 
 /// The keyboard/mouse glove: alternate the index and middle keys to walk, move the mouse sideways to turn the
 /// wrist, hold the hop key to raise the hand.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, Reflect)]
+#[reflect(Debug, Default)]
 pub struct VirtualGloveConfig {
     /// The keys.
     pub keys: VirtualKeys,
@@ -305,9 +317,11 @@ pub struct VirtualGloveConfig {
 }
 
 /// The virtual glove's state (glove `Virtual` 0).
-#[derive(Resource)]
+#[derive(Resource, Reflect)]
+#[reflect(Resource)]
 pub struct VirtualGloveSource {
     config: VirtualGloveConfig,
+    #[reflect(ignore)]
     glove: VirtualGlove,
     announced: bool,
 }

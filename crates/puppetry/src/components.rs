@@ -1,4 +1,4 @@
-use crate::CalibrationAsset;
+use crate::{CalibrationAsset, ClipLibrary};
 use bevy::prelude::*;
 use glove_device::GloveSample;
 use glove_input::GloveId;
@@ -40,6 +40,20 @@ pub struct Puppet {
     /// Scale from clip units to the joint `Transform`s' units (1 for a glTF character; the scale given to
     /// [`crate::spawn_skeleton`] for a BVH skeleton).
     pub joint_units: f32,
+    /// Where [`Self::clip`] comes from when it is an asset ([`Puppet::from_asset`]): the puppet waits for it,
+    /// and starts again (in the calibration stage) when the file changes on disk.
+    pub clip_source: Option<ClipSource>,
+    /// Whether `clip` holds the clip of `clip_source` (always, without a source).
+    pub(crate) clip_ready: bool,
+}
+
+/// A reference clip as an asset: a [`ClipLibrary`] and the name of one of its clips (`None`: the first).
+#[derive(Clone, Debug, Reflect)]
+pub struct ClipSource {
+    /// The file's clips.
+    pub library: Handle<ClipLibrary>,
+    /// Which clip.
+    pub clip: Option<String>,
 }
 
 impl Puppet {
@@ -64,7 +78,39 @@ impl Puppet {
             profile: None,
             metres_per_unit: 1.0,
             joint_units: 1.0,
+            clip_source: None,
+            clip_ready: true,
         }
+    }
+
+    /// A puppet whose reference clip is the clip `clip` (`None`: the first) of an asset, once it has loaded; it
+    /// waits until then (its joints are bound and its stage started with the clip), reports a failed load as
+    /// [`crate::CalibrationFailed`], and starts again when the asset changes (hot reload).
+    pub fn from_asset(library: Handle<ClipLibrary>, clip: Option<&str>) -> Self {
+        let empty = Clip {
+            name: String::new(),
+            skeleton: puppetry_core::Skeleton {
+                joints: Vec::new(),
+                parent_frame: None,
+            },
+            frame_time: 1.0 / 30.0,
+            frames: Vec::new(),
+            raw_channels: None,
+        };
+        Puppet {
+            clip_source: Some(ClipSource {
+                library,
+                clip: clip.map(str::to_owned),
+            }),
+            clip_ready: false,
+            ..Puppet::new(Arc::new(empty))
+        }
+    }
+
+    /// Replace the reference clip, prepared as [`Puppet::new`] prepares one.
+    pub(crate) fn set_clip(&mut self, clip: Arc<Clip>) {
+        self.clip = Puppet::new(clip).clip;
+        self.clip_ready = true;
     }
 }
 

@@ -13,13 +13,15 @@
 //! [Bevy]: https://bevy.org
 
 mod asset;
-mod components;
 #[cfg(feature = "ui")]
+pub mod clip_asset;
+mod components;
 pub mod convert;
 mod systems;
 pub mod ui;
 
 pub use asset::{CalibrationAsset, CalibrationAssetLoader, CalibrationLoadError};
+pub use clip_asset::{ClipLibrary, ClipLibraryLoader, ClipLibrarySettings, ClipLoadError};
 pub use components::StageStep;
 pub use components::*;
 pub use convert::ToBevy;
@@ -59,6 +61,8 @@ impl Plugin for PuppetryPlugin {
     fn build(&self, app: &mut App) {
         app.init_asset::<CalibrationAsset>()
             .init_asset_loader::<CalibrationAssetLoader>()
+            .init_asset::<ClipLibrary>()
+            .init_asset_loader::<ClipLibraryLoader>()
             .insert_resource(self.settings.clone())
             .add_message::<CalibrationStarted>()
             .add_message::<CalibrationFinished>()
@@ -75,7 +79,11 @@ impl Plugin for PuppetryPlugin {
             )
             .add_systems(
                 Update,
-                (systems::bind_joints, systems::load_calibrations)
+                (
+                    systems::resolve_clip_assets,
+                    systems::bind_joints,
+                    systems::load_calibrations,
+                )
                     .chain()
                     .in_set(PuppetrySystems::Setup),
             )

@@ -1,7 +1,7 @@
 use crate::components::{Control, PuppetJoints, Stage, StageStep};
 use crate::{
-    CalibrationAsset, CalibrationFailed, CalibrationFinished, CalibrationStarted, LocomotionIntent,
-    Puppet, PuppetCommand, PuppetGlove, PuppetMode, PuppetrySettings,
+    CalibrationAsset, CalibrationFailed, CalibrationFinished, CalibrationStarted, ClipLibrary,
+    LocomotionIntent, Puppet, PuppetCommand, PuppetGlove, PuppetMode, PuppetrySettings,
 };
 use bevy::asset::LoadState;
 use bevy::prelude::*;
@@ -68,6 +68,74 @@ fn spawn_skeleton_parts(
     (frame_entity.unwrap_or(entities[0]), entities)
 }
 
+/// Give each puppet whose clip is an asset ([`Puppet::from_asset`]) its clip once loaded, and again when the
+/// file changes (hot reload): the joints are bound anew and the puppet starts over in the calibration stage (a
+/// calibration is made for one clip; a saved one is left out). A failed load is reported once.
+pub(crate) fn resolve_clip_assets(
+    mut commands: Commands,
+    libraries: Res<Assets<ClipLibrary>>,
+    server: Res<AssetServer>,
+    mut events: MessageReader<AssetEvent<ClipLibrary>>,
+    mut puppets: Query<(Entity, &mut Puppet, &mut PuppetMode)>,
+    mut failed: MessageWriter<CalibrationFailed>,
+    mut reported: Local<std::collections::HashSet<Entity>>,
+) {
+    let changed: Vec<AssetId<ClipLibrary>> = events
+        .read()
+        .filter_map(|e| match e {
+            AssetEvent::Modified { id } => Some(*id),
+            _ => None,
+        })
+        .collect();
+    for (entity, mut puppet, mut mode) in &mut puppets {
+        let Some(source) = puppet.clip_source.clone() else {
+            continue;
+        };
+        let id = source.library.id();
+        let reload = puppet.clip_ready && changed.contains(&id);
+        if puppet.clip_ready && !reload {
+            continue;
+        }
+        let Some(library) = libraries.get(id) else {
+            if let LoadState::Failed(err) = server.load_state(id)
+                && reported.insert(entity)
+            {
+                let error = format!("the reference clip could not be loaded: {err}");
+                warn!("puppet {entity}: {error}");
+                failed.write(CalibrationFailed {
+                    puppet: entity,
+                    error,
+                });
+            }
+            continue;
+        };
+        let Some(clip) = library.get(source.clip.as_deref()) else {
+            if reported.insert(entity) {
+                let names: Vec<&str> = library.names().collect();
+                let error = format!(
+                    "the reference clip file has no clip {:?}; it has {}",
+                    source.clip.as_deref().unwrap_or(""),
+                    names.join(", ")
+                );
+                warn!("puppet {entity}: {error}");
+                failed.write(CalibrationFailed {
+                    puppet: entity,
+                    error,
+                });
+            }
+            continue;
+        };
+        if reload {
+            info!("puppet {entity}: its reference clip changed on disk; calibrating again");
+            puppet.calibration = None;
+        }
+        reported.remove(&entity);
+        puppet.set_clip(clip.clone());
+        *mode = PuppetMode::Starting;
+        commands.entity(entity).remove::<PuppetJoints>();
+    }
+}
+
 /// Find each puppet's joints among its descendants by name (including the puppet itself).
 pub(crate) fn bind_joints(
     mut commands: Commands,
@@ -76,6 +144,9 @@ pub(crate) fn bind_joints(
     names: Query<&Name>,
 ) {
     for (entity, puppet) in &puppets {
+        if !puppet.clip_ready {
+            continue;
+        }
         let mut by_name: HashMap<&str, Entity> = HashMap::new();
         for e in std::iter::once(entity).chain(children.iter_descendants(entity)) {
             if let Ok(n) = names.get(e) {
@@ -113,7 +184,7 @@ pub(crate) fn load_calibrations(
     mut started: MessageWriter<CalibrationStarted>,
 ) {
     for (entity, puppet, mut mode) in &mut puppets {
-        if !matches!(*mode, PuppetMode::Starting) {
+        if !matches!(*mode, PuppetMode::Starting) || !puppet.clip_ready {
             continue;
         }
         if let Some(handle) = &puppet.calibration {

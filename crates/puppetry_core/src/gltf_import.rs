@@ -70,27 +70,82 @@ impl ClipSelector {
 /// # Errors
 /// When the file cannot be read.
 pub fn gltf_clip_names(path: impl AsRef<Path>) -> Result<Vec<String>, GltfError> {
-    let path = path.as_ref();
-    let (doc, _) = open(path)?;
-    Ok(doc
-        .animations()
-        .map(|a| {
-            a.name()
-                .map_or_else(|| format!("#{}", a.index()), str::to_owned)
+    let (doc, _) = open(path.as_ref())?;
+    Ok(clip_names(&doc))
+}
+
+/// [`gltf_clip_names`] from a file's bytes (`name` is the file's name in messages). External buffers are not
+/// needed for the names.
+///
+/// # Errors
+/// When the bytes are not a glTF file.
+pub fn gltf_clip_names_from_bytes(bytes: &[u8], name: &str) -> Result<Vec<String>, GltfError> {
+    Ok(clip_names(&parse(bytes, name)?.document))
+}
+
+/// The URIs of the external buffers a `.gltf` file needs (none for a `.glb`), for a loader that must read them
+/// before [`load_gltf_clip_from_bytes`].
+///
+/// # Errors
+/// When the bytes are not a glTF file.
+pub fn gltf_buffer_uris(bytes: &[u8], name: &str) -> Result<Vec<String>, GltfError> {
+    Ok(parse(bytes, name)?
+        .document
+        .buffers()
+        .filter_map(|b| match b.source() {
+            gltf::buffer::Source::Uri(uri) if !uri.starts_with("data:") => Some(uri.to_owned()),
+            _ => None,
         })
         .collect())
 }
 
-fn open(path: &Path) -> Result<(gltf::Document, Vec<Vec<u8>>), GltfError> {
+fn clip_names(doc: &gltf::Document) -> Vec<String> {
+    doc.animations()
+        .map(|a| {
+            a.name()
+                .map_or_else(|| format!("#{}", a.index()), str::to_owned)
+        })
+        .collect()
+}
+
+/// Parse a glTF document, checking a `.glb` container first (the gltf crate would index past the end, or
+/// underflow, on a corrupt length).
+fn parse(bytes: &[u8], name: &str) -> Result<gltf::Gltf, GltfError> {
     let err = |message: String| GltfError::File {
-        path: path.display().to_string(),
+        path: name.to_owned(),
         message,
     };
-    let bytes = std::fs::read(path).map_err(|e| err(e.to_string()))?;
     if bytes.starts_with(b"glTF") {
-        check_glb(&bytes).map_err(err)?;
+        check_glb(bytes).map_err(err)?;
     }
-    let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| err(e.to_string()))?;
+    gltf::Gltf::from_slice(bytes).map_err(|e| err(e.to_string()))
+}
+
+/// Reads the external buffers a `.gltf` file names (by their URI, relative to the file).
+pub type BufferReader<'a> = dyn FnMut(&str) -> Result<Vec<u8>, String> + 'a;
+
+fn open(path: &Path) -> Result<(gltf::Document, Vec<Vec<u8>>), GltfError> {
+    let bytes = std::fs::read(path).map_err(|e| GltfError::File {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let folder = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+    open_bytes(&bytes, &path.display().to_string(), &mut |uri| {
+        let p = folder.join(uri);
+        std::fs::read(&p).map_err(|e| format!("buffer {}: {e}", p.display()))
+    })
+}
+
+fn open_bytes(
+    bytes: &[u8],
+    name: &str,
+    read_buffer: &mut BufferReader,
+) -> Result<(gltf::Document, Vec<Vec<u8>>), GltfError> {
+    let err = |message: String| GltfError::File {
+        path: name.to_owned(),
+        message,
+    };
+    let gltf = parse(bytes, name)?;
     let mut buffers = Vec::new();
     for b in gltf.document.buffers() {
         match b.source() {
@@ -107,10 +162,7 @@ fn open(path: &Path) -> Result<(gltf::Document, Vec<Vec<u8>>), GltfError> {
                         "data: URI buffers are not supported; convert the file to .glb".into(),
                     ));
                 }
-                let p = path.parent().unwrap_or(Path::new(".")).join(uri);
-                let data =
-                    std::fs::read(&p).map_err(|e| err(format!("buffer {}: {e}", p.display())))?;
-                buffers.push(data);
+                buffers.push(read_buffer(uri).map_err(err)?);
             }
         }
     }
@@ -195,28 +247,57 @@ pub fn load_gltf_clip(
     fps: f64,
 ) -> Result<Clip, GltfError> {
     let path = path.as_ref();
+    let name = path.display().to_string();
+    guarded(&name, fps, || {
+        let (doc, buffers) = open(path)?;
+        clip_from(&doc, &buffers, &name, clip, fps)
+    })
+}
+
+/// [`load_gltf_clip`] from a file's bytes (a `.glb`, or a `.gltf` whose external buffers `read_buffer` reads by
+/// URI): for an engine's asset loader, which reads files itself. `name` is the file's name in messages.
+///
+/// # Errors
+/// As [`load_gltf_clip`].
+pub fn load_gltf_clip_from_bytes(
+    bytes: &[u8],
+    name: &str,
+    clip: &ClipSelector,
+    fps: f64,
+    read_buffer: &mut BufferReader,
+) -> Result<Clip, GltfError> {
+    guarded(name, fps, || {
+        let (doc, buffers) = open_bytes(bytes, name, read_buffer)?;
+        clip_from(&doc, &buffers, name, clip, fps)
+    })
+}
+
+/// Check the sampling rate, then run `load` with the glTF reader's panics caught and silent: a corrupt file
+/// that still gets one past the checks is this file's error, not the program's end.
+fn guarded(
+    name: &str,
+    fps: f64,
+    load: impl FnOnce() -> Result<Clip, GltfError>,
+) -> Result<Clip, GltfError> {
     if !(fps.is_finite() && (1.0..=1000.0).contains(&fps)) {
         return Err(GltfError::File {
-            path: path.display().to_string(),
+            path: name.to_owned(),
             message: format!("sampling rate {fps} fps is not between 1 and 1000"),
         });
     }
-    // The glTF library indexes accessors and buffers as the file says; a corrupt file can make it panic. That
-    // panic is this file's error, not the program's end, and not a message of its own on stderr.
     quiet_panics_while_loading();
-    LOADING.with(|l| l.set(true));
-    let result =
-        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| load_clip(path, clip, fps)));
-    LOADING.with(|l| l.set(false));
+    let was = LOADING.with(|l| l.replace(true));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(load));
+    LOADING.with(|l| l.set(was));
     result.unwrap_or_else(|_| {
-            CAUGHT_PANICS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-            Err(GltfError::File {
-                path: path.display().to_string(),
-                message: "the file is corrupt (the glTF reader failed on its accessors or buffers); export it \
-                          again"
-                    .into(),
-            })
+        CAUGHT_PANICS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        Err(GltfError::File {
+            path: name.to_owned(),
+            message: "the file is corrupt (the glTF reader failed on its accessors or buffers); export it \
+                      again"
+                .into(),
         })
+    })
 }
 
 /// How many times the glTF reader panicked inside [`load_gltf_clip`] (caught and reported as a corrupt file).
@@ -372,9 +453,14 @@ fn check_accessor(
 /// The longest clip accepted, seconds: a keyframe time beyond it is corruption, not animation.
 pub const MAX_CLIP_SECONDS: f64 = 600.0;
 
-fn load_clip(path: &Path, clip: &ClipSelector, fps: f64) -> Result<Clip, GltfError> {
-    let pstr = path.display().to_string();
-    let (doc, buffers) = open(path)?;
+fn clip_from(
+    doc: &gltf::Document,
+    buffers: &[Vec<u8>],
+    name: &str,
+    clip: &ClipSelector,
+    fps: f64,
+) -> Result<Clip, GltfError> {
+    let pstr = name.to_owned();
     let skin = doc
         .skins()
         .next()
@@ -505,7 +591,7 @@ fn load_clip(path: &Path, clip: &ClipSelector, fps: f64) -> Result<Clip, GltfErr
         let Some(&j) = index_of.get(&ch.target().node().index()) else {
             continue;
         };
-        check_channel(&ch, &buffers).map_err(|message| GltfError::File {
+        check_channel(&ch, buffers).map_err(|message| GltfError::File {
             path: pstr.clone(),
             message: format!("clip {clip_name:?}, channel {}: {message}", ch.index()),
         })?;
@@ -797,6 +883,26 @@ fn bracket(times: &[f32], t: f32, interp: gltf::animation::Interpolation) -> (us
 mod tests {
     use super::*;
     use crate::testdata::mocap;
+
+    #[test]
+    fn a_clip_from_bytes_is_the_clip_from_the_file() {
+        let Some(p) = mocap("Fox.glb") else { return };
+        let bytes = std::fs::read(&p).unwrap();
+        let walk = ClipSelector::Name("Walk".into());
+        let from_file = load_gltf_clip(&p, &walk, 60.0).unwrap();
+        let mut no_buffers = |uri: &str| Err(format!("no file {uri}"));
+        let from_bytes = load_gltf_clip_from_bytes(&bytes, "Fox.glb", &walk, 60.0, &mut no_buffers);
+        assert_eq!(from_bytes.unwrap(), from_file);
+        // A .gltf's external buffer goes through the reader, and its error names the file.
+        let json = br#"{"asset":{"version":"2.0"},"buffers":[{"uri":"skin.bin","byteLength":4}]}"#;
+        let err = load_gltf_clip_from_bytes(json, "char.gltf", &walk, 60.0, &mut no_buffers)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("char.gltf") && err.contains("no file skin.bin"),
+            "{err}"
+        );
+    }
 
     #[test]
     fn loads_the_fox_clips_by_name() {

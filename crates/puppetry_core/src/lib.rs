@@ -26,7 +26,7 @@ pub use bvh::{BvhError, BvhOptions, load_bvh, parse_bvh, write_bvh};
 /// The f64 vector math of the core (glam's `DVec3` and `DQuat`); the same release as Bevy's.
 pub use glam;
 pub use glam::{DQuat, DVec3};
-pub use gltf_import::{ClipSelector, GltfError, load_gltf_clip};
+pub use gltf_import::{ClipSelector, GltfError, load_gltf_clip, load_gltf_clip_from_bytes};
 pub use rotation::{Axis, RotationExt};
 pub use skeleton::{Channel, Clip, Joint, ParentFrame, Pose, Skeleton};
 pub mod calibration;
