@@ -111,10 +111,23 @@ fn the_stage_calibrates_from_mimicry_and_the_joints_follow_the_fingers() {
     mock::connect(app.world_mut(), 0);
     let rec = mimicry(&clip, 14.0);
     let mut frame = 0;
-    while mode_name(&app, puppet) != "controlling" && frame < rec.samples.len() {
-        step(&mut app, rec.samples[frame], frame as f64 * DT);
+    // The fit runs off the frame: frames keep coming (the mimicry goes on) until it is done.
+    let started = std::time::Instant::now();
+    let mut fitting_frames = 0;
+    while mode_name(&app, puppet) != "controlling" && started.elapsed().as_secs() < 60 {
+        step(
+            &mut app,
+            rec.samples[frame % rec.samples.len()],
+            frame as f64 * DT,
+        );
         frame += 1;
+        if let PuppetMode::Calibrating(stage) = app.world().get::<PuppetMode>(puppet).unwrap()
+            && stage.step == StageStep::Fitting
+        {
+            fitting_frames += 1;
+        }
     }
+    assert!(fitting_frames > 0, "the stage never showed the fit");
     assert_eq!(
         mode_name(&app, puppet),
         "controlling",
@@ -158,12 +171,17 @@ fn a_failed_calibration_stays_in_the_stage_with_its_message() {
     mock::connect(app.world_mut(), 0);
     app.init_resource::<Failures>()
         .add_systems(Update, record_failures.after(PuppetrySystems::Calibration));
-    for i in 0..300 {
+    let started = std::time::Instant::now();
+    let mut i = 0;
+    while (i < 300 || app.world().resource::<Failures>().0.is_empty())
+        && started.elapsed().as_secs() < 60
+    {
         step(
             &mut app,
             GloveSample::from_raw_bends(0.0, [30, 20, 20, 40, 40]),
             i as f64 * DT,
         );
+        i += 1;
     }
     assert_eq!(mode_name(&app, puppet), "calibrating");
     let failures = &app.world().resource::<Failures>().0;

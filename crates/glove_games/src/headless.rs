@@ -47,6 +47,8 @@ pub fn headless_app(level: Level, setup: PlayerSetup, info: TrialInfo) -> App {
     .add_plugins(PuppetryPlugin {
         settings: PuppetrySettings {
             auto_accept: true,
+            // A trial re-run must give the same result: fit within the frame, not beside it.
+            fit_off_frame: false,
             ..Default::default()
         },
     })

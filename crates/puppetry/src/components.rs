@@ -138,6 +138,8 @@ pub enum StageStep {
     Countdown(f32),
     /// Recording the mimicry: seconds recorded so far.
     Recording(f32),
+    /// The recording is being fitted, off the frame (on the `AsyncComputeTaskPool`); the clip keeps looping.
+    Fitting,
     /// Calibration failed with this message; waiting for [`PuppetCommand::Retry`].
     Failed(String),
     /// Calibration succeeded; waiting for [`PuppetCommand::Accept`] (or accepted automatically).
@@ -288,6 +290,14 @@ impl Stage {
     }
 }
 
+/// The fit of a puppet's recording, running on the `AsyncComputeTaskPool` while its stage shows
+/// [`StageStep::Fitting`]. Dropping it (a retry, a despawn) cancels the fit.
+#[derive(Component)]
+pub(crate) struct CalibrationFit(pub(crate) bevy::tasks::Task<FitResult>);
+
+/// What a fit gives.
+pub(crate) type FitResult = Result<puppetry_core::Calibration, puppetry_core::CalibrationError>;
+
 /// Live control of one puppet.
 #[derive(Clone)]
 pub struct Control {
@@ -323,6 +333,10 @@ pub struct PuppetrySettings {
     pub auto_accept: bool,
     /// With no new glove sample for this long, the puppet settles to rest, seconds.
     pub glove_timeout: f32,
+    /// Fit the mapping on the `AsyncComputeTaskPool`, so that frames keep coming while it runs (the default).
+    /// Off: fit within the frame that ends the recording, as a headless run that must give the same result
+    /// every time wants.
+    pub fit_off_frame: bool,
 }
 
 impl Default for PuppetrySettings {
@@ -332,6 +346,7 @@ impl Default for PuppetrySettings {
             record_cycles: 8.0,
             auto_accept: false,
             glove_timeout: 0.25,
+            fit_off_frame: true,
         }
     }
 }

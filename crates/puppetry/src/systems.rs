@@ -1,10 +1,11 @@
-use crate::components::{Control, PuppetJoints, Stage, StageStep};
+use crate::components::{CalibrationFit, Control, PuppetJoints, Stage, StageStep};
 use crate::{
     CalibrationAsset, CalibrationFailed, CalibrationFinished, CalibrationStarted, ClipLibrary,
     LocomotionIntent, Puppet, PuppetCommand, PuppetGlove, PuppetMode, PuppetrySettings,
 };
 use bevy::asset::LoadState;
 use bevy::prelude::*;
+use bevy::tasks::{AsyncComputeTaskPool, block_on, futures_lite::future};
 use glove_input::{Glove, GloveConnected, GloveRegistry, GloveSampleEvent};
 use puppetry_core::skeleton::{Pose, Skeleton};
 use puppetry_core::{CalibrationOptions, Controller, calibrate};
@@ -269,7 +270,39 @@ fn accept(entity: Entity, puppet: &Puppet, mode: &mut PuppetMode, cal: puppetry_
     }));
 }
 
-/// The calibration stage: loop the clip on the puppet, count down, record the mimicry, calibrate.
+/// A fit's result into the stage: the report to review, or the failure and its message.
+fn finish_fit(
+    entity: Entity,
+    stage: &mut Stage,
+    result: Result<puppetry_core::Calibration, puppetry_core::CalibrationError>,
+    finished: &mut MessageWriter<CalibrationFinished>,
+    failed: &mut MessageWriter<CalibrationFailed>,
+) {
+    match result {
+        Ok(cal) => {
+            let report = cal.report();
+            info!("puppet {entity}: calibrated\n{report}");
+            finished.write(CalibrationFinished {
+                puppet: entity,
+                report: report.clone(),
+                quality_degrees: cal.quality.rms_degrees,
+            });
+            stage.step = StageStep::Review(report);
+            stage.pending = Some(cal);
+        }
+        Err(e) => {
+            warn!("puppet {entity}: calibration failed: {e}");
+            failed.write(CalibrationFailed {
+                puppet: entity,
+                error: e.to_string(),
+            });
+            stage.step = StageStep::Failed(e.to_string());
+        }
+    }
+}
+
+/// The calibration stage: loop the clip on the puppet, count down, record the mimicry, fit (off the frame,
+/// unless [`PuppetrySettings::fit_off_frame`] is off).
 #[expect(clippy::too_many_arguments, reason = "a Bevy system's parameters")]
 pub(crate) fn run_calibration_stage(
     time: Res<Time>,
@@ -282,6 +315,8 @@ pub(crate) fn run_calibration_stage(
     mut transforms: Query<&mut Transform>,
     mut finished: MessageWriter<CalibrationFinished>,
     mut failed: MessageWriter<CalibrationFailed>,
+    mut commands: Commands,
+    mut fits: Query<&mut CalibrationFit>,
 ) {
     // This frame's samples, in a buffer kept between frames.
     new.clear();
@@ -340,30 +375,27 @@ pub(crate) fn run_calibration_stage(
                     >= f64::from(settings.record_cycles) * stage.period
                 {
                     let rec = glove_device::Recording {
-                        samples: std::mem::take(&mut stage.recording),
+                        samples: stage.recording.clone(),
                     };
-                    match calibrate(&puppet.clip, &rec, &CalibrationOptions::default()) {
-                        Ok(cal) => {
-                            let report = cal.report();
-                            info!("puppet {entity}: calibrated\n{report}");
-                            finished.write(CalibrationFinished {
-                                puppet: entity,
-                                report: report.clone(),
-                                quality_degrees: cal.quality.rms_degrees,
-                            });
-                            stage.step = StageStep::Review(report);
-                            stage.pending = Some(cal);
-                        }
-                        Err(e) => {
-                            warn!("puppet {entity}: calibration failed: {e}");
-                            failed.write(CalibrationFailed {
-                                puppet: entity,
-                                error: e.to_string(),
-                            });
-                            stage.step = StageStep::Failed(e.to_string());
-                        }
+                    if settings.fit_off_frame {
+                        let clip = puppet.clip.clone();
+                        let task = AsyncComputeTaskPool::get().spawn(async move {
+                            calibrate(&clip, &rec, &CalibrationOptions::default())
+                        });
+                        commands.entity(entity).insert(CalibrationFit(task));
+                        stage.step = StageStep::Fitting;
+                    } else {
+                        let result = calibrate(&puppet.clip, &rec, &CalibrationOptions::default());
+                        finish_fit(entity, stage, result, &mut finished, &mut failed);
                     }
-                    stage.recording = rec.samples;
+                }
+            }
+            StageStep::Fitting => {
+                if let Ok(mut fit) = fits.get_mut(entity)
+                    && let Some(result) = block_on(future::poll_once(&mut fit.0))
+                {
+                    commands.entity(entity).remove::<CalibrationFit>();
+                    finish_fit(entity, stage, result, &mut finished, &mut failed);
                 }
             }
             StageStep::Failed(_) | StageStep::Review(_) => {}

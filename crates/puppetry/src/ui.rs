@@ -67,6 +67,11 @@ fn stage_contents(
             ui.label(format!("{} glove samples", stage.recording.len()));
             finger_trace(ui, stage);
         }
+        StageStep::Fitting => {
+            ui.label("Fitting the mapping functions to your recording…");
+            ui.spinner();
+            finger_trace(ui, stage);
+        }
         StageStep::Failed(message) => {
             ui.colored_label(egui::Color32::LIGHT_RED, "Calibration failed");
             ui.label(message);
