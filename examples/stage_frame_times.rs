@@ -9,8 +9,8 @@
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use glove_input::{GloveInputPlugin, mock};
+use puppetry::StageStep;
 use puppetry::prelude::*;
-use puppetry::{StageStep, spawn_skeleton};
 use puppetry_core::player::{PlayerSettings, play};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -52,9 +52,7 @@ fn stage(
     app.finish();
     let puppet = {
         let world = app.world_mut();
-        let mut commands = world.commands();
-        let root = spawn_skeleton(&mut commands, &clip.skeleton, 1.0);
-        commands.entity(root).insert(Puppet::new(clip.clone()));
+        let root = puppetry::spawn_puppet(&mut world.commands(), clip.clone());
         world.flush();
         root
     };

@@ -61,9 +61,7 @@ fn app(asset_dir: &std::path::Path, settings: PuppetrySettings) -> App {
 
 fn spawn_puppet(app: &mut App, clip: &Arc<Clip>) -> Entity {
     let world = app.world_mut();
-    let mut commands = world.commands();
-    let root = spawn_skeleton(&mut commands, &clip.skeleton, 1.0);
-    commands.entity(root).insert(Puppet::new(clip.clone()));
+    let root = puppetry::spawn_puppet(&mut world.commands(), clip.clone());
     world.flush();
     root
 }

@@ -26,7 +26,7 @@ pub use components::StageStep;
 pub use components::*;
 pub use convert::ToBevy;
 pub use puppetry_core;
-pub use systems::{spawn_skeleton, spawn_skeleton_joints};
+pub use systems::{spawn_puppet, spawn_skeleton, spawn_skeleton_joints};
 
 use bevy::prelude::*;
 

@@ -22,6 +22,14 @@ pub fn spawn_skeleton(commands: &mut Commands, skeleton: &Skeleton, scale: f32) 
     top
 }
 
+/// A bare skeleton of `clip` ([`spawn_skeleton`], at scale 1) with a [`Puppet::new`] of the clip on its top
+/// entity: a puppet without a character mesh, for tests, benchmarks and tools. Returns the top entity.
+pub fn spawn_puppet(commands: &mut Commands, clip: std::sync::Arc<puppetry_core::Clip>) -> Entity {
+    let top = spawn_skeleton(commands, &clip.skeleton, 1.0);
+    commands.entity(top).insert(Puppet::new(clip));
+    top
+}
+
 /// [`spawn_skeleton`], returning every joint's entity in skeleton order (to attach meshes to bones). The first
 /// is the root joint, which for a skeleton with a parent frame is not the top entity (see [`spawn_skeleton`]).
 pub fn spawn_skeleton_joints(
