@@ -13,11 +13,11 @@
 //! [Bevy]: https://bevy.org
 
 mod asset;
-#[cfg(feature = "ui")]
 pub mod clip_asset;
 mod components;
 pub mod convert;
 mod systems;
+#[cfg(feature = "ui")]
 pub mod ui;
 
 pub use asset::{CalibrationAsset, CalibrationAssetLoader, CalibrationLoadError};
