@@ -17,7 +17,7 @@
 use bevy::asset::io::Reader;
 use bevy::asset::{AssetLoader, LoadContext};
 use bevy::prelude::*;
-use puppetry_core::{BvhError, Clip, ClipSelector, GltfError};
+use puppetry_core::{BvhError, Clip, GltfError};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -169,23 +169,22 @@ async fn load_gltf(
             })?;
         buffers.insert(uri, data);
     }
-    let names = puppetry_core::gltf_import::gltf_clip_names_from_bytes(bytes, path)?;
-    let mut clips = Vec::with_capacity(names.len());
-    let mut skipped = Vec::new();
-    for (i, name) in names.into_iter().enumerate() {
-        let mut read = |uri: &str| {
-            buffers
-                .get(uri)
-                .cloned()
-                .ok_or_else(|| format!("buffer {uri} was not read"))
-        };
-        match puppetry_core::load_gltf_clip_from_bytes(
-            bytes,
-            path,
-            &ClipSelector::Index(i),
-            settings.fps,
-            &mut read,
-        ) {
+    // The document is parsed once for all its clips, so each buffer is read (and copied) once.
+    let mut read = |uri: &str| {
+        buffers
+            .get(uri)
+            .cloned()
+            .ok_or_else(|| format!("buffer {uri} was not read"))
+    };
+    let all = puppetry_core::gltf_import::load_gltf_clips_from_bytes(
+        bytes,
+        path,
+        settings.fps,
+        &mut read,
+    )?;
+    let (mut clips, mut skipped) = (Vec::with_capacity(all.len()), Vec::new());
+    for (name, result) in all {
+        match result {
             Ok(clip) => clips.push((name, Arc::new(clip))),
             Err(e @ GltfError::EmptyClip { .. }) => skipped.push((name, e.to_string())),
             Err(e) => return Err(e.into()),

@@ -62,15 +62,11 @@ impl Puppet {
     /// ([`puppetry_core::prepare_reference`]), so the stage shows the loop the calibration is made for; a clip
     /// that cannot be prepared is kept, and the stage reports why it cannot calibrate.
     pub fn new(clip: Arc<Clip>) -> Self {
-        let prepared = puppetry_core::prepare_reference(
-            (*clip).clone(),
-            Default::default(),
-            &Default::default(),
-        );
-        let clip = match prepared {
-            Ok(r) if !r.cut.unchanged || !r.notes.is_empty() => Arc::new(r.clip),
-            _ => clip,
-        };
+        Puppet::with_clip(prepared(clip))
+    }
+
+    /// A puppet of `clip` as given, with the defaults of [`Puppet::new`].
+    fn with_clip(clip: Arc<Clip>) -> Self {
         Puppet {
             clip,
             glove: PuppetGlove::Any,
@@ -103,14 +99,24 @@ impl Puppet {
                 clip: clip.map(str::to_owned),
             }),
             clip_ready: false,
-            ..Puppet::new(Arc::new(empty))
+            ..Puppet::with_clip(Arc::new(empty))
         }
     }
 
     /// Replace the reference clip, prepared as [`Puppet::new`] prepares one.
     pub(crate) fn set_clip(&mut self, clip: Arc<Clip>) {
-        self.clip = Puppet::new(clip).clip;
+        self.clip = prepared(clip);
         self.clip_ready = true;
+    }
+}
+
+/// A clip that does not loop (a motion-capture take) replaced by its best loop of whole cycles
+/// ([`puppetry_core::prepare_reference`]); a clip that loops, or cannot be prepared, as it is.
+fn prepared(clip: Arc<Clip>) -> Arc<Clip> {
+    match puppetry_core::prepare_reference((*clip).clone(), Default::default(), &Default::default())
+    {
+        Ok(r) if !r.cut.unchanged || !r.notes.is_empty() => Arc::new(r.clip),
+        _ => clip,
     }
 }
 

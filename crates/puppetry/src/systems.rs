@@ -97,14 +97,14 @@ pub(crate) fn resolve_clip_assets(
         })
         .collect();
     for (entity, mut puppet, mut mode) in &mut puppets {
-        let Some(source) = puppet.clip_source.clone() else {
+        let Some(id) = puppet.clip_source.as_ref().map(|s| s.library.id()) else {
             continue;
         };
-        let id = source.library.id();
         let reload = puppet.clip_ready && changed.contains(&id);
         if puppet.clip_ready && !reload {
             continue;
         }
+        let wanted = puppet.clip_source.as_ref().and_then(|s| s.clip.clone());
         let Some(library) = libraries.get(id) else {
             if let LoadState::Failed(err) = server.load_state(id)
                 && reported.insert(entity)
@@ -118,12 +118,12 @@ pub(crate) fn resolve_clip_assets(
             }
             continue;
         };
-        let Some(clip) = library.get(source.clip.as_deref()) else {
+        let Some(clip) = library.get(wanted.as_deref()) else {
             if reported.insert(entity) {
                 let names: Vec<&str> = library.names().collect();
                 let error = format!(
                     "the reference clip file has no clip {:?}; it has {}",
-                    source.clip.as_deref().unwrap_or(""),
+                    wanted.as_deref().unwrap_or(""),
                     names.join(", ")
                 );
                 warn!("puppet {entity}: {error}");

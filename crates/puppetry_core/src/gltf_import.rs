@@ -74,15 +74,6 @@ pub fn gltf_clip_names(path: impl AsRef<Path>) -> Result<Vec<String>, GltfError>
     Ok(clip_names(&doc))
 }
 
-/// [`gltf_clip_names`] from a file's bytes (`name` is the file's name in messages). External buffers are not
-/// needed for the names.
-///
-/// # Errors
-/// When the bytes are not a glTF file.
-pub fn gltf_clip_names_from_bytes(bytes: &[u8], name: &str) -> Result<Vec<String>, GltfError> {
-    Ok(clip_names(&parse(bytes, name)?.document))
-}
-
 /// The URIs of the external buffers a `.gltf` file needs (none for a `.glb`), for a loader that must read them
 /// before [`load_gltf_clip_from_bytes`].
 ///
@@ -272,13 +263,41 @@ pub fn load_gltf_clip_from_bytes(
     })
 }
 
-/// Check the sampling rate, then run `load` with the glTF reader's panics caught and silent: a corrupt file
-/// that still gets one past the checks is this file's error, not the program's end.
-fn guarded(
+/// One animation of a file, by name, and its clip or why it is not one.
+pub type NamedClip = (String, Result<Clip, GltfError>);
+
+/// Every animation of a glTF file's bytes as a clip, by name (`#INDEX` for unnamed ones), the document parsed
+/// once: for a loader that offers all of a file's clips. The outer error is the file's (unreadable, corrupt,
+/// no skin checked per clip); each clip has its own result (an animation of no joint is an error of its own).
+///
+/// # Errors
+/// When the bytes are not a usable glTF file, or a buffer cannot be read.
+pub fn load_gltf_clips_from_bytes(
+    bytes: &[u8],
     name: &str,
     fps: f64,
-    load: impl FnOnce() -> Result<Clip, GltfError>,
-) -> Result<Clip, GltfError> {
+    read_buffer: &mut BufferReader,
+) -> Result<Vec<NamedClip>, GltfError> {
+    guarded(name, fps, || {
+        let (doc, buffers) = open_bytes(bytes, name, read_buffer)?;
+        Ok(clip_names(&doc)
+            .into_iter()
+            .enumerate()
+            .map(|(i, clip)| {
+                let result = clip_from(&doc, &buffers, name, &ClipSelector::Index(i), fps);
+                (clip, result)
+            })
+            .collect())
+    })
+}
+
+/// Check the sampling rate, then run `load` with the glTF reader's panics caught and silent: a corrupt file
+/// that still gets one past the checks is this file's error, not the program's end.
+fn guarded<T>(
+    name: &str,
+    fps: f64,
+    load: impl FnOnce() -> Result<T, GltfError>,
+) -> Result<T, GltfError> {
     if !(fps.is_finite() && (1.0..=1000.0).contains(&fps)) {
         return Err(GltfError::File {
             path: name.to_owned(),
