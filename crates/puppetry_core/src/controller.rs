@@ -173,13 +173,13 @@ impl History {
     /// The value at time `t`, linearly interpolated; the oldest value before the history starts.
     fn value_at(&self, t: f64) -> f64 {
         let mut hint = usize::MAX;
-        self.at_hinted(t, &mut hint)
+        self.value_at_hinted(t, &mut hint)
     }
 
     /// [`Self::value_at`], starting from the sample a previous lookup ended on (`hint`, updated). A lookup that moves
     /// with the clock finds its samples in a step or two and touches one or two cache lines instead of a
     /// binary search's ten.
-    fn at_hinted(&self, t: f64, hint: &mut usize) -> f64 {
+    fn value_at_hinted(&self, t: f64, hint: &mut usize) -> f64 {
         if self.len == 0 {
             return 0.0;
         }
@@ -537,10 +537,14 @@ impl Controller {
                 // A delayed channel can see its own near future in the history: take the direction from a
                 // centred difference instead of waiting for the hysteresis to be crossed.
                 let d1 = ch.delay * d.cycle / dc.period;
-                let x = d.history.at_hinted(t - d1, &mut state.hints[0]);
+                let x = d.history.value_at_hinted(t - d1, &mut state.hints[0]);
                 let look = d1.min(0.08 * d.cycle);
-                let ahead = d.history.at_hinted(t - d1 + look, &mut state.hints[1]);
-                let behind = d.history.at_hinted(t - d1 - look, &mut state.hints[2]);
+                let ahead = d
+                    .history
+                    .value_at_hinted(t - d1 + look, &mut state.hints[1]);
+                let behind = d
+                    .history
+                    .value_at_hinted(t - d1 - look, &mut state.hints[2]);
                 // A soft turn: where the centred difference is small (at a tip or pit, or in noise) the two
                 // phases' mappings are blended, half and half at a flat point, rather than switched.
                 let diff = ahead - behind;
@@ -718,13 +722,13 @@ mod tests {
             for (q, hint) in queries.into_iter().zip(&mut hints) {
                 let q = if step % 211 == 0 { q - 2.0 } else { q };
                 let binary = h.value_at(q);
-                assert_eq!(h.at_hinted(q, hint), binary, "step {step}, t {q}");
+                assert_eq!(h.value_at_hinted(q, hint), binary, "step {step}, t {q}");
             }
             let far = [t - 10.0, t + 1.0, t];
             for q in far {
                 let mut hint = rng.next_u64() as usize % (h.count + 2);
                 assert_eq!(
-                    h.at_hinted(q, &mut hint),
+                    h.value_at_hinted(q, &mut hint),
                     h.value_at(q),
                     "step {step}, t {q}"
                 );
