@@ -322,7 +322,7 @@ fn several_puppets_follow_their_own_gloves() {
     }
     // One asset, one compiled mapping for both puppets; each has its own controller state.
     let compiled = |p: Entity| match app.world().get::<PuppetMode>(p).unwrap() {
-        PuppetMode::Controlling(c) => c.controller.compiled().clone(),
+        PuppetMode::Controlling(c) => c.controller.primary().compiled().clone(),
         _ => unreachable!(),
     };
     assert!(compiled(puppets[0]).ptr_eq(&compiled(puppets[1])));

@@ -9,9 +9,11 @@
 //! - [`script`]: values scripted over time (a tempo, a turn) for synthetic gloves and simulated players.
 //! - [`random`]: a seeded generator, so that synthetic runs repeat exactly.
 //! - [`angle`]: angle wrapping.
+//! - [`bend_range`]: each finger's raw range, measured per user, that normalizes its bends.
 //! - [`files`]: writes that never leave a partial file or overwrite an input.
 
 pub mod angle;
+pub mod bend_range;
 pub mod files;
 pub mod filter;
 pub mod random;
@@ -19,6 +21,7 @@ pub mod recording;
 pub mod sample;
 pub mod script;
 
+pub use bend_range::{BendRange, BendRangeError, BendRangeRecorder};
 pub use filter::{FilterSettings, GloveFilter, OneEuroFilter, OneEuroParams};
 pub use random::SplitMix64;
 pub use recording::{Recording, RecordingError, RecordingWriter, Replayer};

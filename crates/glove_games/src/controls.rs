@@ -1,9 +1,10 @@
 //! How the character is driven: a glove through the puppetry plugin, the keyboard (the paper's baseline), or a
 //! bot that plays either (for tests, benchmarks and demos), or a recorded glove trial replayed.
 //!
-//! Also the character itself: the project's robot as a child of the [`Player`] capsule, puppeteered by the
-//! glove or, in keyboard mode, playing its walk at the character's speed.
+//! The character itself (its model, puppet and keyboard-mode playback) is [`crate::character`].
 
+use crate::character::{CharacterClips, ModelVisuals};
+pub use crate::character::{CharacterKind, CharacterModel, ClipPlayer, clip_speed};
 use crate::game::{
     CharacterInput, CharacterMotion, GameSystems, Player, Trial, TrialPhase, heading_vector,
     wrap_radians,
@@ -12,9 +13,8 @@ use crate::level::{GameKind, Level};
 use bevy::prelude::*;
 use glove_device::{Buttons, GloveSample, Orientation, Recording, WristPose};
 use glove_input::{GloveButtonEvent, GloveId, GloveInputSystems, GloveSource, RawGloveEvent};
-use puppetry::ToBevy;
 use puppetry::prelude::*;
-use puppetry_core::{Calibration, Clip};
+use puppetry_core::{Calibration, Clip, Profile};
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -81,56 +81,6 @@ impl Default for GloveBotSettings {
             tempo: 1.0,
             hop_lead: 0.65,
             hop_hold: 0.6,
-        }
-    }
-}
-
-/// The characters a player can pick.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum CharacterKind {
-    /// The biped robot and its authored walk.
-    #[default]
-    Robot,
-    /// The four-legged robot and its trot.
-    Dog,
-}
-
-impl CharacterKind {
-    /// Name on the command line and in the launcher.
-    pub fn name(self) -> &'static str {
-        match self {
-            CharacterKind::Robot => "robot",
-            CharacterKind::Dog => "dog",
-        }
-    }
-
-    /// Parse a name.
-    ///
-    /// # Errors
-    /// A message listing the characters.
-    pub fn parse(text: &str) -> Result<Self, String> {
-        match text {
-            "robot" => Ok(CharacterKind::Robot),
-            "dog" => Ok(CharacterKind::Dog),
-            _ => Err(format!(
-                "unknown character {text:?}; the characters are robot and dog"
-            )),
-        }
-    }
-
-    /// The character's reference clip (the project's own authored motion).
-    pub fn clip(self) -> Clip {
-        match self {
-            CharacterKind::Robot => puppetry_core::author::biped_walk(60.0),
-            CharacterKind::Dog => puppetry_core::author::quadruped_trot(60.0),
-        }
-    }
-
-    /// The robot's colour.
-    pub fn colour(self) -> Color {
-        match self {
-            CharacterKind::Robot => Color::srgb(0.85, 0.45, 0.1),
-            CharacterKind::Dog => Color::srgb(0.2, 0.55, 0.85),
         }
     }
 }
@@ -319,61 +269,61 @@ pub struct PlayerSetup {
     pub mode: ControlMode,
     /// The character.
     pub character: CharacterKind,
-    /// Its clip.
+    /// Its walk (the clip that names its calibration).
     pub clip: Arc<Clip>,
-    /// A calibration to use (glove modes); `None` calibrates on screen.
-    pub calibration: Option<Arc<Calibration>>,
+    /// All its clips (the walk, and a run and a hop where it has them).
+    pub clips: CharacterClips,
+    /// The calibrations to use (glove modes), one per clip, with the player's bend range; `None` calibrates on
+    /// screen.
+    pub calibration: Option<Arc<Profile>>,
     /// Where an accepted calibration is saved (the player's profile).
     pub profile: Option<PathBuf>,
     /// Seconds of countdown before a keyboard trial starts (0 headless).
     pub countdown: f32,
-    /// The glove bot's mimicry (from [`bot_calibration`]).
+    /// The glove bot's mimicry of the walk (from [`bot_profile`]).
     pub mimicry: Option<Arc<Recording>>,
 }
 
 impl PlayerSetup {
     /// A setup for `mode` on `character`, with no calibration yet.
-    pub fn new(mode: ControlMode, character: CharacterKind) -> Self {
-        PlayerSetup {
+    ///
+    /// # Errors
+    /// When the character's clips cannot be read (RobotExpressive's file missing).
+    pub fn new(mode: ControlMode, character: CharacterKind) -> Result<Self, String> {
+        let clips = character.clips()?;
+        Ok(PlayerSetup {
             mode,
             character,
-            clip: Arc::new(character.clip()),
+            clip: clips.walk.clone(),
+            clips,
             calibration: None,
             profile: None,
             countdown: 0.0,
             mimicry: None,
-        }
+        })
     }
 
-    /// A setup ready to play: the glove bot calibrates with its own mimicry (deterministic for its seed), and a
-    /// replay needs the calibration of the trial it replays (set [`PlayerSetup::calibration`]).
+    /// A setup ready to play: the glove bot calibrates every clip with its own mimicry (deterministic for its
+    /// seed), and a replay needs the calibrations of the trial it replays (set [`PlayerSetup::calibration`]).
     ///
     /// # Errors
-    /// When the character's clip cannot be mimicked or calibrated.
+    /// When the character's clips cannot be read, mimicked or calibrated.
     pub fn prepared(mode: ControlMode, character: CharacterKind) -> Result<Self, String> {
-        let mut setup = PlayerSetup::new(mode, character);
+        let mut setup = PlayerSetup::new(mode, character)?;
         if let ControlMode::GloveBot(bot) = &setup.mode {
-            let (cal, rec) = bot_calibration(&setup.clip, bot.seed)?;
-            setup.calibration = Some(Arc::new(cal));
+            let (profile, rec) = bot_profile(&setup.clips, bot.seed)?;
+            setup.calibration = Some(Arc::new(profile));
             setup.mimicry = Some(Arc::new(rec));
         }
         Ok(setup)
     }
-}
 
-/// The holder of the character's model (a child of the [`Player`]): carries the `Puppet` in glove modes and a
-/// [`ClipPlayer`] in keyboard modes.
-#[derive(Component, Debug)]
-pub struct CharacterModel;
-
-/// Plays the clip in place at the character's speed (keyboard mode's animation).
-#[derive(Component)]
-pub struct ClipPlayer {
-    clip: Arc<Clip>,
-    joints: Vec<Entity>,
-    time: f64,
-    speed: f64,
-    pose: puppetry_core::Pose,
+    /// The first calibration (the walk's), if there is one.
+    pub fn walk_calibration(&self) -> Option<&Calibration> {
+        self.calibration
+            .as_ref()
+            .and_then(|p| p.calibrations.first())
+    }
 }
 
 /// The bots' progress along the level's `bot_path`.
@@ -433,7 +383,10 @@ impl Plugin for ControlsPlugin {
                     .chain()
                     .in_set(GameSystems::Input),
             )
-            .add_systems(Update, play_clips.in_set(GameSystems::Move))
+            .add_systems(
+                Update,
+                crate::character::play_clips.in_set(GameSystems::Move),
+            )
             .add_systems(
                 PreUpdate,
                 (
@@ -452,22 +405,79 @@ pub const BOT_GLOVE: GloveId = GloveId {
     slot: 0,
 };
 
-/// A simulated player's mimicry of `clip` and the calibration it gives (what a glove bot plays with).
+/// A simulated player's mimicry of `clip` and the calibration it gives (one clip of what a glove bot plays
+/// with). A hop (`hop`) is mimicked with the hand bouncing, a gait with the fingers swinging `gain` (peak to
+/// peak, 0..1; see [`puppetry_core::mimic::gain_for_stride`]).
 ///
 /// # Errors
 /// When the clip cannot be mimicked or calibrated.
-pub fn bot_calibration(clip: &Clip, seed: u64) -> Result<(Calibration, Recording), String> {
+pub fn bot_calibration(
+    clip: &Clip,
+    seed: u64,
+    hop: bool,
+    gain: f64,
+) -> Result<(Calibration, Recording), String> {
     let analysis = puppetry_core::analysis::analyse_clip(clip, &Default::default())
         .map_err(|e| e.to_string())?;
     let settings = puppetry_core::mimic::MimicSettings {
         seconds: 16.0,
         seed,
+        wrist: hop,
+        gain,
         ..Default::default()
     };
     let rec = puppetry_core::mimic::synthesize_mimic(clip, &analysis, &settings)?;
     let cal =
         puppetry_core::calibrate(clip, &rec, &Default::default()).map_err(|e| e.to_string())?;
     Ok((cal, rec))
+}
+
+/// The finger swing a player gives each of a character's gaits: wider for a longer stride.
+///
+/// # Errors
+/// When a clip cannot be analysed.
+pub fn gait_gains(clips: &[Arc<Clip>]) -> Result<Vec<f64>, String> {
+    let strides = clips
+        .iter()
+        .map(|c| {
+            puppetry_core::analysis::analyse_clip(c, &Default::default())
+                .map(|a| a.stride_length)
+                .map_err(|e| e.to_string())
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let longest = strides.iter().cloned().fold(0.0, f64::max);
+    Ok(strides
+        .iter()
+        .map(|s| puppetry_core::mimic::gain_for_stride(*s, longest))
+        .collect())
+}
+
+/// The glove bot's profile: every clip of the character calibrated from its own mimicry (the walk's with seed
+/// `seed`, the others with the seeds after it; each gait with the finger swing its stride asks for), and the
+/// walk's mimicry, which the bot plays.
+///
+/// # Errors
+/// When a clip cannot be mimicked or calibrated.
+pub fn bot_profile(clips: &CharacterClips, seed: u64) -> Result<(Profile, Recording), String> {
+    let gaits: Vec<Arc<Clip>> = std::iter::once(clips.walk.clone())
+        .chain(clips.run.iter().cloned())
+        .collect();
+    let gains = gait_gains(&gaits)?;
+    let (walk, rec) = bot_calibration(&clips.walk, seed, false, gains[0])?;
+    let mut calibrations = vec![walk];
+    let mut gait = 1;
+    for (k, (clip, role)) in clips.more().into_iter().enumerate() {
+        let hop = role == puppetry::BlendRole::Hop;
+        let gain = if hop {
+            puppetry_core::mimic::MimicSettings::default().gain
+        } else {
+            gait += 1;
+            gains[gait - 1]
+        };
+        let (cal, _) = bot_calibration(&clip, seed + 1 + k as u64, hop, gain)?;
+        calibrations.push(cal);
+    }
+    Ok((Profile::new(None, calibrations), rec))
 }
 
 impl BotGlove {
@@ -603,6 +613,7 @@ fn attach_character(
     setup: Res<PlayerSetup>,
     players: Query<Entity, Added<Player>>,
     mut calibrations: ResMut<Assets<CalibrationAsset>>,
+    assets: Option<Res<AssetServer>>,
     mut meshes: Option<ResMut<Assets<Mesh>>>,
     mut materials: Option<ResMut<Assets<StandardMaterial>>>,
     mut log: ResMut<GloveLog>,
@@ -625,52 +636,44 @@ fn attach_character(
         }
         log.0.clear();
         countdown.0 = 0.0;
-        let skeleton = &setup.clip.skeleton;
-        let joints = match (meshes.as_mut(), materials.as_mut()) {
-            (Some(meshes), Some(materials)) => crate::robots::spawn_robot(
-                &mut commands,
+        let visuals = match (
+            assets.as_deref(),
+            meshes.as_deref_mut(),
+            materials.as_deref_mut(),
+        ) {
+            (Some(assets), Some(meshes), Some(materials)) => Some(ModelVisuals {
+                assets,
                 meshes,
                 materials,
-                skeleton,
-                1.0,
-                setup.character.colour(),
-            ),
-            _ => puppetry::spawn_skeleton_joints(&mut commands, skeleton, 1.0),
+            }),
+            _ => None,
         };
-        let root = joints[0];
-        let mut holder = commands.spawn((
-            CharacterModel,
-            Transform::from_xyz(0.0, -crate::game::CENTER_HEIGHT, 0.0),
-            Visibility::default(),
-            ChildOf(player),
-        ));
+        let holder = crate::character::spawn_model(
+            &mut commands,
+            setup.character,
+            &setup.clip,
+            player,
+            visuals,
+        );
         if setup.mode.uses_glove() {
-            let mut puppet = Puppet::new(setup.clip.clone());
+            let mut puppet = crate::character::puppet_of(&setup.clips, setup.character);
             puppet.profile.clone_from(&setup.profile);
-            if let Some(cal) = &setup.calibration {
-                puppet.calibration = Some(calibrations.add(CalibrationAsset::new((**cal).clone())));
+            if let Some(profile) = &setup.calibration {
+                puppet.calibration =
+                    Some(calibrations.add(CalibrationAsset::from_profile((**profile).clone())));
             }
             if !matches!(setup.mode, ControlMode::Glove) {
                 puppet.glove = PuppetGlove::Id(BOT_GLOVE);
             }
-            holder.insert(puppet);
+            commands.entity(holder).insert(puppet);
         } else {
-            holder.insert(ClipPlayer {
-                clip: setup.clip.clone(),
-                joints,
-                time: 0.0,
-                speed: clip_speed(&setup.clip),
-                pose: puppetry_core::Pose {
-                    translations: Vec::new(),
-                    rotations: Vec::new(),
-                },
-            });
+            commands
+                .entity(holder)
+                .insert(ClipPlayer::new(setup.clip.clone(), setup.character.scale()));
         }
-        let holder = holder.id();
-        commands.entity(root).insert(ChildOf(holder));
         commands.entity(player).insert(BotNav::default());
         if let (ControlMode::GloveBot(_), Some(rec), Some(cal)) =
-            (&setup.mode, &setup.mimicry, &setup.calibration)
+            (&setup.mode, &setup.mimicry, setup.walk_calibration())
         {
             commands.insert_resource(BotGlove::mimic(rec.clone(), cal.clip_period));
         }
@@ -678,19 +681,6 @@ fn attach_character(
             commands.insert_resource(BotGlove::replay(rec.clone()));
         }
     }
-}
-
-/// The clip's forward speed, m/s (root travel over its duration).
-pub fn clip_speed(clip: &Clip) -> f64 {
-    let (Some(first), Some(last)) = (clip.frames.first(), clip.frames.last()) else {
-        return 1.0;
-    };
-    let (Some(a), Some(b)) = (first.translations.first(), last.translations.first()) else {
-        return 1.0;
-    };
-    let d = ((b[0] - a[0]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
-    let t = clip.duration() - clip.frame_time;
-    if t > 0.0 && d > 1e-6 { d / t } else { 1.0 }
 }
 
 fn start_when_ready(
@@ -853,7 +843,7 @@ fn drive_bot_glove(
                 return;
             };
             let (wrist_height, wrist_yaw, deadzone) =
-                setup.calibration.as_deref().map_or((0.0, 0.0, 5.0), |c| {
+                setup.walk_calibration().map_or((0.0, 0.0, 5.0), |c| {
                     (c.wrist_height, c.wrist_yaw, c.settings.yaw_deadzone as f32)
                 });
             let pos = Vec2::new(tf.translation.x, tf.translation.z);
@@ -920,45 +910,6 @@ fn log_glove_samples(
                 s.time = time.elapsed_secs_f64();
             }
             log.0.push(s);
-        }
-    }
-}
-
-fn play_clips(
-    time: Res<Time>,
-    players: Query<&CharacterMotion, With<Player>>,
-    mut clips: Query<(&mut ClipPlayer, &ChildOf)>,
-    mut transforms: Query<&mut Transform>,
-) {
-    for (mut player, parent) in &mut clips {
-        let Ok(motion) = players.get(parent.parent()) else {
-            continue;
-        };
-        let rate = f64::from(motion.speed) / player.speed;
-        player.time += time.delta_secs_f64() * rate;
-        let t = player.time;
-        let p = &mut *player;
-        p.clip.sample(t, true, &mut p.pose);
-        let rest = p.clip.skeleton.joints[0].offset;
-        // Standing still, the character settles into its rest pose (walking slowly, part way).
-        let walk = (motion.speed / 0.4).clamp(0.0, 1.0);
-        for (j, e) in p.joints.iter().enumerate() {
-            let (Some(r), Some(tr)) = (p.pose.rotations.get(j), p.pose.translations.get(j)) else {
-                continue;
-            };
-            if let Ok(mut tf) = transforms.get_mut(*e) {
-                let playing = r.to_bevy();
-                tf.rotation = Quat::IDENTITY.slerp(playing, walk);
-                // In place: the root keeps its rest position on the ground plane.
-                let offset = p.clip.skeleton.joints[j].offset;
-                let (x, z) = if j == 0 {
-                    (rest[0], rest[2])
-                } else {
-                    (tr[0], tr[2])
-                };
-                let y = offset[1] + (tr[1] - offset[1]) * f64::from(walk);
-                tf.translation = [x, y, z].to_bevy();
-            }
         }
     }
 }

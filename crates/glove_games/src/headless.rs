@@ -119,12 +119,12 @@ pub struct TrialFiles {
     pub glove: Option<PathBuf>,
     /// The path (CSV: time_s,x,lift,z,heading_deg,speed).
     pub path: PathBuf,
-    /// The calibration the trial ran with, when it had one.
+    /// The calibrations the trial ran with (a profile: one per clip), when it had them.
     pub calibration: Option<PathBuf>,
 }
 
 /// Save a trial for replay and audit: `<dir>/<stem>.json`, `.path.csv`, and for glove inputs `.glove.csv`
-/// and `.calibration.ron` (what `glove-games run --replay` needs).
+/// and `.profile.ron` (the calibrations: what `glove-games run --replay` needs).
 ///
 /// # Errors
 /// I/O errors, with the file named.
@@ -132,7 +132,7 @@ pub fn save_trial(
     dir: &Path,
     stem: &str,
     run: &HeadlessRun,
-    calibration: Option<&puppetry_core::Calibration>,
+    calibration: Option<&puppetry_core::Profile>,
 ) -> Result<TrialFiles, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
@@ -164,7 +164,7 @@ pub fn save_trial(
     };
     let calibration = match calibration {
         Some(c) => {
-            let p = dir.join(format!("{stem}.calibration.ron"));
+            let p = dir.join(format!("{stem}.profile.ron"));
             c.save(&p).map_err(|e| e.to_string())?;
             Some(p)
         }

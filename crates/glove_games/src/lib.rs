@@ -2,6 +2,7 @@
 //! (the paper's baseline), bots, headless runs, evaluation sessions and their report, the launcher, and the
 //! glove monitor.
 
+pub mod character;
 pub mod controls;
 pub mod evaluation;
 pub mod game;

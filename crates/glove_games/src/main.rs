@@ -2,17 +2,18 @@
 //!
 //! ```text
 //! glove-games                                  the launcher (pick a game, character, input, profile, session)
-//! glove-games play --game hop|zigzag|maze [--level FILE.ron] [--input INPUT] [--character robot|dog]
+//! glove-games play --game hop|zigzag|maze [--level FILE.ron] [--input INPUT] [--character expressive|robot|dog]
 //!                  [--profile NAME] [--keys faster=Up,...] [--save-trial DIR]
 //!                  [--screenshot OUT.png [--frames N] [--also F:OUT.png]]
 //! glove-games run --headless --game maze [--level FILE.ron] --input glove-bot|keyboard-bot [--seed N]
-//!                 [--character robot|dog] [--hop-lead M] [--replay REC.csv --calibration CAL.ron]
+//!                 [--character expressive|robot|dog] [--hop-lead M] [--replay REC.csv --calibration CAL.ron]
 //!                 [--results OUT.csv] [--save-trial DIR]
 //! glove-games session SESSION.ron --headless [--results OUT.csv]
 //! glove-games report RESULTS.csv [--chart OUT.svg]
 //! glove-games levels [DIR]
 //! glove-games monitor [--source p5|virtual|synth[:HZ]|udp[:PORT]|replay:FILE.csv] [--screenshot OUT.png]
-//! glove-games --demo fox|cesium|robot|dog [--fox PATH/Fox.glb] [--cesium PATH/CesiumMan.glb] [--source bot|...]
+//! glove-games --demo fox|cesium|expressive|robot|dog [--fox PATH/Fox.glb] [--cesium PATH/CesiumMan.glb]
+//!                 [--expressive PATH/RobotExpressive.glb] [--source bot|...]
 //!             [--countdown SECONDS] [--record-cycles N] [--review]
 //! ```
 //!
@@ -187,7 +188,7 @@ impl Options {
     fn character(&self) -> Result<CharacterKind, String> {
         self.character
             .as_deref()
-            .map_or(Ok(CharacterKind::Robot), CharacterKind::parse)
+            .map_or(Ok(CharacterKind::default()), CharacterKind::parse)
     }
 }
 
@@ -286,16 +287,18 @@ fn run(args: &[String]) -> Result<(), String> {
     let mut setup = PlayerSetup::prepared(mode, character)?;
     if let ControlMode::Replay(_) = setup.mode {
         let cal = match &o.calibration {
-            Some(p) => puppetry_core::Calibration::load(p).map_err(|e| e.to_string())?,
+            Some(p) => puppetry_core::Profile::load(p).map_err(|e| e.to_string())?,
             None => {
-                // A recording saved next to its calibration (`--save-trial`) replays with it.
+                // A recording saved next to its calibrations (`--save-trial`) replays with them.
                 let rec = o.replay.as_ref().expect("replay mode has a recording");
                 let name = rec.file_name().and_then(|f| f.to_str()).unwrap_or("");
-                let guess = rec.with_file_name(name.replace(".glove.csv", ".calibration.ron"));
-                if name.ends_with(".glove.csv") && guess.exists() {
-                    puppetry_core::Calibration::load(&guess).map_err(|e| e.to_string())?
-                } else {
-                    return Err("--replay needs the calibration the trial was played with: --calibration CAL.ron".into());
+                let guess = [".profile.ron", ".calibration.ron"]
+                    .map(|ext| rec.with_file_name(name.replace(".glove.csv", ext)))
+                    .into_iter()
+                    .find(|p| name.ends_with(".glove.csv") && p.exists());
+                match guess {
+                    Some(p) => puppetry_core::Profile::load(&p).map_err(|e| e.to_string())?,
+                    None => return Err("--replay needs the calibrations the trial was played with: --calibration FILE (a .profile.ron or .calibration.ron)".into()),
                 }
             }
         };
@@ -448,6 +451,8 @@ fn demos(raw: Vec<String>) -> ExitCode {
     let mut demo: Option<String> = None;
     let mut fox = std::path::PathBuf::from("../shared/data/mocap/Fox.glb");
     let mut cesium = std::path::PathBuf::from("../shared/data/mocap/CesiumMan.glb");
+    let mut expressive =
+        glove_games::character::mocap_dir().join(glove_games::character::EXPRESSIVE_FILE);
     let mut fox_source = "bot".to_owned();
     let mut record_cycles = 8.0f32;
     let mut countdown = 1.0f32;
@@ -473,6 +478,7 @@ fn demos(raw: Vec<String>) -> ExitCode {
             }
             "--fox" => value(&mut args).map(|v| fox = v.into()),
             "--cesium" => value(&mut args).map(|v| cesium = v.into()),
+            "--expressive" => value(&mut args).map(|v| expressive = v.into()),
             "--record-cycles" => value(&mut args).and_then(|v| {
                 v.parse()
                     .map(|n| record_cycles = n)
@@ -524,7 +530,7 @@ fn demos(raw: Vec<String>) -> ExitCode {
         None => {
             monitor_app(&source, request).run();
         }
-        Some(kind @ ("fox" | "cesium" | "robot" | "dog")) => {
+        Some(kind @ ("fox" | "cesium" | "expressive" | "robot" | "dog")) => {
             let settings = puppetry::PuppetrySettings {
                 auto_accept,
                 record_cycles,
@@ -535,6 +541,8 @@ fn demos(raw: Vec<String>) -> ExitCode {
                 glove_games::puppet_demo::fox_app(&fox, &fox_source, settings)
             } else if kind == "cesium" {
                 glove_games::puppet_demo::cesium_app(&cesium, &fox_source, settings)
+            } else if kind == "expressive" {
+                glove_games::puppet_demo::expressive_app(&expressive, &fox_source, settings)
             } else {
                 glove_games::puppet_demo::robot_app(&fox_source, settings, kind == "dog")
             };
@@ -553,7 +561,7 @@ fn demos(raw: Vec<String>) -> ExitCode {
         }
         Some(other) => {
             eprintln!(
-                "glove-games: unknown demo {other:?}; the demos are: fox, cesium, robot, dog"
+                "glove-games: unknown demo {other:?}; the demos are: fox, cesium, expressive, robot, dog"
             );
             return ExitCode::from(2);
         }

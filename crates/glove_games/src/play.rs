@@ -121,7 +121,7 @@ impl Default for LauncherChoice {
     fn default() -> Self {
         LauncherChoice {
             level: GameKind::Maze.default_level(),
-            character: CharacterKind::Robot,
+            character: CharacterKind::default(),
             input: InputChoice::Keyboard,
             replay: String::new(),
             profile: "player".into(),
@@ -165,6 +165,7 @@ pub struct PlayOptions {
 pub fn play_app(options: PlayOptions) -> Result<App, String> {
     let level = Level::load(&options.choice.level).map_err(|e| e.to_string())?;
     let mut app = App::new();
+    crate::character::register_mocap_source(&mut app);
     app.add_plugins(DefaultPlugins.set(crate::window_plugin("glove-puppetry games")))
         .add_plugins(EguiPlugin::default())
         .add_plugins(GloveInputPlugin::empty())
@@ -182,7 +183,7 @@ pub fn play_app(options: PlayOptions) -> Result<App, String> {
         .insert_resource(PlayerSetup::new(
             ControlMode::Keyboard,
             CharacterKind::Robot,
-        ))
+        )?)
         .insert_resource(options.choice.clone())
         .insert_resource(ClearColor(Color::srgb(0.55, 0.7, 0.85)))
         .insert_resource(Screen::Launcher)
@@ -287,15 +288,17 @@ fn glove_mode(choice: &LauncherChoice, world: &mut World) -> Result<ControlMode,
 #[derive(Resource)]
 struct P5Started;
 
-/// The profile's calibration file.
-pub fn profile_path(name: &str) -> PathBuf {
+/// The player's profile file for a character (`profiles/NAME-CHARACTER.profile.ron`: the bend range and
+/// one calibration per clip of the character).
+pub fn profile_path(name: &str, character: CharacterKind) -> PathBuf {
     let clean: String = name
         .chars()
         .filter(|c| c.is_ascii_alphanumeric() || *c == '-' || *c == '_')
         .collect();
     PathBuf::from("profiles").join(format!(
-        "{}.calibration.ron",
-        if clean.is_empty() { "player" } else { &clean }
+        "{}-{}.profile.ron",
+        if clean.is_empty() { "player" } else { &clean },
+        character.name()
     ))
 }
 
@@ -313,13 +316,18 @@ fn start_game(
     let mut setup = PlayerSetup::prepared(mode, choice.character)?;
     setup.countdown = 3.0;
     if matches!(setup.mode, ControlMode::Glove) {
-        let profile = profile_path(&choice.profile);
+        let profile = profile_path(&choice.profile, choice.character);
         if !choice.recalibrate {
-            setup.calibration = keep.or_else(|| {
-                puppetry_core::Calibration::load(&profile)
-                    .ok()
-                    .filter(|c| c.clip_name == setup.clip.name)
-                    .map(Arc::new)
+            // The puppet takes what the profile has (its bend range, the clips it calibrated) and the stage
+            // calibrates the rest.
+            setup.calibration = keep.or_else(|| match puppetry_core::Profile::load(&profile) {
+                Ok(p) => Some(Arc::new(p)),
+                Err(e) => {
+                    if profile.exists() {
+                        warn!("{e}");
+                    }
+                    None
+                }
             });
         }
         let _ = std::fs::create_dir_all("profiles");
@@ -453,11 +461,14 @@ fn keep_calibration(puppets: Query<&PuppetMode>, mut setup: ResMut<PlayerSetup>)
         return;
     }
     let controlling = puppets.iter().find_map(|m| match m {
-        PuppetMode::Controlling(c) => Some(c.controller.calibration().clone()),
+        PuppetMode::Controlling(c) => Some(puppetry_core::Profile::new(
+            c.bend_range,
+            c.controller.calibrations().cloned().collect(),
+        )),
         _ => None,
     });
-    if let Some(cal) = controlling {
-        setup.calibration = Some(Arc::new(cal));
+    if let Some(profile) = controlling {
+        setup.calibration = Some(Arc::new(profile));
     }
 }
 
@@ -714,12 +725,13 @@ fn launcher_ui(
                         }
                     }
                 });
-            ui.horizontal(|ui| {
-                ui.label("Character");
-                for c in [CharacterKind::Robot, CharacterKind::Dog] {
-                    ui.selectable_value(&mut choice.character, c, c.name());
-                }
-            });
+            egui::ComboBox::from_label("Character")
+                .selected_text(choice.character.label())
+                .show_ui(ui, |ui| {
+                    for c in CharacterKind::ALL {
+                        ui.selectable_value(&mut choice.character, c, c.label());
+                    }
+                });
             egui::ComboBox::from_label("Input")
                 .selected_text(choice.input.label())
                 .show_ui(ui, |ui| {
@@ -741,7 +753,7 @@ fn launcher_ui(
                 choice.input,
                 InputChoice::P5 | InputChoice::VirtualGlove | InputChoice::Replay
             ) {
-                let saved = profile_path(&choice.profile);
+                let saved = profile_path(&choice.profile, choice.character);
                 ui.label(if saved.exists() {
                     format!("calibration saved in {}", saved.display())
                 } else {

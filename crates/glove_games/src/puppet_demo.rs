@@ -1,11 +1,14 @@
-//! The puppet demos: a glTF character (the Fox, CesiumMan) or the project's robots, calibrated on screen from a
-//! glove (or a bot that mimics the walk), then puppeteered. Used by `examples/puppet_fox.rs`,
-//! `examples/puppet_cesium.rs`, `glove-games --demo fox|cesium|robot|dog` and the rendering tests.
+//! The puppet demos: a glTF character (the Fox, CesiumMan, RobotExpressive with its walk, run and jump) or the
+//! project's robots, calibrated on screen from a glove (or a bot that mimics each clip), then puppeteered. Used
+//! by `examples/puppet_fox.rs`, `examples/puppet_cesium.rs`, `glove-games --demo fox|cesium|expressive|robot|dog`
+//! and the rendering tests.
 
 use bevy::prelude::*;
 use glove_input::{GloveInputPlugin, ReplaySource};
+use puppetry::BlendRole;
 use puppetry::prelude::*;
 use puppetry_core::{ClipSelector, analysis::analyse_clip, load_gltf_clip};
+use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -13,6 +16,7 @@ use std::sync::Arc;
 #[derive(Resource)]
 struct SceneClip {
     clip: Arc<puppetry_core::Clip>,
+    more: Vec<(Arc<puppetry_core::Clip>, BlendRole)>,
     file: String,
     metres_per_unit: f32,
     eye: Vec3,
@@ -20,10 +24,10 @@ struct SceneClip {
     ground: f32,
 }
 
-/// The bot's mimicry, replayed from the moment the calibration stage starts (as a player starts mimicking
-/// when the clip appears).
+/// The bot's mimicry of each clip, by clip name, replayed from the moment the calibration stage starts that
+/// clip (as a player starts mimicking when the clip appears).
 #[derive(Resource)]
-struct Bot(glove_device::Recording);
+struct Bot(HashMap<String, glove_device::Recording>);
 
 /// A Fox demo app. `source` is `bot` (a simulated player mimicking the walk) or any
 /// [`crate::source_args::SourceChoice`].
@@ -34,6 +38,7 @@ pub fn fox_app(path: &Path, source: &str, settings: PuppetrySettings) -> Result<
     gltf_app(
         path,
         &ClipSelector::Name("Walk".into()),
+        &[],
         GltfView {
             metres_per_unit: 0.01,
             eye: Vec3::new(120.0, 90.0, 170.0),
@@ -57,6 +62,7 @@ pub fn cesium_app(path: &Path, source: &str, settings: PuppetrySettings) -> Resu
     gltf_app(
         path,
         &ClipSelector::Index(0),
+        &[],
         GltfView {
             metres_per_unit: 1.0,
             eye: Vec3::new(2.2, 1.3, 2.6),
@@ -66,6 +72,36 @@ pub fn cesium_app(path: &Path, source: &str, settings: PuppetrySettings) -> Resu
         source,
         settings,
         "glove-puppetry: CesiumMan puppet",
+    )
+}
+
+/// RobotExpressive (`../shared/data/mocap/RobotExpressive.glb`, CC0) with three clips calibrated in one stage:
+/// `Walking`, then `Running` (blended with the walk by the fingers' cadence), then `Jump` (shown while the
+/// wrist signals a hop); then puppeteered.
+///
+/// # Errors
+/// When the file lacks the clips, or the source is unknown.
+pub fn expressive_app(
+    path: &Path,
+    source: &str,
+    settings: PuppetrySettings,
+) -> Result<App, String> {
+    gltf_app(
+        path,
+        &ClipSelector::Name("Walking".into()),
+        &[
+            (ClipSelector::Name("Running".into()), BlendRole::Gait),
+            (ClipSelector::Name("Jump".into()), BlendRole::Hop),
+        ],
+        GltfView {
+            metres_per_unit: 1.0,
+            eye: Vec3::new(5.5, 3.0, 6.5),
+            target: Vec3::new(0.0, 1.6, 0.0),
+            ground: 30.0,
+        },
+        source,
+        settings,
+        "glove-puppetry: RobotExpressive puppet",
     )
 }
 
@@ -114,20 +150,30 @@ pub struct GltfView {
     pub ground: f32,
 }
 
-/// Any skinned glTF character with a walk clip: the clip from `selector`, calibrated on screen from `source`
-/// (`bot` or a [`crate::source_args::SourceChoice`]), then puppeteered.
+/// Any skinned glTF character with a walk clip: the clip from `selector` (and the clips of `more`, blended
+/// with it), calibrated on screen from `source` (`bot` or a [`crate::source_args::SourceChoice`]), then
+/// puppeteered.
 ///
 /// # Errors
 /// When the file or its clip cannot be loaded, or the source is unknown.
 pub fn gltf_app(
     path: &Path,
     selector: &ClipSelector,
+    more: &[(ClipSelector, BlendRole)],
     view: GltfView,
     source: &str,
     settings: PuppetrySettings,
     title: &str,
 ) -> Result<App, String> {
     let clip = Arc::new(load_gltf_clip(path, selector, 60.0).map_err(|e| e.to_string())?);
+    let more = more
+        .iter()
+        .map(|(s, role)| {
+            load_gltf_clip(path, s, 60.0)
+                .map(|c| (Arc::new(c), *role))
+                .map_err(|e| e.to_string())
+        })
+        .collect::<Result<Vec<_>, _>>()?;
     // Bevy resolves a relative asset folder against the executable's folder: make it absolute.
     let dir = path
         .parent()
@@ -136,9 +182,10 @@ pub fn gltf_app(
     let file = path
         .file_name()
         .map_or_else(String::new, |f| f.to_string_lossy().into_owned());
-    let mut app = base_app(&clip, source, settings, title, Some(&dir))?;
+    let mut app = base_app(&clip, &more, source, settings, title, Some(&dir))?;
     app.insert_resource(SceneClip {
         clip,
+        more,
         file,
         metres_per_unit: view.metres_per_unit,
         eye: view.eye,
@@ -162,6 +209,7 @@ pub fn robot_app(source: &str, settings: PuppetrySettings, quadruped: bool) -> R
     });
     let mut app = base_app(
         &clip,
+        &[],
         source,
         settings,
         "glove-puppetry: robot puppet",
@@ -177,6 +225,7 @@ struct RobotClip(Arc<puppetry_core::Clip>);
 
 fn base_app(
     clip: &Arc<puppetry_core::Clip>,
+    more: &[(Arc<puppetry_core::Clip>, BlendRole)],
     source: &str,
     settings: PuppetrySettings,
     title: &str,
@@ -193,9 +242,37 @@ fn base_app(
             .set(crate::window_plugin(title)),
     );
     let gloves = if source == "bot" {
-        let a = analyse_clip(clip, &Default::default()).map_err(|e| e.to_string())?;
-        let rec = puppetry_core::mimic::synthesize_mimic(clip, &a, &Default::default())?;
-        app.insert_resource(Bot(rec)).add_systems(Update, start_bot);
+        let mut mimicry = HashMap::new();
+        let clips: Vec<(&Arc<puppetry_core::Clip>, BlendRole)> =
+            std::iter::once((clip, BlendRole::Gait))
+                .chain(more.iter().map(|(c, r)| (c, *r)))
+                .collect();
+        // A bot of several gaits swings its fingers wider for a longer stride, as a player mimics a run.
+        let gaits: Vec<Arc<puppetry_core::Clip>> = clips
+            .iter()
+            .filter(|(_, r)| *r == BlendRole::Gait)
+            .map(|(c, _)| (*c).clone())
+            .collect();
+        let mut gains = crate::controls::gait_gains(&gaits)?.into_iter();
+        let default_gain = puppetry_core::mimic::MimicSettings::default().gain;
+        for (clip, role) in clips {
+            let a = analyse_clip(clip, &Default::default()).map_err(|e| e.to_string())?;
+            let hop = role == BlendRole::Hop;
+            let gain = if hop || more.is_empty() {
+                default_gain
+            } else {
+                gains.next().unwrap_or(default_gain)
+            };
+            let settings = puppetry_core::mimic::MimicSettings {
+                wrist: hop,
+                gain,
+                ..Default::default()
+            };
+            let rec = puppetry_core::mimic::synthesize_mimic(clip, &a, &settings)?;
+            mimicry.insert(clip.name.clone(), rec);
+        }
+        app.insert_resource(Bot(mimicry))
+            .add_systems(Update, start_bot);
         GloveInputPlugin::empty()
     } else {
         crate::source_args::SourceChoice::parse(source)?.plugin()
@@ -253,8 +330,10 @@ fn start_bot(
     bot: Res<Bot>,
     mut started: MessageReader<CalibrationStarted>,
 ) {
-    for _ in started.read() {
-        commands.insert_resource(ReplaySource::from_recording(bot.0.clone(), true, true));
+    for s in started.read() {
+        if let Some(rec) = bot.0.get(&s.clip) {
+            commands.insert_resource(ReplaySource::from_recording(rec.clone(), true, true));
+        }
     }
 }
 
@@ -282,6 +361,12 @@ fn setup(
     ));
     let handle = assets.load(GltfAssetLabel::Scene(0).from_asset(scene.file.clone()));
     let mut puppet = Puppet::new(scene.clip.clone());
+    for (clip, role) in &scene.more {
+        puppet = match role {
+            BlendRole::Gait => puppet.with_gait(clip.clone()),
+            BlendRole::Hop => puppet.with_hop(clip.clone()),
+        };
+    }
     puppet.metres_per_unit = scene.metres_per_unit;
     commands.spawn((WorldAssetRoot(handle), puppet, Transform::default()));
 }

@@ -1,8 +1,10 @@
 use crate::{CalibrationAsset, ClipLibrary};
 use bevy::prelude::*;
+use glove_device::BendRange;
 use glove_device::GloveSample;
 use glove_input::GloveId;
-use puppetry_core::{Calibration, Clip, ControlOutput, Controller};
+use puppetry_core::blend::{BlendController, BlendRole};
+use puppetry_core::{Calibration, Clip, ControlOutput};
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -21,6 +23,11 @@ pub enum PuppetGlove {
 
 /// A character puppeteered by a glove. Put it on the root of the character's hierarchy: its descendants with a
 /// `Name` matching the clip's joint names are the joints it drives.
+///
+/// A puppet has one reference clip ([`Self::clip`]), or several of one character ([`Puppet::with_gait`],
+/// [`Puppet::with_hop`]): the stage calibrates them in turn, the profile keeps them all, and under control
+/// they are blended, gaits by the fingers' cadence (a run when the fingers go faster) and a hop clip while
+/// the wrist signals a hop.
 #[derive(Component, Clone, Reflect)]
 #[require(LocomotionIntent, PuppetMode)]
 #[reflect(Component, from_reflect = false)]
@@ -29,11 +36,20 @@ pub struct Puppet {
     /// is the core's data, without Bevy.
     #[reflect(ignore)]
     pub clip: Arc<Clip>,
+    /// Further clips of the same skeleton, calibrated after [`Self::clip`] in the same stage and blended with
+    /// it under control. Not reflected, as [`Self::clip`].
+    #[reflect(ignore)]
+    pub more_clips: Vec<BlendClip>,
     /// The glove that drives it.
     pub glove: PuppetGlove,
-    /// A saved calibration to start with (skips the calibration stage once loaded).
+    /// A saved calibration or player profile to start with: the stage is skipped for every clip it has a
+    /// calibration of (by clip name), and its bend range, if any, is given to the glove.
     pub calibration: Option<Handle<CalibrationAsset>>,
-    /// Where an accepted calibration is saved (`None`: not saved).
+    /// Where the accepted calibrations are saved (`None`: not saved): a player profile (every clip's
+    /// calibration and the bend range, [`puppetry_core::Profile`]) when there is more than one clip or a bend
+    /// range, else the one calibration. Naming it `NAME.profile.ron` keeps the two apart. A puppet with a
+    /// profile to save whose loaded calibration has no bend range measures one first ("open your hand", "make a
+    /// fist"; see [`PuppetrySettings::bend_range_seconds`]).
     pub profile: Option<PathBuf>,
     /// Metres per clip unit, for [`LocomotionIntent::speed`] (CMU BVH: 0.0564; Fox: 0.01).
     pub metres_per_unit: f32,
@@ -45,6 +61,15 @@ pub struct Puppet {
     pub clip_source: Option<ClipSource>,
     /// Whether `clip` holds the clip of `clip_source` (always, without a source).
     pub(crate) clip_ready: bool,
+}
+
+/// A further clip of a puppet ([`Puppet::more_clips`]) and what it is for in the blend.
+#[derive(Clone)]
+pub struct BlendClip {
+    /// The clip (prepared as [`Puppet::new`] prepares one).
+    pub clip: Arc<Clip>,
+    /// A gait, blended by cadence, or a hop.
+    pub role: BlendRole,
 }
 
 /// A reference clip as an asset: a [`ClipLibrary`] and the name of one of its clips (`None`: the first).
@@ -69,6 +94,7 @@ impl Puppet {
     fn with_clip(clip: Arc<Clip>) -> Self {
         Puppet {
             clip,
+            more_clips: Vec::new(),
             glove: PuppetGlove::Any,
             calibration: None,
             profile: None,
@@ -100,6 +126,42 @@ impl Puppet {
             }),
             clip_ready: false,
             ..Puppet::with_clip(Arc::new(empty))
+        }
+    }
+
+    /// Add a gait clip of the same character (a run beside a walk): calibrated after the clips before it, and
+    /// blended with the other gaits by how close the live finger cadence and amplitude are to its mimicry's.
+    #[must_use]
+    pub fn with_gait(mut self, clip: Arc<Clip>) -> Self {
+        self.more_clips.push(BlendClip {
+            clip: prepared(clip),
+            role: BlendRole::Gait,
+        });
+        self
+    }
+
+    /// Add a hop clip of the same character: calibrated after the clips before it (mimicked with the hand
+    /// bouncing), and shown while the wrist is raised past the hop threshold.
+    #[must_use]
+    pub fn with_hop(mut self, clip: Arc<Clip>) -> Self {
+        self.more_clips.push(BlendClip {
+            clip: prepared(clip),
+            role: BlendRole::Hop,
+        });
+        self
+    }
+
+    /// How many reference clips it has ([`Self::clip`] and [`Self::more_clips`]).
+    pub fn clip_count(&self) -> usize {
+        1 + self.more_clips.len()
+    }
+
+    /// Reference clip `i` (0 is [`Self::clip`]) and its role.
+    pub fn clip_at(&self, i: usize) -> Option<(&Arc<Clip>, BlendRole)> {
+        if i == 0 {
+            Some((&self.clip, BlendRole::Gait))
+        } else {
+            self.more_clips.get(i - 1).map(|c| (&c.clip, c.role))
         }
     }
 
@@ -140,6 +202,10 @@ pub struct LocomotionIntent {
 #[derive(Clone, Debug, PartialEq, Reflect)]
 #[reflect(Debug, PartialEq)]
 pub enum StageStep {
+    /// Measuring the bend range: the player holds the hand open (fingers straight); seconds left.
+    OpenHand(f32),
+    /// Measuring the bend range: the player makes a fist; seconds left.
+    Fist(f32),
     /// The clip loops; recording starts when this reaches zero, seconds.
     Countdown(f32),
     /// Recording the mimicry: seconds recorded so far.
@@ -187,6 +253,15 @@ pub struct Stage {
     pub(crate) record_start: f64,
     /// Whether the clip has started advancing (it shows frame 0 in the stage's first frame).
     pub(crate) running: bool,
+    /// Which of the puppet's clips this stage calibrates (0: [`Puppet::clip`]).
+    pub clip_index: usize,
+    /// The calibrations accepted earlier in this stage, one per clip before [`Self::clip_index`] (or loaded
+    /// from the profile).
+    pub(crate) accepted: Vec<Option<Calibration>>,
+    /// The bend range measured in this stage or loaded from the profile.
+    pub bend_range: Option<BendRange>,
+    /// The bend-range measurement's extremes so far.
+    pub(crate) bend_recorder: glove_device::BendRangeRecorder,
     /// The clip's pose this frame (a reused buffer).
     pub(crate) pose: puppetry_core::Pose,
     /// The clip's mean horizontal root position, where the looping clip is shown (in place).
@@ -267,8 +342,13 @@ impl Stage {
         self.period
     }
 
-    /// A stage for a clip, counting down from `countdown` seconds.
-    pub(crate) fn new(countdown: f32, clip: &Clip) -> Self {
+    /// The calibrations accepted so far, by clip index (`None`: not yet).
+    pub fn accepted(&self) -> &[Option<Calibration>] {
+        &self.accepted
+    }
+
+    /// A stage starting at `step` for clip `clip_index` of a puppet, whose clip is `clip`.
+    pub(crate) fn for_clip(step: StageStep, clip: &Clip, clip_index: usize) -> Self {
         let period = puppetry_core::analysis::analyse_clip(clip, &Default::default())
             .map_or(clip.duration(), |a| a.period);
         let n = clip.frames.len().max(1) as f64;
@@ -278,7 +358,11 @@ impl Stage {
         });
         Stage {
             root_xz,
-            step: StageStep::Countdown(countdown),
+            step,
+            clip_index,
+            accepted: Vec::new(),
+            bend_range: None,
+            bend_recorder: Default::default(),
             clip_time: 0.0,
             recording: Vec::new(),
             record_origin: None,
@@ -307,8 +391,10 @@ pub(crate) type FitResult = Result<puppetry_core::Calibration, puppetry_core::Ca
 /// Live control of one puppet.
 #[derive(Clone)]
 pub struct Control {
-    /// The controller.
-    pub controller: Controller,
+    /// The controller: the puppet's clips blended (one clip: that clip's controller alone).
+    pub controller: BlendController,
+    /// The player's bend range, given to the puppet's glove.
+    pub bend_range: Option<BendRange>,
     /// The glove's last sample.
     pub(crate) last: Option<GloveSample>,
     /// App time of the last new sample.
@@ -339,6 +425,9 @@ pub struct PuppetrySettings {
     pub auto_accept: bool,
     /// With no new glove sample for this long, the puppet settles to rest, seconds.
     pub glove_timeout: f32,
+    /// Seconds of each bend-range step ("open your hand", "make a fist") a puppet with a profile to save runs
+    /// before its first calibration when it has no bend range yet (0: never measure).
+    pub bend_range_seconds: f32,
     /// Fit the mapping on the `AsyncComputeTaskPool`, so that frames keep coming while it runs (the default).
     /// Off: fit within the frame that ends the recording, as a headless run that must give the same result
     /// every time wants.
@@ -352,25 +441,31 @@ impl Default for PuppetrySettings {
             record_cycles: 8.0,
             auto_accept: false,
             glove_timeout: 0.25,
+            bend_range_seconds: 1.5,
             fit_off_frame: true,
         }
     }
 }
 
-/// The calibration stage started (or restarted) for a puppet.
+/// The calibration stage started (or restarted) a clip of a puppet: the clip loops and the player is to mimic
+/// it. Written again for each of a puppet's clips.
 #[derive(Message, Clone, Debug, Reflect)]
 #[reflect(Debug)]
 pub struct CalibrationStarted {
     /// The puppet.
     pub puppet: Entity,
+    /// The name of the clip to mimic now.
+    pub clip: String,
 }
 
-/// Calibration succeeded; `report` is the plain-words report.
+/// Calibration of one clip succeeded; `report` is the plain-words report.
 #[derive(Message, Clone, Debug, Reflect)]
 #[reflect(Debug)]
 pub struct CalibrationFinished {
     /// The puppet.
     pub puppet: Entity,
+    /// The clip calibrated.
+    pub clip: String,
     /// The report.
     pub report: String,
     /// RMS error of the mapping on the calibration recording, degrees.

@@ -26,7 +26,8 @@ pub use components::StageStep;
 pub use components::*;
 pub use convert::ToBevy;
 pub use puppetry_core;
-pub use systems::{spawn_puppet, spawn_skeleton, spawn_skeleton_joints};
+pub use puppetry_core::blend::BlendRole;
+pub use systems::{find_joints, spawn_puppet, spawn_skeleton, spawn_skeleton_joints, write_pose};
 
 use bevy::prelude::*;
 
@@ -83,6 +84,7 @@ impl Plugin for PuppetryPlugin {
                     systems::resolve_clip_assets,
                     systems::bind_joints,
                     systems::load_calibrations,
+                    systems::give_bend_ranges,
                 )
                     .chain()
                     .in_set(PuppetrySystems::Setup),

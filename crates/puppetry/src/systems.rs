@@ -6,9 +6,11 @@ use crate::{
 use bevy::asset::LoadState;
 use bevy::prelude::*;
 use bevy::tasks::{AsyncComputeTaskPool, block_on, futures_lite::future};
-use glove_input::{Glove, GloveConnected, GloveRegistry, GloveSampleEvent};
+use glove_device::{BendRange, Finger};
+use glove_input::{Glove, GloveConnected, GloveRegistry, GloveSampleEvent, GloveSettings};
+use puppetry_core::blend::BlendController;
 use puppetry_core::skeleton::{Pose, Skeleton};
-use puppetry_core::{CalibrationOptions, Controller, calibrate};
+use puppetry_core::{Calibration, CalibrationOptions, CompiledCalibration, Controller, calibrate};
 use std::collections::HashMap;
 
 use crate::convert::ToBevy;
@@ -145,6 +147,31 @@ pub(crate) fn resolve_clip_assets(
     }
 }
 
+/// The entities of `skeleton`'s joints among `root` and its descendants, by `Name` (the first of a name), once
+/// most of them are there (`None` before: a glTF scene spawns its nodes a few frames after its root). A joint
+/// not found stays `None` and is left still. For a game's own playback of a clip on a character (see
+/// [`write_pose`]).
+pub fn find_joints(
+    root: Entity,
+    skeleton: &Skeleton,
+    children: &Query<&Children>,
+    names: &Query<&Name>,
+) -> Option<PuppetJoints> {
+    let mut by_name: HashMap<&str, Entity> = HashMap::new();
+    for e in std::iter::once(root).chain(children.iter_descendants(root)) {
+        if let Ok(n) = names.get(e) {
+            by_name.entry(n.as_str()).or_insert(e);
+        }
+    }
+    let joints: Vec<Option<Entity>> = skeleton
+        .joints
+        .iter()
+        .map(|j| by_name.get(j.name.as_str()).copied())
+        .collect();
+    let found = joints.iter().filter(|j| j.is_some()).count();
+    (found * 2 >= joints.len() && found > 0).then_some(PuppetJoints(joints))
+}
+
 /// Find each puppet's joints among its descendants by name (including the puppet itself).
 pub(crate) fn bind_joints(
     mut commands: Commands,
@@ -156,35 +183,21 @@ pub(crate) fn bind_joints(
         if !puppet.clip_ready {
             continue;
         }
-        let mut by_name: HashMap<&str, Entity> = HashMap::new();
-        for e in std::iter::once(entity).chain(children.iter_descendants(entity)) {
-            if let Ok(n) = names.get(e) {
-                by_name.entry(n.as_str()).or_insert(e);
-            }
-        }
-        let joints: Vec<Option<Entity>> = puppet
-            .clip
-            .skeleton
-            .joints
-            .iter()
-            .map(|j| by_name.get(j.name.as_str()).copied())
-            .collect();
-        let found = joints.iter().filter(|j| j.is_some()).count();
-        // A glTF scene spawns its nodes a few frames after the puppet: wait until most joints are there.
-        if found * 2 >= joints.len() && found > 0 {
-            if found < joints.len() {
+        if let Some(joints) = find_joints(entity, &puppet.clip.skeleton, &children, &names) {
+            let missing = joints.0.iter().filter(|j| j.is_none()).count();
+            if missing > 0 {
                 warn!(
-                    "puppet {entity}: {} of {} joints not found by name; they stay still",
-                    joints.len() - found,
-                    joints.len()
+                    "puppet {entity}: {missing} of {} joints not found by name; they stay still",
+                    joints.0.len()
                 );
             }
-            commands.entity(entity).insert(PuppetJoints(joints));
+            commands.entity(entity).insert(joints);
         }
     }
 }
 
-/// Start each new puppet: from its saved calibration once loaded, else in the calibration stage.
+/// Start each new puppet: under control from its saved calibrations once loaded (the profile's calibration
+/// of each of its clips), else in the calibration stage for the clips the profile lacks.
 pub(crate) fn load_calibrations(
     assets: Res<Assets<CalibrationAsset>>,
     server: Res<AssetServer>,
@@ -196,28 +209,149 @@ pub(crate) fn load_calibrations(
         if !matches!(*mode, PuppetMode::Starting) || !puppet.clip_ready {
             continue;
         }
+        let n = puppet.clip_count();
+        let mut loaded: Vec<Option<CompiledCalibration>> = vec![None; n];
+        let mut bend_range = None;
         if let Some(handle) = &puppet.calibration {
             if let Some(asset) = assets.get(handle) {
-                info!(
-                    "puppet {entity}: loaded calibration for clip {:?}",
-                    asset.calibration().clip_name
-                );
-                *mode = PuppetMode::Controlling(Box::new(Control {
-                    controller: Controller::from_compiled(asset.compiled().clone()),
-                    last: None,
-                    last_seen: 0.0,
-                }));
-                continue;
-            }
-            match server.load_state(handle.id()) {
-                LoadState::Failed(err) => warn!(
-                    "puppet {entity}: saved calibration could not be loaded ({err}); calibrating"
-                ),
-                _ => continue,
+                bend_range = asset.bend_range();
+                for (i, slot) in loaded.iter_mut().enumerate() {
+                    let name = puppet.clip_at(i).map(|(c, _)| c.name.as_str());
+                    *slot = name.and_then(|n| asset.compiled_for(n)).cloned();
+                }
+                // A lone calibration given to a one-clip puppet is for that clip, whatever its name.
+                if n == 1 && loaded[0].is_none() && asset.all_compiled().len() == 1 {
+                    loaded[0] = Some(asset.compiled().clone());
+                }
+                if loaded.iter().all(Option::is_some) {
+                    let controllers = loaded
+                        .into_iter()
+                        .flatten()
+                        .map(Controller::from_compiled)
+                        .collect();
+                    match blended(puppet, controllers) {
+                        Ok(controller) => {
+                            info!(
+                                "puppet {entity}: loaded calibration for {}",
+                                controller
+                                    .calibrations()
+                                    .map(|c| format!("{:?}", c.clip_name))
+                                    .collect::<Vec<_>>()
+                                    .join(", ")
+                            );
+                            *mode = PuppetMode::Controlling(Box::new(Control {
+                                controller,
+                                bend_range,
+                                last: None,
+                                last_seen: 0.0,
+                            }));
+                            continue;
+                        }
+                        Err(e) => {
+                            warn!(
+                                "puppet {entity}: saved calibrations cannot be used ({e}); calibrating"
+                            );
+                            loaded = vec![None; n];
+                        }
+                    }
+                }
+            } else {
+                match server.load_state(handle.id()) {
+                    LoadState::Failed(err) => warn!(
+                        "puppet {entity}: saved calibration could not be loaded ({err}); calibrating"
+                    ),
+                    _ => continue,
+                }
             }
         }
-        *mode = PuppetMode::Calibrating(Box::new(Stage::new(settings.countdown, &puppet.clip)));
-        started.write(CalibrationStarted { puppet: entity });
+        let accepted = loaded
+            .into_iter()
+            .map(|c| c.map(|c| c.calibration().clone()))
+            .collect();
+        *mode = begin_stage(
+            entity,
+            puppet,
+            &settings,
+            accepted,
+            bend_range,
+            &mut started,
+        );
+    }
+}
+
+/// The puppet's clips' controllers blended, in clip order, with their roles.
+fn blended(
+    puppet: &Puppet,
+    controllers: Vec<Controller>,
+) -> Result<BlendController, puppetry_core::blend::BlendError> {
+    let members = controllers
+        .into_iter()
+        .enumerate()
+        .map(|(i, c)| (c, puppet.clip_at(i).map_or(Default::default(), |(_, r)| r)))
+        .collect();
+    BlendController::with_roles(members)
+}
+
+/// Whether a puppet's stage measures the bend range first: it has a profile to save, the profile has none,
+/// and the settings measure one.
+fn measures_bend_range(
+    puppet: &Puppet,
+    settings: &PuppetrySettings,
+    known: Option<BendRange>,
+) -> bool {
+    puppet.profile.is_some() && known.is_none() && settings.bend_range_seconds > 0.0
+}
+
+/// The calibration stage for the first clip without a calibration in `accepted` (by clip index), after the
+/// bend-range steps where they are needed.
+fn begin_stage(
+    entity: Entity,
+    puppet: &Puppet,
+    settings: &PuppetrySettings,
+    mut accepted: Vec<Option<Calibration>>,
+    bend_range: Option<BendRange>,
+    started: &mut MessageWriter<CalibrationStarted>,
+) -> PuppetMode {
+    accepted.resize(puppet.clip_count(), None);
+    let index = accepted.iter().position(Option::is_none).unwrap_or(0);
+    let (clip, _) = puppet
+        .clip_at(index)
+        .unwrap_or((&puppet.clip, Default::default()));
+    let step = if measures_bend_range(puppet, settings, bend_range) {
+        StageStep::OpenHand(settings.bend_range_seconds)
+    } else {
+        StageStep::Countdown(settings.countdown)
+    };
+    let mut stage = Stage::for_clip(step, clip, index);
+    stage.accepted = accepted;
+    stage.bend_range = bend_range;
+    started.write(CalibrationStarted {
+        puppet: entity,
+        clip: clip.name.clone(),
+    });
+    PuppetMode::Calibrating(Box::new(stage))
+}
+
+/// Give each puppet's glove the player's bend range (measured in the stage or loaded with the profile).
+pub(crate) fn give_bend_ranges(
+    registry: Res<GloveRegistry>,
+    gloves: Query<(Entity, Has<GloveConnected>), With<Glove>>,
+    puppets: Query<(&Puppet, &PuppetMode)>,
+    mut glove_settings: Query<&mut GloveSettings>,
+) {
+    for (puppet, mode) in &puppets {
+        let range = match mode {
+            PuppetMode::Controlling(c) => c.bend_range,
+            PuppetMode::Calibrating(s) => s.bend_range,
+            PuppetMode::Starting => None,
+        };
+        let Some(range) = range else { continue };
+        if let Some(glove) = resolve_glove(puppet.glove, &registry, &gloves)
+            && let Ok(mut settings) = glove_settings.get_mut(glove)
+            && settings.bend_range != Some(range)
+        {
+            settings.bend_range = Some(range);
+        }
     }
 }
 
@@ -252,35 +386,92 @@ pub(crate) fn handle_commands(
                 if let PuppetMode::Calibrating(stage) = &mut *mode
                     && let Some(cal) = stage.pending.take()
                 {
-                    accept(e, puppet, &mut mode, cal);
+                    accept(e, puppet, &mut mode, cal, &settings, &mut started);
                 }
             }
-            PuppetCommand::Retry(_) | PuppetCommand::Recalibrate(_) => {
-                *mode =
-                    PuppetMode::Calibrating(Box::new(Stage::new(settings.countdown, &puppet.clip)));
-                started.write(CalibrationStarted { puppet: e });
+            PuppetCommand::Retry(_) => {
+                // The clip being calibrated again, keeping the clips accepted before it and the bend range.
+                let (accepted, range) = match &*mode {
+                    PuppetMode::Calibrating(s) => (s.accepted.clone(), s.bend_range),
+                    PuppetMode::Controlling(c) => (Vec::new(), c.bend_range),
+                    PuppetMode::Starting => (Vec::new(), None),
+                };
+                *mode = begin_stage(e, puppet, &settings, accepted, range, &mut started);
+            }
+            PuppetCommand::Recalibrate(_) => {
+                // Every clip again; the player's hand has not changed, so the bend range stays.
+                let range = match &*mode {
+                    PuppetMode::Calibrating(s) => s.bend_range,
+                    PuppetMode::Controlling(c) => c.bend_range,
+                    PuppetMode::Starting => None,
+                };
+                *mode = begin_stage(e, puppet, &settings, Vec::new(), range, &mut started);
             }
         }
     }
 }
 
-fn accept(entity: Entity, puppet: &Puppet, mode: &mut PuppetMode, cal: puppetry_core::Calibration) {
+/// An accepted calibration of the stage's clip: the stage goes on to the next clip without one, or, with every
+/// clip calibrated, the profile is saved and control starts.
+fn accept(
+    entity: Entity,
+    puppet: &Puppet,
+    mode: &mut PuppetMode,
+    cal: Calibration,
+    settings: &PuppetrySettings,
+    started: &mut MessageWriter<CalibrationStarted>,
+) {
+    let PuppetMode::Calibrating(stage) = mode else {
+        return;
+    };
+    let mut accepted = std::mem::take(&mut stage.accepted);
+    accepted.resize(puppet.clip_count(), None);
+    let index = stage.clip_index.min(accepted.len() - 1);
+    accepted[index] = Some(cal);
+    let bend_range = stage.bend_range;
+    if accepted.iter().any(Option::is_none) {
+        let mut next = begin_stage(entity, puppet, settings, accepted, bend_range, started);
+        // The bend range was measured (or skipped) before the first clip: the next clip starts counting down.
+        if let PuppetMode::Calibrating(s) = &mut next {
+            s.step = StageStep::Countdown(settings.countdown);
+        }
+        *mode = next;
+        return;
+    }
+    let cals: Vec<Calibration> = accepted.into_iter().flatten().collect();
     if let Some(path) = &puppet.profile {
-        match cal.save(path) {
+        let saved = if cals.len() == 1 && bend_range.is_none() {
+            cals[0].save(path).map_err(|e| e.to_string())
+        } else {
+            puppetry_core::Profile::new(bend_range, cals.clone())
+                .save(path)
+                .map_err(|e| e.to_string())
+        };
+        match saved {
             Ok(()) => info!("puppet {entity}: calibration saved to {}", path.display()),
             Err(e) => error!("puppet {entity}: {e}"),
         }
     }
-    *mode = PuppetMode::Controlling(Box::new(Control {
-        controller: Controller::new(cal),
-        last: None,
-        last_seen: 0.0,
-    }));
+    match blended(puppet, cals.into_iter().map(Controller::new).collect()) {
+        Ok(controller) => {
+            *mode = PuppetMode::Controlling(Box::new(Control {
+                controller,
+                bend_range,
+                last: None,
+                last_seen: 0.0,
+            }));
+        }
+        Err(e) => {
+            error!("puppet {entity}: {e}");
+            stage.step = StageStep::Failed(e.to_string());
+        }
+    }
 }
 
 /// A fit's result into the stage: the report to review, or the failure and its message.
 fn finish_fit(
     entity: Entity,
+    clip: &str,
     stage: &mut Stage,
     result: Result<puppetry_core::Calibration, puppetry_core::CalibrationError>,
     finished: &mut MessageWriter<CalibrationFinished>,
@@ -292,6 +483,7 @@ fn finish_fit(
             info!("puppet {entity}: calibrated\n{report}");
             finished.write(CalibrationFinished {
                 puppet: entity,
+                clip: clip.to_owned(),
                 report: report.clone(),
                 quality_degrees: cal.quality.rms_degrees,
             });
@@ -325,6 +517,7 @@ pub(crate) fn run_calibration_stage(
     mut failed: MessageWriter<CalibrationFailed>,
     mut commands: Commands,
     mut fits: Query<&mut CalibrationFit>,
+    mut started: MessageWriter<CalibrationStarted>,
 ) {
     // This frame's samples, in a buffer kept between frames.
     new.clear();
@@ -335,11 +528,17 @@ pub(crate) fn run_calibration_stage(
         let PuppetMode::Calibrating(stage) = &mut *mode else {
             continue;
         };
-        // Frame 0 is shown in the stage's first frame; the clip advances from the next one.
-        if stage.running {
+        let Some((clip, _)) = puppet.clip_at(stage.clip_index) else {
+            continue;
+        };
+        let clip = clip.clone();
+        let measuring = matches!(stage.step, StageStep::OpenHand(_) | StageStep::Fist(_));
+        // Frame 0 is shown in the stage's first frame; the clip advances from the next one (and stands still
+        // while the bend range is measured).
+        if stage.running && !measuring {
             stage.clip_time += dt;
         }
-        stage.running = true;
+        stage.running = !measuring;
         let glove = resolve_glove(puppet.glove, &registry, &gloves);
         // This frame's samples of the puppet's glove. A slow frame brings a burst; its newest sample is the one
         // shown now.
@@ -356,6 +555,46 @@ pub(crate) fn run_calibration_stage(
             }
         }
         match &mut stage.step {
+            StageStep::OpenHand(left) => {
+                for s in mine() {
+                    stage.bend_recorder.observe(s);
+                }
+                *left -= dt as f32;
+                if *left <= 0.0 {
+                    stage.step = StageStep::Fist(settings.bend_range_seconds);
+                }
+            }
+            StageStep::Fist(left) => {
+                for s in mine() {
+                    stage.bend_recorder.observe(s);
+                }
+                *left -= dt as f32;
+                if *left <= 0.0 {
+                    // Index and middle drive the puppet; the other fingers may keep the full range.
+                    let recorder = std::mem::take(&mut stage.bend_recorder);
+                    match recorder.finish(&[Finger::Thumb, Finger::Ring, Finger::Pinky]) {
+                        Ok(range) => {
+                            info!(
+                                "puppet {entity}: bend range index {}..{}, middle {}..{}",
+                                range.min[Finger::Index.index()],
+                                range.max[Finger::Index.index()],
+                                range.min[Finger::Middle.index()],
+                                range.max[Finger::Middle.index()]
+                            );
+                            stage.bend_range = Some(range);
+                            stage.step = StageStep::Countdown(settings.countdown);
+                        }
+                        Err(e) => {
+                            warn!("puppet {entity}: bend range: {e}");
+                            failed.write(CalibrationFailed {
+                                puppet: entity,
+                                error: e.to_string(),
+                            });
+                            stage.step = StageStep::Failed(e.to_string());
+                        }
+                    }
+                }
+            }
             StageStep::Countdown(left) => {
                 *left -= dt as f32;
                 if *left <= 0.0 {
@@ -386,15 +625,22 @@ pub(crate) fn run_calibration_stage(
                         samples: stage.recording.clone(),
                     };
                     if settings.fit_off_frame {
-                        let clip = puppet.clip.clone();
+                        let clip = clip.clone();
                         let task = AsyncComputeTaskPool::get().spawn(async move {
                             calibrate(&clip, &rec, &CalibrationOptions::default())
                         });
                         commands.entity(entity).insert(CalibrationFit(task));
                         stage.step = StageStep::Fitting;
                     } else {
-                        let result = calibrate(&puppet.clip, &rec, &CalibrationOptions::default());
-                        finish_fit(entity, stage, result, &mut finished, &mut failed);
+                        let result = calibrate(&clip, &rec, &CalibrationOptions::default());
+                        finish_fit(
+                            entity,
+                            &clip.name,
+                            stage,
+                            result,
+                            &mut finished,
+                            &mut failed,
+                        );
                     }
                 }
             }
@@ -403,7 +649,14 @@ pub(crate) fn run_calibration_stage(
                     && let Some(result) = block_on(future::poll_once(&mut fit.0))
                 {
                     commands.entity(entity).remove::<CalibrationFit>();
-                    finish_fit(entity, stage, result, &mut finished, &mut failed);
+                    finish_fit(
+                        entity,
+                        &clip.name,
+                        stage,
+                        result,
+                        &mut finished,
+                        &mut failed,
+                    );
                 }
             }
             StageStep::Failed(_) | StageStep::Review(_) => {}
@@ -411,14 +664,14 @@ pub(crate) fn run_calibration_stage(
         // The reference clip loops on the puppet throughout the stage.
         if let Some(joints) = joints {
             // The stage keeps its pose buffer, so looping the clip allocates nothing per frame.
-            puppet.clip.sample(stage.clip_time, true, &mut stage.pose);
+            clip.sample(stage.clip_time, true, &mut stage.pose);
             // In place, as under control: the game, not the clip, moves the character.
             if let Some(root) = stage.pose.translations.first_mut() {
                 (root[0], root[2]) = (stage.root_xz[0], stage.root_xz[1]);
             }
             write_pose(
                 &stage.pose,
-                &puppet.clip.skeleton,
+                &clip.skeleton,
                 joints,
                 puppet.joint_units,
                 &mut transforms,
@@ -428,14 +681,15 @@ pub(crate) fn run_calibration_stage(
             && let PuppetMode::Calibrating(stage) = &mut *mode
             && let Some(cal) = stage.pending.take()
         {
-            accept(entity, puppet, &mut mode, cal);
+            accept(entity, puppet, &mut mode, cal, &settings, &mut started);
         }
     }
 }
 
-/// Write a pose of the clip's skeleton to the joint entities' local transforms (a glTF skeleton's baked
-/// parent frame taken back out: the engine keeps the nodes above the root joint).
-fn write_pose(
+/// Write a pose of a clip's skeleton to its joint entities' local transforms, clip units times `scale` (a glTF
+/// skeleton's baked parent frame taken back out: the engine keeps the nodes above the root joint). What the
+/// plugin does each frame; public for a game's own playback of a clip (a keyboard mode's walk).
+pub fn write_pose(
     pose: &Pose,
     skeleton: &Skeleton,
     joints: &PuppetJoints,

@@ -33,7 +33,19 @@ fn stage_panel(
         let PuppetMode::Calibrating(stage) = mode else {
             continue;
         };
-        egui::Window::new(format!("Calibration: {}", puppet.clip.name))
+        let clip = puppet
+            .clip_at(stage.clip_index)
+            .map_or(puppet.clip.name.as_str(), |(c, _)| c.name.as_str());
+        let title = if puppet.clip_count() > 1 {
+            format!(
+                "Calibration: {clip} ({} of {})",
+                stage.clip_index + 1,
+                puppet.clip_count()
+            )
+        } else {
+            format!("Calibration: {clip}")
+        };
+        egui::Window::new(title)
             .id(egui::Id::new(("puppetry-stage", entity)))
             .default_pos(egui::pos2(16.0, 16.0))
             .default_width(460.0)
@@ -52,6 +64,17 @@ fn stage_contents(
     commands: &mut MessageWriter<PuppetCommand>,
 ) {
     match &stage.step {
+        StageStep::OpenHand(left) => {
+            ui.label("First, your hand's range on this glove.");
+            ui.heading(format!(
+                "Open your hand: fingers straight ({:.0})",
+                left.max(0.0).ceil()
+            ));
+        }
+        StageStep::Fist(left) => {
+            ui.label("First, your hand's range on this glove.");
+            ui.heading(format!("Make a fist ({:.0})", left.max(0.0).ceil()));
+        }
         StageStep::Countdown(left) => {
             ui.label("Watch the character and mimic it with the glove: walk the index and middle fingers like its legs (extend a finger as its leg swings forward), or move the hand up and down for a hop.");
             ui.heading(format!("Recording starts in {:.0}", left.max(0.0).ceil()));

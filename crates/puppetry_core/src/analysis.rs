@@ -68,7 +68,8 @@ pub struct ClipAnalysis {
     pub frame_time: f64,
     /// Where the body is in the rig.
     pub body: Body,
-    /// The pelvis's height above the origin per frame, clip units (the hop's signal).
+    /// The body's height above the origin per frame, clip units (the hop's signal): the pelvis's, or for a rig
+    /// whose pelvis does not bob the median height of its joints.
     pub height: Vec<f64>,
     /// The frames in which the limbs move (`start..end`; the whole clip for a loop).
     pub active: (usize, usize),
@@ -218,6 +219,28 @@ fn active_span(effectors: &[EffectorTrack], dt: f64, loops: bool) -> (usize, usi
     best
 }
 
+/// The body's height per frame, the hop's signal: the pelvis's, or where the pelvis does not move up and down
+/// (an IK-style game rig whose pelvis-level root holds the feet while a child carries the bob, as
+/// RobotExpressive's `Bone` and `Body`) the median height of its joints, which rises with a hop as the body
+/// does (the median, not the mean: IK helpers such as pole targets swing far from the body).
+fn body_height(global: &[Vec<DVec3>], pelvis: usize, size: f64) -> Vec<f64> {
+    let pelvis_y: Vec<f64> = global.iter().map(|f| f[pelvis].y).collect();
+    let range = |v: &[f64]| {
+        v.iter().cloned().fold(f64::MIN, f64::max) - v.iter().cloned().fold(f64::MAX, f64::min)
+    };
+    if range(&pelvis_y) >= 0.01 * size {
+        return pelvis_y;
+    }
+    global
+        .iter()
+        .map(|f| {
+            let mut y: Vec<f64> = f.iter().map(|p| p.y).collect();
+            y.sort_by(f64::total_cmp);
+            y.get(y.len() / 2).copied().unwrap_or(0.0)
+        })
+        .collect()
+}
+
 /// Analyse a clip.
 ///
 /// # Errors
@@ -237,7 +260,7 @@ pub fn analyse_clip(clip: &Clip, settings: &PeriodSettings) -> Result<ClipAnalys
     let curves = basis.curves(clip);
     let global = clip.global_positions();
     let pelvis = body.pelvis;
-    let height: Vec<f64> = global.iter().map(|f| f[pelvis].y).collect();
+    let height = body_height(&global, pelvis, body.size);
 
     // Heading: the pelvis's horizontal travel, or for an in-place clip the axis along which the feet swing.
     let travel = global[n - 1][pelvis] - global[0][pelvis];

@@ -14,6 +14,7 @@ pub mod looping;
 pub mod mimic;
 pub mod player;
 pub mod plot;
+pub mod profile;
 pub mod reference;
 pub mod rotation;
 pub mod signal;
@@ -37,4 +38,5 @@ pub use calibration::{
     calibrate_reference,
 };
 pub use controller::{CompiledCalibration, ControlOutput, Controller};
+pub use profile::{Profile, ProfileError};
 pub use reference::{PrepareOptions, Reference, prepare_reference};

@@ -63,6 +63,18 @@ impl Default for MimicSettings {
     }
 }
 
+/// The finger swing ([`MimicSettings::gain`]) a player gives one gait of a character whose longest gait
+/// stride is `longest`: a player mimics a longer stride (a run beside a walk) with a wider swing, so the run's
+/// gain is 0.8 and a gait of a fraction `f` of its stride gets `0.8 * sqrt(f)` (a walk of half the run's
+/// stride about the default 0.55). Without this, a simulated player would mimic a walk and a run of the same
+/// cadence (RobotExpressive's are both 0.96 s) identically, and a blend of the two could not tell them apart.
+pub fn gain_for_stride(stride: f64, longest: f64) -> f64 {
+    if !(stride > 0.0 && longest >= stride) {
+        return MimicSettings::default().gain;
+    }
+    0.8 * (stride / longest).sqrt()
+}
+
 /// The effectors a mimicking user follows with the index and middle fingers: the left and right legs (the
 /// lowest effectors on each side with the largest forward swing). `None` when one side has no effector.
 pub fn mimicked_limbs(analysis: &ClipAnalysis) -> Option<(usize, usize)> {

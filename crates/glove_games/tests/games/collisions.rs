@@ -37,7 +37,7 @@ fn hold(app: &mut App, keys: &[KeyCode], seconds: f32) {
 
 fn arena_app() -> App {
     let level = Level::parse(ARENA, "arena").unwrap();
-    let setup = PlayerSetup::new(ControlMode::Keyboard, CharacterKind::Robot);
+    let setup = PlayerSetup::new(ControlMode::Keyboard, CharacterKind::Robot).unwrap();
     let mut app = headless_app(level, setup, TrialInfo::default());
     app.insert_resource(ButtonInput::<KeyCode>::default());
     app.update();
@@ -168,7 +168,7 @@ fn shots_fire_only_from_the_circle_and_hit_only_what_they_aim_at() {
     let shoot_from = |position: (f32, f32), heading: f32| {
         let mut level = zigzag.clone();
         level.start = glove_games::level::Start { position, heading };
-        let setup = PlayerSetup::new(ControlMode::Keyboard, CharacterKind::Robot);
+        let setup = PlayerSetup::new(ControlMode::Keyboard, CharacterKind::Robot).unwrap();
         let mut app = headless_app(level, setup, TrialInfo::default());
         app.insert_resource(ButtonInput::<KeyCode>::default());
         for _ in 0..3 {

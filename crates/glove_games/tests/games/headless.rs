@@ -1,5 +1,6 @@
 //! Headless trials of the bundled levels with the bots.
 
+use bevy::math::Vec3;
 use glove_games::controls::{CharacterKind, ControlMode, GloveBotSettings, PlayerSetup};
 use glove_games::game::{TrialInfo, TrialResult};
 use glove_games::headless::{HeadlessRun, run_headless, save_trial};
@@ -17,8 +18,21 @@ fn glove_bot(seed: u64) -> ControlMode {
     })
 }
 
+/// The games' default character, RobotExpressive, when the shared motion capture is there (under CI it must
+/// be); elsewhere the box robot, with the reason printed.
+pub(crate) fn character() -> CharacterKind {
+    match puppetry_core::testdata::mocap("RobotExpressive.glb") {
+        Some(_) => CharacterKind::Expressive,
+        None => CharacterKind::Robot,
+    }
+}
+
 fn run(game: GameKind, mode: ControlMode) -> HeadlessRun {
-    let setup = PlayerSetup::prepared(mode, CharacterKind::Robot).unwrap();
+    run_as(character(), game, mode)
+}
+
+fn run_as(character: CharacterKind, game: GameKind, mode: ControlMode) -> HeadlessRun {
+    let setup = PlayerSetup::prepared(mode, character).unwrap();
     let info = TrialInfo {
         input: setup.mode.name().into(),
         ..Default::default()
@@ -69,12 +83,17 @@ fn a_saved_glove_trial_replays_to_the_same_result() {
     let first = run(GameKind::Maze, glove_bot(3));
     let dir = std::env::temp_dir().join(format!("gp-replay-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let setup = PlayerSetup::prepared(glove_bot(3), CharacterKind::Robot).unwrap();
+    let setup = PlayerSetup::prepared(glove_bot(3), character()).unwrap();
     let files = save_trial(&dir, "t", &first, setup.calibration.as_deref()).unwrap();
     let rec = glove_device::Recording::load(files.glove.as_ref().unwrap()).unwrap();
-    let cal = puppetry_core::Calibration::load(files.calibration.as_ref().unwrap()).unwrap();
+    let cal = puppetry_core::Profile::load(files.calibration.as_ref().unwrap()).unwrap();
+    assert_eq!(
+        cal.calibrations.len(),
+        setup.clips.all().len(),
+        "every clip's calibration is saved with the trial"
+    );
     let mut replay =
-        PlayerSetup::prepared(ControlMode::Replay(Arc::new(rec)), CharacterKind::Robot).unwrap();
+        PlayerSetup::prepared(ControlMode::Replay(Arc::new(rec)), character()).unwrap();
     replay.calibration = Some(Arc::new(cal));
     let again = run_headless(level(GameKind::Maze), replay, TrialInfo::default()).unwrap();
     same_outcome(&first.result, &again.result);
@@ -119,7 +138,7 @@ fn both_bots_zigzag_and_hit_the_target() {
 
 #[test]
 fn a_glove_mode_without_a_calibration_or_glove_never_starts_and_says_so() {
-    let setup = PlayerSetup::new(ControlMode::Glove, CharacterKind::Robot);
+    let setup = PlayerSetup::new(ControlMode::Glove, CharacterKind::Robot).unwrap();
     let e = run_headless(level(GameKind::Maze), setup, TrialInfo::default()).unwrap_err();
     assert!(e.contains("never became ready"), "{e}");
 }
@@ -130,10 +149,10 @@ fn a_glove_lost_mid_trial_pauses_the_clock_until_it_returns() {
     use glove_games::controls::{BOT_GLOVE, BotGlove};
     use glove_games::game::{LOST_MESSAGE, Trial, TrialPhase};
     use glove_input::RawGloveEvent;
-    let setup = PlayerSetup::prepared(glove_bot(1), CharacterKind::Robot).unwrap();
+    let setup = PlayerSetup::prepared(glove_bot(1), character()).unwrap();
     let (rec, period) = (
         setup.mimicry.clone().unwrap(),
-        setup.calibration.as_ref().unwrap().clip_period,
+        setup.walk_calibration().unwrap().clip_period,
     );
     let mut app =
         glove_games::headless::headless_app(level(GameKind::Maze), setup, TrialInfo::default());
@@ -191,4 +210,170 @@ fn a_glove_lost_mid_trial_pauses_the_clock_until_it_returns() {
     assert!(!trial.input_lost && trial.message.is_none());
     let result = trial.result.clone().unwrap();
     assert!(result.reached_goal, "{result:?}");
+}
+
+/// Where a character's feet are in the world each frame of a headless glove-bot trial (`frames` frames of
+/// running), by joint name, with the character's speed.
+fn feet_in_the_world(
+    character: CharacterKind,
+    feet: [&str; 2],
+    frames: usize,
+) -> (Vec<[Vec3; 2]>, Vec<f32>, Vec<Vec3>) {
+    use bevy::prelude::*;
+    use glove_games::game::{CharacterMotion, Player, Trial, TrialPhase};
+    let setup = PlayerSetup::prepared(glove_bot(1), character).unwrap();
+    let mut app =
+        glove_games::headless::headless_app(level(GameKind::Maze), setup, TrialInfo::default());
+    let (mut positions, mut speeds, mut centres) = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..(frames + 600) {
+        app.update();
+        let world = app.world_mut();
+        if world.resource::<Trial>().phase != TrialPhase::Running {
+            continue;
+        }
+        let (speed, centre) = world
+            .query_filtered::<(&CharacterMotion, &GlobalTransform), With<Player>>()
+            .single(world)
+            .map(|(m, tf)| (m.speed, tf.translation()))
+            .unwrap();
+        centres.push(centre);
+        let mut found = [None; 2];
+        for (name, tf) in world.query::<(&Name, &GlobalTransform)>().iter(world) {
+            if let Some(k) = feet.iter().position(|f| *f == name.as_str()) {
+                found[k] = Some(tf.translation());
+            }
+        }
+        positions.push(found.map(|f| f.expect("both feet are in the character's skeleton")));
+        speeds.push(speed);
+        if positions.len() == frames {
+            break;
+        }
+    }
+    (positions, speeds, centres)
+}
+
+/// How fast a foot slides while it is down, as a share of the character's speed. The feet's positions are
+/// first smoothed over 5 frames (83 ms), so that the frame-to-frame jitter of a noisy 6-bit glove is not
+/// counted as sliding. A walk always has a foot on the ground, so each frame the slower of the two feet is the
+/// standing one (whichever joint is lower: an ankle rises as the heel lifts); its mean horizontal speed in the
+/// world is compared with the character's mean speed. A planted foot gives 0, feet carried along with the
+/// body 1.
+fn slide_ratio(positions: &[[Vec3; 2]], speeds: &[f32], dt: f32) -> f32 {
+    let smooth: Vec<[Vec3; 2]> = positions
+        .windows(5)
+        .map(|w| std::array::from_fn(|k| w.iter().map(|p| p[k]).sum::<Vec3>() / w.len() as f32))
+        .collect();
+    let slide: Vec<f32> = smooth
+        .windows(2)
+        .map(|w| {
+            let v = |k: usize| (w[1][k] - w[0][k]).with_y(0.0).length() / dt;
+            v(0).min(v(1))
+        })
+        .collect();
+    let foot = slide.iter().sum::<f32>() / slide.len().max(1) as f32;
+    let body = speeds.iter().sum::<f32>() / speeds.len().max(1) as f32;
+    assert!(body > 0.3, "the character walked ({body} m/s)");
+    foot / body
+}
+
+/// [`slide_ratio`] of the clip itself, played with its own root motion (or, walking in place, on a treadmill
+/// at the speed the puppet's calibration gives it): what a perfect puppet would score.
+fn clip_slide_ratio(clip: &puppetry_core::Clip, feet: [&str; 2], speed: f64) -> f32 {
+    let idx = feet.map(|f| clip.skeleton.find(f).unwrap());
+    let travels = glove_games::character::clip_speed(clip) != 1.0;
+    let mut pose = clip.frames[0].clone();
+    let dt = 1.0 / 60.0;
+    let mut positions = Vec::new();
+    for f in 0..240 {
+        let t = f as f64 * dt;
+        clip.sample(t, true, &mut pose);
+        let (pos, _) = puppetry_core::skeleton::forward_kinematics(&clip.skeleton, &pose);
+        // Unwrap the loop's root travel; a clip in place moves on a treadmill.
+        let cycles = (t / clip.duration()).floor();
+        let shift = if travels {
+            let first = clip.frames[0].translations[0];
+            let last = clip.frames.last().unwrap().translations[0];
+            let per_loop =
+                (last[2] - first[2]) * clip.frames.len() as f64 / (clip.frames.len() - 1) as f64;
+            cycles * per_loop
+        } else {
+            speed * t
+        };
+        positions.push(
+            idx.map(|j| Vec3::new(pos[j].x as f32, pos[j].y as f32, (pos[j].z + shift) as f32)),
+        );
+    }
+    let body = if travels {
+        glove_games::character::clip_speed(clip)
+    } else {
+        speed
+    };
+    slide_ratio(&positions, &vec![body as f32; positions.len()], dt as f32)
+}
+
+/// The feet's frame-to-frame jitter, metres: the RMS distance of each foot from the mean of it and its two
+/// neighbouring frames.
+fn jitter(positions: &[[Vec3; 2]]) -> f32 {
+    let d: Vec<f32> = positions
+        .windows(3)
+        .flat_map(|w| (0..2).map(move |k| (w[1][k] - (w[0][k] + w[1][k] + w[2][k]) / 3.0).length()))
+        .collect();
+    (d.iter().map(|x| x * x).sum::<f32>() / d.len().max(1) as f32).sqrt()
+}
+
+/// How far the character's model is from its capsule, metres: the mean horizontal distance from the capsule's
+/// centre to the midpoint of the feet (0 when the character walks where it collides).
+fn model_offset(positions: &[[Vec3; 2]], centres: &[Vec3]) -> f32 {
+    let d: f32 = positions
+        .iter()
+        .zip(centres)
+        .map(|(p, c)| ((p[0] + p[1]) * 0.5 - *c).with_y(0.0).length())
+        .sum();
+    d / positions.len().max(1) as f32
+}
+
+/// RobotExpressive, driven by the glove bot through its walk/run/jump blend, keeps its feet on the floor while
+/// it walks the maze: the standing foot moves at a small share of the body's speed (it would move at the
+/// body's speed if the stride did not match the speed), the lowest foot stays at floor height, and the model
+/// walks where its capsule collides. The box robot is held to the same.
+#[test]
+fn the_characters_feet_stay_planted_while_it_walks() {
+    let dt = (1.0 / glove_games::headless::HEADLESS_HZ) as f32;
+    let mut cases = vec![(CharacterKind::Robot, ["LeftFoot", "RightFoot"])];
+    if character() == CharacterKind::Expressive {
+        cases.push((CharacterKind::Expressive, ["FootL", "FootR"]));
+    }
+    for (who, feet) in cases {
+        let (positions, speeds, centres) = feet_in_the_world(who, feet, 600);
+        let ratio = slide_ratio(&positions, &speeds, dt);
+        let offset = model_offset(&positions, &centres);
+        let shake = jitter(&positions);
+        let setup = PlayerSetup::prepared(glove_bot(1), who).unwrap();
+        let cal = setup.walk_calibration().unwrap();
+        let treadmill = cal.stride_length / cal.clip_period;
+        let ideal = clip_slide_ratio(&setup.clip, feet, treadmill);
+        let floor = positions
+            .iter()
+            .map(|p| p[0].y.min(p[1].y))
+            .fold(f32::MAX, f32::min);
+        eprintln!(
+            "{who:?}: the standing foot slides at {ratio:.2} of the body's speed (the clip itself {ideal:.2}); lowest foot joint {floor:.3} m; \
+             model {offset:.3} m from the capsule; feet jitter {:.1} mm RMS frame to frame",
+            shake * 1000.0
+        );
+        assert!(
+            offset < 0.15,
+            "{who:?}: the model walks {offset:.2} m away from its capsule"
+        );
+        // The ankle joint of a foot that rolls from heel to toe moves a little even in the clip: the puppet
+        // must keep within 0.2 of what the clip itself does.
+        assert!(
+            ratio < ideal + 0.2,
+            "{who:?}: the standing foot slides at {ratio:.2} of the body's speed (the clip {ideal:.2})"
+        );
+        assert!(
+            (-0.05..0.2).contains(&floor),
+            "{who:?}: the feet are on the floor (lowest foot joint at {floor:.3} m)"
+        );
+    }
 }
