@@ -771,3 +771,205 @@ fn gltf_animations_load_as_a_library_and_a_corrupt_clip_file_is_reported() {
         1
     );
 }
+
+/// What the player is asked for at this frame of a puppet's stage, and the clip it is on.
+fn stage_of(app: &App, puppet: Entity) -> Option<(StageStep, usize)> {
+    match app.world().get::<PuppetMode>(puppet)? {
+        PuppetMode::Calibrating(s) => Some((s.step.clone(), s.clip_index)),
+        _ => None,
+    }
+}
+
+/// A hand held still at `bend` (every finger), for the bend-range steps.
+fn hand(bend: f32) -> GloveSample {
+    GloveSample::from_bends(0.0, [bend; 5])
+}
+
+/// Play a player through a puppet's stage: the open hand and the fist when asked, then each clip's mimicry
+/// (from `mimic`, by clip index) from the moment its countdown starts, for at most `frames` frames or until
+/// control starts or the stage fails. Returns the frames played.
+fn play_the_stage(
+    app: &mut App,
+    puppet: Entity,
+    mimic: &[Recording],
+    fist: f32,
+    frames: usize,
+) -> usize {
+    let mut frame = 0;
+    let mut clip_start = (usize::MAX, 0);
+    while frame < frames && mode_name(app, puppet) != "controlling" {
+        let t = frame as f64 * DT;
+        let sample = match stage_of(app, puppet) {
+            Some((StageStep::OpenHand(_), _)) => hand(0.05),
+            Some((StageStep::Fist(_), _)) => hand(fist),
+            Some((StageStep::Failed(_), _)) => break,
+            Some((_, clip)) => {
+                if clip_start.0 != clip {
+                    clip_start = (clip, frame);
+                }
+                let rec = &mimic[clip];
+                rec.samples[(frame - clip_start.1) % rec.samples.len()]
+            }
+            None => hand(0.05),
+        };
+        step(app, sample, t);
+        frame += 1;
+    }
+    frame
+}
+
+#[test]
+fn a_walk_and_a_hop_calibrate_in_one_stage_after_the_bend_range_and_the_profile_keeps_them_all() {
+    use puppetry_core::author::{biped_hop, biped_walk};
+    let (walk, hop) = (Arc::new(biped_walk(60.0)), Arc::new(biped_hop(60.0)));
+    let dir = tempfile::tempdir().unwrap();
+    let settings = PuppetrySettings {
+        countdown: 0.5,
+        record_cycles: 6.0,
+        auto_accept: true,
+        fit_off_frame: false,
+        bend_range_seconds: 0.5,
+        ..Default::default()
+    };
+    let mut app = app(dir.path(), settings.clone());
+    app.init_resource::<Collected<CalibrationStarted>>()
+        .add_systems(
+            Update,
+            collect::<CalibrationStarted>.after(PuppetrySystems::Control),
+        );
+    let profile = dir.path().join("ana.profile.ron");
+    let world = app.world_mut();
+    let top = spawn_skeleton(&mut world.commands(), &walk.skeleton, 1.0);
+    world.flush();
+    let mut puppet = Puppet::new(walk.clone()).with_hop(hop.clone());
+    puppet.profile = Some(profile.clone());
+    world.entity_mut(top).insert(puppet);
+    world.flush();
+    mock::connect(app.world_mut(), 0);
+    let a = analyse_clip(&hop, &Default::default()).unwrap();
+    let hop_mimicry = synthesize_mimic(
+        &hop,
+        &a,
+        &MimicSettings {
+            seconds: 12.0,
+            wrist: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let mimic = [mimicry(&walk, 12.0), hop_mimicry];
+    play_the_stage(&mut app, top, &mimic, 0.9, 60 * 60);
+    assert_eq!(mode_name(&app, top), "controlling");
+    let started: Vec<String> = app
+        .world()
+        .resource::<Collected<CalibrationStarted>>()
+        .0
+        .iter()
+        .map(|s| s.clip.clone())
+        .collect();
+    assert_eq!(started, ["robot_walk", "robot_hop"], "each clip in turn");
+    let PuppetMode::Controlling(control) = app.world().get::<PuppetMode>(top).unwrap() else {
+        unreachable!()
+    };
+    assert_eq!(control.controller.len(), 2);
+    // The open hand read 3 of 63 and the fist 57: that is the player's range, and the glove uses it.
+    let range = control.bend_range.expect("the bend range was measured");
+    assert_eq!((range.min[1], range.max[1]), (3, 57));
+    app.update();
+    let glove = app
+        .world()
+        .resource::<glove_input::GloveRegistry>()
+        .iter()
+        .next()
+        .unwrap()
+        .1;
+    assert_eq!(
+        app.world()
+            .get::<glove_input::GloveSettings>(glove)
+            .unwrap()
+            .bend_range,
+        Some(range)
+    );
+    // The profile holds both clips' calibrations and the range.
+    let saved = puppetry_core::Profile::load(&profile).unwrap();
+    let names: Vec<&str> = saved
+        .calibrations
+        .iter()
+        .map(|c| c.clip_name.as_str())
+        .collect();
+    assert_eq!(names, ["robot_walk", "robot_hop"]);
+    assert_eq!(saved.bend_range, Some(range));
+
+    // Loaded as an asset, the profile skips the stage (and the bend range) for both clips ...
+    let mut again = self::app(dir.path(), settings.clone());
+    let world = again.world_mut();
+    let top = spawn_skeleton(&mut world.commands(), &walk.skeleton, 1.0);
+    world.flush();
+    let handle = world.resource::<AssetServer>().load("ana.profile.ron");
+    let mut puppet = Puppet::new(walk.clone()).with_hop(hop.clone());
+    (puppet.profile, puppet.calibration) = (Some(profile.clone()), Some(handle));
+    world.entity_mut(top).insert(puppet);
+    world.flush();
+    update_until(&mut again, "the profile loads", |app| {
+        mode_name(app, top) != "starting"
+    });
+    assert_eq!(mode_name(&again, top), "controlling");
+
+    // ... and a profile made before the hop was added calibrates only the hop, keeping the walk and the range.
+    let walk_only = puppetry_core::Profile::new(Some(range), vec![saved.calibrations[0].clone()]);
+    walk_only.save(dir.path().join("walk.profile.ron")).unwrap();
+    let mut partial = self::app(dir.path(), settings);
+    let world = partial.world_mut();
+    let top = spawn_skeleton(&mut world.commands(), &walk.skeleton, 1.0);
+    world.flush();
+    let handle = world.resource::<AssetServer>().load("walk.profile.ron");
+    let mut puppet = Puppet::new(walk).with_hop(hop);
+    puppet.calibration = Some(handle);
+    world.entity_mut(top).insert(puppet);
+    world.flush();
+    update_until(&mut partial, "the partial profile loads", |app| {
+        mode_name(app, top) != "starting"
+    });
+    let (step, clip) = stage_of(&partial, top).expect("in the stage");
+    assert_eq!(clip, 1, "the walk is skipped");
+    assert!(
+        matches!(step, StageStep::Countdown(_)),
+        "no bend range again: {step:?}"
+    );
+}
+
+#[test]
+fn fingers_that_do_not_close_fail_the_bend_range_and_retry_measures_again() {
+    let walk = Arc::new(puppetry_core::author::biped_walk(60.0));
+    let dir = tempfile::tempdir().unwrap();
+    let mut app = app(
+        dir.path(),
+        PuppetrySettings {
+            bend_range_seconds: 0.3,
+            ..Default::default()
+        },
+    );
+    app.init_resource::<Failures>()
+        .add_systems(Update, record_failures.after(PuppetrySystems::Control));
+    let puppet = spawn_puppet(&mut app, &walk);
+    app.world_mut().get_mut::<Puppet>(puppet).unwrap().profile =
+        Some(dir.path().join("bo.profile.ron"));
+    mock::connect(app.world_mut(), 0);
+    // The player never makes a fist: the fingers stay where the open hand was.
+    play_the_stage(&mut app, puppet, &[], 0.07, 60);
+    let (now, _) = stage_of(&app, puppet).unwrap();
+    let StageStep::Failed(message) = now else {
+        panic!("the bend range should fail, not {now:?}")
+    };
+    assert!(
+        message.contains("index") && message.contains("middle") && message.contains("fist"),
+        "{message}"
+    );
+    assert_eq!(app.world().resource::<Failures>().0.len(), 1);
+    app.world_mut().write_message(PuppetCommand::Retry(puppet));
+    step(&mut app, hand(0.05), 2.0);
+    assert!(matches!(
+        stage_of(&app, puppet),
+        Some((StageStep::OpenHand(_), 0))
+    ));
+}

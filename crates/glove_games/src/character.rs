@@ -164,11 +164,11 @@ impl CharacterKind {
         }
     }
 
-    /// Metres per clip unit of the model in the games (RobotExpressive is a giant in its file: about 3.5 m to
-    /// the top of its head; the games' capsule is 1.7 m).
+    /// Metres per clip unit of the model in the games (RobotExpressive is a giant in its file: about 4 m to the
+    /// top of its head; at 0.4 it is 1.6 m, within the games' 1.7 m capsule, and walks at 1.3 m/s).
     pub fn scale(self) -> f32 {
         match self {
-            CharacterKind::Expressive => 0.5,
+            CharacterKind::Expressive => 0.4,
             CharacterKind::Robot | CharacterKind::Dog => 1.0,
         }
     }

@@ -54,6 +54,7 @@ pub fn headless_app(level: Level, setup: PlayerSetup, info: TrialInfo) -> App {
     })
     .add_plugins(GamePlugin { level })
     .add_plugins(ControlsPlugin)
+    .add_plugins(crate::sound::SoundCuePlugin)
     .insert_resource(setup)
     .insert_resource(info);
     app.finish();

@@ -14,6 +14,7 @@ pub mod puppet_demo;
 pub mod report;
 pub mod robots;
 pub mod screenshot;
+pub mod sound;
 pub mod source_args;
 
 /// The window every `glove-games` app opens: 1280x720 (the size of the docs' screenshots and of the rendering

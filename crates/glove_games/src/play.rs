@@ -180,6 +180,7 @@ pub fn play_app(options: PlayOptions) -> Result<App, String> {
             level: level.clone(),
         })
         .add_plugins(ControlsPlugin)
+        .add_plugins(crate::sound::SoundCuePlugin)
         .insert_resource(PlayerSetup::new(
             ControlMode::Keyboard,
             CharacterKind::Robot,
@@ -217,6 +218,8 @@ pub fn play_app(options: PlayOptions) -> Result<App, String> {
         let choice = options.choice;
         start_game(app.world_mut(), &choice, level, TrialInfo::default())?;
     }
+    #[cfg(feature = "audio")]
+    app.add_plugins(crate::sound::SoundPlugin);
     if let Some(request) = options.screenshot {
         app.add_plugins(crate::screenshot::ScreenshotPlugin(request));
     }
@@ -363,7 +366,8 @@ fn decorate_level(
         let h = cuboid.half_extents();
         let colour = match o.0 {
             ObstacleKind::Wall => Color::srgb(0.55, 0.55, 0.6),
-            ObstacleKind::Box => Color::srgb(0.65, 0.45, 0.25),
+            // Blue-grey crates: they stand out from the orange characters.
+            ObstacleKind::Box => Color::srgb(0.35, 0.45, 0.6),
             ObstacleKind::Bar(_) => Color::srgb(0.85, 0.15, 0.15),
             ObstacleKind::Bouncer(_) => Color::srgb(0.6, 0.2, 0.75),
             ObstacleKind::Target => Color::srgb(0.95, 0.95, 0.95),

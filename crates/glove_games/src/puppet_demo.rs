@@ -95,8 +95,8 @@ pub fn expressive_app(
         ],
         GltfView {
             metres_per_unit: 1.0,
-            eye: Vec3::new(5.5, 3.0, 6.5),
-            target: Vec3::new(0.0, 1.6, 0.0),
+            eye: Vec3::new(6.5, 4.0, 9.0),
+            target: Vec3::new(0.0, 1.9, 0.0),
             ground: 30.0,
         },
         source,

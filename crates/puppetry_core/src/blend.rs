@@ -10,7 +10,7 @@ use crate::skeleton::Pose;
 use glove_data::GloveSample;
 
 /// Whether two calibrations are of one skeleton (same joints, same names, same parents).
-fn same_skeleton(a: &Calibration, b: &Calibration) -> bool {
+pub(crate) fn same_skeleton(a: &Calibration, b: &Calibration) -> bool {
     a.skeleton.joints.len() == b.skeleton.joints.len()
         && a.skeleton
             .joints

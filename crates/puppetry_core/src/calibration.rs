@@ -1465,6 +1465,16 @@ fn measure_quality(
     }
 }
 
+/// The first `version: N` of a RON file's text (a file's own version comes before its fields), read before
+/// parsing so that an old or newer file says so rather than failing on a field.
+pub(crate) fn leading_version(text: &str) -> Option<u32> {
+    text.find("version:").and_then(|i| {
+        let rest = text[i + "version:".len()..].trim_start();
+        let digits: String = rest.chars().take_while(char::is_ascii_digit).collect();
+        digits.parse::<u32>().ok()
+    })
+}
+
 /// Why a calibration file could not be read or written.
 #[derive(Debug, Error)]
 pub enum CalibrationFileError {
@@ -1590,12 +1600,7 @@ impl Calibration {
     /// Parse errors, an unsupported version, or an inconsistent calibration.
     pub fn from_ron(text: &str, path: &str) -> Result<Calibration, CalibrationFileError> {
         // The version is checked first, so an old or newer file says so rather than failing on a field.
-        let version = text.find("version:").and_then(|i| {
-            let rest = text[i + "version:".len()..].trim_start();
-            let digits: String = rest.chars().take_while(char::is_ascii_digit).collect();
-            digits.parse::<u32>().ok()
-        });
-        if let Some(found) = version
+        if let Some(found) = leading_version(text)
             && found != CALIBRATION_VERSION
         {
             return Err(CalibrationFileError::Version {

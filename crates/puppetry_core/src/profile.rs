@@ -125,13 +125,7 @@ impl Profile {
             {
                 return Err(format!("{at}: a second calibration of the same clip"));
             }
-            let same = c.skeleton.joints.len() == first.skeleton.joints.len()
-                && c.skeleton
-                    .joints
-                    .iter()
-                    .zip(&first.skeleton.joints)
-                    .all(|(a, b)| a.name == b.name && a.parent == b.parent);
-            if !same {
+            if !crate::blend::same_skeleton(first, c) {
                 return Err(format!(
                     "{at}: a different skeleton from calibrations[0] ({:?}); a profile is for one character",
                     first.clip_name
@@ -152,14 +146,8 @@ impl Profile {
     /// # Errors
     /// Parse errors (with line and column), an unsupported version, or an inconsistent profile.
     pub fn from_ron(text: &str, path: &str) -> Result<Profile, ProfileError> {
-        // The profile's own version comes first in the file: check it before the fields, so that an old or
-        // newer file says so.
-        let version = text.find("version:").and_then(|i| {
-            let rest = text[i + "version:".len()..].trim_start();
-            let digits: String = rest.chars().take_while(char::is_ascii_digit).collect();
-            digits.parse::<u32>().ok()
-        });
-        if let Some(found) = version
+        // The profile's own version comes first in the file.
+        if let Some(found) = crate::calibration::leading_version(text)
             && found != PROFILE_VERSION
         {
             return Err(ProfileError::Version {

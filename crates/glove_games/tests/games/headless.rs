@@ -377,3 +377,63 @@ fn the_characters_feet_stay_planted_while_it_walks() {
         );
     }
 }
+
+/// The sounds' cues in a hop trial of the glove bot: footsteps at the cadence of the walk (two a gait cycle),
+/// a bump for each counted collision, a chime at the finish.
+#[test]
+fn a_trial_cues_footsteps_bumps_and_a_chime() {
+    use bevy::prelude::*;
+    use glove_games::game::{Trial, TrialPhase};
+    use glove_games::sound::SoundCue;
+    #[derive(Resource, Default)]
+    struct Heard(Vec<SoundCue>);
+    fn listen(mut cues: MessageReader<SoundCue>, mut heard: ResMut<Heard>) {
+        heard.0.extend(cues.read().copied());
+    }
+    let setup = PlayerSetup::prepared(
+        ControlMode::GloveBot(GloveBotSettings {
+            // Late hops: it touches obstacles, so there are bumps to hear.
+            hop_lead: 0.42,
+            ..Default::default()
+        }),
+        character(),
+    )
+    .unwrap();
+    let period = setup.walk_calibration().unwrap().clip_period;
+    let mut app =
+        glove_games::headless::headless_app(level(GameKind::Hop), setup, TrialInfo::default());
+    app.init_resource::<Heard>().add_systems(PostUpdate, listen);
+    glove_games::headless::single_threaded(&mut app);
+    for _ in 0..(120 * 60) {
+        app.update();
+        if app.world().resource::<Trial>().phase == TrialPhase::Finished {
+            break;
+        }
+    }
+    // One more frame hears what the last one said.
+    app.update();
+    let trial = app.world().resource::<Trial>();
+    let result = trial.result.clone().expect("the trial ended");
+    let heard = &app.world().resource::<Heard>().0;
+    let steps = heard
+        .iter()
+        .filter(|c| matches!(c, SoundCue::Footstep { .. }))
+        .count();
+    let bumps = heard.iter().filter(|c| **c == SoundCue::Bump).count();
+    let chimes = heard.iter().filter(|c| **c == SoundCue::Chime).count();
+    let expected = 2.0 * result.time_s / period;
+    eprintln!(
+        "{steps} footsteps in {:.1} s (two a {period:.2} s cycle would be {expected:.0}), {bumps} bumps for {} collisions, {chimes} chimes",
+        result.time_s, result.collisions
+    );
+    assert!(
+        (steps as f64) > 0.6 * expected && (steps as f64) < 1.4 * expected,
+        "{steps} footsteps, about {expected:.0} expected"
+    );
+    assert!(result.collisions > 0, "{result:?}");
+    assert!(
+        bumps >= 1 && bumps as u32 <= result.collisions,
+        "{bumps} bumps"
+    );
+    assert_eq!(chimes, usize::from(result.reached_goal));
+}

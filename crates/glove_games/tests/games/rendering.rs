@@ -29,8 +29,8 @@ fn publish(shot: &Path, name: &str) {
     }
 }
 
-/// Run a `glove-games` demo that captures frames 80 and 86 (live control by then), and return both pictures.
-fn two_frames_of(tag: &str, args: &[&std::ffi::OsStr]) -> (PathBuf, Vec<u8>, Vec<u8>) {
+/// Run `glove-games ARGS` capturing frames `frame` and `frame + 6`, and return both pictures.
+fn two_frames_of(tag: &str, args: &[&std::ffi::OsStr], frame: u32) -> (PathBuf, Vec<u8>, Vec<u8>) {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
     let (a, b) = (
         dir.join(format!("{tag}_a.png")),
@@ -42,8 +42,8 @@ fn two_frames_of(tag: &str, args: &[&std::ffi::OsStr]) -> (PathBuf, Vec<u8>, Vec
         .args(args)
         .arg("--screenshot")
         .arg(&a)
-        .args(["--frames", "80", "--also"])
-        .arg(format!("86:{}", b.display()))
+        .args(["--frames", &frame.to_string(), "--also"])
+        .arg(format!("{}:{}", frame + 6, b.display()))
         .status()
         .expect("start the demo");
     assert!(status.success(), "demo exited with {status}");
@@ -107,6 +107,16 @@ fn orange_pixels(px: &[u8]) -> usize {
         .count()
 }
 
+/// Pixels of RobotExpressive's orange ("Main") body, lit.
+fn expressive_pixels(px: &[u8]) -> usize {
+    px.chunks(4)
+        .filter(|p| {
+            let (r, g, b) = (i32::from(p[0]), i32::from(p[1]), i32::from(p[2]));
+            r > 200 && (155..200).contains(&g) && (85..130).contains(&b) && r - b > 90
+        })
+        .count()
+}
+
 /// Pixels that differ clearly between two pictures.
 fn differing(pa: &[u8], pb: &[u8]) -> usize {
     pa.chunks(4)
@@ -162,6 +172,7 @@ fn gltf_demo_moves(name: &str, file: &str, min_differing: usize) {
         .into_iter()
         .chain([path.as_os_str()])
         .collect::<Vec<_>>(),
+        80,
     );
     let differing = differing(&pa, &pb);
     assert!(
@@ -180,6 +191,7 @@ fn the_robot_is_puppeteered_by_a_synthetic_glove() {
     let (a, pa, pb) = two_frames_of(
         "robot",
         &["--demo", "robot", "--source", "bot", "--record-cycles", "3"].map(std::ffi::OsStr::new),
+        80,
     );
     let differing = differing(&pa, &pb);
     assert!(
@@ -213,32 +225,97 @@ fn the_calibration_stage_traces_the_fingers() {
     publish(&out, "calibration_stage.png");
 }
 
-/// Each game opens in a real window with a bot playing; after a few seconds the picture is not blank and the
-/// robot (orange) is on screen.
+/// Each game opens in a real window with a bot playing its default character, RobotExpressive; after a few
+/// seconds the picture is not blank, the character (orange) is on screen, and six frames later it has moved
+/// its legs (the pictures differ where it is). The mocap must be there under CI.
 #[test]
 #[ignore = "needs a display: run under xvfb-run (see .ci/run)"]
-fn each_game_shows_the_robot_playing() {
+fn each_game_shows_robot_expressive_playing() {
+    if puppetry_core::testdata::mocap("RobotExpressive.glb").is_none() {
+        return;
+    }
     for (game, input) in [
         ("maze", "glove-bot"),
         ("hop", "glove-bot"),
         ("zigzag", "keyboard-bot"),
     ] {
-        let (out, px) = screenshot_of(
+        let (a, pa, pb) = two_frames_of(
             &format!("game_{game}"),
-            &["play", "--game", game, "--input", input],
+            &["play", "--game", game, "--input", input].map(std::ffi::OsStr::new),
             150,
         );
         assert!(
-            distinct_colours(&px, 5) > 30,
+            distinct_colours(&pa, 5) > 30,
             "{game}: screenshot looks blank"
         );
-        let orange = orange_pixels(&px);
+        let orange = expressive_pixels(&pa);
         assert!(
-            orange > 500,
-            "{game}: no robot on screen ({orange} orange pixels)"
+            orange > 2000,
+            "{game}: no RobotExpressive on screen ({orange} orange pixels)"
         );
-        publish(&out, &format!("game_{game}.png"));
+        let moved = differing(&pa, &pb);
+        assert!(
+            moved > 300,
+            "{game}: nothing moved in six frames ({moved} pixels)"
+        );
+        publish(&a, &format!("game_{game}.png"));
     }
+}
+
+/// The box robots stay in the games: the biped plays the maze with the glove bot.
+#[test]
+#[ignore = "needs a display: run under xvfb-run (see .ci/run)"]
+fn the_box_robot_still_plays() {
+    let (out, px) = screenshot_of(
+        "game_maze_robot",
+        &[
+            "play",
+            "--game",
+            "maze",
+            "--input",
+            "glove-bot",
+            "--character",
+            "robot",
+        ],
+        150,
+    );
+    let orange = orange_pixels(&px);
+    assert!(orange > 500, "no robot on screen ({orange} orange pixels)");
+    publish(&out, "game_maze_robot.png");
+}
+
+/// RobotExpressive's calibration stage: the walk loops while the panel says it is the first of three clips
+/// (walk, run, jump) and traces the bot's fingers; then, the stage accepted, it walks under control.
+#[test]
+#[ignore = "needs a display: run under xvfb-run (see .ci/run)"]
+fn robot_expressive_calibrates_three_clips_on_screen() {
+    let Some(path) = puppetry_core::testdata::mocap("RobotExpressive.glb") else {
+        return;
+    };
+    let (out, px) = screenshot_of(
+        "calibration_stage_expressive",
+        &[
+            "--demo",
+            "expressive",
+            "--source",
+            "bot",
+            "--countdown",
+            "600",
+            "--expressive",
+            path.to_str().unwrap(),
+        ],
+        60,
+    );
+    let index = pixels_near(&px, [255, 127, 14], 11, (480, 300));
+    assert!(
+        index > 150,
+        "no live trace in the stage panel ({index} index pixels)"
+    );
+    assert!(
+        expressive_pixels(&px) > 2000,
+        "no RobotExpressive on the stage"
+    );
+    publish(&out, "calibration_stage_expressive.png");
 }
 
 /// The launcher opens with its choices (level, character, input, profile, session).
