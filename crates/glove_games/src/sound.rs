@@ -4,7 +4,7 @@
 //! Two halves. [`SoundCue`]s are found in every build (headless too, where tests check them): [`SoundCuePlugin`]
 //! writes one when a foot comes down, the collision count rises, a trial ends well, or a countdown passes a
 //! second. The sounds themselves are the project's own, synthesized at start-up ([`synthesize`], plain
-//! samples, tested without an audio device); with the `audio` feature (ALSA headers on Linux) [`SoundPlugin`]
+//! samples, tested without an audio device); with the `audio` feature (ALSA headers on Linux) `SoundPlugin`
 //! plays each cue through Bevy's audio.
 
 use crate::character::CharacterModel;
@@ -87,7 +87,7 @@ pub fn synthesize(cue: SoundCue) -> Vec<f32> {
     }
 }
 
-/// Finds the [`SoundCue`]s (every build; [`SoundPlugin`] plays them).
+/// Finds the [`SoundCue`]s (every build; `SoundPlugin`, with the `audio` feature, plays them).
 pub struct SoundCuePlugin;
 
 impl Plugin for SoundCuePlugin {
