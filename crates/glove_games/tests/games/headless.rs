@@ -437,3 +437,55 @@ fn a_trial_cues_footsteps_bumps_and_a_chime() {
     );
     assert_eq!(chimes, usize::from(result.reached_goal));
 }
+
+/// RobotExpressive hops over the hop track's bars with its `Jump` clip: while the glove bot's hand is up, the
+/// puppet's blend gives the jump nearly all the weight, and back on the ground the walk and run have it again.
+#[test]
+fn robot_expressive_jumps_with_its_jump_clip_when_the_hand_is_up() {
+    use glove_games::game::{Trial, TrialPhase};
+    use puppetry::prelude::*;
+    if character() != CharacterKind::Expressive {
+        return;
+    }
+    let setup = PlayerSetup::prepared(glove_bot(1), CharacterKind::Expressive).unwrap();
+    let mut app =
+        glove_games::headless::headless_app(level(GameKind::Hop), setup, TrialInfo::default());
+    let (mut hopping, mut walking) = (Vec::new(), Vec::new());
+    for _ in 0..(120 * 60) {
+        app.update();
+        let world = app.world_mut();
+        if world.resource::<Trial>().phase == TrialPhase::Finished {
+            break;
+        }
+        let mut q = world.query::<(&PuppetMode, &LocomotionIntent)>();
+        for (mode, intent) in q.iter(world) {
+            if let PuppetMode::Controlling(c) = mode {
+                let w = c.controller.weights();
+                assert_eq!(w.len(), 3, "walk, run and jump");
+                let jump = w[2];
+                if intent.hop > 0.0 {
+                    hopping.push(jump);
+                } else if intent.moving {
+                    walking.push(jump);
+                }
+            }
+        }
+    }
+    let most = hopping.iter().cloned().fold(0.0, f64::max);
+    walking.sort_by(f64::total_cmp);
+    let median_walk = walking[walking.len() / 2];
+    eprintln!(
+        "jump weight: up to {most:.2} over {} hopping frames; median {median_walk:.3} over {} walking frames",
+        hopping.len(),
+        walking.len()
+    );
+    assert!(!hopping.is_empty(), "the bot hopped");
+    assert!(
+        most > 0.9,
+        "the jump shows while the hand is up ({most:.2})"
+    );
+    assert!(
+        median_walk < 0.05,
+        "walking is not jumping ({median_walk:.3})"
+    );
+}
