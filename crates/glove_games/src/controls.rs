@@ -432,7 +432,8 @@ pub fn bot_calibration(
     Ok((cal, rec))
 }
 
-/// The finger swing a player gives each of a character's gaits: wider for a longer stride.
+/// The finger swing a player gives each of a character's gaits: wider for a longer stride (a character with
+/// one gait gets the ordinary swing).
 ///
 /// # Errors
 /// When a clip cannot be analysed.
@@ -445,6 +446,13 @@ pub fn gait_gains(clips: &[Arc<Clip>]) -> Result<Vec<f64>, String> {
                 .map_err(|e| e.to_string())
         })
         .collect::<Result<Vec<_>, _>>()?;
+    // One gait alone is mimicked with the ordinary swing; a wider one is for a run beside a walk.
+    if strides.len() < 2 {
+        return Ok(vec![
+            puppetry_core::mimic::MimicSettings::default().gain;
+            strides.len()
+        ]);
+    }
     let longest = strides.iter().cloned().fold(0.0, f64::max);
     Ok(strides
         .iter()
