@@ -113,12 +113,11 @@ impl AssetLoader for CalibrationAssetLoader {
         reader.read_to_end(&mut bytes).await?;
         let text = String::from_utf8_lossy(&bytes);
         let path = load_context.path().to_string();
-        if Profile::is_profile_text(&text) {
-            Ok(CalibrationAsset::from_profile(Profile::from_ron(
-                &text, &path,
-            )?))
-        } else {
-            Ok(CalibrationAsset::new(Calibration::from_ron(&text, &path)?))
+        // A lone calibration's error stays a calibration error.
+        match Profile::parse(&text, &path) {
+            Ok(profile) => Ok(CalibrationAsset::from_profile(profile)),
+            Err(puppetry_core::ProfileError::Calibration(e)) => Err(e.into()),
+            Err(e) => Err(e.into()),
         }
     }
 

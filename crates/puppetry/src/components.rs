@@ -233,6 +233,17 @@ pub enum PuppetMode {
     Controlling(Box<Control>),
 }
 
+impl PuppetMode {
+    /// The player's bend range the puppet knows (measured in the stage or loaded with the profile).
+    pub fn bend_range(&self) -> Option<BendRange> {
+        match self {
+            PuppetMode::Starting => None,
+            PuppetMode::Calibrating(s) => s.bend_range,
+            PuppetMode::Controlling(c) => c.bend_range,
+        }
+    }
+}
+
 /// The calibration stage of one puppet.
 #[derive(Clone)]
 pub struct Stage {
@@ -351,11 +362,8 @@ impl Stage {
     pub(crate) fn for_clip(step: StageStep, clip: &Clip, clip_index: usize) -> Self {
         let period = puppetry_core::analysis::analyse_clip(clip, &Default::default())
             .map_or(clip.duration(), |a| a.period);
-        let n = clip.frames.len().max(1) as f64;
-        let root_xz = clip.frames.iter().fold([0.0; 2], |[x, z], f| {
-            let t = f.translations.first().copied().unwrap_or_default();
-            [x + t[0] / n, z + t[2] / n]
-        });
+        let root = clip.mean_translation(0);
+        let root_xz = [root[0], root[2]];
         Stage {
             root_xz,
             step,

@@ -340,12 +340,9 @@ pub(crate) fn give_bend_ranges(
     mut glove_settings: Query<&mut GloveSettings>,
 ) {
     for (puppet, mode) in &puppets {
-        let range = match mode {
-            PuppetMode::Controlling(c) => c.bend_range,
-            PuppetMode::Calibrating(s) => s.bend_range,
-            PuppetMode::Starting => None,
+        let Some(range) = mode.bend_range() else {
+            continue;
         };
-        let Some(range) = range else { continue };
         if let Some(glove) = resolve_glove(puppet.glove, &registry, &gloves)
             && let Ok(mut settings) = glove_settings.get_mut(glove)
             && settings.bend_range != Some(range)
@@ -391,20 +388,16 @@ pub(crate) fn handle_commands(
             }
             PuppetCommand::Retry(_) => {
                 // The clip being calibrated again, keeping the clips accepted before it and the bend range.
-                let (accepted, range) = match &*mode {
-                    PuppetMode::Calibrating(s) => (s.accepted.clone(), s.bend_range),
-                    PuppetMode::Controlling(c) => (Vec::new(), c.bend_range),
-                    PuppetMode::Starting => (Vec::new(), None),
+                let accepted = match &*mode {
+                    PuppetMode::Calibrating(s) => s.accepted.clone(),
+                    _ => Vec::new(),
                 };
+                let range = mode.bend_range();
                 *mode = begin_stage(e, puppet, &settings, accepted, range, &mut started);
             }
             PuppetCommand::Recalibrate(_) => {
                 // Every clip again; the player's hand has not changed, so the bend range stays.
-                let range = match &*mode {
-                    PuppetMode::Calibrating(s) => s.bend_range,
-                    PuppetMode::Controlling(c) => c.bend_range,
-                    PuppetMode::Starting => None,
-                };
+                let range = mode.bend_range();
                 *mode = begin_stage(e, puppet, &settings, Vec::new(), range, &mut started);
             }
         }
@@ -531,7 +524,6 @@ pub(crate) fn run_calibration_stage(
         let Some((clip, _)) = puppet.clip_at(stage.clip_index) else {
             continue;
         };
-        let clip = clip.clone();
         let measuring = matches!(stage.step, StageStep::OpenHand(_) | StageStep::Fist(_));
         // Frame 0 is shown in the stage's first frame; the clip advances from the next one (and stands still
         // while the bend range is measured).
@@ -555,21 +547,15 @@ pub(crate) fn run_calibration_stage(
             }
         }
         match &mut stage.step {
-            StageStep::OpenHand(left) => {
+            StageStep::OpenHand(left) | StageStep::Fist(left) => {
                 for s in mine() {
                     stage.bend_recorder.observe(s);
                 }
                 *left -= dt as f32;
-                if *left <= 0.0 {
+                let done = *left <= 0.0;
+                if done && matches!(stage.step, StageStep::OpenHand(_)) {
                     stage.step = StageStep::Fist(settings.bend_range_seconds);
-                }
-            }
-            StageStep::Fist(left) => {
-                for s in mine() {
-                    stage.bend_recorder.observe(s);
-                }
-                *left -= dt as f32;
-                if *left <= 0.0 {
+                } else if done {
                     // Index and middle drive the puppet; the other fingers may keep the full range.
                     let recorder = std::mem::take(&mut stage.bend_recorder);
                     match recorder.finish(&[Finger::Thumb, Finger::Ring, Finger::Pinky]) {
@@ -632,7 +618,7 @@ pub(crate) fn run_calibration_stage(
                         commands.entity(entity).insert(CalibrationFit(task));
                         stage.step = StageStep::Fitting;
                     } else {
-                        let result = calibrate(&clip, &rec, &CalibrationOptions::default());
+                        let result = calibrate(clip, &rec, &CalibrationOptions::default());
                         finish_fit(
                             entity,
                             &clip.name,

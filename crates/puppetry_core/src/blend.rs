@@ -179,8 +179,8 @@ impl BlendController {
             m.ctl.update(sample);
         }
         if self.members.len() == 1 {
-            self.out.clone_from(self.members[0].ctl.output());
-            return &self.out;
+            // One clip: its controller's output is the output, as it is (no copy per frame).
+            return self.members[0].ctl.output();
         }
         // Live cadence, amplitude and hop, from the first gait's view of the fingers and wrist.
         let lead = self.lead();
@@ -309,9 +309,12 @@ impl BlendController {
         self.members.get(i).map(|m| m.ctl.output())
     }
 
-    /// The latest output.
+    /// The latest output (with one clip, that clip's controller's).
     pub fn output(&self) -> &ControlOutput {
-        &self.out
+        match self.members.as_slice() {
+            [only] => only.ctl.output(),
+            _ => &self.out,
+        }
     }
 }
 

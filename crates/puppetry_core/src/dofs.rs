@@ -9,7 +9,7 @@
 //! controller's locomotion moves the character, and the pose holds those components at their mean.
 
 use crate::body::Body;
-use crate::rotation::{RotationExt, mean_rotation};
+use crate::rotation::RotationExt;
 use crate::skeleton::{Clip, Pose, Skeleton};
 use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
@@ -120,25 +120,11 @@ impl DofBasis {
                 dofs.push(DofKind::Rotation { joint, axis });
             }
         }
-        let mean_rotations = (0..n)
-            .map(|j| mean_rotation(clip.frames.iter().map(|f| f.rotations[j])))
-            .collect();
-        let count = clip.frames.len().max(1) as f64;
-        let mean_translations = (0..n)
-            .map(|j| {
-                let mut m = [0.0; 3];
-                for f in &clip.frames {
-                    for (mk, t) in m.iter_mut().zip(f.translations[j]) {
-                        *mk += t / count;
-                    }
-                }
-                m
-            })
-            .collect();
+        let mean = clip.mean_pose();
         DofBasis {
             dofs,
-            mean_rotations,
-            mean_translations,
+            mean_rotations: mean.rotations,
+            mean_translations: mean.translations,
         }
     }
 

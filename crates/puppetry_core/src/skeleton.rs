@@ -219,6 +219,32 @@ impl Clip {
         1.0 / self.frame_time
     }
 
+    /// Joint `joint`'s mean local translation over the frames (zero for a clip without frames or without
+    /// that joint).
+    pub fn mean_translation(&self, joint: usize) -> [f64; 3] {
+        let count = self.frames.len().max(1) as f64;
+        let mut m = [0.0; 3];
+        for f in &self.frames {
+            let t = f.translations.get(joint).copied().unwrap_or_default();
+            for (mk, t) in m.iter_mut().zip(t) {
+                *mk += t / count;
+            }
+        }
+        m
+    }
+
+    /// Each joint's mean rotation ([`crate::rotation::mean_rotation`]) and mean translation over the frames:
+    /// a neutral stance of the clip (the basis its coordinates are measured from).
+    pub fn mean_pose(&self) -> Pose {
+        let n = self.skeleton.len();
+        Pose {
+            rotations: (0..n)
+                .map(|j| crate::rotation::mean_rotation(self.frames.iter().map(|f| f.rotations[j])))
+                .collect(),
+            translations: (0..n).map(|j| self.mean_translation(j)).collect(),
+        }
+    }
+
     /// The pose at time `t` (seconds), linearly interpolated; `looping` wraps `t` into the clip.
     pub fn sample(&self, t: f64, looping: bool, out: &mut Pose) {
         let n = self.frames.len();
