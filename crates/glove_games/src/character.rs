@@ -9,7 +9,6 @@
 use bevy::prelude::*;
 use puppetry::prelude::*;
 use puppetry::{BlendRole, PuppetJoints};
-use puppetry_core::rotation::mean_rotation;
 use puppetry_core::{Clip, ClipSelector, Pose};
 use std::path::PathBuf;
 use std::sync::{Arc, OnceLock};
@@ -203,7 +202,7 @@ pub struct ClipPlayer {
 impl ClipPlayer {
     /// A player of `clip` whose joints are found by name below its entity (once a glTF scene has spawned).
     pub fn new(clip: Arc<Clip>, scale: f32) -> Self {
-        let rest = mean_pose(&clip);
+        let rest = clip.mean_pose();
         ClipPlayer {
             speed: clip_speed(&clip),
             pose: rest.clone(),
@@ -214,26 +213,6 @@ impl ClipPlayer {
             scale,
         }
     }
-}
-
-/// Each joint's mean rotation and translation over the clip: a neutral stance to stand in.
-fn mean_pose(clip: &Clip) -> Pose {
-    let n = clip.skeleton.len();
-    let frames = clip.frames.len().max(1) as f64;
-    let mut pose = Pose {
-        translations: vec![[0.0; 3]; n],
-        rotations: Vec::with_capacity(n),
-    };
-    for j in 0..n {
-        pose.rotations
-            .push(mean_rotation(clip.frames.iter().map(|f| f.rotations[j])));
-        for f in &clip.frames {
-            for (m, v) in pose.translations[j].iter_mut().zip(f.translations[j]) {
-                *m += v / frames;
-            }
-        }
-    }
-    pose
 }
 
 /// The clip's forward speed, clip units per second: its root travel over its duration, or (a clip walking in
@@ -272,11 +251,7 @@ pub fn spawn_model(
     // The puppet shows its clip in place at the clip's mean root position: move the model so that this is the
     // capsule's centre (a clip that travels, like the box robots' walk, would otherwise walk half a stride
     // away from where it collides).
-    let n = clip.frames.len().max(1) as f64;
-    let [mx, mz] = clip.frames.iter().fold([0.0; 2], |[x, z], f| {
-        let t = f.translations.first().copied().unwrap_or_default();
-        [x + t[0] / n, z + t[2] / n]
-    });
+    let [mx, _, mz] = clip.mean_translation(0);
     let centre = Vec3::new(-mx as f32, 0.0, -mz as f32) * scale;
     let model = commands
         .spawn((

@@ -405,87 +405,79 @@ pub const BOT_GLOVE: GloveId = GloveId {
     slot: 0,
 };
 
-/// A simulated player's mimicry of `clip` and the calibration it gives (one clip of what a glove bot plays
-/// with). A hop (`hop`) is mimicked with the hand bouncing, a gait with the fingers swinging `gain` (peak to
-/// peak, 0..1; see [`puppetry_core::mimic::gain_for_stride`]).
+/// A simulated player's mimicry of each of a character's clips, in order: a gait with the fingers (with
+/// several gaits, a longer stride with a wider swing, [`puppetry_core::mimic::gain_for_stride`], as a player
+/// mimics a run beside a walk; a lone gait with `base`'s swing), a hop with the hand bouncing. Clip `i` is
+/// mimicked with `base` and the seed `seed_of(i)`.
 ///
 /// # Errors
-/// When the clip cannot be mimicked or calibrated.
-pub fn bot_calibration(
-    clip: &Clip,
-    seed: u64,
-    hop: bool,
-    gain: f64,
-) -> Result<(Calibration, Recording), String> {
-    let analysis = puppetry_core::analysis::analyse_clip(clip, &Default::default())
-        .map_err(|e| e.to_string())?;
-    let settings = puppetry_core::mimic::MimicSettings {
-        seconds: 16.0,
-        seed,
-        wrist: hop,
-        gain,
-        ..Default::default()
-    };
-    let rec = puppetry_core::mimic::synthesize_mimic(clip, &analysis, &settings)?;
-    let cal =
-        puppetry_core::calibrate(clip, &rec, &Default::default()).map_err(|e| e.to_string())?;
-    Ok((cal, rec))
-}
-
-/// The finger swing a player gives each of a character's gaits: wider for a longer stride (a character with
-/// one gait gets the ordinary swing).
-///
-/// # Errors
-/// When a clip cannot be analysed.
-pub fn gait_gains(clips: &[Arc<Clip>]) -> Result<Vec<f64>, String> {
-    let strides = clips
+/// When a clip cannot be analysed or mimicked.
+pub fn mimic_clips(
+    clips: &[(Arc<Clip>, puppetry::BlendRole)],
+    base: &puppetry_core::mimic::MimicSettings,
+    seed_of: impl Fn(usize) -> u64,
+) -> Result<Vec<Recording>, String> {
+    use puppetry::BlendRole;
+    let analyses = clips
         .iter()
-        .map(|c| {
-            puppetry_core::analysis::analyse_clip(c, &Default::default())
-                .map(|a| a.stride_length)
-                .map_err(|e| e.to_string())
+        .map(|(c, _)| {
+            puppetry_core::analysis::analyse_clip(c, &Default::default()).map_err(|e| e.to_string())
         })
         .collect::<Result<Vec<_>, _>>()?;
-    // One gait alone is mimicked with the ordinary swing; a wider one is for a run beside a walk.
-    if strides.len() < 2 {
-        return Ok(vec![
-            puppetry_core::mimic::MimicSettings::default().gain;
-            strides.len()
-        ]);
-    }
-    let longest = strides.iter().cloned().fold(0.0, f64::max);
-    Ok(strides
+    let gait_strides: Vec<f64> = clips
         .iter()
-        .map(|s| puppetry_core::mimic::gain_for_stride(*s, longest))
-        .collect())
+        .zip(&analyses)
+        .filter(|((_, role), _)| *role == BlendRole::Gait)
+        .map(|(_, a)| a.stride_length)
+        .collect();
+    let longest = gait_strides.iter().cloned().fold(0.0, f64::max);
+    clips
+        .iter()
+        .zip(&analyses)
+        .enumerate()
+        .map(|(i, ((clip, role), analysis))| {
+            let hop = *role == BlendRole::Hop;
+            let gain = if hop || gait_strides.len() < 2 {
+                base.gain
+            } else {
+                puppetry_core::mimic::gain_for_stride(analysis.stride_length, longest)
+            };
+            let settings = puppetry_core::mimic::MimicSettings {
+                wrist: hop,
+                gain,
+                seed: seed_of(i),
+                ..base.clone()
+            };
+            puppetry_core::mimic::synthesize_mimic(clip, analysis, &settings)
+        })
+        .collect()
 }
 
-/// The glove bot's profile: every clip of the character calibrated from its own mimicry (the walk's with seed
-/// `seed`, the others with the seeds after it; each gait with the finger swing its stride asks for), and the
-/// walk's mimicry, which the bot plays.
+/// The glove bot's profile: every clip of the character calibrated from its own 16 s mimicry
+/// ([`mimic_clips`]; the walk's with seed `seed`, the others with the seeds after it), and the walk's
+/// mimicry, which the bot plays.
 ///
 /// # Errors
 /// When a clip cannot be mimicked or calibrated.
 pub fn bot_profile(clips: &CharacterClips, seed: u64) -> Result<(Profile, Recording), String> {
-    let gaits: Vec<Arc<Clip>> = std::iter::once(clips.walk.clone())
-        .chain(clips.run.iter().cloned())
-        .collect();
-    let gains = gait_gains(&gaits)?;
-    let (walk, rec) = bot_calibration(&clips.walk, seed, false, gains[0])?;
-    let mut calibrations = vec![walk];
-    let mut gait = 1;
-    for (k, (clip, role)) in clips.more().into_iter().enumerate() {
-        let hop = role == puppetry::BlendRole::Hop;
-        let gain = if hop {
-            puppetry_core::mimic::MimicSettings::default().gain
-        } else {
-            gait += 1;
-            gains[gait - 1]
-        };
-        let (cal, _) = bot_calibration(&clip, seed + 1 + k as u64, hop, gain)?;
-        calibrations.push(cal);
-    }
-    Ok((Profile::new(None, calibrations), rec))
+    let all: Vec<(Arc<Clip>, puppetry::BlendRole)> =
+        std::iter::once((clips.walk.clone(), puppetry::BlendRole::Gait))
+            .chain(clips.more())
+            .collect();
+    let base = puppetry_core::mimic::MimicSettings {
+        seconds: 16.0,
+        ..Default::default()
+    };
+    let mimicry = mimic_clips(&all, &base, |i| seed + i as u64)?;
+    let calibrations = all
+        .iter()
+        .zip(&mimicry)
+        .map(|((clip, _), rec)| {
+            puppetry_core::calibrate(clip, rec, &Default::default()).map_err(|e| e.to_string())
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let walk = mimicry.into_iter().next().expect("the walk's mimicry");
+    Ok((Profile::new(None, calibrations), walk))
 }
 
 impl BotGlove {

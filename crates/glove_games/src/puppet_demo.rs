@@ -7,7 +7,7 @@ use bevy::prelude::*;
 use glove_input::{GloveInputPlugin, ReplaySource};
 use puppetry::BlendRole;
 use puppetry::prelude::*;
-use puppetry_core::{ClipSelector, analysis::analyse_clip, load_gltf_clip};
+use puppetry_core::{ClipSelector, load_gltf_clip};
 use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
@@ -242,35 +242,17 @@ fn base_app(
             .set(crate::window_plugin(title)),
     );
     let gloves = if source == "bot" {
-        let mut mimicry = HashMap::new();
-        let clips: Vec<(&Arc<puppetry_core::Clip>, BlendRole)> =
-            std::iter::once((clip, BlendRole::Gait))
-                .chain(more.iter().map(|(c, r)| (c, *r)))
+        let clips: Vec<(Arc<puppetry_core::Clip>, BlendRole)> =
+            std::iter::once((clip.clone(), BlendRole::Gait))
+                .chain(more.iter().cloned())
                 .collect();
-        // A bot of several gaits swings its fingers wider for a longer stride, as a player mimics a run.
-        let gaits: Vec<Arc<puppetry_core::Clip>> = clips
+        let base = puppetry_core::mimic::MimicSettings::default();
+        let recordings = crate::controls::mimic_clips(&clips, &base, |_| base.seed)?;
+        let mimicry: HashMap<String, glove_device::Recording> = clips
             .iter()
-            .filter(|(_, r)| *r == BlendRole::Gait)
-            .map(|(c, _)| (*c).clone())
+            .map(|(c, _)| c.name.clone())
+            .zip(recordings)
             .collect();
-        let mut gains = crate::controls::gait_gains(&gaits)?.into_iter();
-        let default_gain = puppetry_core::mimic::MimicSettings::default().gain;
-        for (clip, role) in clips {
-            let a = analyse_clip(clip, &Default::default()).map_err(|e| e.to_string())?;
-            let hop = role == BlendRole::Hop;
-            let gain = if hop || more.is_empty() {
-                default_gain
-            } else {
-                gains.next().unwrap_or(default_gain)
-            };
-            let settings = puppetry_core::mimic::MimicSettings {
-                wrist: hop,
-                gain,
-                ..Default::default()
-            };
-            let rec = puppetry_core::mimic::synthesize_mimic(clip, &a, &settings)?;
-            mimicry.insert(clip.name.clone(), rec);
-        }
         app.insert_resource(Bot(mimicry))
             .add_systems(Update, start_bot);
         GloveInputPlugin::empty()

@@ -152,10 +152,7 @@ fn footstep_cues(
             {
                 *names_cache = Some((setup.clip.name.clone(), foot_names(&setup.clip)));
             }
-            let wanted = &names_cache
-                .as_ref()
-                .map(|(_, n)| n.clone())
-                .unwrap_or_default();
+            let wanted: &[String] = names_cache.as_ref().map_or(&[], |(_, n)| n.as_slice());
             let found: Vec<Entity> = children
                 .iter_descendants(model)
                 .filter(|e| {
