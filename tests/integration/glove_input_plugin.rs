@@ -300,6 +300,98 @@ fn replay_files_drive_a_glove_and_end_with_a_disconnect() {
     assert_eq!(app.world().get::<GloveState>(e).unwrap().samples, 30);
 }
 
+/// A saved trial's replay: each sample arrives in the frame whose clock reaches its stamp, keeps its stamp, and
+/// the glove stays connected after the last one.
+#[test]
+fn a_replay_on_the_recorded_clock_keeps_its_stamps_and_stays_connected() {
+    use glove_input::ReplaySource;
+    let samples: Vec<GloveSample> = (0..10)
+        .map(|i| GloveSample::from_bends(0.05 + f64::from(i) * 0.1, [0.5; 5]))
+        .collect();
+    let mut app = app(GloveInputPlugin::empty());
+    app.update(); // Time's first update has no delta.
+    app.world_mut().insert_resource(
+        ReplaySource::from_recording(glove_device::Recording { samples }, false, true)
+            .on_recorded_clock()
+            .staying_connected(),
+    );
+    let mut arrived = Vec::new();
+    for frame in 1..=120 {
+        app.update();
+        for s in messages::<GloveSampleEvent>(&app) {
+            arrived.push((frame, s.sample.time));
+        }
+        app.world_mut()
+            .resource_mut::<Seen<GloveSampleEvent>>()
+            .0
+            .clear();
+    }
+    assert_eq!(arrived.len(), 10);
+    // Stamped 0.05 s: due in frame 3 (0.05 s at 60 Hz is three frames), not before.
+    assert_eq!(arrived[0], (3, 0.05));
+    assert!(arrived.iter().all(
+        |(frame, t)| f64::from(*frame) / 60.0 + 1e-9 >= *t && f64::from(*frame - 1) / 60.0 < *t
+    ));
+    assert!(
+        messages::<GloveConnectionEvent>(&app)
+            .iter()
+            .all(|c| c.connected),
+        "no disconnect at the end"
+    );
+}
+
+/// The bot source loops whole cycles of its mimicry, at the tempo the game asks, with the game's wrist.
+#[test]
+fn the_bot_source_loops_its_cycle_at_the_asked_tempo_with_the_games_wrist() {
+    use glove_input::{BotGloveSource, BotSteer};
+    // A 1 s cycle: index bend rises through the cycle.
+    let samples: Vec<GloveSample> = (0..=600)
+        .map(|i| {
+            let t = f64::from(i) / 60.0;
+            let mut b = [0.0; 5];
+            b[1] = (t.rem_euclid(1.0) * 0.9) as f32;
+            GloveSample::from_bends(t, b)
+        })
+        .collect();
+    let mut app = app(GloveInputPlugin::empty());
+    app.update();
+    let mut bot = BotGloveSource::new(glove_device::Recording { samples }, 1.0);
+    let wrist = glove_device::WristPose {
+        position: [0.0, 0.1, 0.3],
+        orientation: None,
+    };
+    bot.steer = BotSteer {
+        tempo: 0.0,
+        wrist: Some(wrist),
+        buttons: glove_device::Buttons(glove_device::Buttons::A),
+    };
+    app.world_mut().insert_resource(bot);
+    let mut seen = Vec::new();
+    for frame in 0..120 {
+        if frame == 60 {
+            app.world_mut().resource_mut::<BotGloveSource>().steer.tempo = 2.0;
+        }
+        app.update();
+        let s = messages::<GloveSampleEvent>(&app);
+        assert_eq!(s.len(), 1, "one sample a frame");
+        seen.push(s[0].sample);
+        app.world_mut()
+            .resource_mut::<Seen<GloveSampleEvent>>()
+            .0
+            .clear();
+    }
+    let raw = |i: usize| seen[i].raw_bends[Finger::Index as usize];
+    // Tempo 0: the fingers hold still; the wrist and the button are the game's.
+    assert!((0..60).all(|i| raw(i) == raw(0)));
+    assert_eq!(seen[10].wrist, Some(wrist));
+    assert!(seen[10].buttons.pressed(glove_device::Buttons::A));
+    // Tempo 2: a cycle every half second (30 frames), the same bends a cycle apart.
+    assert_ne!(raw(70), raw(60));
+    assert_eq!(raw(70), raw(100));
+    // Stamped mid-frame on the bot's clock.
+    assert!((seen[119].time - (120.0 - 0.5) / 60.0).abs() < 1e-5);
+}
+
 #[test]
 fn a_missing_replay_file_is_logged_not_fatal() {
     let mut app =

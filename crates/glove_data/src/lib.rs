@@ -24,7 +24,7 @@ pub mod script;
 pub use bend_range::{BendRange, BendRangeError, BendRangeRecorder};
 pub use filter::{FilterSettings, GloveFilter, OneEuroFilter, OneEuroParams};
 pub use random::SplitMix64;
-pub use recording::{Recording, RecordingError, RecordingWriter, Replayer};
+pub use recording::{CycleWindow, Recording, RecordingError, RecordingWriter, Replayer};
 pub use sample::{
     Buttons, FINGER_COUNT, Finger, GloveSample, Hand, Orientation, RAW_BEND_MAX, WristPose,
 };

@@ -437,16 +437,20 @@ impl<W: Write> RecordingWriter<W> {
     }
 }
 
-/// Replays a recording against a clock: ask for the samples due by a given time.
+/// Replays a recording against a clock: ask for the samples due by a given time
+/// ([`Replayer::next_due`]), or read it as a looped finger cycle at any time ([`Replayer::cycle_sample`]).
 ///
-/// Time 0 of the replay is the recording's first sample. With looping, the recording repeats with one mean
-/// sample interval between its last sample and the next first sample, and times keep increasing.
+/// Time 0 of the replay is the recording's first sample, or with [`Replayer::on_recorded_clock`] time 0 of
+/// the recording itself (a saved trial's samples are stamped on the trial's clock and replay on it exactly).
+/// With looping, the recording repeats with one mean sample interval between its last sample and the next
+/// first sample, and times keep increasing.
 #[derive(Clone, Debug)]
 pub struct Replayer {
     recording: Recording,
     looping: bool,
     next: usize,
     offset: f64,
+    recorded_clock: bool,
 }
 
 impl Replayer {
@@ -457,7 +461,40 @@ impl Replayer {
             looping,
             next: 0,
             offset: 0.0,
+            recorded_clock: false,
         }
+    }
+
+    /// Replay on the recording's own clock: a sample stamped `t` is due at `t` seconds of replay, and keeps its
+    /// time.
+    #[must_use]
+    pub fn on_recorded_clock(mut self) -> Self {
+        self.recorded_clock = true;
+        self
+    }
+
+    /// The sample at `t` seconds into a loop of `window` (whole cycles of a mimicked clip, see
+    /// [`CycleWindow`]): bends interpolated between the two samples around it and rounded to the 6 bits a P5
+    /// reports; the wrist, buttons and time are left for the caller (a bot steering with its wrist). `None`
+    /// for a recording with fewer than two samples.
+    pub fn cycle_sample(&self, window: CycleWindow, t: f64) -> Option<GloveSample> {
+        let s = &self.recording.samples;
+        if s.len() < 2 {
+            return None;
+        }
+        let want = s[0].time + (window.start + t.rem_euclid(window.length.max(1e-6)));
+        let i = s.partition_point(|x| x.time <= want).clamp(1, s.len() - 1);
+        let (a, b) = (&s[i - 1], &s[i]);
+        let f = if b.time > a.time {
+            ((want - a.time) / (b.time - a.time)).clamp(0.0, 1.0) as f32
+        } else {
+            0.0
+        };
+        let bends = std::array::from_fn(|k| {
+            let v = a.bends[k] + (b.bends[k] - a.bends[k]) * f;
+            f32::from(crate::sample::quantize_bend(v)) / 63.0
+        });
+        Some(GloveSample::from_bends(want, bends))
     }
 
     /// The recording.
@@ -490,7 +527,11 @@ impl Replayer {
             self.next = 0;
             self.offset += self.period();
         }
-        let t0 = samples[0].time;
+        let t0 = if self.recorded_clock {
+            0.0
+        } else {
+            samples[0].time
+        };
         let s = samples[self.next];
         let at = s.time - t0 + self.offset;
         if at <= elapsed + 1e-9 {
@@ -507,6 +548,40 @@ impl Replayer {
     pub fn next_sample(&mut self) -> Option<GloveSample> {
         self.next_due(f64::INFINITY)
     }
+}
+
+/// The part of a mimicry recording a bot loops: whole cycles of the clip, from the third (the first two are
+/// the player settling in).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CycleWindow {
+    /// Seconds after the recording's first sample where the loop starts.
+    pub start: f64,
+    /// Seconds of one pass of the loop (a whole number of cycles).
+    pub length: f64,
+}
+
+impl CycleWindow {
+    /// Whole cycles of `period` seconds in a recording of `duration` seconds, from the third cycle (or the
+    /// second quarter of a short recording); at least one cycle.
+    pub fn whole_cycles(duration: f64, period: f64) -> Self {
+        let start = (2.0 * period).min(duration * 0.25);
+        let cycles = ((duration - start) / period).floor().max(1.0);
+        CycleWindow {
+            start,
+            length: cycles * period,
+        }
+    }
+}
+
+/// `sample` as a recording CSV keeps it (times to the microsecond, angles and positions as written), so that
+/// what a live source hands out and what its saved recording replays are the same numbers.
+pub fn as_written(sample: &GloveSample) -> GloveSample {
+    let mut w = RecordingWriter::new(Vec::new()).expect("writing to memory");
+    w.write(sample).expect("writing to memory");
+    let bytes = w.into_inner();
+    let rec = Recording::read(std::io::Cursor::new(bytes), Path::new("memory"))
+        .expect("a row this build wrote reads back");
+    rec.samples[0]
 }
 
 #[cfg(test)]
@@ -623,6 +698,65 @@ mod tests {
         assert!((times[3] - 0.3).abs() < 1e-9, "{times:?}");
         assert!(times.windows(2).all(|w| w[1] > w[0]));
         assert!(!l.finished());
+    }
+
+    #[test]
+    fn replays_on_the_recorded_clock() {
+        let rec = Recording {
+            samples: (0..3)
+                .map(|i| GloveSample::from_raw_bends(0.5 + f64::from(i) * 0.1, [i as u8; 5]))
+                .collect(),
+        };
+        let mut r = Replayer::new(rec, false).on_recorded_clock();
+        assert!(r.next_due(0.4).is_none(), "stamped 0.5: not due at 0.4");
+        assert_eq!(r.next_due(0.5).unwrap().time, 0.5);
+        assert!((r.next_due(0.61).unwrap().time - 0.6).abs() < 1e-12);
+        assert!(r.next_due(0.61).is_none());
+    }
+
+    #[test]
+    fn cycle_samples_loop_whole_cycles_and_interpolate() {
+        // A 1 s cycle recorded for 8 s at 10 Hz, starting at 100 s: index bend = phase.
+        let rec = Recording {
+            samples: (0..=80)
+                .map(|i| {
+                    let t = f64::from(i) * 0.1;
+                    let mut bends = [0.0; 5];
+                    bends[1] = t.rem_euclid(1.0) as f32 * 0.9;
+                    GloveSample::from_bends(100.0 + t, bends)
+                })
+                .collect(),
+        };
+        let window = CycleWindow::whole_cycles(rec.duration(), 1.0);
+        assert_eq!(window.start, 2.0);
+        assert_eq!(window.length, 6.0);
+        let r = Replayer::new(rec, true);
+        let at = |t| r.cycle_sample(window, t).unwrap().bends[1];
+        // Interpolated between samples and rounded to 6 bits.
+        assert!((at(0.25) - (0.225f32 * 63.0).round() / 63.0).abs() < 1e-6);
+        // The loop repeats after six cycles, and at any cycle it is the same phase.
+        assert_eq!(at(0.25), at(6.25));
+        assert_eq!(at(0.25), at(1.25));
+        assert!(at(0.75) > at(0.25));
+        let short = Replayer::new(Recording { samples: vec![] }, true);
+        assert!(short.cycle_sample(window, 0.0).is_none());
+    }
+
+    #[test]
+    fn as_written_is_what_a_recording_reads_back() {
+        let mut s = GloveSample::from_bends(1.234_567_89, [0.1, 0.2, 0.3, 0.4, 0.5]);
+        s.wrist = Some(WristPose {
+            position: [0.1234567, 0.0, 0.3],
+            orientation: Some(Orientation {
+                yaw: 12.345678,
+                pitch: 0.0,
+                roll: 0.0,
+            }),
+        });
+        let w = as_written(&s);
+        assert_eq!(as_written(&w), w, "writing again changes nothing");
+        assert!((w.time - s.time).abs() < 1e-5);
+        assert_eq!(w.raw_bends, s.raw_bends);
     }
 
     #[test]

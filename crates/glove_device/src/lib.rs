@@ -31,7 +31,7 @@ pub use bend_range::{BendRange, BendRangeError, BendRangeRecorder, BendRangeStor
 pub use filter::{FilterSettings, GloveFilter, OneEuroFilter, OneEuroParams};
 pub use network::{NetworkConfig, NetworkSource};
 pub use p5::{DecodeError, InputReport, P5Tracker, decode_input_report};
-pub use recording::{Recording, RecordingError, RecordingWriter, Replayer};
+pub use recording::{CycleWindow, Recording, RecordingError, RecordingWriter, Replayer};
 pub use sample::{
     Buttons, FINGER_COUNT, Finger, GloveSample, Hand, Orientation, RAW_BEND_MAX, WristPose,
 };

@@ -8,7 +8,9 @@
 )]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use glove_games::controls::{CharacterKind, ControlMode, GloveBotSettings, PlayerSetup};
+use glove_games::bots::GloveBotSettings;
+use glove_games::character::CharacterKind;
+use glove_games::controls::{ControlMode, PlayerSetup};
 use glove_games::game::TrialInfo;
 use glove_games::headless::headless_app;
 use glove_games::level::{GameKind, Level};

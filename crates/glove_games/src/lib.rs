@@ -2,11 +2,13 @@
 //! (the paper's baseline), bots, headless runs, evaluation sessions and their report, the launcher, and the
 //! glove monitor.
 
+pub mod bots;
 pub mod character;
 pub mod controls;
 pub mod evaluation;
 pub mod game;
 pub mod headless;
+pub mod keyboard;
 pub mod level;
 pub mod monitor;
 pub mod play;

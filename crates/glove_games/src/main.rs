@@ -20,11 +20,12 @@
 //! INPUT is `keyboard`, `p5`, `virtual`, `replay:FILE.csv`, `glove-bot` or `keyboard-bot`. `run` prints the
 //! trial's result as one line of JSON on stdout.
 
-use glove_games::controls::{
-    CharacterKind, ControlMode, GloveBotSettings, KeyBindings, PlayerSetup,
-};
+use glove_games::bots::GloveBotSettings;
+use glove_games::character::CharacterKind;
+use glove_games::controls::{ControlMode, PlayerSetup};
 use glove_games::evaluation::{ResultsWriter, Session};
 use glove_games::game::TrialInfo;
+use glove_games::keyboard::KeyBindings;
 use glove_games::level::{GameKind, Level};
 use glove_games::monitor::monitor_app;
 use glove_games::play::{InputChoice, LauncherChoice, PlayOptions, play_app};

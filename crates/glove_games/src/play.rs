@@ -1,9 +1,9 @@
 //! The windowed games: the launcher (pick a game, a character, an input and a player profile, or run an
 //! evaluation session), the level's meshes, a following camera, and the HUD.
 
-use crate::controls::{
-    CharacterKind, ControlMode, ControlsPlugin, GloveBotSettings, GloveLog, PlayerSetup,
-};
+use crate::bots::GloveBotSettings;
+use crate::character::CharacterKind;
+use crate::controls::{ControlMode, ControlsPlugin, GloveLog, PlayerSetup};
 use crate::evaluation::{Condition, PlannedTrial, ResultsWriter, Session};
 use crate::game::{
     ActiveLevel, CharacterMotion, GamePlugin, GameSystems, LevelEntity, Obstacle, ObstacleKind,

@@ -247,7 +247,7 @@ fn base_app(
                 .chain(more.iter().cloned())
                 .collect();
         let base = puppetry_core::mimic::MimicSettings::default();
-        let recordings = crate::controls::mimic_clips(&clips, &base, |_| base.seed)?;
+        let recordings = crate::bots::mimic_clips(&clips, &base, |_| base.seed)?;
         let mimicry: HashMap<String, glove_device::Recording> = clips
             .iter()
             .map(|(c, _)| c.name.clone())

@@ -19,6 +19,8 @@ pub enum GloveSource {
     Gamepad,
     /// Samples pushed by tests through [`crate::mock`], or by a game's own source.
     Mock,
+    /// A simulated player looping a mimicked cycle, steered by the game ([`crate::BotGloveSource`]).
+    Bot,
 }
 
 /// Identity of a glove: its source and its number within that source. Stable across reconnects.

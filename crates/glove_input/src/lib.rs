@@ -182,6 +182,7 @@ impl Plugin for GloveInputPlugin {
                 (
                     sources::drain_channel_sources,
                     sources::tick_replay,
+                    sources::tick_bot,
                     sources::tick_synthetic,
                     sources::tick_virtual_glove,
                 )

@@ -5,7 +5,8 @@ use bevy::prelude::*;
 use crossbeam_channel::Receiver;
 use glove_device::transport::DeviceEvent;
 use glove_device::{
-    Recording, RecordingError, Replayer, SyntheticGlove, SyntheticSettings, VirtualGlove,
+    Buttons, GloveSample, Recording, RecordingError, Replayer, SyntheticGlove, SyntheticSettings,
+    VirtualGlove, WristPose,
 };
 use std::path::PathBuf;
 
@@ -137,22 +138,32 @@ impl ReplayConfig {
     }
 }
 
-/// A recording being replayed (glove `Replay` 0), paced by `Time`.
+/// A recording being replayed (glove `Replay` 0), paced by `Time`: a file ([`ReplaySource::load`]), a bot's
+/// mimicry during a calibration, or a saved trial replayed on its own clock
+/// ([`ReplaySource::on_recorded_clock`]).
 ///
-/// Reflected without its replayer (the recording being played), and not as a reflected resource: it cannot
-/// be made from reflected data.
+/// Its clock starts when the resource is inserted; insert a new one to start over. Reflected without its
+/// replayer (the recording being played), and not as a reflected resource: it cannot be made from reflected
+/// data.
 #[derive(Resource, Reflect)]
 #[reflect(from_reflect = false)]
 pub struct ReplaySource {
     #[reflect(ignore)]
     replayer: Replayer,
     real_time: bool,
+    stay_connected: bool,
     started: bool,
     ended: bool,
     elapsed: f64,
 }
 
 impl ReplaySource {
+    /// The glove a replay appears as.
+    pub const ID: GloveId = GloveId {
+        source: GloveSource::Replay,
+        slot: 0,
+    };
+
     /// Load a recording.
     ///
     /// # Errors
@@ -167,17 +178,36 @@ impl ReplaySource {
         ReplaySource {
             replayer: Replayer::new(recording, looping),
             real_time,
+            stay_connected: false,
             started: false,
             ended: false,
             elapsed: 0.0,
         }
     }
+
+    /// Hand out each sample when the replay's clock reaches its time stamp, keeping the stamp (a saved trial
+    /// replays on the trial's clock, to the frame), instead of starting at the first sample.
+    #[must_use]
+    pub fn on_recorded_clock(mut self) -> Self {
+        self.replayer = self.replayer.on_recorded_clock();
+        self
+    }
+
+    /// Keep the glove connected after the last sample (holding it), instead of disconnecting it: a trial's
+    /// replay ends with the trial, not with a lost glove.
+    #[must_use]
+    pub fn staying_connected(mut self) -> Self {
+        self.stay_connected = true;
+        self
+    }
+
+    /// Seconds of replay so far.
+    pub fn elapsed(&self) -> f64 {
+        self.elapsed
+    }
 }
 
-const REPLAY_ID: GloveId = GloveId {
-    source: GloveSource::Replay,
-    slot: 0,
-};
+const REPLAY_ID: GloveId = ReplaySource::ID;
 
 pub(crate) fn tick_replay(
     time: Res<Time>,
@@ -210,13 +240,109 @@ pub(crate) fn tick_replay(
             sample,
         });
     }
-    if src.replayer.finished() {
+    if src.replayer.finished() && !src.stay_connected {
         src.ended = true;
         raw.write(RawGloveEvent::Disconnected {
             id: REPLAY_ID,
             reason: "end of recording".into(),
         });
     }
+}
+
+/// What the game asks of a [`BotGloveSource`] this frame: how fast the fingers go round their cycle, where the
+/// wrist is, which buttons are down. Set it before [`crate::GloveInputSystems::Backend`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BotSteer {
+    /// Cycles of the mimicry per cycle of the clip (1 is the clip's tempo; 0 holds the fingers still).
+    pub tempo: f64,
+    /// The wrist's pose (turned to steer, raised to hop), or `None` for a glove without a tracker.
+    pub wrist: Option<WristPose>,
+    /// Buttons held.
+    pub buttons: Buttons,
+}
+
+impl Default for BotSteer {
+    fn default() -> Self {
+        BotSteer {
+            tempo: 1.0,
+            wrist: None,
+            buttons: Buttons::default(),
+        }
+    }
+}
+
+/// A simulated player (glove `Bot` 0): it loops whole cycles of a recording of someone mimicking a clip
+/// ([`glove_device::CycleWindow`]), one sample per frame stamped mid-frame and written as a recording keeps it
+/// (so a saved trial replays exactly), with the wrist and buttons the game sets in [`BotGloveSource::steer`].
+///
+/// Used by the games' glove bot, by benchmarks and by tests; its clock starts when the resource is inserted.
+#[derive(Resource, Reflect)]
+#[reflect(from_reflect = false)]
+pub struct BotGloveSource {
+    #[reflect(ignore)]
+    replayer: Replayer,
+    #[reflect(ignore)]
+    window: glove_device::CycleWindow,
+    /// What the game asks of the bot this frame.
+    #[reflect(ignore)]
+    pub steer: BotSteer,
+    phase: f64,
+    clock: f64,
+    announced: bool,
+}
+
+impl BotGloveSource {
+    /// The glove the bot appears as.
+    pub const ID: GloveId = GloveId {
+        source: GloveSource::Bot,
+        slot: 0,
+    };
+
+    /// A bot that plays `mimicry`, a recording of mimicking a clip whose cycle takes `period` seconds.
+    pub fn new(mimicry: Recording, period: f64) -> Self {
+        let window = glove_device::CycleWindow::whole_cycles(mimicry.duration(), period);
+        BotGloveSource {
+            replayer: Replayer::new(mimicry, true),
+            window,
+            steer: BotSteer::default(),
+            phase: 0.0,
+            clock: 0.0,
+            announced: false,
+        }
+    }
+
+    /// Seconds since the bot started (the clock of its samples).
+    pub fn clock(&self) -> f64 {
+        self.clock
+    }
+}
+
+pub(crate) fn tick_bot(
+    time: Res<Time>,
+    source: Option<ResMut<BotGloveSource>>,
+    mut raw: MessageWriter<RawGloveEvent>,
+) {
+    let Some(mut bot) = source else { return };
+    let dt = time.delta_secs_f64();
+    bot.clock += dt;
+    if !bot.announced {
+        bot.announced = true;
+        raw.write(RawGloveEvent::Connected {
+            id: BotGloveSource::ID,
+            description: "glove bot".into(),
+        });
+    }
+    bot.phase += dt * bot.steer.tempo;
+    let Some(cycle) = bot.replayer.cycle_sample(bot.window, bot.phase) else {
+        return;
+    };
+    let mut sample = GloveSample::from_bends(bot.clock - 0.5 * dt, cycle.bends);
+    sample.wrist = bot.steer.wrist;
+    sample.buttons = bot.steer.buttons;
+    raw.write(RawGloveEvent::Sample {
+        id: BotGloveSource::ID,
+        sample: glove_device::recording::as_written(&sample),
+    });
 }
 
 /// Synthetic gloves (`Synthetic` 0, 1, ...), paced by `Time`.

@@ -1,7 +1,9 @@
 //! Headless trials of the bundled levels with the bots.
 
 use bevy::math::Vec3;
-use glove_games::controls::{CharacterKind, ControlMode, GloveBotSettings, PlayerSetup};
+use glove_games::bots::GloveBotSettings;
+use glove_games::character::CharacterKind;
+use glove_games::controls::{ControlMode, PlayerSetup};
 use glove_games::game::{TrialInfo, TrialResult};
 use glove_games::headless::{HeadlessRun, run_headless, save_trial};
 use glove_games::level::{GameKind, Level};
@@ -146,8 +148,8 @@ fn a_glove_mode_without_a_calibration_or_glove_never_starts_and_says_so() {
 /// The glove is unplugged mid-trial: the character stops, the clock waits, and both go on when it is back.
 #[test]
 fn a_glove_lost_mid_trial_pauses_the_clock_until_it_returns() {
-    use glove_games::controls::{BOT_GLOVE, BotGlove};
     use glove_games::game::{LOST_MESSAGE, Trial, TrialPhase};
+    use glove_input::BotGloveSource;
     use glove_input::RawGloveEvent;
     let setup = PlayerSetup::prepared(glove_bot(1), character()).unwrap();
     let (rec, period) = (
@@ -163,11 +165,11 @@ fn a_glove_lost_mid_trial_pauses_the_clock_until_it_returns() {
     assert_eq!(trial.phase, TrialPhase::Running);
     let t0 = trial.time;
     // Unplug: the bot stops sending and the glove disconnects.
-    app.world_mut().remove_resource::<BotGlove>();
+    app.world_mut().remove_resource::<BotGloveSource>();
     app.world_mut()
         .resource_mut::<bevy::ecs::message::Messages<RawGloveEvent>>()
         .write(RawGloveEvent::Disconnected {
-            id: BOT_GLOVE,
+            id: BotGloveSource::ID,
             reason: "unplugged".into(),
         });
     for _ in 0..60 {
@@ -199,7 +201,7 @@ fn a_glove_lost_mid_trial_pauses_the_clock_until_it_returns() {
     );
     // Plugged back in: it goes on and finishes.
     app.world_mut()
-        .insert_resource(BotGlove::mimic(rec.clone(), period));
+        .insert_resource(BotGloveSource::new((*rec).clone(), period));
     for _ in 0..(200 * 60) {
         app.update();
         if app.world().resource::<Trial>().phase == TrialPhase::Finished {

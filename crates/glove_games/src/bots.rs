@@ -1,0 +1,302 @@
+//! The bots: a simulated glove player (its mimicry of each clip, its profile, and how it steers the
+//! [`glove_input::BotGloveSource`] with its wrist and hand) and the keyboard bot, both following the level's
+//! `bot_path`. For tests, benchmarks, demos and rehearsing an evaluation session.
+
+use crate::character::CharacterClips;
+use crate::controls::{ControlMode, PlayerSetup};
+use crate::game::{CharacterMotion, Player, Trial, TrialPhase, heading_vector, wrap_radians};
+use crate::keyboard::KeyState;
+use crate::level::{GameKind, Level};
+use bevy::prelude::*;
+use glove_device::{Buttons, Orientation, Recording, WristPose};
+use glove_input::BotGloveSource;
+use puppetry_core::{Clip, Profile};
+use std::sync::Arc;
+
+/// The glove bot's habits.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GloveBotSettings {
+    /// Seed of the mimicry it calibrated with (noise, tempo jitter).
+    pub seed: u64,
+    /// Finger tempo relative to the clip.
+    pub tempo: f64,
+    /// Distance before a hop obstacle's centre at which it raises its hand, metres (0.65 is on time at its
+    /// walking speed: the peak of the hop comes over the obstacle).
+    pub hop_lead: f32,
+    /// Seconds it holds the hand up.
+    pub hop_hold: f32,
+}
+
+impl Default for GloveBotSettings {
+    fn default() -> Self {
+        GloveBotSettings {
+            seed: 1,
+            tempo: 1.0,
+            hop_lead: 0.65,
+            hop_hold: 0.6,
+        }
+    }
+}
+
+/// The bots' progress along the level's `bot_path`.
+#[derive(Component, Debug, Default, Clone, Copy)]
+pub struct BotNav {
+    /// Index of the waypoint it heads for.
+    pub next: usize,
+    /// Seconds left of the current hop.
+    pub hop_left: f32,
+    /// Index of the hop obstacle it last hopped for.
+    pub hopped_for: Option<usize>,
+    /// It has reached the end of its path (it stays there).
+    pub arrived: bool,
+    /// Where it was last frame (to notice it is stuck against something).
+    pub last_position: Vec2,
+}
+
+/// A simulated player's mimicry of each of a character's clips, in order: a gait with the fingers (with
+/// several gaits, a longer stride with a wider swing, [`puppetry_core::mimic::gain_for_stride`], as a player
+/// mimics a run beside a walk; a lone gait with `base`'s swing), a hop with the hand bouncing. Clip `i` is
+/// mimicked with `base` and the seed `seed_of(i)`.
+///
+/// # Errors
+/// When a clip cannot be analysed or mimicked.
+pub fn mimic_clips(
+    clips: &[(Arc<Clip>, puppetry::BlendRole)],
+    base: &puppetry_core::mimic::MimicSettings,
+    seed_of: impl Fn(usize) -> u64,
+) -> Result<Vec<Recording>, String> {
+    use puppetry::BlendRole;
+    let analyses = clips
+        .iter()
+        .map(|(c, _)| {
+            puppetry_core::analysis::analyse_clip(c, &Default::default()).map_err(|e| e.to_string())
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let gait_strides: Vec<f64> = clips
+        .iter()
+        .zip(&analyses)
+        .filter(|((_, role), _)| *role == BlendRole::Gait)
+        .map(|(_, a)| a.stride_length)
+        .collect();
+    let longest = gait_strides.iter().cloned().fold(0.0, f64::max);
+    clips
+        .iter()
+        .zip(&analyses)
+        .enumerate()
+        .map(|(i, ((clip, role), analysis))| {
+            let hop = *role == BlendRole::Hop;
+            let gain = if hop || gait_strides.len() < 2 {
+                base.gain
+            } else {
+                puppetry_core::mimic::gain_for_stride(analysis.stride_length, longest)
+            };
+            let settings = puppetry_core::mimic::MimicSettings {
+                wrist: hop,
+                gain,
+                seed: seed_of(i),
+                ..base.clone()
+            };
+            puppetry_core::mimic::synthesize_mimic(clip, analysis, &settings)
+        })
+        .collect()
+}
+
+/// The glove bot's profile: every clip of the character calibrated from its own 16 s mimicry
+/// ([`mimic_clips`]; the walk's with seed `seed`, the others with the seeds after it), and the walk's
+/// mimicry, which the bot plays.
+///
+/// # Errors
+/// When a clip cannot be mimicked or calibrated.
+pub fn bot_profile(clips: &CharacterClips, seed: u64) -> Result<(Profile, Recording), String> {
+    let all: Vec<(Arc<Clip>, puppetry::BlendRole)> =
+        std::iter::once((clips.walk.clone(), puppetry::BlendRole::Gait))
+            .chain(clips.more())
+            .collect();
+    let base = puppetry_core::mimic::MimicSettings {
+        seconds: 16.0,
+        ..Default::default()
+    };
+    let mimicry = mimic_clips(&all, &base, |i| seed + i as u64)?;
+    let calibrations = all
+        .iter()
+        .zip(&mimicry)
+        .map(|((clip, _), rec)| {
+            puppetry_core::calibrate(clip, rec, &Default::default()).map_err(|e| e.to_string())
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let walk = mimicry.into_iter().next().expect("the walk's mimicry");
+    Ok((Profile::new(None, calibrations), walk))
+}
+
+/// Where the bot heads: the heading error to its waypoint (radians) and whether it is at the end of its path.
+pub fn steer(level: &Level, nav: &mut BotNav, position: Vec2, heading: f32) -> (f32, bool) {
+    let path = &level.bot_path;
+    let p = |i: usize| Vec2::new(path[i].0, path[i].1);
+    while nav.next + 1 < path.len() && position.distance(p(nav.next)) < 0.9 {
+        nav.next += 1;
+    }
+    let last = nav.next + 1 == path.len();
+    let target = p(nav.next);
+    let radius = match (level.game, level.fire_zone) {
+        (GameKind::Zigzag, Some(zone)) => 0.5 * zone.radius,
+        _ => 0.35,
+    };
+    nav.arrived |= last && position.distance(target) < radius;
+    let done = nav.arrived;
+    let aim = if done && level.game == GameKind::Zigzag {
+        level
+            .target
+            .map_or(target, |t| Vec2::new(t.position.0, t.position.1))
+    } else {
+        target
+    };
+    let d = aim - position;
+    let desired = d.x.atan2(d.y);
+    (wrap_radians(desired - heading), done)
+}
+
+/// Whether a bot should have its hand (or the hop key) up: the next hop obstacle ahead is within `lead`.
+pub(crate) fn want_hop(
+    level: &Level,
+    trial: &Trial,
+    nav: &mut BotNav,
+    position: Vec2,
+    lead: f32,
+    hold: f32,
+    dt: f32,
+) -> bool {
+    if level.game != GameKind::Hop {
+        return false;
+    }
+    let track = heading_vector(level.start.heading.to_radians());
+    let track = Vec2::new(track.x, track.z);
+    let next = level
+        .hop_obstacles()
+        .enumerate()
+        .filter(|(i, _)| !trial.passed.get(*i).copied().unwrap_or(true))
+        .map(|(i, p)| (i, (Vec2::new(p.0, p.1) - position).dot(track)))
+        .filter(|(_, d)| *d > -0.5)
+        .min_by(|a, b| a.1.total_cmp(&b.1));
+    // A hop that did not get it over (it is still ahead after landing) is tried again.
+    if nav.hop_left < -0.5 {
+        nav.hopped_for = None;
+    }
+    // Stuck against it (it came too close without hopping): hop now, as a player would.
+    let stuck = position.distance(nav.last_position) < 0.002;
+    nav.last_position = position;
+    if let Some((i, d)) = next
+        && (d <= lead || (stuck && d < 0.8))
+        && nav.hopped_for != Some(i)
+    {
+        nav.hopped_for = Some(i);
+        nav.hop_left = hold;
+    }
+    nav.hop_left -= dt;
+    nav.hop_left > 0.0
+}
+
+/// The keys the keyboard bot holds this frame: it follows the level's `bot_path` at walking speed, hops at
+/// each hop obstacle, and in the zigzag stops in the fire zone, aims and fires.
+pub fn keyboard_bot_keys(
+    level: &Level,
+    trial: &Trial,
+    nav: &mut BotNav,
+    position: Vec2,
+    motion: &CharacterMotion,
+    dt: f32,
+) -> KeyState {
+    let (err, done) = steer(level, nav, position, motion.heading);
+    let hop = want_hop(level, trial, nav, position, 0.65, 0.6, dt);
+    let aimed = err.abs() < 2f32.to_radians();
+    KeyState {
+        faster: !done && err.abs() < 0.5 && motion.speed < 1.8,
+        slower: done || err.abs() > 0.9,
+        // Fine turns (a tap of the key is 1.5 degrees) when aiming.
+        left: err > if done { 0.02 } else { 0.06 },
+        right: err < if done { -0.02 } else { -0.06 },
+        hop,
+        fire: done && aimed && motion.speed < 0.05,
+    }
+}
+
+/// Start the glove bot for a trial: its source loops its mimicry of the walk (from [`bot_profile`]).
+pub(crate) fn bot_glove_source(setup: &PlayerSetup) -> Option<BotGloveSource> {
+    match (&setup.mode, &setup.mimicry, setup.walk_calibration()) {
+        (ControlMode::GloveBot(_), Some(rec), Some(cal)) => {
+            Some(BotGloveSource::new((**rec).clone(), cal.clip_period))
+        }
+        _ => None,
+    }
+}
+
+/// Steer the glove bot for this frame (before the glove backend makes its sample): its fingers go round at
+/// its tempo while the trial runs, its wrist turns towards the next waypoint and rises for a hop, and in the
+/// zigzag it presses button A when aimed.
+pub(crate) fn steer_glove_bot(
+    time: Res<Time>,
+    setup: Option<Res<PlayerSetup>>,
+    bot: Option<ResMut<BotGloveSource>>,
+    level: Option<Res<crate::game::ActiveLevel>>,
+    trial: Option<Res<Trial>>,
+    mut players: Query<(&Transform, &CharacterMotion, &mut BotNav), With<Player>>,
+) {
+    let (Some(setup), Some(mut bot), Some(level), Some(trial)) = (setup, bot, level, trial) else {
+        return;
+    };
+    let ControlMode::GloveBot(settings) = &setup.mode else {
+        return;
+    };
+    let Ok((tf, motion, mut nav)) = players.single_mut() else {
+        bot.steer.tempo = 0.0;
+        return;
+    };
+    let dt = time.delta_secs_f64();
+    let (wrist_height, wrist_yaw, deadzone) =
+        setup.walk_calibration().map_or((0.0, 0.0, 5.0), |c| {
+            (c.wrist_height, c.wrist_yaw, c.settings.yaw_deadzone as f32)
+        });
+    let pos = Vec2::new(tf.translation.x, tf.translation.z);
+    let (err, done) = steer(&level.0, &mut nav, pos, motion.heading);
+    let hop = want_hop(
+        &level.0,
+        &trial,
+        &mut nav,
+        pos,
+        settings.hop_lead,
+        settings.hop_hold,
+        dt as f32,
+    );
+    let running = trial.phase == TrialPhase::Running;
+    // Turn the wrist towards the waypoint, as far as a wrist turns comfortably; when aiming, past the
+    // controller's dead zone so that small errors still turn.
+    let e = err.to_degrees();
+    let yaw_off = if done {
+        (e.signum() * (deadzone + 3.0 * e.abs())).clamp(-45.0, 45.0)
+    } else {
+        (2.0 * e).clamp(-45.0, 45.0)
+    };
+    let aimed = err.abs() < 2f32.to_radians();
+    bot.steer.tempo = if running && !done {
+        settings.tempo
+    } else {
+        0.0
+    };
+    bot.steer.wrist = Some(WristPose {
+        position: [
+            0.0,
+            (wrist_height + if hop { 0.08 } else { 0.0 }) as f32,
+            glove_device::synthetic::SYNTHETIC_WRIST_DEPTH,
+        ],
+        orientation: Some(Orientation {
+            yaw: (wrist_yaw + f64::from(yaw_off)) as f32,
+            pitch: 0.0,
+            roll: 0.0,
+        }),
+    });
+    bot.steer.buttons = if done && aimed && motion.speed < 0.05 && level.0.game == GameKind::Zigzag
+    {
+        Buttons(Buttons::A)
+    } else {
+        Buttons::default()
+    };
+}
