@@ -1,6 +1,7 @@
 //! The games' simulation, shared by the windowed games and the headless runs: the level's rapier colliders,
-//! the character on rapier's kinematic character controller, moving obstacles, collision counting, shooting,
-//! and the trial's clock and result.
+//! the character on rapier's kinematic character controller, collision counting, and the trial's clock and
+//! result. Each game's own rules are in its file: [`crate::hop`] (rising bars, bouncers, obstacles cleared),
+//! [`crate::zigzag`] (the shot), [`crate::maze`] (the goal).
 //!
 //! Nothing here draws: [`crate::play`] adds meshes, a camera and the HUD when there is a window.
 //!
@@ -14,7 +15,8 @@
 //! starts or after it ends. Overlaps are read from rapier's narrow phase each frame, not from its
 //! `CollisionEvent` buffer (see `docs/games.md`).
 
-use crate::level::{GameKind, Level};
+use crate::hop::{RisingBar, bar_height, bouncer_height};
+use crate::level::Level;
 use bevy::prelude::*;
 use bevy_rapier3d::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -124,24 +126,6 @@ pub struct Obstacle(pub ObstacleKind);
 /// Everything spawned for one trial (despawned by [`reset_trial`]).
 #[derive(Component, Debug)]
 pub struct LevelEntity;
-
-/// A rising bar's state.
-#[derive(Component, Debug, Default)]
-pub struct RisingBar {
-    /// Index into the level's bars.
-    pub index: usize,
-    /// Seconds it has been rising.
-    pub rising_for: f32,
-}
-
-/// A bullet in flight (visual; the hit is decided when it is fired).
-#[derive(Component, Debug)]
-pub struct Bullet {
-    /// Velocity, m/s.
-    pub velocity: Vec3,
-    /// Seconds left to live.
-    pub life: f32,
-}
 
 /// Where a trial is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -308,11 +292,26 @@ impl Plugin for GamePlugin {
             .add_systems(Update, spawn_level.in_set(GameSystems::Spawn))
             .add_systems(
                 Update,
-                (move_character, move_obstacles, move_bullets).in_set(GameSystems::Move),
+                (
+                    move_character,
+                    crate::hop::move_hop_obstacles,
+                    crate::zigzag::move_bullets,
+                )
+                    .in_set(GameSystems::Move),
             )
             .add_systems(
                 Update,
-                (shoot, score, finish).chain().in_set(GameSystems::Score),
+                (
+                    crate::zigzag::shoot,
+                    tick_clock,
+                    (crate::hop::pass_obstacles, crate::maze::reach_goal)
+                        .chain()
+                        .run_if(clock_running.and_then(has_player)),
+                    time_limit.run_if(clock_running.and_then(has_player)),
+                    finish,
+                )
+                    .chain()
+                    .in_set(GameSystems::Score),
             )
             .add_systems(PostUpdate, count_collisions.after(PhysicsSet::Writeback));
     }
@@ -334,6 +333,11 @@ pub fn reset_trial(world: &mut World, level: Level, info: TrialInfo) {
     world.insert_resource(info);
 }
 
+/// Whether the player's character is spawned.
+pub fn has_player(player: Query<(), With<Player>>) -> bool {
+    player.single().is_ok()
+}
+
 /// Ground position `(x, z)` as a 3D point at height `y`.
 pub fn ground_point(p: (f32, f32), y: f32) -> Vec3 {
     Vec3::new(p.0, y, p.1)
@@ -350,19 +354,6 @@ pub fn wall_box(w: &crate::level::Wall) -> (Vec3, Vec3, Quat) {
     let half = Vec3::new(0.5 * w.thickness, 0.5 * w.height, 0.5 * (len + w.thickness));
     let rot = Quat::from_rotation_y(d.x.atan2(d.y));
     (Vec3::new(mid.x, 0.5 * w.height, mid.y), half, rot)
-}
-
-/// Height of a bouncer's centre at trial time `t`.
-pub fn bouncer_height(b: &crate::level::Bouncer, t: f32) -> f32 {
-    let phase = std::f32::consts::PI * t / b.period;
-    b.lift * phase.sin().abs() + 0.5 * b.size
-}
-
-/// Height of a bar's centre after rising for `rising_for` seconds (it starts fully underground).
-pub fn bar_height(b: &crate::level::Bar, rising_for: f32) -> f32 {
-    let f = (rising_for / b.rise_time).clamp(0.0, 1.0);
-    let hidden = -0.5 * b.height - 0.15;
-    hidden + f * (0.5 * b.height - hidden)
 }
 
 fn spawn_level(mut commands: Commands, level: Res<ActiveLevel>, mut trial: ResMut<Trial>) {
@@ -477,9 +468,6 @@ type CharacterParts = (
     &'static mut Transform,
 );
 
-/// Obstacles other than the bars (which have their own query) and the player.
-type OtherObstacles = (Without<Player>, Without<RisingBar>);
-
 fn move_character(time: Res<Time>, trial: Res<Trial>, mut q: Query<CharacterParts, With<Player>>) {
     let dt = time.delta_secs();
     for (input, mut m, mut kcc, out, mut tf) in &mut q {
@@ -520,49 +508,6 @@ pub fn wrap_radians(a: f32) -> f32 {
         std::f32::consts::PI
     } else {
         w
-    }
-}
-
-fn move_obstacles(
-    time: Res<Time>,
-    level: Res<ActiveLevel>,
-    trial: Res<Trial>,
-    player: Query<&Transform, (With<Player>, Without<Obstacle>)>,
-    mut bars: Query<(&mut RisingBar, &mut Transform), Without<Player>>,
-    mut obstacles: Query<(&Obstacle, &mut Transform), OtherObstacles>,
-) {
-    let running = trial.phase == TrialPhase::Running;
-    let Ok(p) = player.single() else { return };
-    for (mut bar, mut tf) in &mut bars {
-        let b = &level.0.bars[bar.index];
-        let d = Vec2::new(
-            p.translation.x - b.position.0,
-            p.translation.z - b.position.1,
-        )
-        .length();
-        if running && (bar.rising_for > 0.0 || d <= b.rise_distance) {
-            bar.rising_for += time.delta_secs();
-        }
-        tf.translation.y = bar_height(b, bar.rising_for);
-    }
-    for (o, mut tf) in &mut obstacles {
-        if let ObstacleKind::Bouncer(i) = o.0 {
-            tf.translation.y = bouncer_height(&level.0.bouncers[i], trial.time);
-        }
-    }
-}
-
-fn move_bullets(
-    mut commands: Commands,
-    time: Res<Time>,
-    mut q: Query<(Entity, &mut Bullet, &mut Transform)>,
-) {
-    for (e, mut b, mut tf) in &mut q {
-        tf.translation += b.velocity * time.delta_secs();
-        b.life -= time.delta_secs();
-        if b.life <= 0.0 {
-            commands.entity(e).despawn();
-        }
     }
 }
 
@@ -607,69 +552,14 @@ fn count_collisions(
         .retain(|_, seen| now - *seen < CONTACT_RELEASE);
 }
 
-#[expect(clippy::too_many_arguments, reason = "a Bevy system's parameters")]
-fn shoot(
-    mut commands: Commands,
-    context: ReadRapierContext,
-    level: Res<ActiveLevel>,
-    mut trial: ResMut<Trial>,
-    player: Query<(&Transform, &CharacterInput, &CharacterMotion), With<Player>>,
-    obstacles: Query<&Obstacle>,
-    mut meshes: Option<ResMut<Assets<Mesh>>>,
-    mut materials: Option<ResMut<Assets<StandardMaterial>>>,
-) {
-    if trial.phase != TrialPhase::Running || level.0.game != GameKind::Zigzag {
-        return;
-    }
-    let Ok((tf, input, motion)) = player.single() else {
-        return;
-    };
-    if !input.fire || trial.shot.is_some() {
-        return;
-    }
-    let (Some(zone), Some(target)) = (level.0.fire_zone, level.0.target) else {
-        return;
-    };
-    let here = Vec2::new(tf.translation.x, tf.translation.z);
-    if here.distance(Vec2::new(zone.position.0, zone.position.1)) > zone.radius {
-        trial.message = Some("stop inside the circle to shoot".into());
-        return;
-    }
-    let Ok(ctx) = context.single() else { return };
-    // The shot flies level at the target's height, along the character's heading.
-    let origin = Vec3::new(tf.translation.x, target.height, tf.translation.z)
-        + motion.forward() * (CAPSULE_RADIUS + SKIN + 0.05);
-    let hit = ctx
-        .cast_ray(
-            origin,
-            motion.forward(),
-            100.0,
-            true,
-            QueryFilter::default().exclude_sensors(),
-        )
-        .is_some_and(|(e, _)| obstacles.get(e).is_ok_and(|o| o.0 == ObstacleKind::Target));
-    trial.shot = Some(hit);
-    trial.reached_goal = true;
-    trial.message = Some(if hit { "hit!".into() } else { "missed".into() });
-    let mut bullet = commands.spawn((
-        LevelEntity,
-        Bullet {
-            velocity: motion.forward() * 25.0,
-            life: 1.5,
-        },
-        Transform::from_translation(origin),
-    ));
-    if let (Some(meshes), Some(materials)) = (meshes.as_mut(), materials.as_mut()) {
-        bullet.insert((
-            Mesh3d(meshes.add(Sphere::new(0.08))),
-            MeshMaterial3d(materials.add(Color::srgb(1.0, 0.9, 0.2))),
-        ));
-    }
+/// Whether the trial's clock runs this frame: the trial is on and the input is there.
+pub fn clock_running(trial: Res<Trial>) -> bool {
+    trial.phase == TrialPhase::Running && !trial.input_lost
 }
 
-fn score(
+/// The trial's clock, frames and path, and the lost-glove message.
+fn tick_clock(
     time: Res<Time>,
-    level: Res<ActiveLevel>,
     mut trial: ResMut<Trial>,
     player: Query<(&Transform, &CharacterMotion), With<Player>>,
 ) {
@@ -677,7 +567,6 @@ fn score(
         return;
     }
     let Ok((tf, m)) = player.single() else { return };
-    let level = &level.0;
     if trial.input_lost {
         trial.message = Some(LOST_MESSAGE.into());
         return;
@@ -687,31 +576,20 @@ fn score(
     }
     trial.time += time.delta_secs();
     trial.frames += 1;
-    let point = PathPoint {
-        time: trial.time,
+    let now = trial.time;
+    trial.path.push(PathPoint {
+        time: now,
         x: tf.translation.x,
         lift: m.lift,
         z: tf.translation.z,
         heading: m.heading.to_degrees(),
         speed: m.speed,
-    };
-    trial.path.push(point);
-    let here = Vec2::new(point.x, point.z);
-    // Hop obstacles count as passed once the character is past them along the track's direction.
-    let track = heading_vector(level.start.heading.to_radians());
-    for (p, passed) in level.hop_obstacles().zip(trial.passed.iter_mut()) {
-        let ahead = (Vec3::new(point.x - p.0, 0.0, point.z - p.1)).dot(track);
-        if ahead > CAPSULE_RADIUS + 0.3 {
-            *passed = true;
-        }
-    }
-    if matches!(level.game, GameKind::Maze | GameKind::Hop)
-        && let Some(goal) = level.goal
-        && here.distance(Vec2::new(goal.position.0, goal.position.1)) <= goal.radius
-    {
-        trial.reached_goal = true;
-    }
-    if trial.time >= level.time_limit && !trial.reached_goal {
+    });
+}
+
+/// The level's time limit ends a trial that has not reached its goal.
+fn time_limit(level: Res<ActiveLevel>, mut trial: ResMut<Trial>) {
+    if trial.time >= level.0.time_limit && !trial.reached_goal {
         trial.timed_out = true;
     }
 }
@@ -766,31 +644,5 @@ mod tests {
         assert!((f - Vec3::Z).length() < 1e-6);
         // Positive headings turn left, towards +x.
         assert!(heading_vector(0.3).x > 0.0);
-    }
-
-    #[test]
-    fn bars_rise_from_underground_and_bouncers_stay_on_or_above_the_ground() {
-        let bar = crate::level::Bar {
-            position: (0.0, 0.0),
-            width: 3.0,
-            height: 0.4,
-            rise_distance: 5.0,
-            rise_time: 0.5,
-        };
-        assert!(
-            bar_height(&bar, 0.0) + 0.2 < -0.1,
-            "hidden bar top below the ground"
-        );
-        assert!((bar_height(&bar, 10.0) - 0.2).abs() < 1e-6);
-        let b = crate::level::Bouncer {
-            position: (0.0, 0.0),
-            size: 0.4,
-            lift: 0.2,
-            period: 1.0,
-        };
-        for i in 0..100 {
-            let h = bouncer_height(&b, i as f32 * 0.037);
-            assert!((0.2..=0.4 + 1e-6).contains(&h), "{h}");
-        }
     }
 }

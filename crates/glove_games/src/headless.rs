@@ -4,6 +4,7 @@
 
 use crate::controls::{ControlsPlugin, GloveLog, PlayerSetup};
 use crate::game::{GamePlugin, PathPoint, Trial, TrialInfo, TrialPhase, TrialResult};
+use crate::launcher::LauncherChoice;
 use crate::level::Level;
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
@@ -30,6 +31,38 @@ pub struct HeadlessRun {
 
 /// A headless app for one trial of `level` with `setup`.
 pub fn headless_app(level: Level, setup: PlayerSetup, info: TrialInfo) -> App {
+    let mut app = headless_base(level);
+    app.insert_resource(setup).insert_resource(info);
+    app.finish();
+    app.cleanup();
+    single_threaded(&mut app);
+    app
+}
+
+/// The windowed games' flow without a window ([`crate::session::SessionFlowPlugin`]): the launcher's
+/// `choice`, started with [`crate::launcher::LauncherRequest`]s, sessions run trial after trial, and the keys
+/// (Enter, Escape) as Bevy's input reads them from keyboard messages. For tests of the flow and for rehearsing
+/// a session with the bots; stepped at 60 Hz like the other headless runs, calibrations accepted as they end.
+///
+/// # Errors
+/// When the choice's level cannot be read.
+pub fn headless_flow_app(choice: LauncherChoice) -> Result<App, String> {
+    let level = Level::load(&choice.level).map_err(|e| e.to_string())?;
+    let mut app = headless_base(level);
+    app.add_plugins(bevy::input::InputPlugin)
+        .insert_resource(PlayerSetup::new(
+            crate::controls::ControlMode::Keyboard,
+            crate::character::CharacterKind::Robot,
+        )?)
+        .insert_resource(choice)
+        .add_plugins(crate::session::SessionFlowPlugin);
+    app.finish();
+    app.cleanup();
+    single_threaded(&mut app);
+    Ok(app)
+}
+
+fn headless_base(level: Level) -> App {
     let mut app = App::new();
     app.add_plugins((
         // One thread (docs/benchmarks.md): a headless trial's frame is a fraction of a millisecond, and the
@@ -54,12 +87,7 @@ pub fn headless_app(level: Level, setup: PlayerSetup, info: TrialInfo) -> App {
     })
     .add_plugins(GamePlugin { level })
     .add_plugins(ControlsPlugin)
-    .add_plugins(crate::sound::SoundCuePlugin)
-    .insert_resource(setup)
-    .insert_resource(info);
-    app.finish();
-    app.cleanup();
-    single_threaded(&mut app);
+    .add_plugins(crate::sound::SoundCuePlugin);
     app
 }
 

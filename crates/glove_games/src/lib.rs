@@ -8,16 +8,22 @@ pub mod controls;
 pub mod evaluation;
 pub mod game;
 pub mod headless;
+pub mod hop;
+pub mod hud;
 pub mod keyboard;
+pub mod launcher;
 pub mod level;
+pub mod maze;
 pub mod monitor;
 pub mod play;
 pub mod puppet_demo;
 pub mod report;
 pub mod robots;
 pub mod screenshot;
+pub mod session;
 pub mod sound;
 pub mod source_args;
+pub mod zigzag;
 
 /// The window every `glove-games` app opens: 1280x720 (the size of the docs' screenshots and of the rendering
 /// tests' pictures), with `title`.

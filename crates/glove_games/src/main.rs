@@ -26,9 +26,10 @@ use glove_games::controls::{ControlMode, PlayerSetup};
 use glove_games::evaluation::{ResultsWriter, Session};
 use glove_games::game::TrialInfo;
 use glove_games::keyboard::KeyBindings;
+use glove_games::launcher::{InputChoice, LauncherChoice};
 use glove_games::level::{GameKind, Level};
 use glove_games::monitor::monitor_app;
-use glove_games::play::{InputChoice, LauncherChoice, PlayOptions, play_app};
+use glove_games::play::{PlayOptions, play_app};
 use glove_games::screenshot::ScreenshotRequest;
 use glove_games::source_args::SourceChoice;
 use std::path::PathBuf;
@@ -245,7 +246,7 @@ fn play(args: &[String]) -> Result<(), String> {
         app.insert_resource(KeyBindings::parse(k)?);
     }
     if let Some(dir) = &o.save_trial {
-        app.insert_resource(glove_games::play::SaveTrials(dir.clone()));
+        app.insert_resource(glove_games::session::SaveTrials(dir.clone()));
     }
     app.run();
     Ok(())

@@ -1,8 +1,10 @@
 //! The games' integration tests, in one binary: headless trials with bots, collision counting, evaluation
-//! sessions killed mid-run, the command line, and (ignored unless a display is there) rendering.
+//! sessions killed mid-run, the windowed flow run headless, the command line, and (ignored unless a display is
+//! there) rendering.
 
 mod cli;
 mod collisions;
 mod files;
+mod flow;
 mod headless;
 mod rendering;

@@ -1,0 +1,458 @@
+//! The windowed games' flow, the same with or without a window: the launcher's choice starts a game (its
+//! input, its player's profile), a finished trial offers another, and an evaluation session runs a
+//! participant's practice and trials in order, saving each result as it ends, and closes with a report of
+//! their times and collisions. Enter goes on, Escape goes back to the launcher (and from it, quits).
+//!
+//! [`SessionFlowPlugin`] holds the state machine; [`crate::play`] adds the window, the launcher and the HUD.
+
+use crate::bots::GloveBotSettings;
+use crate::character::CharacterKind;
+use crate::controls::{ControlMode, GloveLog, PlayerSetup};
+use crate::evaluation::{Condition, PlannedTrial, ResultsWriter, Session};
+use crate::game::{
+    ActiveLevel, GameSystems, Trial, TrialFinished, TrialInfo, TrialPhase, TrialResult, reset_trial,
+};
+use crate::launcher::{InputChoice, LauncherChoice};
+use crate::level::Level;
+use bevy::prelude::*;
+use glove_input::{ChannelSources, GloveSource, ReplaySource};
+use puppetry::prelude::*;
+use std::collections::VecDeque;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// What the window shows.
+#[derive(Resource, Clone, Debug, PartialEq, Eq)]
+pub enum Screen {
+    /// The launcher.
+    Launcher,
+    /// A trial (calibration stage included).
+    Playing,
+    /// Between the trials of a session: who and what is next.
+    Between(String),
+}
+
+/// A session being run in the window.
+#[derive(Resource)]
+pub struct SessionRun {
+    session: Session,
+    level: Level,
+    writer: ResultsWriter,
+    trials_dir: PathBuf,
+    pending: VecDeque<PlannedTrial>,
+    current: Option<PlannedTrial>,
+    glove: InputChoice,
+    keyboard: InputChoice,
+    /// The participant's timed results so far in this run (for the closing report).
+    results: Vec<TrialResult>,
+}
+
+impl SessionRun {
+    /// The participant's timed results of this run, in the order they were played.
+    pub fn results(&self) -> &[TrialResult] {
+        &self.results
+    }
+}
+
+/// The games' flow between trials (see the module docs): the [`Screen`], the launcher's choice, starting games
+/// and sessions, saving results, and the keys that go on (Enter) or back (Escape). Needs the games' plugins
+/// ([`crate::game::GamePlugin`], [`crate::controls::ControlsPlugin`], puppetry, glove input) and Bevy's input.
+pub struct SessionFlowPlugin;
+
+impl Plugin for SessionFlowPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<LauncherChoice>()
+            .insert_resource(Screen::Launcher)
+            .add_systems(
+                Update,
+                crate::launcher::apply_launcher_request.before(GameSystems::Spawn),
+            )
+            .add_systems(
+                Update,
+                (keep_calibration, session_results, keys_after_trial)
+                    .chain()
+                    .after(GameSystems::Score),
+            );
+        // Nothing spawns until a game is started.
+        app.world_mut().resource_mut::<Trial>().phase = TrialPhase::Finished;
+    }
+}
+
+/// Start in the launcher, or straight into the launcher's current choice.
+///
+/// # Errors
+/// When the choice cannot be started (its level, its input).
+pub fn begin(world: &mut World, launcher: bool) -> Result<(), String> {
+    if launcher {
+        world.insert_resource(Screen::Launcher);
+        return Ok(());
+    }
+    let choice = world.resource::<LauncherChoice>().clone();
+    let level = Level::load(&choice.level).map_err(|e| e.to_string())?;
+    start_game(world, &choice, level, TrialInfo::default())
+}
+
+fn glove_mode(choice: &LauncherChoice, world: &mut World) -> Result<ControlMode, String> {
+    Ok(match choice.input {
+        InputChoice::Keyboard => ControlMode::Keyboard,
+        InputChoice::KeyboardBot => ControlMode::KeyboardBot,
+        InputChoice::GloveBot => ControlMode::GloveBot(GloveBotSettings::default()),
+        InputChoice::P5 => {
+            #[cfg(feature = "hid")]
+            if !world.contains_resource::<P5Started>() {
+                world.insert_resource(P5Started);
+                world.resource_mut::<ChannelSources>().add(
+                    GloveSource::P5,
+                    glove_device::spawn_p5_service(glove_device::ServiceConfig::default()),
+                );
+            }
+            #[cfg(not(feature = "hid"))]
+            return Err("this build has no P5 support (feature `hid`)".into());
+            #[cfg(feature = "hid")]
+            ControlMode::Glove
+        }
+        InputChoice::VirtualGlove => {
+            if !world.contains_resource::<glove_input::VirtualGloveSource>() {
+                world.insert_resource(glove_input::VirtualGloveSource::new(Default::default()));
+            }
+            ControlMode::Glove
+        }
+        InputChoice::Replay => {
+            let source = ReplaySource::load(&glove_input::ReplayConfig {
+                path: choice.replay.clone().into(),
+                looping: true,
+                real_time: true,
+            })
+            .map_err(|e| e.to_string())?;
+            world.insert_resource(source);
+            ControlMode::Glove
+        }
+    })
+}
+
+#[derive(Resource)]
+struct P5Started;
+
+/// The player's profile file for a character (`profiles/NAME-CHARACTER.profile.ron`: the bend range and
+/// one calibration per clip of the character).
+pub fn profile_path(name: &str, character: CharacterKind) -> PathBuf {
+    let clean: String = name
+        .chars()
+        .filter(|c| c.is_ascii_alphanumeric() || *c == '-' || *c == '_')
+        .collect();
+    PathBuf::from("profiles").join(format!(
+        "{}-{}.profile.ron",
+        if clean.is_empty() { "player" } else { &clean },
+        character.name()
+    ))
+}
+
+pub(crate) fn start_game(
+    world: &mut World,
+    choice: &LauncherChoice,
+    level: Level,
+    info: TrialInfo,
+) -> Result<(), String> {
+    let mode = glove_mode(choice, world)?;
+    let keep = world
+        .get_resource::<PlayerSetup>()
+        .filter(|s| s.mode.uses_glove() && s.character == choice.character)
+        .and_then(|s| s.calibration.clone());
+    let mut setup = PlayerSetup::prepared(mode, choice.character)?;
+    setup.countdown = 3.0;
+    if matches!(setup.mode, ControlMode::Glove) {
+        let profile = profile_path(&choice.profile, choice.character);
+        if !choice.recalibrate {
+            // The puppet takes what the profile has (its bend range, the clips it calibrated) and the stage
+            // calibrates the rest.
+            setup.calibration = keep.or_else(|| match puppetry_core::Profile::load(&profile) {
+                Ok(p) => Some(Arc::new(p)),
+                Err(e) => {
+                    if profile.exists() {
+                        warn!("{e}");
+                    }
+                    None
+                }
+            });
+        }
+        let _ = std::fs::create_dir_all("profiles");
+        setup.profile = Some(profile);
+    }
+    let info = TrialInfo {
+        input: setup.mode.name().into(),
+        condition: if info.condition.is_empty() {
+            setup.mode.condition().into()
+        } else {
+            info.condition
+        },
+        ..info
+    };
+    world.insert_resource(setup);
+    reset_trial(world, level, info);
+    world.insert_resource(Screen::Playing);
+    Ok(())
+}
+
+/// Keep an accepted calibration for the next trials (sessions calibrate once per participant).
+fn keep_calibration(puppets: Query<&PuppetMode>, mut setup: ResMut<PlayerSetup>) {
+    if setup.calibration.is_some() {
+        return;
+    }
+    let controlling = puppets.iter().find_map(|m| match m {
+        PuppetMode::Controlling(c) => Some(puppetry_core::Profile::new(
+            c.bend_range,
+            c.controller.calibrations().cloned().collect(),
+        )),
+        _ => None,
+    });
+    if let Some(profile) = controlling {
+        setup.calibration = Some(Arc::new(profile));
+    }
+}
+
+/// Save every finished trial of free play (result, path, glove recording, calibration) in this folder.
+#[derive(Resource, Clone, Debug)]
+pub struct SaveTrials(pub PathBuf);
+
+#[derive(Default)]
+struct SavedCount(u32);
+
+#[expect(clippy::too_many_arguments, reason = "a Bevy system's parameters")]
+fn session_results(
+    mut commands: Commands,
+    mut finished: MessageReader<TrialFinished>,
+    run: Option<ResMut<SessionRun>>,
+    trial: Res<Trial>,
+    log: Res<GloveLog>,
+    setup: Res<PlayerSetup>,
+    save: Option<Res<SaveTrials>>,
+    mut count: Local<SavedCount>,
+) {
+    let Some(mut run) = run else {
+        if let Some(dir) = save.as_ref().map(|s| s.0.clone()) {
+            for f in finished.read() {
+                let n = count.0;
+                count.0 += 1;
+                let saved = crate::headless::HeadlessRun {
+                    result: f.0.clone(),
+                    glove: log.0.clone(),
+                    path: trial.path.clone(),
+                };
+                let stem = format!("{}-{}-{n}", f.0.game, f.0.input);
+                match crate::headless::save_trial(&dir, &stem, &saved, setup.calibration.as_deref())
+                {
+                    Ok(files) => info!("trial saved: {}", files.result.display()),
+                    Err(e) => error!("cannot save the trial: {e}"),
+                }
+            }
+        }
+        finished.clear();
+        return;
+    };
+    for f in finished.read() {
+        let Some(current) = run.current.take() else {
+            continue;
+        };
+        if current.is_practice() {
+            let next = describe_next(&run);
+            commands.insert_resource(Screen::Between(format!("Practice over. {next}")));
+            continue;
+        }
+        let appended = run.writer.append(&f.0);
+        if appended.is_ok() {
+            run.results.push(f.0.clone());
+        }
+        let next = describe_next(&run);
+        let msg = match appended {
+            Ok(()) => format!(
+                "Trial saved: {:.1} s, {} collisions. {next}",
+                f.0.time_s, f.0.collisions
+            ),
+            Err(e) => {
+                format!("COULD NOT SAVE THE TRIAL: {e}. Stop the session and check the disk.")
+            }
+        };
+        if run.session.save_trials {
+            let saved = crate::headless::HeadlessRun {
+                result: f.0.clone(),
+                glove: log.0.clone(),
+                path: trial.path.clone(),
+            };
+            let dir = run.trials_dir.clone();
+            if let Err(e) = crate::headless::save_trial(
+                &dir,
+                &current.stem(),
+                &saved,
+                setup.calibration.as_deref(),
+            ) {
+                error!("cannot save the trial's recording: {e}");
+            }
+        }
+        commands.insert_resource(Screen::Between(msg));
+    }
+}
+
+fn describe_next(run: &SessionRun) -> String {
+    match run.pending.front() {
+        Some(t) if t.is_practice() => format!(
+            "Next: {} practice for {} (untimed). Press Enter to start.",
+            t.condition.name(),
+            t.participant
+        ),
+        Some(t) => format!(
+            "Next: {} trial {} of {} for {}. Press Enter to start.",
+            t.condition.name(),
+            t.trial,
+            run.session.trials,
+            t.participant
+        ),
+        None => format!(
+            "The session is complete for this participant.{} Press Enter for the launcher.",
+            report(&run.results)
+        ),
+    }
+}
+
+/// The closing report of a participant's run: per condition, the trials, mean time and collisions.
+fn report(results: &[TrialResult]) -> String {
+    let mut out = String::new();
+    for condition in [Condition::Glove, Condition::Keyboard] {
+        let rows: Vec<&TrialResult> = results
+            .iter()
+            .filter(|r| r.condition == condition.name())
+            .collect();
+        if rows.is_empty() {
+            continue;
+        }
+        let n = rows.len() as f64;
+        let time = rows.iter().map(|r| r.time_s).sum::<f64>() / n;
+        let collisions = rows.iter().map(|r| f64::from(r.collisions)).sum::<f64>() / n;
+        out.push_str(&format!(
+            " {}: {} trial{}, mean {:.1} s, {:.1} collisions.",
+            condition.name(),
+            rows.len(),
+            if rows.len() == 1 { "" } else { "s" },
+            time,
+            collisions
+        ));
+    }
+    out
+}
+
+/// Start the next trial of the running session (or go back to the launcher when it is done).
+fn next_session_trial(world: &mut World) -> Result<(), String> {
+    let Some(mut run) = world.remove_resource::<SessionRun>() else {
+        return Ok(());
+    };
+    let Some(t) = run.pending.pop_front() else {
+        world.insert_resource(Screen::Launcher);
+        return Ok(());
+    };
+    let mut choice = world.resource::<LauncherChoice>().clone();
+    choice.input = match t.condition {
+        Condition::Glove => run.glove,
+        Condition::Keyboard => run.keyboard,
+    };
+    choice.profile.clone_from(&t.participant);
+    let mut level = run.level.clone();
+    let info = TrialInfo {
+        participant: t.participant.clone(),
+        condition: t.condition.name().into(),
+        trial: t.trial,
+        practice: t.is_practice(),
+        ..Default::default()
+    };
+    if t.is_practice() {
+        level.time_limit = run.session.practice_seconds;
+    }
+    run.current = Some(t);
+    let result = start_game(world, &choice, level, info);
+    world.insert_resource(run);
+    result
+}
+
+fn keys_after_trial(world: &mut World) {
+    let Some(keys) = world.get_resource::<ButtonInput<KeyCode>>() else {
+        return;
+    };
+    let enter = keys.just_pressed(KeyCode::Enter);
+    let escape = keys.just_pressed(KeyCode::Escape);
+    let screen = world.resource::<Screen>().clone();
+    let finished = world.resource::<Trial>().phase == TrialPhase::Finished;
+    match screen {
+        Screen::Between(_) if enter => {
+            if let Err(e) = next_session_trial(world) {
+                world.resource_mut::<LauncherChoice>().error = Some(e);
+                world.insert_resource(Screen::Launcher);
+            }
+        }
+        Screen::Playing if finished && !world.contains_resource::<SessionRun>() && enter => {
+            let choice = world.resource::<LauncherChoice>().clone();
+            let level = world.resource::<ActiveLevel>().0.clone();
+            let info = world.resource::<TrialInfo>().clone();
+            if let Err(e) = start_game(world, &choice, level, info) {
+                world.resource_mut::<LauncherChoice>().error = Some(e);
+            }
+        }
+        Screen::Launcher if escape => {
+            world.write_message(AppExit::Success);
+        }
+        Screen::Playing | Screen::Between(_) if escape => {
+            world.remove_resource::<SessionRun>();
+            reset_trial(
+                world,
+                world.resource::<ActiveLevel>().0.clone(),
+                TrialInfo::default(),
+            );
+            world.resource_mut::<Trial>().phase = TrialPhase::Finished;
+            world.insert_resource(Screen::Launcher);
+        }
+        _ => {}
+    }
+}
+
+pub(crate) fn start_session(world: &mut World, choice: &LauncherChoice) -> Result<(), String> {
+    let file = PathBuf::from(&choice.session);
+    let session = Session::load(&file).map_err(|e| e.to_string())?;
+    let level = Level::load(session.level_path(&file)).map_err(|e| e.to_string())?;
+    let results = Session::resolve(&file, &session.results);
+    let done = crate::evaluation::read_results_if_any(&results)
+        .map_err(|e| e.to_string())?
+        .rows;
+    let participant = session
+        .participants
+        .get(choice.participant)
+        .cloned()
+        .ok_or("pick a participant")?;
+    let pending: VecDeque<PlannedTrial> = session
+        .pending(&done)
+        .into_iter()
+        .filter(|t| t.participant == participant)
+        .collect();
+    let writer = ResultsWriter::open(&results).map_err(|e| e.to_string())?;
+    // The glove condition uses the chosen glove (the keyboard means the P5); a bot rehearses the whole session
+    // with both bots.
+    let (glove, keyboard) = match choice.input {
+        InputChoice::Keyboard => (InputChoice::P5, InputChoice::Keyboard),
+        InputChoice::GloveBot | InputChoice::KeyboardBot => {
+            (InputChoice::GloveBot, InputChoice::KeyboardBot)
+        }
+        other => (other, InputChoice::Keyboard),
+    };
+    let trials_dir = crate::evaluation::trials_dir(&results);
+    let run = SessionRun {
+        session,
+        level,
+        writer,
+        trials_dir,
+        pending,
+        current: None,
+        glove,
+        keyboard,
+        results: Vec::new(),
+    };
+    let msg = describe_next(&run);
+    world.insert_resource(run);
+    world.insert_resource(Screen::Between(format!("Session for {participant}. {msg}")));
+    Ok(())
+}

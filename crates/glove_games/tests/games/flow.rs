@@ -1,0 +1,245 @@
+//! The windowed games' flow, headless: the launcher starts a session, Enter goes from practice to trial to the
+//! closing report and back to the launcher, every timed trial is saved as it ends, and a session started again
+//! resumes where it stopped. The same state machine as the window ([`glove_games::session`]), driven by
+//! keyboard messages as Bevy's input reads them.
+
+use bevy::input::ButtonState;
+use bevy::input::keyboard::{Key, KeyboardInput};
+use bevy::prelude::*;
+use glove_games::controls::{ControlMode, PlayerSetup};
+use glove_games::evaluation::read_results;
+use glove_games::game::{Trial, TrialInfo, TrialPhase};
+use glove_games::headless::headless_flow_app;
+use glove_games::launcher::{InputChoice, LauncherChoice, LauncherRequest};
+use glove_games::session::{Screen, SessionRun};
+use std::path::Path;
+
+fn key(app: &mut App, code: KeyCode, state: ButtonState) {
+    app.world_mut().write_message(KeyboardInput {
+        key_code: code,
+        logical_key: Key::Enter,
+        state,
+        text: None,
+        repeat: false,
+        window: Entity::PLACEHOLDER,
+    });
+}
+
+/// Press and release a key over two frames, as a player does.
+fn press(app: &mut App, code: KeyCode) {
+    key(app, code, ButtonState::Pressed);
+    app.update();
+    key(app, code, ButtonState::Released);
+    app.update();
+}
+
+fn screen(app: &App) -> Screen {
+    app.world().resource::<Screen>().clone()
+}
+
+/// Step until the screen is no longer `Playing` (the trial ended and the flow moved on); at most `seconds`.
+fn play_out(app: &mut App, seconds: f64) -> Screen {
+    for _ in 0..(seconds * 60.0) as u32 {
+        app.update();
+        if screen(app) != Screen::Playing {
+            return screen(app);
+        }
+    }
+    panic!(
+        "the trial did not end within {seconds} s: {:?}",
+        app.world().resource::<Trial>().phase
+    );
+}
+
+fn between(s: &Screen) -> &str {
+    match s {
+        Screen::Between(msg) => msg,
+        other => panic!("expected the between-trials panel, got {other:?}"),
+    }
+}
+
+fn write_session(dir: &Path) -> std::path::PathBuf {
+    let file = dir.join("rehearsal.ron");
+    std::fs::write(
+        &file,
+        r#"(
+    version: 1,
+    name: "Rehearsal",
+    level: "maze.ron",
+    participants: ["P1", "P2"],
+    conditions: [Glove, Keyboard],
+    trials: 1,
+    practice_seconds: 2.0,
+    results: "results.csv",
+    save_trials: true,
+)"#,
+    )
+    .unwrap();
+    file
+}
+
+#[test]
+fn a_session_runs_practice_trials_and_report_through_the_windows_flow() {
+    let dir = tempfile::tempdir().unwrap();
+    let session = write_session(dir.path());
+    let choice = LauncherChoice {
+        session: session.display().to_string(),
+        // P2 starts with the keyboard (conditions rotate per participant).
+        participant: 1,
+        // A bot rehearses the session: the glove bot and the keyboard bot.
+        input: InputChoice::GloveBot,
+        character: crate::headless::character(),
+        ..Default::default()
+    };
+    let mut app = headless_flow_app(choice).unwrap();
+    app.update();
+    assert_eq!(screen(&app), Screen::Launcher);
+
+    // The launcher's "Start session" button.
+    app.world_mut().insert_resource(LauncherRequest::Session);
+    app.update();
+    let msg = between(&screen(&app)).to_owned();
+    assert!(
+        msg.starts_with("Session for P2. Next: keyboard practice"),
+        "{msg}"
+    );
+
+    // Keyboard practice: untimed (the session's 2 s), by the keyboard bot, not saved.
+    press(&mut app, KeyCode::Enter);
+    assert_eq!(screen(&app), Screen::Playing);
+    let info = app.world().resource::<TrialInfo>().clone();
+    assert!(info.practice && info.condition == "keyboard", "{info:?}");
+    assert!(matches!(
+        app.world().resource::<PlayerSetup>().mode,
+        ControlMode::KeyboardBot
+    ));
+    let s = play_out(&mut app, 10.0);
+    assert!(
+        between(&s).starts_with("Practice over. Next: keyboard trial 1 of 1 for P2"),
+        "{s:?}"
+    );
+    let results = dir.path().join("results.csv");
+    assert!(
+        read_results(&results).map_or(true, |r| r.rows.is_empty()),
+        "practice is not recorded"
+    );
+
+    // The keyboard trial: timed, saved as soon as it ends.
+    press(&mut app, KeyCode::Enter);
+    let s = play_out(&mut app, 120.0);
+    assert!(between(&s).starts_with("Trial saved: "), "{s:?}");
+    assert!(between(&s).contains("Next: glove practice for P2"), "{s:?}");
+    let rows = read_results(&results).unwrap().rows;
+    assert_eq!(rows.len(), 1);
+    assert_eq!(
+        (rows[0].participant.as_str(), rows[0].condition.as_str()),
+        ("P2", "keyboard")
+    );
+    assert!(rows[0].reached_goal, "{:?}", rows[0]);
+
+    // Glove practice, then the glove trial, by the glove bot.
+    press(&mut app, KeyCode::Enter);
+    assert!(matches!(
+        app.world().resource::<PlayerSetup>().mode,
+        ControlMode::GloveBot(_)
+    ));
+    play_out(&mut app, 10.0);
+    press(&mut app, KeyCode::Enter);
+    let s = play_out(&mut app, 120.0);
+    // The closing report: each condition's trials, mean time and collisions.
+    let report = between(&s).to_owned();
+    assert!(
+        report.contains("The session is complete for this participant."),
+        "{report}"
+    );
+    let run = app.world().resource::<SessionRun>();
+    assert_eq!(run.results().len(), 2);
+    let glove = &run.results()[1];
+    assert!(
+        report.contains(&format!(
+            "glove: 1 trial, mean {:.1} s, {:.1} collisions.",
+            glove.time_s,
+            f64::from(glove.collisions)
+        )),
+        "{report}"
+    );
+    assert!(report.contains("keyboard: 1 trial"), "{report}");
+    let rows = read_results(&results).unwrap().rows;
+    assert_eq!(rows.len(), 2);
+    assert_eq!(rows[1].condition, "glove");
+    // The glove trial's recording, path and profile are saved beside the results.
+    let trials = glove_games::evaluation::trials_dir(&results);
+    assert!(trials.join("P2_glove_1.glove.csv").exists());
+    assert!(trials.join("P2_glove_1.profile.ron").exists());
+    assert!(trials.join("P2_keyboard_1.json").exists());
+
+    // Enter: back to the launcher; nothing is playing.
+    press(&mut app, KeyCode::Enter);
+    assert_eq!(screen(&app), Screen::Launcher);
+    assert!(!app.world().contains_resource::<SessionRun>());
+
+    // The same participant again: nothing is left to run.
+    app.world_mut().insert_resource(LauncherRequest::Session);
+    app.update();
+    let msg = between(&screen(&app)).to_owned();
+    assert!(msg.contains("The session is complete"), "{msg}");
+
+    // Escape goes back to the launcher, and from the launcher quits.
+    press(&mut app, KeyCode::Escape);
+    assert_eq!(screen(&app), Screen::Launcher);
+    key(&mut app, KeyCode::Escape, ButtonState::Pressed);
+    app.update();
+    let exits = app
+        .world()
+        .resource::<bevy::ecs::message::Messages<AppExit>>()
+        .len();
+    assert_eq!(exits, 1, "Escape in the launcher quits");
+}
+
+/// Escape mid-session stops it: the trials that finished stay saved, and starting the session again resumes
+/// with the first one not done.
+#[test]
+fn escape_stops_a_session_and_starting_it_again_resumes() {
+    let dir = tempfile::tempdir().unwrap();
+    let session = write_session(dir.path());
+    let choice = LauncherChoice {
+        session: session.display().to_string(),
+        participant: 0,
+        input: InputChoice::KeyboardBot,
+        character: glove_games::character::CharacterKind::Robot,
+        ..Default::default()
+    };
+    let mut app = headless_flow_app(choice).unwrap();
+    app.world_mut().insert_resource(LauncherRequest::Session);
+    app.update();
+    // P1: glove practice first; skip through it and play the glove trial.
+    press(&mut app, KeyCode::Enter);
+    play_out(&mut app, 10.0);
+    press(&mut app, KeyCode::Enter);
+    let s = play_out(&mut app, 120.0);
+    assert!(
+        between(&s).contains("Next: keyboard practice for P1"),
+        "{s:?}"
+    );
+    // Stop mid-way through the keyboard practice.
+    press(&mut app, KeyCode::Enter);
+    assert_eq!(screen(&app), Screen::Playing);
+    press(&mut app, KeyCode::Escape);
+    assert_eq!(screen(&app), Screen::Launcher);
+    assert_eq!(
+        app.world().resource::<Trial>().phase,
+        TrialPhase::Finished,
+        "nothing plays behind the launcher"
+    );
+    let results = dir.path().join("results.csv");
+    assert_eq!(read_results(&results).unwrap().rows.len(), 1);
+
+    // Start again: the glove condition is done, so it resumes at the keyboard practice.
+    app.world_mut().insert_resource(LauncherRequest::Session);
+    app.update();
+    let msg = between(&screen(&app)).to_owned();
+    assert!(
+        msg.starts_with("Session for P1. Next: keyboard practice"),
+        "{msg}"
+    );
+}
