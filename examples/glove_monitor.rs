@@ -8,15 +8,15 @@
 //! With `--source virtual`: hold J and K alternately to walk the index and middle fingers, move the mouse
 //! sideways to turn the wrist, hold Space to raise it, F is button A.
 
+use glove_device::GloveSourceSpec;
 use glove_games::monitor::monitor_app;
-use glove_games::source_args::SourceChoice;
 
 fn main() {
     let mut args = std::env::args().skip(1);
-    let mut source = SourceChoice::P5;
+    let mut source = GloveSourceSpec::P5;
     while let Some(arg) = args.next() {
         match arg.as_str() {
-            "--source" => match args.next().as_deref().map(SourceChoice::parse) {
+            "--source" => match args.next().as_deref().map(GloveSourceSpec::parse) {
                 Some(Ok(s)) => source = s,
                 Some(Err(e)) => {
                     eprintln!("glove_monitor: {e}");
@@ -35,5 +35,13 @@ fn main() {
             }
         }
     }
-    monitor_app(&source, None).run();
+    match monitor_app(&source, None) {
+        Ok(mut app) => {
+            app.run();
+        }
+        Err(e) => {
+            eprintln!("glove_monitor: {e}");
+            std::process::exit(2);
+        }
+    }
 }

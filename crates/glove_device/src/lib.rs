@@ -21,6 +21,7 @@ pub mod hid;
 pub mod network;
 pub mod p5;
 pub mod rigid;
+pub mod source;
 pub mod synthetic;
 pub mod transport;
 
@@ -35,6 +36,7 @@ pub use recording::{CycleWindow, Recording, RecordingError, RecordingWriter, Rep
 pub use sample::{
     Buttons, FINGER_COUNT, Finger, GloveSample, Hand, Orientation, RAW_BEND_MAX, WristPose,
 };
+pub use source::{GloveSourceSpec, SOURCE_FORMS};
 pub use synthetic::{
     Script, SyntheticGlove, SyntheticMotion, SyntheticSettings, VirtualGlove, VirtualGloveInput,
     VirtualGloveSettings,

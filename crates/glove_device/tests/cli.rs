@@ -69,3 +69,51 @@ fn record_never_empties_an_existing_take() {
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `--source` takes the games' vocabulary: a synthetic glove at a cadence, a recording replayed into a new take;
+/// the window-only sources are refused with the command that serves them.
+#[test]
+fn sources_share_the_games_vocabulary() {
+    let dir = std::env::temp_dir().join(format!("gp-glove-src-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let first = dir.join("first.csv").display().to_string();
+    let (code, err) = glove(&[
+        "record",
+        "--out",
+        &first,
+        "--seconds",
+        "0.5",
+        "--source",
+        "synth:3",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let rows = std::fs::read_to_string(&first).unwrap().lines().count();
+    assert!(rows > 10, "{rows} rows");
+    // A recording replayed is recorded again, sample for sample (it ends before the time is up).
+    let second = dir.join("second.csv").display().to_string();
+    let (code, err) = glove(&[
+        "record",
+        "--out",
+        &second,
+        "--seconds",
+        "1.5",
+        "--source",
+        &format!("replay:{first}"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let again = std::fs::read_to_string(&second).unwrap().lines().count();
+    assert_eq!(again, rows);
+    for (source, want) in [
+        ("virtual", "glove-games monitor --source virtual"),
+        ("bot", "glove-games monitor --source bot"),
+        ("wiimote", "p5, virtual, synth[:HZ]"),
+    ] {
+        let (code, err) = glove(&["monitor", "--source", source, "--seconds", "0.1"]);
+        assert_ne!(code, 0);
+        assert!(err.contains(want), "{source}: {err}");
+    }
+    let (code, err) = glove(&["monitor", "--source", "synth", "--port", "9000"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("--port is for --source udp"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -21,6 +21,10 @@ pub struct LauncherChoice {
     pub input: InputChoice,
     /// A replay file for [`InputChoice::Replay`].
     pub replay: String,
+    /// The port for [`InputChoice::Udp`].
+    pub udp_port: u16,
+    /// The cadence for [`InputChoice::Synthetic`], Hz.
+    pub synth_hz: f64,
     /// The player's profile name (calibrations are saved as `profiles/NAME.calibration.ron`).
     pub profile: String,
     /// Calibrate again even if the profile has a calibration.
@@ -44,6 +48,10 @@ pub enum InputChoice {
     VirtualGlove,
     /// A glove recording, looped.
     Replay,
+    /// A hand tracker sending UDP JSON samples (docs/formats.md).
+    Udp,
+    /// A synthetic glove walking at a steady cadence.
+    Synthetic,
     /// The glove bot.
     GloveBot,
     /// The keyboard bot.
@@ -51,11 +59,13 @@ pub enum InputChoice {
 }
 
 impl InputChoice {
-    const ALL: [InputChoice; 6] = [
+    const ALL: [InputChoice; 8] = [
         InputChoice::Keyboard,
         InputChoice::P5,
         InputChoice::VirtualGlove,
         InputChoice::Replay,
+        InputChoice::Udp,
+        InputChoice::Synthetic,
         InputChoice::GloveBot,
         InputChoice::KeyboardBot,
     ];
@@ -66,34 +76,57 @@ impl InputChoice {
             InputChoice::P5 => "P5 glove",
             InputChoice::VirtualGlove => "Virtual glove (J/K, mouse, Space)",
             InputChoice::Replay => "Glove recording (replay)",
+            InputChoice::Udp => "Hand tracker (UDP)",
+            InputChoice::Synthetic => "Synthetic glove",
             InputChoice::GloveBot => "Glove bot",
             InputChoice::KeyboardBot => "Keyboard bot",
         }
     }
 
-    /// Parse a command-line name: `keyboard`, `p5`, `virtual`, `replay:FILE`, `glove-bot`, `keyboard-bot`.
+    /// Whether a person's glove (or a stand-in for one) is calibrated and saved in a profile.
+    pub fn calibrates(self) -> bool {
+        !matches!(
+            self,
+            InputChoice::Keyboard | InputChoice::KeyboardBot | InputChoice::GloveBot
+        )
+    }
+}
+
+impl LauncherChoice {
+    /// Set the input from its command-line name: `keyboard`, `keyboard-bot`, or a glove source
+    /// ([`glove_device::SOURCE_FORMS`]; `bot`, or `glove-bot`, is the glove bot).
     ///
     /// # Errors
     /// A message listing the names.
-    pub fn parse(text: &str) -> Result<(InputChoice, String), String> {
-        Ok(match text.split_once(':') {
-            Some(("replay", f)) if !f.is_empty() => (InputChoice::Replay, f.to_owned()),
-            _ => (
-                match text {
-                    "keyboard" => InputChoice::Keyboard,
-                    "p5" => InputChoice::P5,
-                    "virtual" => InputChoice::VirtualGlove,
-                    "glove-bot" => InputChoice::GloveBot,
-                    "keyboard-bot" => InputChoice::KeyboardBot,
-                    _ => {
-                        return Err(format!(
-                            "unknown input {text:?}; use keyboard, p5, virtual, replay:FILE.csv, glove-bot or keyboard-bot"
-                        ));
-                    }
-                },
-                String::new(),
-            ),
-        })
+    pub fn set_input(&mut self, text: &str) -> Result<(), String> {
+        use glove_device::GloveSourceSpec as Spec;
+        self.input = match text {
+            "keyboard" => InputChoice::Keyboard,
+            "keyboard-bot" => InputChoice::KeyboardBot,
+            glove => match Spec::parse(glove).map_err(|_| {
+                format!(
+                    "unknown input {text:?}; use keyboard, keyboard-bot or a glove: {}",
+                    glove_device::SOURCE_FORMS
+                )
+            })? {
+                Spec::P5 => InputChoice::P5,
+                Spec::Virtual => InputChoice::VirtualGlove,
+                Spec::Bot => InputChoice::GloveBot,
+                Spec::Replay(file) => {
+                    self.replay = file.display().to_string();
+                    InputChoice::Replay
+                }
+                Spec::Udp(port) => {
+                    self.udp_port = port;
+                    InputChoice::Udp
+                }
+                Spec::Synth(hz) => {
+                    self.synth_hz = hz;
+                    InputChoice::Synthetic
+                }
+            },
+        };
+        Ok(())
     }
 }
 
@@ -104,6 +137,8 @@ impl Default for LauncherChoice {
             character: CharacterKind::default(),
             input: InputChoice::Keyboard,
             replay: String::new(),
+            udp_port: glove_device::network::DEFAULT_PORT,
+            synth_hz: glove_device::GloveSourceSpec::DEFAULT_SYNTH_HZ,
             profile: "player".into(),
             recalibrate: false,
             session: crate::level::assets_dir()
@@ -187,10 +222,13 @@ pub(crate) fn launcher_ui(
                 ui.label("Player profile");
                 ui.text_edit_singleline(&mut choice.profile);
             });
-            if matches!(
-                choice.input,
-                InputChoice::P5 | InputChoice::VirtualGlove | InputChoice::Replay
-            ) {
+            if choice.input == InputChoice::Udp {
+                ui.horizontal(|ui| {
+                    ui.label("UDP port");
+                    ui.add(egui::DragValue::new(&mut choice.udp_port));
+                });
+            }
+            if choice.input.calibrates() {
                 let saved = profile_path(&choice.profile, choice.character);
                 ui.label(if saved.exists() {
                     format!("calibration saved in {}", saved.display())

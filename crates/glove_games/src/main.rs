@@ -1,177 +1,130 @@
-//! `glove-games`: the glove-puppetry games, their headless runs, evaluation sessions and reports.
+//! `glove-games`: the glove-puppetry games, their headless runs, evaluation sessions and reports, the glove
+//! monitor and the puppet demos. `glove-games --help` (and `glove-games COMMAND --help`) say it all; with no
+//! command it opens the launcher.
 //!
-//! ```text
-//! glove-games                                  the launcher (pick a game, character, input, profile, session)
-//! glove-games play --game hop|zigzag|maze [--level FILE.ron] [--input INPUT] [--character expressive|robot|dog]
-//!                  [--profile NAME] [--keys faster=Up,...] [--save-trial DIR]
-//!                  [--screenshot OUT.png [--frames N] [--also F:OUT.png]]
-//! glove-games run --headless --game maze [--level FILE.ron] --input glove-bot|keyboard-bot [--seed N]
-//!                 [--character expressive|robot|dog] [--hop-lead M] [--replay REC.csv --calibration CAL.ron]
-//!                 [--results OUT.csv] [--save-trial DIR]
-//! glove-games session SESSION.ron --headless [--results OUT.csv]
-//! glove-games report RESULTS.csv [--chart OUT.svg]
-//! glove-games levels [DIR]
-//! glove-games monitor [--source p5|virtual|synth[:HZ]|udp[:PORT]|replay:FILE.csv] [--screenshot OUT.png]
-//! glove-games --demo fox|cesium|expressive|robot|dog [--fox PATH/Fox.glb] [--cesium PATH/CesiumMan.glb]
-//!                 [--expressive PATH/RobotExpressive.glb] [--source bot|...]
-//!             [--countdown SECONDS] [--record-cycles N] [--review]
-//! ```
-//!
-//! INPUT is `keyboard`, `p5`, `virtual`, `replay:FILE.csv`, `glove-bot` or `keyboard-bot`. `run` prints the
-//! trial's result as one line of JSON on stdout.
+//! Glove sources have one vocabulary in every tool: `p5`, `virtual`, `synth[:HZ]`, `udp[:PORT]`,
+//! `replay:FILE.csv` and `bot` (`--source` of `monitor` and `demo`; `--input` of `play` and `run`, which also
+//! take `keyboard` and `keyboard-bot`). `run --headless` prints the trial's result as one line of JSON.
 
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use glove_device::GloveSourceSpec;
 use glove_games::bots::GloveBotSettings;
 use glove_games::character::CharacterKind;
 use glove_games::controls::{ControlMode, PlayerSetup};
 use glove_games::evaluation::{ResultsWriter, Session};
 use glove_games::game::TrialInfo;
 use glove_games::keyboard::KeyBindings;
-use glove_games::launcher::{InputChoice, LauncherChoice};
+use glove_games::launcher::LauncherChoice;
 use glove_games::level::{GameKind, Level};
-use glove_games::monitor::monitor_app;
 use glove_games::play::{PlayOptions, play_app};
 use glove_games::screenshot::ScreenshotRequest;
-use glove_games::source_args::SourceChoice;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 
-fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let result = match args.first().map(String::as_str) {
-        None => launch(PlayOptions {
-            launcher: true,
-            choice: LauncherChoice::default(),
-            screenshot: None,
-        }),
-        Some("play") => play(&args[1..]),
-        Some("launcher") => launcher(&args[1..]),
-        Some("run") => run(&args[1..]),
-        Some("session") => session(&args[1..]),
-        Some("report") => report(&args[1..]),
-        Some("levels") => levels(&args[1..]),
-        Some("monitor") => return demos(args[1..].to_vec()),
-        Some("-h" | "--help") => {
-            println!("{}", USAGE);
-            Ok(())
-        }
-        Some(_) => return demos(args),
-    };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("glove-games: {e}");
-            ExitCode::from(2)
-        }
-    }
+#[derive(Parser)]
+#[command(
+    name = "glove-games",
+    version,
+    about = "The glove-puppetry games (hop, zigzag, maze), their evaluation sessions, the glove monitor and the puppet demos",
+    after_help = "With no command: the launcher. Glove sources: p5, virtual, synth[:HZ], udp[:PORT], replay:FILE.csv, bot."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
 }
 
-const USAGE: &str =
-    "glove-games [play|run|session|report|levels|monitor] ... (see the crate docs or docs/games.md)
-  glove-games                       the launcher
-  glove-games play --game maze --input keyboard
-  glove-games run --headless --game maze --input glove-bot --seed 1 [--results OUT.csv]
-  glove-games session assets/sessions/pilot.ron --headless
-  glove-games report RESULTS.csv --chart chart.svg
-  glove-games levels";
+#[derive(Subcommand)]
+enum Command {
+    /// The launcher: pick a game, a character, an input and a profile, or an evaluation session.
+    Launcher(ShotArgs),
+    /// Straight into a game.
+    Play(PlayArgs),
+    /// One trial: headless with a bot or a replay (one line of JSON), or in the window without --headless.
+    Run(RunArgs),
+    /// An evaluation session: in the launcher, or run by the bots with --headless.
+    Session(SessionArgs),
+    /// A session's results as the paper's two tables, and a chart.
+    Report(ReportArgs),
+    /// Check the level files of a folder (default: the bundled levels).
+    Levels {
+        /// The folder.
+        dir: Option<PathBuf>,
+    },
+    /// The glove monitor: each glove's bends, wrist and buttons live.
+    Monitor {
+        /// The glove source.
+        #[arg(long, default_value = "virtual", value_parser = GloveSourceSpec::parse)]
+        source: GloveSourceSpec,
+        #[command(flatten)]
+        shot: ShotArgs,
+    },
+    /// A puppet demo: a character calibrated on screen from a glove (or the bot), then puppeteered.
+    Demo(DemoArgs),
+}
 
-/// Command-line options shared by `play` and `run`.
-#[derive(Default)]
-struct Options {
-    game: Option<GameKind>,
-    level: Option<PathBuf>,
-    input: Option<String>,
-    character: Option<String>,
-    seed: u64,
-    hop_lead: Option<f32>,
-    replay: Option<PathBuf>,
-    calibration: Option<PathBuf>,
-    results: Option<PathBuf>,
-    save_trial: Option<PathBuf>,
-    headless: bool,
-    profile: Option<String>,
-    keys: Option<String>,
+/// A screenshot to take (for the docs and the rendering tests).
+#[derive(Args, Clone, Default)]
+struct ShotArgs {
+    /// Save a screenshot here and quit.
+    #[arg(long)]
     screenshot: Option<PathBuf>,
-    frames: u32,
+    /// Frames to wait before the screenshot (default 240 in the games, 120 in the monitor and the demos).
+    #[arg(long)]
+    frames: Option<u32>,
+    /// Another screenshot on the way, FRAME:OUT.png (repeatable).
+    #[arg(long, value_parser = parse_also)]
     also: Vec<(u32, PathBuf)>,
-    positional: Vec<String>,
-    chart: Option<PathBuf>,
 }
 
-fn parse(args: &[String]) -> Result<Options, String> {
-    let mut o = Options {
-        seed: 1,
-        frames: 240,
-        ..Default::default()
-    };
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        let mut value = || {
-            it.next()
-                .cloned()
-                .ok_or_else(|| format!("{a} needs a value"))
-        };
-        let num = |v: String, what: &str| -> Result<f64, String> {
-            v.parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite())
-                .ok_or_else(|| format!("{what} {v:?} is not a number"))
-        };
-        match a.as_str() {
-            "--game" => o.game = Some(GameKind::parse(&value()?)?),
-            "--level" => o.level = Some(value()?.into()),
-            "--input" => o.input = Some(value()?),
-            "--character" => o.character = Some(value()?),
-            "--seed" => {
-                let v = value()?;
-                o.seed = v
-                    .parse()
-                    .map_err(|_| format!("--seed {v:?} is not a whole number"))?;
-            }
-            "--hop-lead" => o.hop_lead = Some(num(value()?, "--hop-lead")? as f32),
-            "--replay" => o.replay = Some(value()?.into()),
-            "--calibration" => o.calibration = Some(value()?.into()),
-            "--results" => o.results = Some(value()?.into()),
-            "--save-trial" => o.save_trial = Some(value()?.into()),
-            "--headless" => o.headless = true,
-            "--profile" => o.profile = Some(value()?),
-            "--keys" => o.keys = Some(value()?),
-            "--screenshot" => o.screenshot = Some(value()?.into()),
-            "--frames" => o.frames = num(value()?, "--frames")? as u32,
-            "--chart" => o.chart = Some(value()?.into()),
-            "--also" => {
-                let v = value()?;
-                let (f, p) = v
-                    .split_once(':')
-                    .ok_or_else(|| format!("--also {v:?}: use FRAME:OUT.png"))?;
-                let f = num(f.to_owned(), "--also frame")? as u32;
-                o.also.push((f, p.into()));
-            }
-            flag if flag.starts_with("--") => {
-                return Err(format!("unknown option {flag:?}; see --help"));
-            }
-            other => o.positional.push(other.to_owned()),
-        }
-    }
-    Ok(o)
+fn parse_also(text: &str) -> Result<(u32, PathBuf), String> {
+    let (f, p) = text
+        .split_once(':')
+        .ok_or_else(|| format!("{text:?}: use FRAME:OUT.png"))?;
+    let f = f
+        .parse()
+        .map_err(|_| format!("{text:?}: {f:?} is not a frame number"))?;
+    Ok((f, p.into()))
 }
 
-impl Options {
-    /// The first positional argument as a path, or `usage` as the error.
-    fn file(&self, usage: &str) -> Result<PathBuf, String> {
-        self.positional
-            .first()
-            .map(PathBuf::from)
-            .ok_or_else(|| usage.to_owned())
+impl ShotArgs {
+    fn request(&self, default_frames: u32) -> Option<ScreenshotRequest> {
+        self.screenshot.clone().map(|path| ScreenshotRequest {
+            path,
+            after_frames: self.frames.unwrap_or(default_frames),
+            exit_after: Some(15),
+            also: self.also.clone(),
+        })
     }
+}
 
-    fn level(&self) -> Result<Level, String> {
-        let path = match (&self.level, self.game) {
+/// Which level.
+#[derive(Args, Clone)]
+struct GameArgs {
+    /// The game (its bundled level).
+    #[arg(long, value_parser = GameKind::parse)]
+    game: Option<GameKind>,
+    /// A level file.
+    #[arg(long)]
+    level: Option<PathBuf>,
+}
+
+impl GameArgs {
+    fn path(&self) -> PathBuf {
+        match (&self.level, self.game) {
             (Some(p), _) => p.clone(),
             (None, Some(g)) => g.default_level(),
+            (None, None) => GameKind::Maze.default_level(),
+        }
+    }
+
+    /// The level, checked against `--game`.
+    fn level(&self) -> Result<Level, String> {
+        let path = match (&self.level, self.game) {
             (None, None) => {
                 return Err("say which game: --game hop|zigzag|maze (or --level FILE.ron)".into());
             }
+            _ => self.path(),
         };
         let level = Level::load(&path).map_err(|e| e.to_string())?;
         if let Some(g) = self.game
@@ -186,11 +139,187 @@ impl Options {
         }
         Ok(level)
     }
+}
 
-    fn character(&self) -> Result<CharacterKind, String> {
-        self.character
-            .as_deref()
-            .map_or(Ok(CharacterKind::default()), CharacterKind::parse)
+#[derive(Args, Clone)]
+struct PlayArgs {
+    #[command(flatten)]
+    game: GameArgs,
+    /// keyboard, keyboard-bot, or a glove source (p5, virtual, synth[:HZ], udp[:PORT], replay:FILE.csv, bot).
+    #[arg(long)]
+    input: Option<String>,
+    /// The character.
+    #[arg(long, default_value = "expressive", value_parser = CharacterKind::parse)]
+    character: CharacterKind,
+    /// The player's profile name (profiles/NAME-CHARACTER.profile.ron).
+    #[arg(long, default_value = "player")]
+    profile: String,
+    /// Keyboard mode's keys, e.g. faster=W,slower=S,left=A,right=D,hop=Space,fire=Enter.
+    #[arg(long, value_parser = KeyBindings::parse)]
+    keys: Option<KeyBindings>,
+    /// Save every finished trial (result, path, glove recording, profile) in this folder.
+    #[arg(long)]
+    save_trial: Option<PathBuf>,
+    #[command(flatten)]
+    shot: ShotArgs,
+}
+
+#[derive(Args)]
+struct RunArgs {
+    #[command(flatten)]
+    play: PlayArgs,
+    /// No window: as fast as the machine allows, at 60 Hz of game time.
+    #[arg(long)]
+    headless: bool,
+    /// The glove bot's seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Metres before a hop obstacle at which the glove bot raises its hand.
+    #[arg(long, value_parser = finite_f32)]
+    hop_lead: Option<f32>,
+    /// Replay a saved trial's glove recording.
+    #[arg(long)]
+    replay: Option<PathBuf>,
+    /// The calibrations the replayed trial was played with (a .profile.ron or .calibration.ron; found beside
+    /// the recording when saved with --save-trial).
+    #[arg(long)]
+    calibration: Option<PathBuf>,
+    /// Append the result to this results file.
+    #[arg(long)]
+    results: Option<PathBuf>,
+}
+
+fn finite_f32(text: &str) -> Result<f32, String> {
+    text.parse::<f32>()
+        .ok()
+        .filter(|x| x.is_finite())
+        .ok_or_else(|| format!("{text:?} is not a number"))
+}
+
+#[derive(Args)]
+struct SessionArgs {
+    /// The session file.
+    file: PathBuf,
+    /// Run it with the bots, without a window.
+    #[arg(long)]
+    headless: bool,
+    /// Write the results here instead of the session's results file.
+    #[arg(long)]
+    results: Option<PathBuf>,
+    /// The character (headless runs).
+    #[arg(long, default_value = "expressive", value_parser = CharacterKind::parse)]
+    character: CharacterKind,
+}
+
+#[derive(Args)]
+struct ReportArgs {
+    /// The results file.
+    file: PathBuf,
+    /// Write a chart of time and collisions per participant (SVG).
+    #[arg(long)]
+    chart: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum DemoKind {
+    /// The Fox (../shared/data/mocap/Fox.glb) and its walk.
+    Fox,
+    /// CesiumMan and its walk (needs the `jpeg` feature for its skin).
+    Cesium,
+    /// RobotExpressive: walk, run and jump calibrated in one stage.
+    Expressive,
+    /// The project's biped robot and its authored walk.
+    Robot,
+    /// The four-legged robot and its trot.
+    Dog,
+}
+
+#[derive(Args)]
+struct DemoArgs {
+    /// Which demo.
+    #[arg(value_enum)]
+    kind: DemoKind,
+    /// The glove source (bot: a simulated player who mimics each clip).
+    #[arg(long, default_value = "bot", value_parser = GloveSourceSpec::parse)]
+    source: GloveSourceSpec,
+    /// The Fox's file.
+    #[arg(long, default_value = "../shared/data/mocap/Fox.glb")]
+    fox: PathBuf,
+    /// CesiumMan's file.
+    #[arg(long, default_value = "../shared/data/mocap/CesiumMan.glb")]
+    cesium: PathBuf,
+    /// RobotExpressive's file (default: in the shared mocap folder, or $GLOVE_PUPPETRY_MOCAP).
+    #[arg(long)]
+    expressive: Option<PathBuf>,
+    /// Seconds of countdown before each recording.
+    #[arg(long, default_value_t = 1.0, value_parser = seconds)]
+    countdown: f32,
+    /// Cycles of the clip to record.
+    #[arg(long, default_value_t = 8.0, value_parser = finite_f32)]
+    record_cycles: f32,
+    /// Wait for Accept in the panel instead of accepting a calibration that passes.
+    #[arg(long)]
+    review: bool,
+    #[command(flatten)]
+    shot: ShotArgs,
+}
+
+fn seconds(text: &str) -> Result<f32, String> {
+    finite_f32(text)
+        .ok()
+        .filter(|s| *s >= 0.0)
+        .ok_or_else(|| format!("{text:?} is not a number of seconds"))
+}
+
+/// The command lines of earlier releases (`--demo fox ...`, and `--source ...` for the monitor) still work.
+fn modern_args(mut args: Vec<String>) -> Vec<String> {
+    let Some(first) = args.get(1).cloned() else {
+        return args;
+    };
+    if let Some(i) = args.iter().position(|a| a == "--demo")
+        && first.starts_with("--")
+        && i + 1 < args.len()
+    {
+        let kind = args.remove(i + 1);
+        args.remove(i);
+        args.splice(1..1, ["demo".to_owned(), kind]);
+    } else if first.starts_with("--source") || first.starts_with("--screenshot") {
+        args.insert(1, "monitor".into());
+    }
+    args
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse_from(modern_args(std::env::args().collect()));
+    let result = match cli.command {
+        None => launch(PlayOptions {
+            launcher: true,
+            choice: LauncherChoice::default(),
+            screenshot: None,
+        }),
+        Some(Command::Launcher(shot)) => launch(PlayOptions {
+            launcher: true,
+            choice: LauncherChoice::default(),
+            screenshot: shot.request(240),
+        }),
+        Some(Command::Play(args)) => play(args),
+        Some(Command::Run(args)) => run(args),
+        Some(Command::Session(args)) => session(args),
+        Some(Command::Report(args)) => report(args),
+        Some(Command::Levels { dir }) => levels(dir),
+        Some(Command::Monitor { source, shot }) => {
+            glove_games::monitor::monitor_app(&source, shot.request(120)).map(|mut app| {
+                app.run();
+            })
+        }
+        Some(Command::Demo(args)) => demo(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("glove-games: {e}");
+            ExitCode::from(2)
+        }
     }
 }
 
@@ -199,51 +328,21 @@ fn launch(options: PlayOptions) -> Result<(), String> {
     Ok(())
 }
 
-fn screenshot_request(o: &Options) -> Option<glove_games::screenshot::ScreenshotRequest> {
-    o.screenshot
-        .clone()
-        .map(|path| glove_games::screenshot::ScreenshotRequest {
-            path,
-            after_frames: o.frames,
-            exit_after: Some(15),
-            also: o.also.clone(),
-        })
-}
-
-/// The launcher, optionally with a screenshot (for the docs and the rendering test).
-fn launcher(args: &[String]) -> Result<(), String> {
-    let o = parse(args)?;
-    launch(PlayOptions {
-        launcher: true,
-        choice: LauncherChoice::default(),
-        screenshot: screenshot_request(&o),
-    })
-}
-
-fn play(args: &[String]) -> Result<(), String> {
-    let o = parse(args)?;
-    let level_path = match (&o.level, o.game) {
-        (Some(p), _) => p.clone(),
-        (None, Some(g)) => g.default_level(),
-        (None, None) => GameKind::Maze.default_level(),
-    };
-    let (input, replay) = InputChoice::parse(o.input.as_deref().unwrap_or("keyboard"))?;
-    let choice = LauncherChoice {
-        level: level_path,
-        character: o.character()?,
-        input,
-        replay,
-        profile: o.profile.clone().unwrap_or_else(|| "player".into()),
+fn play(o: PlayArgs) -> Result<(), String> {
+    let mut choice = LauncherChoice {
+        level: o.game.path(),
+        character: o.character,
+        profile: o.profile.clone(),
         ..Default::default()
     };
-    let screenshot = screenshot_request(&o);
+    choice.set_input(o.input.as_deref().unwrap_or("keyboard"))?;
     let mut app = play_app(PlayOptions {
         launcher: false,
         choice,
-        screenshot,
+        screenshot: o.shot.request(240),
     })?;
-    if let Some(k) = &o.keys {
-        app.insert_resource(KeyBindings::parse(k)?);
+    if let Some(k) = o.keys {
+        app.insert_resource(k);
     }
     if let Some(dir) = &o.save_trial {
         app.insert_resource(glove_games::session::SaveTrials(dir.clone()));
@@ -252,14 +351,13 @@ fn play(args: &[String]) -> Result<(), String> {
     Ok(())
 }
 
-fn run(args: &[String]) -> Result<(), String> {
-    let o = parse(args)?;
+fn run(o: RunArgs) -> Result<(), String> {
     if !o.headless {
-        return play(args);
+        return play(o.play);
     }
-    let level = o.level()?;
-    let character = o.character()?;
-    let input = o.input.as_deref().unwrap_or(if o.replay.is_some() {
+    let level = o.play.game.level()?;
+    let character = o.play.character;
+    let input = o.play.input.as_deref().unwrap_or(if o.replay.is_some() {
         "replay"
     } else {
         "glove-bot"
@@ -269,7 +367,7 @@ fn run(args: &[String]) -> Result<(), String> {
             let recording = glove_device::Recording::load(rec).map_err(|e| e.to_string())?;
             ControlMode::Replay(Arc::new(recording))
         }
-        ("glove-bot", None) => {
+        ("glove-bot" | "bot", None) => {
             let mut bot = GloveBotSettings {
                 seed: o.seed,
                 ..Default::default()
@@ -282,7 +380,7 @@ fn run(args: &[String]) -> Result<(), String> {
         ("keyboard-bot", None) => ControlMode::KeyboardBot,
         (other, None) => {
             return Err(format!(
-                "headless runs take --input glove-bot or keyboard-bot, or --replay REC.csv (not {other:?}); a person plays with `glove-games play`"
+                "headless runs take --input bot (or glove-bot) or keyboard-bot, or --replay REC.csv (not {other:?}); a person plays with `glove-games play`"
             ));
         }
     };
@@ -318,7 +416,7 @@ fn run(args: &[String]) -> Result<(), String> {
         "{}",
         serde_json::to_string(&run.result).map_err(|e| e.to_string())?
     );
-    if let Some(dir) = &o.save_trial {
+    if let Some(dir) = &o.play.save_trial {
         glove_games::headless::save_trial(dir, "trial", &run, calibration.as_deref())?;
     }
     if let Some(path) = &o.results {
@@ -329,9 +427,8 @@ fn run(args: &[String]) -> Result<(), String> {
     Ok(())
 }
 
-fn session(args: &[String]) -> Result<(), String> {
-    let o = parse(args)?;
-    let file = o.file("say which session: glove-games session SESSION.ron --headless")?;
+fn session(o: SessionArgs) -> Result<(), String> {
+    let file = o.file;
     let s = Session::load(&file).map_err(|e| e.to_string())?;
     if !o.headless {
         let choice = LauncherChoice {
@@ -374,7 +471,7 @@ fn session(args: &[String]) -> Result<(), String> {
             }),
             glove_games::evaluation::Condition::Keyboard => ControlMode::KeyboardBot,
         };
-        let setup = PlayerSetup::prepared(mode, o.character()?)?;
+        let setup = PlayerSetup::prepared(mode, o.character)?;
         let calibration = setup.calibration.clone();
         let info = TrialInfo {
             input: setup.mode.name().into(),
@@ -402,9 +499,8 @@ fn session(args: &[String]) -> Result<(), String> {
     Ok(())
 }
 
-fn report(args: &[String]) -> Result<(), String> {
-    let o = parse(args)?;
-    let file = o.file("say which results: glove-games report RESULTS.csv [--chart OUT.svg]")?;
+fn report(o: ReportArgs) -> Result<(), String> {
+    let file = o.file;
     let results = glove_games::evaluation::read_results(&file).map_err(|e| e.to_string())?;
     if let Some(p) = &results.incomplete {
         eprintln!("glove-games: ignoring an interrupted last row: {p:?}");
@@ -421,11 +517,8 @@ fn report(args: &[String]) -> Result<(), String> {
     Ok(())
 }
 
-fn levels(args: &[String]) -> Result<(), String> {
-    let dir = args.first().map_or_else(
-        || glove_games::level::assets_dir().join("levels"),
-        PathBuf::from,
-    );
+fn levels(dir: Option<PathBuf>) -> Result<(), String> {
+    let dir = dir.unwrap_or_else(|| glove_games::level::assets_dir().join("levels"));
     let mut bad = 0;
     for (path, level) in Level::list(&dir) {
         match level {
@@ -445,128 +538,29 @@ fn levels(args: &[String]) -> Result<(), String> {
     Ok(())
 }
 
-fn demos(raw: Vec<String>) -> ExitCode {
-    let mut args = raw.into_iter();
-    let mut source = SourceChoice::Virtual;
-    let mut screenshot: Option<std::path::PathBuf> = None;
-    let mut frames = 120u32;
-    let mut demo: Option<String> = None;
-    let mut fox = std::path::PathBuf::from("../shared/data/mocap/Fox.glb");
-    let mut cesium = std::path::PathBuf::from("../shared/data/mocap/CesiumMan.glb");
-    let mut expressive =
-        glove_games::character::mocap_dir().join(glove_games::character::EXPRESSIVE_FILE);
-    let mut fox_source = "bot".to_owned();
-    let mut record_cycles = 8.0f32;
-    let mut countdown = 1.0f32;
-    let mut auto_accept = true;
-    let mut also: Vec<(u32, std::path::PathBuf)> = Vec::new();
-    while let Some(arg) = args.next() {
-        let value = |args: &mut std::vec::IntoIter<String>| {
-            args.next().ok_or_else(|| format!("{arg} needs a value"))
-        };
-        let result = match arg.as_str() {
-            "--source" => value(&mut args).and_then(|v| {
-                fox_source.clone_from(&v);
-                if v == "bot" {
-                    Ok(())
-                } else {
-                    SourceChoice::parse(&v).map(|s| source = s)
-                }
-            }),
-            "--demo" => value(&mut args).map(|v| demo = Some(v)),
-            "--review" => {
-                auto_accept = false;
-                Ok(())
-            }
-            "--fox" => value(&mut args).map(|v| fox = v.into()),
-            "--cesium" => value(&mut args).map(|v| cesium = v.into()),
-            "--expressive" => value(&mut args).map(|v| expressive = v.into()),
-            "--record-cycles" => value(&mut args).and_then(|v| {
-                v.parse()
-                    .map(|n| record_cycles = n)
-                    .map_err(|_| format!("--record-cycles {v:?} is not a number"))
-            }),
-            "--countdown" => value(&mut args).and_then(|v| {
-                v.parse()
-                    .ok()
-                    .filter(|s: &f32| s.is_finite() && *s >= 0.0)
-                    .map(|s| countdown = s)
-                    .ok_or_else(|| format!("--countdown {v:?} is not a number of seconds"))
-            }),
-            "--also" => value(&mut args).and_then(|v| {
-                let (f, p) = v
-                    .split_once(':')
-                    .ok_or_else(|| format!("--also {v:?}: use FRAME:OUT.png"))?;
-                let f = f
-                    .parse()
-                    .map_err(|_| format!("--also {v:?}: {f:?} is not a frame number"))?;
-                also.push((f, p.into()));
-                Ok(())
-            }),
-            "--screenshot" => value(&mut args).map(|v| screenshot = Some(v.into())),
-            "--frames" => value(&mut args).and_then(|v| {
-                v.parse()
-                    .map(|n| frames = n)
-                    .map_err(|_| format!("--frames {v:?} is not a number"))
-            }),
-            "-h" | "--help" => {
-                println!(
-                    "glove-games [--source p5|virtual|synth[:HZ]|udp[:PORT]|replay:FILE.csv] [--screenshot OUT.png [--frames N]]"
-                );
-                return ExitCode::SUCCESS;
-            }
-            other => Err(format!("unknown argument {other:?}; see --help")),
-        };
-        if let Err(e) = result {
-            eprintln!("glove-games: {e}");
-            return ExitCode::from(2);
+fn demo(o: DemoArgs) -> Result<(), String> {
+    let settings = puppetry::PuppetrySettings {
+        auto_accept: !o.review,
+        record_cycles: o.record_cycles,
+        countdown: o.countdown,
+        ..Default::default()
+    };
+    let source = o.source.to_string();
+    let mut app = match o.kind {
+        DemoKind::Fox => glove_games::puppet_demo::fox_app(&o.fox, &source, settings),
+        DemoKind::Cesium => glove_games::puppet_demo::cesium_app(&o.cesium, &source, settings),
+        DemoKind::Expressive => {
+            let path = o.expressive.clone().unwrap_or_else(|| {
+                glove_games::character::mocap_dir().join(glove_games::character::EXPRESSIVE_FILE)
+            });
+            glove_games::puppet_demo::expressive_app(&path, &source, settings)
         }
+        DemoKind::Robot => glove_games::puppet_demo::robot_app(&source, settings, false),
+        DemoKind::Dog => glove_games::puppet_demo::robot_app(&source, settings, true),
+    }?;
+    if let Some(r) = o.shot.request(120) {
+        app.add_plugins(glove_games::screenshot::ScreenshotPlugin(r));
     }
-    let request = screenshot.map(|path| ScreenshotRequest {
-        path,
-        after_frames: frames,
-        exit_after: Some(15),
-        also,
-    });
-    match demo.as_deref() {
-        None => {
-            monitor_app(&source, request).run();
-        }
-        Some(kind @ ("fox" | "cesium" | "expressive" | "robot" | "dog")) => {
-            let settings = puppetry::PuppetrySettings {
-                auto_accept,
-                record_cycles,
-                countdown,
-                ..Default::default()
-            };
-            let app = if kind == "fox" {
-                glove_games::puppet_demo::fox_app(&fox, &fox_source, settings)
-            } else if kind == "cesium" {
-                glove_games::puppet_demo::cesium_app(&cesium, &fox_source, settings)
-            } else if kind == "expressive" {
-                glove_games::puppet_demo::expressive_app(&expressive, &fox_source, settings)
-            } else {
-                glove_games::puppet_demo::robot_app(&fox_source, settings, kind == "dog")
-            };
-            match app {
-                Ok(mut app) => {
-                    if let Some(r) = request {
-                        app.add_plugins(glove_games::screenshot::ScreenshotPlugin(r));
-                    }
-                    app.run();
-                }
-                Err(e) => {
-                    eprintln!("glove-games: {e}");
-                    return ExitCode::from(2);
-                }
-            }
-        }
-        Some(other) => {
-            eprintln!(
-                "glove-games: unknown demo {other:?}; the demos are: fox, cesium, expressive, robot, dog"
-            );
-            return ExitCode::from(2);
-        }
-    }
-    ExitCode::SUCCESS
+    app.run();
+    Ok(())
 }

@@ -192,16 +192,20 @@ fn plot(ui: &mut egui::Ui, trace: Option<&VecDeque<(f64, [f32; FINGER_COUNT])>>,
 }
 
 /// A ready-to-run monitor app: a 1280x720 window, the given glove source, and optionally a screenshot.
+///
+/// # Errors
+/// For a source the monitor cannot show (the bot, which needs a character's clip).
 pub fn monitor_app(
-    source: &crate::source_args::SourceChoice,
+    source: &glove_device::GloveSourceSpec,
     screenshot: Option<crate::screenshot::ScreenshotRequest>,
-) -> App {
+) -> Result<App, String> {
+    let gloves = crate::source_args::glove_plugin(source)?;
     let mut app = App::new();
     app.add_plugins(DefaultPlugins.set(crate::window_plugin("glove-puppetry: glove monitor")))
-        .add_plugins(source.plugin())
+        .add_plugins(gloves)
         .add_plugins(GloveMonitorPlugin);
     if let Some(request) = screenshot {
         app.add_plugins(crate::screenshot::ScreenshotPlugin(request));
     }
-    app
+    Ok(app)
 }

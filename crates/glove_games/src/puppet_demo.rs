@@ -30,7 +30,7 @@ struct SceneClip {
 struct Bot(HashMap<String, glove_device::Recording>);
 
 /// A Fox demo app. `source` is `bot` (a simulated player mimicking the walk) or any
-/// [`crate::source_args::SourceChoice`].
+/// [`glove_device::GloveSourceSpec`].
 ///
 /// # Errors
 /// When the file is not a glTF with a `Walk` clip, or the source is unknown.
@@ -151,7 +151,7 @@ pub struct GltfView {
 }
 
 /// Any skinned glTF character with a walk clip: the clip from `selector` (and the clips of `more`, blended
-/// with it), calibrated on screen from `source` (`bot` or a [`crate::source_args::SourceChoice`]), then
+/// with it), calibrated on screen from `source` (`bot` or a [`glove_device::GloveSourceSpec`]), then
 /// puppeteered.
 ///
 /// # Errors
@@ -241,7 +241,8 @@ fn base_app(
             .set(asset_plugin)
             .set(crate::window_plugin(title)),
     );
-    let gloves = if source == "bot" {
+    let spec = glove_device::GloveSourceSpec::parse(source)?;
+    let gloves = if spec == glove_device::GloveSourceSpec::Bot {
         let clips: Vec<(Arc<puppetry_core::Clip>, BlendRole)> =
             std::iter::once((clip.clone(), BlendRole::Gait))
                 .chain(more.iter().cloned())
@@ -257,7 +258,7 @@ fn base_app(
             .add_systems(Update, start_bot);
         GloveInputPlugin::empty()
     } else {
-        crate::source_args::SourceChoice::parse(source)?.plugin()
+        crate::source_args::glove_plugin(&spec)?
     };
     app.add_plugins(gloves)
         .add_plugins(PuppetryPlugin { settings })

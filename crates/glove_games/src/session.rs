@@ -117,6 +117,33 @@ fn glove_mode(choice: &LauncherChoice, world: &mut World) -> Result<ControlMode,
             }
             ControlMode::Glove
         }
+        InputChoice::Udp => {
+            let port = choice.udp_port;
+            if world.get_resource::<UdpStarted>().map(|u| u.0) != Some(port) {
+                let source = glove_device::NetworkSource::bind(glove_device::NetworkConfig {
+                    bind: std::net::SocketAddr::from(([127, 0, 0, 1], port)),
+                    ..Default::default()
+                })
+                .map_err(|e| format!("cannot listen on 127.0.0.1:{port}: {e}"))?;
+                world
+                    .resource_mut::<ChannelSources>()
+                    .add(GloveSource::Network, source);
+                world.insert_resource(UdpStarted(port));
+            }
+            ControlMode::Glove
+        }
+        InputChoice::Synthetic => {
+            if !world.contains_resource::<SynthStarted>() {
+                world.insert_resource(SynthStarted);
+                world.resource_mut::<glove_input::SyntheticSources>().add(
+                    glove_device::SyntheticSettings {
+                        cadence: glove_device::Script::constant(choice.synth_hz),
+                        ..Default::default()
+                    },
+                );
+            }
+            ControlMode::Glove
+        }
         InputChoice::Replay => {
             let source = ReplaySource::load(&glove_input::ReplayConfig {
                 path: choice.replay.clone().into(),
@@ -132,6 +159,13 @@ fn glove_mode(choice: &LauncherChoice, world: &mut World) -> Result<ControlMode,
 
 #[derive(Resource)]
 struct P5Started;
+
+/// The UDP port the games listen on.
+#[derive(Resource)]
+struct UdpStarted(u16);
+
+#[derive(Resource)]
+struct SynthStarted;
 
 /// The player's profile file for a character (`profiles/NAME-CHARACTER.profile.ron`: the bend range and
 /// one calibration per clip of the character).

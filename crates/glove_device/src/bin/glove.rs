@@ -3,12 +3,12 @@
 //! Errors go to stderr with a nonzero exit status.
 
 use clap::{Parser, Subcommand, ValueEnum};
-use glove_device::network::{DEFAULT_PORT, NetworkConfig, NetworkSource};
+use glove_device::network::{NetworkConfig, NetworkSource};
 use glove_device::p5::{self, Firmware, GloveGeometry, HeadCorrections, P5Tracker};
 use glove_device::recording::{Recording, RecordingWriter, Replayer};
 use glove_device::synthetic::{Script, SyntheticGlove, SyntheticMotion, SyntheticSettings};
 use glove_device::transport::{DeviceEvent, ServiceConfig};
-use glove_device::{FINGER_COUNT, Finger, GloveSample};
+use glove_device::{FINGER_COUNT, Finger, GloveSample, GloveSourceSpec};
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -25,16 +25,6 @@ struct Cli {
     command: Command,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum SourceKind {
-    /// Real P5 gloves over USB HID.
-    P5,
-    /// UDP JSON datagrams on loopback (see docs/formats.md).
-    Udp,
-    /// A synthetic finger-walking glove at 1.5 Hz.
-    Synth,
-}
-
 #[derive(Subcommand)]
 enum Command {
     /// List P5 gloves, and say how to fix permissions when one cannot be opened.
@@ -45,12 +35,13 @@ enum Command {
     },
     /// Live terminal view of bends, wrist pose, buttons and report rate.
     Monitor {
-        /// Where samples come from.
-        #[arg(long, value_enum, default_value = "p5")]
-        source: SourceKind,
-        /// UDP port for `--source udp`.
-        #[arg(long, default_value_t = DEFAULT_PORT)]
-        port: u16,
+        /// Where samples come from: p5, synth[:HZ], udp[:PORT] or replay:FILE.csv (the games' vocabulary;
+        /// their virtual glove and bot need a game window).
+        #[arg(long, default_value = "p5", value_parser = GloveSourceSpec::parse)]
+        source: GloveSourceSpec,
+        /// UDP port for `--source udp` (the same as `--source udp:PORT`).
+        #[arg(long)]
+        port: Option<u16>,
         /// Stop after this many seconds (default: run until interrupted).
         #[arg(long)]
         seconds: Option<f64>,
@@ -63,12 +54,13 @@ enum Command {
         /// Stop after this many seconds (default: run until interrupted).
         #[arg(long)]
         seconds: Option<f64>,
-        /// Where samples come from.
-        #[arg(long, value_enum, default_value = "p5")]
-        source: SourceKind,
-        /// UDP port for `--source udp`.
-        #[arg(long, default_value_t = DEFAULT_PORT)]
-        port: u16,
+        /// Where samples come from: p5, synth[:HZ], udp[:PORT] or replay:FILE.csv (the games' vocabulary;
+        /// their virtual glove and bot need a game window).
+        #[arg(long, default_value = "p5", value_parser = GloveSourceSpec::parse)]
+        source: GloveSourceSpec,
+        /// UDP port for `--source udp` (the same as `--source udp:PORT`).
+        #[arg(long)]
+        port: Option<u16>,
         /// Replace an existing recording (once the new take holds at least one sample; until then, and if
         /// none arrives, the old one is kept).
         #[arg(long)]
@@ -204,20 +196,26 @@ enum Live {
     P5(glove_device::P5Service),
     Udp(NetworkSource),
     Synth(SyntheticGlove, Instant),
+    Replay(Replayer, Instant, bool),
 }
 
 impl Live {
-    fn open(kind: SourceKind, port: u16) -> Result<Live, String> {
-        match kind {
+    fn open(spec: &GloveSourceSpec, port: Option<u16>) -> Result<Live, String> {
+        let spec = match (spec, port) {
+            (GloveSourceSpec::Udp(_), Some(p)) => GloveSourceSpec::Udp(p),
+            (_, Some(_)) => return Err("--port is for --source udp (or write udp:PORT)".into()),
+            (s, None) => s.clone(),
+        };
+        match spec {
             #[cfg(feature = "hid")]
-            SourceKind::P5 => Ok(Live::P5(glove_device::spawn_p5_service(
+            GloveSourceSpec::P5 => Ok(Live::P5(glove_device::spawn_p5_service(
                 ServiceConfig::default(),
             ))),
             #[cfg(not(feature = "hid"))]
-            SourceKind::P5 => {
+            GloveSourceSpec::P5 => {
                 Err("this build has no HID support; use --source udp or synth".into())
             }
-            SourceKind::Udp => {
+            GloveSourceSpec::Udp(port) => {
                 let config = NetworkConfig {
                     bind: std::net::SocketAddr::from(([127, 0, 0, 1], port)),
                     ..Default::default()
@@ -226,12 +224,23 @@ impl Live {
                     .map(Live::Udp)
                     .map_err(|e| format!("cannot listen on 127.0.0.1:{port}: {e}"))
             }
-            SourceKind::Synth => Ok(Live::Synth(
+            GloveSourceSpec::Synth(hz) => Ok(Live::Synth(
                 SyntheticGlove::new(SyntheticSettings {
-                    cadence: Script::constant(1.5),
+                    cadence: Script::constant(hz),
                     ..Default::default()
                 }),
                 Instant::now(),
+            )),
+            GloveSourceSpec::Replay(path) => {
+                let rec = Recording::load(&path).map_err(|e| e.to_string())?;
+                Ok(Live::Replay(
+                    Replayer::new(rec, false),
+                    Instant::now(),
+                    false,
+                ))
+            }
+            GloveSourceSpec::Virtual | GloveSourceSpec::Bot => Err(format!(
+                "--source {spec} needs a game window: glove-games monitor --source {spec}"
             )),
         }
     }
@@ -254,6 +263,21 @@ impl Live {
                 }
                 return out;
             }
+            Live::Replay(r, start, ended) => {
+                std::thread::sleep(timeout);
+                let now = start.elapsed().as_secs_f64();
+                let mut out: Vec<DeviceEvent> = std::iter::from_fn(|| r.next_due(now))
+                    .map(|sample| DeviceEvent::Sample { slot: 0, sample })
+                    .collect();
+                if r.finished() && !*ended {
+                    *ended = true;
+                    out.push(DeviceEvent::Disconnected {
+                        slot: 0,
+                        reason: "end of recording".into(),
+                    });
+                }
+                return out;
+            }
         };
         let mut out: Vec<DeviceEvent> = rx.recv_timeout(timeout).into_iter().collect();
         out.extend(rx.try_iter());
@@ -266,14 +290,15 @@ fn bar(v: f32) -> String {
     format!("{}{}", "#".repeat(n), ".".repeat(10 - n))
 }
 
-fn monitor(kind: SourceKind, port: u16, seconds: Option<f64>) -> CliResult {
-    let mut live = Live::open(kind, port)?;
+fn monitor(kind: GloveSourceSpec, port: Option<u16>, seconds: Option<f64>) -> CliResult {
+    let mut live = Live::open(&kind, port)?;
     let start = Instant::now();
     let mut last: Option<GloveSample> = None;
     let mut count_window: Vec<f64> = Vec::new();
     let mut bad = 0u64;
     let mut status = match kind {
-        SourceKind::Synth => "synthetic glove".to_owned(),
+        GloveSourceSpec::Synth(_) => "synthetic glove".to_owned(),
+        GloveSourceSpec::Replay(_) => "recording".to_owned(),
         _ => "waiting for a glove...".to_owned(),
     };
     let mut out = std::io::stdout();
@@ -338,8 +363,8 @@ fn monitor(kind: SourceKind, port: u16, seconds: Option<f64>) -> CliResult {
 fn record(
     path: &PathBuf,
     seconds: Option<f64>,
-    kind: SourceKind,
-    port: u16,
+    kind: GloveSourceSpec,
+    port: Option<u16>,
     force: bool,
 ) -> CliResult {
     let exists = std::fs::symlink_metadata(path).is_ok();
@@ -359,7 +384,7 @@ fn record(
     } else {
         target.clone()
     };
-    let mut live = Live::open(kind, port)?;
+    let mut live = Live::open(&kind, port)?;
     let file = std::fs::OpenOptions::new()
         .write(true)
         .create_new(true)

@@ -68,7 +68,7 @@ fn a_headless_run_prints_one_json_line_and_appends_to_the_results() {
 
 #[test]
 fn bad_command_lines_say_what_is_wrong() {
-    let cases: [(&[&str], &str); 5] = [
+    let cases: [(&[&str], &str); 8] = [
         (
             &["run", "--headless", "--game", "chess"],
             "the games are hop, zigzag and maze",
@@ -91,8 +91,18 @@ fn bad_command_lines_say_what_is_wrong() {
         (&["report", "/nonexistent.csv"], "nonexistent.csv"),
         (
             &["run", "--headless", "--game", "maze", "--seed", "x"],
-            "whole number",
+            "invalid value 'x' for '--seed <SEED>'",
         ),
+        // One vocabulary for glove sources: a wrong one lists them all.
+        (
+            &["play", "--input", "wiimote"],
+            "use keyboard, keyboard-bot or a glove: p5, virtual, synth[:HZ], udp[:PORT], replay:FILE.csv or bot",
+        ),
+        (
+            &["monitor", "--source", "synth:-3"],
+            "the cadence is a number of Hz above 0",
+        ),
+        (&["monitor", "--source", "bot"], "--input bot"),
     ];
     for (args, want) in cases {
         let out = exe().args(args).output().unwrap();
@@ -101,6 +111,39 @@ fn bad_command_lines_say_what_is_wrong() {
         assert!(err.contains(want), "{args:?}: {err}");
         assert!(!err.contains("panicked"), "{err}");
     }
+}
+
+/// Subcommands with their own help; the command lines of earlier releases still reach the same commands.
+#[test]
+fn subcommands_have_help_and_old_command_lines_still_work() {
+    let out = succeeded(exe().arg("--help").output().unwrap());
+    let help = String::from_utf8_lossy(&out.stdout);
+    for command in [
+        "launcher", "play", "run", "session", "report", "levels", "monitor", "demo",
+    ] {
+        assert!(help.contains(command), "{help}");
+    }
+    let out = succeeded(exe().args(["demo", "--help"]).output().unwrap());
+    let demo = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        demo.contains("expressive") && demo.contains("--source"),
+        "{demo}"
+    );
+    // `--demo fox ...` is `demo fox ...`, and `--source ...` alone is the monitor.
+    let out = succeeded(
+        exe()
+            .args(["--demo", "robot", "--source", "bot", "--help"])
+            .output()
+            .unwrap(),
+    );
+    assert_eq!(String::from_utf8_lossy(&out.stdout), demo);
+    let out = succeeded(
+        exe()
+            .args(["--source", "synth:1.5", "--help"])
+            .output()
+            .unwrap(),
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("glove monitor"));
 }
 
 #[test]

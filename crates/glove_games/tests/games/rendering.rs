@@ -130,7 +130,7 @@ fn differing(pa: &[u8], pb: &[u8]) -> usize {
 #[test]
 #[ignore = "needs a display: run under xvfb-run (see .ci/run)"]
 fn glove_monitor_draws_a_synthetic_glove() {
-    let (out, px) = screenshot_of("glove_monitor", &["--source", "synth:1.5"], 150);
+    let (out, px) = screenshot_of("glove_monitor", &["monitor", "--source", "synth:1.5"], 150);
     // Distinct colours: the finger traces use five colours on a dark plot.
     let colours = distinct_colours(&px, 7);
     assert!(colours > 20, "screenshot looks blank: {colours} colours");
@@ -160,7 +160,7 @@ fn gltf_demo_moves(name: &str, file: &str, min_differing: usize) {
     let (a, pa, pb) = two_frames_of(
         name,
         &[
-            "--demo",
+            "demo",
             name,
             "--source",
             "bot",
@@ -190,7 +190,7 @@ fn gltf_demo_moves(name: &str, file: &str, min_differing: usize) {
 fn the_robot_is_puppeteered_by_a_synthetic_glove() {
     let (a, pa, pb) = two_frames_of(
         "robot",
-        &["--demo", "robot", "--source", "bot", "--record-cycles", "3"].map(std::ffi::OsStr::new),
+        &["demo", "robot", "--source", "bot", "--record-cycles", "3"].map(std::ffi::OsStr::new),
         80,
     );
     let differing = differing(&pa, &pb);
@@ -211,7 +211,7 @@ fn the_robot_is_puppeteered_by_a_synthetic_glove() {
 fn the_calibration_stage_traces_the_fingers() {
     let (out, px) = screenshot_of(
         "calibration_stage",
-        &["--demo", "robot", "--source", "bot", "--countdown", "600"],
+        &["demo", "robot", "--source", "bot", "--countdown", "600"],
         40,
     );
     // In the panel at the top left, where the trace is drawn.
@@ -295,7 +295,7 @@ fn robot_expressive_calibrates_three_clips_on_screen() {
     let (out, px) = screenshot_of(
         "calibration_stage_expressive",
         &[
-            "--demo",
+            "demo",
             "expressive",
             "--source",
             "bot",
