@@ -705,6 +705,92 @@ fn a_bvh_clip_asset_drives_the_stage_and_a_changed_file_restarts_it() {
     assert_eq!(mode_name(&app, puppet), "calibrating");
 }
 
+/// A puppet whose walk and hop are both assets waits for both, starts the stage with both, starts over when
+/// the second one changes, and names a clip the file does not have.
+#[test]
+fn a_puppet_of_several_clip_assets_waits_for_all_and_restarts_when_any_changes() {
+    use puppetry::ClipLibrary;
+    let clips = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/clips");
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(clips.join("robot_walk.bvh"), dir.path().join("walk.bvh")).unwrap();
+    std::fs::copy(clips.join("robot_hop.bvh"), dir.path().join("hop.bvh")).unwrap();
+    let walk = puppetry_core::load_bvh(&clips.join("robot_walk.bvh"), Default::default()).unwrap();
+    let hop = puppetry_core::load_bvh(&clips.join("robot_hop.bvh"), Default::default()).unwrap();
+    let mut app = clip_asset_app(dir.path());
+    let server = app.world().resource::<AssetServer>().clone();
+    let walk_handle: Handle<ClipLibrary> = server.load("walk.bvh");
+    let hop_handle: Handle<ClipLibrary> = server.load("hop.bvh");
+    let spawn = |app: &mut App, puppet: Puppet| {
+        let world = app.world_mut();
+        let mut commands = world.commands();
+        let root = spawn_skeleton(&mut commands, &walk.skeleton, 1.0);
+        commands.entity(root).insert(puppet);
+        world.flush();
+        root
+    };
+    let puppet = spawn(
+        &mut app,
+        Puppet::from_asset(walk_handle.clone(), None).with_hop_asset(hop_handle.clone(), None),
+    );
+    assert_eq!(mode_name(&app, puppet), "starting");
+    update_until(&mut app, "the stage", |app| {
+        mode_name(app, puppet) == "calibrating"
+    });
+    let p = app.world().get::<Puppet>(puppet).unwrap();
+    assert_eq!(p.clip_count(), 2);
+    let (second, role) = p.clip_at(1).unwrap();
+    assert_eq!(role, puppetry::BlendRole::Hop);
+    assert_eq!(second.skeleton.joints.len(), hop.skeleton.joints.len());
+    assert!(!second.frames.is_empty());
+    assert_eq!(p.clip_sources().map(|(i, _)| i).collect::<Vec<_>>(), [0, 1]);
+    let started = |app: &App| {
+        app.world()
+            .resource::<Collected<CalibrationStarted>>()
+            .0
+            .len()
+    };
+    assert_eq!(started(&app), 1);
+    // The hop's file changes: the puppet starts over, with the new hop.
+    let mut slower = hop.clone();
+    slower.frame_time *= 1.5;
+    app.world_mut()
+        .resource_mut::<Assets<ClipLibrary>>()
+        .insert(
+            hop_handle.id(),
+            ClipLibrary::new(vec![("hop".into(), Arc::new(slower.clone()))]),
+        )
+        .unwrap();
+    update_until(&mut app, "the restarted stage", |app| started(app) == 2);
+    let p = app.world().get::<Puppet>(puppet).unwrap();
+    assert!((p.clip_at(1).unwrap().0.frame_time - slower.frame_time).abs() < 1e-12);
+    // A clip the file does not have is named, with the clips it has.
+    let other = spawn(
+        &mut app,
+        Puppet::from_asset(walk_handle.clone(), None).with_gait_asset(hop_handle, Some("Run")),
+    );
+    update_until(&mut app, "the failure", |app| {
+        app.world()
+            .resource::<Collected<CalibrationFailed>>()
+            .0
+            .iter()
+            .any(|f| f.puppet == other)
+    });
+    let failure = app
+        .world()
+        .resource::<Collected<CalibrationFailed>>()
+        .0
+        .iter()
+        .find(|f| f.puppet == other)
+        .unwrap()
+        .clone();
+    assert!(
+        failure.error.contains("\"Run\"") && failure.error.contains("hop"),
+        "{}",
+        failure.error
+    );
+    assert_eq!(mode_name(&app, other), "starting");
+}
+
 /// Every animation of a glTF file is a clip of one `ClipLibrary`, asked for by type; a corrupt BVH is a
 /// failed load whose message names the file and reaches the puppet as `CalibrationFailed`.
 #[test]

@@ -15,8 +15,10 @@ use std::sync::Arc;
 /// The reference clip, the scene's file name, the puppet's scale and where the camera looks from and at.
 #[derive(Resource)]
 struct SceneClip {
-    clip: Arc<puppetry_core::Clip>,
-    more: Vec<(Arc<puppetry_core::Clip>, BlendRole)>,
+    /// The walk's name in the file's [`puppetry::ClipLibrary`] (`None`: the first).
+    clip: Option<String>,
+    /// The further clips' names, and their roles.
+    more: Vec<(Option<String>, BlendRole)>,
     file: String,
     metres_per_unit: f32,
     eye: Vec3,
@@ -150,6 +152,16 @@ pub struct GltfView {
     pub ground: f32,
 }
 
+/// The name of a clip in a glTF file's [`puppetry::ClipLibrary`]: its name, or `#INDEX` for an unnamed one
+/// (`None`, the first, for index 0).
+fn library_name(selector: &ClipSelector) -> Option<String> {
+    match selector {
+        ClipSelector::Name(name) => Some(name.clone()),
+        ClipSelector::Index(0) => None,
+        ClipSelector::Index(i) => Some(format!("#{i}")),
+    }
+}
+
 /// Any skinned glTF character with a walk clip: the clip from `selector` (and the clips of `more`, blended
 /// with it), calibrated on screen from `source` (`bot` or a [`glove_device::GloveSourceSpec`]), then
 /// puppeteered.
@@ -166,6 +178,7 @@ pub fn gltf_app(
     title: &str,
 ) -> Result<App, String> {
     let clip = Arc::new(load_gltf_clip(path, selector, 60.0).map_err(|e| e.to_string())?);
+    let more_selectors = more;
     let more = more
         .iter()
         .map(|(s, role)| {
@@ -184,8 +197,11 @@ pub fn gltf_app(
         .map_or_else(String::new, |f| f.to_string_lossy().into_owned());
     let mut app = base_app(&clip, &more, source, settings, title, Some(&dir))?;
     app.insert_resource(SceneClip {
-        clip,
-        more,
+        clip: library_name(selector),
+        more: more_selectors
+            .iter()
+            .map(|(s, role)| (library_name(s), *role))
+            .collect(),
         file,
         metres_per_unit: view.metres_per_unit,
         eye: view.eye,
@@ -343,11 +359,14 @@ fn setup(
         MeshMaterial3d(materials.add(Color::srgb(0.35, 0.5, 0.3))),
     ));
     let handle = assets.load(GltfAssetLabel::Scene(0).from_asset(scene.file.clone()));
-    let mut puppet = Puppet::new(scene.clip.clone());
-    for (clip, role) in &scene.more {
+    // The reference clips are assets of the same file (its animations as a `ClipLibrary`): edit the file and
+    // the puppet calibrates again with the new clips.
+    let library: Handle<puppetry::ClipLibrary> = assets.load(scene.file.clone());
+    let mut puppet = Puppet::from_asset(library.clone(), scene.clip.as_deref());
+    for (name, role) in &scene.more {
         puppet = match role {
-            BlendRole::Gait => puppet.with_gait(clip.clone()),
-            BlendRole::Hop => puppet.with_hop(clip.clone()),
+            BlendRole::Gait => puppet.with_gait_asset(library.clone(), name.as_deref()),
+            BlendRole::Hop => puppet.with_hop_asset(library.clone(), name.as_deref()),
         };
     }
     puppet.metres_per_unit = scene.metres_per_unit;

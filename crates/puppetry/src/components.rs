@@ -56,20 +56,23 @@ pub struct Puppet {
     /// Scale from clip units to the joint `Transform`s' units (1 for a glTF character; the scale given to
     /// [`crate::spawn_skeleton`] for a BVH skeleton).
     pub joint_units: f32,
-    /// Where [`Self::clip`] comes from when it is an asset ([`Puppet::from_asset`]): the puppet waits for it,
-    /// and starts again (in the calibration stage) when the file changes on disk.
+    /// Where [`Self::clip`] comes from when it is an asset ([`Puppet::from_asset`]): the puppet waits for it
+    /// (and for the other clips that are assets), and starts again (in the calibration stage) when a file
+    /// changes on disk.
     pub clip_source: Option<ClipSource>,
-    /// Whether `clip` holds the clip of `clip_source` (always, without a source).
+    /// Whether every clip that is an asset holds its loaded clip (always, without one).
     pub(crate) clip_ready: bool,
 }
 
 /// A further clip of a puppet ([`Puppet::more_clips`]) and what it is for in the blend.
 #[derive(Clone)]
 pub struct BlendClip {
-    /// The clip (prepared as [`Puppet::new`] prepares one).
+    /// The clip (prepared as [`Puppet::new`] prepares one; empty until its asset has loaded).
     pub clip: Arc<Clip>,
     /// A gait, blended by cadence, or a hop.
     pub role: BlendRole,
+    /// Where the clip comes from when it is an asset ([`Puppet::with_gait_asset`], [`Puppet::with_hop_asset`]).
+    pub source: Option<ClipSource>,
 }
 
 /// A reference clip as an asset: a [`ClipLibrary`] and the name of one of its clips (`None`: the first).
@@ -109,24 +112,56 @@ impl Puppet {
     /// waits until then (its joints are bound and its stage started with the clip), reports a failed load as
     /// [`crate::CalibrationFailed`], and starts again when the asset changes (hot reload).
     pub fn from_asset(library: Handle<ClipLibrary>, clip: Option<&str>) -> Self {
-        let empty = Clip {
-            name: String::new(),
-            skeleton: puppetry_core::Skeleton {
-                joints: Vec::new(),
-                parent_frame: None,
-            },
-            frame_time: 1.0 / 30.0,
-            frames: Vec::new(),
-            raw_channels: None,
-        };
         Puppet {
             clip_source: Some(ClipSource {
                 library,
                 clip: clip.map(str::to_owned),
             }),
             clip_ready: false,
-            ..Puppet::with_clip(Arc::new(empty))
+            ..Puppet::with_clip(Arc::new(empty_clip()))
         }
+    }
+
+    /// Add a gait clip that is an asset (the clip `clip` of `library`, `None`: the first), as
+    /// [`Puppet::with_gait`]: the puppet waits until every one of its clip assets has loaded, and starts over
+    /// when any of them changes.
+    #[must_use]
+    pub fn with_gait_asset(self, library: Handle<ClipLibrary>, clip: Option<&str>) -> Self {
+        self.with_asset(library, clip, BlendRole::Gait)
+    }
+
+    /// Add a hop clip that is an asset, as [`Puppet::with_hop`] and [`Puppet::with_gait_asset`].
+    #[must_use]
+    pub fn with_hop_asset(self, library: Handle<ClipLibrary>, clip: Option<&str>) -> Self {
+        self.with_asset(library, clip, BlendRole::Hop)
+    }
+
+    fn with_asset(
+        mut self,
+        library: Handle<ClipLibrary>,
+        clip: Option<&str>,
+        role: BlendRole,
+    ) -> Self {
+        self.more_clips.push(BlendClip {
+            clip: Arc::new(empty_clip()),
+            role,
+            source: Some(ClipSource {
+                library,
+                clip: clip.map(str::to_owned),
+            }),
+        });
+        self.clip_ready = false;
+        self
+    }
+
+    /// Where each clip that is an asset comes from: `(i, source)` for reference clip `i` ([`Self::clip_at`]).
+    pub fn clip_sources(&self) -> impl Iterator<Item = (usize, &ClipSource)> {
+        self.clip_source.iter().map(|s| (0, s)).chain(
+            self.more_clips
+                .iter()
+                .enumerate()
+                .filter_map(|(i, c)| c.source.as_ref().map(|s| (i + 1, s))),
+        )
     }
 
     /// Add a gait clip of the same character (a run beside a walk): calibrated after the clips before it, and
@@ -136,6 +171,7 @@ impl Puppet {
         self.more_clips.push(BlendClip {
             clip: prepared(clip),
             role: BlendRole::Gait,
+            source: None,
         });
         self
     }
@@ -147,6 +183,7 @@ impl Puppet {
         self.more_clips.push(BlendClip {
             clip: prepared(clip),
             role: BlendRole::Hop,
+            source: None,
         });
         self
     }
@@ -165,10 +202,27 @@ impl Puppet {
         }
     }
 
-    /// Replace the reference clip, prepared as [`Puppet::new`] prepares one.
-    pub(crate) fn set_clip(&mut self, clip: Arc<Clip>) {
-        self.clip = prepared(clip);
-        self.clip_ready = true;
+    /// Replace reference clip `i` ([`Self::clip_at`]), prepared as [`Puppet::new`] prepares one.
+    pub(crate) fn set_clip(&mut self, i: usize, clip: Arc<Clip>) {
+        if i == 0 {
+            self.clip = prepared(clip);
+        } else if let Some(c) = self.more_clips.get_mut(i - 1) {
+            c.clip = prepared(clip);
+        }
+    }
+}
+
+/// The clip an asset clip holds until it has loaded.
+fn empty_clip() -> Clip {
+    Clip {
+        name: String::new(),
+        skeleton: puppetry_core::Skeleton {
+            joints: Vec::new(),
+            parent_frame: None,
+        },
+        frame_time: 1.0 / 30.0,
+        frames: Vec::new(),
+        raw_channels: None,
     }
 }
 

@@ -1,4 +1,4 @@
-use crate::components::{CalibrationFit, Control, PuppetJoints, Stage, StageStep};
+use crate::components::{CalibrationFit, ClipSource, Control, PuppetJoints, Stage, StageStep};
 use crate::{
     CalibrationAsset, CalibrationFailed, CalibrationFinished, CalibrationStarted, ClipLibrary,
     LocomotionIntent, Puppet, PuppetCommand, PuppetGlove, PuppetMode, PuppetrySettings,
@@ -98,50 +98,63 @@ pub(crate) fn resolve_clip_assets(
             _ => None,
         })
         .collect();
-    for (entity, mut puppet, mut mode) in &mut puppets {
-        let Some(id) = puppet.clip_source.as_ref().map(|s| s.library.id()) else {
+    'puppets: for (entity, mut puppet, mut mode) in &mut puppets {
+        let sources: Vec<(usize, ClipSource)> =
+            puppet.clip_sources().map(|(i, s)| (i, s.clone())).collect();
+        if sources.is_empty() {
             continue;
-        };
-        let reload = puppet.clip_ready && changed.contains(&id);
+        }
+        let reload = puppet.clip_ready
+            && sources
+                .iter()
+                .any(|(_, s)| changed.contains(&s.library.id()));
         if puppet.clip_ready && !reload {
             continue;
         }
-        let wanted = puppet.clip_source.as_ref().and_then(|s| s.clip.clone());
-        let Some(library) = libraries.get(id) else {
-            if let LoadState::Failed(err) = server.load_state(id)
-                && reported.insert(entity)
-            {
-                let error = format!("the reference clip could not be loaded: {err}");
-                warn!("puppet {entity}: {error}");
-                failed.write(CalibrationFailed {
-                    puppet: entity,
-                    error,
-                });
-            }
-            continue;
-        };
-        let Some(clip) = library.get(wanted.as_deref()) else {
-            if reported.insert(entity) {
-                let names: Vec<&str> = library.names().collect();
-                let error = format!(
-                    "the reference clip file has no clip {:?}; it has {}",
-                    wanted.as_deref().unwrap_or(""),
-                    names.join(", ")
-                );
-                warn!("puppet {entity}: {error}");
-                failed.write(CalibrationFailed {
-                    puppet: entity,
-                    error,
-                });
-            }
-            continue;
-        };
+        let mut clips = Vec::with_capacity(sources.len());
+        for (i, source) in &sources {
+            let id = source.library.id();
+            let wanted = source.clip.as_deref();
+            let Some(library) = libraries.get(id) else {
+                if let LoadState::Failed(err) = server.load_state(id)
+                    && reported.insert(entity)
+                {
+                    let error = format!("the reference clip could not be loaded: {err}");
+                    warn!("puppet {entity}: {error}");
+                    failed.write(CalibrationFailed {
+                        puppet: entity,
+                        error,
+                    });
+                }
+                continue 'puppets;
+            };
+            let Some(clip) = library.get(wanted) else {
+                if reported.insert(entity) {
+                    let names: Vec<&str> = library.names().collect();
+                    let error = format!(
+                        "the reference clip file has no clip {:?}; it has {}",
+                        wanted.unwrap_or(""),
+                        names.join(", ")
+                    );
+                    warn!("puppet {entity}: {error}");
+                    failed.write(CalibrationFailed {
+                        puppet: entity,
+                        error,
+                    });
+                }
+                continue 'puppets;
+            };
+            clips.push((*i, clip.clone()));
+        }
         if reload {
-            info!("puppet {entity}: its reference clip changed on disk; calibrating again");
+            info!("puppet {entity}: a reference clip changed on disk; calibrating again");
             puppet.calibration = None;
         }
         reported.remove(&entity);
-        puppet.set_clip(clip.clone());
+        for (i, clip) in clips {
+            puppet.set_clip(i, clip);
+        }
+        puppet.clip_ready = true;
         *mode = PuppetMode::Starting;
         commands.entity(entity).remove::<PuppetJoints>();
     }

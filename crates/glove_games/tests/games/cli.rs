@@ -164,21 +164,25 @@ fn the_bundled_levels_check_out() {
     assert!(String::from_utf8_lossy(&out.stdout).contains("broken.ron:"));
 }
 
-fn write_session(dir: &Path) -> PathBuf {
+/// A session of two participants (`P01`, `P02`), glove and keyboard, `trials` timed trials each with
+/// `practice` seconds of practice, results in `results.csv` beside it.
+pub(crate) fn write_session(dir: &Path, trials: u32, practice: f32) -> PathBuf {
     let file = dir.join("session.ron");
     std::fs::write(
         &file,
-        r#"(
+        format!(
+            r#"(
     version: 1,
-    name: "kill test",
+    name: "test session",
     level: "maze.ron",
     participants: ["P01", "P02"],
     conditions: [Glove, Keyboard],
-    trials: 2,
-    practice_seconds: 30.0,
+    trials: {trials},
+    practice_seconds: {practice:?},
     results: "results.csv",
     save_trials: true,
-)"#,
+)"#
+        ),
     )
     .unwrap();
     file
@@ -189,7 +193,7 @@ fn write_session(dir: &Path) -> PathBuf {
 #[test]
 fn a_killed_session_loses_at_most_the_unfinished_trial_and_resumes() {
     let dir = temp("session");
-    let file = write_session(&dir);
+    let file = write_session(&dir, 2, 30.0);
     let results = dir.join("results.csv");
     let mut child = exe()
         .arg("session")

@@ -12,7 +12,6 @@ use glove_games::game::{Trial, TrialInfo, TrialPhase};
 use glove_games::headless::headless_flow_app;
 use glove_games::launcher::{InputChoice, LauncherChoice, LauncherRequest};
 use glove_games::session::{Screen, SessionRun};
-use std::path::Path;
 
 fn key(app: &mut App, code: KeyCode, state: ButtonState) {
     app.world_mut().write_message(KeyboardInput {
@@ -58,33 +57,13 @@ fn between(s: &Screen) -> &str {
     }
 }
 
-fn write_session(dir: &Path) -> std::path::PathBuf {
-    let file = dir.join("rehearsal.ron");
-    std::fs::write(
-        &file,
-        r#"(
-    version: 1,
-    name: "Rehearsal",
-    level: "maze.ron",
-    participants: ["P1", "P2"],
-    conditions: [Glove, Keyboard],
-    trials: 1,
-    practice_seconds: 2.0,
-    results: "results.csv",
-    save_trials: true,
-)"#,
-    )
-    .unwrap();
-    file
-}
-
 #[test]
 fn a_session_runs_practice_trials_and_report_through_the_windows_flow() {
     let dir = tempfile::tempdir().unwrap();
-    let session = write_session(dir.path());
+    let session = crate::cli::write_session(dir.path(), 1, 2.0);
     let choice = LauncherChoice {
         session: session.display().to_string(),
-        // P2 starts with the keyboard (conditions rotate per participant).
+        // P02 starts with the keyboard (conditions rotate per participant).
         participant: 1,
         // A bot rehearses the session: the glove bot and the keyboard bot.
         input: InputChoice::GloveBot,
@@ -100,7 +79,7 @@ fn a_session_runs_practice_trials_and_report_through_the_windows_flow() {
     app.update();
     let msg = between(&screen(&app)).to_owned();
     assert!(
-        msg.starts_with("Session for P2. Next: keyboard practice"),
+        msg.starts_with("Session for P02. Next: keyboard practice"),
         "{msg}"
     );
 
@@ -115,7 +94,7 @@ fn a_session_runs_practice_trials_and_report_through_the_windows_flow() {
     ));
     let s = play_out(&mut app, 10.0);
     assert!(
-        between(&s).starts_with("Practice over. Next: keyboard trial 1 of 1 for P2"),
+        between(&s).starts_with("Practice over. Next: keyboard trial 1 of 1 for P02"),
         "{s:?}"
     );
     let results = dir.path().join("results.csv");
@@ -128,12 +107,15 @@ fn a_session_runs_practice_trials_and_report_through_the_windows_flow() {
     press(&mut app, KeyCode::Enter);
     let s = play_out(&mut app, 120.0);
     assert!(between(&s).starts_with("Trial saved: "), "{s:?}");
-    assert!(between(&s).contains("Next: glove practice for P2"), "{s:?}");
+    assert!(
+        between(&s).contains("Next: glove practice for P02"),
+        "{s:?}"
+    );
     let rows = read_results(&results).unwrap().rows;
     assert_eq!(rows.len(), 1);
     assert_eq!(
         (rows[0].participant.as_str(), rows[0].condition.as_str()),
-        ("P2", "keyboard")
+        ("P02", "keyboard")
     );
     assert!(rows[0].reached_goal, "{:?}", rows[0]);
 
@@ -169,9 +151,9 @@ fn a_session_runs_practice_trials_and_report_through_the_windows_flow() {
     assert_eq!(rows[1].condition, "glove");
     // The glove trial's recording, path and profile are saved beside the results.
     let trials = glove_games::evaluation::trials_dir(&results);
-    assert!(trials.join("P2_glove_1.glove.csv").exists());
-    assert!(trials.join("P2_glove_1.profile.ron").exists());
-    assert!(trials.join("P2_keyboard_1.json").exists());
+    assert!(trials.join("P02_glove_1.glove.csv").exists());
+    assert!(trials.join("P02_glove_1.profile.ron").exists());
+    assert!(trials.join("P02_keyboard_1.json").exists());
 
     // Enter: back to the launcher; nothing is playing.
     press(&mut app, KeyCode::Enter);
@@ -201,7 +183,7 @@ fn a_session_runs_practice_trials_and_report_through_the_windows_flow() {
 #[test]
 fn escape_stops_a_session_and_starting_it_again_resumes() {
     let dir = tempfile::tempdir().unwrap();
-    let session = write_session(dir.path());
+    let session = crate::cli::write_session(dir.path(), 1, 2.0);
     let choice = LauncherChoice {
         session: session.display().to_string(),
         participant: 0,
@@ -212,13 +194,13 @@ fn escape_stops_a_session_and_starting_it_again_resumes() {
     let mut app = headless_flow_app(choice).unwrap();
     app.world_mut().insert_resource(LauncherRequest::Session);
     app.update();
-    // P1: glove practice first; skip through it and play the glove trial.
+    // P01: glove practice first; skip through it and play the glove trial.
     press(&mut app, KeyCode::Enter);
     play_out(&mut app, 10.0);
     press(&mut app, KeyCode::Enter);
     let s = play_out(&mut app, 120.0);
     assert!(
-        between(&s).contains("Next: keyboard practice for P1"),
+        between(&s).contains("Next: keyboard practice for P01"),
         "{s:?}"
     );
     // Stop mid-way through the keyboard practice.
@@ -239,7 +221,7 @@ fn escape_stops_a_session_and_starting_it_again_resumes() {
     app.update();
     let msg = between(&screen(&app)).to_owned();
     assert!(
-        msg.starts_with("Session for P1. Next: keyboard practice"),
+        msg.starts_with("Session for P01. Next: keyboard practice"),
         "{msg}"
     );
 }

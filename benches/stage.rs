@@ -1,13 +1,19 @@
-//! How long the frames of a whole calibration stage take, with the fit off the frame (the default) and within
-//! it: a headless app (`MinimalPlugins`), a realistic simulated player fed sample by sample, the countdown,
-//! eight gait cycles of recording, the fit, and control. Prints the fit's wall time and the longest frame.
+//! The calibration stage's frames: a whole stage headless (`MinimalPlugins`, frames as fast as they come) with
+//! a realistic simulated player fed sample by sample (the CMU walk `02_01.bvh` cut into its loop, a 1 s
+//! countdown, eight gait cycles of recording, the fit, then control). Criterion measures, per stage, the longest
+//! frame after the first (the first builds the schedules) with the fit off the frame (the default) and within
+//! it, and the fit's wall time off the frame. Goal: no frame over 20 ms.
 //!
-//! ```sh
-//! cargo run --release --example stage_frame_times -- [CLIP.bvh]   # default ../shared/data/mocap/02_01.bvh
-//! ```
+//! `cargo bench --workspace --bench stage` (with `--workspace`, so that the release build shares the games'
+//! Bevy features). Figures are in docs/benchmarks.md.
+#![allow(
+    missing_docs,
+    reason = "criterion_group! generates undocumented functions"
+)]
 
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
+use criterion::{Criterion, SamplingMode, criterion_group, criterion_main};
 use glove_input::{GloveInputPlugin, mock};
 use puppetry::StageStep;
 use puppetry::prelude::*;
@@ -17,6 +23,7 @@ use std::time::{Duration, Instant};
 
 const DT: f64 = 1.0 / 60.0;
 
+/// What one whole stage took.
 struct Run {
     frames: usize,
     longest: Duration,
@@ -59,7 +66,6 @@ fn stage(
     mock::connect(app.world_mut(), 0);
     let (mut times, mut fitting_times) = (Vec::new(), Vec::new());
     let (mut fit_start, mut fit) = (None, Duration::ZERO);
-    let mut last_step = String::new();
     for (i, s) in samples.iter().cycle().enumerate().take(samples.len() * 3) {
         let mut s = *s;
         s.time = i as f64 * DT;
@@ -73,16 +79,6 @@ fn stage(
         let took = t0.elapsed();
         times.push(took);
         let mode = app.world().get::<PuppetMode>(puppet).unwrap();
-        let step = match mode {
-            PuppetMode::Starting => "starting".to_owned(),
-            PuppetMode::Calibrating(st) => format!("{:?}", st.step).chars().take(12).collect(),
-            PuppetMode::Controlling(_) => "controlling".to_owned(),
-        };
-        let kind: String = step.chars().take_while(|c| c.is_alphabetic()).collect();
-        if kind != last_step {
-            println!("  frame {i}: {step}");
-            last_step = kind;
-        }
         let fitting = matches!(mode, PuppetMode::Calibrating(st) if st.step == StageStep::Fitting);
         // The fit starts in the frame that ends the recording (and runs within it, when not off the frame).
         if recording
@@ -117,10 +113,10 @@ fn stage(
     }
 }
 
-fn main() {
-    let path = std::env::args()
-        .nth(1)
-        .unwrap_or_else(|| "../shared/data/mocap/02_01.bvh".into());
+fn stage_frames(c: &mut Criterion) {
+    let Some(path) = puppetry_core::testdata::mocap("02_01.bvh") else {
+        return;
+    };
     let clip = puppetry_core::load_bvh(&path, Default::default()).expect("a BVH clip");
     let reference = puppetry_core::prepare_reference(clip, Default::default(), &Default::default())
         .expect("a clip that loops or can be cut into a loop");
@@ -135,28 +131,42 @@ fn main() {
     )
     .expect("the realistic player plays the clip");
     let clip = Arc::new(reference.clip);
-    println!("{path}: stage of 1 s countdown + 8 gait cycles, realistic player at 60 Hz");
-    println!(
-        "| fit | frames | median frame | longest frame | longest frame while fitting | fit, wall |"
-    );
-    println!("|---|---|---|---|---|---|");
-    let runs: Vec<(bool, Run)> = [true, false]
-        .into_iter()
-        .map(|off| (off, stage(&clip, &take.recording.samples, off)))
-        .collect();
-    for (off_frame, r) in runs {
-        println!(
-            "| {} | {} | {:.2} ms | {:.1} ms | {:.1} ms | {:.0} ms |",
-            if off_frame {
-                "off the frame (AsyncComputeTaskPool)"
-            } else {
-                "within the frame"
-            },
-            r.frames,
-            r.median.as_secs_f64() * 1e3,
-            r.longest.as_secs_f64() * 1e3,
-            r.longest_while_fitting.as_secs_f64() * 1e3,
-            r.fit.as_secs_f64() * 1e3
-        );
-    }
+    let samples = take.recording.samples;
+    let mut g = c.benchmark_group("calibration stage, 02_01, realistic player");
+    g.sampling_mode(SamplingMode::Flat)
+        .sample_size(10)
+        .measurement_time(Duration::from_millis(300));
+    // Each iteration is a whole stage; what is reported for it is one figure of that stage.
+    let per_stage = |off_frame: bool, figure: fn(&Run) -> Duration| {
+        let clip = clip.clone();
+        let samples = samples.clone();
+        move |iters: u64| {
+            (0..iters)
+                .map(|_| {
+                    let run = stage(&clip, &samples, off_frame);
+                    assert!(run.frames > 500, "a whole stage");
+                    figure(&run)
+                })
+                .sum::<Duration>()
+        }
+    };
+    g.bench_function("longest frame, fit off the frame", |b| {
+        b.iter_custom(per_stage(true, |r| r.longest))
+    });
+    g.bench_function("longest frame while fitting, fit off the frame", |b| {
+        b.iter_custom(per_stage(true, |r| r.longest_while_fitting))
+    });
+    g.bench_function("median frame, fit off the frame", |b| {
+        b.iter_custom(per_stage(true, |r| r.median))
+    });
+    g.bench_function("fit wall time, off the frame", |b| {
+        b.iter_custom(per_stage(true, |r| r.fit))
+    });
+    g.bench_function("longest frame, fit within the frame", |b| {
+        b.iter_custom(per_stage(false, |r| r.longest))
+    });
+    g.finish();
 }
+
+criterion_group!(benches, stage_frames);
+criterion_main!(benches);
