@@ -714,8 +714,8 @@ fn a_puppet_of_several_clip_assets_waits_for_all_and_restarts_when_any_changes()
     let dir = tempfile::tempdir().unwrap();
     std::fs::copy(clips.join("robot_walk.bvh"), dir.path().join("walk.bvh")).unwrap();
     std::fs::copy(clips.join("robot_hop.bvh"), dir.path().join("hop.bvh")).unwrap();
-    let walk = puppetry_core::load_bvh(&clips.join("robot_walk.bvh"), Default::default()).unwrap();
-    let hop = puppetry_core::load_bvh(&clips.join("robot_hop.bvh"), Default::default()).unwrap();
+    let walk = puppetry_core::load_bvh(clips.join("robot_walk.bvh"), Default::default()).unwrap();
+    let hop = puppetry_core::load_bvh(clips.join("robot_hop.bvh"), Default::default()).unwrap();
     let mut app = clip_asset_app(dir.path());
     let server = app.world().resource::<AssetServer>().clone();
     let walk_handle: Handle<ClipLibrary> = server.load("walk.bvh");
