@@ -1,7 +1,9 @@
-//! Headless simulation speed of the games: frames of the maze per second of one core, with the glove bot
-//! (the whole glove pipeline, the puppetry controller, rapier and the game) and with the keyboard bot.
+//! Headless simulation speed of the games: 600 frames of the maze with the glove bot (the whole glove pipeline,
+//! the puppetry controller, rapier and the game) and with the keyboard bot, on the single-threaded executor
+//! the headless runs use and on Bevy's multi-threaded one.
 //!
-//! `cargo bench -p glove_games --bench headless`. Figures are in docs/benchmarks.md.
+//! `cargo bench --workspace --bench headless` (with `--workspace`, so that the release build shares the
+//! games' Bevy features). Figures are in docs/benchmarks.md.
 #![allow(
     missing_docs,
     reason = "criterion_group! generates undocumented functions"
@@ -12,39 +14,61 @@ use glove_games::bots::GloveBotSettings;
 use glove_games::character::CharacterKind;
 use glove_games::controls::{ControlMode, PlayerSetup};
 use glove_games::game::TrialInfo;
-use glove_games::headless::headless_app;
+use glove_games::headless::{HeadlessExecutor, headless_app_on};
 use glove_games::level::{GameKind, Level};
 
-/// 600 frames (10 s of play at 60 Hz) of the maze from the start, per iteration.
+/// 600 frames (10 s of play at 60 Hz) of the maze from the start, per iteration, on each executor.
 fn maze(c: &mut Criterion) {
     let level = Level::load(GameKind::Maze.default_level()).unwrap();
-    for (name, mode) in [
+    let expressive = puppetry_core::testdata::mocap("RobotExpressive.glb").is_some();
+    let glove_bot = || ControlMode::GloveBot(GloveBotSettings::default());
+    let mut cases = vec![
+        ("glove bot, box robot", glove_bot(), CharacterKind::Robot),
         (
-            "maze_glove_bot_600_frames",
-            ControlMode::GloveBot(GloveBotSettings::default()),
+            "keyboard bot, box robot",
+            ControlMode::KeyboardBot,
+            CharacterKind::Robot,
         ),
-        ("maze_keyboard_bot_600_frames", ControlMode::KeyboardBot),
-    ] {
-        // The bot's calibration is made once, outside the timing (a player calibrates before playing).
-        let setup = PlayerSetup::prepared(mode, CharacterKind::Robot).unwrap();
-        c.bench_function(name, |b| {
-            b.iter_batched(
-                || headless_app(level.clone(), setup.clone(), TrialInfo::default()),
-                |mut app| {
-                    for _ in 0..600 {
-                        app.update();
-                    }
-                    app
-                },
-                criterion::BatchSize::LargeInput,
-            );
-        });
+    ];
+    if expressive {
+        cases.push((
+            "glove bot, RobotExpressive",
+            glove_bot(),
+            CharacterKind::Expressive,
+        ));
     }
+    let mut g = c.benchmark_group("maze 600 frames");
+    g.sample_size(10);
+    for (name, mode, character) in cases {
+        // The bot's calibration is made once, outside the timing (a player calibrates before playing).
+        let setup = PlayerSetup::prepared(mode, character).unwrap();
+        for (executor, label) in [
+            (HeadlessExecutor::SingleThreaded, "single-threaded"),
+            (HeadlessExecutor::MultiThreaded, "multi-threaded"),
+        ] {
+            g.bench_function(format!("{name}, {label}"), |b| {
+                b.iter_batched(
+                    || {
+                        headless_app_on(
+                            level.clone(),
+                            setup.clone(),
+                            TrialInfo::default(),
+                            executor,
+                        )
+                    },
+                    |mut app| {
+                        for _ in 0..600 {
+                            app.update();
+                        }
+                        app
+                    },
+                    criterion::BatchSize::LargeInput,
+                );
+            });
+        }
+    }
+    g.finish();
 }
 
-criterion_group! {
-    name = benches;
-    config = Criterion::default().sample_size(10);
-    targets = maze
-}
+criterion_group!(benches, maze);
 criterion_main!(benches);

@@ -29,13 +29,37 @@ pub struct HeadlessRun {
     pub path: Vec<PathPoint>,
 }
 
+/// How a headless app runs its systems.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum HeadlessExecutor {
+    /// Every schedule on the calling thread, one system after another, with one task-pool thread (the
+    /// default: a headless frame is a fraction of a millisecond, and waking and parking threads every frame
+    /// cost more than running systems side by side saved; docs/benchmarks.md).
+    #[default]
+    SingleThreaded,
+    /// Bevy's multi-threaded executor and task pools sized by the machine (for comparison).
+    MultiThreaded,
+}
+
 /// A headless app for one trial of `level` with `setup`.
 pub fn headless_app(level: Level, setup: PlayerSetup, info: TrialInfo) -> App {
-    let mut app = headless_base(level);
+    headless_app_on(level, setup, info, HeadlessExecutor::default())
+}
+
+/// [`headless_app`] on the given executor.
+pub fn headless_app_on(
+    level: Level,
+    setup: PlayerSetup,
+    info: TrialInfo,
+    executor: HeadlessExecutor,
+) -> App {
+    let mut app = headless_base(level, executor);
     app.insert_resource(setup).insert_resource(info);
     app.finish();
     app.cleanup();
-    single_threaded(&mut app);
+    if executor == HeadlessExecutor::SingleThreaded {
+        single_threaded(&mut app);
+    }
     app
 }
 
@@ -48,7 +72,7 @@ pub fn headless_app(level: Level, setup: PlayerSetup, info: TrialInfo) -> App {
 /// When the choice's level cannot be read.
 pub fn headless_flow_app(choice: LauncherChoice) -> Result<App, String> {
     let level = Level::load(&choice.level).map_err(|e| e.to_string())?;
-    let mut app = headless_base(level);
+    let mut app = headless_base(level, HeadlessExecutor::SingleThreaded);
     app.add_plugins(bevy::input::InputPlugin)
         .insert_resource(PlayerSetup::new(
             crate::controls::ControlMode::Keyboard,
@@ -62,14 +86,14 @@ pub fn headless_flow_app(choice: LauncherChoice) -> Result<App, String> {
     Ok(app)
 }
 
-fn headless_base(level: Level) -> App {
+fn headless_base(level: Level, executor: HeadlessExecutor) -> App {
+    let task_pool_options = match executor {
+        HeadlessExecutor::SingleThreaded => bevy::app::TaskPoolOptions::with_num_threads(1),
+        HeadlessExecutor::MultiThreaded => bevy::app::TaskPoolOptions::default(),
+    };
     let mut app = App::new();
     app.add_plugins((
-        // One thread (docs/benchmarks.md): a headless trial's frame is a fraction of a millisecond, and the
-        // multi-threaded executor spent more on waking and parking threads every frame than it saved.
-        MinimalPlugins.set(bevy::app::TaskPoolPlugin {
-            task_pool_options: bevy::app::TaskPoolOptions::with_num_threads(1),
-        }),
+        MinimalPlugins.set(bevy::app::TaskPoolPlugin { task_pool_options }),
         bevy::transform::TransformPlugin,
         AssetPlugin::default(),
     ))

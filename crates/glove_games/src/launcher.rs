@@ -263,7 +263,7 @@ pub(crate) fn launcher_ui(
                             }
                         });
                     ui.label(
-                        "The glove condition uses the input above (keyboard inputs mean the P5).",
+                        "The glove condition uses the input above (the keyboard means the P5; a bot rehearses the session with both bots).",
                     );
                     if ui.button("Start session").clicked() {
                         commands.insert_resource(LauncherRequest::Session);

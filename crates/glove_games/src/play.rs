@@ -74,6 +74,11 @@ pub fn play_app(options: PlayOptions) -> Result<App, String> {
         .resource_mut::<Time<Virtual>>()
         .set_max_delta(std::time::Duration::from_millis(50));
     crate::session::begin(app.world_mut(), options.launcher)?;
+    // For measuring the executor's cost in a windowed frame (docs/benchmarks.md): the main world's schedules
+    // one system after another, as headless runs do.
+    if std::env::var_os("GLOVE_GAMES_SINGLE_THREADED").is_some() {
+        crate::headless::single_threaded(&mut app);
+    }
     #[cfg(feature = "audio")]
     app.add_plugins(crate::sound::SoundPlugin);
     if let Some(request) = options.screenshot {

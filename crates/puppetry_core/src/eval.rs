@@ -216,6 +216,40 @@ pub fn evaluate(
     evaluate_player(reference, kind, options, filter, &PlayerSettings::default())
 }
 
+/// How the simulated player mimics the clip.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Mimicry {
+    /// With the wrist for a hop ([`is_hop`]), else with the fingers.
+    #[default]
+    Auto,
+    /// With the fingers, walking.
+    Fingers,
+    /// With the hand bouncing: for a clip that hops although its feet do not swing together (an IK rig whose
+    /// feet targets move apart in the air, as RobotExpressive's `Jump`).
+    Wrist,
+}
+
+/// [`evaluate`] with the player mimicking as `mimicry` says.
+///
+/// # Errors
+/// As [`evaluate`].
+pub fn evaluate_mimicking(
+    reference: &Reference,
+    kind: PlayerKind,
+    options: &CalibrationOptions,
+    filter: bool,
+    mimicry: Mimicry,
+) -> Result<Fidelity, EvalError> {
+    evaluate_with(
+        reference,
+        kind,
+        options,
+        filter,
+        &PlayerSettings::default(),
+        mimicry,
+    )
+}
+
 /// [`evaluate`] with a given player (its length and whether it mimics with the wrist are set here): to
 /// measure what each of a player's traits costs.
 ///
@@ -228,8 +262,23 @@ pub fn evaluate_player(
     filter: bool,
     player: &PlayerSettings,
 ) -> Result<Fidelity, EvalError> {
+    evaluate_with(reference, kind, options, filter, player, Mimicry::Auto)
+}
+
+fn evaluate_with(
+    reference: &Reference,
+    kind: PlayerKind,
+    options: &CalibrationOptions,
+    filter: bool,
+    player: &PlayerSettings,
+    mimicry: Mimicry,
+) -> Result<Fidelity, EvalError> {
     let clip = &reference.clip;
-    let wrist = is_hop(reference);
+    let wrist = match mimicry {
+        Mimicry::Auto => is_hop(reference),
+        Mimicry::Fingers => false,
+        Mimicry::Wrist => true,
+    };
     let player = PlayerSettings {
         seconds: TAKE_SECONDS,
         wrist,

@@ -181,6 +181,31 @@ fn raw_takes_work_everywhere_and_eval_measures_another_take() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// A hop whose feet do not swing together (RobotExpressive's `Jump`, an IK rig) is mimicked with the fingers
+/// unless `eval --hop` says it is a hop; then the hand's bounce drives it and it is measured.
+#[test]
+fn eval_hop_measures_a_jump_whose_feet_do_not_swing_together() {
+    let Some(file) = puppetry_core::testdata::mocap("RobotExpressive.glb") else {
+        return;
+    };
+    let jump = format!("{}#Jump", file.display());
+    let (code, _, err) = puppetry(&["eval", "--clip", &jump]);
+    assert_ne!(code, 0, "with the fingers the jump cannot be calibrated");
+    assert!(
+        err.contains("calibration on the player's first take failed"),
+        "{err}"
+    );
+    let (code, out, err) = puppetry(&["eval", "--clip", &jump, "--hop"]);
+    assert_eq!(code, 0, "{err}");
+    let rms: f64 = out
+        .split("leg RMS ")
+        .nth(1)
+        .and_then(|t| t.split(' ').next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("{out}"));
+    assert!(rms.is_finite() && rms < 20.0, "{out}");
+}
+
 #[test]
 fn outputs_never_overwrite_inputs() {
     let Some(walk) = puppetry_core::testdata::mocap("02_01.bvh") else {

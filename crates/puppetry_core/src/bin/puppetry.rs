@@ -7,7 +7,7 @@ use glove_data::Recording;
 use glove_data::Script;
 use glove_data::files::refuse_inputs;
 use puppetry_core::bvh::{BvhOptions, ensure_channels, load_bvh, write_bvh};
-use puppetry_core::eval::{PlayerKind, evaluate};
+use puppetry_core::eval::{Mimicry, PlayerKind, evaluate_mimicking};
 use puppetry_core::gltf_import::{ClipSelector, load_gltf_clip};
 use puppetry_core::mimic::{MimicSettings, synthesize_mimic};
 use puppetry_core::player::{PlayerSettings, play};
@@ -88,6 +88,11 @@ enum Command {
         /// Drop the first BVH frame (detected without the flag when it is a T-pose).
         #[arg(long)]
         drop_first_frame: bool,
+        /// Mimic with the hand bouncing (a hop) whatever the clip's feet do: for a hop whose feet do not swing
+        /// together, as an IK rig's (RobotExpressive's `Jump`). Without it a clip is a hop when its legs swing
+        /// together.
+        #[arg(long)]
+        hop: bool,
     },
     /// Write the glove recording a simulated player makes mimicking a clip (`synth` is the old name).
     #[command(alias = "synth")]
@@ -189,6 +194,7 @@ fn main() -> ExitCode {
             hysteresis,
             raw,
             drop_first_frame,
+            hop,
         } => cmd_eval(
             &clip,
             &player,
@@ -197,6 +203,7 @@ fn main() -> ExitCode {
             hysteresis,
             raw,
             drop_first_frame,
+            hop,
         ),
         Command::Loop {
             clip,
@@ -449,6 +456,7 @@ fn cmd_mimic(
     Ok(())
 }
 
+#[expect(clippy::too_many_arguments, reason = "one per option of the command")]
 fn cmd_eval(
     clip: &str,
     player: &str,
@@ -457,6 +465,7 @@ fn cmd_eval(
     hysteresis: Option<f64>,
     raw: bool,
     drop: bool,
+    hop: bool,
 ) -> Result<(), String> {
     let kind = parse_player(player)?;
     let mut options = CalibrationOptions::default();
@@ -467,7 +476,9 @@ fn cmd_eval(
         options.control.hysteresis = h;
     }
     let reference = load_reference(clip, drop)?;
-    let f = evaluate(&reference, kind, &options, !raw).map_err(|e| format!("{clip}: {e}"))?;
+    let mimicry = if hop { Mimicry::Wrist } else { Mimicry::Auto };
+    let f = evaluate_mimicking(&reference, kind, &options, !raw, mimicry)
+        .map_err(|e| format!("{clip}: {e}"))?;
     println!("clip {clip}: {}", reference.describe());
     print!("{}", f.summary(verbose));
     if let Some(dir) = plot {
