@@ -278,9 +278,9 @@ fn slide_ratio(positions: &[[Vec3; 2]], speeds: &[f32], dt: f32) -> f32 {
     foot / body
 }
 
-/// [`slide_ratio`] of the clip itself, played with its own root motion (or, walking in place, on a treadmill
-/// at the speed the puppet's calibration gives it): what a perfect puppet would score.
-fn clip_slide_ratio(clip: &puppetry_core::Clip, feet: [&str; 2], speed: f64) -> f32 {
+/// [`slide_ratio`] and [`jitter`] of the clip itself, played with its own root motion (or, walking in place,
+/// on a treadmill at the speed the puppet's calibration gives it): what a perfect puppet would score.
+fn clip_feet(clip: &puppetry_core::Clip, feet: [&str; 2], speed: f64) -> (f32, f32) {
     let idx = feet.map(|f| clip.skeleton.find(f).unwrap());
     let travels = glove_games::character::clip_speed(clip) != 1.0;
     let mut pose = clip.frames[0].clone();
@@ -310,7 +310,10 @@ fn clip_slide_ratio(clip: &puppetry_core::Clip, feet: [&str; 2], speed: f64) -> 
     } else {
         speed
     };
-    slide_ratio(&positions, &vec![body as f32; positions.len()], dt as f32)
+    (
+        slide_ratio(&positions, &vec![body as f32; positions.len()], dt as f32),
+        jitter(&positions),
+    )
 }
 
 /// The feet's frame-to-frame jitter, metres: the RMS distance of each foot from the mean of it and its two
@@ -350,18 +353,32 @@ fn the_characters_feet_stay_planted_while_it_walks() {
         let ratio = slide_ratio(&positions, &speeds, dt);
         let offset = model_offset(&positions, &centres);
         let shake = jitter(&positions);
+        // Of which the body (the capsule) carries little: the tremble is in the legs.
+        let body_shake = jitter(&centres.iter().map(|c| [*c, *c]).collect::<Vec<_>>());
         let setup = PlayerSetup::prepared(glove_bot(1), who).unwrap();
         let cal = setup.walk_calibration().unwrap();
         let treadmill = cal.stride_length / cal.clip_period;
-        let ideal = clip_slide_ratio(&setup.clip, feet, treadmill);
+        let (ideal, clip_shake) = clip_feet(&setup.clip, feet, treadmill);
+        let clip_shake = clip_shake * who.scale();
         let floor = positions
             .iter()
             .map(|p| p[0].y.min(p[1].y))
             .fold(f32::MAX, f32::min);
         eprintln!(
             "{who:?}: the standing foot slides at {ratio:.2} of the body's speed (the clip itself {ideal:.2}); lowest foot joint {floor:.3} m; \
-             model {offset:.3} m from the capsule; feet jitter {:.1} mm RMS frame to frame",
-            shake * 1000.0
+             model {offset:.3} m from the capsule; feet jitter {:.1} mm RMS frame to frame (the clip itself {:.1} mm, \
+             the body {:.1} mm)",
+            shake * 1000.0,
+            clip_shake * 1000.0,
+            body_shake * 1000.0
+        );
+        // The 6-bit fingers' quantization steps pass the 1€ filter while a finger moves (its beta keeps the lag
+        // under a sample): about a centimetre of tremble on top of the clip's own, not more.
+        assert!(
+            shake < clip_shake + 0.012,
+            "{who:?}: the feet tremble {:.1} mm RMS frame to frame (the clip {:.1} mm)",
+            shake * 1000.0,
+            clip_shake * 1000.0
         );
         assert!(
             offset < 0.15,
