@@ -203,10 +203,10 @@ struct SessionArgs {
     /// Run it with the bots, without a window.
     #[arg(long)]
     headless: bool,
-    /// Write the results here instead of the session's results file.
+    /// Write the results here instead of the session's results file (headless runs).
     #[arg(long)]
     results: Option<PathBuf>,
-    /// The character (headless runs).
+    /// The character.
     #[arg(long, default_value = "expressive", value_parser = CharacterKind::parse)]
     character: CharacterKind,
 }
@@ -433,6 +433,7 @@ fn session(o: SessionArgs) -> Result<(), String> {
     if !o.headless {
         let choice = LauncherChoice {
             session: file.display().to_string(),
+            character: o.character,
             ..Default::default()
         };
         return launch(PlayOptions {
