@@ -204,14 +204,24 @@ fn the_robot_is_puppeteered_by_a_synthetic_glove() {
     publish(&a, "robot_puppet.png");
 }
 
-/// The calibration stage traces the glove live beside the looping clip: during a long countdown, the stage
-/// panel shows the bot's index (orange) and middle (green) fingers.
+/// The calibration stage traces the glove live beside the looping clip: while it records (a long recording, so
+/// that the screenshot falls inside it however slow the software renderer is), the stage panel shows the bot's
+/// index (orange) and middle (green) fingers.
 #[test]
 #[ignore = "needs a display: run under xvfb-run (see .ci/run)"]
 fn the_calibration_stage_traces_the_fingers() {
     let (out, px) = screenshot_of(
         "calibration_stage",
-        &["demo", "robot", "--source", "bot", "--countdown", "600"],
+        &[
+            "demo",
+            "robot",
+            "--source",
+            "bot",
+            "--countdown",
+            "1",
+            "--record-cycles",
+            "100",
+        ],
         40,
     );
     // In the panel at the top left, where the trace is drawn.
@@ -285,7 +295,7 @@ fn the_box_robot_still_plays() {
 }
 
 /// RobotExpressive's calibration stage: the walk loops while the panel says it is the first of three clips
-/// (walk, run, jump) and traces the bot's fingers; then, the stage accepted, it walks under control.
+/// (walk, run, jump) and traces the bot's fingers as it records them (a long recording, as above).
 #[test]
 #[ignore = "needs a display: run under xvfb-run (see .ci/run)"]
 fn robot_expressive_calibrates_three_clips_on_screen() {
@@ -300,7 +310,9 @@ fn robot_expressive_calibrates_three_clips_on_screen() {
             "--source",
             "bot",
             "--countdown",
-            "600",
+            "1",
+            "--record-cycles",
+            "100",
             "--expressive",
             path.to_str().unwrap(),
         ],
