@@ -204,26 +204,30 @@ fn the_robot_is_puppeteered_by_a_synthetic_glove() {
     publish(&a, "robot_puppet.png");
 }
 
+/// A calibration-stage demo played by the bot, recording for 100 cycles after a second's countdown: long
+/// enough that a screenshot falls inside the recording however slow the software renderer is.
+fn stage_demo<'a>(kind: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec![
+        "demo",
+        kind,
+        "--source",
+        "bot",
+        "--countdown",
+        "1",
+        "--record-cycles",
+        "100",
+    ];
+    args.extend_from_slice(extra);
+    args
+}
+
 /// The calibration stage traces the glove live beside the looping clip: while it records (a long recording, so
 /// that the screenshot falls inside it however slow the software renderer is), the stage panel shows the bot's
 /// index (orange) and middle (green) fingers.
 #[test]
 #[ignore = "needs a display: run under xvfb-run (see .ci/run)"]
 fn the_calibration_stage_traces_the_fingers() {
-    let (out, px) = screenshot_of(
-        "calibration_stage",
-        &[
-            "demo",
-            "robot",
-            "--source",
-            "bot",
-            "--countdown",
-            "1",
-            "--record-cycles",
-            "100",
-        ],
-        40,
-    );
+    let (out, px) = screenshot_of("calibration_stage", &stage_demo("robot", &[]), 40);
     // In the panel at the top left, where the trace is drawn.
     let panel = (480, 300);
     let index = pixels_near(&px, [255, 127, 14], 11, panel);
@@ -304,18 +308,7 @@ fn robot_expressive_calibrates_three_clips_on_screen() {
     };
     let (out, px) = screenshot_of(
         "calibration_stage_expressive",
-        &[
-            "demo",
-            "expressive",
-            "--source",
-            "bot",
-            "--countdown",
-            "1",
-            "--record-cycles",
-            "100",
-            "--expressive",
-            path.to_str().unwrap(),
-        ],
+        &stage_demo("expressive", &["--expressive", path.to_str().unwrap()]),
         60,
     );
     let index = pixels_near(&px, [255, 127, 14], 11, (480, 300));
