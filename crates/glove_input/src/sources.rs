@@ -207,8 +207,6 @@ impl ReplaySource {
     }
 }
 
-const REPLAY_ID: GloveId = ReplaySource::ID;
-
 pub(crate) fn tick_replay(
     time: Res<Time>,
     source: Option<ResMut<ReplaySource>>,
@@ -221,7 +219,7 @@ pub(crate) fn tick_replay(
     if !src.started {
         src.started = true;
         raw.write(RawGloveEvent::Connected {
-            id: REPLAY_ID,
+            id: ReplaySource::ID,
             description: "recording".into(),
         });
     }
@@ -230,20 +228,20 @@ pub(crate) fn tick_replay(
         let elapsed = src.elapsed;
         while let Some(sample) = src.replayer.next_due(elapsed) {
             raw.write(RawGloveEvent::Sample {
-                id: REPLAY_ID,
+                id: ReplaySource::ID,
                 sample,
             });
         }
     } else if let Some(sample) = src.replayer.next_sample() {
         raw.write(RawGloveEvent::Sample {
-            id: REPLAY_ID,
+            id: ReplaySource::ID,
             sample,
         });
     }
     if src.replayer.finished() && !src.stay_connected {
         src.ended = true;
         raw.write(RawGloveEvent::Disconnected {
-            id: REPLAY_ID,
+            id: ReplaySource::ID,
             reason: "end of recording".into(),
         });
     }

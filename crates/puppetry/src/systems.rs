@@ -1,4 +1,4 @@
-use crate::components::{CalibrationFit, ClipSource, Control, PuppetJoints, Stage, StageStep};
+use crate::components::{CalibrationFit, Control, PuppetJoints, Stage, StageStep};
 use crate::{
     CalibrationAsset, CalibrationFailed, CalibrationFinished, CalibrationStarted, ClipLibrary,
     LocomotionIntent, Puppet, PuppetCommand, PuppetGlove, PuppetMode, PuppetrySettings,
@@ -99,20 +99,16 @@ pub(crate) fn resolve_clip_assets(
         })
         .collect();
     'puppets: for (entity, mut puppet, mut mode) in &mut puppets {
-        let sources: Vec<(usize, ClipSource)> =
-            puppet.clip_sources().map(|(i, s)| (i, s.clone())).collect();
-        if sources.is_empty() {
-            continue;
-        }
+        // A puppet without clip assets is always ready, so it stops here too.
         let reload = puppet.clip_ready
-            && sources
-                .iter()
+            && puppet
+                .clip_sources()
                 .any(|(_, s)| changed.contains(&s.library.id()));
         if puppet.clip_ready && !reload {
             continue;
         }
-        let mut clips = Vec::with_capacity(sources.len());
-        for (i, source) in &sources {
+        let mut clips = Vec::new();
+        for (i, source) in puppet.clip_sources() {
             let id = source.library.id();
             let wanted = source.clip.as_deref();
             let Some(library) = libraries.get(id) else {
@@ -144,7 +140,7 @@ pub(crate) fn resolve_clip_assets(
                 }
                 continue 'puppets;
             };
-            clips.push((*i, clip.clone()));
+            clips.push((i, clip.clone()));
         }
         if reload {
             info!("puppet {entity}: a reference clip changed on disk; calibrating again");
