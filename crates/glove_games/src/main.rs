@@ -546,18 +546,18 @@ fn demo(o: DemoArgs) -> Result<(), String> {
         countdown: o.countdown,
         ..Default::default()
     };
-    let source = o.source.to_string();
+    let source = &o.source;
     let mut app = match o.kind {
-        DemoKind::Fox => glove_games::puppet_demo::fox_app(&o.fox, &source, settings),
-        DemoKind::Cesium => glove_games::puppet_demo::cesium_app(&o.cesium, &source, settings),
+        DemoKind::Fox => glove_games::puppet_demo::fox_app(&o.fox, source, settings),
+        DemoKind::Cesium => glove_games::puppet_demo::cesium_app(&o.cesium, source, settings),
         DemoKind::Expressive => {
             let path = o.expressive.clone().unwrap_or_else(|| {
                 glove_games::character::mocap_dir().join(glove_games::character::EXPRESSIVE_FILE)
             });
-            glove_games::puppet_demo::expressive_app(&path, &source, settings)
+            glove_games::puppet_demo::expressive_app(&path, source, settings)
         }
-        DemoKind::Robot => glove_games::puppet_demo::robot_app(&source, settings, false),
-        DemoKind::Dog => glove_games::puppet_demo::robot_app(&source, settings, true),
+        DemoKind::Robot => glove_games::puppet_demo::robot_app(source, settings, false),
+        DemoKind::Dog => glove_games::puppet_demo::robot_app(source, settings, true),
     }?;
     if let Some(r) = o.shot.request(120) {
         app.add_plugins(glove_games::screenshot::ScreenshotPlugin(r));

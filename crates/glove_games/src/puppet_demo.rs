@@ -4,6 +4,7 @@
 //! and the rendering tests.
 
 use bevy::prelude::*;
+use glove_device::GloveSourceSpec;
 use glove_input::{GloveInputPlugin, ReplaySource};
 use puppetry::BlendRole;
 use puppetry::prelude::*;
@@ -15,10 +16,11 @@ use std::sync::Arc;
 /// The reference clip, the scene's file name, the puppet's scale and where the camera looks from and at.
 #[derive(Resource)]
 struct SceneClip {
-    /// The walk's name in the file's [`puppetry::ClipLibrary`] (`None`: the first).
-    clip: Option<String>,
+    /// The walk's name in the file's [`puppetry::ClipLibrary`] (the loaded clip's name: the library names
+    /// the file's animations as the importer does).
+    clip: String,
     /// The further clips' names, and their roles.
-    more: Vec<(Option<String>, BlendRole)>,
+    more: Vec<(String, BlendRole)>,
     file: String,
     metres_per_unit: f32,
     eye: Vec3,
@@ -35,8 +37,12 @@ struct Bot(HashMap<String, glove_device::Recording>);
 /// [`glove_device::GloveSourceSpec`].
 ///
 /// # Errors
-/// When the file is not a glTF with a `Walk` clip, or the source is unknown.
-pub fn fox_app(path: &Path, source: &str, settings: PuppetrySettings) -> Result<App, String> {
+/// When the file is not a glTF with a `Walk` clip.
+pub fn fox_app(
+    path: &Path,
+    source: &GloveSourceSpec,
+    settings: PuppetrySettings,
+) -> Result<App, String> {
     gltf_app(
         path,
         &ClipSelector::Name("Walk".into()),
@@ -56,8 +62,12 @@ pub fn fox_app(path: &Path, source: &str, settings: PuppetrySettings) -> Result<
 /// CesiumMan (glTF sample model, one unnamed clip, chosen by index) calibrated and puppeteered like the Fox.
 ///
 /// # Errors
-/// When the file is not a glTF with a clip, the source is unknown, or the build lacks the `jpeg` feature.
-pub fn cesium_app(path: &Path, source: &str, settings: PuppetrySettings) -> Result<App, String> {
+/// When the file is not a glTF with a clip, or the build lacks the `jpeg` feature.
+pub fn cesium_app(
+    path: &Path,
+    source: &GloveSourceSpec,
+    settings: PuppetrySettings,
+) -> Result<App, String> {
     if !cfg!(feature = "jpeg") {
         return Err("CesiumMan's skin is a JPEG texture, which this build cannot decode: build with `--features glove_games/jpeg` (pure Rust, no system packages)".into());
     }
@@ -82,10 +92,10 @@ pub fn cesium_app(path: &Path, source: &str, settings: PuppetrySettings) -> Resu
 /// wrist signals a hop); then puppeteered.
 ///
 /// # Errors
-/// When the file lacks the clips, or the source is unknown.
+/// When the file lacks the clips.
 pub fn expressive_app(
     path: &Path,
-    source: &str,
+    source: &GloveSourceSpec,
     settings: PuppetrySettings,
 ) -> Result<App, String> {
     gltf_app(
@@ -108,11 +118,12 @@ pub fn expressive_app(
 }
 
 /// The examples' command line: `[PATH.glb] [--source SOURCE]`, with `default` as the path and `bot` as the
-/// source when not given. Runs the app `make` builds (calibration auto-accepted), or exits with 2 and the error.
+/// source when not given. Runs the app `make` builds (calibration auto-accepted), or exits with 2 and the error
+/// (an unknown source among them).
 pub fn run_example(
     name: &str,
     default: &str,
-    make: fn(&Path, &str, PuppetrySettings) -> Result<App, String>,
+    make: fn(&Path, &GloveSourceSpec, PuppetrySettings) -> Result<App, String>,
 ) {
     let mut path = std::path::PathBuf::from(default);
     let mut source = "bot".to_owned();
@@ -128,7 +139,7 @@ pub fn run_example(
         auto_accept: true,
         ..Default::default()
     };
-    match make(&path, &source, settings) {
+    match GloveSourceSpec::parse(&source).and_then(|source| make(&path, &source, settings)) {
         Ok(mut app) => {
             app.run();
         }
@@ -152,33 +163,22 @@ pub struct GltfView {
     pub ground: f32,
 }
 
-/// The name of a clip in a glTF file's [`puppetry::ClipLibrary`]: its name, or `#INDEX` for an unnamed one
-/// (`None`, the first, for index 0).
-fn library_name(selector: &ClipSelector) -> Option<String> {
-    match selector {
-        ClipSelector::Name(name) => Some(name.clone()),
-        ClipSelector::Index(0) => None,
-        ClipSelector::Index(i) => Some(format!("#{i}")),
-    }
-}
-
 /// Any skinned glTF character with a walk clip: the clip from `selector` (and the clips of `more`, blended
-/// with it), calibrated on screen from `source` (`bot` or a [`glove_device::GloveSourceSpec`]), then
+/// with it), calibrated on screen from `source` (the bot or any other [`GloveSourceSpec`]), then
 /// puppeteered.
 ///
 /// # Errors
-/// When the file or its clip cannot be loaded, or the source is unknown.
+/// When the file or its clip cannot be loaded, or the bot cannot mimic a clip.
 pub fn gltf_app(
     path: &Path,
     selector: &ClipSelector,
     more: &[(ClipSelector, BlendRole)],
     view: GltfView,
-    source: &str,
+    source: &GloveSourceSpec,
     settings: PuppetrySettings,
     title: &str,
 ) -> Result<App, String> {
     let clip = Arc::new(load_gltf_clip(path, selector, 60.0).map_err(|e| e.to_string())?);
-    let more_selectors = more;
     let more = more
         .iter()
         .map(|(s, role)| {
@@ -197,10 +197,10 @@ pub fn gltf_app(
         .map_or_else(String::new, |f| f.to_string_lossy().into_owned());
     let mut app = base_app(&clip, &more, source, settings, title, Some(&dir))?;
     app.insert_resource(SceneClip {
-        clip: library_name(selector),
-        more: more_selectors
+        clip: clip.name.clone(),
+        more: more
             .iter()
-            .map(|(s, role)| (library_name(s), *role))
+            .map(|(c, role)| (c.name.clone(), *role))
             .collect(),
         file,
         metres_per_unit: view.metres_per_unit,
@@ -216,8 +216,12 @@ pub fn gltf_app(
 /// trot), calibrated on screen and then puppeteered.
 ///
 /// # Errors
-/// When the source is unknown.
-pub fn robot_app(source: &str, settings: PuppetrySettings, quadruped: bool) -> Result<App, String> {
+/// When the bot cannot mimic the clip.
+pub fn robot_app(
+    source: &GloveSourceSpec,
+    settings: PuppetrySettings,
+    quadruped: bool,
+) -> Result<App, String> {
     let clip = Arc::new(if quadruped {
         puppetry_core::author::quadruped_trot(60.0)
     } else {
@@ -242,7 +246,7 @@ struct RobotClip(Arc<puppetry_core::Clip>);
 fn base_app(
     clip: &Arc<puppetry_core::Clip>,
     more: &[(Arc<puppetry_core::Clip>, BlendRole)],
-    source: &str,
+    source: &GloveSourceSpec,
     settings: PuppetrySettings,
     title: &str,
     assets: Option<&Path>,
@@ -257,8 +261,7 @@ fn base_app(
             .set(asset_plugin)
             .set(crate::window_plugin(title)),
     );
-    let spec = glove_device::GloveSourceSpec::parse(source)?;
-    let gloves = if spec == glove_device::GloveSourceSpec::Bot {
+    let gloves = if *source == GloveSourceSpec::Bot {
         let clips: Vec<(Arc<puppetry_core::Clip>, BlendRole)> =
             std::iter::once((clip.clone(), BlendRole::Gait))
                 .chain(more.iter().cloned())
@@ -274,7 +277,7 @@ fn base_app(
             .add_systems(Update, start_bot);
         GloveInputPlugin::empty()
     } else {
-        crate::source_args::glove_plugin(&spec)?
+        crate::source_args::glove_plugin(source)?
     };
     app.add_plugins(gloves)
         .add_plugins(PuppetryPlugin { settings })
@@ -362,11 +365,11 @@ fn setup(
     // The reference clips are assets of the same file (its animations as a `ClipLibrary`): edit the file and
     // the puppet calibrates again with the new clips.
     let library: Handle<puppetry::ClipLibrary> = assets.load(scene.file.clone());
-    let mut puppet = Puppet::from_asset(library.clone(), scene.clip.as_deref());
+    let mut puppet = Puppet::from_asset(library.clone(), Some(&scene.clip));
     for (name, role) in &scene.more {
         puppet = match role {
-            BlendRole::Gait => puppet.with_gait_asset(library.clone(), name.as_deref()),
-            BlendRole::Hop => puppet.with_hop_asset(library.clone(), name.as_deref()),
+            BlendRole::Gait => puppet.with_gait_asset(library.clone(), Some(name)),
+            BlendRole::Hop => puppet.with_hop_asset(library.clone(), Some(name)),
         };
     }
     puppet.metres_per_unit = scene.metres_per_unit;
