@@ -149,12 +149,19 @@ pub struct NetworkConfig {
     pub stale_after: Duration,
 }
 
-impl Default for NetworkConfig {
-    fn default() -> Self {
+impl NetworkConfig {
+    /// Listen on loopback port `port` (0: any free port), with the default staleness.
+    pub fn loopback(port: u16) -> Self {
         NetworkConfig {
-            bind: SocketAddr::from(([127, 0, 0, 1], DEFAULT_PORT)),
+            bind: SocketAddr::from(([127, 0, 0, 1], port)),
             stale_after: Duration::from_secs(1),
         }
+    }
+}
+
+impl Default for NetworkConfig {
+    fn default() -> Self {
+        NetworkConfig::loopback(DEFAULT_PORT)
     }
 }
 

@@ -44,6 +44,16 @@ pub struct SyntheticSettings {
     pub seed: u64,
 }
 
+impl SyntheticSettings {
+    /// The default finger walk at a constant `hz` cycles per second.
+    pub fn walking_at(hz: f64) -> Self {
+        SyntheticSettings {
+            cadence: Script::constant(hz),
+            ..Default::default()
+        }
+    }
+}
+
 impl Default for SyntheticSettings {
     fn default() -> Self {
         SyntheticSettings {

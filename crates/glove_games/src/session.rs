@@ -120,11 +120,9 @@ fn glove_mode(choice: &LauncherChoice, world: &mut World) -> Result<ControlMode,
         InputChoice::Udp => {
             let port = choice.udp_port;
             if world.get_resource::<UdpStarted>().map(|u| u.0) != Some(port) {
-                let source = glove_device::NetworkSource::bind(glove_device::NetworkConfig {
-                    bind: std::net::SocketAddr::from(([127, 0, 0, 1], port)),
-                    ..Default::default()
-                })
-                .map_err(|e| format!("cannot listen on 127.0.0.1:{port}: {e}"))?;
+                let source =
+                    glove_device::NetworkSource::bind(glove_device::NetworkConfig::loopback(port))
+                        .map_err(|e| format!("cannot listen on 127.0.0.1:{port}: {e}"))?;
                 world
                     .resource_mut::<ChannelSources>()
                     .add(GloveSource::Network, source);
@@ -135,12 +133,9 @@ fn glove_mode(choice: &LauncherChoice, world: &mut World) -> Result<ControlMode,
         InputChoice::Synthetic => {
             if !world.contains_resource::<SynthStarted>() {
                 world.insert_resource(SynthStarted);
-                world.resource_mut::<glove_input::SyntheticSources>().add(
-                    glove_device::SyntheticSettings {
-                        cadence: glove_device::Script::constant(choice.synth_hz),
-                        ..Default::default()
-                    },
-                );
+                world
+                    .resource_mut::<glove_input::SyntheticSources>()
+                    .add(glove_device::SyntheticSettings::walking_at(choice.synth_hz));
             }
             ControlMode::Glove
         }
@@ -267,14 +262,8 @@ fn session_results(
             for f in finished.read() {
                 let n = count.0;
                 count.0 += 1;
-                let saved = crate::headless::HeadlessRun {
-                    result: f.0.clone(),
-                    glove: log.0.clone(),
-                    path: trial.path.clone(),
-                };
                 let stem = format!("{}-{}-{n}", f.0.game, f.0.input);
-                match crate::headless::save_trial(&dir, &stem, &saved, setup.calibration.as_deref())
-                {
+                match save_finished(&dir, &stem, &f.0, &trial, &log, &setup) {
                     Ok(files) => info!("trial saved: {}", files.result.display()),
                     Err(e) => error!("cannot save the trial: {e}"),
                 }
@@ -306,24 +295,31 @@ fn session_results(
                 format!("COULD NOT SAVE THE TRIAL: {e}. Stop the session and check the disk.")
             }
         };
-        if run.session.save_trials {
-            let saved = crate::headless::HeadlessRun {
-                result: f.0.clone(),
-                glove: log.0.clone(),
-                path: trial.path.clone(),
-            };
-            let dir = run.trials_dir.clone();
-            if let Err(e) = crate::headless::save_trial(
-                &dir,
-                &current.stem(),
-                &saved,
-                setup.calibration.as_deref(),
-            ) {
-                error!("cannot save the trial's recording: {e}");
-            }
+        if run.session.save_trials
+            && let Err(e) =
+                save_finished(&run.trials_dir, &current.stem(), &f.0, &trial, &log, &setup)
+        {
+            error!("cannot save the trial's recording: {e}");
         }
         commands.insert_resource(Screen::Between(msg));
     }
+}
+
+/// Save the trial that has just finished (its result, path, glove recording and calibrations) as `dir/stem.*`.
+fn save_finished(
+    dir: &std::path::Path,
+    stem: &str,
+    result: &TrialResult,
+    trial: &Trial,
+    log: &GloveLog,
+    setup: &PlayerSetup,
+) -> Result<crate::headless::TrialFiles, String> {
+    let saved = crate::headless::HeadlessRun {
+        result: result.clone(),
+        glove: log.0.clone(),
+        path: trial.path.clone(),
+    };
+    crate::headless::save_trial(dir, stem, &saved, setup.calibration.as_deref())
 }
 
 fn describe_next(run: &SessionRun) -> String {

@@ -1,7 +1,7 @@
 //! A glove source named on the command line ([`glove_device::GloveSourceSpec`]: `p5`, `virtual`, `synth[:HZ]`,
 //! `udp[:PORT]`, `replay:FILE.csv`, `bot`) as the glove input plugin that serves it.
 
-use glove_device::{GloveSourceSpec, NetworkConfig, Script, SyntheticSettings};
+use glove_device::{GloveSourceSpec, NetworkConfig, SyntheticSettings};
 use glove_input::{GloveInputPlugin, ReplayConfig, VirtualGloveConfig};
 
 /// The glove input plugin for `spec`. A replay loops.
@@ -13,14 +13,8 @@ pub fn glove_plugin(spec: &GloveSourceSpec) -> Result<GloveInputPlugin, String> 
     Ok(match spec {
         GloveSourceSpec::P5 => base.with_p5(true),
         GloveSourceSpec::Virtual => base.with_virtual_glove(VirtualGloveConfig::default()),
-        GloveSourceSpec::Synth(hz) => base.with_synthetic(SyntheticSettings {
-            cadence: Script::constant(*hz),
-            ..Default::default()
-        }),
-        GloveSourceSpec::Udp(port) => base.with_network(NetworkConfig {
-            bind: std::net::SocketAddr::from(([127, 0, 0, 1], *port)),
-            ..Default::default()
-        }),
+        GloveSourceSpec::Synth(hz) => base.with_synthetic(SyntheticSettings::walking_at(*hz)),
+        GloveSourceSpec::Udp(port) => base.with_network(NetworkConfig::loopback(*port)),
         GloveSourceSpec::Replay(path) => base.with_replay(ReplayConfig {
             path: path.clone(),
             looping: true,

@@ -216,19 +216,13 @@ impl Live {
                 Err("this build has no HID support; use --source udp or synth".into())
             }
             GloveSourceSpec::Udp(port) => {
-                let config = NetworkConfig {
-                    bind: std::net::SocketAddr::from(([127, 0, 0, 1], port)),
-                    ..Default::default()
-                };
+                let config = NetworkConfig::loopback(port);
                 NetworkSource::bind(config)
                     .map(Live::Udp)
                     .map_err(|e| format!("cannot listen on 127.0.0.1:{port}: {e}"))
             }
             GloveSourceSpec::Synth(hz) => Ok(Live::Synth(
-                SyntheticGlove::new(SyntheticSettings {
-                    cadence: Script::constant(hz),
-                    ..Default::default()
-                }),
+                SyntheticGlove::new(SyntheticSettings::walking_at(hz)),
                 Instant::now(),
             )),
             GloveSourceSpec::Replay(path) => {
