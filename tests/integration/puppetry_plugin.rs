@@ -515,7 +515,7 @@ fn corrupt_calibration_assets_fail_to_load_with_the_files_name() {
     use bevy::asset::LoadState;
     use glove_device::random::SplitMix64;
     let Some(clip) = walk_loop() else { return };
-    let good = calibrated(&clip).to_ron();
+    let good = calibrated(&clip).to_ron().unwrap();
     let dir = tempfile::tempdir().unwrap();
     let mut rng = SplitMix64::new(0xA55E7);
     let cases = 400;

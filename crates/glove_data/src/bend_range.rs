@@ -10,7 +10,7 @@ use thiserror::Error;
 pub const MIN_BEND_RANGE: u8 = 8;
 
 /// Version of the bend range file format.
-pub const BEND_CALIBRATION_VERSION: u32 = 1;
+pub const BEND_RANGE_VERSION: u32 = 1;
 
 /// Per-finger raw bend range: `min` maps to 0, `max` to 1.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -28,7 +28,7 @@ impl Default for BendRange {
     /// The full 0..=63 range for every finger.
     fn default() -> Self {
         BendRange {
-            version: BEND_CALIBRATION_VERSION,
+            version: BEND_RANGE_VERSION,
             min: [0; FINGER_COUNT],
             max: [RAW_BEND_MAX; FINGER_COUNT],
         }
@@ -52,7 +52,7 @@ pub enum BendRangeError {
     /// A user name that cannot be a file name.
     #[error("invalid user name {0:?}: use letters, digits, '-' and '_' (1 to 64 characters)")]
     BadUserName(String),
-    /// A profile file could not be read or written.
+    /// A bend range file could not be read or written.
     #[error("{path}: {source}")]
     Io {
         /// The file.
@@ -60,7 +60,7 @@ pub enum BendRangeError {
         /// The error.
         source: std::io::Error,
     },
-    /// A profile file is not valid.
+    /// A bend range file is not valid.
     #[error(
         "{path}: not a valid bend range file ({message}); delete it and measure the bend range again"
     )]
@@ -95,9 +95,9 @@ impl BendRange {
     /// # Errors
     /// What is wrong, in words (the caller adds the file).
     pub fn validate(&self) -> Result<(), String> {
-        if self.version != BEND_CALIBRATION_VERSION {
+        if self.version != BEND_RANGE_VERSION {
             return Err(format!(
-                "version {} is not the supported version {BEND_CALIBRATION_VERSION}",
+                "version {} is not the supported version {BEND_RANGE_VERSION}",
                 self.version
             ));
         }
@@ -152,20 +152,20 @@ impl BendRangeRecorder {
     /// [`BendRangeError::NoSamples`] or [`BendRangeError::FingersDidNotMove`].
     pub fn finish(&self, optional: &[Finger]) -> Result<BendRange, BendRangeError> {
         let (lo, hi) = self.range.ok_or(BendRangeError::NoSamples)?;
-        let mut cal = BendRange::default();
+        let mut range = BendRange::default();
         let mut still = Vec::new();
         for f in Finger::ALL {
             let i = f.index();
-            let range = hi[i] - lo[i];
-            if range >= MIN_BEND_RANGE {
-                cal.min[i] = lo[i];
-                cal.max[i] = hi[i];
+            let swing = hi[i] - lo[i];
+            if swing >= MIN_BEND_RANGE {
+                range.min[i] = lo[i];
+                range.max[i] = hi[i];
             } else if !optional.contains(&f) {
-                still.push((f, range));
+                still.push((f, swing));
             }
         }
         if still.is_empty() {
-            Ok(cal)
+            Ok(range)
         } else {
             Err(BendRangeError::FingersDidNotMove(still))
         }
@@ -185,10 +185,10 @@ mod tests {
         let mut c = BendRangeRecorder::new();
         c.observe(&sample([5, 4, 6, 8, 10]));
         c.observe(&sample([50, 60, 58, 55, 40]));
-        let cal = c.finish(&[]).unwrap();
-        assert_eq!(cal.min, [5, 4, 6, 8, 10]);
-        assert_eq!(cal.max, [50, 60, 58, 55, 40]);
-        assert_eq!(cal.normalize([5, 60, 32, 0, 63]), [0.0, 1.0, 0.5, 0.0, 1.0]);
+        let range = c.finish(&[]).unwrap();
+        assert_eq!(range.min, [5, 4, 6, 8, 10]);
+        assert_eq!(range.max, [50, 60, 58, 55, 40]);
+        assert_eq!(range.normalize([5, 60, 32, 0, 63]), [0.0, 1.0, 0.5, 0.0, 1.0]);
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! Per-user bend ranges on disk ([`BendRangeStore`]); the range itself is [`glove_data::bend_range`].
 
 pub use glove_data::bend_range::{
-    BEND_CALIBRATION_VERSION, BendRange, BendRangeError, BendRangeRecorder, MIN_BEND_RANGE,
+    BEND_RANGE_VERSION, BendRange, BendRangeError, BendRangeRecorder, MIN_BEND_RANGE,
 };
 use std::path::PathBuf;
 
@@ -39,7 +39,7 @@ impl BendRangeStore {
     ///
     /// # Errors
     /// A bad user name, or an I/O error.
-    pub fn save(&self, user: &str, cal: &BendRange) -> Result<PathBuf, BendRangeError> {
+    pub fn save(&self, user: &str, range: &BendRange) -> Result<PathBuf, BendRangeError> {
         check_user(user)?;
         let path = self.path(user);
         let io = |source| BendRangeError::Io {
@@ -47,7 +47,8 @@ impl BendRangeStore {
             source,
         };
         std::fs::create_dir_all(&self.dir).map_err(io)?;
-        let text = serde_json::to_string_pretty(cal).unwrap_or_default();
+        // A range JSON cannot write is an error, never an empty file written over a good one.
+        let text = serde_json::to_string_pretty(range).map_err(|e| io(std::io::Error::other(e)))?;
         crate::files::write_file(&path, text.as_bytes()).map_err(io)?;
         Ok(path)
     }
@@ -64,13 +65,13 @@ impl BendRangeStore {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
             Err(source) => return Err(BendRangeError::Io { path, source }),
         };
-        let cal: BendRange = serde_json::from_str(&text).map_err(|e| BendRangeError::Corrupt {
+        let range: BendRange = serde_json::from_str(&text).map_err(|e| BendRangeError::Corrupt {
             path: path.clone(),
             message: e.to_string(),
         })?;
-        cal.validate()
+        range.validate()
             .map_err(|message| BendRangeError::Corrupt { path, message })?;
-        Ok(Some(cal))
+        Ok(Some(range))
     }
 }
 
@@ -83,13 +84,13 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let store = BendRangeStore::new(dir.path().join("profiles"));
         assert!(store.load("ana").unwrap().is_none());
-        let cal = BendRange {
+        let range = BendRange {
             version: 1,
             min: [1, 2, 3, 4, 5],
             max: [40, 41, 42, 43, 44],
         };
-        store.save("ana", &cal).unwrap();
-        assert_eq!(store.load("ana").unwrap(), Some(cal));
+        store.save("ana", &range).unwrap();
+        assert_eq!(store.load("ana").unwrap(), Some(range));
         std::fs::write(store.path("bob"), "{ not json").unwrap();
         let err = store.load("bob").unwrap_err().to_string();
         assert!(
@@ -109,7 +110,7 @@ mod tests {
                 .contains("thumb has range 9..3")
         );
         assert!(matches!(
-            store.save("../x", &cal),
+            store.save("../x", &range),
             Err(BendRangeError::BadUserName(_))
         ));
     }

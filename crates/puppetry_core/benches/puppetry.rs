@@ -55,7 +55,7 @@ fn benches(c: &mut Criterion) {
     println!(
         "calibration memory: {} bytes on the heap, {} bytes as RON",
         cal.heap_bytes(),
-        cal.to_ron().len()
+        cal.to_ron().expect("RON").len()
     );
     let mut ctl = Controller::new(cal);
     println!(

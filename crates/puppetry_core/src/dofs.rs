@@ -97,6 +97,49 @@ pub struct DofBasis {
 }
 
 impl DofBasis {
+    /// Check a basis read from a file against a `joints`-joint skeleton: a unit mean rotation and a plausible
+    /// mean translation per joint, every coordinate naming a joint and axis that exist.
+    ///
+    /// # Errors
+    /// The field that is wrong (`mean_rotations[4]`).
+    pub fn validate(&self, joints: usize) -> Result<(), String> {
+        use crate::checks::within;
+        if self.mean_rotations.len() != joints || self.mean_translations.len() != joints {
+            return Err(format!(
+                "mean_rotations and mean_translations hold {} and {} for {joints} joints",
+                self.mean_rotations.len(),
+                self.mean_translations.len()
+            ));
+        }
+        for (i, q) in self.mean_rotations.iter().enumerate() {
+            let n = q.dot(*q).sqrt();
+            if !(n.is_finite() && (n - 1.0).abs() < 1e-3) {
+                return Err(format!(
+                    "mean_rotations[{i}] has length {n}, not a unit quaternion"
+                ));
+            }
+        }
+        for (i, t) in self.mean_translations.iter().enumerate() {
+            for (k, v) in t.iter().enumerate() {
+                within(*v, -1e6, 1e6, &format!("mean_translations[{i}][{k}]"))?;
+            }
+        }
+        for (k, d) in self.dofs.iter().enumerate() {
+            let ok = match *d {
+                DofKind::RootHeight => true,
+                DofKind::Translation { joint, axis } | DofKind::Rotation { joint, axis } => {
+                    joint < joints && axis < 3
+                }
+            };
+            if !ok {
+                return Err(format!(
+                    "dofs[{k}] names joint or axis {d:?} of a {joints}-joint skeleton"
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// The basis of a clip whose body is `body`.
     pub fn of_clip(clip: &Clip, body: &Body) -> DofBasis {
         let n = clip.skeleton.len();

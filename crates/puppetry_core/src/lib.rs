@@ -7,6 +7,7 @@ pub mod author;
 pub mod blend;
 pub mod body;
 pub mod bvh;
+mod checks;
 pub mod dofs;
 pub mod eval;
 pub mod gltf_import;

@@ -70,6 +70,33 @@ pub enum ProfileError {
     },
 }
 
+/// A profile's head, read by deserializing the top level alone (every other field skipped unparsed): its
+/// version and whether it has a `calibrations` list at all.
+#[derive(Deserialize)]
+#[serde(rename = "Profile")]
+struct ProfileHead {
+    version: u32,
+    #[serde(default)]
+    calibrations: Present,
+}
+
+/// Whether a field is there, whatever its value (skipped unparsed). RON writes an `Option` as `Some(..)`, so
+/// `Option<IgnoredAny>` would not read a plain list.
+#[derive(Default)]
+struct Present(bool);
+
+impl<'de> Deserialize<'de> for Present {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        serde::de::IgnoredAny::deserialize(d).map(|_| Present(true))
+    }
+}
+
+impl ProfileHead {
+    fn read(text: &str) -> Option<ProfileHead> {
+        ron::from_str(text).ok()
+    }
+}
+
 impl Profile {
     /// A profile of calibrations (and a bend range, if measured).
     pub fn new(bend_range: Option<BendRange>, calibrations: Vec<Calibration>) -> Self {
@@ -136,9 +163,11 @@ impl Profile {
     }
 
     /// As RON text.
-    pub fn to_ron(&self) -> String {
+    ///
+    /// # Errors
+    /// A value RON cannot write (it has none today; the error is kept rather than an empty text).
+    pub fn to_ron(&self) -> Result<String, ron::Error> {
         ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::new().depth_limit(5))
-            .unwrap_or_default()
     }
 
     /// From RON text; `path` names it in errors.
@@ -146,8 +175,9 @@ impl Profile {
     /// # Errors
     /// Parse errors (with line and column), an unsupported version, or an inconsistent profile.
     pub fn from_ron(text: &str, path: &str) -> Result<Profile, ProfileError> {
-        // The profile's own version comes first in the file.
-        if let Some(found) = crate::calibration::leading_version(text)
+        // The version is read first (by deserializing the head alone), so an old or newer file says so rather
+        // than failing on a field.
+        if let Some(found) = ProfileHead::read(text).map(|h| h.version)
             && found != PROFILE_VERSION
         {
             return Err(ProfileError::Version {
@@ -174,19 +204,28 @@ impl Profile {
         Ok(profile)
     }
 
-    /// Whether RON text is a profile rather than a lone calibration file (a profile's calibrations are in a
-    /// `calibrations` list; a calibration has no such field).
+    /// Whether RON text is a profile rather than a lone calibration file, decided by parsing its top level: a
+    /// profile is a struct with a `calibrations` field (a calibration has none). Text that does not parse at
+    /// all is neither (`false`); [`Profile::parse`] then goes by the file's name for its error.
     pub fn is_profile_text(text: &str) -> bool {
-        text.contains("calibrations:")
+        ProfileHead::read(text).is_some_and(|h| h.calibrations.0)
     }
 
     /// From RON text that is either a profile or a lone calibration file (`*.calibration.ron`, made a profile
-    /// of one calibration without a bend range); `path` names it in errors.
+    /// of one calibration without a bend range); `path` names it in errors. The kind is decided by parsing
+    /// ([`Profile::is_profile_text`]); text too broken to tell is reported as a profile's error when `path`
+    /// ends in `.profile.ron`, else as a calibration's.
     ///
     /// # Errors
     /// As [`Profile::from_ron`] or [`Calibration::from_ron`].
     pub fn parse(text: &str, path: &str) -> Result<Profile, ProfileError> {
-        if Profile::is_profile_text(text) {
+        let profile = match ProfileHead::read(text) {
+            Some(head) => head.calibrations.0,
+            None => {
+                path.ends_with(".profile.ron") && crate::calibration::read_version(text).is_none()
+            }
+        };
+        if profile {
             Profile::from_ron(text, path)
         } else {
             let cal = Calibration::from_ron(text, path).map_err(ProfileError::Calibration)?;
@@ -206,11 +245,13 @@ impl Profile {
             path: name.clone(),
             message,
         })?;
-        glove_data::files::write_file(path, self.to_ron().as_bytes()).map_err(|e| {
-            ProfileError::Io {
-                path: name,
-                message: e.to_string(),
-            }
+        let text = self.to_ron().map_err(|e| ProfileError::Io {
+            path: name.clone(),
+            message: format!("could not write the profile as RON: {e}"),
+        })?;
+        glove_data::files::write_file(path, text.as_bytes()).map_err(|e| ProfileError::Io {
+            path: name,
+            message: e.to_string(),
         })
     }
 
@@ -243,6 +284,38 @@ mod tests {
         };
         let rec = crate::mimic::synthesize_mimic(clip, &analysis, &settings).unwrap();
         crate::calibrate(clip, &rec, &Default::default()).unwrap()
+    }
+
+    #[test]
+    fn the_file_kind_is_decided_by_parsing_not_by_a_substring() {
+        let mut walk = calibration(&crate::author::biped_walk(60.0), 1);
+        // A clip name that spells the profile's field: still a lone calibration.
+        walk.clip_name = "calibrations: walk".into();
+        let text = walk.to_ron().unwrap();
+        assert!(!Profile::is_profile_text(&text));
+        let one = Profile::parse(&text, "walk.calibration.ron").unwrap();
+        assert_eq!(one.calibrations[0].clip_name, "calibrations: walk");
+        let profile = Profile::new(None, vec![walk]).to_ron().unwrap();
+        assert!(Profile::is_profile_text(&profile));
+        // A profile of another version says so, even with a comment that names another one first.
+        let newer = format!(
+            "// version: 1\n{}",
+            profile.replacen("version: 1", "version: 2", 1)
+        );
+        let err = Profile::parse(&newer, "p.profile.ron")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("profile format version 2"), "{err}");
+        // Text too broken to tell: the file's name decides which error is given.
+        let broken = "(version: 1, calibrations: [";
+        let err = Profile::parse(broken, "p.profile.ron")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("not a valid player profile"), "{err}");
+        let err = Profile::parse(broken, "w.calibration.ron")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("not a valid calibration file"), "{err}");
     }
 
     #[test]

@@ -86,6 +86,53 @@ pub struct ParentFrame {
     pub scale: f64,
 }
 
+impl Skeleton {
+    /// Check a skeleton read from a file: one to [`crate::bvh::MAX_JOINTS`] joints, each after its parent,
+    /// offsets and the parent frame finite and plausible.
+    ///
+    /// # Errors
+    /// The field that is wrong (`joints[3].offset[1]`).
+    pub fn validate(&self) -> Result<(), String> {
+        use crate::checks::{finite, within};
+        let joints = self.len();
+        if joints == 0 {
+            return Err("joints is empty".into());
+        }
+        if joints > crate::bvh::MAX_JOINTS {
+            return Err(format!(
+                "joints holds {joints} joints, more than {}",
+                crate::bvh::MAX_JOINTS
+            ));
+        }
+        for (i, j) in self.joints.iter().enumerate() {
+            if j.parent.is_some_and(|p| p >= i) {
+                return Err(format!("joints[{i}] ({}) comes before its parent", j.name));
+            }
+            for (k, v) in j
+                .offset
+                .iter()
+                .chain(j.end_site.iter().flatten())
+                .enumerate()
+            {
+                within(*v, -1e6, 1e6, &format!("joints[{i}].offset[{k}]"))?;
+            }
+        }
+        if let Some(f) = &self.parent_frame {
+            for (k, v) in f.translation.iter().enumerate() {
+                within(*v, -1e6, 1e6, &format!("parent_frame.translation[{k}]"))?;
+            }
+            for (k, v) in [f.rotation.w, f.rotation.x, f.rotation.y, f.rotation.z]
+                .iter()
+                .enumerate()
+            {
+                finite(*v, &format!("parent_frame.rotation[{k}]"))?;
+            }
+            within(f.scale, 1e-6, 1e6, "parent_frame.scale")?;
+        }
+        Ok(())
+    }
+}
+
 impl ParentFrame {
     /// A joint translation of the baked clip, back in the file's units below the parent nodes: `t / scale`
     /// for every joint but the root.

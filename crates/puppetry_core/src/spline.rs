@@ -17,6 +17,35 @@ pub struct CubicBSpline {
     pub control: Vec<f64>,
 }
 
+impl CubicBSpline {
+    /// Check a spline read from a file: 4 to 1024 control points, all finite and plausible, over a finite,
+    /// non-empty domain.
+    ///
+    /// # Errors
+    /// The field that is wrong (`control[7]`).
+    pub fn validate(&self) -> Result<(), String> {
+        use crate::checks::{finite, within};
+        if self.control.len() < 4 || self.control.len() > 1024 {
+            return Err(format!(
+                "control holds {} points (4 to 1024 expected)",
+                self.control.len()
+            ));
+        }
+        finite(self.lo, "lo")?;
+        finite(self.hi, "hi")?;
+        if self.hi <= self.lo {
+            return Err(format!(
+                "hi is {}, not above lo {}: an empty domain",
+                self.hi, self.lo
+            ));
+        }
+        for (c, v) in self.control.iter().enumerate() {
+            within(*v, -1e9, 1e9, &format!("control[{c}]"))?;
+        }
+        Ok(())
+    }
+}
+
 /// One span of a uniform cubic B-spline at local parameter `u` in `[0, 1]`, from its four control values.
 #[inline]
 pub(crate) fn cubic(u: f64, c: &[f64]) -> f64 {

@@ -1294,7 +1294,7 @@ mod fuzz {
             d.samples_inc.clear();
             d.samples_dec.clear();
         }
-        let text = cal.to_ron();
+        let text = cal.to_ron().unwrap();
         let nums = puppetry_core::testdata::number_spans(&text);
         assert!(nums.len() > 100, "{}", nums.len());
         let hostile = [
@@ -1426,7 +1426,7 @@ mod fuzz_recordings {
                     return false;
                 };
                 cal.validate().unwrap();
-                let back = Calibration::from_ron(&cal.to_ron(), "fuzz.ron").unwrap();
+                let back = Calibration::from_ron(&cal.to_ron().unwrap(), "fuzz.ron").unwrap();
                 let mut ctl = Controller::new(back);
                 let mut frames = Vec::new();
                 for s in &rec.samples {
@@ -1576,7 +1576,7 @@ mod fuzz_profiles {
                 strip(calibrate(&hop, &hop_rec, &Default::default()).unwrap()),
             ],
         );
-        let text = profile.to_ron();
+        let text = profile.to_ron().unwrap();
         let nums = puppetry_core::testdata::number_spans(&text);
         let hostile = ["NaN", "inf", "-1e300", "0", "-1", "999", "64", "2", "255"];
         let mut rng = SplitMix64::new(23);

@@ -1,0 +1,141 @@
+//! The calibration stage (the paper's section 4): from a reference clip and a glove recording of the user
+//! mimicking it, find the periods, classify every generalized coordinate (full cycle, half cycle,
+//! exceptional), match end effectors to fingers by velocity direction, synchronize by tips and pits, measure
+//! phase shifts, and fit the increasing and decreasing mapping functions.
+//!
+//! The stages, one file each: [`mimicry`] (drivers and periods), [`matching`] (topology matching), [`sync`]
+//! (synchronization by tips and pits, over the [`warp`]), [`phase`] (phase shifts and each joint's channel),
+//! [`fit`] (classification and the mapping functions), then [`quality`]. The result is the [`model`], which
+//! is all the controller depends on; [`file`] reads and writes it, [`validate`] checks it, [`report`] says it.
+
+mod error;
+mod file;
+mod fit;
+mod matching;
+mod mimicry;
+pub mod model;
+mod options;
+mod phase;
+mod quality;
+mod report;
+mod sync;
+mod validate;
+mod warp;
+
+pub use error::CalibrationError;
+pub use file::CalibrationFileError;
+pub(crate) use file::read_version;
+pub use model::{
+    CALIBRATION_VERSION, CalibratedDriver, Calibration, Category, ControlSettings,
+    CoordinateMapping, DelayedDriver, DriverSignal, EffectorMatch, Quality,
+};
+pub use options::{CalibrationOptions, MIN_MATCH_SCORE};
+pub use quality::POOR_QUALITY_DEGREES;
+
+use crate::reference::{Reference, prepare_reference};
+use crate::skeleton::Clip;
+use fit::fit_coordinates;
+use glove_data::Recording;
+use matching::match_limbs;
+use mimicry::read_mimicry;
+use phase::{joint_channels, phase_shifts};
+use quality::{check_legs_driven, measure_quality};
+use sync::synchronize;
+
+/// Calibrate: match the recording's mimicry to the clip. A clip that does not loop is first prepared as
+/// [`prepare_reference`] does (its best loop of whole cycles cut from the take): the recording must have been
+/// made against that loop, as the calibration stage and `puppetry mimic` show it.
+///
+/// # Errors
+/// A [`CalibrationError`] saying what was wrong with the clip or the mimicry and what to do.
+pub fn calibrate(
+    clip: &Clip,
+    recording: &Recording,
+    options: &CalibrationOptions,
+) -> Result<Calibration, CalibrationError> {
+    let reference = prepare_reference(clip.clone(), options.prepare, &options.periods)?;
+    calibrate_reference(&reference, recording, options)
+}
+
+/// Calibrate against a prepared reference clip (see [`calibrate`]). The paper's stages, in order: drivers and
+/// periods (`read_mimicry`), topology matching (`match_limbs`), synchronization (`synchronize`), phase shifts
+/// (`phase_shifts`), the channel of each joint (`joint_channels`), classification and fitting
+/// (`fit_coordinates`), then the checks and the quality measured on the recording.
+///
+/// # Errors
+/// As [`calibrate`].
+pub fn calibrate_reference(
+    reference: &Reference,
+    recording: &Recording,
+    options: &CalibrationOptions,
+) -> Result<Calibration, CalibrationError> {
+    let clip = &reference.clip;
+    let analysis = &reference.analysis;
+    let mimicry = read_mimicry(analysis, recording, options)?;
+    let mut matching = match_limbs(analysis, clip, &mimicry, options)?;
+    let (warps, driver_cals) = synchronize(analysis, clip, &mimicry, &matching)?;
+    let effector_delay = phase_shifts(analysis, clip, mimicry.hop, &mut matching);
+    let (channels, joint_channel) =
+        joint_channels(analysis, clip, mimicry.hop, &matching, &effector_delay);
+    let dofs = fit_coordinates(
+        analysis,
+        clip,
+        &mimicry,
+        &warps,
+        &driver_cals,
+        &channels,
+        &joint_channel,
+        options,
+    );
+    let (u, user_lag, assignment) = (&mimicry.u, matching.user_lag, &matching.assignment);
+    let (period, warnings, sk) = (analysis.period, Vec::new(), &clip.skeleton);
+    let n_eff = analysis.effectors.len();
+    let leaves: Vec<usize> = analysis.effectors.iter().map(|e| e.joint).collect();
+    let effectors = (0..n_eff)
+        .map(|e| EffectorMatch {
+            joint: leaves[e],
+            name: sk.joints[leaves[e]].name.clone(),
+            driver: assignment[e].0,
+            score: assignment[e].1,
+            delay: effector_delay[e],
+        })
+        .collect();
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    let mut cal = Calibration {
+        version: CALIBRATION_VERSION,
+        clip_name: clip.name.clone(),
+        reference: reference.describe(),
+        skeleton: clip.skeleton.clone(),
+        basis: analysis.basis.clone(),
+        clip_period: period,
+        clip_loops: analysis.loops,
+        stride_length: analysis.stride_length,
+        stride_measured: analysis.stride_measured,
+        heading: analysis.heading,
+        travel_joint: analysis.body.travel_joint,
+        drivers: driver_cals,
+        channels,
+        dofs,
+        effectors,
+        user_lag,
+        wrist_yaw: mean(&u.yaw),
+        wrist_height: mean(&u.wrist_y),
+        settings: options.control.clone(),
+        quality: Quality::default(),
+        warnings,
+    };
+    check_legs_driven(&cal, analysis)?;
+    cal.validate().map_err(CalibrationError::Invalid)?;
+    cal.quality = measure_quality(&cal, analysis, recording, &warps);
+    if cal.quality.rms_degrees > POOR_QUALITY_DEGREES {
+        cal.warnings.push(format!(
+            "the mapping reproduces clip {:?} poorly even on this recording (RMS {:.1} deg, worst {}): the \
+             fingers may not follow one limb each (a gallop or bound, where the legs move together, is mimicked \
+             better with the wrist); calibrate again following one leg per finger",
+            cal.clip_name,
+            cal.quality.rms_degrees,
+            cal.quality.worst.as_ref().map_or("-", |w| w.0.as_str())
+        ));
+    }
+    Ok(cal)
+}

@@ -1,0 +1,294 @@
+//! The calibration as the controller reads it: the drivers, the channels, each generalized coordinate's
+//! category and mapping functions, the limb matching, the control settings and the quality. Nothing here
+//! fits anything; the fit stages fill these types in and the file module reads and writes them.
+
+use crate::analysis::HeadingFrame;
+use crate::dofs::{DofBasis, DofKind};
+use crate::rotation::RotationExt;
+use crate::skeleton::Skeleton;
+use crate::spline::CubicBSpline;
+use glam::DVec3;
+use glove_data::{Finger, GloveSample};
+use serde::{Deserialize, Serialize};
+
+/// Version of the calibration file format.
+pub const CALIBRATION_VERSION: u32 = 1;
+
+/// The signal that drives a group of joints.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum DriverSignal {
+    /// One finger's normalized bend.
+    Finger(Finger),
+    /// The difference of two fingers' bends (first minus second): drives joints shared by both limbs.
+    Difference(Finger, Finger),
+    /// The wrist's height, metres (the hop mimic).
+    WristHeight,
+}
+
+impl DriverSignal {
+    /// The signal's value in a sample; the wrist height falls back to `last` when the wrist is not tracked.
+    pub fn value(&self, s: &GloveSample, last: f64) -> f64 {
+        match self {
+            DriverSignal::Finger(f) => f64::from(s.bend(*f)),
+            DriverSignal::Difference(a, b) => f64::from(s.bend(*a)) - f64::from(s.bend(*b)),
+            DriverSignal::WristHeight => s.wrist.map_or(last, |w| f64::from(w.position[1])),
+        }
+    }
+
+    /// A readable name.
+    pub fn describe(&self) -> String {
+        match self {
+            DriverSignal::Finger(f) => format!("{f} finger"),
+            DriverSignal::Difference(a, b) => format!("{a} - {b} difference"),
+            DriverSignal::WristHeight => "wrist height".into(),
+        }
+    }
+}
+
+/// A driver as calibrated.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CalibratedDriver {
+    /// The signal.
+    pub signal: DriverSignal,
+    /// Mean value at the pits (the mapping domain's start).
+    pub lo: f64,
+    /// Mean value at the tips (the domain's end).
+    pub hi: f64,
+    /// Period during calibration, C0, seconds.
+    pub period: f64,
+}
+
+/// A driver, possibly delayed: joints whose chain lags its finger in the clip (a trotting dog's diagonal legs)
+/// read the finger value from `delay * C1 / C0` seconds ago.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DelayedDriver {
+    /// Index into [`Calibration::drivers`].
+    pub driver: usize,
+    /// Phase shift D0 during calibration, seconds (0 for none).
+    pub delay: f64,
+}
+
+/// How a generalized coordinate follows the fingers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Category {
+    /// Same period as the finger.
+    Full,
+    /// Half the finger's period (a whole cycle within each finger phase).
+    Half,
+    /// Held at its rest value.
+    Exceptional,
+}
+
+/// One generalized coordinate as calibrated.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CoordinateMapping {
+    /// Which coordinate.
+    pub kind: DofKind,
+    /// Its category.
+    pub category: Category,
+    /// Its period in the clip, seconds.
+    pub period: Option<f64>,
+    /// Index into [`Calibration::channels`], for driven coordinates.
+    pub channel: Option<usize>,
+    /// Rest value (the clip's mean).
+    pub rest: f64,
+    /// Mapping while the driver increases.
+    pub inc: Option<CubicBSpline>,
+    /// Mapping while the driver decreases.
+    pub dec: Option<CubicBSpline>,
+    /// The clip's range of this coordinate.
+    pub clip_range: (f64, f64),
+    /// Joint limits: the output holds when the mapping would cross them.
+    pub limits: (f64, f64),
+    /// A subset of the calibration samples `(x, y)` of the increasing phase, for plots.
+    #[serde(default)]
+    pub samples_inc: Vec<(f64, f64)>,
+    /// A subset of the calibration samples of the decreasing phase, for plots.
+    #[serde(default)]
+    pub samples_dec: Vec<(f64, f64)>,
+}
+
+/// Which finger drives an end effector.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EffectorMatch {
+    /// The end effector's joint.
+    pub joint: usize,
+    /// Its name.
+    pub name: String,
+    /// Index into [`Calibration::drivers`].
+    pub driver: usize,
+    /// Mean cosine between its velocity and the finger's (1: same direction).
+    pub score: f64,
+    /// Its phase shift behind the finger's primary limb, seconds.
+    pub delay: f64,
+}
+
+/// Settings of the control stage, stored with the calibration.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ControlSettings {
+    /// Extrapolation beyond the calibrated finger range, as a fraction of the range (the paper's best: 0.15).
+    pub extrapolation: f64,
+    /// Direction hysteresis, as a fraction of the driver's range.
+    pub hysteresis: f64,
+    /// The fingers count as stopped after this many calibration periods without a cycle.
+    pub stop_after_cycles: f64,
+    /// Time constant of settling into (and out of) the rest pose, seconds.
+    pub rest_time_constant: f64,
+    /// Turn rate per degree of wrist yaw away from the calibration's mean yaw, degrees per second.
+    pub turn_gain: f64,
+    /// Wrist yaw dead zone, degrees.
+    pub yaw_deadzone: f64,
+    /// Wrist rise above its calibration height that starts a hop, metres.
+    pub hop_threshold: f64,
+}
+
+impl Default for ControlSettings {
+    fn default() -> Self {
+        ControlSettings {
+            extrapolation: 0.15,
+            hysteresis: 0.1,
+            stop_after_cycles: 1.5,
+            rest_time_constant: 0.25,
+            turn_gain: 2.0,
+            yaw_deadzone: 5.0,
+            hop_threshold: 0.04,
+        }
+    }
+}
+
+/// How well the mapping reproduces the clip on the calibration recording.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Quality {
+    /// RMS joint-angle error over the driven rotation coordinates, degrees.
+    pub rms_degrees: f64,
+    /// The worst coordinate and its RMS error, degrees.
+    pub worst: Option<(String, f64)>,
+    /// Relative error of the controller's root speed against the clip's.
+    pub speed_error: f64,
+    /// RMS error of each driven rotation coordinate, degrees, worst first.
+    pub per_dof: Vec<(String, f64)>,
+    /// Samples compared.
+    pub samples: usize,
+}
+
+/// Everything the controller needs, for one character and one clip; saved as RON.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Calibration {
+    /// File format version.
+    pub version: u32,
+    /// The clip's name.
+    pub clip_name: String,
+    /// What part of the clip is the reference (e.g. "2 cycles, 0.40-2.60 s of the take").
+    #[serde(default)]
+    pub reference: String,
+    /// The clip's skeleton.
+    pub skeleton: Skeleton,
+    /// The generalized coordinates' basis (mean rotations and translations).
+    pub basis: DofBasis,
+    /// The clip's gait period, seconds.
+    pub clip_period: f64,
+    /// Whether the clip loops seamlessly.
+    pub clip_loops: bool,
+    /// Root travel per gait cycle, clip units.
+    pub stride_length: f64,
+    /// Whether the stride was measured from the clip's root travel (else estimated from the feet).
+    pub stride_measured: bool,
+    /// The clip's heading frame.
+    pub heading: HeadingFrame,
+    /// The joint that carries the travel ([`crate::body::Body::travel_joint`]): where root motion goes.
+    #[serde(default)]
+    pub travel_joint: usize,
+    /// The driving signals.
+    pub drivers: Vec<CalibratedDriver>,
+    /// Driver channels (drivers with their phase shifts).
+    pub channels: Vec<DelayedDriver>,
+    /// Every generalized coordinate.
+    pub dofs: Vec<CoordinateMapping>,
+    /// End effector matching.
+    pub effectors: Vec<EffectorMatch>,
+    /// The user's lag behind the clip on screen, seconds.
+    pub user_lag: f64,
+    /// Mean wrist yaw during calibration, degrees (straight ahead).
+    pub wrist_yaw: f64,
+    /// Mean wrist height during calibration, metres.
+    pub wrist_height: f64,
+    /// Control-stage settings.
+    pub settings: ControlSettings,
+    /// How well it reproduces the clip.
+    pub quality: Quality,
+    /// Things the user should know (e.g. the clip does not loop cleanly).
+    pub warnings: Vec<String>,
+}
+
+impl Calibration {
+    /// Place a pose in the world: the travel joint moved to horizontal `position` (clip units, the joint's
+    /// height kept) and turned by `heading` radians about the vertical, through its parents' transforms.
+    pub fn place(&self, pose: &mut crate::skeleton::Pose, position: [f64; 2], heading: f64) {
+        use glam::DQuat;
+        let t = self.travel_joint.min(self.skeleton.len().saturating_sub(1));
+        let (mut ppos, mut prot) = (DVec3::ZERO, DQuat::IDENTITY);
+        if let Some(p) = self.skeleton.joints.get(t).and_then(|j| j.parent) {
+            let (pos, rot) = crate::skeleton::forward_kinematics(&self.skeleton, pose);
+            (ppos, prot) = (pos[p], rot[p]);
+        }
+        let world = ppos + prot.mul_vec3(DVec3::from(pose.translations[t]));
+        let turn = DQuat::from_axis_angle(DVec3::new(0.0, 1.0, 0.0), heading);
+        let moved = DVec3::new(position[0], world.y, position[1]) - ppos;
+        let local = prot.conjugate().mul_vec3(moved);
+        pose.translations[t] = [local.x, local.y, local.z];
+        pose.rotations[t] = prot
+            .conjugate()
+            .mul_quat(turn)
+            .mul_quat(prot)
+            .mul_quat(pose.rotations[t])
+            .unit_or_identity();
+    }
+
+    /// The travel joint's horizontal world position in a pose (clip units).
+    pub fn travel_position(&self, pose: &crate::skeleton::Pose) -> [f64; 2] {
+        let t = self.travel_joint.min(self.skeleton.len().saturating_sub(1));
+        let (pos, _) = crate::skeleton::forward_kinematics(&self.skeleton, pose);
+        [pos[t].x, pos[t].z]
+    }
+
+    /// Approximate heap memory held by this calibration, bytes.
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let sk: usize = self
+            .skeleton
+            .joints
+            .iter()
+            .map(|j| {
+                size_of::<crate::skeleton::Joint>()
+                    + j.name.capacity()
+                    + j.channels.capacity() * size_of::<crate::skeleton::Channel>()
+            })
+            .sum();
+        let basis = self.basis.dofs.capacity() * size_of::<DofKind>()
+            + self.basis.mean_rotations.capacity() * size_of::<glam::DQuat>()
+            + self.basis.mean_translations.capacity() * 24;
+        let dofs: usize = self
+            .dofs
+            .iter()
+            .map(|d| {
+                size_of::<CoordinateMapping>()
+                    + [&d.inc, &d.dec]
+                        .into_iter()
+                        .flatten()
+                        .map(|f| f.control.capacity() * 8)
+                        .sum::<usize>()
+                    + (d.samples_inc.capacity() + d.samples_dec.capacity()) * 16
+            })
+            .sum();
+        let eff: usize = self
+            .effectors
+            .iter()
+            .map(|e| size_of::<EffectorMatch>() + e.name.capacity())
+            .sum();
+        sk + basis
+            + dofs
+            + eff
+            + self.drivers.capacity() * size_of::<CalibratedDriver>()
+            + self.channels.capacity() * size_of::<DelayedDriver>()
+    }
+}

@@ -1,0 +1,118 @@
+//! The calibration report, in plain words.
+
+use super::model::{Calibration, Category};
+
+impl Calibration {
+    /// The calibration report, in plain words.
+    pub fn report(&self) -> String {
+        use std::fmt::Write as _;
+        let sk = &self.skeleton;
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "Calibration of clip {:?} ({} joints)",
+            self.clip_name,
+            sk.len()
+        );
+        if !self.reference.is_empty() {
+            let _ = writeln!(s, "  reference: {}", self.reference);
+        }
+        let _ = writeln!(
+            s,
+            "  clip gait cycle {:.3} s{}; stride {:.2} units ({}); your lag behind the screen {:.2} s",
+            self.clip_period,
+            if self.clip_loops {
+                ", loops"
+            } else {
+                ", does not loop cleanly"
+            },
+            self.stride_length,
+            if self.stride_measured {
+                "measured"
+            } else {
+                "estimated from the feet"
+            },
+            self.user_lag
+        );
+        for d in &self.drivers {
+            let _ = writeln!(
+                s,
+                "  driver {}: period {:.3} s, range {:.2}..{:.2}",
+                d.signal.describe(),
+                d.period,
+                d.lo,
+                d.hi
+            );
+        }
+        let _ = writeln!(s, "Which finger drives which limb:");
+        for e in &self.effectors {
+            let _ = writeln!(
+                s,
+                "  {:<18} <- {:<22} match {:+.2}{}",
+                e.name,
+                self.drivers[e.driver].signal.describe(),
+                e.score,
+                if e.delay > 0.0 {
+                    format!(", phase shift {:.3} s", e.delay)
+                } else {
+                    String::new()
+                }
+            );
+        }
+        let count = |c: Category| self.dofs.iter().filter(|d| d.category == c).count();
+        let _ = writeln!(
+            s,
+            "Coordinates: {} full cycle, {} half cycle, {} exceptional (held at rest)",
+            count(Category::Full),
+            count(Category::Half),
+            count(Category::Exceptional)
+        );
+        let mut by_joint: Vec<(usize, Vec<String>)> = Vec::new();
+        for d in self
+            .dofs
+            .iter()
+            .filter(|d| d.category != Category::Exceptional)
+        {
+            let ch = d.channel.map(|c| &self.channels[c]);
+            let label = format!(
+                "{}{} {}",
+                d.kind.name(sk).rsplit('.').next().unwrap_or(""),
+                if d.category == Category::Half {
+                    " (half)"
+                } else {
+                    ""
+                },
+                ch.map_or(String::new(), |c| self.drivers[c.driver].signal.describe())
+            );
+            match by_joint.iter_mut().find(|(j, _)| *j == d.kind.joint()) {
+                Some((_, v)) => v.push(label),
+                None => by_joint.push((d.kind.joint(), vec![label])),
+            }
+        }
+        for (j, labels) in by_joint {
+            let _ = writeln!(s, "  {:<18} {}", sk.joints[j].name, labels.join("; "));
+        }
+        if self.quality.per_dof.is_empty() {
+            let _ = writeln!(
+                s,
+                "Quality on the calibration recording: not measured (no driven joint could be compared with the clip)"
+            );
+        } else {
+            let _ = writeln!(
+                s,
+                "Quality on the calibration recording: RMS {:.2} deg over {} driven coordinates{}; root speed error {:.1}%",
+                self.quality.rms_degrees,
+                self.quality.per_dof.len(),
+                self.quality
+                    .worst
+                    .as_ref()
+                    .map_or(String::new(), |(n, e)| format!(" (worst {n}: {e:.1} deg)")),
+                100.0 * self.quality.speed_error
+            );
+        }
+        for w in &self.warnings {
+            let _ = writeln!(s, "Warning: {w}");
+        }
+        s
+    }
+}

@@ -1,0 +1,200 @@
+//! Checking a calibration whole: each part validates itself, and the calibration checks how the parts refer
+//! to each other. A hand-edited or corrupt file says which field is wrong (`dofs[12].limits`).
+
+use super::model::{
+    CalibratedDriver, Calibration, ControlSettings, CoordinateMapping, DelayedDriver,
+    EffectorMatch, Quality,
+};
+use crate::checks::{finite, inside, within};
+
+impl Calibration {
+    /// Check a calibration whole: every index in range, sizes consistent, every number finite and plausible,
+    /// limits ordered. The message names the field (`dofs[12].limits`), so a hand-edited or corrupt file says
+    /// where it is wrong.
+    ///
+    /// # Errors
+    /// What is wrong, naming the field.
+    pub fn validate(&self) -> Result<(), String> {
+        self.skeleton.validate().map_err(inside("skeleton"))?;
+        let joints = self.skeleton.len();
+        self.basis.validate(joints).map_err(inside("basis"))?;
+        if self.dofs.len() != self.basis.dofs.len() {
+            return Err(format!(
+                "{} coordinates in basis.dofs but {} in dofs",
+                self.basis.dofs.len(),
+                self.dofs.len()
+            ));
+        }
+        if self.travel_joint >= joints {
+            return Err(format!(
+                "travel_joint is {}, the skeleton has {joints} joints",
+                self.travel_joint
+            ));
+        }
+        within(self.clip_period, 1e-3, 1e3, "clip_period")?;
+        within(self.stride_length, 0.0, 1e9, "stride_length")?;
+        within(self.user_lag, -10.0, 10.0, "user_lag")?;
+        within(self.wrist_yaw, -1e4, 1e4, "wrist_yaw")?;
+        within(self.wrist_height, -1e3, 1e3, "wrist_height")?;
+        for (k, v) in self
+            .heading
+            .forward
+            .iter()
+            .chain(&self.heading.left)
+            .enumerate()
+        {
+            within(*v, -1.0 - 1e-6, 1.0 + 1e-6, &format!("heading[{k}]"))?;
+        }
+        self.settings.validate().map_err(inside("settings"))?;
+        self.quality.validate().map_err(inside("quality"))?;
+        if self.drivers.is_empty() {
+            return Err("drivers is empty".into());
+        }
+        for (i, d) in self.drivers.iter().enumerate() {
+            d.validate().map_err(inside(&format!("drivers[{i}]")))?;
+        }
+        for (i, c) in self.channels.iter().enumerate() {
+            c.validate(self.drivers.len())
+                .map_err(inside(&format!("channels[{i}]")))?;
+        }
+        for (i, e) in self.effectors.iter().enumerate() {
+            e.validate(joints, self.drivers.len())
+                .map_err(inside(&format!("effectors[{i}]")))?;
+        }
+        for (k, d) in self.dofs.iter().enumerate() {
+            if d.kind != self.basis.dofs[k] {
+                return Err(format!("dofs[{k}].kind differs from basis.dofs[{k}]"));
+            }
+            d.validate(self.channels.len())
+                .map_err(inside(&format!("dofs[{k}]")))?;
+        }
+        Ok(())
+    }
+}
+
+impl ControlSettings {
+    /// Every setting within its documented range.
+    ///
+    /// # Errors
+    /// The setting that is out of range.
+    pub fn validate(&self) -> Result<(), String> {
+        within(self.extrapolation, 0.0, 1.0, "extrapolation")?;
+        within(self.hysteresis, 0.0, 0.5, "hysteresis")?;
+        within(self.stop_after_cycles, 0.1, 100.0, "stop_after_cycles")?;
+        within(self.rest_time_constant, 0.0, 100.0, "rest_time_constant")?;
+        within(self.turn_gain, -1e3, 1e3, "turn_gain")?;
+        within(self.yaw_deadzone, 0.0, 180.0, "yaw_deadzone")?;
+        within(self.hop_threshold, -10.0, 10.0, "hop_threshold")
+    }
+}
+
+impl Quality {
+    /// Every figure finite and not negative (a quality block is shown to the user as it is).
+    ///
+    /// # Errors
+    /// The figure that is not.
+    pub fn validate(&self) -> Result<(), String> {
+        within(self.rms_degrees, 0.0, 1e6, "rms_degrees")?;
+        within(self.speed_error, 0.0, 1e9, "speed_error")?;
+        if let Some((_, w)) = &self.worst {
+            within(*w, 0.0, 1e6, "worst")?;
+        }
+        for (i, (_, e)) in self.per_dof.iter().enumerate() {
+            within(*e, 0.0, 1e6, &format!("per_dof[{i}]"))?;
+        }
+        Ok(())
+    }
+}
+
+impl CalibratedDriver {
+    /// A finite, non-empty range and a plausible period.
+    ///
+    /// # Errors
+    /// The field that is wrong.
+    pub fn validate(&self) -> Result<(), String> {
+        finite(self.lo, "lo")?;
+        finite(self.hi, "hi")?;
+        if self.hi <= self.lo {
+            return Err(format!(
+                "range ({}) is {:.4}..{:.4}: the end must be above the start",
+                self.signal.describe(),
+                self.lo,
+                self.hi
+            ));
+        }
+        within(self.period, 1e-3, 1e3, "period")
+    }
+}
+
+impl DelayedDriver {
+    /// A driver among `drivers` and a plausible delay.
+    ///
+    /// # Errors
+    /// The field that is wrong.
+    pub fn validate(&self, drivers: usize) -> Result<(), String> {
+        if self.driver >= drivers {
+            return Err(format!(
+                "driver is {}, there are {drivers} drivers",
+                self.driver
+            ));
+        }
+        within(self.delay, 0.0, 1e3, "delay")
+    }
+}
+
+impl EffectorMatch {
+    /// A joint of a `joints`-joint skeleton, a driver among `drivers`, a finite score and a plausible delay.
+    ///
+    /// # Errors
+    /// The field that is wrong.
+    pub fn validate(&self, joints: usize, drivers: usize) -> Result<(), String> {
+        if self.joint >= joints || self.driver >= drivers {
+            return Err(format!(
+                "joint {} or driver {} is out of range",
+                self.joint, self.driver
+            ));
+        }
+        finite(self.score, "score")?;
+        within(self.delay, 0.0, 1e3, "delay")
+    }
+}
+
+impl CoordinateMapping {
+    /// A channel among `channels`, finite values, ordered limits, usable mapping functions, finite samples.
+    ///
+    /// # Errors
+    /// The field that is wrong.
+    pub fn validate(&self, channels: usize) -> Result<(), String> {
+        if self.channel.is_some_and(|c| c >= channels) {
+            return Err(format!(
+                "channel names channel {:?}, there are {channels}",
+                self.channel
+            ));
+        }
+        within(self.rest, -1e9, 1e9, "rest")?;
+        for (v, f) in [
+            (self.clip_range.0, "clip_range"),
+            (self.clip_range.1, "clip_range"),
+            (self.limits.0, "limits"),
+            (self.limits.1, "limits"),
+        ] {
+            within(v, -1e9, 1e9, f)?;
+        }
+        if self.limits.0 > self.limits.1 {
+            return Err(format!(
+                "limits are {:.4}..{:.4}: the lower limit is above the upper",
+                self.limits.0, self.limits.1
+            ));
+        }
+        for (f, name) in [(&self.inc, "inc"), (&self.dec, "dec")] {
+            if let Some(f) = f {
+                f.validate().map_err(inside(name))?;
+            }
+        }
+        for (x, y) in self.samples_inc.iter().chain(&self.samples_dec) {
+            finite(*x, "samples")?;
+            finite(*y, "samples")?;
+        }
+        Ok(())
+    }
+}

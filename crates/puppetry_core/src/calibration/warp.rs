@@ -1,0 +1,169 @@
+//! Warp events: the recording's tips and pits matched to the clip's, and the piecewise-linear map they make
+//! from recording time to unwrapped clip time (which removes the user's reaction lag).
+
+use crate::signal::{Extremum, sample_circular, sample_linear, tips_and_pits};
+
+/// A tip or pit of the recording matched to one of the clip's.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct WarpEvent {
+    /// Recording time, seconds.
+    pub(super) time: f64,
+    /// Unwrapped clip time it is matched to, seconds.
+    pub(super) clip_time: f64,
+    /// Whether the segment from this event to the next advances the clip by a plausible half cycle.
+    pub(super) valid: bool,
+    /// Whether the finger rises over that segment (the event is a pit).
+    pub(super) rising: bool,
+}
+
+/// A piecewise-linear map from recording time to unwrapped clip time, between matched tips and pits.
+#[derive(Clone, Debug)]
+pub(crate) struct Warp {
+    pub(super) events: Vec<WarpEvent>,
+}
+
+impl Warp {
+    pub(super) fn segment(&self, t: f64) -> Option<usize> {
+        if self.events.len() < 2
+            || t < self.events[0].time
+            || t > self.events[self.events.len() - 1].time
+        {
+            return None;
+        }
+        let k = self
+            .events
+            .partition_point(|e| e.time <= t)
+            .saturating_sub(1)
+            .min(self.events.len() - 2);
+        Some(k)
+    }
+
+    /// Unwrapped clip time at recording time `t`, and whether the finger is rising there.
+    pub(crate) fn clip_time_at(&self, t: f64) -> Option<(f64, bool)> {
+        let k = self.segment(t)?;
+        let (a, b) = (self.events[k], self.events[k + 1]);
+        if !a.valid {
+            return None;
+        }
+        let u = (t - a.time) / (b.time - a.time).max(1e-9);
+        Some((a.clip_time + (b.clip_time - a.clip_time) * u, a.rising))
+    }
+
+    /// Recording time at unwrapped clip time `c`.
+    pub(super) fn inverse(&self, c: f64) -> Option<f64> {
+        if self.events.len() < 2 {
+            return None;
+        }
+        let k = self
+            .events
+            .partition_point(|e| e.clip_time <= c)
+            .checked_sub(1)?;
+        if k >= self.events.len() - 1 {
+            return None;
+        }
+        let (a, b) = (self.events[k], self.events[k + 1]);
+        if !a.valid {
+            return None;
+        }
+        let u = (c - a.clip_time) / (b.clip_time - a.clip_time).max(1e-9);
+        Some(a.time + (b.time - a.time) * u)
+    }
+}
+
+/// Events (clip time, kind) of a clip signal; for looping clips, computed across the loop seam.
+pub(super) fn clip_extrema(signal: &[f64], dt: f64, loops: bool) -> Vec<(f64, Extremum)> {
+    let n = signal.len();
+    if !loops {
+        return tips_and_pits(signal)
+            .into_iter()
+            .map(|(i, e)| (i as f64 * dt, e))
+            .collect();
+    }
+    let doubled: Vec<f64> = signal
+        .iter()
+        .chain(signal.iter())
+        .chain(signal.iter())
+        .copied()
+        .collect();
+    tips_and_pits(&doubled)
+        .into_iter()
+        .filter(|(i, _)| *i >= n && *i < 2 * n)
+        .map(|(i, e)| ((i - n) as f64 * dt, e))
+        .collect()
+}
+
+pub(super) fn build_warp(
+    x: &[f64],
+    times: &[f64],
+    clip_events: &[(f64, Extremum)],
+    duration: f64,
+    period: f64,
+    lag: f64,
+    loops: bool,
+) -> Warp {
+    let events = tips_and_pits(x);
+    let mut out: Vec<WarpEvent> = Vec::new();
+    let mut prev_m: Option<f64> = None;
+    let mut u = 0.0;
+    for (i, kind) in events {
+        let t = times[i];
+        let shown = (t - lag).rem_euclid(duration);
+        let best = clip_events
+            .iter()
+            .filter(|(_, k)| *k == kind)
+            .map(|(c, _)| {
+                let d = if loops {
+                    let d = (c - shown).rem_euclid(duration);
+                    d.min(duration - d)
+                } else {
+                    (c - shown).abs()
+                };
+                (*c, d)
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        let Some((m, _)) = best else { continue };
+        let mut valid = true;
+        if let Some(p) = prev_m {
+            let step = if loops {
+                (m - p).rem_euclid(duration)
+            } else {
+                m - p
+            };
+            // A half cycle should advance the clip by about half a period.
+            if !(step > 0.15 * period && step < 0.85 * period) {
+                valid = false;
+                u += if loops {
+                    step
+                } else {
+                    (m - p).rem_euclid(duration)
+                };
+                if let Some(last) = out.last_mut() {
+                    last.valid = false;
+                }
+            } else {
+                u += step;
+            }
+        } else {
+            u = m;
+        }
+        let rising = kind == Extremum::Pit;
+        out.push(WarpEvent {
+            time: t,
+            clip_time: u,
+            valid,
+            rising,
+        });
+        prev_m = Some(m);
+    }
+    Warp { events: out }
+}
+
+pub(super) fn clip_value(curve: &[f64], clip_time_unwrapped: f64, dt: f64, loops: bool) -> f64 {
+    let duration = curve.len() as f64 * dt;
+    let c = clip_time_unwrapped.rem_euclid(duration) / dt;
+    if loops {
+        sample_circular(curve, c)
+    } else {
+        sample_linear(curve, c)
+    }
+}
