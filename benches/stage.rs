@@ -17,7 +17,7 @@ use criterion::{Criterion, SamplingMode, criterion_group, criterion_main};
 use glove_input::{GloveInputPlugin, mock};
 use puppetry::StageStep;
 use puppetry::prelude::*;
-use puppetry_core::player::{PlayerSettings, play};
+use puppetry_core::tools::player::{PlayerSettings, play};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -114,7 +114,7 @@ fn stage(
 }
 
 fn stage_frames(c: &mut Criterion) {
-    let Some(path) = puppetry_core::testdata::mocap("02_01.bvh") else {
+    let Some(path) = puppetry_testdata::mocap("02_01.bvh") else {
         return;
     };
     let clip = puppetry_core::load_bvh(&path, Default::default()).expect("a BVH clip");

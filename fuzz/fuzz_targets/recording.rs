@@ -5,7 +5,7 @@ use std::sync::OnceLock;
 
 fn walk() -> &'static puppetry_core::Clip {
     static WALK: OnceLock<puppetry_core::Clip> = OnceLock::new();
-    WALK.get_or_init(|| puppetry_core::author::biped_walk(30.0))
+    WALK.get_or_init(|| puppetry_core::tools::author::biped_walk(30.0))
 }
 
 fuzz_target!(|data: &[u8]| {

@@ -9,7 +9,7 @@ use puppetry::prelude::*;
 use puppetry::{PuppetJoints, StageStep, spawn_skeleton};
 use puppetry_core::analysis::analyse_clip;
 use puppetry_core::looping::make_loop;
-use puppetry_core::mimic::{MimicSettings, synthesize_mimic};
+use puppetry_core::tools::mimic::{MimicSettings, synthesize_mimic};
 use puppetry_core::{Clip, Controller};
 use std::sync::Arc;
 use std::time::Duration;
@@ -17,11 +17,8 @@ use std::time::Duration;
 const DT: f64 = 1.0 / 60.0;
 
 fn walk_loop() -> Option<Arc<Clip>> {
-    let clip = puppetry_core::load_bvh(
-        puppetry_core::testdata::mocap("02_01.bvh")?,
-        Default::default(),
-    )
-    .unwrap();
+    let clip = puppetry_core::load_bvh(puppetry_testdata::mocap("02_01.bvh")?, Default::default())
+        .unwrap();
     let a = analyse_clip(&clip, &Default::default()).unwrap();
     Some(Arc::new(make_loop(&clip, &a).unwrap().clip))
 }
@@ -359,7 +356,7 @@ fn several_puppets_follow_their_own_gloves() {
 /// world positions are the clip's.
 #[test]
 fn a_skeleton_below_rotated_nodes_takes_the_clips_world_pose() {
-    let Some(path) = puppetry_core::testdata::mocap("CesiumMan.glb") else {
+    let Some(path) = puppetry_testdata::mocap("CesiumMan.glb") else {
         return;
     };
     let clip = Arc::new(
@@ -492,7 +489,7 @@ fn the_stage_shows_the_clip_in_place() {
 
 #[test]
 fn a_puppet_made_from_a_raw_take_shows_its_loop() {
-    let Some(path) = puppetry_core::testdata::mocap("02_01.bvh") else {
+    let Some(path) = puppetry_testdata::mocap("02_01.bvh") else {
         return;
     };
     let take = Arc::new(puppetry_core::load_bvh(path, Default::default()).unwrap());
@@ -796,7 +793,7 @@ fn a_puppet_of_several_clip_assets_waits_for_all_and_restarts_when_any_changes()
 #[test]
 fn gltf_animations_load_as_a_library_and_a_corrupt_clip_file_is_reported() {
     use puppetry::ClipLibrary;
-    let Some(fox) = puppetry_core::testdata::mocap("Fox.glb") else {
+    let Some(fox) = puppetry_testdata::mocap("Fox.glb") else {
         return;
     };
     let dir = tempfile::tempdir().unwrap();
@@ -906,7 +903,7 @@ fn play_the_stage(
 
 #[test]
 fn a_walk_and_a_hop_calibrate_in_one_stage_after_the_bend_range_and_the_profile_keeps_them_all() {
-    use puppetry_core::author::{biped_hop, biped_walk};
+    use puppetry_core::tools::author::{biped_hop, biped_walk};
     let (walk, hop) = (Arc::new(biped_walk(60.0)), Arc::new(biped_hop(60.0)));
     let dir = tempfile::tempdir().unwrap();
     let settings = PuppetrySettings {
@@ -1026,7 +1023,7 @@ fn a_walk_and_a_hop_calibrate_in_one_stage_after_the_bend_range_and_the_profile_
 
 #[test]
 fn fingers_that_do_not_close_fail_the_bend_range_and_retry_measures_again() {
-    let walk = Arc::new(puppetry_core::author::biped_walk(60.0));
+    let walk = Arc::new(puppetry_core::tools::author::biped_walk(60.0));
     let dir = tempfile::tempdir().unwrap();
     let mut app = app(
         dir.path(),

@@ -188,7 +188,10 @@ mod tests {
         let range = c.finish(&[]).unwrap();
         assert_eq!(range.min, [5, 4, 6, 8, 10]);
         assert_eq!(range.max, [50, 60, 58, 55, 40]);
-        assert_eq!(range.normalize([5, 60, 32, 0, 63]), [0.0, 1.0, 0.5, 0.0, 1.0]);
+        assert_eq!(
+            range.normalize([5, 60, 32, 0, 63]),
+            [0.0, 1.0, 0.5, 0.0, 1.0]
+        );
     }
 
     #[test]

@@ -65,11 +65,13 @@ impl BendRangeStore {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
             Err(source) => return Err(BendRangeError::Io { path, source }),
         };
-        let range: BendRange = serde_json::from_str(&text).map_err(|e| BendRangeError::Corrupt {
-            path: path.clone(),
-            message: e.to_string(),
-        })?;
-        range.validate()
+        let range: BendRange =
+            serde_json::from_str(&text).map_err(|e| BendRangeError::Corrupt {
+                path: path.clone(),
+                message: e.to_string(),
+            })?;
+        range
+            .validate()
             .map_err(|message| BendRangeError::Corrupt { path, message })?;
         Ok(Some(range))
     }

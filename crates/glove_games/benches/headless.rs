@@ -20,7 +20,7 @@ use glove_games::level::{GameKind, Level};
 /// 600 frames (10 s of play at 60 Hz) of the maze from the start, per iteration, on each executor.
 fn maze(c: &mut Criterion) {
     let level = Level::load(GameKind::Maze.default_level()).unwrap();
-    let expressive = puppetry_core::testdata::mocap("RobotExpressive.glb").is_some();
+    let expressive = puppetry_testdata::mocap("RobotExpressive.glb").is_some();
     let glove_bot = || ControlMode::GloveBot(GloveBotSettings::default());
     let mut cases = vec![
         ("glove bot, box robot", glove_bot(), CharacterKind::Robot),

@@ -36,7 +36,7 @@ use puppetry::prelude::*;
 use puppetry::{CalibrationAsset, spawn_skeleton_joints};
 use puppetry_core::analysis::analyse_clip;
 use puppetry_core::looping::make_loop;
-use puppetry_core::mimic::{MimicSettings, synthesize_mimic};
+use puppetry_core::tools::mimic::{MimicSettings, synthesize_mimic};
 use puppetry_core::{CalibrationOptions, Clip, calibrate};
 use std::sync::Arc;
 use std::time::Duration;
@@ -255,7 +255,7 @@ fn rotation(app: &App, joint: Entity) -> Quat {
 }
 
 fn frame_cost(c: &mut Criterion) {
-    let Some(path) = puppetry_core::testdata::mocap("02_01.bvh") else {
+    let Some(path) = puppetry_testdata::mocap("02_01.bvh") else {
         return;
     };
     let raw = puppetry_core::load_bvh(path, Default::default()).unwrap();

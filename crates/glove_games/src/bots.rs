@@ -54,7 +54,7 @@ pub struct BotNav {
 }
 
 /// A simulated player's mimicry of each of a character's clips, in order: a gait with the fingers (with
-/// several gaits, a longer stride with a wider swing, [`puppetry_core::mimic::gain_for_stride`], as a player
+/// several gaits, a longer stride with a wider swing, [`puppetry_core::tools::mimic::gain_for_stride`], as a player
 /// mimics a run beside a walk; a lone gait with `base`'s swing), a hop with the hand bouncing. Clip `i` is
 /// mimicked with `base` and the seed `seed_of(i)`.
 ///
@@ -62,7 +62,7 @@ pub struct BotNav {
 /// When a clip cannot be analysed or mimicked.
 pub fn mimic_clips(
     clips: &[(Arc<Clip>, puppetry::BlendRole)],
-    base: &puppetry_core::mimic::MimicSettings,
+    base: &puppetry_core::tools::mimic::MimicSettings,
     seed_of: impl Fn(usize) -> u64,
 ) -> Result<Vec<Recording>, String> {
     use puppetry::BlendRole;
@@ -88,15 +88,15 @@ pub fn mimic_clips(
             let gain = if hop || gait_strides.len() < 2 {
                 base.gain
             } else {
-                puppetry_core::mimic::gain_for_stride(analysis.stride_length, longest)
+                puppetry_core::tools::mimic::gain_for_stride(analysis.stride_length, longest)
             };
-            let settings = puppetry_core::mimic::MimicSettings {
+            let settings = puppetry_core::tools::mimic::MimicSettings {
                 wrist: hop,
                 gain,
                 seed: seed_of(i),
                 ..base.clone()
             };
-            puppetry_core::mimic::synthesize_mimic(clip, analysis, &settings)
+            puppetry_core::tools::mimic::synthesize_mimic(clip, analysis, &settings)
         })
         .collect()
 }
@@ -112,7 +112,7 @@ pub fn bot_profile(clips: &CharacterClips, seed: u64) -> Result<(Profile, Record
         std::iter::once((clips.walk.clone(), puppetry::BlendRole::Gait))
             .chain(clips.more())
             .collect();
-    let base = puppetry_core::mimic::MimicSettings {
+    let base = puppetry_core::tools::mimic::MimicSettings {
         seconds: 16.0,
         ..Default::default()
     };

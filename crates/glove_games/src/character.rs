@@ -151,12 +151,12 @@ impl CharacterKind {
         match self {
             CharacterKind::Expressive => expressive_clips(),
             CharacterKind::Robot => Ok(CharacterClips {
-                walk: Arc::new(puppetry_core::author::biped_walk(60.0)),
+                walk: Arc::new(puppetry_core::tools::author::biped_walk(60.0)),
                 run: None,
                 hop: None,
             }),
             CharacterKind::Dog => Ok(CharacterClips {
-                walk: Arc::new(puppetry_core::author::quadruped_trot(60.0)),
+                walk: Arc::new(puppetry_core::tools::author::quadruped_trot(60.0)),
                 run: None,
                 hop: None,
             }),

@@ -223,9 +223,9 @@ pub fn robot_app(
     quadruped: bool,
 ) -> Result<App, String> {
     let clip = Arc::new(if quadruped {
-        puppetry_core::author::quadruped_trot(60.0)
+        puppetry_core::tools::author::quadruped_trot(60.0)
     } else {
-        puppetry_core::author::biped_walk(60.0)
+        puppetry_core::tools::author::biped_walk(60.0)
     });
     let mut app = base_app(
         &clip,
@@ -266,7 +266,7 @@ fn base_app(
             std::iter::once((clip.clone(), BlendRole::Gait))
                 .chain(more.iter().cloned())
                 .collect();
-        let base = puppetry_core::mimic::MimicSettings::default();
+        let base = puppetry_core::tools::mimic::MimicSettings::default();
         let recordings = crate::bots::mimic_clips(&clips, &base, |_| base.seed)?;
         let mimicry: HashMap<String, glove_device::Recording> = clips
             .iter()

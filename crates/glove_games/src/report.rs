@@ -3,7 +3,7 @@
 //! chart (SVG).
 
 use crate::evaluation::ResultRow;
-use puppetry_core::plot::{Anchor, Svg};
+use puppetry_core::tools::plot::{Anchor, Svg};
 use std::collections::BTreeMap;
 use std::fmt::Write;
 

@@ -1,4 +1,4 @@
-//! The project's robot characters: a skeleton from `puppetry_core::author` with a box for every bone.
+//! The project's robot characters: a skeleton from `puppetry_core::tools::author` with a box for every bone.
 
 use bevy::prelude::*;
 use puppetry::ToBevy;

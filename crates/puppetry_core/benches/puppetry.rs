@@ -8,7 +8,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use puppetry_core::analysis::analyse_clip;
 use puppetry_core::looping::make_loop;
-use puppetry_core::mimic::{MimicSettings, synthesize_mimic};
+use puppetry_core::tools::mimic::{MimicSettings, synthesize_mimic};
 use puppetry_core::{
     CalibrationOptions, Controller, PrepareOptions, calibrate, calibrate_reference, load_bvh,
     prepare_reference,
@@ -16,7 +16,7 @@ use puppetry_core::{
 use std::hint::black_box;
 
 fn benches(c: &mut Criterion) {
-    let Some(path) = puppetry_core::testdata::mocap("02_01.bvh") else {
+    let Some(path) = puppetry_testdata::mocap("02_01.bvh") else {
         return;
     };
     let raw = load_bvh(path, Default::default()).unwrap();

@@ -2,15 +2,15 @@
 //! each added alone, then all (the default player). `cargo run --release -p puppetry_core --example
 //! fidelity_ablation -- CLIP.bvh` (default: the CMU walk take).
 #![allow(missing_docs)]
-use puppetry_core::eval::{PlayerKind, evaluate_player};
-use puppetry_core::player::PlayerSettings;
+use puppetry_core::tools::eval::{PlayerKind, evaluate_player};
+use puppetry_core::tools::player::PlayerSettings;
 use puppetry_core::{PrepareOptions, load_bvh, prepare_reference};
 
 fn main() {
     let path = std::env::args()
         .nth(1)
         .map(std::path::PathBuf::from)
-        .or_else(|| puppetry_core::testdata::mocap("02_01.bvh"));
+        .or_else(|| puppetry_testdata::mocap("02_01.bvh"));
     let Some(path) = path else { return };
     let options = PrepareOptions {
         detect_up: true,

@@ -1,11 +1,11 @@
 //! Calibrate the CMU take's loop against a mimic recording of N seconds (default 600), and print the time per
 //! calibration: for profiling (`perf record`) beside the criterion benchmark.
 #![allow(missing_docs)]
-use puppetry_core::mimic::{MimicSettings, synthesize_mimic};
+use puppetry_core::tools::mimic::{MimicSettings, synthesize_mimic};
 use puppetry_core::{PrepareOptions, calibrate_reference, load_bvh, prepare_reference};
 
 fn main() {
-    let Some(path) = puppetry_core::testdata::mocap("02_01.bvh") else {
+    let Some(path) = puppetry_testdata::mocap("02_01.bvh") else {
         return;
     };
     let raw = load_bvh(path, Default::default()).unwrap();

@@ -493,7 +493,7 @@ mod tests {
 
     #[test]
     fn analyses_the_cmu_walk() {
-        let Some(p) = crate::testdata::mocap("02_01.bvh") else {
+        let Some(p) = puppetry_testdata::mocap("02_01.bvh") else {
             return;
         };
         let clip = crate::bvh::load_bvh(&p, Default::default()).unwrap();
@@ -509,7 +509,7 @@ mod tests {
 
     #[test]
     fn analyses_the_fox_walk_loop() {
-        let Some(p) = crate::testdata::mocap("Fox.glb") else {
+        let Some(p) = puppetry_testdata::mocap("Fox.glb") else {
             return;
         };
         let clip =

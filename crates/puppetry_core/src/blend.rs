@@ -321,7 +321,7 @@ impl BlendController {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mimic::{MimicSettings, synthesize_mimic};
+    use crate::tools::mimic::{MimicSettings, synthesize_mimic};
 
     fn calibrated(clip: &crate::Clip, wrist: bool) -> Calibration {
         let a = crate::analysis::analyse_clip(clip, &Default::default()).unwrap();
@@ -336,7 +336,7 @@ mod tests {
 
     #[test]
     fn one_clip_blends_to_its_own_controller_exactly() {
-        let walk = crate::author::biped_walk(60.0);
+        let walk = crate::tools::author::biped_walk(60.0);
         let cal = calibrated(&walk, false);
         let a = crate::analysis::analyse_clip(&walk, &Default::default()).unwrap();
         let live = synthesize_mimic(
@@ -362,8 +362,8 @@ mod tests {
 
     #[test]
     fn a_hop_clip_takes_over_while_the_wrist_is_up_and_the_gait_keeps_the_pace() {
-        let walk = crate::author::biped_walk(60.0);
-        let hop = crate::author::biped_hop(60.0);
+        let walk = crate::tools::author::biped_walk(60.0);
+        let hop = crate::tools::author::biped_hop(60.0);
         let walk_cal = calibrated(&walk, false);
         let hop_cal = calibrated(&hop, true);
         let mut alone = Controller::new(walk_cal.clone());

@@ -759,7 +759,7 @@ mod tests {
 #[cfg(test)]
 mod real_data {
     use super::*;
-    use crate::testdata::mocap;
+    use puppetry_testdata::mocap;
 
     #[test]
     fn reads_the_cmu_walk() {

@@ -291,8 +291,10 @@ pub fn load_gltf_clips_from_bytes(
     })
 }
 
-/// Check the sampling rate, then run `load` with the glTF reader's panics caught and silent: a corrupt file
-/// that still gets one past the checks is this file's error, not the program's end.
+/// Check the sampling rate, then run `load` with the glTF reader's panics caught: a corrupt file that still
+/// gets one past the checks is this file's error, not the program's end. No panic hook is installed (that is the
+/// application's to choose), so such a panic is also printed by the application's hook; every item the importer
+/// reads is checked first, and the fuzz tests assert that the reader never panics.
 fn guarded<T>(
     name: &str,
     fps: f64,
@@ -304,12 +306,7 @@ fn guarded<T>(
             message: format!("sampling rate {fps} fps is not between 1 and 1000"),
         });
     }
-    quiet_panics_while_loading();
-    let was = LOADING.with(|l| l.replace(true));
-    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(load));
-    LOADING.with(|l| l.set(was));
-    result.unwrap_or_else(|_| {
-        CAUGHT_PANICS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(load)).unwrap_or_else(|_| {
         Err(GltfError::File {
             path: name.to_owned(),
             message: "the file is corrupt (the glTF reader failed on its accessors or buffers); export it \
@@ -317,36 +314,6 @@ fn guarded<T>(
                 .into(),
         })
     })
-}
-
-/// How many times the glTF reader panicked inside [`load_gltf_clip`] (caught and reported as a corrupt file).
-/// Every item the importer reads is checked first, so this stays zero; the fuzz tests assert it.
-static CAUGHT_PANICS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-
-/// The number of glTF reader panics caught so far in this process (see [`load_gltf_clip`]); for the fuzz
-/// tests, which assert that validation left the reader nothing to panic on.
-#[doc(hidden)]
-pub fn caught_reader_panics() -> usize {
-    CAUGHT_PANICS.load(std::sync::atomic::Ordering::Relaxed)
-}
-
-thread_local! {
-    /// Whether this thread is inside [`load_gltf_clip`], whose panics are caught and reported as errors.
-    static LOADING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-/// Install, once, a panic hook that stays silent for panics inside [`load_gltf_clip`] (they become its error)
-/// and hands every other panic to the hook that was there before.
-fn quiet_panics_while_loading() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        let previous = std::panic::take_hook();
-        std::panic::set_hook(Box::new(move |info| {
-            if !LOADING.with(std::cell::Cell::get) {
-                previous(info);
-            }
-        }));
-    });
 }
 
 /// Check an animation channel's sampler accessors before the gltf crate reads them: each has a buffer view
@@ -901,7 +868,7 @@ fn bracket(times: &[f32], t: f32, interp: gltf::animation::Interpolation) -> (us
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::testdata::mocap;
+    use puppetry_testdata::mocap;
 
     #[test]
     fn a_clip_from_bytes_is_the_clip_from_the_file() {

@@ -1,28 +1,23 @@
 //! The method of Komura & Lam, "Real-time Locomotion Control by Sensing Gloves" (2006), without Bevy:
 //! skeletons and clips (BVH, glTF), the signal analysis of the calibration stage, the mapping functions, and
-//! the per-frame controller.
+//! the per-frame controller. Tooling around the method (simulated players, evaluation, plots, authoring) is in
+//! [`tools`]; the method does not depend on it.
 
 pub mod analysis;
-pub mod author;
 pub mod blend;
 pub mod body;
 pub mod bvh;
 mod checks;
 pub mod dofs;
-pub mod eval;
 pub mod gltf_import;
 pub mod looping;
-pub mod mimic;
-pub mod player;
-pub mod plot;
 pub mod profile;
 pub mod reference;
 pub mod rotation;
 pub mod signal;
 pub mod skeleton;
 pub mod spline;
-#[doc(hidden)]
-pub mod testdata;
+pub mod tools;
 
 pub use bvh::{BvhError, BvhOptions, load_bvh, parse_bvh, write_bvh};
 /// The f64 vector math of the core (glam's `DVec3` and `DQuat`); the same release as Bevy's.

@@ -275,20 +275,20 @@ mod tests {
 
     fn calibration(clip: &crate::Clip, seed: u64) -> Calibration {
         let analysis = crate::analysis::analyse_clip(clip, &Default::default()).unwrap();
-        let settings = crate::mimic::MimicSettings {
+        let settings = crate::tools::mimic::MimicSettings {
             seconds: 12.0,
             seed,
             // A hop is mimicked with the hand bouncing, as a player does.
             wrist: clip.name.contains("hop"),
             ..Default::default()
         };
-        let rec = crate::mimic::synthesize_mimic(clip, &analysis, &settings).unwrap();
+        let rec = crate::tools::mimic::synthesize_mimic(clip, &analysis, &settings).unwrap();
         crate::calibrate(clip, &rec, &Default::default()).unwrap()
     }
 
     #[test]
     fn the_file_kind_is_decided_by_parsing_not_by_a_substring() {
-        let mut walk = calibration(&crate::author::biped_walk(60.0), 1);
+        let mut walk = calibration(&crate::tools::author::biped_walk(60.0), 1);
         // A clip name that spells the profile's field: still a lone calibration.
         walk.clip_name = "calibrations: walk".into();
         let text = walk.to_ron().unwrap();
@@ -320,8 +320,8 @@ mod tests {
 
     #[test]
     fn profiles_round_trip_and_refuse_what_cannot_be_blended() {
-        let walk = crate::author::biped_walk(60.0);
-        let hop = crate::author::biped_hop(60.0);
+        let walk = crate::tools::author::biped_walk(60.0);
+        let hop = crate::tools::author::biped_hop(60.0);
         let range = BendRange {
             version: 1,
             min: [3, 5, 6, 2, 2],
@@ -358,7 +358,7 @@ mod tests {
         assert!(err.to_string().contains("second calibration"), "{err}");
         assert!(!dir.path().join("twice.profile.ron").exists());
         let mut other = profile.clone();
-        other.calibrations[1] = calibration(&crate::author::quadruped_trot(60.0), 3);
+        other.calibrations[1] = calibration(&crate::tools::author::quadruped_trot(60.0), 3);
         let err = other.validate().unwrap_err();
         assert!(err.contains("different skeleton"), "{err}");
         let mut nan = profile.clone();

@@ -10,9 +10,9 @@ use puppetry_core::calibration::{
 use puppetry_core::controller::{CompiledCalibration, Controller};
 use puppetry_core::dofs::DofKind;
 use puppetry_core::looping::make_loop;
-use puppetry_core::mimic::{MimicSettings, synthesize_mimic};
-use puppetry_core::testdata::mocap;
+use puppetry_core::tools::mimic::{MimicSettings, synthesize_mimic};
 use puppetry_core::{Clip, ClipSelector, load_bvh, load_gltf_clip};
+use puppetry_testdata::mocap;
 
 fn cmu_walk_loop() -> Option<Clip> {
     let clip = load_bvh(mocap("02_01.bvh")?, Default::default()).unwrap();
@@ -297,7 +297,7 @@ fn calibrates_from_hand_made_triangle_waves() {
         }
     };
     // Index extended (low bend) when the left foot is forward: find that phase from the clip.
-    let (left, _) = puppetry_core::mimic::mimicked_limbs(&a).unwrap();
+    let (left, _) = puppetry_core::tools::mimic::mimicked_limbs(&a).unwrap();
     let z: Vec<f64> = a.effectors[left].relative.iter().map(|v| v.z).collect();
     let fwd = z
         .iter()
@@ -728,7 +728,7 @@ fn a_hop_is_mimicked_with_the_wrist() {
 /// coordinates, the quadruped trot finds the front legs' phase shift, the hop calibrates from the wrist.
 #[test]
 fn the_authored_robot_clips_calibrate() {
-    use puppetry_core::author;
+    use puppetry_core::tools::author;
     let walk = author::biped_walk(60.0);
     let a = analyse_clip(&walk, &Default::default()).unwrap();
     assert!(
@@ -1054,7 +1054,7 @@ mod rigs {
     #[test]
     fn the_up_axis_of_a_quadruped_standing_in_place_is_found() {
         // The authored trot without its travel (longer than tall), turned Z-up and written as a file.
-        let mut trot = puppetry_core::author::quadruped_trot(60.0);
+        let mut trot = puppetry_core::tools::author::quadruped_trot(60.0);
         let z0 = trot.frames[0].translations[0][2];
         for f in &mut trot.frames {
             f.translations[0][2] = z0;
@@ -1209,7 +1209,7 @@ mod fidelity {
     //! Fidelity for the realistic player on another take than the one calibrated on (docs/fidelity.md). The
     //! bounds are today's figures with a margin: they catch regressions; the targets are in the docs.
     use super::*;
-    use puppetry_core::eval::{PlayerKind, evaluate};
+    use puppetry_core::tools::eval::{PlayerKind, evaluate};
     use puppetry_core::{PrepareOptions, prepare_reference};
 
     #[test]
@@ -1287,7 +1287,7 @@ mod fuzz {
 
     #[test]
     fn corrupt_calibration_files_never_panic_or_poison_a_pose() {
-        let walk = puppetry_core::author::biped_walk(30.0);
+        let walk = puppetry_core::tools::author::biped_walk(30.0);
         let mut cal =
             calibrate(&walk, &mimic(&walk, for_seconds(8.0)), &Default::default()).unwrap();
         for d in &mut cal.dofs {
@@ -1295,7 +1295,7 @@ mod fuzz {
             d.samples_dec.clear();
         }
         let text = cal.to_ron().unwrap();
-        let nums = puppetry_core::testdata::number_spans(&text);
+        let nums = puppetry_testdata::number_spans(&text);
         assert!(nums.len() > 100, "{}", nums.len());
         let hostile = [
             "NaN", "inf", "-inf", "1e300", "-1e300", "0", "-1", "999", "1e-300", "3", "65536",
@@ -1346,7 +1346,7 @@ mod fuzz {
                 };
                 let _ = cal.report();
                 for d in &cal.dofs {
-                    let _ = puppetry_core::plot::mapping_svg(&cal, d);
+                    let _ = puppetry_core::tools::plot::mapping_svg(&cal, d);
                 }
                 let mut ctl = Controller::new(cal);
                 for s in &samples {
@@ -1390,7 +1390,7 @@ mod fuzz_recordings {
 
     #[test]
     fn corrupt_recordings_never_panic_and_what_is_written_reads_back() {
-        let walk = puppetry_core::author::biped_walk(30.0);
+        let walk = puppetry_core::tools::author::biped_walk(30.0);
         let rec = mimic(&walk, for_seconds(5.0));
         let path = std::env::temp_dir().join(format!("gp-fuzz-rec-{}.csv", std::process::id()));
         rec.save(&path).unwrap();
@@ -1462,9 +1462,36 @@ mod fuzz_gltf {
     //! Corrupt glTF characters through import and analysis: no panic, no hang, no runaway allocation.
     use super::*;
     use glove_data::SplitMix64;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    /// Panics raised inside the gltf crate, counted by a hook this test installs (the importer installs none;
+    /// it catches them and reports a corrupt file). Other panics go to the hook that was there.
+    static GLTF_PANICS: AtomicUsize = AtomicUsize::new(0);
+
+    fn count_gltf_reader_panics() {
+        static ONCE: std::sync::Once = std::sync::Once::new();
+        ONCE.call_once(|| {
+            let previous = std::panic::take_hook();
+            std::panic::set_hook(Box::new(move |info| {
+                let in_gltf = info
+                    .location()
+                    .is_some_and(|l| l.file().replace('\\', "/").contains("/gltf-"));
+                if in_gltf {
+                    GLTF_PANICS.fetch_add(1, Ordering::Relaxed);
+                } else {
+                    previous(info);
+                }
+            }));
+        });
+    }
+
+    fn gltf_reader_panics() -> usize {
+        GLTF_PANICS.load(Ordering::Relaxed)
+    }
 
     #[test]
     fn corrupt_gltf_files_never_panic_or_hang() {
+        count_gltf_reader_panics();
         let Some(path) = mocap("Fox.glb") else { return };
         let bytes = std::fs::read(&path).unwrap();
         let json_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
@@ -1522,7 +1549,7 @@ mod fuzz_gltf {
             );
         }
         std::fs::remove_dir_all(&dir).ok();
-        let caught = puppetry_core::gltf_import::caught_reader_panics();
+        let caught = gltf_reader_panics();
         eprintln!(
             "{cases} corrupt glTF files: {loaded} imported, {refused} refused, {caught} reader panics caught"
         );
@@ -1543,8 +1570,8 @@ mod fuzz_profiles {
 
     #[test]
     fn corrupt_profiles_never_panic_or_poison_a_pose() {
-        let walk = puppetry_core::author::biped_walk(30.0);
-        let hop = puppetry_core::author::biped_hop(30.0);
+        let walk = puppetry_core::tools::author::biped_walk(30.0);
+        let hop = puppetry_core::tools::author::biped_hop(30.0);
         let strip = |mut c: puppetry_core::Calibration| {
             for d in &mut c.dofs {
                 d.samples_inc.clear();
@@ -1577,7 +1604,7 @@ mod fuzz_profiles {
             ],
         );
         let text = profile.to_ron().unwrap();
-        let nums = puppetry_core::testdata::number_spans(&text);
+        let nums = puppetry_testdata::number_spans(&text);
         let hostile = ["NaN", "inf", "-1e300", "0", "-1", "999", "64", "2", "255"];
         let mut rng = SplitMix64::new(23);
         let samples: Vec<GloveSample> = (0..60)

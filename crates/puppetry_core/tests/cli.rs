@@ -16,7 +16,7 @@ fn puppetry(args: &[&str]) -> (i32, String, String) {
 
 #[test]
 fn loop_synth_calibrate_apply_inspect() {
-    let Some(walk) = puppetry_core::testdata::mocap("02_01.bvh") else {
+    let Some(walk) = puppetry_testdata::mocap("02_01.bvh") else {
         return;
     };
     let dir = std::env::temp_dir().join(format!("gp-cli-{}", std::process::id()));
@@ -131,7 +131,7 @@ fn errors_go_to_stderr_with_a_nonzero_exit() {
 
 #[test]
 fn raw_takes_work_everywhere_and_eval_measures_another_take() {
-    let Some(walk) = puppetry_core::testdata::mocap("02_01.bvh") else {
+    let Some(walk) = puppetry_testdata::mocap("02_01.bvh") else {
         return;
     };
     let walk = walk.display().to_string();
@@ -185,7 +185,7 @@ fn raw_takes_work_everywhere_and_eval_measures_another_take() {
 /// unless `eval --hop` says it is a hop; then the hand's bounce drives it and it is measured.
 #[test]
 fn eval_hop_measures_a_jump_whose_feet_do_not_swing_together() {
-    let Some(file) = puppetry_core::testdata::mocap("RobotExpressive.glb") else {
+    let Some(file) = puppetry_testdata::mocap("RobotExpressive.glb") else {
         return;
     };
     let jump = format!("{}#Jump", file.display());
@@ -208,7 +208,7 @@ fn eval_hop_measures_a_jump_whose_feet_do_not_swing_together() {
 
 #[test]
 fn outputs_never_overwrite_inputs() {
-    let Some(walk) = puppetry_core::testdata::mocap("02_01.bvh") else {
+    let Some(walk) = puppetry_testdata::mocap("02_01.bvh") else {
         return;
     };
     let dir = std::env::temp_dir().join(format!("gp-cli-inputs-{}", std::process::id()));

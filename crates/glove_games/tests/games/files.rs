@@ -12,7 +12,7 @@ const HOSTILE: [&str; 12] = [
 
 /// `cases` corruptions of `text`: hostile numbers, or a cut anywhere.
 fn corruptions(text: &str, cases: usize, seed: u64) -> Vec<String> {
-    let nums = puppetry_core::testdata::number_spans(text);
+    let nums = puppetry_testdata::number_spans(text);
     let mut rng = SplitMix64::new(seed);
     (0..cases)
         .map(|case| {

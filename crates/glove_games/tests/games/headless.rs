@@ -23,7 +23,7 @@ fn glove_bot(seed: u64) -> ControlMode {
 /// The games' default character, RobotExpressive, when the shared motion capture is there (under CI it must
 /// be); elsewhere the box robot, with the reason printed.
 pub(crate) fn character() -> CharacterKind {
-    match puppetry_core::testdata::mocap("RobotExpressive.glb") {
+    match puppetry_testdata::mocap("RobotExpressive.glb") {
         Some(_) => CharacterKind::Expressive,
         None => CharacterKind::Robot,
     }

@@ -153,7 +153,7 @@ fn the_fox_is_puppeteered_by_a_synthetic_glove() {
 /// be there under CI; elsewhere the test skips with a reason.
 fn gltf_demo_moves(name: &str, file: &str, min_differing: usize) {
     // Fails under CI, skips elsewhere with a reason written past the harness's capture.
-    let Some(path) = puppetry_core::testdata::mocap(file) else {
+    let Some(path) = puppetry_testdata::mocap(file) else {
         return;
     };
     let flag = format!("--{name}");
@@ -245,7 +245,7 @@ fn the_calibration_stage_traces_the_fingers() {
 #[test]
 #[ignore = "needs a display: run under xvfb-run (see .ci/run)"]
 fn each_game_shows_robot_expressive_playing() {
-    if puppetry_core::testdata::mocap("RobotExpressive.glb").is_none() {
+    if puppetry_testdata::mocap("RobotExpressive.glb").is_none() {
         return;
     }
     for (game, input) in [
@@ -303,7 +303,7 @@ fn the_box_robot_still_plays() {
 #[test]
 #[ignore = "needs a display: run under xvfb-run (see .ci/run)"]
 fn robot_expressive_calibrates_three_clips_on_screen() {
-    let Some(path) = puppetry_core::testdata::mocap("RobotExpressive.glb") else {
+    let Some(path) = puppetry_testdata::mocap("RobotExpressive.glb") else {
         return;
     };
     let (out, px) = screenshot_of(

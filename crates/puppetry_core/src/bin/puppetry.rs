@@ -7,11 +7,11 @@ use glove_data::Recording;
 use glove_data::Script;
 use glove_data::files::refuse_inputs;
 use puppetry_core::bvh::{BvhOptions, ensure_channels, load_bvh, write_bvh};
-use puppetry_core::eval::{Mimicry, PlayerKind, evaluate_mimicking};
 use puppetry_core::gltf_import::{ClipSelector, load_gltf_clip};
-use puppetry_core::mimic::{MimicSettings, synthesize_mimic};
-use puppetry_core::player::{PlayerSettings, play};
-use puppetry_core::plot::{Series, time_series_svg};
+use puppetry_core::tools::eval::{Mimicry, PlayerKind, evaluate_mimicking};
+use puppetry_core::tools::mimic::{MimicSettings, synthesize_mimic};
+use puppetry_core::tools::player::{PlayerSettings, play};
+use puppetry_core::tools::plot::{Series, time_series_svg};
 use puppetry_core::{
     Calibration, CalibrationOptions, Category, Clip, Controller, PrepareOptions, Reference,
     calibrate_reference, prepare_reference,
@@ -547,7 +547,7 @@ fn cmd_inspect(path: &Path, plot: Option<&Path>) -> Result<(), String> {
             .iter()
             .filter(|d| d.category != Category::Exceptional)
         {
-            if let Some(svg) = puppetry_core::plot::mapping_svg(&cal, d) {
+            if let Some(svg) = puppetry_core::tools::plot::mapping_svg(&cal, d) {
                 let name = d.kind.name(&cal.skeleton).replace(['/', '\\', ' '], "_");
                 let file = dir.join(format!("{name}.svg"));
                 write_out(&file, svg.as_bytes())?;
@@ -564,7 +564,7 @@ fn cmd_author(dir: &Path, fps: f64) -> Result<(), String> {
         return Err(format!("--fps {fps} must be between 10 and 240"));
     }
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    for (file, clip) in puppetry_core::author::all_clips(fps) {
+    for (file, clip) in puppetry_core::tools::author::all_clips(fps) {
         let path = dir.join(file);
         write_out(&path, write_bvh(&clip).as_bytes())?;
         eprintln!(

@@ -1,4 +1,4 @@
-//! A realistic player, written apart from the mimic synthesizer ([`crate::mimic`]) so that the method is not
+//! A realistic player, written apart from the mimic synthesizer ([`crate::tools::mimic`]) so that the method is not
 //! judged only by the generator it was tuned on.
 //!
 //! What a real player with a P5 does, as modelled here:

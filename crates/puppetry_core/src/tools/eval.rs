@@ -8,19 +8,19 @@
 
 use crate::calibration::{Calibration, CalibrationError, CalibrationOptions, calibrate_reference};
 use crate::controller::Controller;
-use crate::mimic::{MimicSettings, synthesize_mimic};
-use crate::player::{PlayerSettings, PlayerTake, play};
 use crate::reference::Reference;
 use crate::rotation::RotationExt;
 use crate::signal::{PeriodSettings, find_period};
 use crate::skeleton::Pose;
+use crate::tools::mimic::{MimicSettings, synthesize_mimic};
+use crate::tools::player::{PlayerSettings, PlayerTake, play};
 
 /// Who plays.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PlayerKind {
-    /// The realistic player ([`crate::player`]).
+    /// The realistic player ([`crate::tools::player`]).
     Realistic,
-    /// The ideal simulated player: the mimicry synthesizer ([`crate::mimic`]).
+    /// The ideal simulated player: the mimicry synthesizer ([`crate::tools::mimic`]).
     Ideal,
 }
 
@@ -145,7 +145,7 @@ fn leg_joints(reference: &Reference) -> Vec<usize> {
 /// together rather than in turn.
 pub fn is_hop(reference: &Reference) -> bool {
     let a = &reference.analysis;
-    let Some((l, r)) = crate::player::followed_limbs(a) else {
+    let Some((l, r)) = crate::tools::player::followed_limbs(a) else {
         return true;
     };
     let fwd = |e: usize| -> Vec<f64> { a.effectors[e].relative.iter().map(|p| p.z).collect() };

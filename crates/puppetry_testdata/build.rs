@@ -7,7 +7,7 @@ fn main() {
     let manifest = std::env::var("CARGO_MANIFEST_DIR").unwrap_or_default();
     let manifest = Path::new(&manifest);
     let in_repository = manifest
-        .join("../../crates/puppetry_core/src/testdata.rs")
+        .join("../../crates/puppetry_testdata/src/lib.rs")
         .is_file();
     let mocap = manifest.join("../../../shared/data/mocap");
     println!("cargo:rerun-if-changed={}", mocap.display());

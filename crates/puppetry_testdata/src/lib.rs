@@ -1,4 +1,4 @@
-//! Helpers for the project's tests: locating the shared motion capture (`../shared/data/mocap/` beside the
+//! Helpers for the project's tests (not published, not part of any crate's API): locating the shared motion capture (`../shared/data/mocap/` beside the
 //! repository), and finding the numbers of a text file to corrupt in the fuzz tests.
 
 use std::io::Write;
