@@ -1,7 +1,9 @@
 //! The control stage (the paper's sections 4.3 to 4.4 and the locomotion of section 5): one glove sample at a
 //! time in, joint rotations and root motion out. No allocation per frame.
 
-use crate::calibration::{Calibration, Category, DriverSignal};
+use crate::calibration::model::{
+    CalibratedDriver, Calibration, Category, ControlSettings, DriverSignal,
+};
 use crate::dofs::DofKind;
 use crate::rotation::wrap_degrees;
 use crate::skeleton::Pose;
@@ -471,8 +473,40 @@ impl Controller {
         &self.out
     }
 
-    /// Feed one sample; returns this frame's output.
+    /// Feed one sample; returns this frame's output. The phases, in order: the clock, the drivers (value,
+    /// history, the online cycle C1), the channels (delayed value and direction), the rest blend, the mapping
+    /// functions with extrapolation and joint limits, the pose, and the locomotion.
     pub fn update(&mut self, sample: &GloveSample) -> &ControlOutput {
+        let dt = self.advance_clock(sample);
+        let t = sample.time;
+        let compiled = &*self.compiled.0;
+        let cal = &compiled.cal;
+        let moving = observe_drivers(&mut self.drivers, cal, sample, self.last_wrist, t);
+        follow_channels(&mut self.channels, &self.drivers, cal, t);
+        let blend = settle_rest(&mut self.out.rest_blend, moving, dt, &cal.settings);
+        map_coordinates(
+            compiled,
+            &self.channels,
+            &mut self.held_at_limit,
+            &mut self.out.dofs,
+            blend,
+        );
+        write_pose(compiled, &mut self.out);
+        locomote(
+            cal,
+            &self.drivers,
+            sample,
+            self.last_wrist,
+            Motion { moving, blend },
+            &mut self.out,
+        );
+        &self.out
+    }
+
+    /// The time step since the last sample (0 for the first, or when time does not advance), and the wrist
+    /// height kept for samples without a tracked wrist.
+    #[inline]
+    fn advance_clock(&mut self, sample: &GloveSample) -> f64 {
         let t = sample.time;
         let dt = match self.last_time {
             Some(prev) if t > prev => t - prev,
@@ -483,208 +517,277 @@ impl Controller {
         if let Some(w) = sample.wrist {
             self.last_wrist = f64::from(w.position[1]);
         }
-        let compiled = &*self.compiled.0;
-        let cal = &compiled.cal;
-        let settings = &cal.settings;
-
-        // Drivers: value, history, online cycle C1 from crossings of the calibration mid-value.
-        let mut moving = false;
-        for (state, cal) in self.drivers.iter_mut().zip(&cal.drivers) {
-            let x = cal.signal.value(sample, self.last_wrist);
-            state.value = x;
-            state.history.push(t, x);
-            let mid = 0.5 * (cal.lo + cal.hi);
-            let h = 0.1 * (cal.hi - cal.lo);
-            let clamp = |c: f64| c.clamp(0.25 * cal.period, 4.0 * cal.period);
-            match state.above {
-                None => state.above = Some(x > mid),
-                Some(false) if x > mid + h => {
-                    if let Some(prev) = state.last_up {
-                        state.cycle = clamp(t - prev);
-                        state.measured = state.cycle;
-                    }
-                    state.last_up = Some(t);
-                    state.above = Some(true);
-                    state.last_crossing = t;
-                }
-                Some(true) if x < mid - h => {
-                    if let Some(prev) = state.last_down {
-                        state.cycle = clamp(t - prev);
-                        state.measured = state.cycle;
-                    }
-                    state.last_down = Some(t);
-                    state.above = Some(false);
-                    state.last_crossing = t;
-                }
-                _ => {}
-            }
-            // A cycle still running longer than the current estimate means the fingers are slowing.
-            let since = t - state.last_crossing;
-            if since.is_finite() && 2.0 * since > state.cycle {
-                state.cycle = clamp(2.0 * since);
-            }
-            if since < settings.stop_after_cycles * cal.period.max(state.measured) {
-                moving = true;
-            }
-        }
-
-        // Channels: (possibly delayed) driver value and direction with hysteresis.
-        for (state, ch) in self.channels.iter_mut().zip(&cal.channels) {
-            let d = &self.drivers[ch.driver];
-            let dc = &cal.drivers[ch.driver];
-            let h = settings.hysteresis * (dc.hi - dc.lo);
-            if ch.delay > 0.0 {
-                // A delayed channel can see its own near future in the history: take the direction from a
-                // centred difference instead of waiting for the hysteresis to be crossed.
-                let d1 = ch.delay * d.cycle / dc.period;
-                let x = d.history.value_at_hinted(t - d1, &mut state.hints[0]);
-                let look = d1.min(0.08 * d.cycle);
-                let ahead = d
-                    .history
-                    .value_at_hinted(t - d1 + look, &mut state.hints[1]);
-                let behind = d
-                    .history
-                    .value_at_hinted(t - d1 - look, &mut state.hints[2]);
-                // A soft turn: where the centred difference is small (at a tip or pit, or in noise) the two
-                // phases' mappings are blended, half and half at a flat point, rather than switched.
-                let diff = ahead - behind;
-                state.started = true;
-                state.rising = diff >= 0.0;
-                state.turning = if h > 0.0 {
-                    0.5 * (1.0 - diff.abs() / h).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
-                state.x = x;
-                state.extreme = x;
-                continue;
-            }
-            let x = d.value;
-            let turn_above = dc.lo + (1.0 - TURN_BAND) * (dc.hi - dc.lo);
-            let turn_below = dc.lo + TURN_BAND * (dc.hi - dc.lo);
-            if !state.started {
-                *state = ChannelState {
-                    x,
-                    rising: true,
-                    turning: 0.0,
-                    extreme: x,
-                    started: true,
-                    hints: state.hints,
-                };
-            } else if state.rising {
-                // A finger is monotonic between its tip and its pit (the paper's assumption): it turns down
-                // only from the upper part of its range, so noise in mid-swing is not a turn.
-                if x > state.extreme {
-                    state.extreme = x;
-                } else if x < state.extreme - h && state.extreme > turn_above
-                    || x < state.extreme - FORCED_TURN * h
-                {
-                    state.rising = false;
-                    state.extreme = x;
-                }
-            } else if x < state.extreme {
-                state.extreme = x;
-            } else if x > state.extreme + h && state.extreme < turn_below
-                || x > state.extreme + FORCED_TURN * h
-            {
-                state.rising = true;
-                state.extreme = x;
-            }
-            let may_turn = if state.rising {
-                state.extreme > turn_above
-            } else {
-                state.extreme < turn_below
-            };
-            state.turning = if may_turn && h > 0.0 {
-                ((state.extreme - x).abs() / h).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            state.x = x;
-        }
-
-        // Rest blending when the fingers stop.
-        let target = if moving { 0.0 } else { 1.0 };
-        let k = if settings.rest_time_constant > 0.0 {
-            1.0 - (-dt / settings.rest_time_constant).exp()
-        } else {
-            1.0
-        };
-        self.out.rest_blend += (target - self.out.rest_blend) * k;
-        // Snap onto the target once there: an exponential approach to 0 otherwise ends stuck on a subnormal
-        // number after a few minutes of play, and every product with a subnormal costs a hundred cycles.
-        if (target - self.out.rest_blend).abs() < 1e-9 {
-            self.out.rest_blend = target;
-        }
-        let blend = self.out.rest_blend;
-
-        // Mapping functions, extrapolation, joint limits (exceptional coordinates stay at rest).
-        for f in &compiled.fast {
-            let i = f.index;
-            let c = &self.channels[f.channel];
-            let (now, other) = if c.rising {
-                (&f.inc, &f.dec)
-            } else {
-                (&f.dec, &f.inc)
-            };
-            let mut y = now.eval(c.x, &compiled.arena);
-            if c.turning > 0.0 {
-                y += (other.eval(c.x, &compiled.arena) - y) * c.turning;
-            }
-            let live = if y < f.limits.0 || y > f.limits.1 {
-                self.held_at_limit[i].unwrap_or_else(|| y.clamp(f.limits.0, f.limits.1))
-            } else {
-                self.held_at_limit[i] = Some(y);
-                y
-            };
-            let rest = compiled.rest[i];
-            self.out.dofs[i] = live + (rest - live) * blend;
-        }
-        // The pose: the moving translations, and the joints that have a driven coordinate (the others keep their
-        // rest rotation from construction).
-        for &(k, joint, axis) in &compiled.translations {
-            self.out.pose.translations[joint][axis] = self.out.dofs[k];
-        }
-        for (joint, [a, b, c]) in &compiled.driven_joints {
-            let d = &self.out.dofs;
-            let r = exp_rotation(d[*a], d[*b], d[*c]);
-            self.out.pose.rotations[*joint] = cal.basis.mean_rotations[*joint].mul_quat(r);
-        }
-
-        // Locomotion.
-        let cycle = cal
-            .drivers
-            .iter()
-            .zip(&self.drivers)
-            .find(|(c, _)| !matches!(c.signal, DriverSignal::Difference(..)))
-            .map_or(cal.clip_period, |(_, d)| d.cycle);
-        self.out.cycle = cycle;
-        self.out.moving = moving;
-        let base = if cycle > 0.0 {
-            cal.stride_length / cycle
-        } else {
-            0.0
-        };
-        self.out.speed = base * (1.0 - blend);
-        let yaw = sample
-            .wrist
-            .and_then(|w| w.orientation)
-            .map_or(cal.wrist_yaw, |o| f64::from(o.yaw));
-        let off = wrap_degrees(yaw - cal.wrist_yaw);
-        let dz = settings.yaw_deadzone;
-        self.out.turn_rate = if off.abs() <= dz {
-            0.0
-        } else {
-            settings.turn_gain * (off - dz * off.signum())
-        };
-        let rise = self.last_wrist - cal.wrist_height;
-        self.out.hop = if rise > settings.hop_threshold {
-            rise
-        } else {
-            0.0
-        };
-        &self.out
+        dt
     }
+}
+
+/// Whether the fingers move, and how far the pose has settled into rest.
+#[derive(Clone, Copy)]
+struct Motion {
+    moving: bool,
+    blend: f64,
+}
+
+impl DriverState {
+    /// Take the driver's value at `t`: history, and the online cycle C1 from crossings of the calibration
+    /// mid-value. Returns whether the driver still cycles.
+    #[inline]
+    fn observe(&mut self, x: f64, t: f64, cal: &CalibratedDriver, stop_after_cycles: f64) -> bool {
+        self.value = x;
+        self.history.push(t, x);
+        let mid = 0.5 * (cal.lo + cal.hi);
+        let h = 0.1 * (cal.hi - cal.lo);
+        let clamp = |c: f64| c.clamp(0.25 * cal.period, 4.0 * cal.period);
+        match self.above {
+            None => self.above = Some(x > mid),
+            Some(false) if x > mid + h => {
+                if let Some(prev) = self.last_up {
+                    self.cycle = clamp(t - prev);
+                    self.measured = self.cycle;
+                }
+                self.last_up = Some(t);
+                self.above = Some(true);
+                self.last_crossing = t;
+            }
+            Some(true) if x < mid - h => {
+                if let Some(prev) = self.last_down {
+                    self.cycle = clamp(t - prev);
+                    self.measured = self.cycle;
+                }
+                self.last_down = Some(t);
+                self.above = Some(false);
+                self.last_crossing = t;
+            }
+            _ => {}
+        }
+        // A cycle still running longer than the current estimate means the fingers are slowing.
+        let since = t - self.last_crossing;
+        if since.is_finite() && 2.0 * since > self.cycle {
+            self.cycle = clamp(2.0 * since);
+        }
+        since < stop_after_cycles * cal.period.max(self.measured)
+    }
+}
+
+/// Phase 1, drivers: each driver's value from the sample. Returns whether any driver still cycles.
+#[inline]
+fn observe_drivers(
+    drivers: &mut [DriverState],
+    cal: &Calibration,
+    sample: &GloveSample,
+    last_wrist: f64,
+    t: f64,
+) -> bool {
+    let mut moving = false;
+    for (state, dc) in drivers.iter_mut().zip(&cal.drivers) {
+        let x = dc.signal.value(sample, last_wrist);
+        if state.observe(x, t, dc, cal.settings.stop_after_cycles) {
+            moving = true;
+        }
+    }
+    moving
+}
+
+impl ChannelState {
+    /// A delayed channel reads its driver from D1 = D0 * C1 / C0 ago, and can see its own near future in the
+    /// history: the direction comes from a centred difference instead of waiting for the hysteresis.
+    #[inline]
+    fn follow_delayed(&mut self, d: &DriverState, delay: f64, period: f64, h: f64, t: f64) {
+        let d1 = delay * d.cycle / period;
+        let x = d.history.value_at_hinted(t - d1, &mut self.hints[0]);
+        let look = d1.min(0.08 * d.cycle);
+        let ahead = d.history.value_at_hinted(t - d1 + look, &mut self.hints[1]);
+        let behind = d.history.value_at_hinted(t - d1 - look, &mut self.hints[2]);
+        // A soft turn: where the centred difference is small (at a tip or pit, or in noise) the two phases'
+        // mappings are blended, half and half at a flat point, rather than switched.
+        let diff = ahead - behind;
+        self.started = true;
+        self.rising = diff >= 0.0;
+        self.turning = if h > 0.0 {
+            0.5 * (1.0 - diff.abs() / h).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        self.x = x;
+        self.extreme = x;
+    }
+
+    /// An undelayed channel follows its driver's value, turning with hysteresis `h` at tips and pits.
+    #[inline]
+    fn follow(&mut self, x: f64, dc: &CalibratedDriver, h: f64) {
+        let turn_above = dc.lo + (1.0 - TURN_BAND) * (dc.hi - dc.lo);
+        let turn_below = dc.lo + TURN_BAND * (dc.hi - dc.lo);
+        if !self.started {
+            *self = ChannelState {
+                x,
+                rising: true,
+                turning: 0.0,
+                extreme: x,
+                started: true,
+                hints: self.hints,
+            };
+        } else if self.rising {
+            // A finger is monotonic between its tip and its pit (the paper's assumption): it turns down only
+            // from the upper part of its range, so noise in mid-swing is not a turn.
+            if x > self.extreme {
+                self.extreme = x;
+            } else if x < self.extreme - h && self.extreme > turn_above
+                || x < self.extreme - FORCED_TURN * h
+            {
+                self.rising = false;
+                self.extreme = x;
+            }
+        } else if x < self.extreme {
+            self.extreme = x;
+        } else if x > self.extreme + h && self.extreme < turn_below
+            || x > self.extreme + FORCED_TURN * h
+        {
+            self.rising = true;
+            self.extreme = x;
+        }
+        let may_turn = if self.rising {
+            self.extreme > turn_above
+        } else {
+            self.extreme < turn_below
+        };
+        self.turning = if may_turn && h > 0.0 {
+            ((self.extreme - x).abs() / h).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        self.x = x;
+    }
+}
+
+/// Phase 2, channels: each channel's (possibly delayed) driver value and direction with hysteresis.
+#[inline]
+fn follow_channels(
+    channels: &mut [ChannelState],
+    drivers: &[DriverState],
+    cal: &Calibration,
+    t: f64,
+) {
+    for (state, ch) in channels.iter_mut().zip(&cal.channels) {
+        let d = &drivers[ch.driver];
+        let dc = &cal.drivers[ch.driver];
+        let h = cal.settings.hysteresis * (dc.hi - dc.lo);
+        if ch.delay > 0.0 {
+            state.follow_delayed(d, ch.delay, dc.period, h, t);
+        } else {
+            state.follow(d.value, dc, h);
+        }
+    }
+}
+
+/// Phase 3, rest: settle into the rest pose when the fingers stop (and out of it when they start). Returns
+/// the blend, 0 live .. 1 at rest.
+#[inline]
+fn settle_rest(rest_blend: &mut f64, moving: bool, dt: f64, settings: &ControlSettings) -> f64 {
+    let target = if moving { 0.0 } else { 1.0 };
+    let k = if settings.rest_time_constant > 0.0 {
+        1.0 - (-dt / settings.rest_time_constant).exp()
+    } else {
+        1.0
+    };
+    *rest_blend += (target - *rest_blend) * k;
+    // Snap onto the target once there: an exponential approach to 0 otherwise ends stuck on a subnormal
+    // number after a few minutes of play, and every product with a subnormal costs a hundred cycles.
+    if (target - *rest_blend).abs() < 1e-9 {
+        *rest_blend = target;
+    }
+    *rest_blend
+}
+
+/// Phase 4, mapping: each driven coordinate from its channel through the phase's mapping function, with
+/// extrapolation and joint limits, blended towards rest (exceptional coordinates stay at rest).
+#[inline]
+fn map_coordinates(
+    compiled: &CalibrationTables,
+    channels: &[ChannelState],
+    held_at_limit: &mut [Option<f64>],
+    dofs: &mut [f64],
+    blend: f64,
+) {
+    for f in &compiled.fast {
+        let i = f.index;
+        let c = &channels[f.channel];
+        let (now, other) = if c.rising {
+            (&f.inc, &f.dec)
+        } else {
+            (&f.dec, &f.inc)
+        };
+        let mut y = now.eval(c.x, &compiled.arena);
+        if c.turning > 0.0 {
+            y += (other.eval(c.x, &compiled.arena) - y) * c.turning;
+        }
+        let live = if y < f.limits.0 || y > f.limits.1 {
+            held_at_limit[i].unwrap_or_else(|| y.clamp(f.limits.0, f.limits.1))
+        } else {
+            held_at_limit[i] = Some(y);
+            y
+        };
+        let rest = compiled.rest[i];
+        dofs[i] = live + (rest - live) * blend;
+    }
+}
+
+/// Phase 5, the pose: the moving translations, and the joints that have a driven coordinate (the others keep
+/// their rest rotation from construction).
+#[inline]
+fn write_pose(compiled: &CalibrationTables, out: &mut ControlOutput) {
+    for &(k, joint, axis) in &compiled.translations {
+        out.pose.translations[joint][axis] = out.dofs[k];
+    }
+    for (joint, [a, b, c]) in &compiled.driven_joints {
+        let d = &out.dofs;
+        let r = exp_rotation(d[*a], d[*b], d[*c]);
+        out.pose.rotations[*joint] = compiled.cal.basis.mean_rotations[*joint].mul_quat(r);
+    }
+}
+
+/// Phase 6, locomotion: forward speed from the finger cycle, turn rate from the wrist's yaw, a hop from its
+/// rise.
+#[inline]
+fn locomote(
+    cal: &Calibration,
+    drivers: &[DriverState],
+    sample: &GloveSample,
+    last_wrist: f64,
+    motion: Motion,
+    out: &mut ControlOutput,
+) {
+    let settings = &cal.settings;
+    let cycle = cal
+        .drivers
+        .iter()
+        .zip(drivers)
+        .find(|(c, _)| !matches!(c.signal, DriverSignal::Difference(..)))
+        .map_or(cal.clip_period, |(_, d)| d.cycle);
+    out.cycle = cycle;
+    out.moving = motion.moving;
+    let base = if cycle > 0.0 {
+        cal.stride_length / cycle
+    } else {
+        0.0
+    };
+    out.speed = base * (1.0 - motion.blend);
+    let yaw = sample
+        .wrist
+        .and_then(|w| w.orientation)
+        .map_or(cal.wrist_yaw, |o| f64::from(o.yaw));
+    let off = wrap_degrees(yaw - cal.wrist_yaw);
+    let dz = settings.yaw_deadzone;
+    out.turn_rate = if off.abs() <= dz {
+        0.0
+    } else {
+        settings.turn_gain * (off - dz * off.signum())
+    };
+    let rise = last_wrist - cal.wrist_height;
+    out.hop = if rise > settings.hop_threshold {
+        rise
+    } else {
+        0.0
+    };
 }
 
 #[cfg(test)]
