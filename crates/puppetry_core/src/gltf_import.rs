@@ -4,7 +4,7 @@
 
 use crate::rotation::RotationExt;
 use crate::skeleton::{Clip, Joint, ParentFrame, Pose, Skeleton};
-use glam::DQuat;
+use glam::{DMat4, DQuat};
 use std::collections::HashMap;
 use std::path::Path;
 use thiserror::Error;
@@ -446,50 +446,132 @@ fn clip_from(
     clip: &ClipSelector,
     fps: f64,
 ) -> Result<Clip, GltfError> {
-    let pstr = name.to_owned();
-    let skin = doc
-        .skins()
-        .next()
-        .ok_or_else(|| GltfError::NoSkin { path: pstr.clone() })?;
-    let joint_nodes: Vec<gltf::Node> = skin.joints().collect();
-    // Parent of every node.
+    let rig = SkinRig::of(doc, name)?;
+    let anim = find_animation(doc, name, clip)?;
+    let clip_name = anim
+        .name()
+        .map_or_else(|| format!("#{}", anim.index()), str::to_owned);
+    let tracks = Tracks::read(&anim, buffers, &rig.index_of, name, &clip_name)?;
+    let (frame_time, frames) = tracks.resample(&rig.rest, fps);
+    let mut clip = Clip {
+        name: clip_name,
+        skeleton: rig.skeleton,
+        frame_time,
+        frames,
+        raw_channels: None,
+    };
+    if let Some(frame) = clip.skeleton.parent_frame {
+        bake_parent_frame(&mut clip, &frame);
+    }
+    Ok(clip)
+}
+
+/// The first skin's joints as a skeleton, parents first, with their rest pose.
+struct SkinRig {
+    skeleton: Skeleton,
+    rest: Pose,
+    /// Node index to joint index.
+    index_of: HashMap<usize, usize>,
+}
+
+impl SkinRig {
+    fn of(doc: &gltf::Document, name: &str) -> Result<SkinRig, GltfError> {
+        let file_error = |message: String| GltfError::File {
+            path: name.to_owned(),
+            message,
+        };
+        let skin = doc.skins().next().ok_or_else(|| GltfError::NoSkin {
+            path: name.to_owned(),
+        })?;
+        let joint_nodes: Vec<gltf::Node> = skin.joints().collect();
+        let parent_of = node_parents(doc).map_err(file_error)?;
+        let is_joint: HashMap<usize, ()> = joint_nodes.iter().map(|n| (n.index(), ())).collect();
+        let joint_parent = |node: usize| -> Option<usize> {
+            let mut p = parent_of.get(&node).copied();
+            while let Some(q) = p {
+                if is_joint.contains_key(&q) {
+                    return Some(q);
+                }
+                p = parent_of.get(&q).copied();
+            }
+            None
+        };
+        let order = parents_first(
+            joint_nodes.iter().map(gltf::Node::index).collect(),
+            &joint_parent,
+        );
+        let index_of: HashMap<usize, usize> =
+            order.iter().enumerate().map(|(i, n)| (*n, i)).collect();
+        let nodes: Vec<gltf::Node> = doc.nodes().collect();
+        let mut joints = Vec::with_capacity(order.len());
+        let mut rest = Pose {
+            translations: Vec::new(),
+            rotations: Vec::new(),
+        };
+        for &n in &order {
+            let node = &nodes[n];
+            let (t, r, _s) = node.transform().decomposed();
+            let t = [f64::from(t[0]), f64::from(t[1]), f64::from(t[2])];
+            joints.push(Joint {
+                name: node
+                    .name()
+                    .map_or_else(|| format!("node{n}"), str::to_owned),
+                parent: joint_parent(n).and_then(|p| index_of.get(&p).copied()),
+                offset: t,
+                channels: Vec::new(),
+                rotation_order: [crate::Axis::Z, crate::Axis::Y, crate::Axis::X],
+                end_site: None,
+            });
+            rest.translations.push(t);
+            rest.rotations
+                .push(DQuat::from_array(r.map(f64::from)).unit_or_identity());
+        }
+        let parent_frame = match order.first() {
+            Some(&root) => ancestors_frame(&nodes, &parent_of, root).map_err(file_error)?,
+            None => None,
+        };
+        Ok(SkinRig {
+            skeleton: Skeleton {
+                joints,
+                parent_frame,
+            },
+            rest,
+            index_of,
+        })
+    }
+}
+
+/// The parent of every node; an error when a node is its own ancestor (every walk up the hierarchy would be
+/// endless).
+fn node_parents(doc: &gltf::Document) -> Result<HashMap<usize, usize>, String> {
     let mut parent_of: HashMap<usize, usize> = HashMap::new();
     for n in doc.nodes() {
         for c in n.children() {
             parent_of.insert(c.index(), n.index());
         }
     }
-    // A node that is its own ancestor would make every walk up the hierarchy endless.
     let node_count = doc.nodes().count();
     for n in 0..node_count {
         let (mut p, mut steps) = (parent_of.get(&n).copied(), 0);
         while let Some(q) = p {
             steps += 1;
             if steps > node_count {
-                return Err(GltfError::File {
-                    path: pstr,
-                    message: format!(
-                        "node {n} is its own ancestor: the node hierarchy has a cycle; the file is corrupt"
-                    ),
-                });
+                return Err(format!(
+                    "node {n} is its own ancestor: the node hierarchy has a cycle; the file is corrupt"
+                ));
             }
             p = parent_of.get(&q).copied();
         }
     }
-    let is_joint: HashMap<usize, ()> = joint_nodes.iter().map(|n| (n.index(), ())).collect();
-    let joint_parent = |node: usize| -> Option<usize> {
-        let mut p = parent_of.get(&node).copied();
-        while let Some(q) = p {
-            if is_joint.contains_key(&q) {
-                return Some(q);
-            }
-            p = parent_of.get(&q).copied();
-        }
-        None
-    };
-    // Order joints parents first.
+    Ok(parent_of)
+}
+
+/// Joint nodes ordered parents first (what is left of a broken hierarchy goes last, as it is).
+fn parents_first(
+    mut remaining: Vec<usize>,
+    joint_parent: &impl Fn(usize) -> Option<usize>,
+) -> Vec<usize> {
     let mut order: Vec<usize> = Vec::new();
-    let mut remaining: Vec<usize> = joint_nodes.iter().map(gltf::Node::index).collect();
     while !remaining.is_empty() {
         let before = remaining.len();
         remaining.retain(|&n| match joint_parent(n) {
@@ -503,45 +585,15 @@ fn clip_from(
             order.append(&mut remaining);
         }
     }
-    let index_of: HashMap<usize, usize> = order.iter().enumerate().map(|(i, n)| (*n, i)).collect();
-    let nodes: Vec<gltf::Node> = doc.nodes().collect();
-    let mut joints = Vec::with_capacity(order.len());
-    let mut rest = Pose {
-        translations: Vec::new(),
-        rotations: Vec::new(),
-    };
-    for &n in &order {
-        let node = &nodes[n];
-        let (t, r, _s) = node.transform().decomposed();
-        let t = [f64::from(t[0]), f64::from(t[1]), f64::from(t[2])];
-        joints.push(Joint {
-            name: node
-                .name()
-                .map_or_else(|| format!("node{n}"), str::to_owned),
-            parent: joint_parent(n).and_then(|p| index_of.get(&p).copied()),
-            offset: t,
-            channels: Vec::new(),
-            rotation_order: [crate::Axis::Z, crate::Axis::Y, crate::Axis::X],
-            end_site: None,
-        });
-        rest.translations.push(t);
-        rest.rotations
-            .push(DQuat::from_array(r.map(f64::from)).unit_or_identity());
-    }
-    let parent_frame = match order.first() {
-        Some(&root) => {
-            ancestors_frame(&nodes, &parent_of, root).map_err(|message| GltfError::File {
-                path: pstr.clone(),
-                message,
-            })?
-        }
-        None => None,
-    };
-    let skeleton = Skeleton {
-        joints,
-        parent_frame,
-    };
+    order
+}
 
+/// The animation a selector names, or an error listing the file's animations.
+fn find_animation<'a>(
+    doc: &'a gltf::Document,
+    name: &str,
+    clip: &ClipSelector,
+) -> Result<gltf::Animation<'a>, GltfError> {
     let available = || {
         doc.animations()
             .map(|a| match a.name() {
@@ -551,130 +603,87 @@ fn clip_from(
             .collect::<Vec<_>>()
             .join(", ")
     };
-    let anim = match clip {
+    match clip {
         ClipSelector::Index(i) => doc.animations().nth(*i),
-        ClipSelector::Name(name) => doc.animations().find(|a| a.name() == Some(name.as_str())),
+        ClipSelector::Name(wanted) => doc.animations().find(|a| a.name() == Some(wanted.as_str())),
     }
     .ok_or_else(|| GltfError::NoClip {
-        path: pstr.clone(),
+        path: name.to_owned(),
         wanted: match clip {
             ClipSelector::Index(i) => format!("#{i}"),
             ClipSelector::Name(n) => format!("{n:?}"),
         },
         available: available(),
-    })?;
-    let clip_name = anim
-        .name()
-        .map_or_else(|| format!("#{}", anim.index()), str::to_owned);
+    })
+}
 
-    enum Track {
-        T(Vec<f32>, Vec<[f32; 3]>, gltf::animation::Interpolation),
-        R(Vec<f32>, Vec<[f32; 4]>, gltf::animation::Interpolation),
+/// One joint's keyframes: translations or rotations.
+enum Track {
+    T(Vec<f32>, Vec<[f32; 3]>, gltf::animation::Interpolation),
+    R(Vec<f32>, Vec<[f32; 4]>, gltf::animation::Interpolation),
+}
+
+impl Track {
+    fn times(&self) -> &[f32] {
+        match self {
+            Track::T(times, ..) | Track::R(times, ..) => times,
+        }
     }
-    let mut tracks: Vec<(usize, Track)> = Vec::new();
-    let (mut t_min, mut t_max) = (f32::INFINITY, f32::NEG_INFINITY);
-    for ch in anim.channels() {
-        let Some(&j) = index_of.get(&ch.target().node().index()) else {
-            continue;
+}
+
+/// The tracks of one animation on the skin's joints, and the time span they cover.
+struct Tracks {
+    tracks: Vec<(usize, Track)>,
+    t_min: f32,
+    t_max: f32,
+}
+
+impl Tracks {
+    /// Read and check every channel of `anim` that targets a joint.
+    fn read(
+        anim: &gltf::Animation,
+        buffers: &[Vec<u8>],
+        index_of: &HashMap<usize, usize>,
+        name: &str,
+        clip_name: &str,
+    ) -> Result<Tracks, GltfError> {
+        let file_error = |message: String| GltfError::File {
+            path: name.to_owned(),
+            message: format!("clip {clip_name:?}{message}"),
         };
-        check_channel(&ch, buffers).map_err(|message| GltfError::File {
-            path: pstr.clone(),
-            message: format!("clip {clip_name:?}, channel {}: {message}", ch.index()),
-        })?;
-        let reader = ch.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
-        let Some(inputs) = reader.read_inputs() else {
-            continue;
+        let mut out = Tracks {
+            tracks: Vec::new(),
+            t_min: f32::INFINITY,
+            t_max: f32::NEG_INFINITY,
         };
-        let times: Vec<f32> = inputs.collect();
-        let bad_time = times
-            .iter()
-            .position(|t| !(t.is_finite() && f64::from(*t).abs() <= MAX_CLIP_SECONDS));
-        if let Some(k) = bad_time {
-            return Err(GltfError::File {
-                path: pstr,
-                message: format!(
-                    "clip {clip_name:?}: keyframe {k} of channel {} is at {:.6e} s, not a time within \
-                     {MAX_CLIP_SECONDS} s",
-                    ch.index(),
-                    times[k]
-                ),
+        for ch in anim.channels() {
+            let Some(&j) = index_of.get(&ch.target().node().index()) else {
+                continue;
+            };
+            check_channel(&ch, buffers)
+                .map_err(|message| file_error(format!(", channel {}: {message}", ch.index())))?;
+            let Some(track) = read_track(&ch, buffers).map_err(file_error)? else {
+                continue;
+            };
+            if let (Some(a), Some(b)) = (track.times().first(), track.times().last()) {
+                out.t_min = out.t_min.min(*a);
+                out.t_max = out.t_max.max(*b);
+            }
+            out.tracks.push((j, track));
+        }
+        if out.tracks.is_empty() || !out.t_min.is_finite() {
+            return Err(GltfError::EmptyClip {
+                path: name.to_owned(),
+                clip: clip_name.to_owned(),
             });
         }
-        if let Some(k) = times.windows(2).position(|w| w[1] < w[0]) {
-            return Err(GltfError::File {
-                path: pstr,
-                message: format!(
-                    "clip {clip_name:?}: the keyframe times of channel {} go back at keyframe {}",
-                    ch.index(),
-                    k + 1
-                ),
-            });
-        }
-        if let (Some(a), Some(b)) = (times.first(), times.last()) {
-            t_min = t_min.min(*a);
-            t_max = t_max.max(*b);
-        }
-        let interp = ch.sampler().interpolation();
-        let take_value = |k: usize, n: usize| {
-            if interp == gltf::animation::Interpolation::CubicSpline {
-                3 * k + 1
-            } else {
-                k.min(n.saturating_sub(1))
-            }
-        };
-        match reader.read_outputs() {
-            Some(gltf::animation::util::ReadOutputs::Translations(v)) => {
-                let all: Vec<[f32; 3]> = v.collect();
-                if let Some(k) = all
-                    .iter()
-                    .position(|t| t.iter().any(|c| !(c.is_finite() && c.abs() <= 1e6)))
-                {
-                    return Err(GltfError::File {
-                        path: pstr,
-                        message: format!(
-                            "clip {clip_name:?}: translation {k} of channel {} is {:?}, not a finite position",
-                            ch.index(),
-                            all[k]
-                        ),
-                    });
-                }
-                let vals = (0..times.len())
-                    .filter_map(|k| all.get(take_value(k, all.len())).copied())
-                    .collect();
-                tracks.push((j, Track::T(times, vals, interp)));
-            }
-            Some(gltf::animation::util::ReadOutputs::Rotations(v)) => {
-                let all: Vec<[f32; 4]> = v.into_f32().collect();
-                if let Some(k) = all.iter().position(|q| {
-                    let n = q.iter().map(|c| c * c).sum::<f32>();
-                    !(n.is_finite() && n > 1e-12)
-                }) {
-                    return Err(GltfError::File {
-                        path: pstr,
-                        message: format!(
-                            "clip {clip_name:?}: rotation {k} of channel {} is {:?}, not a rotation",
-                            ch.index(),
-                            all[k]
-                        ),
-                    });
-                }
-                let vals = (0..times.len())
-                    .filter_map(|k| all.get(take_value(k, all.len())).copied())
-                    .collect();
-                tracks.push((j, Track::R(times, vals, interp)));
-            }
-            _ => {}
-        }
+        Ok(out)
     }
-    if tracks.is_empty() || !t_min.is_finite() {
-        return Err(GltfError::EmptyClip {
-            path: pstr,
-            clip: clip_name,
-        });
-    }
-    let sample_at = |t: f64| -> Pose {
+
+    /// The pose at time `t`: the rest pose with every track applied.
+    fn sample_at(&self, rest: &Pose, t: f64) -> Pose {
         let mut pose = rest.clone();
-        for (j, track) in &tracks {
+        for (j, track) in &self.tracks {
             match track {
                 Track::T(times, vals, interp) => {
                     let (a, b, u) = bracket(times, t as f32, *interp);
@@ -695,68 +704,133 @@ fn clip_from(
             }
         }
         pose
-    };
-    // A looping clip whose last key repeats the first has period (last - first); otherwise one more key
-    // interval closes the loop.
-    let (t0, t1) = (f64::from(t_min), f64::from(t_max));
-    let first = sample_at(t0);
-    let last = sample_at(t1);
-    let closes = first
-        .rotations
-        .iter()
-        .zip(&last.rotations)
-        .all(|(a, b)| a.dot(*b).abs() > (0.5f64.to_radians() / 2.0).cos());
-    let key_dt = tracks
-        .iter()
-        .map(|(_, t)| match t {
-            Track::T(times, ..) | Track::R(times, ..) => {
+    }
+
+    /// Resample at `fps` over one period: a looping clip whose last key repeats the first has period
+    /// (last - first); otherwise one more key interval closes the loop, blending back toward the first key.
+    fn resample(&self, rest: &Pose, fps: f64) -> (f64, Vec<Pose>) {
+        let (t0, t1) = (f64::from(self.t_min), f64::from(self.t_max));
+        let first = self.sample_at(rest, t0);
+        let last = self.sample_at(rest, t1);
+        let closes = first
+            .rotations
+            .iter()
+            .zip(&last.rotations)
+            .all(|(a, b)| a.dot(*b).abs() > (0.5f64.to_radians() / 2.0).cos());
+        let key_dt = self
+            .tracks
+            .iter()
+            .map(|(_, t)| {
+                let times = t.times();
                 if times.len() > 1 {
                     f64::from(times[times.len() - 1] - times[0]) / (times.len() - 1) as f64
                 } else {
                     0.0
                 }
-            }
-        })
-        .fold(0.0, f64::max);
-    let period = if closes || key_dt <= 0.0 {
-        t1 - t0
-    } else {
-        t1 - t0 + key_dt
-    };
-    let period = if period > 0.0 { period } else { 1.0 / fps };
-    let n = ((period * fps).round() as usize).max(1);
-    let frame_time = period / n as f64;
-    let frames = (0..n)
-        .map(|i| {
-            let t = t0 + i as f64 * frame_time;
-            // Past the last key (the closing interval), blend back toward the first key.
-            if t > t1 {
-                let u = (t - t1) / (period - (t1 - t0)).max(1e-9);
-                let mut p = last.clone();
-                for j in 0..p.rotations.len() {
-                    p.rotations[j] = last.rotations[j].slerp(first.rotations[j], u);
-                    for k in 0..3 {
-                        p.translations[j][k] = last.translations[j][k]
-                            + (first.translations[j][k] - last.translations[j][k]) * u;
+            })
+            .fold(0.0, f64::max);
+        let period = if closes || key_dt <= 0.0 {
+            t1 - t0
+        } else {
+            t1 - t0 + key_dt
+        };
+        let period = if period > 0.0 { period } else { 1.0 / fps };
+        let n = ((period * fps).round() as usize).max(1);
+        let frame_time = period / n as f64;
+        let frames = (0..n)
+            .map(|i| {
+                let t = t0 + i as f64 * frame_time;
+                if t > t1 {
+                    let u = (t - t1) / (period - (t1 - t0)).max(1e-9);
+                    let mut p = last.clone();
+                    for j in 0..p.rotations.len() {
+                        p.rotations[j] = last.rotations[j].slerp(first.rotations[j], u);
+                        for k in 0..3 {
+                            p.translations[j][k] = last.translations[j][k]
+                                + (first.translations[j][k] - last.translations[j][k]) * u;
+                        }
                     }
+                    p
+                } else {
+                    self.sample_at(rest, t)
                 }
-                p
-            } else {
-                sample_at(t)
-            }
-        })
-        .collect();
-    let mut clip = Clip {
-        name: clip_name,
-        skeleton,
-        frame_time,
-        frames,
-        raw_channels: None,
-    };
-    if let Some(frame) = clip.skeleton.parent_frame {
-        bake_parent_frame(&mut clip, &frame);
+            })
+            .collect();
+        (frame_time, frames)
     }
-    Ok(clip)
+}
+
+/// One channel's keyframes, checked: times finite, within [`MAX_CLIP_SECONDS`] and never going back; values
+/// finite (translations) or non-zero (rotations). `None` for a channel without inputs or of another property.
+/// Errors start with ", " to follow the clip's name.
+fn read_track(ch: &gltf::animation::Channel, buffers: &[Vec<u8>]) -> Result<Option<Track>, String> {
+    let reader = ch.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
+    let Some(inputs) = reader.read_inputs() else {
+        return Ok(None);
+    };
+    let times: Vec<f32> = inputs.collect();
+    let bad_time = times
+        .iter()
+        .position(|t| !(t.is_finite() && f64::from(*t).abs() <= MAX_CLIP_SECONDS));
+    if let Some(k) = bad_time {
+        return Err(format!(
+            ": keyframe {k} of channel {} is at {:.6e} s, not a time within {MAX_CLIP_SECONDS} s",
+            ch.index(),
+            times[k]
+        ));
+    }
+    if let Some(k) = times.windows(2).position(|w| w[1] < w[0]) {
+        return Err(format!(
+            ": the keyframe times of channel {} go back at keyframe {}",
+            ch.index(),
+            k + 1
+        ));
+    }
+    let interp = ch.sampler().interpolation();
+    let take_value = |k: usize, n: usize| {
+        if interp == gltf::animation::Interpolation::CubicSpline {
+            3 * k + 1
+        } else {
+            k.min(n.saturating_sub(1))
+        }
+    };
+    match reader.read_outputs() {
+        Some(gltf::animation::util::ReadOutputs::Translations(v)) => {
+            let all: Vec<[f32; 3]> = v.collect();
+            if let Some(k) = all
+                .iter()
+                .position(|t| t.iter().any(|c| !(c.is_finite() && c.abs() <= 1e6)))
+            {
+                return Err(format!(
+                    ": translation {k} of channel {} is {:?}, not a finite position",
+                    ch.index(),
+                    all[k]
+                ));
+            }
+            let vals = (0..times.len())
+                .filter_map(|k| all.get(take_value(k, all.len())).copied())
+                .collect();
+            Ok(Some(Track::T(times, vals, interp)))
+        }
+        Some(gltf::animation::util::ReadOutputs::Rotations(v)) => {
+            let all: Vec<[f32; 4]> = v.into_f32().collect();
+            if let Some(k) = all.iter().position(|q| {
+                let n = q.iter().map(|c| c * c).sum::<f32>();
+                !(n.is_finite() && n > 1e-12)
+            }) {
+                return Err(format!(
+                    ": rotation {k} of channel {} is {:?}, not a rotation",
+                    ch.index(),
+                    all[k]
+                ));
+            }
+            let vals = (0..times.len())
+                .filter_map(|k| all.get(take_value(k, all.len())).copied())
+                .collect();
+            Ok(Some(Track::R(times, vals, interp)))
+        }
+        _ => Ok(None),
+    }
 }
 
 /// The transform of the nodes above `node` (not including it), or `None` when it is the identity.
@@ -765,13 +839,14 @@ fn ancestors_frame(
     parent_of: &HashMap<usize, usize>,
     node: usize,
 ) -> Result<Option<ParentFrame>, String> {
-    let mut m = IDENTITY;
+    let mut m = DMat4::IDENTITY;
     let mut p = parent_of.get(&node).copied();
     while let Some(q) = p {
-        m = mat_mul(&to_f64(nodes[q].transform().matrix()), &m);
+        let local = nodes[q].transform().matrix().map(|c| c.map(f64::from));
+        m = DMat4::from_cols_array_2d(&local) * m;
         p = parent_of.get(&q).copied();
     }
-    let mf = m.map(|c| c.map(|x| x as f32));
+    let mf = m.to_cols_array_2d().map(|c| c.map(|x| x as f32));
     let (t, r, sc) = gltf::scene::Transform::Matrix { matrix: mf }.decomposed();
     let (lo, hi) = sc
         .iter()
@@ -818,30 +893,6 @@ fn bake_parent_frame(clip: &mut Clip, frame: &ParentFrame) {
             }
         }
     }
-}
-
-type Mat4 = [[f64; 4]; 4];
-
-const IDENTITY: Mat4 = [
-    [1.0, 0.0, 0.0, 0.0],
-    [0.0, 1.0, 0.0, 0.0],
-    [0.0, 0.0, 1.0, 0.0],
-    [0.0, 0.0, 0.0, 1.0],
-];
-
-fn to_f64(m: [[f32; 4]; 4]) -> Mat4 {
-    m.map(|c| c.map(f64::from))
-}
-
-/// Product of two column-major matrices (`a * b`).
-fn mat_mul(a: &Mat4, b: &Mat4) -> Mat4 {
-    let mut out = [[0.0; 4]; 4];
-    for (c, col) in out.iter_mut().enumerate() {
-        for (r, v) in col.iter_mut().enumerate() {
-            *v = (0..4).map(|k| a[k][r] * b[c][k]).sum();
-        }
-    }
-    out
 }
 
 fn bracket(times: &[f32], t: f32, interp: gltf::animation::Interpolation) -> (usize, usize, f32) {

@@ -28,51 +28,94 @@ pub(super) fn match_limbs(
     m: &Mimicry,
     options: &CalibrationOptions,
 ) -> Result<Matching, CalibrationError> {
-    let (u, dt, hop, fingers) = (&m.u, m.u.dt, m.hop, &m.fingers);
-    let period = analysis.period;
-    let duration = clip.duration();
-    let cdt = clip.frame_time;
-    let effector_velocity = |e: usize, c: f64| -> DVec3 {
-        let v = &analysis.effectors[e].velocity;
-        let f = c.rem_euclid(duration) / cdt;
+    let hop = m.hop;
+    let n_eff = analysis.effectors.len();
+    let scorer = Scorer {
+        analysis,
+        duration: clip.duration(),
+        frame_time: clip.frame_time,
+        times: &m.u.times,
+        finger_vel: finger_velocities(m),
+    };
+    let (user_lag, all_scores): (f64, Vec<[f64; 2]>) = if hop {
+        (0.0, vec![[1.0, f64::MIN]; n_eff])
+    } else {
+        search_lag(&scorer, analysis, m.u.dt, options)
+    };
+    let assignment: Vec<(usize, f64)> = all_scores
+        .iter()
+        .map(|s| if s[0] >= s[1] { (0, s[0]) } else { (1, s[1]) })
+        .collect();
+    let primary = primary_limbs(analysis, &assignment, hop, options);
+    if !hop {
+        check_primaries(analysis, clip, &m.fingers, &primary, &assignment, options)?;
+    }
+    Ok(Matching {
+        user_lag,
+        scores: all_scores,
+        assignment,
+        primary,
+    })
+}
+
+/// The velocity of each finger driver on the recording's grid (central differences, one sample shorter at
+/// each end): the fingertip's along the walking direction, or for a hop the wrist's vertical one.
+fn finger_velocities(m: &Mimicry) -> Vec<Vec<DVec3>> {
+    let (u, dt) = (&m.u, m.u.dt);
+    if m.hop {
+        return vec![
+            u.wrist_y
+                .windows(3)
+                .map(|w| DVec3::new(0.0, (w[2] - w[0]) / (2.0 * dt), 0.0))
+                .collect(),
+        ];
+    }
+    m.fingers
+        .iter()
+        .map(|f| {
+            u.bends[f.index()]
+                .windows(3)
+                .map(|w| {
+                    // Flexion only: the sensor cannot see the fingertip lift that finger walking adds, so the
+                    // model's velocity is taken along the walking direction (see `fingertip`).
+                    let v = (fingertip(w[2]) - fingertip(w[0])) * (1.0 / (2.0 * dt));
+                    DVec3::new(0.0, 0.0, v.z)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The mean cosine between a finger's velocity and an effector's, at a lag.
+struct Scorer<'a> {
+    analysis: &'a ClipAnalysis,
+    duration: f64,
+    frame_time: f64,
+    times: &'a [f64],
+    finger_vel: Vec<Vec<DVec3>>,
+}
+
+impl Scorer<'_> {
+    /// Effector `e`'s velocity at clip time `c`, interpolated (across the seam of a looping clip).
+    fn effector_velocity(&self, e: usize, c: f64) -> DVec3 {
+        let v = &self.analysis.effectors[e].velocity;
+        let f = c.rem_euclid(self.duration) / self.frame_time;
         let i = (f.floor() as usize).min(v.len() - 1);
-        let j = if analysis.loops {
+        let j = if self.analysis.loops {
             (i + 1) % v.len()
         } else {
             (i + 1).min(v.len() - 1)
         };
         let w = f - f.floor();
         v[i] * (1.0 - w) + v[j] * w
-    };
-    let n_eff = analysis.effectors.len();
-    let finger_vel: Vec<Vec<DVec3>> = if hop {
-        vec![
-            u.wrist_y
-                .windows(3)
-                .map(|w| DVec3::new(0.0, (w[2] - w[0]) / (2.0 * dt), 0.0))
-                .collect(),
-        ]
-    } else {
-        fingers
-            .iter()
-            .map(|f| {
-                u.bends[f.index()]
-                    .windows(3)
-                    .map(|w| {
-                        // Flexion only: the sensor cannot see the fingertip lift that finger walking adds, so
-                        // the model's velocity is taken along the walking direction (see `fingertip`).
-                        let v = (fingertip(w[2]) - fingertip(w[0])) * (1.0 / (2.0 * dt));
-                        DVec3::new(0.0, 0.0, v.z)
-                    })
-                    .collect()
-            })
-            .collect()
-    };
-    let score = |e: usize, j: usize, lag: f64| -> f64 {
+    }
+
+    /// The mean cosine of effector `e` with finger `j` when the user lags the screen by `lag` seconds.
+    fn score(&self, e: usize, j: usize, lag: f64) -> f64 {
         let (mut sum, mut count) = (0.0, 0.0);
-        for (k, vh) in finger_vel[j].iter().enumerate().step_by(2) {
-            let t = u.times[k + 1];
-            let vc = effector_velocity(e, t - lag);
+        for (k, vh) in self.finger_vel[j].iter().enumerate().step_by(2) {
+            let t = self.times[k + 1];
+            let vc = self.effector_velocity(e, t - lag);
             let (a, b) = (vh.length(), vc.length());
             if a > 1e-6 && b > 1e-9 {
                 sum += vh.dot(vc) / (a * b);
@@ -80,7 +123,20 @@ pub(super) fn match_limbs(
             }
         }
         if count > 0.0 { sum / count } else { 0.0 }
-    };
+    }
+}
+
+/// The user's lag: the one at which each finger best matches some limb (the limbs the user actually mimicked
+/// decide it; limbs nobody mimicked, such as a dog's front legs, do not pull it around). Returns it and every
+/// effector's score with each finger there.
+fn search_lag(
+    scorer: &Scorer,
+    analysis: &ClipAnalysis,
+    dt: f64,
+    options: &CalibrationOptions,
+) -> (f64, Vec<[f64; 2]>) {
+    let period = analysis.period;
+    let n_eff = analysis.effectors.len();
     let lag_steps: Vec<f64> = {
         let (lo, hi) = (options.lag_search.0 * period, options.lag_search.1 * period);
         let step = (period / 60.0).max(dt);
@@ -92,50 +148,48 @@ pub(super) fn match_limbs(
         }
         v
     };
-    let (user_lag, all_scores): (f64, Vec<[f64; 2]>) = if hop {
-        (0.0, vec![[1.0, f64::MIN]; n_eff])
-    } else {
-        // The lag at which each finger best matches some limb (the limbs the user actually mimicked decide the
-        // lag; limbs nobody mimicked, such as a dog's front legs, do not pull it around).
-        let max_speed = analysis
-            .effectors
-            .iter()
-            .map(|e| e.mean_speed)
-            .fold(0.0, f64::max);
-        let mut best = (f64::MIN, 0.0, Vec::new());
-        for &lag in &lag_steps {
-            let scores: Vec<[f64; 2]> = (0..n_eff)
-                .map(|e| [score(e, 0, lag), score(e, 1, lag)])
-                .collect();
-            let total: f64 = (0..2)
-                .map(|j| {
-                    (0..n_eff)
-                        .filter(|&e| {
-                            analysis.effectors[e].mean_speed
-                                > options.limb_speed_fraction * max_speed
-                        })
-                        .map(|e| scores[e][j])
-                        .fold(f64::MIN, f64::max)
-                })
-                .sum();
-            if total > best.0 {
-                best = (total, lag, scores);
-            }
+    let max_speed = fastest_limb(analysis);
+    let mut best = (f64::MIN, 0.0, Vec::new());
+    for &lag in &lag_steps {
+        let scores: Vec<[f64; 2]> = (0..n_eff)
+            .map(|e| [scorer.score(e, 0, lag), scorer.score(e, 1, lag)])
+            .collect();
+        let total: f64 = (0..2)
+            .map(|j| {
+                (0..n_eff)
+                    .filter(|&e| {
+                        analysis.effectors[e].mean_speed > options.limb_speed_fraction * max_speed
+                    })
+                    .map(|e| scores[e][j])
+                    .fold(f64::MIN, f64::max)
+            })
+            .sum();
+        if total > best.0 {
+            best = (total, lag, scores);
         }
-        (best.1, best.2)
-    };
-    let assignment: Vec<(usize, f64)> = all_scores
-        .iter()
-        .map(|s| if s[0] >= s[1] { (0, s[0]) } else { (1, s[1]) })
-        .collect();
-    // Primary limb of each finger driver: its best-matching effector among those that move substantially
-    // (for a hop, the fastest).
-    let finger_drivers = if hop { 1 } else { 2 };
-    let max_speed = analysis
+    }
+    (best.1, best.2)
+}
+
+/// The fastest effector's mean speed.
+fn fastest_limb(analysis: &ClipAnalysis) -> f64 {
+    analysis
         .effectors
         .iter()
         .map(|e| e.mean_speed)
-        .fold(0.0, f64::max);
+        .fold(0.0, f64::max)
+}
+
+/// The primary limb of each finger driver: its best-matching effector among those that move substantially
+/// (for a hop, the fastest).
+fn primary_limbs(
+    analysis: &ClipAnalysis,
+    assignment: &[(usize, f64)],
+    hop: bool,
+    options: &CalibrationOptions,
+) -> Vec<Option<usize>> {
+    let finger_drivers = if hop { 1 } else { 2 };
+    let max_speed = fastest_limb(analysis);
     let mut primary: Vec<Option<usize>> = vec![None; finger_drivers];
     for (e, (j, s)) in assignment.iter().enumerate() {
         if analysis.effectors[e].mean_speed < options.limb_speed_fraction * max_speed {
@@ -153,28 +207,32 @@ pub(super) fn match_limbs(
             primary[*j] = Some(e);
         }
     }
-    if !hop {
-        for (j, p) in primary.iter().enumerate() {
-            let Some(p) = *p else {
-                return Err(CalibrationError::UnmatchedFinger(fingers[j]));
-            };
-            if assignment[p].1 < options.min_match_score {
-                return Err(CalibrationError::WeakMatch {
-                    finger: fingers[j],
-                    limb: clip.skeleton.joints[analysis.effectors[p].joint]
-                        .name
-                        .clone(),
-                    score: assignment[p].1,
-                    needed: options.min_match_score,
-                });
-            }
+    primary
+}
+
+/// Every finger has a primary limb, and agrees with it well enough.
+fn check_primaries(
+    analysis: &ClipAnalysis,
+    clip: &Clip,
+    fingers: &[glove_data::Finger],
+    primary: &[Option<usize>],
+    assignment: &[(usize, f64)],
+    options: &CalibrationOptions,
+) -> Result<(), CalibrationError> {
+    for (j, p) in primary.iter().enumerate() {
+        let Some(p) = *p else {
+            return Err(CalibrationError::UnmatchedFinger(fingers[j]));
+        };
+        if assignment[p].1 < options.min_match_score {
+            return Err(CalibrationError::WeakMatch {
+                finger: fingers[j],
+                limb: clip.skeleton.joints[analysis.effectors[p].joint]
+                    .name
+                    .clone(),
+                score: assignment[p].1,
+                needed: options.min_match_score,
+            });
         }
     }
-
-    Ok(Matching {
-        user_lag,
-        scores: all_scores,
-        assignment,
-        primary,
-    })
+    Ok(())
 }
