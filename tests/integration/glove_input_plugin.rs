@@ -415,11 +415,9 @@ fn the_python_udp_sender_drives_a_network_glove() {
         .output()
         .is_err()
     {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "python3 is needed for this test in CI"
-        );
-        eprintln!("skipping: no python3");
+        puppetry_testdata::skip(&format!(
+            "the Python UDP sender needs {python}, which is not installed"
+        ));
         return;
     }
     let config = glove_device::NetworkConfig {
@@ -448,17 +446,27 @@ fn the_python_udp_sender_drives_a_network_glove() {
         .status()
         .unwrap();
     assert!(status.success());
-    std::thread::sleep(Duration::from_millis(100));
-    app.update();
-    let e = app
-        .world()
-        .resource::<GloveRegistry>()
-        .entity(GloveId {
-            source: GloveSource::Network,
-            slot: 0,
-        })
-        .expect("network glove appeared");
-    let state = app.world().get::<GloveState>(e).unwrap();
+    // The sender has finished: every datagram is in the socket. Frames go on until the receiver has handed
+    // them over (no fixed sleep: a loaded machine only takes more frames).
+    let id = GloveId {
+        source: GloveSource::Network,
+        slot: 0,
+    };
+    let deadline = Instant::now() + Duration::from_secs(10);
+    let state = loop {
+        app.update();
+        let state = app
+            .world()
+            .resource::<GloveRegistry>()
+            .entity(id)
+            .and_then(|e| app.world().get::<GloveState>(e))
+            .cloned();
+        match state {
+            Some(s) if s.samples >= 28 => break s,
+            _ if Instant::now() > deadline => panic!("the network glove got {state:?} in 10 s"),
+            _ => std::thread::yield_now(),
+        }
+    };
     assert!(
         (28..=31).contains(&state.samples),
         "{} samples",

@@ -10,12 +10,12 @@
 )]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use glove_games::bots::GloveBotSettings;
 use glove_games::character::CharacterKind;
-use glove_games::controls::{ControlMode, PlayerSetup};
 use glove_games::game::TrialInfo;
 use glove_games::headless::{HeadlessExecutor, headless_app_on};
 use glove_games::level::{GameKind, Level};
+use glove_games::setup::GloveBotSettings;
+use glove_games::setup::{ControlMode, PlayerSetup};
 
 /// 600 frames (10 s of play at 60 Hz) of the maze from the start, per iteration, on each executor.
 fn maze(c: &mut Criterion) {

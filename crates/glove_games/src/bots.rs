@@ -2,41 +2,15 @@
 //! [`glove_input::BotGloveSource`] with its wrist and hand) and the keyboard bot, both following the level's
 //! `bot_path`. For tests, benchmarks, demos and rehearsing an evaluation session.
 
-use crate::character::CharacterClips;
-use crate::controls::{ControlMode, PlayerSetup};
+use crate::game::ActiveLevel;
 use crate::game::{CharacterMotion, Player, Trial, TrialPhase, heading_vector, wrap_radians};
+use crate::hop::HopProgress;
 use crate::keyboard::KeyState;
 use crate::level::{GameKind, Level};
+use crate::setup::{ControlMode, PlayerSetup};
 use bevy::prelude::*;
-use glove_device::{Buttons, Orientation, Recording, WristPose};
+use glove_device::{Buttons, Orientation, WristPose};
 use glove_input::BotGloveSource;
-use puppetry_core::{Clip, Profile};
-use std::sync::Arc;
-
-/// The glove bot's habits.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct GloveBotSettings {
-    /// Seed of the mimicry it calibrated with (noise, tempo jitter).
-    pub seed: u64,
-    /// Finger tempo relative to the clip.
-    pub tempo: f64,
-    /// Distance before a hop obstacle's centre at which it raises its hand, metres (0.65 is on time at its
-    /// walking speed: the peak of the hop comes over the obstacle).
-    pub hop_lead: f32,
-    /// Seconds it holds the hand up.
-    pub hop_hold: f32,
-}
-
-impl Default for GloveBotSettings {
-    fn default() -> Self {
-        GloveBotSettings {
-            seed: 1,
-            tempo: 1.0,
-            hop_lead: 0.65,
-            hop_hold: 0.6,
-        }
-    }
-}
 
 /// The bots' progress along the level's `bot_path`.
 #[derive(Component, Debug, Default, Clone, Copy)]
@@ -51,81 +25,6 @@ pub struct BotNav {
     pub arrived: bool,
     /// Where it was last frame (to notice it is stuck against something).
     pub last_position: Vec2,
-}
-
-/// A simulated player's mimicry of each of a character's clips, in order: a gait with the fingers (with
-/// several gaits, a longer stride with a wider swing, [`puppetry_core::tools::mimic::gain_for_stride`], as a player
-/// mimics a run beside a walk; a lone gait with `base`'s swing), a hop with the hand bouncing. Clip `i` is
-/// mimicked with `base` and the seed `seed_of(i)`.
-///
-/// # Errors
-/// When a clip cannot be analysed or mimicked.
-pub fn mimic_clips(
-    clips: &[(Arc<Clip>, puppetry::BlendRole)],
-    base: &puppetry_core::tools::mimic::MimicSettings,
-    seed_of: impl Fn(usize) -> u64,
-) -> Result<Vec<Recording>, String> {
-    use puppetry::BlendRole;
-    let analyses = clips
-        .iter()
-        .map(|(c, _)| {
-            puppetry_core::analysis::analyse_clip(c, &Default::default()).map_err(|e| e.to_string())
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let gait_strides: Vec<f64> = clips
-        .iter()
-        .zip(&analyses)
-        .filter(|((_, role), _)| *role == BlendRole::Gait)
-        .map(|(_, a)| a.stride_length)
-        .collect();
-    let longest = gait_strides.iter().cloned().fold(0.0, f64::max);
-    clips
-        .iter()
-        .zip(&analyses)
-        .enumerate()
-        .map(|(i, ((clip, role), analysis))| {
-            let hop = *role == BlendRole::Hop;
-            let gain = if hop || gait_strides.len() < 2 {
-                base.gain
-            } else {
-                puppetry_core::tools::mimic::gain_for_stride(analysis.stride_length, longest)
-            };
-            let settings = puppetry_core::tools::mimic::MimicSettings {
-                wrist: hop,
-                gain,
-                seed: seed_of(i),
-                ..base.clone()
-            };
-            puppetry_core::tools::mimic::synthesize_mimic(clip, analysis, &settings)
-        })
-        .collect()
-}
-
-/// The glove bot's profile: every clip of the character calibrated from its own 16 s mimicry
-/// ([`mimic_clips`]; the walk's with seed `seed`, the others with the seeds after it), and the walk's
-/// mimicry, which the bot plays.
-///
-/// # Errors
-/// When a clip cannot be mimicked or calibrated.
-pub fn bot_profile(clips: &CharacterClips, seed: u64) -> Result<(Profile, Recording), String> {
-    let all: Vec<(Arc<Clip>, puppetry::BlendRole)> =
-        std::iter::once((clips.walk.clone(), puppetry::BlendRole::Gait))
-            .chain(clips.more())
-            .collect();
-    let base = puppetry_core::tools::mimic::MimicSettings {
-        seconds: 16.0,
-        ..Default::default()
-    };
-    let mimicry = mimic_clips(&all, &base, |i| seed + i as u64)?;
-    let calibrations = all
-        .iter()
-        .zip(&mimicry)
-        .map(|((clip, _), rec)| {
-            puppetry_core::calibrate(clip, rec, &Default::default()).map_err(|e| e.to_string())
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let walk = mimicry.into_iter().next().expect("the walk's mimicry");
-    Ok((Profile::new(None, calibrations), walk))
 }
 
 /// Where the bot heads: the heading error to its waypoint (radians) and whether it is at the end of its path.
@@ -158,7 +57,7 @@ pub fn steer(level: &Level, nav: &mut BotNav, position: Vec2, heading: f32) -> (
 /// Whether a bot should have its hand (or the hop key) up: the next hop obstacle ahead is within `lead`.
 pub(crate) fn want_hop(
     level: &Level,
-    trial: &Trial,
+    progress: &HopProgress,
     nav: &mut BotNav,
     position: Vec2,
     lead: f32,
@@ -173,7 +72,7 @@ pub(crate) fn want_hop(
     let next = level
         .hop_obstacles()
         .enumerate()
-        .filter(|(i, _)| !trial.passed.get(*i).copied().unwrap_or(true))
+        .filter(|(i, _)| !progress.passed.get(*i).copied().unwrap_or(true))
         .map(|(i, p)| (i, (Vec2::new(p.0, p.1) - position).dot(track)))
         .filter(|(_, d)| *d > -0.5)
         .min_by(|a, b| a.1.total_cmp(&b.1));
@@ -199,14 +98,14 @@ pub(crate) fn want_hop(
 /// each hop obstacle, and in the zigzag stops in the fire zone, aims and fires.
 pub fn keyboard_bot_keys(
     level: &Level,
-    trial: &Trial,
+    progress: &HopProgress,
     nav: &mut BotNav,
     position: Vec2,
     motion: &CharacterMotion,
     dt: f32,
 ) -> KeyState {
     let (err, done) = steer(level, nav, position, motion.heading);
-    let hop = want_hop(level, trial, nav, position, 0.65, 0.6, dt);
+    let hop = want_hop(level, progress, nav, position, 0.65, 0.6, dt);
     let aimed = err.abs() < 2f32.to_radians();
     KeyState {
         faster: !done && err.abs() < 0.5 && motion.speed < 1.8,
@@ -238,9 +137,12 @@ pub(crate) fn steer_glove_bot(
     bot: Option<ResMut<BotGloveSource>>,
     level: Option<Res<crate::game::ActiveLevel>>,
     trial: Option<Res<Trial>>,
+    progress: Option<Res<HopProgress>>,
     mut players: Query<(&Transform, &CharacterMotion, &mut BotNav), With<Player>>,
 ) {
-    let (Some(setup), Some(mut bot), Some(level), Some(trial)) = (setup, bot, level, trial) else {
+    let (Some(setup), Some(mut bot), Some(level), Some(trial), Some(progress)) =
+        (setup, bot, level, trial, progress)
+    else {
         return;
     };
     let ControlMode::GloveBot(settings) = &setup.mode else {
@@ -259,7 +161,7 @@ pub(crate) fn steer_glove_bot(
     let (err, done) = steer(&level.0, &mut nav, pos, motion.heading);
     let hop = want_hop(
         &level.0,
-        &trial,
+        &progress,
         &mut nav,
         pos,
         settings.hop_lead,
@@ -299,4 +201,22 @@ pub(crate) fn steer_glove_bot(
     } else {
         Buttons::default()
     };
+}
+
+/// The keyboard bot presses its keys for this frame ([`keyboard_bot_keys`]).
+pub(crate) fn press_bot_keys(
+    time: Res<Time>,
+    setup: Res<PlayerSetup>,
+    level: Res<ActiveLevel>,
+    progress: Res<HopProgress>,
+    mut players: Query<(&Transform, &CharacterMotion, &mut BotNav, &mut KeyState), With<Player>>,
+) {
+    if !matches!(setup.mode, ControlMode::KeyboardBot) {
+        return;
+    }
+    let dt = time.delta_secs();
+    for (tf, motion, mut nav, mut keys) in &mut players {
+        let pos = Vec2::new(tf.translation.x, tf.translation.z);
+        *keys = keyboard_bot_keys(&level.0, &progress, &mut nav, pos, motion, dt);
+    }
 }

@@ -45,6 +45,13 @@ impl CharacterClips {
         run.chain(hop).collect()
     }
 
+    /// Every clip with its role in the blend, the walk first.
+    pub fn with_roles(&self) -> Vec<(Arc<Clip>, BlendRole)> {
+        std::iter::once((self.walk.clone(), BlendRole::Gait))
+            .chain(self.more())
+            .collect()
+    }
+
     /// Every clip, the walk first.
     pub fn all(&self) -> Vec<Arc<Clip>> {
         std::iter::once(self.walk.clone())

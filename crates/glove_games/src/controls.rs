@@ -5,134 +5,17 @@
 //! [`crate::keyboard`], the bots [`crate::bots`]. The glove bot and a trial's replay are `glove_input` sources
 //! ([`glove_input::BotGloveSource`], [`glove_input::ReplaySource`] on the trial's clock).
 
-use crate::bots::{BotNav, GloveBotSettings, bot_profile};
-use crate::character::{CharacterClips, CharacterKind, CharacterModel, ClipPlayer, ModelVisuals};
+use crate::bots::BotNav;
+use crate::character::{CharacterModel, ClipPlayer, ModelVisuals};
 use crate::game::{CharacterInput, GameSystems, Player, Trial, TrialPhase};
 use crate::keyboard::{KeyBindings, KeyboardFeel};
+use crate::setup::{ControlMode, PlayerSetup};
 use bevy::prelude::*;
-use glove_device::{GloveSample, Recording};
+use glove_device::GloveSample;
 use glove_input::{
     BotGloveSource, GloveButtonEvent, GloveId, GloveInputSystems, RawGloveEvent, ReplaySource,
 };
 use puppetry::prelude::*;
-use puppetry_core::{Calibration, Clip, Profile};
-use std::path::PathBuf;
-use std::sync::Arc;
-
-/// Which input drives the character.
-#[derive(Clone, Debug)]
-pub enum ControlMode {
-    /// Arrow keys (configurable): the paper's keyboard baseline.
-    Keyboard,
-    /// A bot that presses the keyboard mode's keys to follow the level's `bot_path`.
-    KeyboardBot,
-    /// A glove from `GloveInputPlugin` (P5, virtual, network, replay source); the puppet calibrates on screen
-    /// unless a calibration is given.
-    Glove,
-    /// A simulated player that mimics the clip with its fingers, steers with its wrist and hops with its hand.
-    GloveBot(GloveBotSettings),
-    /// A recorded trial's glove samples, replayed on the trial's clock.
-    Replay(Arc<Recording>),
-}
-
-impl ControlMode {
-    /// The name written in results.
-    pub fn name(&self) -> &'static str {
-        match self {
-            ControlMode::Keyboard => "keyboard",
-            ControlMode::KeyboardBot => "keyboard-bot",
-            ControlMode::Glove => "glove",
-            ControlMode::GloveBot(_) => "glove-bot",
-            ControlMode::Replay(_) => "replay",
-        }
-    }
-
-    /// The condition a results table groups this input under.
-    pub fn condition(&self) -> &'static str {
-        match self {
-            ControlMode::Keyboard | ControlMode::KeyboardBot => "keyboard",
-            _ => "glove",
-        }
-    }
-
-    /// Whether the puppetry plugin drives the character.
-    pub fn uses_glove(&self) -> bool {
-        !matches!(self, ControlMode::Keyboard | ControlMode::KeyboardBot)
-    }
-
-    /// The glove the puppet follows: the bot's, the replay's, or `None` for the first glove connected.
-    pub fn glove(&self) -> Option<GloveId> {
-        match self {
-            ControlMode::GloveBot(_) => Some(BotGloveSource::ID),
-            ControlMode::Replay(_) => Some(ReplaySource::ID),
-            _ => None,
-        }
-    }
-}
-
-/// What the players' setup is: which input, which character.
-#[derive(Resource, Clone, Debug)]
-pub struct PlayerSetup {
-    /// The input.
-    pub mode: ControlMode,
-    /// The character.
-    pub character: CharacterKind,
-    /// Its walk (the clip that names its calibration).
-    pub clip: Arc<Clip>,
-    /// All its clips (the walk, and a run and a hop where it has them).
-    pub clips: CharacterClips,
-    /// The calibrations to use (glove modes), one per clip, with the player's bend range; `None` calibrates on
-    /// screen.
-    pub calibration: Option<Arc<Profile>>,
-    /// Where an accepted calibration is saved (the player's profile).
-    pub profile: Option<PathBuf>,
-    /// Seconds of countdown before a keyboard trial starts (0 headless).
-    pub countdown: f32,
-    /// The glove bot's mimicry of the walk (from [`bot_profile`]).
-    pub mimicry: Option<Arc<Recording>>,
-}
-
-impl PlayerSetup {
-    /// A setup for `mode` on `character`, with no calibration yet.
-    ///
-    /// # Errors
-    /// When the character's clips cannot be read (RobotExpressive's file missing).
-    pub fn new(mode: ControlMode, character: CharacterKind) -> Result<Self, String> {
-        let clips = character.clips()?;
-        Ok(PlayerSetup {
-            mode,
-            character,
-            clip: clips.walk.clone(),
-            clips,
-            calibration: None,
-            profile: None,
-            countdown: 0.0,
-            mimicry: None,
-        })
-    }
-
-    /// A setup ready to play: the glove bot calibrates every clip with its own mimicry (deterministic for its
-    /// seed), and a replay needs the calibrations of the trial it replays (set [`PlayerSetup::calibration`]).
-    ///
-    /// # Errors
-    /// When the character's clips cannot be read, mimicked or calibrated.
-    pub fn prepared(mode: ControlMode, character: CharacterKind) -> Result<Self, String> {
-        let mut setup = PlayerSetup::new(mode, character)?;
-        if let ControlMode::GloveBot(bot) = &setup.mode {
-            let (profile, rec) = bot_profile(&setup.clips, bot.seed)?;
-            setup.calibration = Some(Arc::new(profile));
-            setup.mimicry = Some(Arc::new(rec));
-        }
-        Ok(setup)
-    }
-
-    /// The first calibration (the walk's), if there is one.
-    pub fn walk_calibration(&self) -> Option<&Calibration> {
-        self.calibration
-            .as_ref()
-            .and_then(|p| p.calibrations.first())
-    }
-}
 
 /// Seconds the trial has waited for a keyboard countdown.
 #[derive(Resource, Default, Debug)]
@@ -161,6 +44,7 @@ impl Plugin for ControlsPlugin {
                 Update,
                 (
                     start_when_ready,
+                    (crate::keyboard::read_keys, crate::bots::press_bot_keys),
                     crate::keyboard::keyboard_control,
                     glove_control,
                 )
@@ -251,7 +135,9 @@ fn attach_character(
                 .entity(holder)
                 .insert(ClipPlayer::new(setup.clip.clone(), setup.character.scale()));
         }
-        commands.entity(player).insert(BotNav::default());
+        commands
+            .entity(player)
+            .insert((BotNav::default(), crate::keyboard::KeyState::default()));
         // The trial's own glove starts its clock with the trial.
         if let Some(bot) = crate::bots::bot_glove_source(&setup) {
             commands.insert_resource(bot);

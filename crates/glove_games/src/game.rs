@@ -1,7 +1,9 @@
 //! The games' simulation, shared by the windowed games and the headless runs: the level's rapier colliders,
 //! the character on rapier's kinematic character controller, collision counting, and the trial's clock and
-//! result. Each game's own rules are in its file: [`crate::hop`] (rising bars, bouncers, obstacles cleared),
-//! [`crate::zigzag`] (the shot), [`crate::maze`] (the goal).
+//! result. Each game's own rules are a plugin in its file, adding its systems to [`GameSystems`]:
+//! [`crate::hop::HopPlugin`] (rising bars, bouncers, obstacles cleared), [`crate::zigzag::ZigzagPlugin`] (the
+//! target and the shot), [`crate::maze::MazePlugin`] (the goal). They learn of collisions through
+//! [`ObstacleTouched`] and report what they add to the result in [`Trial::score`].
 //!
 //! Nothing here draws: [`crate::play`] adds meshes, a camera and the HUD when there is a window.
 //!
@@ -15,7 +17,6 @@
 //! starts or after it ends. Overlaps are read from rapier's narrow phase each frame, not from its
 //! `CollisionEvent` buffer (see `docs/games.md`).
 
-use crate::hop::{RisingBar, bar_height, bouncer_height};
 use crate::level::Level;
 use bevy::prelude::*;
 use bevy_rapier3d::prelude::*;
@@ -44,13 +45,15 @@ pub const GRAVITY: f32 = 9.81;
 /// The games' system sets in `Update`, chained after puppetry's control.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum GameSystems {
-    /// Spawn the level when a trial is set up.
+    /// Spawn the level when a trial is set up (each game spawns its own obstacles here).
     Spawn,
     /// Turn the player's input (glove, keyboard, bot) into [`CharacterInput`].
     Input,
     /// Move the character and the obstacles.
     Move,
-    /// Goals, shots, time limits, the path.
+    /// Each game's rules: shots, obstacles passed, the goal.
+    Rules,
+    /// The clock, the path, the time limit and the result.
     Score,
 }
 
@@ -122,6 +125,26 @@ pub enum ObstacleKind {
 /// Marks colliders whose touch counts as a collision.
 #[derive(Component, Clone, Copy, Debug)]
 pub struct Obstacle(pub ObstacleKind);
+
+/// Written at each collision onset (see the module docs): which obstacle the character touched.
+#[derive(Message, Clone, Copy, Debug, PartialEq)]
+pub struct ObstacleTouched {
+    /// The obstacle's entity.
+    pub entity: Entity,
+    /// What it is.
+    pub kind: ObstacleKind,
+}
+
+/// What a game's own rules add to the result: written by the game's plugin, read when the trial ends.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct GameScore {
+    /// Hop: bars and bouncers passed without touching them.
+    pub obstacles_cleared: u32,
+    /// Hop: bars and bouncers in the level.
+    pub obstacles_total: u32,
+    /// Zigzag: whether the shot hit the target (`None` while no shot was fired).
+    pub hit: Option<bool>,
+}
 
 /// Everything spawned for one trial (despawned by [`reset_trial`]).
 #[derive(Component, Debug)]
@@ -223,13 +246,9 @@ pub struct Trial {
     pub collisions: u32,
     /// Obstacles in contact now, with the trial time they were last seen overlapping.
     pub contacts: BTreeMap<Entity, f32>,
-    /// Hop obstacles touched (bars `i`, bouncers `bars.len() + i`).
-    pub touched: Vec<bool>,
-    /// Hop obstacles passed.
-    pub passed: Vec<bool>,
-    /// The zigzag shot: hit or miss.
-    pub shot: Option<bool>,
-    /// Goal reached.
+    /// What the game's own rules add to the result.
+    pub score: GameScore,
+    /// Goal reached (the maze's goal, the hop track's finish, the zigzag's shot).
     pub reached_goal: bool,
     /// Ended by the time limit.
     pub timed_out: bool,
@@ -243,22 +262,13 @@ pub struct Trial {
     pub result: Option<TrialResult>,
 }
 
-impl Trial {
-    /// Obstacles passed without touching them.
-    pub fn cleared(&self) -> u32 {
-        self.passed
-            .iter()
-            .zip(&self.touched)
-            .filter(|(p, t)| **p && !**t)
-            .count() as u32
-    }
-}
-
 /// Written once when a trial ends.
 #[derive(Message, Clone, Debug)]
 pub struct TrialFinished(pub TrialResult);
 
-/// Adds the games' simulation (and rapier, if it is not there yet) for one level.
+/// Adds the games' simulation (and rapier, if it is not there yet) for one level: the ground, walls and boxes,
+/// the character, collision counting, the clock and the result. Each game's rules come from its own plugin
+/// (see [`crate::GamesPlugins`]).
 pub struct GamePlugin {
     /// The level to play first.
     pub level: Level,
@@ -278,43 +288,60 @@ impl Plugin for GamePlugin {
             .init_resource::<Trial>()
             .init_resource::<TrialInfo>()
             .add_message::<TrialFinished>()
+            .add_message::<ObstacleTouched>()
             .configure_sets(
                 Update,
                 (
                     GameSystems::Spawn,
                     GameSystems::Input,
                     GameSystems::Move,
+                    GameSystems::Rules,
                     GameSystems::Score,
                 )
                     .chain()
                     .after(puppetry::PuppetrySystems::Control),
             )
-            .add_systems(Update, spawn_level.in_set(GameSystems::Spawn))
             .add_systems(
                 Update,
-                (
-                    move_character,
-                    crate::hop::move_hop_obstacles,
-                    crate::zigzag::move_bullets,
-                )
-                    .in_set(GameSystems::Move),
+                spawn_level
+                    .in_set(GameSystems::Spawn)
+                    .run_if(trial_in(TrialPhase::Setup)),
             )
             .add_systems(
                 Update,
+                level_ready
+                    .after(GameSystems::Spawn)
+                    .before(GameSystems::Input)
+                    .run_if(trial_in(TrialPhase::Setup)),
+            )
+            .add_systems(Update, move_character.in_set(GameSystems::Move))
+            .add_systems(
+                Update,
                 (
-                    crate::zigzag::shoot,
-                    tick_clock,
-                    (crate::hop::pass_obstacles, crate::maze::reach_goal)
-                        .chain()
-                        .run_if(clock_running.and_then(has_player)),
+                    tick_clock.run_if(trial_in(TrialPhase::Running)),
                     time_limit.run_if(clock_running.and_then(has_player)),
-                    finish,
+                    finish.run_if(trial_in(TrialPhase::Running)),
                 )
                     .chain()
                     .in_set(GameSystems::Score),
             )
-            .add_systems(PostUpdate, count_collisions.after(PhysicsSet::Writeback));
+            .add_systems(
+                PostUpdate,
+                count_collisions
+                    .after(PhysicsSet::Writeback)
+                    .run_if(trial_in(TrialPhase::Running)),
+            );
     }
+}
+
+/// A run condition: the trial is in `phase`.
+pub fn trial_in(phase: TrialPhase) -> impl FnMut(Res<Trial>) -> bool + Clone {
+    move |trial: Res<Trial>| trial.phase == phase
+}
+
+/// The game's rules run: the clock runs and the character is there.
+pub fn rules_apply(trial: Res<Trial>, player: Query<(), With<Player>>) -> bool {
+    trial.phase == TrialPhase::Running && !trial.input_lost && player.single().is_ok()
 }
 
 /// Despawn the trial's entities and set up a new trial of `level` (spawned in the next `Update`).
@@ -343,6 +370,26 @@ pub fn ground_point(p: (f32, f32), y: f32) -> Vec3 {
     Vec3::new(p.0, y, p.1)
 }
 
+/// Whether a ground position is inside the level's goal circle (the maze's goal, the hop track's finish).
+pub fn inside_goal(level: &Level, position: Vec2) -> bool {
+    level
+        .goal
+        .is_some_and(|g| position.distance(Vec2::new(g.position.0, g.position.1)) <= g.radius)
+}
+
+/// The level's goal circle ends the trial when the character is inside it (the maze's goal, the hop track's
+/// finish line: [`crate::maze::MazePlugin`] and [`crate::hop::HopPlugin`] each add it for their game).
+pub fn reach_goal_circle(
+    level: Res<ActiveLevel>,
+    mut trial: ResMut<Trial>,
+    player: Query<&Transform, With<Player>>,
+) {
+    let Ok(tf) = player.single() else { return };
+    if inside_goal(&level.0, Vec2::new(tf.translation.x, tf.translation.z)) {
+        trial.reached_goal = true;
+    }
+}
+
 /// The colliders of a wall: centre, half extents and rotation about y.
 pub fn wall_box(w: &crate::level::Wall) -> (Vec3, Vec3, Quat) {
     let a = Vec2::new(w.from.0, w.from.1);
@@ -356,10 +403,7 @@ pub fn wall_box(w: &crate::level::Wall) -> (Vec3, Vec3, Quat) {
     (Vec3::new(mid.x, 0.5 * w.height, mid.y), half, rot)
 }
 
-fn spawn_level(mut commands: Commands, level: Res<ActiveLevel>, mut trial: ResMut<Trial>) {
-    if trial.phase != TrialPhase::Setup {
-        return;
-    }
+fn spawn_level(mut commands: Commands, level: Res<ActiveLevel>) {
     let level = &level.0;
     let (gx, gz) = level.ground;
     commands.spawn((
@@ -388,40 +432,6 @@ fn spawn_level(mut commands: Commands, level: Res<ActiveLevel>, mut trial: ResMu
             Transform::from_translation(ground_point(b.center, 0.5 * b.height)),
             RigidBody::Fixed,
             Collider::cuboid(0.5 * b.size.0, 0.5 * b.height, 0.5 * b.size.1),
-        ));
-    }
-    for (i, b) in level.bars.iter().enumerate() {
-        commands.spawn((
-            LevelEntity,
-            Name::new("bar"),
-            Obstacle(ObstacleKind::Bar(i)),
-            RisingBar {
-                index: i,
-                rising_for: 0.0,
-            },
-            Transform::from_translation(ground_point(b.position, bar_height(b, 0.0))),
-            RigidBody::KinematicPositionBased,
-            Collider::cuboid(0.5 * b.width, 0.5 * b.height, 0.08),
-        ));
-    }
-    for (i, b) in level.bouncers.iter().enumerate() {
-        commands.spawn((
-            LevelEntity,
-            Name::new("bouncer"),
-            Obstacle(ObstacleKind::Bouncer(i)),
-            Transform::from_translation(ground_point(b.position, bouncer_height(b, 0.0))),
-            RigidBody::KinematicPositionBased,
-            Collider::cuboid(0.5 * b.size, 0.5 * b.size, 0.5 * b.size),
-        ));
-    }
-    if let Some(t) = level.target {
-        commands.spawn((
-            LevelEntity,
-            Name::new("target"),
-            Obstacle(ObstacleKind::Target),
-            Transform::from_translation(ground_point(t.position, t.height)),
-            RigidBody::Fixed,
-            Collider::cuboid(t.radius, t.radius, 0.05),
         ));
     }
     let heading = level.start.heading.to_radians();
@@ -453,9 +463,10 @@ fn spawn_level(mut commands: Commands, level: Res<ActiveLevel>, mut trial: ResMu
             Sensor,
             ActiveCollisionTypes::all(),
         ));
-    let n = level.hop_obstacles().count();
-    trial.touched = vec![false; n];
-    trial.passed = vec![false; n];
+}
+
+/// The level is spawned (every game's spawner has run): the trial waits for its input.
+fn level_ready(mut trial: ResMut<Trial>) {
     trial.phase = TrialPhase::Waiting;
 }
 
@@ -515,35 +526,22 @@ fn count_collisions(
     context: ReadRapierContext,
     skins: Query<Entity, With<ContactSkin>>,
     obstacles: Query<&Obstacle>,
-    level: Res<ActiveLevel>,
     mut trial: ResMut<Trial>,
+    mut touched: MessageWriter<ObstacleTouched>,
 ) {
-    if trial.phase != TrialPhase::Running {
-        return;
-    }
     let Ok(ctx) = context.single() else { return };
     let now = trial.time;
-    let n_bars = level.0.bars.len();
     for skin in &skins {
-        let touching: Vec<Entity> = ctx
+        let touching: Vec<(Entity, ObstacleKind)> = ctx
             .intersection_pairs_with(skin)
             .filter(|(_, _, overlapping)| *overlapping)
             .map(|(a, b, _)| if a == skin { b } else { a })
-            .filter(|e| obstacles.contains(*e))
+            .filter_map(|e| obstacles.get(e).ok().map(|o| (e, o.0)))
             .collect();
-        for e in touching {
-            if trial.contacts.insert(e, now).is_none() {
+        for (entity, kind) in touching {
+            if trial.contacts.insert(entity, now).is_none() {
                 trial.collisions += 1;
-                let index = match obstacles.get(e).map(|o| o.0) {
-                    Ok(ObstacleKind::Bar(i)) => Some(i),
-                    Ok(ObstacleKind::Bouncer(i)) => Some(n_bars + i),
-                    _ => None,
-                };
-                if let Some(i) = index
-                    && let Some(t) = trial.touched.get_mut(i)
-                {
-                    *t = true;
-                }
+                touched.write(ObstacleTouched { entity, kind });
             }
         }
     }
@@ -563,9 +561,6 @@ fn tick_clock(
     mut trial: ResMut<Trial>,
     player: Query<(&Transform, &CharacterMotion), With<Player>>,
 ) {
-    if trial.phase != TrialPhase::Running {
-        return;
-    }
     let Ok((tf, m)) = player.single() else { return };
     if trial.input_lost {
         trial.message = Some(LOST_MESSAGE.into());
@@ -603,7 +598,7 @@ fn finish(
     mut trial: ResMut<Trial>,
     mut finished: MessageWriter<TrialFinished>,
 ) {
-    if trial.phase != TrialPhase::Running || !(trial.reached_goal || trial.timed_out) {
+    if !(trial.reached_goal || trial.timed_out) {
         return;
     }
     trial.phase = TrialPhase::Finished;
@@ -618,9 +613,9 @@ fn finish(
         time_s: (f64::from(trial.time) * 1000.0).round() / 1000.0,
         collisions: trial.collisions,
         reached_goal: trial.reached_goal,
-        obstacles_cleared: trial.cleared(),
-        obstacles_total: trial.passed.len() as u32,
-        hit: trial.shot,
+        obstacles_cleared: trial.score.obstacles_cleared,
+        obstacles_total: trial.score.obstacles_total,
+        hit: trial.score.hit,
         timed_out: trial.timed_out,
         frames: trial.frames,
     };

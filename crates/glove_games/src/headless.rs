@@ -2,32 +2,19 @@
 //! controller), with no window, stepped at a fixed 60 Hz as fast as the machine allows. For tests, benchmarks,
 //! evaluation sessions run by bots, and re-running a recorded trial.
 
-use crate::controls::{ControlsPlugin, GloveLog, PlayerSetup};
-use crate::game::{GamePlugin, PathPoint, Trial, TrialInfo, TrialPhase, TrialResult};
-use crate::launcher::LauncherChoice;
+use crate::choice::LauncherChoice;
+use crate::controls::GloveLog;
+use crate::game::{Trial, TrialInfo, TrialPhase};
 use crate::level::Level;
+use crate::setup::PlayerSetup;
+pub use crate::trial_files::HeadlessRun;
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
-use glove_device::GloveSample;
-use glove_input::GloveInputPlugin;
-use puppetry::{PuppetryPlugin, PuppetrySettings};
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use puppetry::PuppetrySettings;
 use std::time::Duration;
 
 /// The simulation rate of headless runs.
 pub const HEADLESS_HZ: f64 = 60.0;
-
-/// What a headless trial produced.
-#[derive(Debug, Clone)]
-pub struct HeadlessRun {
-    /// The result.
-    pub result: TrialResult,
-    /// The glove samples it received (trial clock).
-    pub glove: Vec<GloveSample>,
-    /// The character's path.
-    pub path: Vec<PathPoint>,
-}
 
 /// How a headless app runs its systems.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -64,7 +51,7 @@ pub fn headless_app_on(
 }
 
 /// The windowed games' flow without a window ([`crate::session::SessionFlowPlugin`]): the launcher's
-/// `choice`, started with [`crate::launcher::LauncherRequest`]s, sessions run trial after trial, and the keys
+/// `choice`, started with [`crate::choice::LauncherRequest`]s, sessions run trial after trial, and the keys
 /// (Enter, Escape) as Bevy's input reads them from keyboard messages. For tests of the flow and for rehearsing
 /// a session with the bots; stepped at 60 Hz like the other headless runs, calibrations accepted as they end.
 ///
@@ -75,7 +62,7 @@ pub fn headless_flow_app(choice: LauncherChoice) -> Result<App, String> {
     let mut app = headless_base(level, HeadlessExecutor::SingleThreaded);
     app.add_plugins(bevy::input::InputPlugin)
         .insert_resource(PlayerSetup::new(
-            crate::controls::ControlMode::Keyboard,
+            crate::setup::ControlMode::Keyboard,
             crate::character::CharacterKind::Robot,
         )?)
         .insert_resource(choice)
@@ -100,18 +87,15 @@ fn headless_base(level: Level, executor: HeadlessExecutor) -> App {
     .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
         1.0 / HEADLESS_HZ,
     )))
-    .add_plugins(GloveInputPlugin::empty())
-    .add_plugins(PuppetryPlugin {
-        settings: PuppetrySettings {
+    .add_plugins(crate::GamesPlugins {
+        level,
+        puppetry: PuppetrySettings {
             auto_accept: true,
             // A trial re-run must give the same result: fit within the frame, not beside it.
             fit_off_frame: false,
             ..Default::default()
         },
-    })
-    .add_plugins(GamePlugin { level })
-    .add_plugins(ControlsPlugin)
-    .add_plugins(crate::sound::SoundCuePlugin);
+    });
     app
 }
 
@@ -160,73 +144,5 @@ pub fn run_headless(
         result,
         glove,
         path,
-    })
-}
-
-/// The files a saved trial consists of.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TrialFiles {
-    /// The result as JSON.
-    pub result: PathBuf,
-    /// The glove samples (recording CSV), when the input was a glove.
-    pub glove: Option<PathBuf>,
-    /// The path (CSV: time_s,x,lift,z,heading_deg,speed).
-    pub path: PathBuf,
-    /// The calibrations the trial ran with (a profile: one per clip), when it had them.
-    pub calibration: Option<PathBuf>,
-}
-
-/// Save a trial for replay and audit: `<dir>/<stem>.json`, `.path.csv`, and for glove inputs `.glove.csv`
-/// and `.profile.ron` (the calibrations: what `glove-games run --replay` needs).
-///
-/// # Errors
-/// I/O errors, with the file named.
-pub fn save_trial(
-    dir: &Path,
-    stem: &str,
-    run: &HeadlessRun,
-    calibration: Option<&puppetry_core::Profile>,
-) -> Result<TrialFiles, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
-    let result = dir.join(format!("{stem}.json"));
-    let json = serde_json::to_string_pretty(&run.result).expect("results serialize");
-    std::fs::write(&result, json + "\n").map_err(|e| io(&result, e))?;
-    let path = dir.join(format!("{stem}.path.csv"));
-    let mut text = String::from("time_s,x,lift,z,heading_deg,speed\n");
-    for p in &run.path {
-        text.push_str(&format!(
-            "{:.4},{:.4},{:.4},{:.4},{:.3},{:.4}\n",
-            p.time, p.x, p.lift, p.z, p.heading, p.speed
-        ));
-    }
-    std::fs::write(&path, text).map_err(|e| io(&path, e))?;
-    let glove = if run.glove.is_empty() {
-        None
-    } else {
-        let g = dir.join(format!("{stem}.glove.csv"));
-        let file = std::fs::File::create(&g).map_err(|e| io(&g, e))?;
-        let mut w = glove_device::RecordingWriter::new(std::io::BufWriter::new(file))
-            .map_err(|e| io(&g, e))?;
-        for s in &run.glove {
-            w.write(s).map_err(|e| io(&g, e))?;
-        }
-        w.flush().map_err(|e| io(&g, e))?;
-        w.into_inner().flush().map_err(|e| io(&g, e))?;
-        Some(g)
-    };
-    let calibration = match calibration {
-        Some(c) => {
-            let p = dir.join(format!("{stem}.profile.ron"));
-            c.save(&p).map_err(|e| e.to_string())?;
-            Some(p)
-        }
-        None => None,
-    };
-    Ok(TrialFiles {
-        result,
-        glove,
-        path,
-        calibration,
     })
 }

@@ -1,11 +1,68 @@
 //! Hop over obstacles: bars that rise from the ground as the character comes near and blocks that bounce, each
-//! counted as cleared when the character is past it without touching it. The bots' hopping is
-//! [`crate::bots`]; the hop itself (the feet following the hand) is the character's motion in [`crate::game`].
+//! counted as cleared when the character is past it without touching it, and the track's finish line. The
+//! bots' hopping is [`crate::bots`]; the hop itself (the feet following the hand) is the character's motion in
+//! [`crate::game`].
 
 use crate::game::{
-    ActiveLevel, CAPSULE_RADIUS, Obstacle, ObstacleKind, Player, Trial, TrialPhase, heading_vector,
+    ActiveLevel, CAPSULE_RADIUS, GameSystems, LevelEntity, Obstacle, ObstacleKind, ObstacleTouched,
+    Player, Trial, TrialPhase, ground_point, heading_vector, reach_goal_circle, rules_apply,
+    trial_in,
 };
+use crate::level::GameKind;
 use bevy::prelude::*;
+use bevy_rapier3d::prelude::*;
+
+/// Hop over obstacles: spawns the level's bars and bouncers, moves them, and counts them cleared.
+pub struct HopPlugin;
+
+impl Plugin for HopPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<HopProgress>()
+            .add_systems(
+                Update,
+                spawn_hop_obstacles
+                    .in_set(GameSystems::Spawn)
+                    .run_if(trial_in(TrialPhase::Setup)),
+            )
+            .add_systems(Update, move_hop_obstacles.in_set(GameSystems::Move))
+            .add_systems(
+                Update,
+                (
+                    record_touches,
+                    (pass_obstacles, reach_goal_circle)
+                        .chain()
+                        .run_if(rules_apply.and_then(is_hop)),
+                )
+                    .chain()
+                    .in_set(GameSystems::Rules),
+            );
+    }
+}
+
+/// The hop track's obstacles: which were touched and which passed (bars `i`, then bouncers
+/// `bars.len() + i`, as [`crate::level::Level::hop_obstacles`] lists them).
+#[derive(Resource, Debug, Default, Clone, PartialEq)]
+pub struct HopProgress {
+    /// Touched at least once.
+    pub touched: Vec<bool>,
+    /// The character is past it.
+    pub passed: Vec<bool>,
+}
+
+impl HopProgress {
+    /// Obstacles passed without touching them.
+    pub fn cleared(&self) -> u32 {
+        self.passed
+            .iter()
+            .zip(&self.touched)
+            .filter(|(p, t)| **p && !**t)
+            .count() as u32
+    }
+}
+
+fn is_hop(level: Res<ActiveLevel>) -> bool {
+    level.0.game == GameKind::Hop
+}
 
 /// A rising bar's state.
 #[derive(Component, Debug, Default)]
@@ -32,9 +89,70 @@ pub fn bar_height(b: &crate::level::Bar, rising_for: f32) -> f32 {
 /// Obstacles other than the bars (which have their own query) and the player.
 type OtherObstacles = (Without<Player>, Without<RisingBar>);
 
+fn spawn_hop_obstacles(
+    mut commands: Commands,
+    level: Res<ActiveLevel>,
+    mut progress: ResMut<HopProgress>,
+    mut trial: ResMut<Trial>,
+) {
+    let level = &level.0;
+    for (i, b) in level.bars.iter().enumerate() {
+        commands.spawn((
+            LevelEntity,
+            Name::new("bar"),
+            Obstacle(ObstacleKind::Bar(i)),
+            RisingBar {
+                index: i,
+                rising_for: 0.0,
+            },
+            Transform::from_translation(ground_point(b.position, bar_height(b, 0.0))),
+            RigidBody::KinematicPositionBased,
+            Collider::cuboid(0.5 * b.width, 0.5 * b.height, 0.08),
+        ));
+    }
+    for (i, b) in level.bouncers.iter().enumerate() {
+        commands.spawn((
+            LevelEntity,
+            Name::new("bouncer"),
+            Obstacle(ObstacleKind::Bouncer(i)),
+            Transform::from_translation(ground_point(b.position, bouncer_height(b, 0.0))),
+            RigidBody::KinematicPositionBased,
+            Collider::cuboid(0.5 * b.size, 0.5 * b.size, 0.5 * b.size),
+        ));
+    }
+    let n = level.hop_obstacles().count();
+    *progress = HopProgress {
+        touched: vec![false; n],
+        passed: vec![false; n],
+    };
+    trial.score.obstacles_total = n as u32;
+    trial.score.obstacles_cleared = 0;
+}
+
+/// A touched bar or bouncer is not cleared.
+fn record_touches(
+    mut touched: MessageReader<ObstacleTouched>,
+    level: Res<ActiveLevel>,
+    mut progress: ResMut<HopProgress>,
+    mut trial: ResMut<Trial>,
+) {
+    let n_bars = level.0.bars.len();
+    for t in touched.read() {
+        let index = match t.kind {
+            ObstacleKind::Bar(i) => i,
+            ObstacleKind::Bouncer(i) => n_bars + i,
+            _ => continue,
+        };
+        if let Some(seen) = progress.touched.get_mut(index) {
+            *seen = true;
+        }
+        trial.score.obstacles_cleared = progress.cleared();
+    }
+}
+
 /// Raise each bar once the character is within its rise distance, and bounce the bouncers on the trial's
 /// clock.
-pub(crate) fn move_hop_obstacles(
+fn move_hop_obstacles(
     time: Res<Time>,
     level: Res<ActiveLevel>,
     trial: Res<Trial>,
@@ -64,20 +182,22 @@ pub(crate) fn move_hop_obstacles(
 }
 
 /// Hop obstacles count as passed once the character is past them along the track's direction.
-pub(crate) fn pass_obstacles(
+fn pass_obstacles(
     level: Res<ActiveLevel>,
+    mut progress: ResMut<HopProgress>,
     mut trial: ResMut<Trial>,
     player: Query<&Transform, With<Player>>,
 ) {
     let Ok(tf) = player.single() else { return };
     let level = &level.0;
     let track = heading_vector(level.start.heading.to_radians());
-    for (p, passed) in level.hop_obstacles().zip(trial.passed.iter_mut()) {
+    for (p, passed) in level.hop_obstacles().zip(progress.passed.iter_mut()) {
         let ahead = (Vec3::new(tf.translation.x - p.0, 0.0, tf.translation.z - p.1)).dot(track);
         if ahead > CAPSULE_RADIUS + 0.3 {
             *passed = true;
         }
     }
+    trial.score.obstacles_cleared = progress.cleared();
 }
 
 #[cfg(test)]

@@ -1,10 +1,11 @@
 //! The HUD over a trial (time, collisions, the game's score, the input and its cadence, the countdown, the
 //! result) and the session's between-trials panel.
 
-use crate::controls::{Countdown, PlayerSetup};
+use crate::controls::Countdown;
 use crate::game::{ActiveLevel, CharacterMotion, Player, Trial, TrialInfo, TrialPhase};
 use crate::level::GameKind;
 use crate::session::Screen;
+use crate::setup::PlayerSetup;
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, egui};
 use glove_input::GloveConnected;
@@ -54,12 +55,11 @@ pub(crate) fn hud_ui(
                 GameKind::Hop => {
                     ui.label(format!(
                         "cleared {} of {}",
-                        trial.cleared(),
-                        trial.passed.len()
+                        trial.score.obstacles_cleared, trial.score.obstacles_total
                     ));
                 }
                 GameKind::Zigzag => {
-                    ui.label(match trial.shot {
+                    ui.label(match trial.score.hit {
                         None => "shot: not yet".to_string(),
                         Some(true) => "shot: hit".into(),
                         Some(false) => "shot: missed".into(),

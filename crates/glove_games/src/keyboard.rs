@@ -1,10 +1,10 @@
 //! Keyboard mode, the paper's baseline: configurable keys to speed up, slow down, turn, hop and fire, with the
-//! feel of a character that accelerates and turns at set rates. The keyboard bot presses the same keys
-//! ([`crate::bots::keyboard_bot_keys`]).
+//! feel of a character that accelerates and turns at set rates. The keys held are the player's [`KeyState`],
+//! written by [`read_keys`] from the keyboard or by the keyboard bot (`crate::bots`), which presses the same
+//! keys.
 
-use crate::bots::BotNav;
-use crate::controls::{ControlMode, PlayerSetup};
-use crate::game::{CharacterInput, CharacterMotion, Player, Trial};
+use crate::game::{CharacterInput, Player};
+use crate::setup::{ControlMode, PlayerSetup};
 use bevy::prelude::*;
 
 /// Configurable keys of keyboard mode.
@@ -167,8 +167,8 @@ impl Default for KeyboardFeel {
     }
 }
 
-/// The keyboard mode's keys held this frame (from the keyboard or the keyboard bot).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// The keyboard mode's keys held this frame (from the keyboard or the keyboard bot), on the player.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct KeyState {
     /// Faster held.
     pub faster: bool,
@@ -184,42 +184,40 @@ pub struct KeyState {
     pub fire: bool,
 }
 
-#[expect(clippy::too_many_arguments, reason = "a Bevy system's parameters")]
-pub(crate) fn keyboard_control(
-    time: Res<Time>,
+/// Keyboard mode: the player's keys from Bevy's keyboard input (none held without one).
+pub(crate) fn read_keys(
     setup: Res<PlayerSetup>,
     keys: Option<Res<ButtonInput<KeyCode>>>,
     bindings: Res<KeyBindings>,
-    feel: Res<KeyboardFeel>,
-    level: Res<crate::game::ActiveLevel>,
-    trial: Res<Trial>,
-    mut players: Query<
-        (
-            &Transform,
-            &CharacterMotion,
-            &mut CharacterInput,
-            &mut BotNav,
-        ),
-        With<Player>,
-    >,
+    mut players: Query<&mut KeyState, With<Player>>,
 ) {
+    if !matches!(setup.mode, ControlMode::Keyboard) {
+        return;
+    }
+    for mut state in &mut players {
+        *state = keys.as_ref().map_or(KeyState::default(), |k| KeyState {
+            faster: k.pressed(bindings.faster),
+            slower: k.pressed(bindings.slower),
+            left: k.pressed(bindings.left),
+            right: k.pressed(bindings.right),
+            hop: k.pressed(bindings.hop),
+            fire: k.just_pressed(bindings.fire),
+        });
+    }
+}
+
+/// Keyboard modes (a person or the keyboard bot): the keys held drive the character with the keyboard's feel.
+pub(crate) fn keyboard_control(
+    time: Res<Time>,
+    setup: Res<PlayerSetup>,
+    feel: Res<KeyboardFeel>,
+    mut players: Query<(&KeyState, &mut CharacterInput), With<Player>>,
+) {
+    if !matches!(setup.mode, ControlMode::Keyboard | ControlMode::KeyboardBot) {
+        return;
+    }
     let dt = time.delta_secs();
-    for (tf, motion, mut input, mut nav) in &mut players {
-        let state = match setup.mode {
-            ControlMode::Keyboard => keys.as_ref().map_or(KeyState::default(), |k| KeyState {
-                faster: k.pressed(bindings.faster),
-                slower: k.pressed(bindings.slower),
-                left: k.pressed(bindings.left),
-                right: k.pressed(bindings.right),
-                hop: k.pressed(bindings.hop),
-                fire: k.just_pressed(bindings.fire),
-            }),
-            ControlMode::KeyboardBot => {
-                let pos = Vec2::new(tf.translation.x, tf.translation.z);
-                crate::bots::keyboard_bot_keys(&level.0, &trial, &mut nav, pos, motion, dt)
-            }
-            _ => continue,
-        };
+    for (state, mut input) in &mut players {
         let mut speed = input.speed;
         if state.faster {
             speed += feel.acceleration * dt;

@@ -4,6 +4,7 @@
 
 pub mod bots;
 pub mod character;
+pub mod choice;
 pub mod controls;
 pub mod evaluation;
 pub mod game;
@@ -16,14 +17,19 @@ pub mod level;
 pub mod maze;
 pub mod monitor;
 pub mod play;
+pub mod plugins;
 pub mod puppet_demo;
 pub mod report;
 pub mod robots;
 pub mod screenshot;
 pub mod session;
+pub mod setup;
 pub mod sound;
 pub mod source_args;
+pub mod trial_files;
 pub mod zigzag;
+
+pub use plugins::GamesPlugins;
 
 /// The window every `glove-games` app opens: 1280x720 (the size of the docs' screenshots and of the rendering
 /// tests' pictures), with `title`.

@@ -8,16 +8,16 @@
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use glove_device::GloveSourceSpec;
-use glove_games::bots::GloveBotSettings;
 use glove_games::character::CharacterKind;
-use glove_games::controls::{ControlMode, PlayerSetup};
+use glove_games::choice::LauncherChoice;
 use glove_games::evaluation::{ResultsWriter, Session};
 use glove_games::game::TrialInfo;
 use glove_games::keyboard::KeyBindings;
-use glove_games::launcher::LauncherChoice;
 use glove_games::level::{GameKind, Level};
 use glove_games::play::{PlayOptions, play_app};
 use glove_games::screenshot::ScreenshotRequest;
+use glove_games::setup::GloveBotSettings;
+use glove_games::setup::{ControlMode, PlayerSetup};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -417,7 +417,7 @@ fn run(o: RunArgs) -> Result<(), String> {
         serde_json::to_string(&run.result).map_err(|e| e.to_string())?
     );
     if let Some(dir) = &o.play.save_trial {
-        glove_games::headless::save_trial(dir, "trial", &run, calibration.as_deref())?;
+        glove_games::trial_files::save_trial(dir, "trial", &run, calibration.as_deref())?;
     }
     if let Some(path) = &o.results {
         ResultsWriter::open(path)
@@ -484,7 +484,7 @@ fn session(o: SessionArgs) -> Result<(), String> {
         };
         let run = glove_games::headless::run_headless(level.clone(), setup, info)?;
         if s.save_trials {
-            glove_games::headless::save_trial(
+            glove_games::trial_files::save_trial(
                 &glove_games::evaluation::trials_dir(&results),
                 &t.stem(),
                 &run,

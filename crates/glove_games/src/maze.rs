@@ -1,22 +1,23 @@
-//! The maze (and the hop track's finish line): the trial ends when the character reaches the goal circle.
+//! The maze: the trial ends when the character reaches the goal circle.
 
-use crate::game::{ActiveLevel, Player, Trial};
+use crate::game::{ActiveLevel, GameSystems, reach_goal_circle, rules_apply};
 use crate::level::GameKind;
 use bevy::prelude::*;
 
-/// The goal is reached when the character is inside its circle.
-pub(crate) fn reach_goal(
-    level: Res<ActiveLevel>,
-    mut trial: ResMut<Trial>,
-    player: Query<&Transform, With<Player>>,
-) {
-    let Ok(tf) = player.single() else { return };
-    let level = &level.0;
-    let here = Vec2::new(tf.translation.x, tf.translation.z);
-    if matches!(level.game, GameKind::Maze | GameKind::Hop)
-        && let Some(goal) = level.goal
-        && here.distance(Vec2::new(goal.position.0, goal.position.1)) <= goal.radius
-    {
-        trial.reached_goal = true;
+/// The maze: its goal ends the trial. Its walls are the level's, spawned by [`crate::game::GamePlugin`].
+pub struct MazePlugin;
+
+impl Plugin for MazePlugin {
+    fn build(&self, app: &mut App) {
+        app.add_systems(
+            Update,
+            reach_goal_circle
+                .run_if(rules_apply.and_then(is_maze))
+                .in_set(GameSystems::Rules),
+        );
     }
+}
+
+fn is_maze(level: Res<ActiveLevel>) -> bool {
+    level.0.game == GameKind::Maze
 }

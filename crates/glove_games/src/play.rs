@@ -2,18 +2,16 @@
 //! and the HUD ([`crate::hud`]) over the games' flow ([`crate::session`]).
 
 use crate::character::CharacterKind;
-use crate::controls::{ControlMode, ControlsPlugin, PlayerSetup};
+use crate::choice::LauncherChoice;
 use crate::game::{
-    ActiveLevel, CharacterMotion, GamePlugin, GameSystems, LevelEntity, Obstacle, ObstacleKind,
-    Player,
+    ActiveLevel, CharacterMotion, GameSystems, LevelEntity, Obstacle, ObstacleKind, Player,
 };
-use crate::launcher::LauncherChoice;
 use crate::level::{GameKind, Level};
 use crate::session::SessionFlowPlugin;
+use crate::setup::{ControlMode, PlayerSetup};
 use bevy::prelude::*;
 use bevy_egui::{EguiPlugin, EguiPrimaryContextPass};
 use bevy_rapier3d::prelude::Collider;
-use glove_input::GloveInputPlugin;
 use puppetry::prelude::*;
 
 /// Options of the windowed app.
@@ -36,25 +34,21 @@ pub fn play_app(options: PlayOptions) -> Result<App, String> {
     crate::character::register_mocap_source(&mut app);
     app.add_plugins(DefaultPlugins.set(crate::window_plugin("glove-puppetry games")))
         .add_plugins(EguiPlugin::default())
-        .add_plugins(GloveInputPlugin::empty())
-        .add_plugins(PuppetryPlugin {
-            settings: PuppetrySettings {
+        .add_plugins(crate::GamesPlugins {
+            level: level.clone(),
+            puppetry: PuppetrySettings {
                 countdown: 3.0,
                 ..Default::default()
             },
         })
         .add_plugins(puppetry::ui::PuppetryUiPlugin)
-        .add_plugins(GamePlugin {
-            level: level.clone(),
-        })
-        .add_plugins(ControlsPlugin)
-        .add_plugins(crate::sound::SoundCuePlugin)
         .add_plugins(SessionFlowPlugin)
         .insert_resource(PlayerSetup::new(
             ControlMode::Keyboard,
             CharacterKind::Robot,
         )?)
         .insert_resource(options.choice.clone())
+        .init_resource::<crate::launcher::LauncherFiles>()
         .insert_resource(ClearColor(Color::srgb(0.55, 0.7, 0.85)))
         .add_systems(Startup, setup_scene)
         .add_systems(

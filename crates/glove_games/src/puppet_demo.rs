@@ -267,7 +267,7 @@ fn base_app(
                 .chain(more.iter().cloned())
                 .collect();
         let base = puppetry_core::tools::mimic::MimicSettings::default();
-        let recordings = crate::bots::mimic_clips(&clips, &base, |_| base.seed)?;
+        let recordings = puppetry_core::tools::bot::mimic_clips(&clips, &base, |_| base.seed)?;
         let mimicry: HashMap<String, glove_device::Recording> = clips
             .iter()
             .map(|(c, _)| c.name.clone())

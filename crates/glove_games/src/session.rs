@@ -5,15 +5,16 @@
 //!
 //! [`SessionFlowPlugin`] holds the state machine; [`crate::play`] adds the window, the launcher and the HUD.
 
-use crate::bots::GloveBotSettings;
 use crate::character::CharacterKind;
-use crate::controls::{ControlMode, GloveLog, PlayerSetup};
+use crate::choice::{InputChoice, LauncherChoice, LauncherRequest};
+use crate::controls::GloveLog;
 use crate::evaluation::{Condition, PlannedTrial, ResultsWriter, Session};
 use crate::game::{
     ActiveLevel, GameSystems, Trial, TrialFinished, TrialInfo, TrialPhase, TrialResult, reset_trial,
 };
-use crate::launcher::{InputChoice, LauncherChoice};
 use crate::level::Level;
+use crate::setup::GloveBotSettings;
+use crate::setup::{ControlMode, PlayerSetup};
 use bevy::prelude::*;
 use glove_input::{ChannelSources, GloveSource, ReplaySource};
 use puppetry::prelude::*;
@@ -63,10 +64,7 @@ impl Plugin for SessionFlowPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<LauncherChoice>()
             .insert_resource(Screen::Launcher)
-            .add_systems(
-                Update,
-                crate::launcher::apply_launcher_request.before(GameSystems::Spawn),
-            )
+            .add_systems(Update, apply_launcher_request.before(GameSystems::Spawn))
             .add_systems(
                 Update,
                 (keep_calibration, session_results, keys_after_trial)
@@ -76,6 +74,21 @@ impl Plugin for SessionFlowPlugin {
         // Nothing spawns until a game is started.
         app.world_mut().resource_mut::<Trial>().phase = TrialPhase::Finished;
     }
+}
+
+/// Apply the launcher's request (needs the whole world).
+pub fn apply_launcher_request(world: &mut World) {
+    let Some(request) = world.remove_resource::<LauncherRequest>() else {
+        return;
+    };
+    let choice = world.resource::<LauncherChoice>().clone();
+    let result = match request {
+        LauncherRequest::Play => Level::load(&choice.level)
+            .map_err(|e| e.to_string())
+            .and_then(|level| start_game(world, &choice, level, TrialInfo::default())),
+        LauncherRequest::Session => start_session(world, &choice),
+    };
+    world.resource_mut::<LauncherChoice>().error = result.err();
 }
 
 /// Start in the launcher, or straight into the launcher's current choice.
@@ -176,7 +189,11 @@ pub fn profile_path(name: &str, character: CharacterKind) -> PathBuf {
     ))
 }
 
-pub(crate) fn start_game(
+/// Start a game of `level` with `choice`'s input and character (a trial of a session when `info` says so).
+///
+/// # Errors
+/// When the input cannot be started or the character's clips cannot be read.
+pub fn start_game(
     world: &mut World,
     choice: &LauncherChoice,
     level: Level,
@@ -313,13 +330,13 @@ fn save_finished(
     trial: &Trial,
     log: &GloveLog,
     setup: &PlayerSetup,
-) -> Result<crate::headless::TrialFiles, String> {
-    let saved = crate::headless::HeadlessRun {
+) -> Result<crate::trial_files::TrialFiles, String> {
+    let saved = crate::trial_files::HeadlessRun {
         result: result.clone(),
         glove: log.0.clone(),
         path: trial.path.clone(),
     };
-    crate::headless::save_trial(dir, stem, &saved, setup.calibration.as_deref())
+    crate::trial_files::save_trial(dir, stem, &saved, setup.calibration.as_deref())
 }
 
 fn describe_next(run: &SessionRun) -> String {

@@ -8,8 +8,9 @@
 //! plays each cue through Bevy's audio.
 
 use crate::character::CharacterModel;
-use crate::controls::{Countdown, PlayerSetup};
+use crate::controls::Countdown;
 use crate::game::{GameSystems, Player, Trial, TrialFinished, TrialPhase};
+use crate::setup::PlayerSetup;
 use bevy::prelude::*;
 use puppetry::StageStep;
 use puppetry::prelude::*;

@@ -2,12 +2,51 @@
 //! the shot flies level along the character's heading at the target's height and hits or misses.
 
 use crate::game::{
-    ActiveLevel, CAPSULE_RADIUS, CharacterInput, CharacterMotion, LevelEntity, Obstacle,
-    ObstacleKind, Player, SKIN, Trial, TrialPhase,
+    ActiveLevel, CAPSULE_RADIUS, CharacterInput, CharacterMotion, GameSystems, LevelEntity,
+    Obstacle, ObstacleKind, Player, SKIN, Trial, TrialPhase, ground_point, trial_in,
 };
 use crate::level::GameKind;
 use bevy::prelude::*;
 use bevy_rapier3d::prelude::*;
+
+/// Zigzag between boxes, then shoot: spawns the target, fires the shot, moves the bullet. The boxes are the
+/// level's, spawned by [`crate::game::GamePlugin`].
+pub struct ZigzagPlugin;
+
+impl Plugin for ZigzagPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_systems(
+            Update,
+            spawn_target
+                .in_set(GameSystems::Spawn)
+                .run_if(trial_in(TrialPhase::Setup)),
+        )
+        .add_systems(Update, move_bullets.in_set(GameSystems::Move))
+        .add_systems(
+            Update,
+            shoot
+                .in_set(GameSystems::Rules)
+                .run_if(trial_in(TrialPhase::Running).and_then(is_zigzag)),
+        );
+    }
+}
+
+fn is_zigzag(level: Res<ActiveLevel>) -> bool {
+    level.0.game == GameKind::Zigzag
+}
+
+fn spawn_target(mut commands: Commands, level: Res<ActiveLevel>) {
+    if let Some(t) = level.0.target {
+        commands.spawn((
+            LevelEntity,
+            Name::new("target"),
+            Obstacle(ObstacleKind::Target),
+            Transform::from_translation(ground_point(t.position, t.height)),
+            RigidBody::Fixed,
+            Collider::cuboid(t.radius, t.radius, 0.05),
+        ));
+    }
+}
 
 /// A bullet in flight (visual; the hit is decided when it is fired).
 #[derive(Component, Debug)]
@@ -20,7 +59,7 @@ pub struct Bullet {
 
 /// Fire the shot: decided at once by a ray cast against the level's colliders (the bullet is only shown).
 #[expect(clippy::too_many_arguments, reason = "a Bevy system's parameters")]
-pub(crate) fn shoot(
+fn shoot(
     mut commands: Commands,
     context: ReadRapierContext,
     level: Res<ActiveLevel>,
@@ -30,13 +69,10 @@ pub(crate) fn shoot(
     mut meshes: Option<ResMut<Assets<Mesh>>>,
     mut materials: Option<ResMut<Assets<StandardMaterial>>>,
 ) {
-    if trial.phase != TrialPhase::Running || level.0.game != GameKind::Zigzag {
-        return;
-    }
     let Ok((tf, input, motion)) = player.single() else {
         return;
     };
-    if !input.fire || trial.shot.is_some() {
+    if !input.fire || trial.score.hit.is_some() {
         return;
     }
     let (Some(zone), Some(target)) = (level.0.fire_zone, level.0.target) else {
@@ -60,7 +96,7 @@ pub(crate) fn shoot(
             QueryFilter::default().exclude_sensors(),
         )
         .is_some_and(|(e, _)| obstacles.get(e).is_ok_and(|o| o.0 == ObstacleKind::Target));
-    trial.shot = Some(hit);
+    trial.score.hit = Some(hit);
     trial.reached_goal = true;
     trial.message = Some(if hit { "hit!".into() } else { "missed".into() });
     let mut bullet = commands.spawn((
@@ -80,7 +116,7 @@ pub(crate) fn shoot(
 }
 
 /// Move the shown bullets and despawn them at the end of their life.
-pub(crate) fn move_bullets(
+fn move_bullets(
     mut commands: Commands,
     time: Res<Time>,
     mut q: Query<(Entity, &mut Bullet, &mut Transform)>,

@@ -3,7 +3,6 @@
 
 use crate::body::Body;
 use crate::dofs::DofBasis;
-use crate::rotation::RotationExt;
 use crate::signal::{PeriodSettings, find_period, std_dev, tips_and_pits};
 use crate::skeleton::Clip;
 use glam::DVec3;
@@ -142,15 +141,7 @@ pub fn frame_distance(clip: &Clip, body: &Body, a: usize, b: usize) -> f64 {
     rot + moved / body.size.max(1e-12)
 }
 
-/// The sum over joints of the angle between their rotations in frames `a` and `b`, radians.
-pub(crate) fn rotation_change(clip: &Clip, a: usize, b: usize) -> f64 {
-    clip.frames[a]
-        .rotations
-        .iter()
-        .zip(&clip.frames[b].rotations)
-        .map(|(p, q)| p.conjugate().mul_quat(*q).rotation_angle())
-        .sum()
-}
+use crate::skeleton::rotation_change;
 
 /// Whether the clip's last frame flows into its first as smoothly as consecutive frames flow (within 3x the
 /// typical frame-to-frame change).

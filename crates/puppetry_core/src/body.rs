@@ -357,7 +357,7 @@ pub fn first_frame_is_reference(clip: &Clip) -> bool {
     if n < 10 {
         return false;
     }
-    let step = |a: usize, b: usize| crate::analysis::rotation_change(clip, a, b);
+    let step = |a: usize, b: usize| crate::skeleton::rotation_change(clip, a, b);
     let mut steps: Vec<f64> = (1..n - 1).map(|i| step(i, i + 1)).collect();
     steps.sort_by(f64::total_cmp);
     let largest = steps[steps.len() - 1];

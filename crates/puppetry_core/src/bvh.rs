@@ -17,8 +17,7 @@ pub const MAX_VALUE: f64 = 1e6;
 /// Channel values up to which a clip keeps the values it was read from (for exact write-back): 2 million
 /// (16 MB; for the 96 channels of a CMU skeleton at 120 fps, about 3 minutes).
 pub const KEEP_RAW_VALUES: usize = 2_000_000;
-/// Most joints accepted in one file.
-pub const MAX_JOINTS: usize = 1024;
+pub use crate::skeleton::MAX_JOINTS;
 
 /// Why a BVH file could not be read.
 #[derive(Debug, Error, PartialEq)]

@@ -87,7 +87,7 @@ pub struct ParentFrame {
 }
 
 impl Skeleton {
-    /// Check a skeleton read from a file: one to [`crate::bvh::MAX_JOINTS`] joints, each after its parent,
+    /// Check a skeleton read from a file: one to [`MAX_JOINTS`] joints, each after its parent,
     /// offsets and the parent frame finite and plausible.
     ///
     /// # Errors
@@ -98,10 +98,10 @@ impl Skeleton {
         if joints == 0 {
             return Err("joints is empty".into());
         }
-        if joints > crate::bvh::MAX_JOINTS {
+        if joints > MAX_JOINTS {
             return Err(format!(
                 "joints holds {joints} joints, more than {}",
-                crate::bvh::MAX_JOINTS
+                MAX_JOINTS
             ));
         }
         for (i, j) in self.joints.iter().enumerate() {
@@ -378,3 +378,18 @@ pub fn forward_kinematics_into(
         }
     }
 }
+
+/// The sum over joints of the angle between their rotations in frames `a` and `b` of a clip, radians.
+pub(crate) fn rotation_change(clip: &Clip, a: usize, b: usize) -> f64 {
+    use crate::rotation::RotationExt;
+    clip.frames[a]
+        .rotations
+        .iter()
+        .zip(&clip.frames[b].rotations)
+        .map(|(p, q)| p.conjugate().mul_quat(*q).rotation_angle())
+        .sum()
+}
+
+/// Most joints a skeleton may have (a BVH or glTF file, a calibration): far above any rig, small enough that
+/// a hostile file cannot make the importers allocate without bound.
+pub const MAX_JOINTS: usize = 1024;

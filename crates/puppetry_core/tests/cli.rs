@@ -203,7 +203,9 @@ fn eval_hop_measures_a_jump_whose_feet_do_not_swing_together() {
         .and_then(|t| t.split(' ').next())
         .and_then(|t| t.parse().ok())
         .unwrap_or_else(|| panic!("{out}"));
-    assert!(rms.is_finite() && rms < 20.0, "{out}");
+    // docs/fidelity.md measures 9.66 degrees (realistic player, deterministic): a change that makes it worse by
+    // more than 0.2 degrees must say so there and here.
+    assert!(rms.is_finite() && rms <= 9.66 + 0.2, "{out}");
 }
 
 #[test]

@@ -16,14 +16,23 @@ pub fn mocap(name: &str) -> Option<PathBuf> {
     if path.is_file() {
         return Some(path);
     }
-    let msg = format!("shared mocap file {} is missing", path.display());
+    skip(&format!("shared mocap file {} is missing", path.display()));
+    None
+}
+
+/// Say that a test skips, and why, where the person running the tests sees it: straight to the terminal's
+/// stderr, past the test harness's output capture, as a line `skipping a test: REASON` that `.ci/run` counts
+/// into its summary (`N skipped`).
+///
+/// # Panics
+/// When `CI` is set: in CI a test that needs something fails rather than skips.
+pub fn skip(reason: &str) {
     assert!(
         std::env::var_os("CI").is_none(),
-        "{msg} (CI is set, so this test fails rather than skips)"
+        "{reason} (CI is set, so this test fails rather than skips)"
     );
     // `eprintln!` would be captured by the test harness and shown only for a failing test.
-    let _ = writeln!(std::io::stderr(), "skipping a test: {msg}");
-    None
+    let _ = writeln!(std::io::stderr(), "skipping a test: {reason}");
 }
 
 /// Positions and lengths (in bytes) of the numbers in a text (RON, CSV, JSON): a run of digits, signs, points

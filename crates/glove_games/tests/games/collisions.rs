@@ -6,10 +6,10 @@ use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use bevy_rapier3d::prelude::*;
 use glove_games::character::CharacterKind;
-use glove_games::controls::{ControlMode, PlayerSetup};
 use glove_games::game::{ContactSkin, Trial, TrialInfo, TrialPhase};
 use glove_games::headless::headless_app;
 use glove_games::level::Level;
+use glove_games::setup::{ControlMode, PlayerSetup};
 
 const ARENA: &str = r#"(
     version: 1,
@@ -180,7 +180,7 @@ fn shots_fire_only_from_the_circle_and_hit_only_what_they_aim_at() {
             .press(KeyCode::Enter);
         app.update();
         let trial = app.world().resource::<Trial>();
-        (trial.shot, trial.message.clone(), trial.phase)
+        (trial.score.hit, trial.message.clone(), trial.phase)
     };
     let (shot, message, phase) = shoot_from((0.0, -15.0), 0.0);
     assert_eq!(shot, None);

@@ -6,12 +6,12 @@
 use bevy::input::ButtonState;
 use bevy::input::keyboard::{Key, KeyboardInput};
 use bevy::prelude::*;
-use glove_games::controls::{ControlMode, PlayerSetup};
+use glove_games::choice::{InputChoice, LauncherChoice, LauncherRequest};
 use glove_games::evaluation::read_results;
 use glove_games::game::{Trial, TrialInfo, TrialPhase};
 use glove_games::headless::headless_flow_app;
-use glove_games::launcher::{InputChoice, LauncherChoice, LauncherRequest};
 use glove_games::session::{Screen, SessionRun};
+use glove_games::setup::{ControlMode, PlayerSetup};
 
 fn key(app: &mut App, code: KeyCode, state: ButtonState) {
     app.world_mut().write_message(KeyboardInput {
@@ -59,6 +59,9 @@ fn between(s: &Screen) -> &str {
 
 #[test]
 fn a_session_runs_practice_trials_and_report_through_the_windows_flow() {
+    let Some(character) = crate::headless::character() else {
+        return;
+    };
     let dir = tempfile::tempdir().unwrap();
     let session = crate::cli::write_session(dir.path(), 1, 2.0);
     let choice = LauncherChoice {
@@ -67,7 +70,7 @@ fn a_session_runs_practice_trials_and_report_through_the_windows_flow() {
         participant: 1,
         // A bot rehearses the session: the glove bot and the keyboard bot.
         input: InputChoice::GloveBot,
-        character: crate::headless::character(),
+        character,
         ..Default::default()
     };
     let mut app = headless_flow_app(choice).unwrap();

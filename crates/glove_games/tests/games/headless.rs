@@ -1,12 +1,13 @@
 //! Headless trials of the bundled levels with the bots.
 
 use bevy::math::Vec3;
-use glove_games::bots::GloveBotSettings;
 use glove_games::character::CharacterKind;
-use glove_games::controls::{ControlMode, PlayerSetup};
 use glove_games::game::{TrialInfo, TrialResult};
-use glove_games::headless::{HeadlessRun, run_headless, save_trial};
+use glove_games::headless::{HeadlessRun, run_headless};
 use glove_games::level::{GameKind, Level};
+use glove_games::setup::GloveBotSettings;
+use glove_games::setup::{ControlMode, PlayerSetup};
+use glove_games::trial_files::save_trial;
 use std::sync::Arc;
 
 fn level(game: GameKind) -> Level {
@@ -20,17 +21,11 @@ fn glove_bot(seed: u64) -> ControlMode {
     })
 }
 
-/// The games' default character, RobotExpressive, when the shared motion capture is there (under CI it must
-/// be); elsewhere the box robot, with the reason printed.
-pub(crate) fn character() -> CharacterKind {
-    match puppetry_testdata::mocap("RobotExpressive.glb") {
-        Some(_) => CharacterKind::Expressive,
-        None => CharacterKind::Robot,
-    }
-}
-
-fn run(game: GameKind, mode: ControlMode) -> HeadlessRun {
-    run_as(character(), game, mode)
+/// The games' default character, RobotExpressive, which these tests test: `None` (the test skips, and says so)
+/// when the shared motion capture is missing outside CI; under CI its absence fails the test. A test never
+/// swaps in another character.
+pub(crate) fn character() -> Option<CharacterKind> {
+    puppetry_testdata::mocap("RobotExpressive.glb").map(|_| CharacterKind::Expressive)
 }
 
 fn run_as(character: CharacterKind, game: GameKind, mode: ControlMode) -> HeadlessRun {
@@ -62,30 +57,33 @@ fn same_outcome(a: &TrialResult, b: &TrialResult) {
 
 #[test]
 fn the_glove_bot_runs_the_maze_deterministically() {
-    let a = run(GameKind::Maze, glove_bot(1));
+    let Some(character) = character() else { return };
+    let a = run_as(character, GameKind::Maze, glove_bot(1));
     assert!(a.result.reached_goal, "{:?}", a.result);
     assert!(!a.result.timed_out);
     // The maze is about 75 m of corridor; the bot walks at about 1.2 m/s.
     assert!((30.0..150.0).contains(&a.result.time_s), "{:?}", a.result);
     assert!(!a.glove.is_empty() && !a.path.is_empty());
-    let b = run(GameKind::Maze, glove_bot(1));
+    let b = run_as(character, GameKind::Maze, glove_bot(1));
     same_outcome(&a.result, &b.result);
     assert_eq!(a.path, b.path, "the same seed gives the same path");
 }
 
 #[test]
 fn the_keyboard_bot_runs_the_maze() {
-    let r = run(GameKind::Maze, ControlMode::KeyboardBot).result;
+    let Some(character) = character() else { return };
+    let r = run_as(character, GameKind::Maze, ControlMode::KeyboardBot).result;
     assert!(r.reached_goal, "{r:?}");
     assert_eq!(r.input, "keyboard-bot");
 }
 
 #[test]
 fn a_saved_glove_trial_replays_to_the_same_result() {
-    let first = run(GameKind::Maze, glove_bot(3));
+    let Some(character) = character() else { return };
+    let first = run_as(character, GameKind::Maze, glove_bot(3));
     let dir = std::env::temp_dir().join(format!("gp-replay-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let setup = PlayerSetup::prepared(glove_bot(3), character()).unwrap();
+    let setup = PlayerSetup::prepared(glove_bot(3), character).unwrap();
     let files = save_trial(&dir, "t", &first, setup.calibration.as_deref()).unwrap();
     let rec = glove_device::Recording::load(files.glove.as_ref().unwrap()).unwrap();
     let cal = puppetry_core::Profile::load(files.calibration.as_ref().unwrap()).unwrap();
@@ -94,8 +92,7 @@ fn a_saved_glove_trial_replays_to_the_same_result() {
         setup.clips.all().len(),
         "every clip's calibration is saved with the trial"
     );
-    let mut replay =
-        PlayerSetup::prepared(ControlMode::Replay(Arc::new(rec)), character()).unwrap();
+    let mut replay = PlayerSetup::prepared(ControlMode::Replay(Arc::new(rec)), character).unwrap();
     replay.calibration = Some(Arc::new(cal));
     let again = run_headless(level(GameKind::Maze), replay, TrialInfo::default()).unwrap();
     same_outcome(&first.result, &again.result);
@@ -107,11 +104,13 @@ fn a_saved_glove_trial_replays_to_the_same_result() {
 
 #[test]
 fn the_hop_bot_clears_the_obstacles_when_it_hops_on_time() {
-    let on_time = run(GameKind::Hop, glove_bot(1)).result;
+    let Some(character) = character() else { return };
+    let on_time = run_as(character, GameKind::Hop, glove_bot(1)).result;
     assert!(on_time.reached_goal, "{on_time:?}");
     assert_eq!(on_time.obstacles_total, 6);
     assert_eq!(on_time.obstacles_cleared, 6, "{on_time:?}");
-    let late = run(
+    let late = run_as(
+        character,
         GameKind::Hop,
         ControlMode::GloveBot(GloveBotSettings {
             hop_lead: 0.42,
@@ -125,14 +124,15 @@ fn the_hop_bot_clears_the_obstacles_when_it_hops_on_time() {
     );
     assert!(late.collisions > 0);
     assert!(late.reached_goal, "it gets over on a second try: {late:?}");
-    let keys = run(GameKind::Hop, ControlMode::KeyboardBot).result;
+    let keys = run_as(character, GameKind::Hop, ControlMode::KeyboardBot).result;
     assert_eq!(keys.obstacles_cleared, keys.obstacles_total, "{keys:?}");
 }
 
 #[test]
 fn both_bots_zigzag_and_hit_the_target() {
+    let Some(character) = character() else { return };
     for mode in [glove_bot(1), ControlMode::KeyboardBot] {
-        let r = run(GameKind::Zigzag, mode).result;
+        let r = run_as(character, GameKind::Zigzag, mode).result;
         assert_eq!(r.hit, Some(true), "{r:?}");
         assert!(r.reached_goal);
     }
@@ -151,7 +151,8 @@ fn a_glove_lost_mid_trial_pauses_the_clock_until_it_returns() {
     use glove_games::game::{LOST_MESSAGE, Trial, TrialPhase};
     use glove_input::BotGloveSource;
     use glove_input::RawGloveEvent;
-    let setup = PlayerSetup::prepared(glove_bot(1), character()).unwrap();
+    let Some(character) = character() else { return };
+    let setup = PlayerSetup::prepared(glove_bot(1), character).unwrap();
     let (rec, period) = (
         setup.mimicry.clone().unwrap(),
         setup.walk_calibration().unwrap().clip_period,
@@ -345,8 +346,9 @@ fn model_offset(positions: &[[Vec3; 2]], centres: &[Vec3]) -> f32 {
 fn the_characters_feet_stay_planted_while_it_walks() {
     let dt = (1.0 / glove_games::headless::HEADLESS_HZ) as f32;
     let mut cases = vec![(CharacterKind::Robot, ["LeftFoot", "RightFoot"])];
-    if character() == CharacterKind::Expressive {
-        cases.push((CharacterKind::Expressive, ["FootL", "FootR"]));
+    match character() {
+        Some(c) => cases.push((c, ["FootL", "FootR"])),
+        None => return,
     }
     for (who, feet) in cases {
         let (positions, speeds, centres) = feet_in_the_world(who, feet, 600);
@@ -409,13 +411,14 @@ fn a_trial_cues_footsteps_bumps_and_a_chime() {
     fn listen(mut cues: MessageReader<SoundCue>, mut heard: ResMut<Heard>) {
         heard.0.extend(cues.read().copied());
     }
+    let Some(character) = character() else { return };
     let setup = PlayerSetup::prepared(
         ControlMode::GloveBot(GloveBotSettings {
             // Late hops: it touches obstacles, so there are bumps to hear.
             hop_lead: 0.42,
             ..Default::default()
         }),
-        character(),
+        character,
     )
     .unwrap();
     let period = setup.walk_calibration().unwrap().clip_period;
@@ -463,10 +466,8 @@ fn a_trial_cues_footsteps_bumps_and_a_chime() {
 fn robot_expressive_jumps_with_its_jump_clip_when_the_hand_is_up() {
     use glove_games::game::{Trial, TrialPhase};
     use puppetry::prelude::*;
-    if character() != CharacterKind::Expressive {
-        return;
-    }
-    let setup = PlayerSetup::prepared(glove_bot(1), CharacterKind::Expressive).unwrap();
+    let Some(character) = character() else { return };
+    let setup = PlayerSetup::prepared(glove_bot(1), character).unwrap();
     let mut app =
         glove_games::headless::headless_app(level(GameKind::Hop), setup, TrialInfo::default());
     let (mut hopping, mut walking) = (Vec::new(), Vec::new());

@@ -4,6 +4,7 @@
 //! the project's own clips.
 
 pub mod author;
+pub mod bot;
 pub mod eval;
 pub mod mimic;
 pub mod player;

@@ -1,0 +1,160 @@
+//! What to play: the launcher's choice (level, character, input, profile, or a session and a participant) and
+//! the requests that start it. Data only; the launcher UI ([`crate::launcher`]) edits it, the games' flow
+//! ([`crate::session`]) applies it, and the command line sets it without either.
+
+use crate::character::CharacterKind;
+use crate::level::GameKind;
+use bevy::prelude::*;
+use std::path::PathBuf;
+
+/// The launcher's choices.
+#[derive(Resource, Clone, Debug)]
+pub struct LauncherChoice {
+    /// The level file.
+    pub level: PathBuf,
+    /// The character.
+    pub character: CharacterKind,
+    /// The input.
+    pub input: InputChoice,
+    /// A replay file for [`InputChoice::Replay`].
+    pub replay: String,
+    /// The port for [`InputChoice::Udp`].
+    pub udp_port: u16,
+    /// The cadence for [`InputChoice::Synthetic`], Hz.
+    pub synth_hz: f64,
+    /// The player's profile name (calibrations are saved as `profiles/NAME.calibration.ron`).
+    pub profile: String,
+    /// Calibrate again even if the profile has a calibration.
+    pub recalibrate: bool,
+    /// An evaluation session file.
+    pub session: String,
+    /// The participant to run in the session.
+    pub participant: usize,
+    /// The last error to show.
+    pub error: Option<String>,
+}
+
+/// Inputs the launcher offers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InputChoice {
+    /// Arrow keys.
+    Keyboard,
+    /// A P5 glove.
+    P5,
+    /// The keyboard/mouse glove (J/K walk, mouse turns, Space hops).
+    VirtualGlove,
+    /// A glove recording, looped.
+    Replay,
+    /// A hand tracker sending UDP JSON samples (docs/formats.md).
+    Udp,
+    /// A synthetic glove walking at a steady cadence.
+    Synthetic,
+    /// The glove bot.
+    GloveBot,
+    /// The keyboard bot.
+    KeyboardBot,
+}
+
+impl InputChoice {
+    /// Every input, in the launcher's order.
+    pub const ALL: [InputChoice; 8] = [
+        InputChoice::Keyboard,
+        InputChoice::P5,
+        InputChoice::VirtualGlove,
+        InputChoice::Replay,
+        InputChoice::Udp,
+        InputChoice::Synthetic,
+        InputChoice::GloveBot,
+        InputChoice::KeyboardBot,
+    ];
+
+    /// The launcher's label.
+    pub fn label(self) -> &'static str {
+        match self {
+            InputChoice::Keyboard => "Keyboard (arrows)",
+            InputChoice::P5 => "P5 glove",
+            InputChoice::VirtualGlove => "Virtual glove (J/K, mouse, Space)",
+            InputChoice::Replay => "Glove recording (replay)",
+            InputChoice::Udp => "Hand tracker (UDP)",
+            InputChoice::Synthetic => "Synthetic glove",
+            InputChoice::GloveBot => "Glove bot",
+            InputChoice::KeyboardBot => "Keyboard bot",
+        }
+    }
+
+    /// Whether a person's glove (or a stand-in for one) is calibrated and saved in a profile.
+    pub fn calibrates(self) -> bool {
+        !matches!(
+            self,
+            InputChoice::Keyboard | InputChoice::KeyboardBot | InputChoice::GloveBot
+        )
+    }
+}
+
+impl LauncherChoice {
+    /// Set the input from its command-line name: `keyboard`, `keyboard-bot`, or a glove source
+    /// ([`glove_device::SOURCE_FORMS`]; `bot`, or `glove-bot`, is the glove bot).
+    ///
+    /// # Errors
+    /// A message listing the names.
+    pub fn set_input(&mut self, text: &str) -> Result<(), String> {
+        use glove_device::GloveSourceSpec as Spec;
+        self.input = match text {
+            "keyboard" => InputChoice::Keyboard,
+            "keyboard-bot" => InputChoice::KeyboardBot,
+            glove => match Spec::parse(glove).map_err(|_| {
+                format!(
+                    "unknown input {text:?}; use keyboard, keyboard-bot or a glove: {}",
+                    glove_device::SOURCE_FORMS
+                )
+            })? {
+                Spec::P5 => InputChoice::P5,
+                Spec::Virtual => InputChoice::VirtualGlove,
+                Spec::Bot => InputChoice::GloveBot,
+                Spec::Replay(file) => {
+                    self.replay = file.display().to_string();
+                    InputChoice::Replay
+                }
+                Spec::Udp(port) => {
+                    self.udp_port = port;
+                    InputChoice::Udp
+                }
+                Spec::Synth(hz) => {
+                    self.synth_hz = hz;
+                    InputChoice::Synthetic
+                }
+            },
+        };
+        Ok(())
+    }
+}
+
+impl Default for LauncherChoice {
+    fn default() -> Self {
+        LauncherChoice {
+            level: GameKind::Maze.default_level(),
+            character: CharacterKind::default(),
+            input: InputChoice::Keyboard,
+            replay: String::new(),
+            udp_port: glove_device::network::DEFAULT_PORT,
+            synth_hz: glove_device::GloveSourceSpec::DEFAULT_SYNTH_HZ,
+            profile: "player".into(),
+            recalibrate: false,
+            session: crate::level::assets_dir()
+                .join("sessions/pilot.ron")
+                .display()
+                .to_string(),
+            participant: 0,
+            error: None,
+        }
+    }
+}
+
+/// Requests from the launcher UI, applied with world access.
+#[derive(Resource)]
+pub enum LauncherRequest {
+    /// Play the chosen level with the chosen input.
+    Play,
+    /// Run the chosen session for the chosen participant.
+    Session,
+}
