@@ -80,23 +80,19 @@ fn attach_character(
     mut log: ResMut<GloveLog>,
     mut countdown: ResMut<Countdown>,
     trial_glove: Option<Res<TrialGlove>>,
-    mut raw: MessageWriter<RawGloveEvent>,
 ) {
     for player in &players {
         if let Some(TrialGlove(id)) = trial_glove.as_deref()
             && Some(*id) != setup.mode.glove()
         {
             // A real player takes over from a bot or a replay: its glove goes away.
+            // glove_input disconnects a source's glove when its resource is removed.
             if *id == BotGloveSource::ID {
                 commands.remove_resource::<BotGloveSource>();
             } else {
                 commands.remove_resource::<ReplaySource>();
             }
             commands.remove_resource::<TrialGlove>();
-            raw.write(RawGloveEvent::Disconnected {
-                id: *id,
-                reason: "the bot stopped playing".into(),
-            });
         }
         log.0.clear();
         countdown.0 = 0.0;

@@ -16,7 +16,6 @@ use crate::level::Level;
 use crate::setup::GloveBotSettings;
 use crate::setup::{ControlMode, PlayerSetup};
 use bevy::prelude::*;
-use glove_input::{ChannelSources, GloveSource, ReplaySource};
 use puppetry::prelude::*;
 use std::collections::VecDeque;
 use std::path::PathBuf;
@@ -106,74 +105,21 @@ pub fn begin(world: &mut World, launcher: bool) -> Result<(), String> {
 }
 
 fn glove_mode(choice: &LauncherChoice, world: &mut World) -> Result<ControlMode, String> {
-    Ok(match choice.input {
-        InputChoice::Keyboard => ControlMode::Keyboard,
-        InputChoice::KeyboardBot => ControlMode::KeyboardBot,
-        InputChoice::GloveBot => ControlMode::GloveBot(GloveBotSettings::default()),
-        InputChoice::P5 => {
-            #[cfg(feature = "hid")]
-            if !world.contains_resource::<P5Started>() {
-                world.insert_resource(P5Started);
-                world.resource_mut::<ChannelSources>().add(
-                    GloveSource::P5,
-                    glove_device::spawn_p5_service(glove_device::ServiceConfig::default()),
-                );
-            }
-            #[cfg(not(feature = "hid"))]
-            return Err("this build has no P5 support (feature `hid`)".into());
-            #[cfg(feature = "hid")]
-            ControlMode::Glove
-        }
-        InputChoice::VirtualGlove => {
-            if !world.contains_resource::<glove_input::VirtualGloveSource>() {
-                world.insert_resource(glove_input::VirtualGloveSource::new(Default::default()));
-            }
-            ControlMode::Glove
-        }
-        InputChoice::Udp => {
-            let port = choice.udp_port;
-            if world.get_resource::<UdpStarted>().map(|u| u.0) != Some(port) {
-                let source =
-                    glove_device::NetworkSource::bind(glove_device::NetworkConfig::loopback(port))
-                        .map_err(|e| format!("cannot listen on 127.0.0.1:{port}: {e}"))?;
-                world
-                    .resource_mut::<ChannelSources>()
-                    .add(GloveSource::Network, source);
-                world.insert_resource(UdpStarted(port));
-            }
-            ControlMode::Glove
-        }
-        InputChoice::Synthetic => {
-            if !world.contains_resource::<SynthStarted>() {
-                world.insert_resource(SynthStarted);
-                world
-                    .resource_mut::<glove_input::SyntheticSources>()
-                    .add(glove_device::SyntheticSettings::walking_at(choice.synth_hz));
-            }
-            ControlMode::Glove
-        }
-        InputChoice::Replay => {
-            let source = ReplaySource::load(&glove_input::ReplayConfig {
-                path: choice.replay.clone().into(),
-                looping: true,
-                real_time: true,
-            })
-            .map_err(|e| e.to_string())?;
-            world.insert_resource(source);
-            ControlMode::Glove
-        }
-    })
+    use glove_device::GloveSourceSpec as Spec;
+    let spec = match choice.input {
+        InputChoice::Keyboard => return Ok(ControlMode::Keyboard),
+        InputChoice::KeyboardBot => return Ok(ControlMode::KeyboardBot),
+        InputChoice::GloveBot => return Ok(ControlMode::GloveBot(GloveBotSettings::default())),
+        InputChoice::P5 => Spec::P5,
+        InputChoice::VirtualGlove => Spec::Virtual,
+        InputChoice::Udp => Spec::Udp(choice.udp_port),
+        InputChoice::Synthetic => Spec::Synth(choice.synth_hz),
+        InputChoice::Replay => Spec::Replay(choice.replay.clone().into()),
+    };
+    // glove_input starts each source once (the next game finds it running); a replay starts over.
+    glove_input::start_glove_source(world, &spec).map_err(|e| e.to_string())?;
+    Ok(ControlMode::Glove)
 }
-
-#[derive(Resource)]
-struct P5Started;
-
-/// The UDP port the games listen on.
-#[derive(Resource)]
-struct UdpStarted(u16);
-
-#[derive(Resource)]
-struct SynthStarted;
 
 /// The player's profile file for a character (`profiles/NAME-CHARACTER.profile.ron`: the bend range and
 /// one calibration per clip of the character).

@@ -44,11 +44,13 @@ mod messages;
 pub mod mock;
 mod processing;
 mod sources;
+mod start;
 
 pub use components::*;
 pub use glove_device;
 pub use messages::*;
 pub use sources::*;
+pub use start::{StartGloveSource, StartSourceError, StartedSources, start_glove_source};
 
 use bevy::prelude::*;
 use glove_device::FilterSettings;
@@ -90,6 +92,8 @@ pub struct GloveInputPlugin {
     pub gamepad: bool,
     /// Filter settings given to each new glove entity (change them per glove in [`GloveSettings`]).
     pub filter: FilterSettings,
+    /// Sources named by `--source` specs, started once when the plugin is built ([`Self::with_source`]).
+    pub sources: Vec<glove_device::GloveSourceSpec>,
 }
 
 impl Default for GloveInputPlugin {
@@ -102,6 +106,7 @@ impl Default for GloveInputPlugin {
             virtual_glove: None,
             gamepad: cfg!(feature = "gamepad"),
             filter: FilterSettings::default(),
+            sources: Vec::new(),
         }
     }
 }
@@ -150,6 +155,22 @@ impl GloveInputPlugin {
     pub fn with_virtual_glove(mut self, config: VirtualGloveConfig) -> Self {
         self.virtual_glove = Some(config);
         self
+    }
+
+    /// Start the source a `--source` spec names when the plugin is built ([`start_glove_source`]; a source
+    /// that cannot start is logged, as a network port that cannot be bound is).
+    ///
+    /// # Errors
+    /// The bot, which needs a character's clip: a game or a demo starts it.
+    pub fn with_source(
+        mut self,
+        spec: &glove_device::GloveSourceSpec,
+    ) -> Result<Self, StartSourceError> {
+        if *spec == glove_device::GloveSourceSpec::Bot {
+            return Err(StartSourceError::BotNeedsAClip);
+        }
+        self.sources.push(spec.clone());
+        Ok(self)
     }
 
     /// Set the default filter settings.
@@ -231,6 +252,12 @@ impl Plugin for GloveInputPlugin {
         app.insert_resource(SyntheticSources::new(&self.synthetic));
         if let Some(config) = &self.virtual_glove {
             app.insert_resource(VirtualGloveSource::new(config.clone()));
+        }
+        app.init_resource::<StartedSources>();
+        for spec in &self.sources {
+            if let Err(e) = start_glove_source(app.world_mut(), spec) {
+                error!("{e}");
+            }
         }
         #[cfg(feature = "gamepad")]
         if self.gamepad {

@@ -211,13 +211,18 @@ pub(crate) fn tick_replay(
     time: Res<Time>,
     source: Option<ResMut<ReplaySource>>,
     mut raw: MessageWriter<RawGloveEvent>,
+    mut connected: Local<bool>,
 ) {
-    let Some(mut src) = source else { return };
+    let Some(mut src) = source else {
+        disconnect_removed(&mut connected, ReplaySource::ID, &mut raw);
+        return;
+    };
     if src.ended {
         return;
     }
     if !src.started {
         src.started = true;
+        *connected = true;
         raw.write(RawGloveEvent::Connected {
             id: ReplaySource::ID,
             description: "recording".into(),
@@ -240,9 +245,21 @@ pub(crate) fn tick_replay(
     }
     if src.replayer.finished() && !src.stay_connected {
         src.ended = true;
+        *connected = false;
         raw.write(RawGloveEvent::Disconnected {
             id: ReplaySource::ID,
             reason: "end of recording".into(),
+        });
+    }
+}
+
+/// A source resource that announced its glove and is gone (the app removed it: a game's bot stops playing, a
+/// replay is taken away): its glove disconnects, once, as an unplugged one does.
+fn disconnect_removed(connected: &mut bool, id: GloveId, raw: &mut MessageWriter<RawGloveEvent>) {
+    if std::mem::take(connected) {
+        raw.write(RawGloveEvent::Disconnected {
+            id,
+            reason: "the source was stopped".into(),
         });
     }
 }
@@ -319,12 +336,17 @@ pub(crate) fn tick_bot(
     time: Res<Time>,
     source: Option<ResMut<BotGloveSource>>,
     mut raw: MessageWriter<RawGloveEvent>,
+    mut connected: Local<bool>,
 ) {
-    let Some(mut bot) = source else { return };
+    let Some(mut bot) = source else {
+        disconnect_removed(&mut connected, BotGloveSource::ID, &mut raw);
+        return;
+    };
     let dt = time.delta_secs_f64();
     bot.clock += dt;
     if !bot.announced {
         bot.announced = true;
+        *connected = true;
         raw.write(RawGloveEvent::Connected {
             id: BotGloveSource::ID,
             description: "glove bot".into(),

@@ -291,76 +291,204 @@ fn evaluate_with(
     let other = take(reference, kind, &player.another_take(2, 0.03), filter)?;
     let (poses, speeds, other_dofs) = drive(&cal, &other);
     let legs = leg_joints(reference);
-    let period = reference.analysis.period;
     let rate = player.rate_hz;
-    let warm = (2.0 * period * rate).ceil() as usize;
-    let mut clip_pose = clip.frames[0].clone();
-    // The generated pose may trail the followed one (filtering, hysteresis) or lead it (the mapping learned the
-    // calibration take's lag): lags from -0.15 s to +0.3 s, as steps behind a lead of 0.15 s.
-    let lead = (0.15 * rate).round() as usize;
-    let end = poses.len().saturating_sub(lead);
-    let error_at = |lag_steps: usize, per_joint: &mut [f64], clip_pose: &mut Pose| -> f64 {
-        let mut total = 0.0;
-        let mut count = 0usize;
-        for (i, pose) in poses.iter().enumerate().take(end).skip(warm.max(lag_steps)) {
-            clip.sample(other.followed[i + lead - lag_steps], true, clip_pose);
-            for (k, &j) in legs.iter().enumerate() {
-                let e = pose.rotations[j]
+    let cmp = Comparison::new(reference, &poses, &other.followed, &legs, rate);
+    let (leg_rms, lag, per_leg) = cmp.best_lag();
+    let by_phase = cmp.by_phase(lag);
+    let mut per_joint: Vec<(String, f64)> = legs
+        .iter()
+        .zip(&per_leg)
+        .map(|(&j, &e)| (clip.skeleton.joints[j].name.clone(), e))
+        .collect();
+    per_joint.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let speed_error = speed_error(&cal, &speeds, cmp.warm);
+
+    let [hip, knee] = hip_and_knee(reference, &cal, &legs);
+    let tempo_ratio = tempo_ratio(reference, kind, &player, filter, &cal, hip, cmp.warm)?;
+    let names = [hip, knee].map(|k| {
+        k.map_or(String::new(), |k| {
+            reference.analysis.basis.dofs[k].name(&clip.skeleton)
+        })
+    });
+    let trace = cmp.trace(lag, [hip, knee], &other, &other_dofs);
+    Ok(Fidelity {
+        calibration: cal,
+        leg_rms,
+        per_joint,
+        best_lag: (lag as f64 - cmp.lead as f64) / rate,
+        tempo_ratio,
+        speed_error,
+        trace,
+        plotted: names,
+        by_phase,
+    })
+}
+
+/// The generated poses of a take against the poses the player followed, over the leg joints.
+struct Comparison<'a> {
+    reference: &'a Reference,
+    poses: &'a [Pose],
+    followed: &'a [f64],
+    legs: &'a [usize],
+    rate: f64,
+    /// Samples skipped at the start (two cycles).
+    warm: usize,
+    /// The generated pose may trail the followed one (filtering, hysteresis) or lead it (the mapping learned
+    /// the calibration take's lag): lags from -0.15 s to +0.3 s, as steps behind a lead of 0.15 s.
+    lead: usize,
+    end: usize,
+}
+
+impl<'a> Comparison<'a> {
+    fn new(
+        reference: &'a Reference,
+        poses: &'a [Pose],
+        followed: &'a [f64],
+        legs: &'a [usize],
+        rate: f64,
+    ) -> Self {
+        let period = reference.analysis.period;
+        let lead = (0.15 * rate).round() as usize;
+        Comparison {
+            reference,
+            poses,
+            followed,
+            legs,
+            rate,
+            warm: (2.0 * period * rate).ceil() as usize,
+            lead,
+            end: poses.len().saturating_sub(lead),
+        }
+    }
+
+    /// Each leg joint's angle to the followed pose at sample `i`, `lag_steps` behind the lead.
+    fn errors(&self, i: usize, lag_steps: usize, clip_pose: &mut Pose) -> Vec<f64> {
+        let c = self.followed[i + self.lead - lag_steps];
+        self.reference.clip.sample(c, true, clip_pose);
+        let pose = &self.poses[i];
+        self.legs
+            .iter()
+            .map(|&j| {
+                pose.rotations[j]
                     .conjugate()
                     .mul_quat(clip_pose.rotations[j])
-                    .rotation_angle();
+                    .rotation_angle()
+            })
+            .collect()
+    }
+
+    /// The RMS leg error at a lag, degrees, and each joint's into `per_joint`.
+    fn error_at(&self, lag_steps: usize, per_joint: &mut [f64], clip_pose: &mut Pose) -> f64 {
+        let mut total = 0.0;
+        let mut count = 0usize;
+        for i in self.warm.max(lag_steps)..self.end {
+            for (k, e) in self.errors(i, lag_steps, clip_pose).into_iter().enumerate() {
                 per_joint[k] += e * e;
                 total += e * e;
                 count += 1;
             }
         }
-        let samples = end.saturating_sub(warm.max(lag_steps)).max(1) as f64;
+        let samples = self.end.saturating_sub(self.warm.max(lag_steps)).max(1) as f64;
         for v in per_joint.iter_mut() {
             *v = (*v / samples).sqrt().to_degrees();
         }
         (total / count.max(1) as f64).sqrt().to_degrees()
-    };
-    let mut best = (f64::MAX, 0usize, vec![0.0; legs.len()]);
-    for lag_steps in 0..=(0.45 * rate) as usize {
-        let mut per = vec![0.0; legs.len()];
-        let rms = error_at(lag_steps, &mut per, &mut clip_pose);
-        if rms < best.0 {
-            best = (rms, lag_steps, per);
-        }
     }
-    // Where in the cycle the error is made, at the best lag.
-    let mut bins = [(0.0, 0usize); 10];
-    for (i, pose) in poses.iter().enumerate().take(end).skip(warm.max(best.1)) {
-        let c = other.followed[i + lead - best.1];
-        clip.sample(c, true, &mut clip_pose);
-        let bin = ((c.rem_euclid(period) / period * 10.0) as usize).min(9);
-        for &j in &legs {
-            let e = pose.rotations[j]
-                .conjugate()
-                .mul_quat(clip_pose.rotations[j])
-                .rotation_angle();
-            bins[bin].0 += e * e;
-            bins[bin].1 += 1;
+
+    /// The lag with the least leg error: its RMS (degrees), its steps behind the lead, and each joint's RMS.
+    fn best_lag(&self) -> (f64, usize, Vec<f64>) {
+        let mut clip_pose = self.reference.clip.frames[0].clone();
+        let mut best = (f64::MAX, 0usize, vec![0.0; self.legs.len()]);
+        for lag_steps in 0..=(0.45 * self.rate) as usize {
+            let mut per = vec![0.0; self.legs.len()];
+            let rms = self.error_at(lag_steps, &mut per, &mut clip_pose);
+            if rms < best.0 {
+                best = (rms, lag_steps, per);
+            }
         }
+        best
     }
-    let by_phase = bins.map(|(sq, n)| (sq / n.max(1) as f64).sqrt().to_degrees());
-    let mut per_joint: Vec<(String, f64)> = legs
-        .iter()
-        .zip(&best.2)
-        .map(|(&j, &e)| (clip.skeleton.joints[j].name.clone(), e))
-        .collect();
-    per_joint.sort_by(|a, b| b.1.total_cmp(&a.1));
+
+    /// Where in the cycle the error is made, at a lag: RMS by tenth of the cycle, degrees.
+    fn by_phase(&self, lag: usize) -> [f64; 10] {
+        let period = self.reference.analysis.period;
+        let mut clip_pose = self.reference.clip.frames[0].clone();
+        let mut bins = [(0.0, 0usize); 10];
+        for i in self.warm.max(lag)..self.end {
+            let c = self.followed[i + self.lead - lag];
+            let bin = ((c.rem_euclid(period) / period * 10.0) as usize).min(9);
+            for e in self.errors(i, lag, &mut clip_pose) {
+                bins[bin].0 += e * e;
+                bins[bin].1 += 1;
+            }
+        }
+        bins.map(|(sq, n)| (sq / n.max(1) as f64).sqrt().to_degrees())
+    }
+
+    /// Five cycles after the warm-up of the plotted hip and knee, clip and generated, degrees: enough to see
+    /// the shape, few enough to read.
+    fn trace(
+        &self,
+        lag: usize,
+        [hip, knee]: [Option<usize>; 2],
+        other: &PlayerTake,
+        other_dofs: &[Vec<f64>],
+    ) -> Vec<[f64; 5]> {
+        let (clip, period) = (&self.reference.clip, self.reference.analysis.period);
+        let shown = (5.0 * period * self.rate).ceil() as usize;
+        let first = self.warm.max(lag);
+        (first..self.end.min(first + shown))
+            .map(|i| {
+                let c = self.followed[i + self.lead - lag];
+                let value = |k: Option<usize>, generated: bool| {
+                    k.map_or(0.0, |k| {
+                        if generated {
+                            other_dofs[i][k].to_degrees()
+                        } else {
+                            let curve = &self.reference.analysis.curves[k];
+                            let f = c.rem_euclid(clip.duration()) / clip.frame_time;
+                            crate::signal::sample_circular(curve, f).to_degrees()
+                        }
+                    })
+                };
+                [
+                    other.recording.samples[i].time,
+                    value(hip, false),
+                    value(hip, true),
+                    value(knee, false),
+                    value(knee, true),
+                ]
+            })
+            .collect()
+    }
+}
+
+/// The mean root speed after the warm-up against the clip's stride / period, as a fraction.
+fn speed_error(cal: &Calibration, speeds: &[f64], warm: usize) -> f64 {
     let clip_speed = cal.stride_length / cal.clip_period;
     let steady = &speeds[warm.min(speeds.len())..];
     let mean_speed = steady.iter().sum::<f64>() / steady.len().max(1) as f64;
-    let speed_error = if clip_speed > 0.0 {
+    if clip_speed > 0.0 {
         (mean_speed - clip_speed).abs() / clip_speed
     } else {
         0.0
-    };
+    }
+}
 
-    // The hip's period at 1.5x tempo.
-    let [hip, knee] = hip_and_knee(reference, &cal, &legs);
+/// The period of the generated hip at 1.5 times the clip's tempo, against the clip's (1.5 is exact; NaN when
+/// no period is found). A hop has no index-finger leg: the driven coordinate that moves most stands in for
+/// the hip.
+fn tempo_ratio(
+    reference: &Reference,
+    kind: PlayerKind,
+    player: &PlayerSettings,
+    filter: bool,
+    cal: &Calibration,
+    hip: Option<usize>,
+    warm: usize,
+) -> Result<f64, EvalError> {
+    let period = reference.analysis.period;
+    let rate = player.rate_hz;
     let fast = take(
         reference,
         kind,
@@ -371,8 +499,7 @@ fn evaluate_with(
         },
         filter,
     )?;
-    let (_, _, fast_dofs) = drive(&cal, &fast);
-    // A hop has no index-finger leg: the driven coordinate that moves most stands in for the hip.
+    let (_, _, fast_dofs) = drive(cal, &fast);
     let hip_or_any = hip.or_else(|| {
         cal.dofs
             .iter()
@@ -384,7 +511,7 @@ fn evaluate_with(
             })
             .map(|(k, _)| k)
     });
-    let tempo_ratio = hip_or_any
+    Ok(hip_or_any
         .and_then(|k| {
             let x: Vec<f64> = fast_dofs[warm.min(fast_dofs.len())..]
                 .iter()
@@ -396,51 +523,7 @@ fn evaluate_with(
             };
             find_period(&x, 1.0 / rate, &settings, false).map(|p| period / (p.samples / rate))
         })
-        .unwrap_or(f64::NAN);
-
-    // The trace for plots.
-    let lag = best.1;
-    let names = [hip, knee].map(|k| {
-        k.map_or(String::new(), |k| {
-            reference.analysis.basis.dofs[k].name(&clip.skeleton)
-        })
-    });
-    // Five cycles after the warm-up: enough to see the shape, few enough to read.
-    let shown = (5.0 * period * rate).ceil() as usize;
-    let trace = (warm.max(lag)..end.min(warm.max(lag) + shown))
-        .map(|i| {
-            let c = other.followed[i + lead - lag];
-            let value = |k: Option<usize>, generated: bool| {
-                k.map_or(0.0, |k| {
-                    if generated {
-                        other_dofs[i][k].to_degrees()
-                    } else {
-                        let curve = &reference.analysis.curves[k];
-                        let f = c.rem_euclid(clip.duration()) / clip.frame_time;
-                        crate::signal::sample_circular(curve, f).to_degrees()
-                    }
-                })
-            };
-            [
-                other.recording.samples[i].time,
-                value(hip, false),
-                value(hip, true),
-                value(knee, false),
-                value(knee, true),
-            ]
-        })
-        .collect();
-    Ok(Fidelity {
-        calibration: cal,
-        leg_rms: best.0,
-        per_joint,
-        best_lag: (best.1 as f64 - lead as f64) / rate,
-        tempo_ratio,
-        speed_error,
-        trace,
-        plotted: names,
-        by_phase,
-    })
+        .unwrap_or(f64::NAN))
 }
 
 impl Fidelity {
