@@ -126,6 +126,8 @@ fn start_p5(_: &mut World) -> Result<(), StartSourceError> {
 pub struct StartGloveSource(pub GloveSourceSpec);
 
 impl Command for StartGloveSource {
+    type Out = ();
+
     fn apply(self, world: &mut World) {
         if let Err(e) = start_glove_source(world, &self.0) {
             error!("{e}");

@@ -16,6 +16,7 @@ mod asset;
 pub mod clip_asset;
 mod components;
 pub mod convert;
+mod stage;
 mod systems;
 #[cfg(feature = "ui")]
 pub mod ui;
@@ -27,6 +28,7 @@ pub use components::*;
 pub use convert::ToBevy;
 pub use puppetry_core;
 pub use puppetry_core::blend::BlendRole;
+pub use stage::StageEvent;
 pub use systems::{find_joints, spawn_puppet, spawn_skeleton, spawn_skeleton_joints, write_pose};
 
 use bevy::prelude::*;

@@ -1,4 +1,5 @@
 use crate::components::{CalibrationFit, Control, PuppetJoints, Stage, StageStep};
+use crate::stage::StageEvent;
 use crate::{
     CalibrationAsset, CalibrationFailed, CalibrationFinished, CalibrationStarted, ClipLibrary,
     LocomotionIntent, Puppet, PuppetCommand, PuppetGlove, PuppetMode, PuppetrySettings,
@@ -513,6 +514,7 @@ pub(crate) fn run_calibration_stage(
     gloves: Query<(Entity, Has<GloveConnected>), With<Glove>>,
     mut samples: MessageReader<GloveSampleEvent>,
     mut new: Local<Vec<(Entity, glove_device::GloveSample)>>,
+    mut mine: Local<Vec<glove_device::GloveSample>>,
     mut puppets: Query<(Entity, &Puppet, &mut PuppetMode, Option<&PuppetJoints>)>,
     mut transforms: Query<&mut Transform>,
     mut finished: MessageWriter<CalibrationFinished>,
@@ -533,117 +535,38 @@ pub(crate) fn run_calibration_stage(
         let Some((clip, _)) = puppet.clip_at(stage.clip_index) else {
             continue;
         };
-        let measuring = matches!(stage.step, StageStep::OpenHand(_) | StageStep::Fist(_));
-        // Frame 0 is shown in the stage's first frame; the clip advances from the next one (and stands still
-        // while the bend range is measured).
-        if stage.running && !measuring {
-            stage.clip_time += dt;
-        }
-        stage.running = !measuring;
         let glove = resolve_glove(puppet.glove, &registry, &gloves);
-        // This frame's samples of the puppet's glove. A slow frame brings a burst; its newest sample is the one
-        // shown now.
-        let mine = || {
+        mine.clear();
+        mine.extend(
             new.iter()
-                .filter(move |(e, _)| Some(*e) == glove)
-                .map(|(_, s)| s)
-        };
-        let newest = mine().map(|s| s.time).reduce(f64::max);
-        if let Some(newest) = newest {
-            // The trace places the burst's earlier samples back by their own timestamps.
-            for s in mine() {
-                stage.trace.push(stage.clip_time - (newest - s.time), s);
+                .filter(|(e, _)| Some(*e) == glove)
+                .map(|(_, s)| *s),
+        );
+        match stage.advance(dt, &mine, &settings) {
+            StageEvent::None => {}
+            StageEvent::BendRangeMeasured(range) => info!(
+                "puppet {entity}: bend range index {}..{}, middle {}..{}",
+                range.min[Finger::Index.index()],
+                range.max[Finger::Index.index()],
+                range.min[Finger::Middle.index()],
+                range.max[Finger::Middle.index()]
+            ),
+            StageEvent::BendRangeFailed(error) => {
+                warn!("puppet {entity}: bend range: {error}");
+                failed.write(CalibrationFailed {
+                    puppet: entity,
+                    error,
+                });
             }
-        }
-        match &mut stage.step {
-            StageStep::OpenHand(left) | StageStep::Fist(left) => {
-                for s in mine() {
-                    stage.bend_recorder.observe(s);
-                }
-                *left -= dt as f32;
-                let done = *left <= 0.0;
-                if done && matches!(stage.step, StageStep::OpenHand(_)) {
-                    stage.step = StageStep::Fist(settings.bend_range_seconds);
-                } else if done {
-                    // Index and middle drive the puppet; the other fingers may keep the full range.
-                    let recorder = std::mem::take(&mut stage.bend_recorder);
-                    match recorder.finish(&[Finger::Thumb, Finger::Ring, Finger::Pinky]) {
-                        Ok(range) => {
-                            info!(
-                                "puppet {entity}: bend range index {}..{}, middle {}..{}",
-                                range.min[Finger::Index.index()],
-                                range.max[Finger::Index.index()],
-                                range.min[Finger::Middle.index()],
-                                range.max[Finger::Middle.index()]
-                            );
-                            stage.bend_range = Some(range);
-                            stage.step = StageStep::Countdown(settings.countdown);
-                        }
-                        Err(e) => {
-                            warn!("puppet {entity}: bend range: {e}");
-                            failed.write(CalibrationFailed {
-                                puppet: entity,
-                                error: e.to_string(),
-                            });
-                            stage.step = StageStep::Failed(e.to_string());
-                        }
-                    }
-                }
-            }
-            StageStep::Countdown(left) => {
-                *left -= dt as f32;
-                if *left <= 0.0 {
-                    stage.step = StageStep::Recording(0.0);
-                    stage.record_start = stage.clip_time;
-                    stage.recording.clear();
-                    stage.record_origin = None;
-                }
-            }
-            StageStep::Recording(elapsed) => {
-                *elapsed = (stage.clip_time - stage.record_start) as f32;
-                if let Some(newest) = newest {
-                    // The glove's clock is mapped onto the clip's by the newest sample of the first frame
-                    // that brings any.
-                    for s in mine() {
-                        let origin = *stage.record_origin.get_or_insert(newest - stage.clip_time);
-                        let mut s = *s;
-                        s.time -= origin;
-                        if s.time >= 0.0 {
-                            stage.recording.push(s);
-                        }
-                    }
-                }
-                if stage.clip_time - stage.record_start
-                    >= f64::from(settings.record_cycles) * stage.period
-                {
-                    let rec = glove_device::Recording {
-                        samples: stage.recording.clone(),
-                    };
-                    if settings.fit_off_frame {
-                        let clip = clip.clone();
-                        let task = AsyncComputeTaskPool::get().spawn(async move {
-                            calibrate(&clip, &rec, &CalibrationOptions::default())
-                        });
-                        commands.entity(entity).insert(CalibrationFit(task));
-                        stage.step = StageStep::Fitting;
-                    } else {
-                        let result = calibrate(clip, &rec, &CalibrationOptions::default());
-                        finish_fit(
-                            entity,
-                            &clip.name,
-                            stage,
-                            result,
-                            &mut finished,
-                            &mut failed,
-                        );
-                    }
-                }
-            }
-            StageStep::Fitting => {
-                if let Ok(mut fit) = fits.get_mut(entity)
-                    && let Some(result) = block_on(future::poll_once(&mut fit.0))
-                {
-                    commands.entity(entity).remove::<CalibrationFit>();
+            StageEvent::Fit(rec) => {
+                if settings.fit_off_frame {
+                    let clip = clip.clone();
+                    let task = AsyncComputeTaskPool::get().spawn(async move {
+                        calibrate(&clip, &rec, &CalibrationOptions::default())
+                    });
+                    commands.entity(entity).insert(CalibrationFit(task));
+                } else {
+                    let result = calibrate(clip, &rec, &CalibrationOptions::default());
                     finish_fit(
                         entity,
                         &clip.name,
@@ -654,7 +577,20 @@ pub(crate) fn run_calibration_stage(
                     );
                 }
             }
-            StageStep::Failed(_) | StageStep::Review(_) => {}
+        }
+        if matches!(stage.step, StageStep::Fitting)
+            && let Ok(mut fit) = fits.get_mut(entity)
+            && let Some(result) = block_on(future::poll_once(&mut fit.0))
+        {
+            commands.entity(entity).remove::<CalibrationFit>();
+            finish_fit(
+                entity,
+                &clip.name,
+                stage,
+                result,
+                &mut finished,
+                &mut failed,
+            );
         }
         // The reference clip loops on the puppet throughout the stage.
         if let Some(joints) = joints {

@@ -207,43 +207,8 @@ pub fn parse_bvh(text: &str, path: &str, options: BvhOptions) -> Result<Clip, Bv
     // A byte-order mark (some editors write one) is not part of `HIERARCHY`.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut lx = Lexer::new(text, path);
-    lx.expect("HIERARCHY")?;
-    let mut joints: Vec<Joint> = Vec::new();
-    let kw = lx.next("ROOT")?;
-    if !kw.eq_ignore_ascii_case("ROOT") {
-        return Err(lx.err(format!("expected `ROOT`, found `{kw}`")));
-    }
-    parse_joint(&mut lx, None, &mut joints)?;
-    if lx.peek().is_some_and(|t| t.eq_ignore_ascii_case("ROOT")) {
-        return Err(lx.err("more than one ROOT; only single-skeleton files are supported"));
-    }
-    lx.expect("MOTION")?;
-    lx.expect("Frames:")?;
-    let line = lx.line();
-    let frames_tok = lx.next("the frame count")?;
-    let frame_count: usize = frames_tok
-        .parse()
-        .ok()
-        .filter(|n| *n > 0 && *n < 10_000_000)
-        .ok_or_else(|| BvhError::Syntax {
-            path: path.to_owned(),
-            line,
-            message: format!("frame count `{frames_tok}` is not a positive whole number"),
-        })?;
-    lx.expect("Frame")?;
-    lx.expect("Time:")?;
-    let line = lx.line();
-    let frame_time = lx.number("frame time")?;
-    if !(frame_time > 1e-5 && frame_time < 10.0) {
-        return Err(BvhError::Syntax {
-            path: path.to_owned(),
-            line,
-            message: format!(
-                "frame time {} s is not above 0.00001 and below 10",
-                short_number(frame_time)
-            ),
-        });
-    }
+    let joints = parse_hierarchy(&mut lx)?;
+    let (frame_count, frame_time) = parse_motion_header(&mut lx, path)?;
     let skeleton = Skeleton {
         joints,
         parent_frame: None,
@@ -255,71 +220,7 @@ pub fn parse_bvh(text: &str, path: &str, options: BvhOptions) -> Result<Clip, Bv
             "unexpected `{extra}` after the frame time; the motion starts on the next line"
         )));
     }
-    // The declared count is the file's word: reserve no more than the file can hold.
-    let mut raw: Vec<Vec<f64>> =
-        Vec::with_capacity(frame_count.min(text.len() / (2 * per_frame.max(1)) + 1));
-    let mut values: Vec<f64> = Vec::with_capacity(per_frame);
-    let mut last_line = lx.tokens.last().map_or(1, |t| t.0);
-    for (n, line) in lx.motion.by_ref() {
-        let line_no = n + 1;
-        let mut words = line.split_whitespace().peekable();
-        if words.peek().is_none() {
-            continue;
-        }
-        last_line = line_no;
-        while let Some(w) = words.next() {
-            if raw.len() == frame_count {
-                return Err(BvhError::Syntax {
-                    path: path.to_owned(),
-                    line: line_no,
-                    message: format!(
-                        "unexpected `{}` after the {frame_count} declared frames: the channel counts in the \
-                         hierarchy do not match the motion lines",
-                        short_token(w)
-                    ),
-                });
-            }
-            let v = parse_number(w).ok_or_else(|| BvhError::Syntax {
-                path: path.to_owned(),
-                line: line_no,
-                message: format!(
-                    "channel value: `{}` is not a finite number within +-{MAX_VALUE:e}",
-                    short_token(w)
-                ),
-            })?;
-            values.push(v);
-            if values.len() == per_frame {
-                // One frame per line: a value left on this frame's line means the line holds more values than
-                // the hierarchy's channels (blame that line, not the end of the file).
-                if words.peek().is_some() {
-                    let on_line = line.split_whitespace().count();
-                    return Err(BvhError::Syntax {
-                        path: path.to_owned(),
-                        line: line_no,
-                        message: format!(
-                            "frame {} holds {on_line} values, but the hierarchy declares {per_frame} channels",
-                            raw.len() + 1
-                        ),
-                    });
-                }
-                raw.push(std::mem::replace(
-                    &mut values,
-                    Vec::with_capacity(per_frame),
-                ));
-            }
-        }
-    }
-    if raw.len() < frame_count {
-        return Err(BvhError::Syntax {
-            path: path.to_owned(),
-            line: last_line,
-            message: format!(
-                "motion is truncated: the header declares {frame_count} frames of {per_frame} channels, the file \
-                 ends in frame {}",
-                raw.len() + 1
-            ),
-        });
-    }
+    let (mut raw, last_line) = read_frames(&mut lx, text.len(), path, frame_count, per_frame)?;
     if options.drop_first_frame {
         if raw.len() < 2 {
             return Err(BvhError::Syntax {
@@ -352,6 +253,133 @@ pub fn parse_bvh(text: &str, path: &str, options: BvhOptions) -> Result<Clip, Bv
         frames,
         raw_channels,
     })
+}
+
+/// `HIERARCHY`, its one `ROOT` and the joints below it.
+fn parse_hierarchy(lx: &mut Lexer<'_>) -> Result<Vec<Joint>, BvhError> {
+    lx.expect("HIERARCHY")?;
+    let mut joints: Vec<Joint> = Vec::new();
+    let kw = lx.next("ROOT")?;
+    if !kw.eq_ignore_ascii_case("ROOT") {
+        return Err(lx.err(format!("expected `ROOT`, found `{kw}`")));
+    }
+    parse_joint(lx, None, &mut joints)?;
+    if lx.peek().is_some_and(|t| t.eq_ignore_ascii_case("ROOT")) {
+        return Err(lx.err("more than one ROOT; only single-skeleton files are supported"));
+    }
+    Ok(joints)
+}
+
+/// `MOTION`, `Frames: N` and `Frame Time: T`: the declared frame count and the frame time, seconds.
+fn parse_motion_header(lx: &mut Lexer<'_>, path: &str) -> Result<(usize, f64), BvhError> {
+    lx.expect("MOTION")?;
+    lx.expect("Frames:")?;
+    let line = lx.line();
+    let frames_tok = lx.next("the frame count")?;
+    let frame_count: usize = frames_tok
+        .parse()
+        .ok()
+        .filter(|n| *n > 0 && *n < 10_000_000)
+        .ok_or_else(|| BvhError::Syntax {
+            path: path.to_owned(),
+            line,
+            message: format!("frame count `{frames_tok}` is not a positive whole number"),
+        })?;
+    lx.expect("Frame")?;
+    lx.expect("Time:")?;
+    let line = lx.line();
+    let frame_time = lx.number("frame time")?;
+    if !(frame_time > 1e-5 && frame_time < 10.0) {
+        return Err(BvhError::Syntax {
+            path: path.to_owned(),
+            line,
+            message: format!(
+                "frame time {} s is not above 0.00001 and below 10",
+                short_number(frame_time)
+            ),
+        });
+    }
+    Ok((frame_count, frame_time))
+}
+
+/// The motion lines: `frame_count` frames of `per_frame` values, one frame per line. Returns the frames'
+/// values and the last line read (for errors after it).
+fn read_frames(
+    lx: &mut Lexer<'_>,
+    text_len: usize,
+    path: &str,
+    frame_count: usize,
+    per_frame: usize,
+) -> Result<(Vec<Vec<f64>>, usize), BvhError> {
+    let syntax = |line: usize, message: String| BvhError::Syntax {
+        path: path.to_owned(),
+        line,
+        message,
+    };
+    // The declared count is the file's word: reserve no more than the file can hold.
+    let mut raw: Vec<Vec<f64>> =
+        Vec::with_capacity(frame_count.min(text_len / (2 * per_frame.max(1)) + 1));
+    let mut values: Vec<f64> = Vec::with_capacity(per_frame);
+    let mut last_line = lx.tokens.last().map_or(1, |t| t.0);
+    for (n, line) in lx.motion.by_ref() {
+        let line_no = n + 1;
+        let mut words = line.split_whitespace().peekable();
+        if words.peek().is_none() {
+            continue;
+        }
+        last_line = line_no;
+        while let Some(w) = words.next() {
+            if raw.len() == frame_count {
+                return Err(syntax(
+                    line_no,
+                    format!(
+                        "unexpected `{}` after the {frame_count} declared frames: the channel counts in the \
+                         hierarchy do not match the motion lines",
+                        short_token(w)
+                    ),
+                ));
+            }
+            let v = parse_number(w).ok_or_else(|| {
+                syntax(
+                    line_no,
+                    format!(
+                        "channel value: `{}` is not a finite number within +-{MAX_VALUE:e}",
+                        short_token(w)
+                    ),
+                )
+            })?;
+            values.push(v);
+            if values.len() == per_frame {
+                // One frame per line: a value left on this frame's line means the line holds more values than
+                // the hierarchy's channels (blame that line, not the end of the file).
+                if words.peek().is_some() {
+                    let on_line = line.split_whitespace().count();
+                    return Err(syntax(
+                        line_no,
+                        format!(
+                            "frame {} holds {on_line} values, but the hierarchy declares {per_frame} channels",
+                            raw.len() + 1
+                        ),
+                    ));
+                }
+                raw.push(std::mem::replace(
+                    &mut values,
+                    Vec::with_capacity(per_frame),
+                ));
+            }
+        }
+    }
+    if raw.len() < frame_count {
+        return Err(syntax(
+            last_line,
+            format!(
+                "motion is truncated: the header declares {frame_count} frames of {per_frame} channels, the file \
+                 ends in frame {}",
+                raw.len() + 1
+            ),
+        ));
+    }
+    Ok((raw, last_line))
 }
 
 fn parse_joint(
