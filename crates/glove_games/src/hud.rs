@@ -14,7 +14,7 @@ use puppetry::prelude::*;
 #[expect(clippy::too_many_arguments, reason = "a Bevy system's parameters")]
 pub(crate) fn hud_ui(
     mut contexts: EguiContexts,
-    screen: Res<Screen>,
+    screen: Res<State<Screen>>,
     level: Res<ActiveLevel>,
     trial: Res<Trial>,
     setup: Res<PlayerSetup>,
@@ -25,7 +25,7 @@ pub(crate) fn hud_ui(
     countdown: Res<Countdown>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?;
-    if let Screen::Between(msg) = &*screen {
+    if let Screen::Between(msg) = screen.get() {
         egui::Window::new("Session")
             .anchor(egui::Align2::CENTER_CENTER, egui::vec2(0.0, 0.0))
             .collapsible(false)
@@ -35,7 +35,7 @@ pub(crate) fn hud_ui(
             });
         return Ok(());
     }
-    if *screen != Screen::Playing {
+    if *screen.get() != Screen::Playing {
         return Ok(());
     }
     egui::Window::new("HUD")

@@ -5,7 +5,7 @@ use crate::character::CharacterKind;
 use crate::choice::{InputChoice, LauncherChoice, LauncherRequest};
 use crate::evaluation::Session;
 use crate::level::Level;
-use crate::session::{Screen, profile_path};
+use crate::session::profile_path;
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, egui};
 use std::path::PathBuf;
@@ -59,17 +59,14 @@ impl LauncherFiles {
     }
 }
 
+/// The launcher's window (run in [`crate::session::Screen::Launcher`]).
 pub(crate) fn launcher_ui(
     mut commands: Commands,
     mut contexts: EguiContexts,
-    screen: Res<Screen>,
     time: Res<Time<Real>>,
     mut files: ResMut<LauncherFiles>,
     mut choice: ResMut<LauncherChoice>,
 ) -> Result {
-    if *screen != Screen::Launcher {
-        return Ok(());
-    }
     files.refresh(&choice, time.elapsed_secs_f64());
     let ctx = contexts.ctx_mut()?;
     egui::Window::new("glove-puppetry")

@@ -60,7 +60,10 @@ pub fn play_app(options: PlayOptions) -> Result<App, String> {
         .add_systems(Update, follow_camera.after(GameSystems::Score))
         .add_systems(
             EguiPrimaryContextPass,
-            (crate::launcher::launcher_ui, crate::hud::hud_ui),
+            (
+                crate::launcher::launcher_ui.run_if(in_state(crate::session::Screen::Launcher)),
+                crate::hud::hud_ui,
+            ),
         );
     // Below 20 frames per second the game slows down rather than taking physics steps too long for the
     // character controller (a slow software renderer stays playable and collisions stay exact).

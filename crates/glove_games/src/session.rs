@@ -21,10 +21,12 @@ use std::collections::VecDeque;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-/// What the window shows.
-#[derive(Resource, Clone, Debug, PartialEq, Eq)]
+/// What the window shows: a Bevy state (the launcher's and the HUD's systems run in theirs). The flow changes
+/// it with [`show`], which applies the change at once, so that the frame that starts a game already plays it.
+#[derive(States, Clone, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Screen {
     /// The launcher.
+    #[default]
     Launcher,
     /// A trial (calibration stage included).
     Playing,
@@ -61,8 +63,11 @@ pub struct SessionFlowPlugin;
 
 impl Plugin for SessionFlowPlugin {
     fn build(&self, app: &mut App) {
+        if !app.is_plugin_added::<bevy::state::app::StatesPlugin>() {
+            app.add_plugins(bevy::state::app::StatesPlugin);
+        }
         app.init_resource::<LauncherChoice>()
-            .insert_resource(Screen::Launcher)
+            .init_state::<Screen>()
             .add_systems(Update, apply_launcher_request.before(GameSystems::Spawn))
             .add_systems(
                 Update,
@@ -90,13 +95,20 @@ pub fn apply_launcher_request(world: &mut World) {
     world.resource_mut::<LauncherChoice>().error = result.err();
 }
 
+/// Show `screen` now: the state changes at once (its `OnEnter`/`OnExit` run), not at the next frame's
+/// transition, so that the flow's next step in this frame sees it.
+pub fn show(world: &mut World, screen: Screen) {
+    world.resource_mut::<NextState<Screen>>().set(screen);
+    let _ = world.try_run_schedule(StateTransition);
+}
+
 /// Start in the launcher, or straight into the launcher's current choice.
 ///
 /// # Errors
 /// When the choice cannot be started (its level, its input).
 pub fn begin(world: &mut World, launcher: bool) -> Result<(), String> {
     if launcher {
-        world.insert_resource(Screen::Launcher);
+        show(world, Screen::Launcher);
         return Ok(());
     }
     let choice = world.resource::<LauncherChoice>().clone();
@@ -181,7 +193,7 @@ pub fn start_game(
     };
     world.insert_resource(setup);
     reset_trial(world, level, info);
-    world.insert_resource(Screen::Playing);
+    show(world, Screen::Playing);
     Ok(())
 }
 
@@ -241,7 +253,8 @@ fn session_results(
         };
         if current.is_practice() {
             let next = describe_next(&run);
-            commands.insert_resource(Screen::Between(format!("Practice over. {next}")));
+            let screen = Screen::Between(format!("Practice over. {next}"));
+            commands.queue(move |world: &mut World| show(world, screen));
             continue;
         }
         let appended = run.writer.append(&f.0);
@@ -264,7 +277,7 @@ fn session_results(
         {
             error!("cannot save the trial's recording: {e}");
         }
-        commands.insert_resource(Screen::Between(msg));
+        commands.queue(move |world: &mut World| show(world, Screen::Between(msg)));
     }
 }
 
@@ -338,7 +351,7 @@ fn next_session_trial(world: &mut World) -> Result<(), String> {
         return Ok(());
     };
     let Some(t) = run.pending.pop_front() else {
-        world.insert_resource(Screen::Launcher);
+        show(world, Screen::Launcher);
         return Ok(());
     };
     let mut choice = world.resource::<LauncherChoice>().clone();
@@ -370,13 +383,13 @@ fn keys_after_trial(world: &mut World) {
     };
     let enter = keys.just_pressed(KeyCode::Enter);
     let escape = keys.just_pressed(KeyCode::Escape);
-    let screen = world.resource::<Screen>().clone();
+    let screen = world.resource::<State<Screen>>().get().clone();
     let finished = world.resource::<Trial>().phase == TrialPhase::Finished;
     match screen {
         Screen::Between(_) if enter => {
             if let Err(e) = next_session_trial(world) {
                 world.resource_mut::<LauncherChoice>().error = Some(e);
-                world.insert_resource(Screen::Launcher);
+                show(world, Screen::Launcher);
             }
         }
         Screen::Playing if finished && !world.contains_resource::<SessionRun>() && enter => {
@@ -398,7 +411,7 @@ fn keys_after_trial(world: &mut World) {
                 TrialInfo::default(),
             );
             world.resource_mut::<Trial>().phase = TrialPhase::Finished;
-            world.insert_resource(Screen::Launcher);
+            show(world, Screen::Launcher);
         }
         _ => {}
     }
@@ -446,6 +459,9 @@ pub(crate) fn start_session(world: &mut World, choice: &LauncherChoice) -> Resul
     };
     let msg = describe_next(&run);
     world.insert_resource(run);
-    world.insert_resource(Screen::Between(format!("Session for {participant}. {msg}")));
+    show(
+        world,
+        Screen::Between(format!("Session for {participant}. {msg}")),
+    );
     Ok(())
 }

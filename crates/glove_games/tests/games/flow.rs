@@ -33,7 +33,7 @@ fn press(app: &mut App, code: KeyCode) {
 }
 
 fn screen(app: &App) -> Screen {
-    app.world().resource::<Screen>().clone()
+    app.world().resource::<State<Screen>>().get().clone()
 }
 
 /// Step until the screen is no longer `Playing` (the trial ended and the flow moved on); at most `seconds`.
