@@ -44,7 +44,7 @@ impl Plugin for ControlsPlugin {
                 Update,
                 (
                     start_when_ready,
-                    (crate::keyboard::read_keys, crate::bots::press_bot_keys),
+                    (crate::keyboard::read_keys, crate::bots::press_bot_keys).chain(),
                     crate::keyboard::keyboard_control,
                     glove_control,
                 )
@@ -53,7 +53,10 @@ impl Plugin for ControlsPlugin {
             )
             .add_systems(
                 Update,
-                crate::character::play_clips.in_set(GameSystems::Move),
+                crate::character::play_clips
+                    .in_set(GameSystems::Move)
+                    .after(crate::game::move_character)
+                    .ambiguous_with(GameSystems::Move),
             )
             .add_systems(
                 PreUpdate,

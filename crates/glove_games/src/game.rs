@@ -51,7 +51,8 @@ pub enum GameSystems {
     Input,
     /// Move the character and the obstacles.
     Move,
-    /// Each game's rules: shots, obstacles passed, the goal.
+    /// Each game's rules: shots, obstacles passed, the goal. Each game's systems act only in its own game (a
+    /// run condition on the level's kind), so different games' rules are not ordered among themselves.
     Rules,
     /// The clock, the path, the time limit and the result.
     Score,
@@ -479,7 +480,14 @@ type CharacterParts = (
     &'static mut Transform,
 );
 
-fn move_character(time: Res<Time>, trial: Res<Trial>, mut q: Query<CharacterParts, With<Player>>) {
+/// Move the character: its heading, speed and hop from its [`CharacterInput`], through rapier's kinematic
+/// character controller. The other systems of [`GameSystems::Move`] run after it, each moving only its own
+/// entities (a game's obstacles, its shots, the model's joints), in any order among themselves.
+pub fn move_character(
+    time: Res<Time>,
+    trial: Res<Trial>,
+    mut q: Query<CharacterParts, With<Player>>,
+) {
     let dt = time.delta_secs();
     for (input, mut m, mut kcc, out, mut tf) in &mut q {
         m.lift = (tf.translation.y - CENTER_HEIGHT).max(0.0);

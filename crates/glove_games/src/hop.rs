@@ -5,8 +5,8 @@
 
 use crate::game::{
     ActiveLevel, CAPSULE_RADIUS, GameSystems, LevelEntity, Obstacle, ObstacleKind, ObstacleTouched,
-    Player, Trial, TrialPhase, ground_point, heading_vector, reach_goal_circle, rules_apply,
-    trial_in,
+    Player, Trial, TrialPhase, ground_point, heading_vector, move_character, reach_goal_circle,
+    rules_apply, trial_in,
 };
 use crate::level::GameKind;
 use bevy::prelude::*;
@@ -24,7 +24,13 @@ impl Plugin for HopPlugin {
                     .in_set(GameSystems::Spawn)
                     .run_if(trial_in(TrialPhase::Setup)),
             )
-            .add_systems(Update, move_hop_obstacles.in_set(GameSystems::Move))
+            .add_systems(
+                Update,
+                move_hop_obstacles
+                    .in_set(GameSystems::Move)
+                    .after(move_character)
+                    .ambiguous_with(GameSystems::Move),
+            )
             .add_systems(
                 Update,
                 (
@@ -34,7 +40,8 @@ impl Plugin for HopPlugin {
                         .run_if(rules_apply.and_then(is_hop)),
                 )
                     .chain()
-                    .in_set(GameSystems::Rules),
+                    .in_set(GameSystems::Rules)
+                    .ambiguous_with(GameSystems::Rules),
             );
     }
 }

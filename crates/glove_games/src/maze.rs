@@ -13,7 +13,8 @@ impl Plugin for MazePlugin {
             Update,
             reach_goal_circle
                 .run_if(rules_apply.and_then(is_maze))
-                .in_set(GameSystems::Rules),
+                .in_set(GameSystems::Rules)
+                .ambiguous_with(GameSystems::Rules),
         );
     }
 }

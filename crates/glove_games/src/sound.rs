@@ -95,7 +95,9 @@ impl Plugin for SoundCuePlugin {
     fn build(&self, app: &mut App) {
         app.add_message::<SoundCue>().add_systems(
             Update,
-            (footstep_cues, trial_cues, countdown_cues).after(GameSystems::Score),
+            (footstep_cues, trial_cues, countdown_cues)
+                .chain()
+                .after(GameSystems::Score),
         );
     }
 }

@@ -3,7 +3,8 @@
 
 use crate::game::{
     ActiveLevel, CAPSULE_RADIUS, CharacterInput, CharacterMotion, GameSystems, LevelEntity,
-    Obstacle, ObstacleKind, Player, SKIN, Trial, TrialPhase, ground_point, trial_in,
+    Obstacle, ObstacleKind, Player, SKIN, Trial, TrialPhase, ground_point, move_character,
+    trial_in,
 };
 use crate::level::GameKind;
 use bevy::prelude::*;
@@ -21,11 +22,18 @@ impl Plugin for ZigzagPlugin {
                 .in_set(GameSystems::Spawn)
                 .run_if(trial_in(TrialPhase::Setup)),
         )
-        .add_systems(Update, move_bullets.in_set(GameSystems::Move))
+        .add_systems(
+            Update,
+            move_bullets
+                .in_set(GameSystems::Move)
+                .after(move_character)
+                .ambiguous_with(GameSystems::Move),
+        )
         .add_systems(
             Update,
             shoot
                 .in_set(GameSystems::Rules)
+                .ambiguous_with(GameSystems::Rules)
                 .run_if(trial_in(TrialPhase::Running).and_then(is_zigzag)),
         );
     }

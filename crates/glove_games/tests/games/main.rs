@@ -8,3 +8,4 @@ mod files;
 mod flow;
 mod headless;
 mod rendering;
+mod schedule;
