@@ -237,7 +237,7 @@ fn synthetic_gloves_stream_at_their_rate() {
         .world()
         .resource::<GloveRegistry>()
         .entity(GloveId {
-            source: GloveSource::Synthetic,
+            source: GloveSource::Synth,
             slot: 0,
         })
         .unwrap();
@@ -429,7 +429,7 @@ fn the_python_udp_sender_drives_a_network_glove() {
     let mut app = app(GloveInputPlugin::empty());
     app.world_mut()
         .resource_mut::<ChannelSources>()
-        .add(GloveSource::Network, source);
+        .add(GloveSource::Udp, source);
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/udp_glove_sender.py");
     let status = std::process::Command::new(&python)
         .args([
@@ -449,7 +449,7 @@ fn the_python_udp_sender_drives_a_network_glove() {
     // The sender has finished: every datagram is in the socket. Frames go on until the receiver has handed
     // them over (no fixed sleep: a loaded machine only takes more frames).
     let id = GloveId {
-        source: GloveSource::Network,
+        source: GloveSource::Udp,
         slot: 0,
     };
     let deadline = Instant::now() + Duration::from_secs(10);

@@ -531,6 +531,7 @@ pub mod scripted {
         feature_12: Option<Vec<u8>>,
         feature_6: Option<Vec<u8>>,
         opens: usize,
+        attempts: usize,
     }
 
     /// Shared state of scripted devices; clone it freely.
@@ -629,6 +630,11 @@ pub mod scripted {
             lock(&self.devices).get(path).map_or(0, |d| d.opens)
         }
 
+        /// How many times opening the device was tried, failed tries included.
+        pub fn open_attempts(&self, path: &str) -> usize {
+            lock(&self.devices).get(path).map_or(0, |d| d.attempts)
+        }
+
         /// Steps still queued for a device.
         pub fn pending(&self, path: &str) -> usize {
             lock(&self.devices).get(path).map_or(0, |d| d.steps.len())
@@ -655,6 +661,7 @@ pub mod scripted {
                     path: device.path.clone(),
                     message: "no such device".into(),
                 })?;
+            dev.attempts += 1;
             if let Some(e) = &dev.open_error {
                 return Err(e.clone());
             }
@@ -938,7 +945,13 @@ mod tests {
         );
         let b = bus.clone();
         let service = P5Service::spawn(move || Ok(b.clone()), ServiceConfig::responsive());
-        std::thread::sleep(Duration::from_millis(100));
+        // The service tries again on every scan: once it has tried three times (observed, not slept for), the
+        // repeated failure must still have been reported once.
+        let end = Instant::now() + Duration::from_secs(5);
+        while bus.open_attempts("g") < 3 {
+            assert!(Instant::now() < end, "the service did not retry the open");
+            std::thread::yield_now();
+        }
         let failures: Vec<DeviceEvent> = service.events().try_iter().collect();
         assert_eq!(failures.len(), 1, "{failures:?}");
         let DeviceEvent::OpenFailed { error, .. } = &failures[0] else {

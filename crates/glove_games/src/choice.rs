@@ -20,7 +20,7 @@ pub struct LauncherChoice {
     pub replay: String,
     /// The port for [`InputChoice::Udp`].
     pub udp_port: u16,
-    /// The cadence for [`InputChoice::Synthetic`], Hz.
+    /// The cadence for [`InputChoice::Synth`], Hz.
     pub synth_hz: f64,
     /// The player's profile name (calibrations are saved as `profiles/NAME.calibration.ron`).
     pub profile: String,
@@ -42,15 +42,15 @@ pub enum InputChoice {
     /// A P5 glove.
     P5,
     /// The keyboard/mouse glove (J/K walk, mouse turns, Space hops).
-    VirtualGlove,
+    Virtual,
     /// A glove recording, looped.
     Replay,
     /// A hand tracker sending UDP JSON samples (docs/formats.md).
     Udp,
     /// A synthetic glove walking at a steady cadence.
-    Synthetic,
+    Synth,
     /// The glove bot.
-    GloveBot,
+    Bot,
     /// The keyboard bot.
     KeyboardBot,
 }
@@ -60,11 +60,11 @@ impl InputChoice {
     pub const ALL: [InputChoice; 8] = [
         InputChoice::Keyboard,
         InputChoice::P5,
-        InputChoice::VirtualGlove,
+        InputChoice::Virtual,
         InputChoice::Replay,
         InputChoice::Udp,
-        InputChoice::Synthetic,
-        InputChoice::GloveBot,
+        InputChoice::Synth,
+        InputChoice::Bot,
         InputChoice::KeyboardBot,
     ];
 
@@ -73,11 +73,11 @@ impl InputChoice {
         match self {
             InputChoice::Keyboard => "Keyboard (arrows)",
             InputChoice::P5 => "P5 glove",
-            InputChoice::VirtualGlove => "Virtual glove (J/K, mouse, Space)",
+            InputChoice::Virtual => "Virtual glove (J/K, mouse, Space)",
             InputChoice::Replay => "Glove recording (replay)",
             InputChoice::Udp => "Hand tracker (UDP)",
-            InputChoice::Synthetic => "Synthetic glove",
-            InputChoice::GloveBot => "Glove bot",
+            InputChoice::Synth => "Synthetic glove",
+            InputChoice::Bot => "Glove bot",
             InputChoice::KeyboardBot => "Keyboard bot",
         }
     }
@@ -86,7 +86,7 @@ impl InputChoice {
     pub fn calibrates(self) -> bool {
         !matches!(
             self,
-            InputChoice::Keyboard | InputChoice::KeyboardBot | InputChoice::GloveBot
+            InputChoice::Keyboard | InputChoice::KeyboardBot | InputChoice::Bot
         )
     }
 }
@@ -109,8 +109,8 @@ impl LauncherChoice {
                 )
             })? {
                 Spec::P5 => InputChoice::P5,
-                Spec::Virtual => InputChoice::VirtualGlove,
-                Spec::Bot => InputChoice::GloveBot,
+                Spec::Virtual => InputChoice::Virtual,
+                Spec::Bot => InputChoice::Bot,
                 Spec::Replay(file) => {
                     self.replay = file.display().to_string();
                     InputChoice::Replay
@@ -121,7 +121,7 @@ impl LauncherChoice {
                 }
                 Spec::Synth(hz) => {
                     self.synth_hz = hz;
-                    InputChoice::Synthetic
+                    InputChoice::Synth
                 }
             },
         };

@@ -121,11 +121,11 @@ fn glove_mode(choice: &LauncherChoice, world: &mut World) -> Result<ControlMode,
     let spec = match choice.input {
         InputChoice::Keyboard => return Ok(ControlMode::Keyboard),
         InputChoice::KeyboardBot => return Ok(ControlMode::KeyboardBot),
-        InputChoice::GloveBot => return Ok(ControlMode::GloveBot(GloveBotSettings::default())),
+        InputChoice::Bot => return Ok(ControlMode::GloveBot(GloveBotSettings::default())),
         InputChoice::P5 => Spec::P5,
-        InputChoice::VirtualGlove => Spec::Virtual,
+        InputChoice::Virtual => Spec::Virtual,
         InputChoice::Udp => Spec::Udp(choice.udp_port),
-        InputChoice::Synthetic => Spec::Synth(choice.synth_hz),
+        InputChoice::Synth => Spec::Synth(choice.synth_hz),
         InputChoice::Replay => Spec::Replay(choice.replay.clone().into()),
     };
     // glove_input starts each source once (the next game finds it running); a replay starts over.
@@ -440,9 +440,7 @@ pub(crate) fn start_session(world: &mut World, choice: &LauncherChoice) -> Resul
     // with both bots.
     let (glove, keyboard) = match choice.input {
         InputChoice::Keyboard => (InputChoice::P5, InputChoice::Keyboard),
-        InputChoice::GloveBot | InputChoice::KeyboardBot => {
-            (InputChoice::GloveBot, InputChoice::KeyboardBot)
-        }
+        InputChoice::Bot | InputChoice::KeyboardBot => (InputChoice::Bot, InputChoice::KeyboardBot),
         other => (other, InputChoice::Keyboard),
     };
     let trials_dir = crate::evaluation::trials_dir(&results);

@@ -7,12 +7,12 @@ use std::collections::HashMap;
 pub enum GloveSource {
     /// A real P5 over USB HID.
     P5,
-    /// UDP JSON datagrams from a hand tracker.
-    Network,
+    /// UDP JSON datagrams from a hand tracker (`--source udp`).
+    Udp,
     /// A replayed recording.
     Replay,
-    /// A synthetic finger-walking or hop generator.
-    Synthetic,
+    /// A synthetic finger-walking or hop generator (`--source synth`).
+    Synth,
     /// The keyboard/mouse glove.
     Virtual,
     /// Gamepad triggers.

@@ -232,7 +232,7 @@ impl Plugin for GloveInputPlugin {
                         "listening for network glove samples on {}",
                         source.local_addr()
                     );
-                    channels.add(GloveSource::Network, source);
+                    channels.add(GloveSource::Udp, source);
                 }
                 Err(e) => error!(
                     "cannot listen for network glove samples on {}: {e}; network gloves are off",

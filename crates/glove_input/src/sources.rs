@@ -408,7 +408,7 @@ pub(crate) fn tick_synthetic(
     let now = sources.elapsed;
     for (slot, (glove, announced)) in sources.gloves.iter_mut().enumerate() {
         let id = GloveId {
-            source: GloveSource::Synthetic,
+            source: GloveSource::Synth,
             slot: slot as u32,
         };
         if !*announced {

@@ -96,7 +96,7 @@ pub fn start_glove_source(
             );
             world
                 .get_resource_or_init::<ChannelSources>()
-                .add(GloveSource::Network, source);
+                .add(GloveSource::Udp, source);
         }
     }
     let mut record = world.resource_mut::<StartedSources>();

@@ -69,7 +69,7 @@ fn a_session_runs_practice_trials_and_report_through_the_windows_flow() {
         // P02 starts with the keyboard (conditions rotate per participant).
         participant: 1,
         // A bot rehearses the session: the glove bot and the keyboard bot.
-        input: InputChoice::GloveBot,
+        input: InputChoice::Bot,
         character,
         ..Default::default()
     };
