@@ -1,6 +1,6 @@
 //! Keyboard mode, the paper's baseline: configurable keys to speed up, slow down, turn, hop and fire, with the
 //! feel of a character that accelerates and turns at set rates. The keys held are the player's [`KeyState`],
-//! written by [`read_keys`] from the keyboard or by the keyboard bot (`crate::bots`), which presses the same
+//! written by `read_keys` from the keyboard or by the keyboard bot (`crate::bots`), which presses the same
 //! keys.
 
 use crate::game::{CharacterInput, Player};

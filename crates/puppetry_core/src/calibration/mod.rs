@@ -3,10 +3,10 @@
 //! exceptional), match end effectors to fingers by velocity direction, synchronize by tips and pits, measure
 //! phase shifts, and fit the increasing and decreasing mapping functions.
 //!
-//! The stages, one file each: [`mimicry`] (drivers and periods), [`matching`] (topology matching), [`sync`]
-//! (synchronization by tips and pits, over the [`warp`]), [`phase`] (phase shifts and each joint's channel),
-//! [`fit`] (classification and the mapping functions), then [`quality`]. The result is the [`model`], which
-//! is all the controller depends on; [`file`] reads and writes it, [`validate`] checks it, [`report`] says it.
+//! The stages, one file each: `mimicry` (drivers and periods), `matching` (topology matching), `sync`
+//! (synchronization by tips and pits, over the `warp`), `phase` (phase shifts and each joint's channel), `fit`
+//! (classification and the mapping functions), then `quality`. The result is the [`model`], which is all the
+//! controller depends on; `file` reads and writes it, `validate` checks it, `report` says it.
 
 mod error;
 mod file;
