@@ -268,68 +268,14 @@ pub fn analyse_clip(clip: &Clip, settings: &PeriodSettings) -> Result<ClipAnalys
         forward: [forward.x, forward.y, forward.z],
         left: [left.x, left.y, left.z],
     };
-
     let effectors: Vec<EffectorTrack> = body
         .effectors
         .iter()
-        .map(|&j| {
-            let relative: Vec<DVec3> = (0..n)
-                .map(|f| heading.local(global[f][j] - global[f][pelvis]))
-                .collect();
-            let velocity: Vec<DVec3> = (0..n)
-                .map(|f| {
-                    let (a, b) = if loops {
-                        ((f + n - 1) % n, (f + 1) % n)
-                    } else {
-                        (f.saturating_sub(1), (f + 1).min(n - 1))
-                    };
-                    let span = if loops { 2.0 } else { (b - a).max(1) as f64 };
-                    (relative[b] - relative[a]) * (1.0 / (span * dt))
-                })
-                .collect();
-            let mean_speed = velocity.iter().map(|v| v.length()).sum::<f64>() / n as f64;
-            EffectorTrack {
-                joint: j,
-                relative,
-                velocity,
-                mean_speed,
-            }
-        })
+        .map(|&j| EffectorTrack::of(j, &global, pelvis, &heading, dt, loops))
         .collect();
     let active = active_span(&effectors, dt, loops);
+    let period = gait_period(clip, &effectors, &height, active, &body, settings, loops)?;
     let (a0, a1) = active;
-
-    // Gait period: median of the periods of the effectors' forward motion (those that move), over the part of
-    // the take where the limbs move.
-    // The search stops at `MAX_GAIT_PERIOD` (and every coordinate's at three gait periods), which keeps the
-    // analysis of a long take linear in its length.
-    let gait_settings = PeriodSettings {
-        max_period: settings.max_period.min(MAX_GAIT_PERIOD),
-        ..*settings
-    };
-    let max_speed = effectors.iter().map(|e| e.mean_speed).fold(0.0, f64::max);
-    let mut periods: Vec<f64> = effectors
-        .iter()
-        .filter(|e| e.mean_speed > 0.2 * max_speed)
-        .filter_map(|e| {
-            let fwd: Vec<f64> = e.relative[a0..a1].iter().map(|p| p.z).collect();
-            find_period(&fwd, dt, &gait_settings, loops).map(|p| p.samples * dt)
-        })
-        .collect();
-    if periods.is_empty() {
-        // No limb swings forward and back (a hop in place): the period of the pelvis's bounce instead.
-        let h = &height[a0..a1];
-        let bounce = find_period(h, dt, &gait_settings, loops).map(|p| p.samples * dt);
-        periods.extend(bounce.filter(|_| std_dev(h) > 1e-4 * body.size));
-    }
-    if periods.is_empty() {
-        return Err(ClipError::NotPeriodic {
-            clip: clip.name.clone(),
-        });
-    }
-    periods.sort_by(f64::total_cmp);
-    let period = periods[periods.len() / 2];
-
     let dof_settings = PeriodSettings {
         max_period: settings.max_period.min(3.0 * period),
         ..*settings
@@ -377,6 +323,83 @@ pub fn analyse_clip(clip: &Clip, settings: &PeriodSettings) -> Result<ClipAnalys
         height,
         active,
     })
+}
+
+impl EffectorTrack {
+    /// Joint `j`'s track relative to the pelvis in the heading frame, its velocity (central differences, across
+    /// the seam of a looping clip) and mean speed.
+    fn of(
+        j: usize,
+        global: &[Vec<DVec3>],
+        pelvis: usize,
+        heading: &HeadingFrame,
+        dt: f64,
+        loops: bool,
+    ) -> EffectorTrack {
+        let n = global.len();
+        let relative: Vec<DVec3> = (0..n)
+            .map(|f| heading.local(global[f][j] - global[f][pelvis]))
+            .collect();
+        let velocity: Vec<DVec3> = (0..n)
+            .map(|f| {
+                let (a, b) = if loops {
+                    ((f + n - 1) % n, (f + 1) % n)
+                } else {
+                    (f.saturating_sub(1), (f + 1).min(n - 1))
+                };
+                let span = if loops { 2.0 } else { (b - a).max(1) as f64 };
+                (relative[b] - relative[a]) * (1.0 / (span * dt))
+            })
+            .collect();
+        let mean_speed = velocity.iter().map(|v| v.length()).sum::<f64>() / n as f64;
+        EffectorTrack {
+            joint: j,
+            relative,
+            velocity,
+            mean_speed,
+        }
+    }
+}
+
+/// The gait period: the median of the periods of the effectors' forward motion (those that move), over the
+/// part of the take where the limbs move; for a hop in place (no limb swings forward and back), the period of
+/// the pelvis's bounce. The search stops at `MAX_GAIT_PERIOD` (and every coordinate's at three gait periods),
+/// which keeps the analysis of a long take linear in its length.
+fn gait_period(
+    clip: &Clip,
+    effectors: &[EffectorTrack],
+    height: &[f64],
+    (a0, a1): (usize, usize),
+    body: &Body,
+    settings: &PeriodSettings,
+    loops: bool,
+) -> Result<f64, ClipError> {
+    let dt = clip.frame_time;
+    let gait_settings = PeriodSettings {
+        max_period: settings.max_period.min(MAX_GAIT_PERIOD),
+        ..*settings
+    };
+    let max_speed = effectors.iter().map(|e| e.mean_speed).fold(0.0, f64::max);
+    let mut periods: Vec<f64> = effectors
+        .iter()
+        .filter(|e| e.mean_speed > 0.2 * max_speed)
+        .filter_map(|e| {
+            let fwd: Vec<f64> = e.relative[a0..a1].iter().map(|p| p.z).collect();
+            find_period(&fwd, dt, &gait_settings, loops).map(|p| p.samples * dt)
+        })
+        .collect();
+    if periods.is_empty() {
+        let h = &height[a0..a1];
+        let bounce = find_period(h, dt, &gait_settings, loops).map(|p| p.samples * dt);
+        periods.extend(bounce.filter(|_| std_dev(h) > 1e-4 * body.size));
+    }
+    if periods.is_empty() {
+        return Err(ClipError::NotPeriodic {
+            clip: clip.name.clone(),
+        });
+    }
+    periods.sort_by(f64::total_cmp);
+    Ok(periods[periods.len() / 2])
 }
 
 /// The horizontal axis along which the lowest leaves swing, signed so that the fast (swing) phase is forward.

@@ -56,7 +56,7 @@ pub(super) fn fit_coordinates(
     joint_channel: &[usize],
     options: &CalibrationOptions,
 ) -> Vec<CoordinateMapping> {
-    let (u, dt) = (&m.u, m.u.dt);
+    let dt = m.u.dt;
     // The mapping's x samples from the drivers smoothed without delay: the sensor's 6-bit steps hold one value
     // for several samples while the limb moves on, and a column of poses at one x fits to their mean, cutting
     // the limb's peaks. Offline, a centred smoothing recovers the value between the steps.
@@ -65,103 +65,147 @@ pub(super) fn fit_coordinates(
         .iter()
         .map(|v| centred_smooth(v, options.fit_smoothing_s / dt))
         .collect();
-    let driver_values = &smoothed;
-    let (period, cdt) = (analysis.period, clip.frame_time);
-    let tol = options.period_tolerance;
     let mut dofs = Vec::with_capacity(analysis.basis.dofs.len());
     for (k, kind) in analysis.basis.dofs.iter().enumerate() {
-        let curve = &analysis.curves[k];
-        let (cmin, cmax) = (
-            curve.iter().cloned().fold(f64::MAX, f64::min),
-            curve.iter().cloned().fold(f64::MIN, f64::max),
-        );
-        let rest = curve.iter().sum::<f64>() / curve.len() as f64;
-        let range = cmax - cmin;
-        let tiny = match kind {
-            DofKind::RootHeight | DofKind::Translation { .. } => range < 1e-3 * analysis.body.size,
-            DofKind::Rotation { .. } => range < 0.5f64.to_radians(),
-        };
-        let p = analysis.dof_periods[k];
-        let category = match p {
-            _ if tiny => Category::Exceptional,
-            None => Category::Exceptional,
-            Some(p) if (p - period).abs() / period <= tol => Category::Full,
-            Some(p) if (p - period / 2.0).abs() / (period / 2.0) <= tol => Category::Half,
-            Some(_) => Category::Exceptional,
-        };
-        let margin = (0.25 * range).max(match kind {
-            DofKind::RootHeight | DofKind::Translation { .. } => 1e-3 * analysis.body.size,
-            DofKind::Rotation { .. } => 1f64.to_radians(),
-        });
-        let mut dof = CoordinateMapping {
-            kind: *kind,
-            category,
-            period: p,
-            channel: None,
-            rest,
-            inc: None,
-            dec: None,
-            clip_range: (cmin, cmax),
-            limits: (cmin - margin, cmax + margin),
-            samples_inc: Vec::new(),
-            samples_dec: Vec::new(),
-        };
-        if category != Category::Exceptional {
+        let mut dof = classify(analysis, k, options.period_tolerance);
+        if dof.category != Category::Exceptional {
             let ch = joint_channel[kind.joint()];
             let DelayedDriver { driver, delay } = channels[ch];
-            let warp = &warps[driver];
-            let (mut inc, mut dec) = (Vec::new(), Vec::new());
-            for (i, &t) in u.times.iter().enumerate() {
-                let Some((c, _)) = warp.clip_time_at(t) else {
-                    continue;
-                };
-                let (x, rising) = if delay > 0.0 {
-                    let Some(t2) = warp.inverse(c - delay) else {
-                        continue;
-                    };
-                    let Some((_, r)) = warp.clip_time_at(t2) else {
-                        continue;
-                    };
-                    (
-                        sample_linear(&driver_values[driver], (t2 - u.times[0]) / dt),
-                        r,
-                    )
-                } else {
-                    let Some((_, r)) = warp.clip_time_at(t) else {
-                        continue;
-                    };
-                    (driver_values[driver][i], r)
-                };
-                let y = clip_value(curve, c, cdt, analysis.loops);
-                if rising {
-                    inc.push((x, y))
-                } else {
-                    dec.push((x, y))
-                }
-            }
-            let dc = &driver_cals[driver];
-            let cps = if category == Category::Half { 16 } else { 10 };
-            let fi = CubicBSpline::fit(&inc, dc.lo, dc.hi, cps, 1e-3);
-            let fd = CubicBSpline::fit(&dec, dc.lo, dc.hi, cps, 1e-3);
-            if let (Some(mut fi), Some(mut fd)) = (fi, fd) {
-                let y_lo = 0.5 * (fi.eval(dc.lo) + fd.eval(dc.lo));
-                let y_hi = 0.5 * (fi.eval(dc.hi) + fd.eval(dc.hi));
-                fi.pin_ends(y_lo, y_hi);
-                fd.pin_ends(y_lo, y_hi);
-                dof.inc = Some(fi);
-                dof.dec = Some(fd);
-                dof.channel = Some(ch);
-                let thin = |v: &[(f64, f64)]| -> Vec<(f64, f64)> {
-                    let step = (v.len() / PLOT_SAMPLES).max(1);
-                    v.iter().step_by(step).copied().collect()
-                };
-                dof.samples_inc = thin(&inc);
-                dof.samples_dec = thin(&dec);
-            } else {
-                dof.category = Category::Exceptional;
-            }
+            let source = PhaseSamples {
+                times: &m.u.times,
+                dt,
+                warp: &warps[driver],
+                x: &smoothed[driver],
+                curve: &analysis.curves[k],
+                frame_time: clip.frame_time,
+                loops: analysis.loops,
+            };
+            let (inc, dec) = source.split(delay);
+            fit_pair(&mut dof, &inc, &dec, &driver_cals[driver], ch);
         }
         dofs.push(dof);
     }
     dofs
+}
+
+/// Coordinate `k` classified against the gait period (within `tol`), with its rest value, clip range and
+/// joint limits; no mapping yet.
+fn classify(analysis: &ClipAnalysis, k: usize, tol: f64) -> CoordinateMapping {
+    let (kind, curve, period) = (analysis.basis.dofs[k], &analysis.curves[k], analysis.period);
+    let (cmin, cmax) = (
+        curve.iter().cloned().fold(f64::MAX, f64::min),
+        curve.iter().cloned().fold(f64::MIN, f64::max),
+    );
+    let rest = curve.iter().sum::<f64>() / curve.len() as f64;
+    let range = cmax - cmin;
+    let tiny = match kind {
+        DofKind::RootHeight | DofKind::Translation { .. } => range < 1e-3 * analysis.body.size,
+        DofKind::Rotation { .. } => range < 0.5f64.to_radians(),
+    };
+    let p = analysis.dof_periods[k];
+    let category = match p {
+        _ if tiny => Category::Exceptional,
+        None => Category::Exceptional,
+        Some(p) if (p - period).abs() / period <= tol => Category::Full,
+        Some(p) if (p - period / 2.0).abs() / (period / 2.0) <= tol => Category::Half,
+        Some(_) => Category::Exceptional,
+    };
+    let margin = (0.25 * range).max(match kind {
+        DofKind::RootHeight | DofKind::Translation { .. } => 1e-3 * analysis.body.size,
+        DofKind::Rotation { .. } => 1f64.to_radians(),
+    });
+    CoordinateMapping {
+        kind,
+        category,
+        period: p,
+        channel: None,
+        rest,
+        inc: None,
+        dec: None,
+        clip_range: (cmin, cmax),
+        limits: (cmin - margin, cmax + margin),
+        samples_inc: Vec::new(),
+        samples_dec: Vec::new(),
+    }
+}
+
+/// The (driver value, coordinate value) samples of one coordinate on the recording's grid, through its
+/// driver's warp.
+struct PhaseSamples<'a> {
+    times: &'a [f64],
+    dt: f64,
+    warp: &'a Warp,
+    x: &'a [f64],
+    curve: &'a [f64],
+    frame_time: f64,
+    loops: bool,
+}
+
+impl PhaseSamples<'_> {
+    /// The samples of the increasing and of the decreasing phase. A delayed channel takes the driver's value
+    /// (and direction) from `delay` seconds of clip time earlier.
+    fn split(&self, delay: f64) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+        let (mut inc, mut dec) = (Vec::new(), Vec::new());
+        for (i, &t) in self.times.iter().enumerate() {
+            let Some((c, _)) = self.warp.clip_time_at(t) else {
+                continue;
+            };
+            let (x, rising) = if delay > 0.0 {
+                let Some(t2) = self.warp.inverse(c - delay) else {
+                    continue;
+                };
+                let Some((_, r)) = self.warp.clip_time_at(t2) else {
+                    continue;
+                };
+                (sample_linear(self.x, (t2 - self.times[0]) / self.dt), r)
+            } else {
+                let Some((_, r)) = self.warp.clip_time_at(t) else {
+                    continue;
+                };
+                (self.x[i], r)
+            };
+            let y = clip_value(self.curve, c, self.frame_time, self.loops);
+            if rising {
+                inc.push((x, y))
+            } else {
+                dec.push((x, y))
+            }
+        }
+        (inc, dec)
+    }
+}
+
+/// Fit the increasing and decreasing mapping functions over the driver's calibrated range, pinned to meet at
+/// both ends, and keep a few samples for plots; a coordinate whose functions cannot be fitted is exceptional.
+fn fit_pair(
+    dof: &mut CoordinateMapping,
+    inc: &[(f64, f64)],
+    dec: &[(f64, f64)],
+    dc: &CalibratedDriver,
+    channel: usize,
+) {
+    let cps = if dof.category == Category::Half {
+        16
+    } else {
+        10
+    };
+    let fi = CubicBSpline::fit(inc, dc.lo, dc.hi, cps, 1e-3);
+    let fd = CubicBSpline::fit(dec, dc.lo, dc.hi, cps, 1e-3);
+    let (Some(mut fi), Some(mut fd)) = (fi, fd) else {
+        dof.category = Category::Exceptional;
+        return;
+    };
+    let y_lo = 0.5 * (fi.eval(dc.lo) + fd.eval(dc.lo));
+    let y_hi = 0.5 * (fi.eval(dc.hi) + fd.eval(dc.hi));
+    fi.pin_ends(y_lo, y_hi);
+    fd.pin_ends(y_lo, y_hi);
+    dof.inc = Some(fi);
+    dof.dec = Some(fd);
+    dof.channel = Some(channel);
+    let thin = |v: &[(f64, f64)]| -> Vec<(f64, f64)> {
+        let step = (v.len() / PLOT_SAMPLES).max(1);
+        v.iter().step_by(step).copied().collect()
+    };
+    dof.samples_inc = thin(inc);
+    dof.samples_dec = thin(dec);
 }

@@ -89,7 +89,6 @@ pub(super) fn read_mimicry(
         });
     }
     let u = resample(recording);
-    let dt = u.dt;
     // Periods of the recording are looked for up to a few clip periods: a longer one fails the period check
     // anyway, and the bound keeps the search linear in the recording's length.
     let rec_periods = PeriodSettings {
@@ -97,59 +96,7 @@ pub(super) fn read_mimicry(
         ..options.periods
     };
 
-    // Which signals move, and with what period.
-    let ranges: Vec<f64> = u
-        .bends
-        .iter()
-        .map(|b| {
-            let mut s = b.clone();
-            s.sort_by(f64::total_cmp);
-            s[s.len() * 97 / 100] - s[s.len() * 3 / 100]
-        })
-        .collect();
-    let wrist_range = {
-        let mut s = u.wrist_y.clone();
-        s.sort_by(f64::total_cmp);
-        s[s.len() * 97 / 100] - s[s.len() * 3 / 100]
-    };
-    let moving: Vec<Finger> = Finger::ALL
-        .into_iter()
-        .filter(|f| ranges[f.index()] >= options.min_finger_swing)
-        .collect();
-    let wrist_moves = wrist_range >= options.min_wrist_swing;
-    if moving.is_empty() && !wrist_moves {
-        return Err(CalibrationError::FlatSignal {
-            finger_range: ranges.iter().cloned().fold(0.0, f64::max) * 63.0,
-            wrist_mm: wrist_range * 1000.0,
-        });
-    }
-    let mut periodic: Vec<(Finger, f64, f64)> = moving
-        .iter()
-        .filter_map(|f| {
-            let x = &u.bends[f.index()];
-            find_period(x, dt, &rec_periods, false).map(|p| (*f, p.samples * dt, std_dev(x)))
-        })
-        .collect();
-    periodic.sort_by(|a, b| b.2.total_cmp(&a.2));
-    let wrist_period = if wrist_moves {
-        find_period(&u.wrist_y, dt, &rec_periods, false).map(|p| p.samples * dt)
-    } else {
-        None
-    };
-    let hop = periodic.len() < 2 && wrist_period.is_some();
-    let (fingers, finger_period): (Vec<Finger>, f64) = if hop {
-        (Vec::new(), wrist_period.unwrap_or(period))
-    } else if periodic.len() >= 2 {
-        let mut two = vec![periodic[0].0, periodic[1].0];
-        two.sort();
-        (two, 0.5 * (periodic[0].1 + periodic[1].1))
-    } else if periodic.len() == 1 {
-        return Err(CalibrationError::OneFingerOnly(periodic[0].0));
-    } else if moving.len() == 1 {
-        return Err(CalibrationError::OneFingerOnly(moving[0]));
-    } else {
-        return Err(CalibrationError::NoPeriod);
-    };
+    let (hop, fingers, finger_period) = moving_signals(&u, &rec_periods, options)?;
     let rel = (finger_period - period).abs() / period;
     if rel > options.period_tolerance {
         return Err(CalibrationError::PeriodMismatch {
@@ -193,4 +140,67 @@ pub(super) fn read_mimicry(
         values: driver_values,
         periods: rec_periods,
     })
+}
+
+/// Which signals move and with what period: two fingers that cycle (their periods' mean), or for a hop the
+/// wrist's height. Returns whether it is a hop, the two fingers (none for a hop) and the period.
+fn moving_signals(
+    u: &Uniform,
+    rec_periods: &PeriodSettings,
+    options: &CalibrationOptions,
+) -> Result<(bool, Vec<Finger>, f64), CalibrationError> {
+    let dt = u.dt;
+    let ranges: Vec<f64> = u
+        .bends
+        .iter()
+        .map(|b| {
+            let mut s = b.clone();
+            s.sort_by(f64::total_cmp);
+            s[s.len() * 97 / 100] - s[s.len() * 3 / 100]
+        })
+        .collect();
+    let wrist_range = {
+        let mut s = u.wrist_y.clone();
+        s.sort_by(f64::total_cmp);
+        s[s.len() * 97 / 100] - s[s.len() * 3 / 100]
+    };
+    let moving: Vec<Finger> = Finger::ALL
+        .into_iter()
+        .filter(|f| ranges[f.index()] >= options.min_finger_swing)
+        .collect();
+    let wrist_moves = wrist_range >= options.min_wrist_swing;
+    if moving.is_empty() && !wrist_moves {
+        return Err(CalibrationError::FlatSignal {
+            finger_range: ranges.iter().cloned().fold(0.0, f64::max) * 63.0,
+            wrist_mm: wrist_range * 1000.0,
+        });
+    }
+    let mut periodic: Vec<(Finger, f64, f64)> = moving
+        .iter()
+        .filter_map(|f| {
+            let x = &u.bends[f.index()];
+            find_period(x, dt, rec_periods, false).map(|p| (*f, p.samples * dt, std_dev(x)))
+        })
+        .collect();
+    periodic.sort_by(|a, b| b.2.total_cmp(&a.2));
+    let wrist_period = if wrist_moves {
+        find_period(&u.wrist_y, dt, rec_periods, false).map(|p| p.samples * dt)
+    } else {
+        None
+    };
+    let hop = periodic.len() < 2 && wrist_period.is_some();
+    let (fingers, finger_period): (Vec<Finger>, f64) = if hop {
+        (Vec::new(), wrist_period.unwrap_or(0.0))
+    } else if periodic.len() >= 2 {
+        let mut two = vec![periodic[0].0, periodic[1].0];
+        two.sort();
+        (two, 0.5 * (periodic[0].1 + periodic[1].1))
+    } else if periodic.len() == 1 {
+        return Err(CalibrationError::OneFingerOnly(periodic[0].0));
+    } else if moving.len() == 1 {
+        return Err(CalibrationError::OneFingerOnly(moving[0]));
+    } else {
+        return Err(CalibrationError::NoPeriod);
+    };
+    Ok((hop, fingers, finger_period))
 }

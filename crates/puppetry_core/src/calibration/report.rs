@@ -44,6 +44,18 @@ impl Calibration {
                 d.hi
             );
         }
+        self.report_limbs(&mut s);
+        self.report_coordinates(&mut s);
+        self.report_quality(&mut s);
+        for w in &self.warnings {
+            let _ = writeln!(s, "Warning: {w}");
+        }
+        s
+    }
+
+    /// Which finger drives which limb, with the match and the phase shift.
+    fn report_limbs(&self, s: &mut String) {
+        use std::fmt::Write as _;
         let _ = writeln!(s, "Which finger drives which limb:");
         for e in &self.effectors {
             let _ = writeln!(
@@ -59,6 +71,12 @@ impl Calibration {
                 }
             );
         }
+    }
+
+    /// The coordinates by category, and each driven joint's coordinates with their drivers.
+    fn report_coordinates(&self, s: &mut String) {
+        use std::fmt::Write as _;
+        let sk = &self.skeleton;
         let count = |c: Category| self.dofs.iter().filter(|d| d.category == c).count();
         let _ = writeln!(
             s,
@@ -92,6 +110,11 @@ impl Calibration {
         for (j, labels) in by_joint {
             let _ = writeln!(s, "  {:<18} {}", sk.joints[j].name, labels.join("; "));
         }
+    }
+
+    /// The quality on the calibration recording.
+    fn report_quality(&self, s: &mut String) {
+        use std::fmt::Write as _;
         if self.quality.per_dof.is_empty() {
             let _ = writeln!(
                 s,
@@ -110,9 +133,5 @@ impl Calibration {
                 100.0 * self.quality.speed_error
             );
         }
-        for w in &self.warnings {
-            let _ = writeln!(s, "Warning: {w}");
-        }
-        s
     }
 }
