@@ -3,7 +3,7 @@
 
 use crate::analysis::{ClipAnalysis, frame_distance};
 use crate::rotation::RotationExt;
-use crate::skeleton::Clip;
+use crate::skeleton::{Clip, Pose};
 use glam::DQuat;
 
 /// The most whole cycles a loop cut from a take holds: a player follows a few cycles on screen, not a whole
@@ -80,11 +80,38 @@ pub fn make_loop(clip: &Clip, analysis: &ClipAnalysis) -> Result<LoopCut, String
             analysis.period
         ));
     }
-    let distance = |a: usize, b: usize| frame_distance(clip, body, a, b);
+    let (err, start, len, c) = best_seam(clip, analysis, cycles)?;
+    let frames = closed_frames(clip, body, start, len);
+    let out = Clip {
+        name: format!("{}_loop", clip.name),
+        skeleton: clip.skeleton.clone(),
+        frame_time: clip.frame_time,
+        frames,
+        raw_channels: None,
+    };
+    Ok(LoopCut {
+        clip: out,
+        start,
+        frames: len,
+        cycles: c,
+        seam_error_degrees: err.to_degrees(),
+        unchanged: false,
+    })
+}
+
+/// The window of whole cycles (the most of them, at most `cycles`) whose seam matches best: its seam
+/// distance, start frame, length in frames and cycles. Lengths a little around the exact period are tried too.
+fn best_seam(
+    clip: &Clip,
+    analysis: &ClipAnalysis,
+    cycles: usize,
+) -> Result<(f64, usize, usize, usize), String> {
+    let per = analysis.period / clip.frame_time;
+    let (a0, a1) = analysis.active;
+    let distance = |a: usize, b: usize| frame_distance(clip, &analysis.body, a, b);
     let mut best: Option<(f64, usize, usize, usize)> = None;
     for c in (1..=cycles).rev() {
         let len = (c as f64 * per).round() as usize;
-        // Search a little around the exact period length too, for the best-matching seam.
         for l in len.saturating_sub(2)..=len + 2 {
             if a0 + l >= a1 {
                 continue;
@@ -100,13 +127,18 @@ pub fn make_loop(clip: &Clip, analysis: &ClipAnalysis) -> Result<LoopCut, String
             break;
         }
     }
-    let (err, start, len, c) = best.ok_or_else(|| {
+    best.ok_or_else(|| {
         format!(
             "the clip is too short to cut a loop of whole {:.2} s cycles from",
             analysis.period
         )
-    })?;
-    // Corrections that take frame start+len onto frame start, spread linearly.
+    })
+}
+
+/// The frames `start..start + len`, with the corrections that take frame `start + len` onto frame `start`
+/// spread linearly over them: rotations, and the translations that are not travel (the bob, feet animated by
+/// translation), so that the loop closes.
+fn closed_frames(clip: &Clip, body: &crate::body::Body, start: usize, len: usize) -> Vec<Pose> {
     let first = &clip.frames[start];
     let after = &clip.frames[start + len];
     let corr: Vec<DQuat> = after
@@ -115,7 +147,6 @@ pub fn make_loop(clip: &Clip, analysis: &ClipAnalysis) -> Result<LoopCut, String
         .zip(&first.rotations)
         .map(|(a, f)| a.conjugate().mul_quat(*f))
         .collect();
-    // Translations that are not travel close the loop too (the bob, feet animated by translation).
     let dt: Vec<[f64; 3]> = first
         .translations
         .iter()
@@ -147,19 +178,5 @@ pub fn make_loop(clip: &Clip, analysis: &ClipAnalysis) -> Result<LoopCut, String
         }
         frames.push(p);
     }
-    let out = Clip {
-        name: format!("{}_loop", clip.name),
-        skeleton: clip.skeleton.clone(),
-        frame_time: clip.frame_time,
-        frames,
-        raw_channels: None,
-    };
-    Ok(LoopCut {
-        clip: out,
-        start,
-        frames: len,
-        cycles: c,
-        seam_error_degrees: err.to_degrees(),
-        unchanged: false,
-    })
+    frames
 }

@@ -129,6 +129,9 @@ fn classify(analysis: &ClipAnalysis, k: usize, tol: f64) -> CoordinateMapping {
     }
 }
 
+/// (driver value, coordinate value) samples of one phase.
+type Samples = Vec<(f64, f64)>;
+
 /// The (driver value, coordinate value) samples of one coordinate on the recording's grid, through its
 /// driver's warp.
 struct PhaseSamples<'a> {
@@ -144,7 +147,7 @@ struct PhaseSamples<'a> {
 impl PhaseSamples<'_> {
     /// The samples of the increasing and of the decreasing phase. A delayed channel takes the driver's value
     /// (and direction) from `delay` seconds of clip time earlier.
-    fn split(&self, delay: f64) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+    fn split(&self, delay: f64) -> (Samples, Samples) {
         let (mut inc, mut dec) = (Vec::new(), Vec::new());
         for (i, &t) in self.times.iter().enumerate() {
             let Some((c, _)) = self.warp.clip_time_at(t) else {

@@ -115,6 +115,31 @@ pub fn mimicked_limbs(analysis: &ClipAnalysis) -> Option<(usize, usize)> {
     best.map(|(_, l, r)| (l, r))
 }
 
+/// The clip times of a limb's furthest-forward and furthest-back positions within its first cycle.
+fn limb_extremes(analysis: &ClipAnalysis, e: usize, dt_clip: f64) -> (f64, f64) {
+    let z = &analysis.effectors[e].relative;
+    let window = ((analysis.period / dt_clip).round() as usize).clamp(1, z.len());
+    let fwd = (0..window)
+        .max_by(|&a, &b| z[a].z.total_cmp(&z[b].z))
+        .unwrap_or(0);
+    let back = (0..window)
+        .min_by(|&a, &b| z[a].z.total_cmp(&z[b].z))
+        .unwrap_or(0);
+    (fwd as f64 * dt_clip, back as f64 * dt_clip)
+}
+
+/// A finger following its limb at clip time `c`: -1 at the forward extreme, +1 at the back extreme, a
+/// half-cosine between them.
+fn follow_phase((t_fwd, t_back): (f64, f64), c: f64, period: f64) -> f64 {
+    let rise = (t_back - t_fwd).rem_euclid(period).max(1e-6);
+    let since = (c - t_fwd).rem_euclid(period);
+    if since < rise {
+        -(std::f64::consts::PI * since / rise).cos()
+    } else {
+        (std::f64::consts::PI * (since - rise) / (period - rise).max(1e-6)).cos()
+    }
+}
+
 /// Synthesize a mimicking recording of `clip`.
 ///
 /// # Errors
@@ -132,27 +157,8 @@ pub fn synthesize_mimic(
     // Each finger follows its limb's phase: fully extended when the limb is furthest forward, fully bent when
     // it is furthest back, moving monotonically (half-cosine) between the two, as a hand does.
     let period = analysis.period;
-    let extremes = |e: usize| -> (f64, f64) {
-        let z = &analysis.effectors[e].relative;
-        let window = ((period / dt_clip).round() as usize).clamp(1, z.len());
-        let fwd = (0..window)
-            .max_by(|&a, &b| z[a].z.total_cmp(&z[b].z))
-            .unwrap_or(0);
-        let back = (0..window)
-            .min_by(|&a, &b| z[a].z.total_cmp(&z[b].z))
-            .unwrap_or(0);
-        (fwd as f64 * dt_clip, back as f64 * dt_clip)
-    };
-    let follow = |(t_fwd, t_back): (f64, f64), c: f64| -> f64 {
-        // -1 at the forward extreme, +1 at the back extreme.
-        let rise = (t_back - t_fwd).rem_euclid(period).max(1e-6);
-        let since = (c - t_fwd).rem_euclid(period);
-        if since < rise {
-            -(std::f64::consts::PI * since / rise).cos()
-        } else {
-            (std::f64::consts::PI * (since - rise) / (period - rise).max(1e-6)).cos()
-        }
-    };
+    let extremes = |e: usize| limb_extremes(analysis, e, dt_clip);
+    let follow = |ext: (f64, f64), c: f64| follow_phase(ext, c, period);
     let (el, er) = (extremes(left), extremes(right));
     let root_y: Vec<f64> = analysis.height.clone();
     let (ylo, yhi) = (
