@@ -8,7 +8,7 @@ use glove_data::Script;
 use glove_data::files::refuse_inputs;
 use puppetry_core::bvh::{BvhOptions, ensure_channels, load_bvh, write_bvh};
 use puppetry_core::gltf_import::{ClipSelector, load_gltf_clip};
-use puppetry_core::tools::eval::{Mimicry, PlayerKind, evaluate_mimicking};
+use puppetry_core::tools::eval::{MimicWith, PlayerKind, evaluate_mimicking};
 use puppetry_core::tools::mimic::{MimicSettings, synthesize_mimic};
 use puppetry_core::tools::player::{PlayerSettings, play};
 use puppetry_core::tools::plot::{Series, time_series_svg};
@@ -476,8 +476,12 @@ fn cmd_eval(
         options.control.hysteresis = h;
     }
     let reference = load_reference(clip, drop)?;
-    let mimicry = if hop { Mimicry::Wrist } else { Mimicry::Auto };
-    let f = evaluate_mimicking(&reference, kind, &options, !raw, mimicry)
+    let with = if hop {
+        MimicWith::Wrist
+    } else {
+        MimicWith::Auto
+    };
+    let f = evaluate_mimicking(&reference, kind, &options, !raw, with)
         .map_err(|e| format!("{clip}: {e}"))?;
     println!("clip {clip}: {}", reference.describe());
     print!("{}", f.summary(verbose));

@@ -1,7 +1,7 @@
 //! Stage 6, classification and fitting: each coordinate full cycle, half cycle or exceptional, and for the
 //! driven ones the increasing and decreasing mapping functions.
 
-use super::mimicry::Mimicry;
+use super::drivers::Drivers;
 use super::model::{CalibratedDriver, Category, CoordinateMapping, DelayedDriver};
 use super::options::CalibrationOptions;
 use super::warp::{Warp, clip_value};
@@ -49,7 +49,7 @@ pub(super) fn centred_smooth(x: &[f64], sigma: f64) -> Vec<f64> {
 pub(super) fn fit_coordinates(
     analysis: &ClipAnalysis,
     clip: &Clip,
-    m: &Mimicry,
+    m: &Drivers,
     warps: &[Warp],
     driver_cals: &[CalibratedDriver],
     channels: &[DelayedDriver],

@@ -1,8 +1,8 @@
 //! Stage 2, topology matching: each end effector to the finger whose velocity direction agrees best with it
 //! (the mean cosine, maximized), searching the user's lag.
 
+use super::drivers::Drivers;
 use super::error::CalibrationError;
-use super::mimicry::Mimicry;
 use super::options::CalibrationOptions;
 use crate::analysis::{ClipAnalysis, fingertip};
 use crate::skeleton::Clip;
@@ -25,7 +25,7 @@ pub(super) struct Matching {
 pub(super) fn match_limbs(
     analysis: &ClipAnalysis,
     clip: &Clip,
-    m: &Mimicry,
+    m: &Drivers,
     options: &CalibrationOptions,
 ) -> Result<Matching, CalibrationError> {
     let hop = m.hop;
@@ -60,7 +60,7 @@ pub(super) fn match_limbs(
 
 /// The velocity of each finger driver on the recording's grid (central differences, one sample shorter at
 /// each end): the fingertip's along the walking direction, or for a hop the wrist's vertical one.
-fn finger_velocities(m: &Mimicry) -> Vec<Vec<DVec3>> {
+fn finger_velocities(m: &Drivers) -> Vec<Vec<DVec3>> {
     let (u, dt) = (&m.u, m.u.dt);
     if m.hop {
         return vec![

@@ -3,16 +3,16 @@
 //! exceptional), match end effectors to fingers by velocity direction, synchronize by tips and pits, measure
 //! phase shifts, and fit the increasing and decreasing mapping functions.
 //!
-//! The stages, one file each: `mimicry` (drivers and periods), `matching` (topology matching), `sync`
+//! The stages, one file each: `drivers` (drivers and periods), `matching` (topology matching), `sync`
 //! (synchronization by tips and pits, over the `warp`), `phase` (phase shifts and each joint's channel), `fit`
 //! (classification and the mapping functions), then `quality`. The result is the [`model`], which is all the
 //! controller depends on; `file` reads and writes it, `validate` checks it, `report` says it.
 
+mod drivers;
 mod error;
 mod file;
 mod fit;
 mod matching;
-mod mimicry;
 pub mod model;
 mod options;
 mod phase;
@@ -34,10 +34,10 @@ pub use quality::POOR_QUALITY_DEGREES;
 
 use crate::reference::{Reference, prepare_reference};
 use crate::skeleton::Clip;
+use drivers::read_drivers;
 use fit::fit_coordinates;
 use glove_data::Recording;
 use matching::match_limbs;
-use mimicry::read_mimicry;
 use phase::{joint_channels, phase_shifts};
 use quality::{check_legs_driven, measure_quality};
 use sync::synchronize;
@@ -58,7 +58,7 @@ pub fn calibrate(
 }
 
 /// Calibrate against a prepared reference clip (see [`calibrate`]). The paper's stages, in order: drivers and
-/// periods (`read_mimicry`), topology matching (`match_limbs`), synchronization (`synchronize`), phase shifts
+/// periods (`read_drivers`), topology matching (`match_limbs`), synchronization (`synchronize`), phase shifts
 /// (`phase_shifts`), the channel of each joint (`joint_channels`), classification and fitting
 /// (`fit_coordinates`), then the checks and the quality measured on the recording.
 ///
@@ -71,23 +71,23 @@ pub fn calibrate_reference(
 ) -> Result<Calibration, CalibrationError> {
     let clip = &reference.clip;
     let analysis = &reference.analysis;
-    let mimicry = read_mimicry(analysis, recording, options)?;
-    let mut matching = match_limbs(analysis, clip, &mimicry, options)?;
-    let (warps, driver_cals) = synchronize(analysis, clip, &mimicry, &matching)?;
-    let effector_delay = phase_shifts(analysis, clip, mimicry.hop, &mut matching);
+    let drivers = read_drivers(analysis, recording, options)?;
+    let mut matching = match_limbs(analysis, clip, &drivers, options)?;
+    let (warps, driver_cals) = synchronize(analysis, clip, &drivers, &matching)?;
+    let effector_delay = phase_shifts(analysis, clip, drivers.hop, &mut matching);
     let (channels, joint_channel) =
-        joint_channels(analysis, clip, mimicry.hop, &matching, &effector_delay);
+        joint_channels(analysis, clip, drivers.hop, &matching, &effector_delay);
     let dofs = fit_coordinates(
         analysis,
         clip,
-        &mimicry,
+        &drivers,
         &warps,
         &driver_cals,
         &channels,
         &joint_channel,
         options,
     );
-    let (u, user_lag, assignment) = (&mimicry.u, matching.user_lag, &matching.assignment);
+    let (u, user_lag, assignment) = (&drivers.u, matching.user_lag, &matching.assignment);
     let (period, warnings, sk) = (analysis.period, Vec::new(), &clip.skeleton);
     let n_eff = analysis.effectors.len();
     let leaves: Vec<usize> = analysis.effectors.iter().map(|e| e.joint).collect();

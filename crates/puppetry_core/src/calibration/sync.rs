@@ -1,9 +1,9 @@
 //! Stage 3, synchronization: per driver, a warp through matched tips and pits, and the driver's calibrated
 //! range and period.
 
+use super::drivers::Drivers;
 use super::error::CalibrationError;
 use super::matching::Matching;
-use super::mimicry::Mimicry;
 use super::model::{CalibratedDriver, DriverSignal};
 use super::warp::{Warp, build_warp, clip_extrema};
 use crate::analysis::ClipAnalysis;
@@ -41,7 +41,7 @@ pub(super) fn clip_reference(
 pub(super) fn synchronize(
     analysis: &ClipAnalysis,
     clip: &Clip,
-    m: &Mimicry,
+    m: &Drivers,
     matching: &Matching,
 ) -> Result<(Vec<Warp>, Vec<CalibratedDriver>), CalibrationError> {
     let (u, dt, fingers, finger_period) = (&m.u, m.u.dt, &m.fingers, m.finger_period);

@@ -218,7 +218,7 @@ pub fn evaluate(
 
 /// How the simulated player mimics the clip.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Mimicry {
+pub enum MimicWith {
     /// With the wrist for a hop ([`is_hop`]), else with the fingers.
     #[default]
     Auto,
@@ -229,7 +229,7 @@ pub enum Mimicry {
     Wrist,
 }
 
-/// [`evaluate`] with the player mimicking as `mimicry` says.
+/// [`evaluate`] with the player mimicking with what `with` says (fingers or wrist).
 ///
 /// # Errors
 /// As [`evaluate`].
@@ -238,7 +238,7 @@ pub fn evaluate_mimicking(
     kind: PlayerKind,
     options: &CalibrationOptions,
     filter: bool,
-    mimicry: Mimicry,
+    with: MimicWith,
 ) -> Result<Fidelity, EvalError> {
     evaluate_with(
         reference,
@@ -246,7 +246,7 @@ pub fn evaluate_mimicking(
         options,
         filter,
         &PlayerSettings::default(),
-        mimicry,
+        with,
     )
 }
 
@@ -262,7 +262,7 @@ pub fn evaluate_player(
     filter: bool,
     player: &PlayerSettings,
 ) -> Result<Fidelity, EvalError> {
-    evaluate_with(reference, kind, options, filter, player, Mimicry::Auto)
+    evaluate_with(reference, kind, options, filter, player, MimicWith::Auto)
 }
 
 fn evaluate_with(
@@ -271,13 +271,13 @@ fn evaluate_with(
     options: &CalibrationOptions,
     filter: bool,
     player: &PlayerSettings,
-    mimicry: Mimicry,
+    with: MimicWith,
 ) -> Result<Fidelity, EvalError> {
     let clip = &reference.clip;
-    let wrist = match mimicry {
-        Mimicry::Auto => is_hop(reference),
-        Mimicry::Fingers => false,
-        Mimicry::Wrist => true,
+    let wrist = match with {
+        MimicWith::Auto => is_hop(reference),
+        MimicWith::Fingers => false,
+        MimicWith::Wrist => true,
     };
     let player = PlayerSettings {
         seconds: TAKE_SECONDS,

@@ -62,7 +62,7 @@ pub(super) fn resample(rec: &Recording) -> Uniform {
 
 /// What the recording shows: the signals that drive (two fingers and their difference, or the wrist for a hop),
 /// on a uniform time grid.
-pub(super) struct Mimicry {
+pub(super) struct Drivers {
     pub(super) u: Uniform,
     pub(super) hop: bool,
     pub(super) fingers: Vec<Finger>,
@@ -75,11 +75,11 @@ pub(super) struct Mimicry {
 
 /// Stage 1, drivers and periods: which signals move, their periods against the clip's gait cycle, and the
 /// drivers they make.
-pub(super) fn read_mimicry(
+pub(super) fn read_drivers(
     analysis: &ClipAnalysis,
     recording: &Recording,
     options: &CalibrationOptions,
-) -> Result<Mimicry, CalibrationError> {
+) -> Result<Drivers, CalibrationError> {
     let period = analysis.period;
     let needed = 2.0 * period;
     if recording.duration() < needed {
@@ -131,7 +131,7 @@ pub(super) fn read_mimicry(
         })
         .collect();
 
-    Ok(Mimicry {
+    Ok(Drivers {
         u,
         hop,
         fingers,
