@@ -182,8 +182,66 @@ impl BlendController {
             // One clip: its controller's output is the output, as it is (no copy per frame).
             return self.members[0].ctl.output();
         }
-        // Live cadence, amplitude and hop, from the first gait's view of the fingers and wrist.
         let lead = self.lead();
+        let first_cycle = self.members[lead].ctl.output().cycle;
+        self.update_weights(dt, lead);
+        let wsum: f64 = self
+            .members
+            .iter()
+            .map(|m| m.weight)
+            .sum::<f64>()
+            .max(1e-12);
+        let mut pose = std::mem::replace(
+            &mut self.out.pose,
+            Pose {
+                translations: Vec::new(),
+                rotations: Vec::new(),
+            },
+        );
+        let outs: Vec<&ControlOutput> = self.members.iter().map(|m| m.ctl.output()).collect();
+        blend_poses(&outs, &self.members, wsum, &mut pose);
+        // Travel comes from the gaits alone: a hop clip lifts the body, the fingers still set the pace.
+        let gait_sum: f64 = self
+            .members
+            .iter()
+            .filter(|m| m.role == BlendRole::Gait)
+            .map(|m| m.weight)
+            .sum::<f64>()
+            .max(1e-12);
+        let gait = |f: &dyn Fn(&ControlOutput) -> f64| -> f64 {
+            outs.iter()
+                .zip(&self.members)
+                .filter(|(_, m)| m.role == BlendRole::Gait)
+                .map(|(o, m)| f(o) * m.weight / gait_sum)
+                .sum()
+        };
+        let all = |f: &dyn Fn(&ControlOutput) -> f64| -> f64 {
+            outs.iter()
+                .zip(&self.members)
+                .map(|(o, m)| f(o) * m.weight / wsum)
+                .sum()
+        };
+        let speed = gait(&|o| o.speed);
+        let turn_rate = gait(&|o| o.turn_rate);
+        let rest_blend = all(&|o| o.rest_blend);
+        let moving = outs.iter().any(|o| o.moving);
+        let hop = outs[lead].hop;
+        self.out.dofs.clone_from(&outs[lead].dofs);
+        self.out.speed = speed;
+        self.out.turn_rate = turn_rate;
+        self.out.hop = hop;
+        self.out.rest_blend = rest_blend;
+        self.out.cycle = first_cycle;
+        self.out.moving = moving;
+        self.out.pose = pose;
+        &self.out
+    }
+
+    /// Each clip's weight this frame: a hop clip's eases towards the wrist's hop; the gaits share the rest by
+    /// inverse distance in (log cadence, amplitude ratio) to each clip's calibration, eased by the smoothing.
+    /// The live cadence, amplitude and hop are the lead gait's view of the fingers and wrist.
+    fn update_weights(&mut self, dt: f64, lead: usize) {
+        // Live cadence, amplitude and hop, from the first gait's view of the fingers and wrist.
         let lead_out = self.members[lead].ctl.output();
         let first_cycle = lead_out.cycle;
         let hopping = lead_out.hop > 0.0;
@@ -232,76 +290,6 @@ impl BlendController {
                 BlendRole::Hop => m.weight = hop_weight / hop_members as f64,
             }
         }
-        let wsum: f64 = self
-            .members
-            .iter()
-            .map(|m| m.weight)
-            .sum::<f64>()
-            .max(1e-12);
-        // Blend poses joint by joint (successive slerps with normalized weights), and the root's height.
-        let outs: Vec<&ControlOutput> = self.members.iter().map(|m| m.ctl.output()).collect();
-        let n_joints = outs[0].pose.rotations.len();
-        let mut pose = std::mem::replace(
-            &mut self.out.pose,
-            Pose {
-                translations: Vec::new(),
-                rotations: Vec::new(),
-            },
-        );
-        pose.translations.clone_from(&outs[0].pose.translations);
-        pose.rotations.clone_from(&outs[0].pose.rotations);
-        for j in 0..n_joints {
-            let mut acc = outs[0].pose.rotations[j];
-            let mut w_acc = self.members[0].weight / wsum;
-            let mut t = [0.0; 3];
-            for (i, o) in outs.iter().enumerate() {
-                let w = self.members[i].weight / wsum;
-                for (ta, oa) in t.iter_mut().zip(o.pose.translations[j]) {
-                    *ta += w * oa;
-                }
-                if i > 0 && w > 0.0 {
-                    w_acc += w;
-                    acc = acc.slerp(o.pose.rotations[j], w / w_acc);
-                }
-            }
-            pose.rotations[j] = acc.unit_or_identity();
-            pose.translations[j] = t;
-        }
-        // Travel comes from the gaits alone: a hop clip lifts the body, the fingers still set the pace.
-        let gait_sum: f64 = self
-            .members
-            .iter()
-            .filter(|m| m.role == BlendRole::Gait)
-            .map(|m| m.weight)
-            .sum::<f64>()
-            .max(1e-12);
-        let gait = |f: &dyn Fn(&ControlOutput) -> f64| -> f64 {
-            outs.iter()
-                .zip(&self.members)
-                .filter(|(_, m)| m.role == BlendRole::Gait)
-                .map(|(o, m)| f(o) * m.weight / gait_sum)
-                .sum()
-        };
-        let all = |f: &dyn Fn(&ControlOutput) -> f64| -> f64 {
-            outs.iter()
-                .zip(&self.members)
-                .map(|(o, m)| f(o) * m.weight / wsum)
-                .sum()
-        };
-        let speed = gait(&|o| o.speed);
-        let turn_rate = gait(&|o| o.turn_rate);
-        let rest_blend = all(&|o| o.rest_blend);
-        let moving = outs.iter().any(|o| o.moving);
-        let hop = outs[lead].hop;
-        self.out.dofs.clone_from(&outs[lead].dofs);
-        self.out.speed = speed;
-        self.out.turn_rate = turn_rate;
-        self.out.hop = hop;
-        self.out.rest_blend = rest_blend;
-        self.out.cycle = first_cycle;
-        self.out.moving = moving;
-        self.out.pose = pose;
-        &self.out
     }
 
     /// The latest output of one clip's own controller.
@@ -315,6 +303,31 @@ impl BlendController {
             [only] => only.ctl.output(),
             _ => &self.out,
         }
+    }
+}
+
+/// The members' poses blended joint by joint (successive slerps with normalized weights), and their
+/// translations (the root's height among them) by weight, into `pose`.
+fn blend_poses(outs: &[&ControlOutput], members: &[Member], wsum: f64, pose: &mut Pose) {
+    let n_joints = outs[0].pose.rotations.len();
+    pose.translations.clone_from(&outs[0].pose.translations);
+    pose.rotations.clone_from(&outs[0].pose.rotations);
+    for j in 0..n_joints {
+        let mut acc = outs[0].pose.rotations[j];
+        let mut w_acc = members[0].weight / wsum;
+        let mut t = [0.0; 3];
+        for (i, o) in outs.iter().enumerate() {
+            let w = members[i].weight / wsum;
+            for (ta, oa) in t.iter_mut().zip(o.pose.translations[j]) {
+                *ta += w * oa;
+            }
+            if i > 0 && w > 0.0 {
+                w_acc += w;
+                acc = acc.slerp(o.pose.rotations[j], w / w_acc);
+            }
+        }
+        pose.rotations[j] = acc.unit_or_identity();
+        pose.translations[j] = t;
     }
 }
 
