@@ -18,12 +18,14 @@ fn deny(app: &mut App, label: impl ScheduleLabel) {
 }
 
 #[test]
-fn the_games_update_schedule_has_no_ambiguities() {
+fn the_games_schedules_have_no_ambiguities() {
     for mode in [ControlMode::KeyboardBot, ControlMode::Keyboard] {
         let setup = PlayerSetup::prepared(mode, CharacterKind::Robot).unwrap();
         let level = Level::load(GameKind::Hop.default_level()).unwrap();
         let mut app = glove_games::headless::headless_app(level, setup, TrialInfo::default());
+        deny(&mut app, PreUpdate);
         deny(&mut app, Update);
+        deny(&mut app, PostUpdate);
         // The schedule is built (and checked) on its first run.
         app.update();
     }
