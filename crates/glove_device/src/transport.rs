@@ -294,27 +294,12 @@ fn scan_loop<B, F>(
     F: FnMut() -> Result<B, TransportError>,
 {
     let epoch = Instant::now();
-    let mut backend_backoff = config.backoff_initial;
-    let mut backend = loop {
-        if stop.load(Ordering::SeqCst) {
-            return;
-        }
-        match make_backend() {
-            Ok(b) => break b,
-            Err(error) => {
-                let _ = tx.send(DeviceEvent::BackendFailed { error });
-                sleep_unless_stopped(backend_backoff, &stop);
-                backend_backoff = (backend_backoff * 2).min(config.backoff_max);
-            }
-        }
+    let Some(mut backend) = first_backend(&mut make_backend, &config, &tx, &stop) else {
+        return;
     };
     let (closed_tx, closed_rx) = unbounded::<String>();
     let mut open: HashMap<String, (GloveSlot, Reader)> = HashMap::new();
-    // A glove keeps its slot (and so its entity in a game) across unplug and replug, also when it comes back on
-    // another device path (a /dev/hidrawN can change): by its serial number where the platform reports one,
-    // else, for a path never seen, the slot of the glove that left most recently.
-    let mut slot_of_key: HashMap<String, GloveSlot> = HashMap::new();
-    let mut left: Vec<GloveSlot> = Vec::new();
+    let mut slots = Slots::default();
     let mut retry: HashMap<String, (Instant, Duration)> = HashMap::new();
     let mut reported: HashSet<(String, String)> = HashSet::new();
 
@@ -322,8 +307,7 @@ fn scan_loop<B, F>(
         for path in closed_rx.try_iter() {
             if let Some((slot, reader)) = open.remove(&path) {
                 let _ = reader.handle.join();
-                left.retain(|s| *s != slot);
-                left.push(slot);
+                slots.release(slot);
             }
             retry.insert(
                 path,
@@ -367,26 +351,7 @@ fn scan_loop<B, F>(
                             retry.remove(&dev.path);
                             reported.retain(|(p, _)| p != &dev.path);
                             let used: HashSet<GloveSlot> = open.values().map(|(s, _)| *s).collect();
-                            let key = match dev.serial_number.as_deref().map(str::trim) {
-                                Some(serial) if !serial.is_empty() => format!("serial {serial}"),
-                                _ => format!("path {}", dev.path),
-                            };
-                            let known =
-                                slot_of_key.get(&key).copied().filter(|s| !used.contains(s));
-                            let returning = (known.is_none() && key.starts_with("path "))
-                                .then(|| left.iter().rev().copied().find(|s| !used.contains(s)))
-                                .flatten();
-                            let slot = match known.or(returning) {
-                                Some(s) => s,
-                                // Prefer a slot no other glove has held, so each keeps its number across replugs.
-                                None => (0..)
-                                    .find(|s| {
-                                        !used.contains(s) && !slot_of_key.values().any(|v| v == s)
-                                    })
-                                    .unwrap_or(0),
-                            };
-                            left.retain(|s| *s != slot);
-                            slot_of_key.insert(key, slot);
+                            let slot = slots.assign(&dev, &used);
                             let info = read_features(device.as_mut(), &dev.path);
                             let tracker = P5Tracker::new(info.geometry.clone(), info.head);
                             let _ = tx.send(DeviceEvent::Connected {
@@ -414,6 +379,75 @@ fn scan_loop<B, F>(
     }
     for (_, (_, reader)) in open.drain() {
         let _ = reader.handle.join();
+    }
+}
+
+/// The HID backend, tried again with a growing back-off until it starts (`None`: stopped first).
+fn first_backend<B, F>(
+    make_backend: &mut F,
+    config: &ServiceConfig,
+    tx: &Sender<DeviceEvent>,
+    stop: &AtomicBool,
+) -> Option<B>
+where
+    F: FnMut() -> Result<B, TransportError>,
+{
+    let mut backoff = config.backoff_initial;
+    loop {
+        if stop.load(Ordering::SeqCst) {
+            return None;
+        }
+        match make_backend() {
+            Ok(b) => return Some(b),
+            Err(error) => {
+                let _ = tx.send(DeviceEvent::BackendFailed { error });
+                sleep_unless_stopped(backoff, stop);
+                backoff = (backoff * 2).min(config.backoff_max);
+            }
+        }
+    }
+}
+
+/// Which slot each glove gets. A glove keeps its slot (and so its entity in a game) across unplug and replug,
+/// also when it comes back on another device path (a /dev/hidrawN can change): by its serial number where the
+/// platform reports one, else, for a path never seen, the slot of the glove that left most recently.
+#[derive(Default)]
+struct Slots {
+    slot_of_key: HashMap<String, GloveSlot>,
+    left: Vec<GloveSlot>,
+}
+
+impl Slots {
+    /// A glove in `slot` went away.
+    fn release(&mut self, slot: GloveSlot) {
+        self.left.retain(|s| *s != slot);
+        self.left.push(slot);
+    }
+
+    /// The slot of a glove that opened, none of `used`.
+    fn assign(&mut self, dev: &DeviceDescriptor, used: &HashSet<GloveSlot>) -> GloveSlot {
+        let key = match dev.serial_number.as_deref().map(str::trim) {
+            Some(serial) if !serial.is_empty() => format!("serial {serial}"),
+            _ => format!("path {}", dev.path),
+        };
+        let known = self
+            .slot_of_key
+            .get(&key)
+            .copied()
+            .filter(|s| !used.contains(s));
+        let returning = (known.is_none() && key.starts_with("path "))
+            .then(|| self.left.iter().rev().copied().find(|s| !used.contains(s)))
+            .flatten();
+        let slot = match known.or(returning) {
+            Some(s) => s,
+            // Prefer a slot no other glove has held, so each keeps its number across replugs.
+            None => (0..)
+                .find(|s| !used.contains(s) && !self.slot_of_key.values().any(|v| v == s))
+                .unwrap_or(0),
+        };
+        self.left.retain(|s| *s != slot);
+        self.slot_of_key.insert(key, slot);
+        slot
     }
 }
 

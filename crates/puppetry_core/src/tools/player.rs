@@ -113,6 +113,40 @@ pub fn followed_limbs(analysis: &ClipAnalysis) -> Option<(usize, usize)> {
     Some((pick(true)?, pick(false)?))
 }
 
+/// What the player follows, per finger, 0 (leg furthest forward) .. 1 (furthest back); for a hop, one signal:
+/// the body's height, 0 (lowest) .. 1 (highest).
+fn followed_signals(
+    clip: &Clip,
+    analysis: &ClipAnalysis,
+    wrist: bool,
+) -> Result<Vec<Vec<f64>>, String> {
+    if wrist {
+        let h = &analysis.height;
+        let (lo, hi) = h
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(*v), b.max(*v)));
+        return Ok(vec![
+            h.iter().map(|v| (v - lo) / (hi - lo).max(1e-12)).collect(),
+        ]);
+    }
+    let (l, r) = followed_limbs(analysis).ok_or_else(|| {
+        format!(
+            "clip {:?}: no left and right legs to follow with two fingers",
+            clip.name
+        )
+    })?;
+    Ok([l, r]
+        .iter()
+        .map(|&e| {
+            let z: Vec<f64> = analysis.effectors[e].relative.iter().map(|p| p.z).collect();
+            let (lo, hi) = z
+                .iter()
+                .fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(*v), b.max(*v)));
+            z.iter().map(|v| (hi - v) / (hi - lo).max(1e-12)).collect()
+        })
+        .collect())
+}
+
 /// Play a clip: the take a realistic player makes following `clip` looping on screen.
 ///
 /// # Errors
@@ -133,31 +167,7 @@ pub fn play(
             crate::signal::sample_linear(x, f.min((n - 1) as f64))
         }
     };
-    // Per finger, 0 (leg furthest forward) .. 1 (furthest back).
-    let signals: Vec<Vec<f64>> = if s.wrist {
-        let h = &analysis.height;
-        let (lo, hi) = h
-            .iter()
-            .fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(*v), b.max(*v)));
-        vec![h.iter().map(|v| (v - lo) / (hi - lo).max(1e-12)).collect()]
-    } else {
-        let (l, r) = followed_limbs(analysis).ok_or_else(|| {
-            format!(
-                "clip {:?}: no left and right legs to follow with two fingers",
-                clip.name
-            )
-        })?;
-        [l, r]
-            .iter()
-            .map(|&e| {
-                let z: Vec<f64> = analysis.effectors[e].relative.iter().map(|p| p.z).collect();
-                let (lo, hi) = z
-                    .iter()
-                    .fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(*v), b.max(*v)));
-                z.iter().map(|v| (hi - v) / (hi - lo).max(1e-12)).collect()
-            })
-            .collect()
-    };
+    let signals = followed_signals(clip, analysis, s.wrist)?;
     let mut rng = SplitMix64::new(s.seed ^ 0x5eed_9a7e);
     // The wobble: two slow sinusoids of tempo (periods of 7 to 16 s), random phases. Their integral, the phase
     // drift, stays bounded: the player drifts away from the screen's tempo and comes back.
