@@ -96,30 +96,35 @@ pub(crate) fn hud_ui(
             if let Some(msg) = &trial.message {
                 ui.colored_label(egui::Color32::YELLOW, msg);
             }
-            match trial.phase {
-                TrialPhase::Waiting if !setup.mode.uses_glove() => {
-                    ui.heading(format!(
-                        "{:.0}",
-                        (setup.countdown - countdown.0).max(0.0).ceil()
-                    ));
-                }
-                TrialPhase::Waiting => {
-                    ui.label("calibrate the glove to start");
-                }
-                TrialPhase::Finished => {
-                    if let Some(r) = &trial.result {
-                        ui.separator();
-                        ui.strong(if r.reached_goal {
-                            "finished"
-                        } else {
-                            "time is up"
-                        });
-                        ui.label(format!("{:.1} s, {} collisions", r.time_s, r.collisions));
-                    }
-                    ui.label("Enter: again   Esc: launcher");
-                }
-                _ => {}
-            }
+            phase_lines(ui, &trial, &setup, &countdown);
         });
     Ok(())
+}
+
+/// What the HUD says of the trial's phase: the keyboard's countdown, the glove's calibration, the result.
+fn phase_lines(ui: &mut egui::Ui, trial: &Trial, setup: &PlayerSetup, countdown: &Countdown) {
+    match trial.phase {
+        TrialPhase::Waiting if !setup.mode.uses_glove() => {
+            ui.heading(format!(
+                "{:.0}",
+                (setup.countdown - countdown.0).max(0.0).ceil()
+            ));
+        }
+        TrialPhase::Waiting => {
+            ui.label("calibrate the glove to start");
+        }
+        TrialPhase::Finished => {
+            if let Some(r) = &trial.result {
+                ui.separator();
+                ui.strong(if r.reached_goal {
+                    "finished"
+                } else {
+                    "time is up"
+                });
+                ui.label(format!("{:.1} s, {} collisions", r.time_s, r.collisions));
+            }
+            ui.label("Enter: again   Esc: launcher");
+        }
+        _ => {}
+    }
 }

@@ -5,6 +5,7 @@
 
 use crate::{PuppetrySettings, Stage, StageStep};
 use glove_device::{BendRange, Finger, GloveSample, Recording};
+use puppetry_core::{Clip, Pose};
 
 /// What a frame of the stage asks of the plugin.
 #[derive(Clone, Debug, PartialEq)]
@@ -80,6 +81,16 @@ impl Stage {
             StageStep::Fitting | StageStep::Failed(_) | StageStep::Review(_) => {}
         }
         StageEvent::None
+    }
+
+    /// The reference clip's pose at the stage's clip time, in place (as under control: the game, not the clip,
+    /// moves the character). The stage keeps its pose buffer, so looping the clip allocates nothing per frame.
+    pub fn loop_pose(&mut self, clip: &Clip) -> &Pose {
+        clip.sample(self.clip_time, true, &mut self.pose);
+        if let Some(root) = self.pose.translations.first_mut() {
+            (root[0], root[2]) = (self.root_xz[0], self.root_xz[1]);
+        }
+        &self.pose
     }
 
     /// The bend range from the open hand and the fist: index and middle drive the puppet; the other fingers

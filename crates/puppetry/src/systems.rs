@@ -594,14 +594,9 @@ pub(crate) fn run_calibration_stage(
         }
         // The reference clip loops on the puppet throughout the stage.
         if let Some(joints) = joints {
-            // The stage keeps its pose buffer, so looping the clip allocates nothing per frame.
-            clip.sample(stage.clip_time, true, &mut stage.pose);
-            // In place, as under control: the game, not the clip, moves the character.
-            if let Some(root) = stage.pose.translations.first_mut() {
-                (root[0], root[2]) = (stage.root_xz[0], stage.root_xz[1]);
-            }
+            let pose = stage.loop_pose(clip);
             write_pose(
-                &stage.pose,
+                pose,
                 &clip.skeleton,
                 joints,
                 puppet.joint_units,
