@@ -474,3 +474,33 @@ fn the_python_udp_sender_drives_a_network_glove() {
     );
     assert!(state.sample.wrist.is_some());
 }
+
+/// A source started twice, by the plugin's configuration and again by its spec at run time, runs once: the
+/// second start binds no second socket (which would fail: the port is taken) and adds no channel.
+#[test]
+fn a_source_started_again_by_its_spec_runs_once() {
+    use glove_device::GloveSourceSpec;
+    use glove_input::start_glove_source;
+    // A free loopback port, released before the plugin binds it.
+    let port = std::net::UdpSocket::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let mut app =
+        app(GloveInputPlugin::empty().with_network(glove_device::NetworkConfig::loopback(port)));
+    assert_eq!(app.world().resource::<ChannelSources>().len(), 1);
+    start_glove_source(app.world_mut(), &GloveSourceSpec::Udp(port)).unwrap();
+    start_glove_source(app.world_mut(), &GloveSourceSpec::Udp(port)).unwrap();
+    assert_eq!(app.world().resource::<ChannelSources>().len(), 1);
+    // Synthetic gloves: the first start adds one, the second nothing.
+    start_glove_source(app.world_mut(), &GloveSourceSpec::Synth(1.5)).unwrap();
+    start_glove_source(app.world_mut(), &GloveSourceSpec::Synth(1.5)).unwrap();
+    app.update();
+    app.update();
+    let synthetic = app.world().resource::<GloveRegistry>().entity(GloveId {
+        source: GloveSource::Synth,
+        slot: 1,
+    });
+    assert!(synthetic.is_none(), "a second synthetic glove was started");
+}

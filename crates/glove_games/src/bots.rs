@@ -140,11 +140,12 @@ pub(crate) fn steer_glove_bot(
     progress: Option<Res<HopProgress>>,
     mut players: Query<(&Transform, &CharacterMotion, &mut BotNav), With<Player>>,
 ) {
-    let (Some(setup), Some(mut bot), Some(level), Some(trial), Some(progress)) =
-        (setup, bot, level, trial, progress)
-    else {
+    let (Some(setup), Some(mut bot), Some(level), Some(trial)) = (setup, bot, level, trial) else {
         return;
     };
+    // Without the hop's plugin there is nothing to hop over.
+    let no_hops = HopProgress::default();
+    let progress = progress.as_deref().unwrap_or(&no_hops);
     let ControlMode::GloveBot(settings) = &setup.mode else {
         return;
     };
@@ -161,7 +162,7 @@ pub(crate) fn steer_glove_bot(
     let (err, done) = steer(&level.0, &mut nav, pos, motion.heading);
     let hop = want_hop(
         &level.0,
-        &progress,
+        progress,
         &mut nav,
         pos,
         settings.hop_lead,
@@ -208,15 +209,17 @@ pub(crate) fn press_bot_keys(
     time: Res<Time>,
     setup: Res<PlayerSetup>,
     level: Res<ActiveLevel>,
-    progress: Res<HopProgress>,
+    progress: Option<Res<HopProgress>>,
     mut players: Query<(&Transform, &CharacterMotion, &mut BotNav, &mut KeyState), With<Player>>,
 ) {
     if !matches!(setup.mode, ControlMode::KeyboardBot) {
         return;
     }
+    let no_hops = HopProgress::default();
+    let progress = progress.as_deref().unwrap_or(&no_hops);
     let dt = time.delta_secs();
     for (tf, motion, mut nav, mut keys) in &mut players {
         let pos = Vec2::new(tf.translation.x, tf.translation.z);
-        *keys = keyboard_bot_keys(&level.0, &progress, &mut nav, pos, motion, dt);
+        *keys = keyboard_bot_keys(&level.0, progress, &mut nav, pos, motion, dt);
     }
 }

@@ -320,7 +320,7 @@ impl Plugin for GamePlugin {
                 Update,
                 (
                     tick_clock.run_if(trial_in(TrialPhase::Running)),
-                    time_limit.run_if(clock_running.and_then(has_player)),
+                    time_limit.run_if(rules_apply),
                     finish.run_if(trial_in(TrialPhase::Running)),
                 )
                     .chain()
@@ -340,9 +340,9 @@ pub fn trial_in(phase: TrialPhase) -> impl FnMut(Res<Trial>) -> bool + Clone {
     move |trial: Res<Trial>| trial.phase == phase
 }
 
-/// The game's rules run: the clock runs and the character is there.
+/// The game's rules run: the clock runs ([`clock_running`]) and the character is there ([`has_player`]).
 pub fn rules_apply(trial: Res<Trial>, player: Query<(), With<Player>>) -> bool {
-    trial.phase == TrialPhase::Running && !trial.input_lost && player.single().is_ok()
+    clock_running(trial) && has_player(player)
 }
 
 /// Despawn the trial's entities and set up a new trial of `level` (spawned in the next `Update`).

@@ -218,13 +218,7 @@ impl Plugin for GloveInputPlugin {
             );
 
         let mut channels = ChannelSources::default();
-        #[cfg(feature = "hid")]
-        if self.p5 {
-            channels.add(
-                GloveSource::P5,
-                glove_device::spawn_p5_service(glove_device::ServiceConfig::default()),
-            );
-        }
+        let mut started = StartedSources::default();
         if let Some(config) = self.network {
             match glove_device::NetworkSource::bind(config) {
                 Ok(source) => {
@@ -233,6 +227,10 @@ impl Plugin for GloveInputPlugin {
                         source.local_addr()
                     );
                     channels.add(GloveSource::Udp, source);
+                    // The loopback listener a `udp:PORT` spec names: starting that spec later adds nothing.
+                    if config == glove_device::NetworkConfig::loopback(config.bind.port()) {
+                        started.record(glove_device::GloveSourceSpec::Udp(config.bind.port()));
+                    }
                 }
                 Err(e) => error!(
                     "cannot listen for network glove samples on {}: {e}; network gloves are off",
@@ -240,7 +238,14 @@ impl Plugin for GloveInputPlugin {
                 ),
             }
         }
-        app.insert_resource(channels);
+        app.insert_resource(channels).insert_resource(started);
+        // Through the one start-up of a spec'd source, so that starting `p5` again later adds no second service.
+        #[cfg(feature = "hid")]
+        if self.p5
+            && let Err(e) = start_glove_source(app.world_mut(), &glove_device::GloveSourceSpec::P5)
+        {
+            error!("{e}");
+        }
         if let Some(replay) = &self.replay {
             match ReplaySource::load(replay) {
                 Ok(source) => {
@@ -253,7 +258,6 @@ impl Plugin for GloveInputPlugin {
         if let Some(config) = &self.virtual_glove {
             app.insert_resource(VirtualGloveSource::new(config.clone()));
         }
-        app.init_resource::<StartedSources>();
         for spec in &self.sources {
             if let Err(e) = start_glove_source(app.world_mut(), spec) {
                 error!("{e}");

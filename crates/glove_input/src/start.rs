@@ -43,6 +43,13 @@ impl StartedSources {
     pub fn contains(&self, spec: &GloveSourceSpec) -> bool {
         self.0.contains(spec)
     }
+
+    /// Note that `spec` runs (started here or by the plugin's own configuration).
+    pub(crate) fn record(&mut self, spec: GloveSourceSpec) {
+        if !self.contains(&spec) {
+            self.0.push(spec);
+        }
+    }
 }
 
 /// Start the source `spec` names, once: P5 gloves (the background service), the virtual glove, a synthetic
@@ -99,10 +106,7 @@ pub fn start_glove_source(
                 .add(GloveSource::Udp, source);
         }
     }
-    let mut record = world.resource_mut::<StartedSources>();
-    if !record.contains(spec) {
-        record.0.push(spec.clone());
-    }
+    world.resource_mut::<StartedSources>().record(spec.clone());
     Ok(())
 }
 

@@ -51,22 +51,22 @@ impl Calibration {
             return Err("drivers is empty".into());
         }
         for (i, d) in self.drivers.iter().enumerate() {
-            d.validate().map_err(inside(&format!("drivers[{i}]")))?;
+            d.validate().map_err(|m| format!("drivers[{i}].{m}"))?;
         }
         for (i, c) in self.channels.iter().enumerate() {
             c.validate(self.drivers.len())
-                .map_err(inside(&format!("channels[{i}]")))?;
+                .map_err(|m| format!("channels[{i}].{m}"))?;
         }
         for (i, e) in self.effectors.iter().enumerate() {
             e.validate(joints, self.drivers.len())
-                .map_err(inside(&format!("effectors[{i}]")))?;
+                .map_err(|m| format!("effectors[{i}].{m}"))?;
         }
         for (k, d) in self.dofs.iter().enumerate() {
             if d.kind != self.basis.dofs[k] {
                 return Err(format!("dofs[{k}].kind differs from basis.dofs[{k}]"));
             }
             d.validate(self.channels.len())
-                .map_err(inside(&format!("dofs[{k}]")))?;
+                .map_err(|m| format!("dofs[{k}].{m}"))?;
         }
         Ok(())
     }

@@ -361,20 +361,27 @@ impl<'a> Comparison<'a> {
         }
     }
 
-    /// Each leg joint's angle to the followed pose at sample `i`, `lag_steps` behind the lead.
-    fn errors(&self, i: usize, lag_steps: usize, clip_pose: &mut Pose) -> Vec<f64> {
+    /// Each leg joint's angle to the followed pose at sample `i`, `lag_steps` behind the lead, handed to `f`
+    /// with the joint's place in the leg list (no allocation: this runs for every sample at every lag).
+    fn each_error(
+        &self,
+        i: usize,
+        lag_steps: usize,
+        clip_pose: &mut Pose,
+        mut f: impl FnMut(usize, f64),
+    ) {
         let c = self.followed[i + self.lead - lag_steps];
         self.reference.clip.sample(c, true, clip_pose);
         let pose = &self.poses[i];
-        self.legs
-            .iter()
-            .map(|&j| {
+        for (k, &j) in self.legs.iter().enumerate() {
+            f(
+                k,
                 pose.rotations[j]
                     .conjugate()
                     .mul_quat(clip_pose.rotations[j])
-                    .rotation_angle()
-            })
-            .collect()
+                    .rotation_angle(),
+            );
+        }
     }
 
     /// The RMS leg error at a lag, degrees, and each joint's into `per_joint`.
@@ -382,11 +389,11 @@ impl<'a> Comparison<'a> {
         let mut total = 0.0;
         let mut count = 0usize;
         for i in self.warm.max(lag_steps)..self.end {
-            for (k, e) in self.errors(i, lag_steps, clip_pose).into_iter().enumerate() {
+            self.each_error(i, lag_steps, clip_pose, |k, e| {
                 per_joint[k] += e * e;
                 total += e * e;
                 count += 1;
-            }
+            });
         }
         let samples = self.end.saturating_sub(self.warm.max(lag_steps)).max(1) as f64;
         for v in per_joint.iter_mut() {
@@ -417,10 +424,10 @@ impl<'a> Comparison<'a> {
         for i in self.warm.max(lag)..self.end {
             let c = self.followed[i + self.lead - lag];
             let bin = ((c.rem_euclid(period) / period * 10.0) as usize).min(9);
-            for e in self.errors(i, lag, &mut clip_pose) {
+            self.each_error(i, lag, &mut clip_pose, |_, e| {
                 bins[bin].0 += e * e;
                 bins[bin].1 += 1;
-            }
+            });
         }
         bins.map(|(sq, n)| (sq / n.max(1) as f64).sqrt().to_degrees())
     }
