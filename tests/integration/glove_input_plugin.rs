@@ -7,7 +7,7 @@ use glove_device::p5::{LED_SLOTS, encode_input_report};
 use glove_device::transport::scripted::{ScriptedHid, Step};
 use glove_device::{P5Service, ServiceConfig, SyntheticSettings};
 use glove_input::prelude::*;
-use glove_input::{ChannelSources, GloveRegistry, ReplayConfig, mock};
+use glove_input::{GloveRegistry, ReplayConfig, ThreadedSources, mock};
 use std::time::{Duration, Instant};
 
 fn app(plugin: GloveInputPlugin) -> App {
@@ -80,7 +80,7 @@ fn scripted_app(bus: &ScriptedHid) -> App {
     let service = P5Service::spawn(move || Ok(b.clone()), ServiceConfig::responsive());
     app.insert_resource(PendingProbe(service.events().clone()));
     app.world_mut()
-        .resource_mut::<ChannelSources>()
+        .resource_mut::<ThreadedSources>()
         .add(GloveSource::P5, service);
     app
 }
@@ -428,7 +428,7 @@ fn the_python_udp_sender_drives_a_network_glove() {
     let port = source.local_addr().port();
     let mut app = app(GloveInputPlugin::empty());
     app.world_mut()
-        .resource_mut::<ChannelSources>()
+        .resource_mut::<ThreadedSources>()
         .add(GloveSource::Udp, source);
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/udp_glove_sender.py");
     let status = std::process::Command::new(&python)
@@ -489,10 +489,10 @@ fn a_source_started_again_by_its_spec_runs_once() {
         .port();
     let mut app =
         app(GloveInputPlugin::empty().with_network(glove_device::NetworkConfig::loopback(port)));
-    assert_eq!(app.world().resource::<ChannelSources>().len(), 1);
+    assert_eq!(app.world().resource::<ThreadedSources>().len(), 1);
     start_glove_source(app.world_mut(), &GloveSourceSpec::Udp(port)).unwrap();
     start_glove_source(app.world_mut(), &GloveSourceSpec::Udp(port)).unwrap();
-    assert_eq!(app.world().resource::<ChannelSources>().len(), 1);
+    assert_eq!(app.world().resource::<ThreadedSources>().len(), 1);
     // Synthetic gloves: the first start adds one, the second nothing.
     start_glove_source(app.world_mut(), &GloveSourceSpec::Synth(1.5)).unwrap();
     start_glove_source(app.world_mut(), &GloveSourceSpec::Synth(1.5)).unwrap();

@@ -598,7 +598,7 @@ fn corrupt_calibration_assets_fail_to_load_with_the_files_name() {
                         f64::from(i) / 30.0,
                         [0.5, v, 1.0 - v, 0.5, 0.5],
                     ));
-                    assert!(out.dofs.iter().all(|d| d.is_finite()), "{name}");
+                    assert!(out.coordinates.iter().all(|d| d.is_finite()), "{name}");
                 }
             }
         }

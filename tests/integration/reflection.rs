@@ -50,8 +50,8 @@ fn public_types_are_registered() {
         ("PuppetCommand", TypeId::of::<PuppetCommand>()),
         ("GloveSample", TypeId::of::<glove_device::GloveSample>()),
         (
-            "ChannelSources",
-            TypeId::of::<glove_input::ChannelSources>(),
+            "ThreadedSources",
+            TypeId::of::<glove_input::ThreadedSources>(),
         ),
         ("ReplaySource", TypeId::of::<glove_input::ReplaySource>()),
         (

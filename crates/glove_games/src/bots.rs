@@ -3,7 +3,9 @@
 //! `bot_path`. For tests, benchmarks, demos and rehearsing an evaluation session.
 
 use crate::game::ActiveLevel;
-use crate::game::{CharacterMotion, Player, Trial, TrialPhase, heading_vector, wrap_radians};
+use crate::game::{
+    CharacterMotion, PlayerCharacter, Trial, TrialPhase, heading_vector, wrap_radians,
+};
 use crate::hop::HopProgress;
 use crate::keyboard::KeyState;
 use crate::level::{GameKind, Level};
@@ -138,7 +140,7 @@ pub(crate) fn steer_glove_bot(
     level: Option<Res<crate::game::ActiveLevel>>,
     trial: Option<Res<Trial>>,
     progress: Option<Res<HopProgress>>,
-    mut players: Query<(&Transform, &CharacterMotion, &mut BotNav), With<Player>>,
+    mut characters: Query<(&Transform, &CharacterMotion, &mut BotNav), With<PlayerCharacter>>,
 ) {
     let (Some(setup), Some(mut bot), Some(level), Some(trial)) = (setup, bot, level, trial) else {
         return;
@@ -149,7 +151,7 @@ pub(crate) fn steer_glove_bot(
     let ControlMode::GloveBot(settings) = &setup.mode else {
         return;
     };
-    let Ok((tf, motion, mut nav)) = players.single_mut() else {
+    let Ok((tf, motion, mut nav)) = characters.single_mut() else {
         bot.steer.tempo = 0.0;
         return;
     };
@@ -210,7 +212,10 @@ pub(crate) fn press_bot_keys(
     setup: Res<PlayerSetup>,
     level: Res<ActiveLevel>,
     progress: Option<Res<HopProgress>>,
-    mut players: Query<(&Transform, &CharacterMotion, &mut BotNav, &mut KeyState), With<Player>>,
+    mut characters: Query<
+        (&Transform, &CharacterMotion, &mut BotNav, &mut KeyState),
+        With<PlayerCharacter>,
+    >,
 ) {
     if !matches!(setup.mode, ControlMode::KeyboardBot) {
         return;
@@ -218,7 +223,7 @@ pub(crate) fn press_bot_keys(
     let no_hops = HopProgress::default();
     let progress = progress.as_deref().unwrap_or(&no_hops);
     let dt = time.delta_secs();
-    for (tf, motion, mut nav, mut keys) in &mut players {
+    for (tf, motion, mut nav, mut keys) in &mut characters {
         let pos = Vec2::new(tf.translation.x, tf.translation.z);
         *keys = keyboard_bot_keys(&level.0, progress, &mut nav, pos, motion, dt);
     }

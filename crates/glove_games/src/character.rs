@@ -2,8 +2,8 @@
 //! a run and a jump, `../shared/data/mocap/RobotExpressive.glb`), and the project's two box robots with their
 //! authored walk and trot.
 //!
-//! The model hangs below the [`crate::game::Player`] capsule on a [`CharacterModel`] holder: in glove modes the
-//! holder carries the `Puppet` (its clips blended by cadence), in keyboard modes a [`ClipPlayer`] that plays
+//! The model hangs below the [`crate::game::PlayerCharacter`] capsule on a [`CharacterModel`] holder: in glove modes the
+//! holder carries the `Puppet` (its clips blended by cadence), in keyboard modes a [`ClipPlayback`] that plays
 //! the walk at the character's speed.
 
 use bevy::prelude::*;
@@ -188,15 +188,15 @@ impl CharacterKind {
     }
 }
 
-/// The holder of the character's model (a child of the [`crate::game::Player`]): carries the `Puppet` in glove
-/// modes and a [`ClipPlayer`] in keyboard modes.
+/// The holder of the character's model (a child of the [`crate::game::PlayerCharacter`]): carries the `Puppet` in glove
+/// modes and a [`ClipPlayback`] in keyboard modes.
 #[derive(Component, Debug)]
 pub struct CharacterModel;
 
 /// Plays the walk in place at the character's speed (keyboard mode's animation), settling into the clip's
 /// mean pose when the character stands.
 #[derive(Component)]
-pub struct ClipPlayer {
+pub struct ClipPlayback {
     clip: Arc<Clip>,
     joints: Option<PuppetJoints>,
     time: f64,
@@ -206,11 +206,11 @@ pub struct ClipPlayer {
     scale: f32,
 }
 
-impl ClipPlayer {
+impl ClipPlayback {
     /// A player of `clip` whose joints are found by name below its entity (once a glTF scene has spawned).
     pub fn new(clip: Arc<Clip>, scale: f32) -> Self {
         let rest = clip.mean_pose();
-        ClipPlayer {
+        ClipPlayback {
             speed: clip_speed(&clip),
             pose: rest.clone(),
             rest,
@@ -336,8 +336,8 @@ pub fn puppet_of(clips: &CharacterClips, kind: CharacterKind) -> Puppet {
 /// character settles into the walk's mean pose (walking slowly, part way).
 pub(crate) fn play_clips(
     time: Res<Time>,
-    players: Query<&crate::game::CharacterMotion, With<crate::game::Player>>,
-    mut clips: Query<(Entity, &mut ClipPlayer, &ChildOf)>,
+    players: Query<&crate::game::CharacterMotion, With<crate::game::PlayerCharacter>>,
+    mut clips: Query<(Entity, &mut ClipPlayback, &ChildOf)>,
     children: Query<&Children>,
     names: Query<&Name>,
     mut transforms: Query<&mut Transform>,

@@ -6,8 +6,8 @@
 //! ([`glove_input::BotGloveSource`], [`glove_input::ReplaySource`] on the trial's clock).
 
 use crate::bots::BotNav;
-use crate::character::{CharacterModel, ClipPlayer, ModelVisuals};
-use crate::game::{CharacterInput, GameSystems, Player, Trial, TrialPhase};
+use crate::character::{CharacterModel, ClipPlayback, ModelVisuals};
+use crate::game::{CharacterInput, GameSystems, PlayerCharacter, Trial, TrialPhase};
 use crate::keyboard::{KeyBindings, KeyboardFeel};
 use crate::setup::{ControlMode, PlayerSetup};
 use bevy::prelude::*;
@@ -75,7 +75,7 @@ impl Plugin for ControlsPlugin {
 fn attach_character(
     mut commands: Commands,
     setup: Res<PlayerSetup>,
-    players: Query<Entity, Added<Player>>,
+    players: Query<Entity, Added<PlayerCharacter>>,
     mut calibrations: ResMut<Assets<CalibrationAsset>>,
     assets: Option<Res<AssetServer>>,
     mut meshes: Option<ResMut<Assets<Mesh>>>,
@@ -130,9 +130,10 @@ fn attach_character(
             }
             commands.entity(holder).insert(puppet);
         } else {
-            commands
-                .entity(holder)
-                .insert(ClipPlayer::new(setup.clip.clone(), setup.character.scale()));
+            commands.entity(holder).insert(ClipPlayback::new(
+                setup.clip.clone(),
+                setup.character.scale(),
+            ));
         }
         commands
             .entity(player)
@@ -185,7 +186,7 @@ fn glove_control(
     setup: Res<PlayerSetup>,
     level: Res<crate::game::ActiveLevel>,
     puppets: Query<(&LocomotionIntent, &ChildOf), With<CharacterModel>>,
-    mut players: Query<&mut CharacterInput, With<Player>>,
+    mut characters: Query<&mut CharacterInput, With<PlayerCharacter>>,
     mut buttons: MessageReader<GloveButtonEvent>,
     mut trial: ResMut<Trial>,
 ) {
@@ -199,7 +200,7 @@ fn glove_control(
         if trial.phase == TrialPhase::Running {
             trial.input_lost = !intent.glove_active;
         }
-        if let Ok(mut input) = players.get_mut(parent.parent()) {
+        if let Ok(mut input) = characters.get_mut(parent.parent()) {
             *input = CharacterInput {
                 speed: intent.speed,
                 turn_rate: intent.turn_rate,

@@ -64,7 +64,7 @@ pub struct ActiveLevel(pub Level);
 
 /// The player's character (the capsule that rapier moves).
 #[derive(Component, Debug)]
-pub struct Player;
+pub struct PlayerCharacter;
 
 /// What the player asks of the character this frame.
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
@@ -104,7 +104,7 @@ pub fn heading_vector(heading: f32) -> Vec3 {
     Vec3::new(heading.sin(), 0.0, heading.cos())
 }
 
-/// The sensor that counts collisions (a child of the [`Player`]).
+/// The sensor that counts collisions (a child of the [`PlayerCharacter`]).
 #[derive(Component, Debug)]
 pub struct ContactSkin;
 
@@ -340,9 +340,9 @@ pub fn trial_in(phase: TrialPhase) -> impl FnMut(Res<Trial>) -> bool + Clone {
     move |trial: Res<Trial>| trial.phase == phase
 }
 
-/// The game's rules run: the clock runs ([`clock_running`]) and the character is there ([`has_player`]).
-pub fn rules_apply(trial: Res<Trial>, player: Query<(), With<Player>>) -> bool {
-    clock_running(trial) && has_player(player)
+/// The game's rules run: the clock runs ([`clock_running`]) and the character is there ([`has_character`]).
+pub fn rules_apply(trial: Res<Trial>, character: Query<(), With<PlayerCharacter>>) -> bool {
+    clock_running(trial) && has_character(character)
 }
 
 /// Despawn the trial's entities and set up a new trial of `level` (spawned in the next `Update`).
@@ -362,8 +362,8 @@ pub fn reset_trial(world: &mut World, level: Level, info: TrialInfo) {
 }
 
 /// Whether the player's character is spawned.
-pub fn has_player(player: Query<(), With<Player>>) -> bool {
-    player.single().is_ok()
+pub fn has_character(character: Query<(), With<PlayerCharacter>>) -> bool {
+    character.single().is_ok()
 }
 
 /// Ground position `(x, z)` as a 3D point at height `y`.
@@ -383,9 +383,9 @@ pub fn inside_goal(level: &Level, position: Vec2) -> bool {
 pub fn reach_goal_circle(
     level: Res<ActiveLevel>,
     mut trial: ResMut<Trial>,
-    player: Query<&Transform, With<Player>>,
+    character: Query<&Transform, With<PlayerCharacter>>,
 ) {
-    let Ok(tf) = player.single() else { return };
+    let Ok(tf) = character.single() else { return };
     if inside_goal(&level.0, Vec2::new(tf.translation.x, tf.translation.z)) {
         trial.reached_goal = true;
     }
@@ -439,7 +439,7 @@ fn spawn_level(mut commands: Commands, level: Res<ActiveLevel>) {
     commands
         .spawn((
             LevelEntity,
-            Player,
+            PlayerCharacter,
             Name::new("player"),
             CharacterInput::default(),
             CharacterMotion {
@@ -486,7 +486,7 @@ type CharacterParts = (
 pub fn move_character(
     time: Res<Time>,
     trial: Res<Trial>,
-    mut q: Query<CharacterParts, With<Player>>,
+    mut q: Query<CharacterParts, With<PlayerCharacter>>,
 ) {
     let dt = time.delta_secs();
     for (input, mut m, mut kcc, out, mut tf) in &mut q {
@@ -567,9 +567,11 @@ pub fn clock_running(trial: Res<Trial>) -> bool {
 fn tick_clock(
     time: Res<Time>,
     mut trial: ResMut<Trial>,
-    player: Query<(&Transform, &CharacterMotion), With<Player>>,
+    character: Query<(&Transform, &CharacterMotion), With<PlayerCharacter>>,
 ) {
-    let Ok((tf, m)) = player.single() else { return };
+    let Ok((tf, m)) = character.single() else {
+        return;
+    };
     if trial.input_lost {
         trial.message = Some(LOST_MESSAGE.into());
         return;

@@ -5,8 +5,8 @@
 
 use crate::game::{
     ActiveLevel, CAPSULE_RADIUS, GameSystems, LevelEntity, Obstacle, ObstacleKind, ObstacleTouched,
-    Player, Trial, TrialPhase, ground_point, heading_vector, move_character, reach_goal_circle,
-    rules_apply, trial_in,
+    PlayerCharacter, Trial, TrialPhase, ground_point, heading_vector, move_character,
+    reach_goal_circle, rules_apply, trial_in,
 };
 use crate::level::GameKind;
 use bevy::prelude::*;
@@ -94,7 +94,7 @@ pub fn bar_height(b: &crate::level::Bar, rising_for: f32) -> f32 {
 }
 
 /// Obstacles other than the bars (which have their own query) and the player.
-type OtherObstacles = (Without<Player>, Without<RisingBar>);
+type OtherObstacles = (Without<PlayerCharacter>, Without<RisingBar>);
 
 fn spawn_hop_obstacles(
     mut commands: Commands,
@@ -163,8 +163,8 @@ fn move_hop_obstacles(
     time: Res<Time>,
     level: Res<ActiveLevel>,
     trial: Res<Trial>,
-    player: Query<&Transform, (With<Player>, Without<Obstacle>)>,
-    mut bars: Query<(&mut RisingBar, &mut Transform), Without<Player>>,
+    player: Query<&Transform, (With<PlayerCharacter>, Without<Obstacle>)>,
+    mut bars: Query<(&mut RisingBar, &mut Transform), Without<PlayerCharacter>>,
     mut obstacles: Query<(&Obstacle, &mut Transform), OtherObstacles>,
 ) {
     let running = trial.phase == TrialPhase::Running;
@@ -193,9 +193,9 @@ fn pass_obstacles(
     level: Res<ActiveLevel>,
     mut progress: ResMut<HopProgress>,
     mut trial: ResMut<Trial>,
-    player: Query<&Transform, With<Player>>,
+    character: Query<&Transform, With<PlayerCharacter>>,
 ) {
-    let Ok(tf) = player.single() else { return };
+    let Ok(tf) = character.single() else { return };
     let level = &level.0;
     let track = heading_vector(level.start.heading.to_radians());
     for (p, passed) in level.hop_obstacles().zip(progress.passed.iter_mut()) {

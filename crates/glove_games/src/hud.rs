@@ -2,7 +2,7 @@
 //! result) and the session's between-trials panel.
 
 use crate::controls::Countdown;
-use crate::game::{ActiveLevel, CharacterMotion, Player, Trial, TrialInfo, TrialPhase};
+use crate::game::{ActiveLevel, CharacterMotion, PlayerCharacter, Trial, TrialInfo, TrialPhase};
 use crate::level::GameKind;
 use crate::session::Screen;
 use crate::setup::PlayerSetup;
@@ -19,7 +19,7 @@ pub(crate) fn hud_ui(
     trial: Res<Trial>,
     setup: Res<PlayerSetup>,
     info: Res<TrialInfo>,
-    players: Query<&CharacterMotion, With<Player>>,
+    characters: Query<&CharacterMotion, With<PlayerCharacter>>,
     puppets: Query<(&PuppetMode, &LocomotionIntent)>,
     gloves: Query<(), With<GloveConnected>>,
     countdown: Res<Countdown>,
@@ -90,7 +90,7 @@ pub(crate) fn hud_ui(
                     }
                 }
             }
-            if let Ok(m) = players.single() {
+            if let Ok(m) = characters.single() {
                 ui.label(format!("speed {:.2} m/s", m.speed));
             }
             if let Some(msg) = &trial.message {

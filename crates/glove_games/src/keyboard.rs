@@ -3,7 +3,7 @@
 //! written by `read_keys` from the keyboard or by the keyboard bot (`crate::bots`), which presses the same
 //! keys.
 
-use crate::game::{CharacterInput, Player};
+use crate::game::{CharacterInput, PlayerCharacter};
 use crate::setup::{ControlMode, PlayerSetup};
 use bevy::prelude::*;
 
@@ -189,12 +189,12 @@ pub(crate) fn read_keys(
     setup: Res<PlayerSetup>,
     keys: Option<Res<ButtonInput<KeyCode>>>,
     bindings: Res<KeyBindings>,
-    mut players: Query<&mut KeyState, With<Player>>,
+    mut characters: Query<&mut KeyState, With<PlayerCharacter>>,
 ) {
     if !matches!(setup.mode, ControlMode::Keyboard) {
         return;
     }
-    for mut state in &mut players {
+    for mut state in &mut characters {
         *state = keys.as_ref().map_or(KeyState::default(), |k| KeyState {
             faster: k.pressed(bindings.faster),
             slower: k.pressed(bindings.slower),
@@ -211,13 +211,13 @@ pub(crate) fn keyboard_control(
     time: Res<Time>,
     setup: Res<PlayerSetup>,
     feel: Res<KeyboardFeel>,
-    mut players: Query<(&KeyState, &mut CharacterInput), With<Player>>,
+    mut characters: Query<(&KeyState, &mut CharacterInput), With<PlayerCharacter>>,
 ) {
     if !matches!(setup.mode, ControlMode::Keyboard | ControlMode::KeyboardBot) {
         return;
     }
     let dt = time.delta_secs();
-    for (state, mut input) in &mut players {
+    for (state, mut input) in &mut characters {
         let mut speed = input.speed;
         if state.faster {
             speed += feel.acceleration * dt;

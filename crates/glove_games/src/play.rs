@@ -4,7 +4,7 @@
 use crate::character::CharacterKind;
 use crate::choice::LauncherChoice;
 use crate::game::{
-    ActiveLevel, CharacterMotion, GameSystems, LevelEntity, Obstacle, ObstacleKind, Player,
+    ActiveLevel, CharacterMotion, GameSystems, LevelEntity, Obstacle, ObstacleKind, PlayerCharacter,
 };
 use crate::level::{GameKind, Level};
 use crate::session::SessionFlowPlugin;
@@ -112,7 +112,7 @@ fn decorate_level(
     mut commands: Commands,
     level: Res<ActiveLevel>,
     added: Query<(Entity, &Obstacle, &Collider), Added<Obstacle>>,
-    new_player: Query<(), Added<Player>>,
+    new_player: Query<(), Added<PlayerCharacter>>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
 ) {
@@ -192,12 +192,12 @@ fn decorate_ground(
 }
 
 /// The player, told apart from the camera for the borrow checker.
-type PlayerNotCamera = (With<Player>, Without<GameCamera>);
+type CharacterNotCamera = (With<PlayerCharacter>, Without<GameCamera>);
 
 fn follow_camera(
     time: Res<Time>,
     level: Res<ActiveLevel>,
-    players: Query<(&Transform, &CharacterMotion), PlayerNotCamera>,
+    players: Query<(&Transform, &CharacterMotion), CharacterNotCamera>,
     mut cameras: Query<&mut Transform, With<GameCamera>>,
 ) {
     let (Ok((p, m)), Ok(mut cam)) = (players.single(), cameras.single_mut()) else {

@@ -9,7 +9,7 @@
 
 use crate::character::CharacterModel;
 use crate::controls::Countdown;
-use crate::game::{GameSystems, Player, Trial, TrialFinished, TrialPhase};
+use crate::game::{GameSystems, PlayerCharacter, Trial, TrialFinished, TrialPhase};
 use crate::setup::PlayerSetup;
 use bevy::prelude::*;
 use puppetry::StageStep;
@@ -137,7 +137,7 @@ fn footstep_cues(
     mut commands: Commands,
     setup: Res<PlayerSetup>,
     trial: Res<Trial>,
-    players: Query<&crate::game::CharacterMotion, With<Player>>,
+    characters: Query<&crate::game::CharacterMotion, With<PlayerCharacter>>,
     mut models: Query<(Entity, Option<&mut Feet>), With<CharacterModel>>,
     children: Query<&Children>,
     names: Query<&Name>,
@@ -145,7 +145,7 @@ fn footstep_cues(
     mut cues: MessageWriter<SoundCue>,
     mut names_cache: Local<Option<(String, Vec<String>)>>,
 ) {
-    let speed = players.iter().next().map_or(0.0, |m| m.speed);
+    let speed = characters.iter().next().map_or(0.0, |m| m.speed);
     for (model, feet) in &mut models {
         let Some(mut feet) = feet else {
             // Find the feet once the model's joints are there (a glTF scene spawns a few frames late).

@@ -3,7 +3,7 @@
 
 use crate::game::{
     ActiveLevel, CAPSULE_RADIUS, CharacterInput, CharacterMotion, GameSystems, LevelEntity,
-    Obstacle, ObstacleKind, Player, SKIN, Trial, TrialPhase, ground_point, move_character,
+    Obstacle, ObstacleKind, PlayerCharacter, SKIN, Trial, TrialPhase, ground_point, move_character,
     trial_in,
 };
 use crate::level::GameKind;
@@ -72,7 +72,7 @@ fn shoot(
     context: ReadRapierContext,
     level: Res<ActiveLevel>,
     mut trial: ResMut<Trial>,
-    player: Query<(&Transform, &CharacterInput, &CharacterMotion), With<Player>>,
+    player: Query<(&Transform, &CharacterInput, &CharacterMotion), With<PlayerCharacter>>,
     obstacles: Query<&Obstacle>,
     mut meshes: Option<ResMut<Assets<Mesh>>>,
     mut materials: Option<ResMut<Assets<StandardMaterial>>>,

@@ -12,7 +12,7 @@ use glove_device::p5::{LED_SLOTS, encode_input_report};
 use glove_device::transport::scripted::{ScriptedHid, Step};
 use glove_device::{FilterSettings, P5Service, ServiceConfig};
 use glove_input::{
-    ChannelSources, GloveId, GloveInputPlugin, GloveRegistry, GloveSource, GloveState,
+    GloveId, GloveInputPlugin, GloveRegistry, GloveSource, GloveState, ThreadedSources,
 };
 use std::time::{Duration, Instant};
 
@@ -36,7 +36,7 @@ fn benches(c: &mut Criterion) {
             ..Default::default()
         }));
     app.world_mut()
-        .resource_mut::<ChannelSources>()
+        .resource_mut::<ThreadedSources>()
         .add(GloveSource::P5, service);
     let id = GloveId {
         source: GloveSource::P5,

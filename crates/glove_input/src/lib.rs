@@ -112,7 +112,7 @@ impl Default for GloveInputPlugin {
 }
 
 impl GloveInputPlugin {
-    /// No sources at all: for tests that push samples through [`mock`] or their own channels.
+    /// No sources at all: for tests that push samples through [`mock`] or their own [`ThreadedSources`].
     #[must_use]
     pub fn empty() -> Self {
         GloveInputPlugin {
@@ -201,7 +201,7 @@ impl Plugin for GloveInputPlugin {
             .add_systems(
                 PreUpdate,
                 (
-                    sources::drain_channel_sources,
+                    sources::drain_threaded_sources,
                     sources::tick_replay,
                     sources::tick_bot,
                     sources::tick_synthetic,
@@ -217,7 +217,7 @@ impl Plugin for GloveInputPlugin {
                     .in_set(GloveInputSystems::Process),
             );
 
-        let mut channels = ChannelSources::default();
+        let mut threaded = ThreadedSources::default();
         let mut started = StartedSources::default();
         if let Some(config) = self.network {
             match glove_device::NetworkSource::bind(config) {
@@ -226,7 +226,7 @@ impl Plugin for GloveInputPlugin {
                         "listening for network glove samples on {}",
                         source.local_addr()
                     );
-                    channels.add(GloveSource::Udp, source);
+                    threaded.add(GloveSource::Udp, source);
                     // The loopback listener a `udp:PORT` spec names: starting that spec later adds nothing.
                     if config == glove_device::NetworkConfig::loopback(config.bind.port()) {
                         started.record(glove_device::GloveSourceSpec::Udp(config.bind.port()));
@@ -238,7 +238,7 @@ impl Plugin for GloveInputPlugin {
                 ),
             }
         }
-        app.insert_resource(channels).insert_resource(started);
+        app.insert_resource(threaded).insert_resource(started);
         // Through the one start-up of a spec'd source, so that starting `p5` again later adds no second service.
         #[cfg(feature = "hid")]
         if self.p5

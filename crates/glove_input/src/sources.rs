@@ -12,43 +12,43 @@ use std::path::PathBuf;
 
 /// Anything that hands out [`DeviceEvent`]s on a channel from a background thread: the P5 service, the network
 /// source, or a game's own.
-pub trait EventChannel: Send + Sync + 'static {
+pub trait ThreadedSource: Send + Sync + 'static {
     /// The channel, drained without blocking each frame.
     fn events(&self) -> &Receiver<DeviceEvent>;
 }
 
-impl EventChannel for glove_device::P5Service {
+impl ThreadedSource for glove_device::P5Service {
     fn events(&self) -> &Receiver<DeviceEvent> {
         glove_device::P5Service::events(self)
     }
 }
 
-impl EventChannel for glove_device::NetworkSource {
+impl ThreadedSource for glove_device::NetworkSource {
     fn events(&self) -> &Receiver<DeviceEvent> {
         glove_device::NetworkSource::events(self)
     }
 }
 
-impl EventChannel for Receiver<DeviceEvent> {
+impl ThreadedSource for Receiver<DeviceEvent> {
     fn events(&self) -> &Receiver<DeviceEvent> {
         self
     }
 }
 
-/// The threaded sources the backend drains every frame. Add your own with [`ChannelSources::add`].
+/// The threaded sources the backend drains every frame. Add your own with [`ThreadedSources::add`].
 ///
-/// Reflected for inspectors by name only: its channels are not data.
+/// Reflected for inspectors by name only: its receivers are not data.
 #[derive(Resource, Default, Reflect)]
 #[reflect(Resource, Default)]
-pub struct ChannelSources {
+pub struct ThreadedSources {
     #[reflect(ignore)]
-    sources: Vec<(GloveSource, Box<dyn EventChannel>)>,
+    sources: Vec<(GloveSource, Box<dyn ThreadedSource>)>,
 }
 
-impl ChannelSources {
-    /// Drain `channel` every frame; its gloves get ids of `source`.
-    pub fn add(&mut self, source: GloveSource, channel: impl EventChannel) {
-        self.sources.push((source, Box::new(channel)));
+impl ThreadedSources {
+    /// Drain `events` every frame; its gloves get ids of `source`.
+    pub fn add(&mut self, source: GloveSource, events: impl ThreadedSource) {
+        self.sources.push((source, Box::new(events)));
     }
 
     /// Number of sources.
@@ -62,8 +62,8 @@ impl ChannelSources {
     }
 }
 
-pub(crate) fn drain_channel_sources(
-    sources: Res<ChannelSources>,
+pub(crate) fn drain_threaded_sources(
+    sources: Res<ThreadedSources>,
     mut raw: MessageWriter<RawGloveEvent>,
 ) {
     for (source, channel) in &sources.sources {

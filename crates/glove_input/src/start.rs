@@ -3,7 +3,7 @@
 //! trial, the next game) adds nothing.
 
 use crate::sources::{
-    ChannelSources, ReplayConfig, ReplaySource, SyntheticSources, VirtualGloveConfig,
+    ReplayConfig, ReplaySource, SyntheticSources, ThreadedSources, VirtualGloveConfig,
 };
 use crate::{GloveSource, VirtualGloveSource};
 use bevy::prelude::*;
@@ -102,7 +102,7 @@ pub fn start_glove_source(
                 source.local_addr()
             );
             world
-                .get_resource_or_init::<ChannelSources>()
+                .get_resource_or_init::<ThreadedSources>()
                 .add(GloveSource::Udp, source);
         }
     }
@@ -112,7 +112,7 @@ pub fn start_glove_source(
 
 #[cfg(feature = "hid")]
 fn start_p5(world: &mut World) -> Result<(), StartSourceError> {
-    world.get_resource_or_init::<ChannelSources>().add(
+    world.get_resource_or_init::<ThreadedSources>().add(
         GloveSource::P5,
         glove_device::spawn_p5_service(glove_device::ServiceConfig::default()),
     );

@@ -8,7 +8,7 @@ use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPlugin, EguiPrimaryContextPass, egui};
 use egui_plot::{Line, Plot, PlotPoints, Points, VLine};
 use puppetry_core::calibration::{Calibration, Category, CoordinateMapping};
-use puppetry_core::dofs::DofKind;
+use puppetry_core::coordinates::Coordinate;
 
 /// Shows the calibration stage of every puppet in it.
 pub struct PuppetryUiPlugin;
@@ -111,8 +111,8 @@ fn stage_contents(
                     100.0 * cal.quality.speed_error
                 ));
                 ui.horizontal_wrapped(|ui| {
-                    for dof in main_mappings(cal, 4) {
-                        plot(ui, cal, dof);
+                    for mapping in main_mappings(cal, 4) {
+                        plot(ui, cal, mapping);
                     }
                 });
             }
@@ -212,12 +212,12 @@ fn finger_trace(ui: &mut egui::Ui, stage: &Stage) {
 /// The driven rotation coordinates with the largest ranges.
 fn main_mappings(cal: &Calibration, n: usize) -> Vec<&CoordinateMapping> {
     let mut v: Vec<&CoordinateMapping> = cal
-        .dofs
+        .coordinates
         .iter()
         .filter(|d| {
             d.category != Category::Exceptional
                 && d.inc.is_some()
-                && matches!(d.kind, DofKind::Rotation { .. })
+                && matches!(d.kind, Coordinate::Rotation { .. })
         })
         .collect();
     v.sort_by(|a, b| {
@@ -229,25 +229,25 @@ fn main_mappings(cal: &Calibration, n: usize) -> Vec<&CoordinateMapping> {
 
 /// One coordinate's mapping functions (f_inc red, f_dec blue) over the calibrated range, with the calibration
 /// samples as dots, between the joint limits.
-fn plot(ui: &mut egui::Ui, cal: &Calibration, dof: &CoordinateMapping) {
-    let (Some(inc), Some(dec)) = (&dof.inc, &dof.dec) else {
+fn plot(ui: &mut egui::Ui, cal: &Calibration, mapping: &CoordinateMapping) {
+    let (Some(inc), Some(dec)) = (&mapping.inc, &mapping.dec) else {
         return;
     };
     const RED: egui::Color32 = egui::Color32::from_rgb(214, 39, 40);
     const BLUE: egui::Color32 = egui::Color32::from_rgb(31, 119, 180);
-    let name = dof.kind.name(&cal.skeleton);
+    let name = mapping.kind.name(&cal.skeleton);
     ui.vertical(|ui| {
         ui.small(&name);
         fixed_plot(&format!("mapping {name}"), 200.0, 110.0)
             .include_x(inc.lo)
             .include_x(inc.hi)
-            .include_y(dof.limits.0)
-            .include_y(dof.limits.1)
+            .include_y(mapping.limits.0)
+            .include_y(mapping.limits.1)
             .show_axes([false, false])
             .show(ui, |plot| {
                 for (label, samples, colour) in [
-                    ("samples rising", &dof.samples_inc, RED),
-                    ("samples falling", &dof.samples_dec, BLUE),
+                    ("samples rising", &mapping.samples_inc, RED),
+                    ("samples falling", &mapping.samples_dec, BLUE),
                 ] {
                     let pts: Vec<[f64; 2]> = samples.iter().map(|(x, y)| [*x, *y]).collect();
                     plot.points(

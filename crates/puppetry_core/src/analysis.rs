@@ -2,7 +2,7 @@
 //! whether the clip loops, stride length, and the period of every generalized coordinate.
 
 use crate::body::Body;
-use crate::dofs::DofBasis;
+use crate::coordinates::CoordinateBasis;
 use crate::signal::{PeriodSettings, find_period, std_dev, tips_and_pits};
 use crate::skeleton::Clip;
 use glam::DVec3;
@@ -45,8 +45,8 @@ pub struct EffectorTrack {
 #[derive(Clone, Debug)]
 pub struct ClipAnalysis {
     /// The generalized coordinates' basis.
-    pub basis: DofBasis,
-    /// Each coordinate's curve, `[dof][frame]`.
+    pub basis: CoordinateBasis,
+    /// Each coordinate's curve, `[coordinate][frame]`.
     pub curves: Vec<Vec<f64>>,
     /// The heading frame.
     pub heading: HeadingFrame,
@@ -62,7 +62,7 @@ pub struct ClipAnalysis {
     /// Whether the stride was measured from root travel (else estimated from foot excursion).
     pub stride_measured: bool,
     /// Each coordinate's period in seconds, if any.
-    pub dof_periods: Vec<Option<f64>>,
+    pub coordinate_periods: Vec<Option<f64>>,
     /// The clip's seconds per frame.
     pub frame_time: f64,
     /// Where the body is in the rig.
@@ -247,7 +247,7 @@ pub fn analyse_clip(clip: &Clip, settings: &PeriodSettings) -> Result<ClipAnalys
     let dt = clip.frame_time;
     let body = Body::find(clip);
     let loops = clip_loops_with(clip, &body);
-    let basis = DofBasis::of_clip(clip, &body);
+    let basis = CoordinateBasis::of_clip(clip, &body);
     let curves = basis.curves(clip);
     let global = clip.global_positions();
     let pelvis = body.pelvis;
@@ -276,18 +276,18 @@ pub fn analyse_clip(clip: &Clip, settings: &PeriodSettings) -> Result<ClipAnalys
     let active = active_span(&effectors, dt, loops);
     let period = gait_period(clip, &effectors, &height, active, &body, settings, loops)?;
     let (a0, a1) = active;
-    let dof_settings = PeriodSettings {
+    let coordinate_settings = PeriodSettings {
         max_period: settings.max_period.min(3.0 * period),
         ..*settings
     };
-    let dof_periods = curves
+    let coordinate_periods = curves
         .iter()
         .map(|c| {
             let c = &c[a0..a1];
             if std_dev(c) < 1e-4 {
                 None
             } else {
-                find_period(c, dt, &dof_settings, loops).map(|p| p.samples * dt)
+                find_period(c, dt, &coordinate_settings, loops).map(|p| p.samples * dt)
             }
         })
         .collect();
@@ -317,7 +317,7 @@ pub fn analyse_clip(clip: &Clip, settings: &PeriodSettings) -> Result<ClipAnalys
         loops,
         stride_length,
         stride_measured,
-        dof_periods,
+        coordinate_periods,
         frame_time: dt,
         body,
         height,

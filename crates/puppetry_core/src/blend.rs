@@ -226,7 +226,7 @@ impl BlendController {
         let rest_blend = all(&|o| o.rest_blend);
         let moving = outs.iter().any(|o| o.moving);
         let hop = outs[lead].hop;
-        self.out.dofs.clone_from(&outs[lead].dofs);
+        self.out.coordinates.clone_from(&outs[lead].coordinates);
         self.out.speed = speed;
         self.out.turn_rate = turn_rate;
         self.out.hop = hop;

@@ -4,7 +4,7 @@
 use crate::calibration::model::{
     CalibratedDriver, Calibration, Category, ControlSettings, DriverSignal,
 };
-use crate::dofs::DofKind;
+use crate::coordinates::Coordinate;
 use crate::rotation::wrap_degrees;
 use crate::skeleton::Pose;
 use glam::DQuat;
@@ -24,8 +24,8 @@ const HISTORY: usize = 1024;
 /// What the controller produces each frame.
 #[derive(Clone, Debug)]
 pub struct ControlOutput {
-    /// Every generalized coordinate (see [`crate::dofs::DofBasis`]).
-    pub dofs: Vec<f64>,
+    /// Every generalized coordinate (see [`crate::coordinates::CoordinateBasis`]).
+    pub coordinates: Vec<f64>,
     /// The pose: each joint's local translation and rotation (root translation: mean x/z, height from the
     /// mapping; horizontal root motion is [`Self::speed`] and [`Self::turn_rate`]).
     pub pose: Pose,
@@ -98,7 +98,7 @@ impl FastSpline {
 #[derive(Clone, Copy, Debug)]
 struct CompiledCoordinate {
     index: usize,
-    channel: usize,
+    delayed_driver: usize,
     inc: FastSpline,
     dec: FastSpline,
     limits: (f64, f64),
@@ -246,7 +246,7 @@ struct DriverState {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct ChannelState {
+struct DelayedDriverState {
     x: f64,
     rising: bool,
     /// Weight of the other phase's mapping, 0..1: how far the finger has come back from its running extreme,
@@ -254,7 +254,7 @@ struct ChannelState {
     turning: f64,
     extreme: f64,
     started: bool,
-    /// Where a delayed channel's three history lookups (now, ahead, behind) ended last frame.
+    /// Where a delayed driver's three history lookups (now, ahead, behind) ended last frame.
     hints: [usize; 3],
 }
 
@@ -280,18 +280,19 @@ struct CalibrationTables {
 impl CompiledCalibration {
     /// Compile a calibration.
     pub fn new(cal: Calibration) -> Self {
-        let rest: Vec<f64> = cal.dofs.iter().map(|d| d.rest).collect();
+        let rest: Vec<f64> = cal.coordinates.iter().map(|d| d.rest).collect();
         let mut arena = Vec::new();
         let fast = cal
-            .dofs
+            .coordinates
             .iter()
             .enumerate()
             .filter(|(_, d)| d.category != Category::Exceptional)
             .filter_map(|(index, d)| {
-                let (channel, inc, dec) = (d.channel?, d.inc.as_ref()?, d.dec.as_ref()?);
+                let (delayed_driver, inc, dec) =
+                    (d.delayed_driver?, d.inc.as_ref()?, d.dec.as_ref()?);
                 Some(CompiledCoordinate {
                     index,
-                    channel,
+                    delayed_driver,
                     inc: FastSpline::new(inc, &mut arena, cal.settings.extrapolation),
                     dec: FastSpline::new(dec, &mut arena, cal.settings.extrapolation),
                     limits: d.limits,
@@ -299,8 +300,8 @@ impl CompiledCalibration {
             })
             .collect::<Vec<_>>();
         let mut driven_joints: Vec<(usize, [usize; 3])> = Vec::new();
-        for (k, d) in cal.basis.dofs.iter().enumerate() {
-            if let DofKind::Rotation { joint, axis } = *d {
+        for (k, d) in cal.basis.coordinates.iter().enumerate() {
+            if let Coordinate::Rotation { joint, axis } = *d {
                 match driven_joints.iter_mut().find(|(j, _)| *j == joint) {
                     Some((_, idx)) => idx[axis] = k,
                     None => {
@@ -314,7 +315,7 @@ impl CompiledCalibration {
         driven_joints.retain(|(_, idx)| idx.iter().any(|k| fast.iter().any(|f| f.index == *k)));
         let translations = cal
             .basis
-            .dofs
+            .coordinates
             .iter()
             .enumerate()
             .filter_map(|(k, d)| d.translation().map(|(j, a)| (k, j, a)))
@@ -361,7 +362,7 @@ impl From<Calibration> for CompiledCalibration {
 pub struct Controller {
     compiled: CompiledCalibration,
     drivers: Vec<DriverState>,
-    channels: Vec<ChannelState>,
+    delayed_drivers: Vec<DelayedDriverState>,
     /// Per coordinate, the last value inside its joint limits: what the output holds while the mapping would
     /// cross them.
     held_at_limit: Vec<Option<f64>>,
@@ -394,8 +395,8 @@ impl Controller {
                 history: History::new(),
             })
             .collect();
-        let channels = vec![
-            ChannelState {
+        let delayed_drivers = vec![
+            DelayedDriverState {
                 x: 0.0,
                 rising: true,
                 turning: 0.0,
@@ -403,7 +404,7 @@ impl Controller {
                 started: false,
                 hints: [usize::MAX; 3],
             };
-            cal.channels.len()
+            cal.delayed_drivers.len()
         ];
         let rest = &compiled.0.rest;
         let mut pose = Pose {
@@ -412,7 +413,7 @@ impl Controller {
         };
         cal.basis.pose(rest, &mut pose);
         let out = ControlOutput {
-            dofs: rest.clone(),
+            coordinates: rest.clone(),
             pose,
             speed: 0.0,
             turn_rate: 0.0,
@@ -421,11 +422,11 @@ impl Controller {
             moving: false,
             rest_blend: 1.0,
         };
-        let held_at_limit = vec![None; cal.dofs.len()];
+        let held_at_limit = vec![None; cal.coordinates.len()];
         let last_wrist = cal.wrist_height;
         Controller {
             drivers,
-            channels,
+            delayed_drivers,
             held_at_limit,
             out,
             last_time: None,
@@ -444,10 +445,11 @@ impl Controller {
         &self.compiled.0.cal
     }
 
-    /// The current phase shift D1 = D0 * C1 / C0 of a channel, seconds.
-    pub fn channel_delay(&self, channel: usize) -> f64 {
+    /// The current phase shift D1 = D0 * C1 / C0 of a delayed driver (an index into
+    /// [`Calibration::delayed_drivers`]), seconds.
+    pub fn current_delay(&self, delayed_driver: usize) -> f64 {
         let cal = self.calibration();
-        let ch = &cal.channels[channel];
+        let ch = &cal.delayed_drivers[delayed_driver];
         let d = &self.drivers[ch.driver];
         ch.delay * d.cycle / cal.drivers[ch.driver].period
     }
@@ -474,7 +476,7 @@ impl Controller {
     }
 
     /// Feed one sample; returns this frame's output. The phases, in order: the clock, the drivers (value,
-    /// history, the online cycle C1), the channels (delayed value and direction), the rest blend, the mapping
+    /// history, the online cycle C1), the delayed drivers (value and direction), the rest blend, the mapping
     /// functions with extrapolation and joint limits, the pose, and the locomotion.
     pub fn update(&mut self, sample: &GloveSample) -> &ControlOutput {
         let dt = self.advance_clock(sample);
@@ -482,13 +484,13 @@ impl Controller {
         let compiled = &*self.compiled.0;
         let cal = &compiled.cal;
         let moving = observe_drivers(&mut self.drivers, cal, sample, self.last_wrist, t);
-        follow_channels(&mut self.channels, &self.drivers, cal, t);
+        follow_delayed_drivers(&mut self.delayed_drivers, &self.drivers, cal, t);
         let blend = settle_rest(&mut self.out.rest_blend, moving, dt, &cal.settings);
         map_coordinates(
             compiled,
-            &self.channels,
+            &self.delayed_drivers,
             &mut self.held_at_limit,
-            &mut self.out.dofs,
+            &mut self.out.coordinates,
             blend,
         );
         write_pose(compiled, &mut self.out);
@@ -588,8 +590,8 @@ fn observe_drivers(
     moving
 }
 
-impl ChannelState {
-    /// A delayed channel reads its driver from D1 = D0 * C1 / C0 ago, and can see its own near future in the
+impl DelayedDriverState {
+    /// A delayed driver reads its driver from D1 = D0 * C1 / C0 ago, and can see its own near future in the
     /// history: the direction comes from a centred difference instead of waiting for the hysteresis.
     #[inline]
     fn follow_delayed(&mut self, d: &DriverState, delay: f64, period: f64, h: f64, t: f64) {
@@ -612,13 +614,13 @@ impl ChannelState {
         self.extreme = x;
     }
 
-    /// An undelayed channel follows its driver's value, turning with hysteresis `h` at tips and pits.
+    /// An undelayed driver follows its driver's value, turning with hysteresis `h` at tips and pits.
     #[inline]
     fn follow(&mut self, x: f64, dc: &CalibratedDriver, h: f64) {
         let turn_above = dc.lo + (1.0 - TURN_BAND) * (dc.hi - dc.lo);
         let turn_below = dc.lo + TURN_BAND * (dc.hi - dc.lo);
         if !self.started {
-            *self = ChannelState {
+            *self = DelayedDriverState {
                 x,
                 rising: true,
                 turning: 0.0,
@@ -659,15 +661,15 @@ impl ChannelState {
     }
 }
 
-/// Phase 2, channels: each channel's (possibly delayed) driver value and direction with hysteresis.
+/// Phase 2, delayed drivers: each one's (possibly delayed) driver value and direction with hysteresis.
 #[inline]
-fn follow_channels(
-    channels: &mut [ChannelState],
+fn follow_delayed_drivers(
+    delayed_drivers: &mut [DelayedDriverState],
     drivers: &[DriverState],
     cal: &Calibration,
     t: f64,
 ) {
-    for (state, ch) in channels.iter_mut().zip(&cal.channels) {
+    for (state, ch) in delayed_drivers.iter_mut().zip(&cal.delayed_drivers) {
         let d = &drivers[ch.driver];
         let dc = &cal.drivers[ch.driver];
         let h = cal.settings.hysteresis * (dc.hi - dc.lo);
@@ -698,19 +700,19 @@ fn settle_rest(rest_blend: &mut f64, moving: bool, dt: f64, settings: &ControlSe
     *rest_blend
 }
 
-/// Phase 4, mapping: each driven coordinate from its channel through the phase's mapping function, with
+/// Phase 4, mapping: each driven coordinate from its delayed driver through the phase's mapping function, with
 /// extrapolation and joint limits, blended towards rest (exceptional coordinates stay at rest).
 #[inline]
 fn map_coordinates(
     compiled: &CalibrationTables,
-    channels: &[ChannelState],
+    delayed_drivers: &[DelayedDriverState],
     held_at_limit: &mut [Option<f64>],
-    dofs: &mut [f64],
+    coordinates: &mut [f64],
     blend: f64,
 ) {
     for f in &compiled.fast {
         let i = f.index;
-        let c = &channels[f.channel];
+        let c = &delayed_drivers[f.delayed_driver];
         let (now, other) = if c.rising {
             (&f.inc, &f.dec)
         } else {
@@ -727,7 +729,7 @@ fn map_coordinates(
             y
         };
         let rest = compiled.rest[i];
-        dofs[i] = live + (rest - live) * blend;
+        coordinates[i] = live + (rest - live) * blend;
     }
 }
 
@@ -736,10 +738,10 @@ fn map_coordinates(
 #[inline]
 fn write_pose(compiled: &CalibrationTables, out: &mut ControlOutput) {
     for &(k, joint, axis) in &compiled.translations {
-        out.pose.translations[joint][axis] = out.dofs[k];
+        out.pose.translations[joint][axis] = out.coordinates[k];
     }
     for (joint, [a, b, c]) in &compiled.driven_joints {
-        let d = &out.dofs;
+        let d = &out.coordinates;
         let r = exp_rotation(d[*a], d[*b], d[*c]);
         out.pose.rotations[*joint] = compiled.cal.basis.mean_rotations[*joint].mul_quat(r);
     }

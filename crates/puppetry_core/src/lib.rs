@@ -8,7 +8,7 @@ pub mod blend;
 pub mod body;
 pub mod bvh;
 mod checks;
-pub mod dofs;
+pub mod coordinates;
 pub mod gltf_import;
 pub mod looping;
 pub mod profile;

@@ -8,7 +8,7 @@ use puppetry_core::calibration::{
     CalibrationError, CalibrationOptions, Category, DriverSignal, calibrate,
 };
 use puppetry_core::controller::{CompiledCalibration, Controller};
-use puppetry_core::dofs::DofKind;
+use puppetry_core::coordinates::Coordinate;
 use puppetry_core::looping::make_loop;
 use puppetry_core::tools::mimic::{MimicSettings, synthesize_mimic};
 use puppetry_core::{Clip, ClipSelector, load_bvh, load_gltf_clip};
@@ -38,20 +38,20 @@ fn for_seconds(seconds: f64) -> MimicSettings {
 
 fn category(cal: &puppetry_core::Calibration, joint: &str) -> Vec<Category> {
     let j = cal.skeleton.find(joint).unwrap();
-    cal.dofs
+    cal.coordinates
         .iter()
-        .filter(|d| matches!(d.kind, DofKind::Rotation { joint, .. } if joint == j))
+        .filter(|d| matches!(d.kind, Coordinate::Rotation { joint, .. } if joint == j))
         .map(|d| d.category)
         .collect()
 }
 
 fn driver_of(cal: &puppetry_core::Calibration, joint: &str) -> Option<DriverSignal> {
     let j = cal.skeleton.find(joint).unwrap();
-    cal.dofs
+    cal.coordinates
         .iter()
-        .filter(|d| matches!(d.kind, DofKind::Rotation { joint, .. } if joint == j))
-        .find_map(|d| d.channel)
-        .map(|c| cal.drivers[cal.channels[c].driver].signal)
+        .filter(|d| matches!(d.kind, Coordinate::Rotation { joint, .. } if joint == j))
+        .find_map(|d| d.delayed_driver)
+        .map(|c| cal.drivers[cal.delayed_drivers[c].driver].signal)
 }
 
 #[test]
@@ -154,7 +154,7 @@ fn calibrates_the_fox_walk() {
     eprintln!(
         "fox quality: {:.2} deg, worst {:?}",
         cal.quality.rms_degrees,
-        &cal.quality.per_dof[..4]
+        &cal.quality.per_coordinate[..4]
     );
     assert!(cal.quality.rms_degrees < 5.0, "{:?}", cal.quality);
     assert!(cal.quality.speed_error < 0.05, "{:?}", cal.quality);
@@ -176,7 +176,7 @@ fn calibrates_the_fox_walk() {
         front.delay > 0.0 && front.delay < 0.5 * cal.clip_period,
         "{front:?}"
     );
-    for (name, rms) in &cal.quality.per_dof {
+    for (name, rms) in &cal.quality.per_coordinate {
         if name.contains("Leg") || name.contains("Foot") {
             assert!(*rms < 8.0, "{name}: {rms}");
         }
@@ -190,7 +190,7 @@ fn the_quadruped_phase_shift_scales_with_the_cycle() {
     let rec = mimic(&clip, for_seconds(12.0));
     let cal = calibrate(&clip, &rec, &CalibrationOptions::default()).unwrap();
     let ch = cal
-        .channels
+        .delayed_drivers
         .iter()
         .find(|c| c.delay > 0.0)
         .expect("a delayed chain")
@@ -211,7 +211,7 @@ fn the_quadruped_phase_shift_scales_with_the_cycle() {
     }
     let c1 = ctl.output().cycle;
     assert!((c0 / c1 - 1.5).abs() < 0.12, "C0 {c0} C1 {c1}");
-    let d1 = ctl.channel_delay(cal.channels.iter().position(|c| *c == ch).unwrap());
+    let d1 = ctl.current_delay(cal.delayed_drivers.iter().position(|c| *c == ch).unwrap());
     assert!(
         (d1 / c1 - ch.delay / c0).abs() < 0.02,
         "D1/C1 {} vs D0/C0 {}",
@@ -357,10 +357,10 @@ fn faster_fingers_give_a_shorter_cycle_and_extrapolation_is_bounded() {
     let range = d.hi - d.lo;
     let mut ctl = Controller::new(cal.clone());
     let bounds: Vec<Option<(f64, f64)>> = cal
-        .dofs
+        .coordinates
         .iter()
-        .map(|dof| {
-            let (inc, dec) = (dof.inc.as_ref()?, dof.dec.as_ref()?);
+        .map(|mapping| {
+            let (inc, dec) = (mapping.inc.as_ref()?, mapping.dec.as_ref()?);
             let (mut lo, mut hi) = (f64::MAX, f64::MIN);
             let mut slope: f64 = 0.0;
             for f in [inc, dec] {
@@ -373,8 +373,8 @@ fn faster_fingers_give_a_shorter_cycle_and_extrapolation_is_bounded() {
             }
             let reach = slope * 0.15 * (inc.hi - inc.lo);
             Some((
-                (lo - reach).max(dof.limits.0),
-                (hi + reach).min(dof.limits.1),
+                (lo - reach).max(mapping.limits.0),
+                (hi + reach).min(mapping.limits.1),
             ))
         })
         .collect();
@@ -401,19 +401,19 @@ fn faster_fingers_give_a_shorter_cycle_and_extrapolation_is_bounded() {
         }
         for (k, b) in bounds.iter().enumerate() {
             let Some((lo, hi)) = b else { continue };
-            let v = out.dofs[k];
-            let dof = &cal.dofs[k];
+            let v = out.coordinates[k];
+            let mapping = &cal.coordinates[k];
             assert!(
-                v >= dof.limits.0 - 1e-9 && v <= dof.limits.1 + 1e-9,
+                v >= mapping.limits.0 - 1e-9 && v <= mapping.limits.1 + 1e-9,
                 "{} past its limits",
-                dof.kind.name(&cal.skeleton)
+                mapping.kind.name(&cal.skeleton)
             );
             // Rest blending can pull toward the rest value, which lies inside the clip's range.
-            let (lo, hi) = (lo.min(dof.rest), hi.max(dof.rest));
+            let (lo, hi) = (lo.min(mapping.rest), hi.max(mapping.rest));
             assert!(
                 v >= lo - 1e-6 && v <= hi + 1e-6,
                 "{} = {v} outside {lo}..{hi}",
-                dof.kind.name(&cal.skeleton)
+                mapping.kind.name(&cal.skeleton)
             );
         }
     }
@@ -433,16 +433,31 @@ fn calibrations_round_trip_through_ron_and_bad_files_are_explained() {
     let path = dir.join("walk.ron");
     cal.save(&path).unwrap();
     let back = puppetry_core::Calibration::load(&path).unwrap();
-    assert_eq!(back.dofs.len(), cal.dofs.len());
+    assert_eq!(back.coordinates.len(), cal.coordinates.len());
     // The reloaded calibration drives the same pose.
     let (mut a, mut b) = (Controller::new(cal.clone()), Controller::new(back));
     for s in &rec.samples[..300] {
-        let (x, y) = (a.update(s).dofs.clone(), b.update(s).dofs.clone());
+        let (x, y) = (
+            a.update(s).coordinates.clone(),
+            b.update(s).coordinates.clone(),
+        );
         for (p, q) in x.iter().zip(&y) {
             assert!((p - q).abs() < 1e-9);
         }
     }
     let text = std::fs::read_to_string(&path).unwrap();
+    // A file written before the glossary's one word per thing (`dofs`, `per_dof`, `channels`, `channel`) still
+    // loads, the same.
+    let old = text
+        .replace("coordinates:", "dofs:")
+        .replace("per_coordinate:", "per_dof:")
+        .replace("delayed_drivers:", "channels:")
+        .replace("delayed_driver:", "channel:");
+    assert!(old.contains("dofs:") && old.contains("channel:") && !old.contains("delayed_driver"));
+    assert_eq!(
+        puppetry_core::Calibration::from_ron(&old, "old.ron").unwrap(),
+        puppetry_core::Calibration::load(&path).unwrap()
+    );
     let e = puppetry_core::Calibration::from_ron(&text[..text.len() / 2], "half.ron")
         .unwrap_err()
         .to_string();
@@ -490,8 +505,10 @@ fn fingers_stopping_settle_into_the_rest_pose() {
         out.speed,
         out.rest_blend
     );
-    for (k, d) in cal.dofs.iter().enumerate() {
-        assert!((out.dofs[k] - d.rest).abs() <= 0.05 * (d.clip_range.1 - d.clip_range.0) + 1e-9);
+    for (k, d) in cal.coordinates.iter().enumerate() {
+        assert!(
+            (out.coordinates[k] - d.rest).abs() <= 0.05 * (d.clip_range.1 - d.clip_range.0) + 1e-9
+        );
     }
 }
 
@@ -520,7 +537,7 @@ fn controllers_sharing_one_compiled_calibration_stay_independent() {
         for (k, s) in [a, b].into_iter().enumerate() {
             shared[k].update(s);
             own[k].update(s);
-            assert_eq!(shared[k].output().dofs, own[k].output().dofs);
+            assert_eq!(shared[k].output().coordinates, own[k].output().coordinates);
             assert_eq!(shared[k].output().speed, own[k].output().speed);
         }
     }
@@ -717,8 +734,8 @@ fn a_hop_is_mimicked_with_the_wrist() {
     for s in &rec.samples {
         let out = ctl.update(s);
         if s.time > 2.0 {
-            top = top.max(out.dofs[0]);
-            bottom = bottom.min(out.dofs[0]);
+            top = top.max(out.coordinates[0]);
+            bottom = bottom.min(out.coordinates[0]);
         }
     }
     assert!(top - bottom > 2.0, "root height swing {}", top - bottom);
@@ -759,7 +776,7 @@ fn the_authored_robot_clips_calibrate() {
         Some(DriverSignal::Finger(Finger::Index))
     );
     let half: Vec<String> = cal
-        .dofs
+        .coordinates
         .iter()
         .filter(|d| d.category == Category::Half)
         .map(|d| d.kind.name(&cal.skeleton))
@@ -905,15 +922,15 @@ mod rigs {
 
     fn driven(cal: &puppetry_core::Calibration) -> Vec<(String, Category, Option<DriverSignal>)> {
         let mut v: Vec<_> = cal
-            .dofs
+            .coordinates
             .iter()
             .filter(|d| d.kind.is_rotation() && d.category != Category::Exceptional)
             .map(|d| {
                 (
                     d.kind.name(&cal.skeleton),
                     d.category,
-                    d.channel
-                        .map(|c| cal.drivers[cal.channels[c].driver].signal),
+                    d.delayed_driver
+                        .map(|c| cal.drivers[cal.delayed_drivers[c].driver].signal),
                 )
             })
             .collect();
@@ -1047,7 +1064,7 @@ mod rigs {
         let run = prepared(load_bvh(run, Default::default()).unwrap());
         let rec = synthesize_mimic(&run.clip, &run.analysis, &for_seconds(12.0)).unwrap();
         let cal = calibrate_reference(&run, &rec, &Default::default()).unwrap();
-        assert!(!cal.quality.per_dof.is_empty());
+        assert!(!cal.quality.per_coordinate.is_empty());
         assert!(cal.report().contains("of the take"), "{}", cal.report());
     }
 
@@ -1153,8 +1170,8 @@ mod rigs {
         let cal = calibrate_reference(&r, &rec, &Default::default()).unwrap();
         // The feet are animated by translation: those are coordinates, driven by a finger.
         let foot = cal.skeleton.find("FootL").unwrap();
-        assert!(cal.dofs.iter().any(
-            |d| matches!(d.kind, DofKind::Translation { joint, .. } if joint == foot)
+        assert!(cal.coordinates.iter().any(
+            |d| matches!(d.kind, Coordinate::Translation { joint, .. } if joint == foot)
                 && d.category != Category::Exceptional
         ));
         assert!(
@@ -1290,7 +1307,7 @@ mod fuzz {
         let walk = puppetry_core::tools::author::biped_walk(30.0);
         let mut cal =
             calibrate(&walk, &mimic(&walk, for_seconds(8.0)), &Default::default()).unwrap();
-        for d in &mut cal.dofs {
+        for d in &mut cal.coordinates {
             d.samples_inc.clear();
             d.samples_dec.clear();
         }
@@ -1345,14 +1362,14 @@ mod fuzz {
                     return false;
                 };
                 let _ = cal.report();
-                for d in &cal.dofs {
+                for d in &cal.coordinates {
                     let _ = puppetry_core::tools::plot::mapping_svg(&cal, d);
                 }
                 let mut ctl = Controller::new(cal);
                 for s in &samples {
                     let o = ctl.update(s);
                     assert!(
-                        o.dofs.iter().all(|v| v.is_finite()),
+                        o.coordinates.iter().all(|v| v.is_finite()),
                         "non-finite coordinate"
                     );
                     assert!(o.speed.is_finite() && o.turn_rate.is_finite() && o.hop.is_finite());
@@ -1573,7 +1590,7 @@ mod fuzz_profiles {
         let walk = puppetry_core::tools::author::biped_walk(30.0);
         let hop = puppetry_core::tools::author::biped_hop(30.0);
         let strip = |mut c: puppetry_core::Calibration| {
-            for d in &mut c.dofs {
+            for d in &mut c.coordinates {
                 d.samples_inc.clear();
                 d.samples_dec.clear();
             }

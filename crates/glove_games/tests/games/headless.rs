@@ -223,7 +223,7 @@ fn feet_in_the_world(
     frames: usize,
 ) -> (Vec<[Vec3; 2]>, Vec<f32>, Vec<Vec3>) {
     use bevy::prelude::*;
-    use glove_games::game::{CharacterMotion, Player, Trial, TrialPhase};
+    use glove_games::game::{CharacterMotion, PlayerCharacter, Trial, TrialPhase};
     let setup = PlayerSetup::prepared(glove_bot(1), character).unwrap();
     let mut app =
         glove_games::headless::headless_app(level(GameKind::Maze), setup, TrialInfo::default());
@@ -235,7 +235,7 @@ fn feet_in_the_world(
             continue;
         }
         let (speed, centre) = world
-            .query_filtered::<(&CharacterMotion, &GlobalTransform), With<Player>>()
+            .query_filtered::<(&CharacterMotion, &GlobalTransform), With<PlayerCharacter>>()
             .single(world)
             .map(|(m, tf)| (m.speed, tf.translation()))
             .unwrap();

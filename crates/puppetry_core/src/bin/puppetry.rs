@@ -547,7 +547,7 @@ fn cmd_inspect(path: &Path, plot: Option<&Path>) -> Result<(), String> {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         let mut n = 0;
         for d in cal
-            .dofs
+            .coordinates
             .iter()
             .filter(|d| d.category != Category::Exceptional)
         {

@@ -6,7 +6,7 @@ use super::model::{CalibratedDriver, Category, CoordinateMapping, DelayedDriver}
 use super::options::CalibrationOptions;
 use super::warp::{Warp, clip_value};
 use crate::analysis::ClipAnalysis;
-use crate::dofs::DofKind;
+use crate::coordinates::Coordinate;
 use crate::signal::sample_linear;
 use crate::skeleton::Clip;
 use crate::spline::CubicBSpline;
@@ -52,8 +52,8 @@ pub(super) fn fit_coordinates(
     m: &Drivers,
     warps: &[Warp],
     driver_cals: &[CalibratedDriver],
-    channels: &[DelayedDriver],
-    joint_channel: &[usize],
+    delayed_drivers: &[DelayedDriver],
+    joint_delayed_driver: &[usize],
     options: &CalibrationOptions,
 ) -> Vec<CoordinateMapping> {
     let dt = m.u.dt;
@@ -65,12 +65,12 @@ pub(super) fn fit_coordinates(
         .iter()
         .map(|v| centred_smooth(v, options.fit_smoothing_s / dt))
         .collect();
-    let mut dofs = Vec::with_capacity(analysis.basis.dofs.len());
-    for (k, kind) in analysis.basis.dofs.iter().enumerate() {
-        let mut dof = classify(analysis, k, options.period_tolerance);
-        if dof.category != Category::Exceptional {
-            let ch = joint_channel[kind.joint()];
-            let DelayedDriver { driver, delay } = channels[ch];
+    let mut coordinates = Vec::with_capacity(analysis.basis.coordinates.len());
+    for (k, kind) in analysis.basis.coordinates.iter().enumerate() {
+        let mut mapping = classify(analysis, k, options.period_tolerance);
+        if mapping.category != Category::Exceptional {
+            let ch = joint_delayed_driver[kind.joint()];
+            let DelayedDriver { driver, delay } = delayed_drivers[ch];
             let source = PhaseSamples {
                 times: &m.u.times,
                 dt,
@@ -81,17 +81,21 @@ pub(super) fn fit_coordinates(
                 loops: analysis.loops,
             };
             let (inc, dec) = source.split(delay);
-            fit_pair(&mut dof, &inc, &dec, &driver_cals[driver], ch);
+            fit_pair(&mut mapping, &inc, &dec, &driver_cals[driver], ch);
         }
-        dofs.push(dof);
+        coordinates.push(mapping);
     }
-    dofs
+    coordinates
 }
 
 /// Coordinate `k` classified against the gait period (within `tol`), with its rest value, clip range and
 /// joint limits; no mapping yet.
 fn classify(analysis: &ClipAnalysis, k: usize, tol: f64) -> CoordinateMapping {
-    let (kind, curve, period) = (analysis.basis.dofs[k], &analysis.curves[k], analysis.period);
+    let (kind, curve, period) = (
+        analysis.basis.coordinates[k],
+        &analysis.curves[k],
+        analysis.period,
+    );
     let (cmin, cmax) = (
         curve.iter().cloned().fold(f64::MAX, f64::min),
         curve.iter().cloned().fold(f64::MIN, f64::max),
@@ -99,10 +103,12 @@ fn classify(analysis: &ClipAnalysis, k: usize, tol: f64) -> CoordinateMapping {
     let rest = curve.iter().sum::<f64>() / curve.len() as f64;
     let range = cmax - cmin;
     let tiny = match kind {
-        DofKind::RootHeight | DofKind::Translation { .. } => range < 1e-3 * analysis.body.size,
-        DofKind::Rotation { .. } => range < 0.5f64.to_radians(),
+        Coordinate::RootHeight | Coordinate::Translation { .. } => {
+            range < 1e-3 * analysis.body.size
+        }
+        Coordinate::Rotation { .. } => range < 0.5f64.to_radians(),
     };
-    let p = analysis.dof_periods[k];
+    let p = analysis.coordinate_periods[k];
     let category = match p {
         _ if tiny => Category::Exceptional,
         None => Category::Exceptional,
@@ -111,14 +117,14 @@ fn classify(analysis: &ClipAnalysis, k: usize, tol: f64) -> CoordinateMapping {
         Some(_) => Category::Exceptional,
     };
     let margin = (0.25 * range).max(match kind {
-        DofKind::RootHeight | DofKind::Translation { .. } => 1e-3 * analysis.body.size,
-        DofKind::Rotation { .. } => 1f64.to_radians(),
+        Coordinate::RootHeight | Coordinate::Translation { .. } => 1e-3 * analysis.body.size,
+        Coordinate::Rotation { .. } => 1f64.to_radians(),
     });
     CoordinateMapping {
         kind,
         category,
         period: p,
-        channel: None,
+        delayed_driver: None,
         rest,
         inc: None,
         dec: None,
@@ -145,7 +151,7 @@ struct PhaseSamples<'a> {
 }
 
 impl PhaseSamples<'_> {
-    /// The samples of the increasing and of the decreasing phase. A delayed channel takes the driver's value
+    /// The samples of the increasing and of the decreasing phase. A delayed driver takes the driver's value
     /// (and direction) from `delay` seconds of clip time earlier.
     fn split(&self, delay: f64) -> (Samples, Samples) {
         let (mut inc, mut dec) = (Vec::new(), Vec::new());
@@ -181,13 +187,13 @@ impl PhaseSamples<'_> {
 /// Fit the increasing and decreasing mapping functions over the driver's calibrated range, pinned to meet at
 /// both ends, and keep a few samples for plots; a coordinate whose functions cannot be fitted is exceptional.
 fn fit_pair(
-    dof: &mut CoordinateMapping,
+    mapping: &mut CoordinateMapping,
     inc: &[(f64, f64)],
     dec: &[(f64, f64)],
     dc: &CalibratedDriver,
-    channel: usize,
+    delayed_driver: usize,
 ) {
-    let cps = if dof.category == Category::Half {
+    let cps = if mapping.category == Category::Half {
         16
     } else {
         10
@@ -195,20 +201,20 @@ fn fit_pair(
     let fi = CubicBSpline::fit(inc, dc.lo, dc.hi, cps, 1e-3);
     let fd = CubicBSpline::fit(dec, dc.lo, dc.hi, cps, 1e-3);
     let (Some(mut fi), Some(mut fd)) = (fi, fd) else {
-        dof.category = Category::Exceptional;
+        mapping.category = Category::Exceptional;
         return;
     };
     let y_lo = 0.5 * (fi.eval(dc.lo) + fd.eval(dc.lo));
     let y_hi = 0.5 * (fi.eval(dc.hi) + fd.eval(dc.hi));
     fi.pin_ends(y_lo, y_hi);
     fd.pin_ends(y_lo, y_hi);
-    dof.inc = Some(fi);
-    dof.dec = Some(fd);
-    dof.channel = Some(channel);
+    mapping.inc = Some(fi);
+    mapping.dec = Some(fd);
+    mapping.delayed_driver = Some(delayed_driver);
     let thin = |v: &[(f64, f64)]| -> Vec<(f64, f64)> {
         let step = (v.len() / PLOT_SAMPLES).max(1);
         v.iter().step_by(step).copied().collect()
     };
-    dof.samples_inc = thin(inc);
-    dof.samples_dec = thin(dec);
+    mapping.samples_inc = thin(inc);
+    mapping.samples_dec = thin(dec);
 }

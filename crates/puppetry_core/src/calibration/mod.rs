@@ -4,7 +4,7 @@
 //! phase shifts, and fit the increasing and decreasing mapping functions.
 //!
 //! The stages, one file each: `drivers` (drivers and periods), `matching` (topology matching), `sync`
-//! (synchronization by tips and pits, over the `warp`), `phase` (phase shifts and each joint's channel), `fit`
+//! (synchronization by tips and pits, over the `warp`), `phase` (phase shifts and each joint's delayed driver), `fit`
 //! (classification and the mapping functions), then `quality`. The result is the [`model`], which is all the
 //! controller depends on; `file` reads and writes it, `validate` checks it, `report` says it.
 
@@ -38,7 +38,7 @@ use drivers::read_drivers;
 use fit::fit_coordinates;
 use glove_data::Recording;
 use matching::match_limbs;
-use phase::{joint_channels, phase_shifts};
+use phase::{joint_delayed_drivers, phase_shifts};
 use quality::{check_legs_driven, measure_quality};
 use sync::synchronize;
 
@@ -59,7 +59,7 @@ pub fn calibrate(
 
 /// Calibrate against a prepared reference clip (see [`calibrate`]). The paper's stages, in order: drivers and
 /// periods (`read_drivers`), topology matching (`match_limbs`), synchronization (`synchronize`), phase shifts
-/// (`phase_shifts`), the channel of each joint (`joint_channels`), classification and fitting
+/// (`phase_shifts`), the delayed driver of each joint (`joint_delayed_drivers`), classification and fitting
 /// (`fit_coordinates`), then the checks and the quality measured on the recording.
 ///
 /// # Errors
@@ -75,16 +75,16 @@ pub fn calibrate_reference(
     let mut matching = match_limbs(analysis, clip, &drivers, options)?;
     let (warps, driver_cals) = synchronize(analysis, clip, &drivers, &matching)?;
     let effector_delay = phase_shifts(analysis, clip, drivers.hop, &mut matching);
-    let (channels, joint_channel) =
-        joint_channels(analysis, clip, drivers.hop, &matching, &effector_delay);
-    let dofs = fit_coordinates(
+    let (delayed_drivers, joint_delayed_driver) =
+        joint_delayed_drivers(analysis, clip, drivers.hop, &matching, &effector_delay);
+    let coordinates = fit_coordinates(
         analysis,
         clip,
         &drivers,
         &warps,
         &driver_cals,
-        &channels,
-        &joint_channel,
+        &delayed_drivers,
+        &joint_delayed_driver,
         options,
     );
     let (u, user_lag, assignment) = (&drivers.u, matching.user_lag, &matching.assignment);
@@ -114,8 +114,8 @@ pub fn calibrate_reference(
         heading: analysis.heading,
         travel_joint: analysis.body.travel_joint,
         drivers: driver_cals,
-        channels,
-        dofs,
+        delayed_drivers,
+        coordinates,
         effectors,
         user_lag,
         wrist_yaw: mean(&u.yaw),

@@ -1,9 +1,9 @@
-//! The calibration as the controller reads it: the drivers, the channels, each generalized coordinate's
+//! The calibration as the controller reads it: the drivers, the delayed drivers, each generalized coordinate's
 //! category and mapping functions, the limb matching, the control settings and the quality. Nothing here
 //! fits anything; the fit stages fill these types in and the file module reads and writes them.
 
 use crate::analysis::HeadingFrame;
-use crate::dofs::{DofBasis, DofKind};
+use crate::coordinates::{Coordinate, CoordinateBasis};
 use crate::rotation::RotationExt;
 use crate::skeleton::Skeleton;
 use crate::spline::CubicBSpline;
@@ -83,13 +83,15 @@ pub enum Category {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CoordinateMapping {
     /// Which coordinate.
-    pub kind: DofKind,
+    pub kind: Coordinate,
     /// Its category.
     pub category: Category,
     /// Its period in the clip, seconds.
     pub period: Option<f64>,
-    /// Index into [`Calibration::channels`], for driven coordinates.
-    pub channel: Option<usize>,
+    /// Index into [`Calibration::delayed_drivers`], for driven coordinates (`channel` in older files; still
+    /// read).
+    #[serde(alias = "channel")]
+    pub delayed_driver: Option<usize>,
     /// Rest value (the clip's mean).
     pub rest: f64,
     /// Mapping while the driver increases.
@@ -165,8 +167,10 @@ pub struct Quality {
     pub worst: Option<(String, f64)>,
     /// Relative error of the controller's root speed against the clip's.
     pub speed_error: f64,
-    /// RMS error of each driven rotation coordinate, degrees, worst first.
-    pub per_dof: Vec<(String, f64)>,
+    /// RMS error of each driven rotation coordinate, degrees, worst first (`per_dof` in files before the
+    /// glossary's one word for a coordinate; still read).
+    #[serde(alias = "per_dof")]
+    pub per_coordinate: Vec<(String, f64)>,
     /// Samples compared.
     pub samples: usize,
 }
@@ -184,7 +188,7 @@ pub struct Calibration {
     /// The clip's skeleton.
     pub skeleton: Skeleton,
     /// The generalized coordinates' basis (mean rotations and translations).
-    pub basis: DofBasis,
+    pub basis: CoordinateBasis,
     /// The clip's gait period, seconds.
     pub clip_period: f64,
     /// Whether the clip loops seamlessly.
@@ -200,10 +204,13 @@ pub struct Calibration {
     pub travel_joint: usize,
     /// The driving signals.
     pub drivers: Vec<CalibratedDriver>,
-    /// Driver channels (drivers with their phase shifts).
-    pub channels: Vec<DelayedDriver>,
-    /// Every generalized coordinate.
-    pub dofs: Vec<CoordinateMapping>,
+    /// The delayed drivers: each driver with the phase shift a joint reads it at (`channels` in older files;
+    /// still read).
+    #[serde(alias = "channels")]
+    pub delayed_drivers: Vec<DelayedDriver>,
+    /// Every generalized coordinate as calibrated, in the basis's order (`dofs` in older files; still read).
+    #[serde(alias = "dofs")]
+    pub coordinates: Vec<CoordinateMapping>,
     /// End effector matching.
     pub effectors: Vec<EffectorMatch>,
     /// The user's lag behind the clip on screen, seconds.
@@ -264,11 +271,11 @@ impl Calibration {
                     + j.channels.capacity() * size_of::<crate::skeleton::Channel>()
             })
             .sum();
-        let basis = self.basis.dofs.capacity() * size_of::<DofKind>()
+        let basis = self.basis.coordinates.capacity() * size_of::<Coordinate>()
             + self.basis.mean_rotations.capacity() * size_of::<glam::DQuat>()
             + self.basis.mean_translations.capacity() * 24;
-        let dofs: usize = self
-            .dofs
+        let coordinates: usize = self
+            .coordinates
             .iter()
             .map(|d| {
                 size_of::<CoordinateMapping>()
@@ -286,9 +293,9 @@ impl Calibration {
             .map(|e| size_of::<EffectorMatch>() + e.name.capacity())
             .sum();
         sk + basis
-            + dofs
+            + coordinates
             + eff
             + self.drivers.capacity() * size_of::<CalibratedDriver>()
-            + self.channels.capacity() * size_of::<DelayedDriver>()
+            + self.delayed_drivers.capacity() * size_of::<DelayedDriver>()
     }
 }

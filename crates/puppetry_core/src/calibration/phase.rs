@@ -1,5 +1,5 @@
 //! Stages 4 and 5: the phase shift of each limb behind its finger's primary limb (a trotting dog's diagonal
-//! legs), and the channel (driver and delay) that drives each joint.
+//! legs), and the delayed driver (driver and delay) that drives each joint.
 
 use super::matching::Matching;
 use super::model::DelayedDriver;
@@ -81,8 +81,8 @@ pub(super) fn phase_shifts(
     effector_delay
 }
 
-/// Stage 5, which channel drives each joint: a joint follows the effectors below it.
-pub(super) fn joint_channels(
+/// Stage 5, which delayed driver drives each joint: a joint follows the effectors below it.
+pub(super) fn joint_delayed_drivers(
     analysis: &ClipAnalysis,
     clip: &Clip,
     hop: bool,
@@ -93,25 +93,25 @@ pub(super) fn joint_channels(
     let n_eff = analysis.effectors.len();
     let assignment = &matching.assignment;
     let leaves: Vec<usize> = analysis.effectors.iter().map(|e| e.joint).collect();
-    let mut channels: Vec<DelayedDriver> = Vec::new();
-    let mut channel_of = |driver: usize, delay: f64| -> usize {
-        if let Some(i) = channels
+    let mut delayed_drivers: Vec<DelayedDriver> = Vec::new();
+    let mut delayed_driver_of = |driver: usize, delay: f64| -> usize {
+        if let Some(i) = delayed_drivers
             .iter()
             .position(|c| c.driver == driver && (c.delay - delay).abs() < 1e-9)
         {
             return i;
         }
-        channels.push(DelayedDriver { driver, delay });
-        channels.len() - 1
+        delayed_drivers.push(DelayedDriver { driver, delay });
+        delayed_drivers.len() - 1
     };
     let sk = &clip.skeleton;
     // A joint follows the effectors below it: one finger's (with its phase shift when they agree), the
-    // difference for a joint above both limbs, and its parent's channel when no limb end hangs below it (a
+    // difference for a joint above both limbs, and its parent's delayed driver when no limb end hangs below it (a
     // toe or twist bone beside a longer chain).
-    let mut joint_channel: Vec<usize> = Vec::with_capacity(sk.len());
+    let mut joint_delayed_driver: Vec<usize> = Vec::with_capacity(sk.len());
     for j in 0..sk.len() {
         if hop {
-            joint_channel.push(channel_of(0, 0.0));
+            joint_delayed_driver.push(delayed_driver_of(0, 0.0));
             continue;
         }
         let below: Vec<usize> = (0..n_eff)
@@ -125,12 +125,12 @@ pub(super) fn joint_channels(
                 let delays: Vec<f64> = below.iter().map(|&e| effector_delay[e]).collect();
                 let d0 = delays.first().copied().unwrap_or(0.0);
                 let same = delays.iter().all(|d| (d - d0).abs() < 0.05 * period);
-                channel_of(*single, if same { d0 } else { 0.0 })
+                delayed_driver_of(*single, if same { d0 } else { 0.0 })
             }
-            ([], Some(p)) => joint_channel[p],
-            _ => channel_of(2, 0.0),
+            ([], Some(p)) => joint_delayed_driver[p],
+            _ => delayed_driver_of(2, 0.0),
         };
-        joint_channel.push(ch);
+        joint_delayed_driver.push(ch);
     }
-    (channels, joint_channel)
+    (delayed_drivers, joint_delayed_driver)
 }

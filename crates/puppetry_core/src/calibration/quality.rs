@@ -5,7 +5,7 @@ use super::error::CalibrationError;
 use super::model::{Calibration, Category, DriverSignal, Quality};
 use super::warp::{Warp, clip_value};
 use crate::analysis::ClipAnalysis;
-use crate::dofs::DofKind;
+use crate::coordinates::Coordinate;
 use glove_data::Recording;
 
 /// RMS error on the calibration recording itself above which the report warns that the mapping is poor.
@@ -25,7 +25,7 @@ pub(super) fn check_legs_driven(
         .collect();
     let on_leg = |j: usize| j != pelvis && legs.iter().any(|&l| sk.is_ancestor(j, l));
     let driven = cal
-        .dofs
+        .coordinates
         .iter()
         .any(|d| d.category != Category::Exceptional && on_leg(d.kind.joint()));
     // A hop moves the body as a whole: the pelvis's bob counts.
@@ -33,7 +33,11 @@ pub(super) fn check_legs_driven(
         .drivers
         .iter()
         .any(|d| d.signal == DriverSignal::WristHeight);
-    let bob = hop && cal.dofs.iter().any(|d| d.category != Category::Exceptional);
+    let bob = hop
+        && cal
+            .coordinates
+            .iter()
+            .any(|d| d.category != Category::Exceptional);
     if driven || bob {
         return Ok(());
     }
@@ -56,8 +60,8 @@ pub(super) fn measure_quality(
 ) -> Quality {
     let mut ctl = crate::controller::Controller::new(cal.clone());
     let start = recording.samples.first().map_or(0.0, |s| s.time) + 1.5 * cal.clip_period;
-    let mut sq = vec![0.0; cal.dofs.len()];
-    let mut counts = vec![0usize; cal.dofs.len()];
+    let mut sq = vec![0.0; cal.coordinates.len()];
+    let mut counts = vec![0usize; cal.coordinates.len()];
     let mut speeds = Vec::new();
     let mut samples = 0;
     for s in &recording.samples {
@@ -66,24 +70,25 @@ pub(super) fn measure_quality(
             continue;
         }
         speeds.push(out.speed);
-        for (k, d) in cal.dofs.iter().enumerate() {
-            if d.category == Category::Exceptional || !matches!(d.kind, DofKind::Rotation { .. }) {
+        for (k, d) in cal.coordinates.iter().enumerate() {
+            if d.category == Category::Exceptional || !matches!(d.kind, Coordinate::Rotation { .. })
+            {
                 continue;
             }
-            let Some(ch) = d.channel else { continue };
-            let warp = &warps[cal.channels[ch].driver];
+            let Some(ch) = d.delayed_driver else { continue };
+            let warp = &warps[cal.delayed_drivers[ch].driver];
             let Some((c, _)) = warp.clip_time_at(s.time) else {
                 continue;
             };
             let want = clip_value(&analysis.curves[k], c, analysis.frame_time, cal.clip_loops);
-            let e = out.dofs[k] - want;
+            let e = out.coordinates[k] - want;
             sq[k] += e * e;
             counts[k] += 1;
         }
         samples += 1;
     }
     let (mut total, mut n) = (0.0, 0usize);
-    let mut per_dof = Vec::new();
+    let mut per_coordinate = Vec::new();
     for k in 0..sq.len() {
         if counts[k] == 0 {
             continue;
@@ -91,10 +96,10 @@ pub(super) fn measure_quality(
         total += sq[k];
         n += counts[k];
         let rms = (sq[k] / counts[k] as f64).sqrt().to_degrees();
-        per_dof.push((cal.dofs[k].kind.name(&cal.skeleton), rms));
+        per_coordinate.push((cal.coordinates[k].kind.name(&cal.skeleton), rms));
     }
-    per_dof.sort_by(|a, b| b.1.total_cmp(&a.1));
-    let worst = per_dof.first().cloned();
+    per_coordinate.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let worst = per_coordinate.first().cloned();
     let clip_speed = cal.stride_length / cal.clip_period;
     let mean_speed = speeds.iter().sum::<f64>() / speeds.len().max(1) as f64;
     Quality {
@@ -109,7 +114,7 @@ pub(super) fn measure_quality(
         } else {
             0.0
         },
-        per_dof,
+        per_coordinate,
         samples,
     }
 }

@@ -77,7 +77,7 @@ impl Calibration {
     fn report_coordinates(&self, s: &mut String) {
         use std::fmt::Write as _;
         let sk = &self.skeleton;
-        let count = |c: Category| self.dofs.iter().filter(|d| d.category == c).count();
+        let count = |c: Category| self.coordinates.iter().filter(|d| d.category == c).count();
         let _ = writeln!(
             s,
             "Coordinates: {} full cycle, {} half cycle, {} exceptional (held at rest)",
@@ -87,11 +87,11 @@ impl Calibration {
         );
         let mut by_joint: Vec<(usize, Vec<String>)> = Vec::new();
         for d in self
-            .dofs
+            .coordinates
             .iter()
             .filter(|d| d.category != Category::Exceptional)
         {
-            let ch = d.channel.map(|c| &self.channels[c]);
+            let ch = d.delayed_driver.map(|c| &self.delayed_drivers[c]);
             let label = format!(
                 "{}{} {}",
                 d.kind.name(sk).rsplit('.').next().unwrap_or(""),
@@ -115,7 +115,7 @@ impl Calibration {
     /// The quality on the calibration recording.
     fn report_quality(&self, s: &mut String) {
         use std::fmt::Write as _;
-        if self.quality.per_dof.is_empty() {
+        if self.quality.per_coordinate.is_empty() {
             let _ = writeln!(
                 s,
                 "Quality on the calibration recording: not measured (no driven joint could be compared with the clip)"
@@ -125,7 +125,7 @@ impl Calibration {
                 s,
                 "Quality on the calibration recording: RMS {:.2} deg over {} driven coordinates{}; root speed error {:.1}%",
                 self.quality.rms_degrees,
-                self.quality.per_dof.len(),
+                self.quality.per_coordinate.len(),
                 self.quality
                     .worst
                     .as_ref()

@@ -1,5 +1,5 @@
 //! Checking a calibration whole: each part validates itself, and the calibration checks how the parts refer
-//! to each other. A hand-edited or corrupt file says which field is wrong (`dofs[12].limits`).
+//! to each other. A hand-edited or corrupt file says which field is wrong (`coordinates[12].limits`).
 
 use super::model::{
     CalibratedDriver, Calibration, ControlSettings, CoordinateMapping, DelayedDriver,
@@ -9,7 +9,7 @@ use crate::checks::{finite, inside, within};
 
 impl Calibration {
     /// Check a calibration whole: every index in range, sizes consistent, every number finite and plausible,
-    /// limits ordered. The message names the field (`dofs[12].limits`), so a hand-edited or corrupt file says
+    /// limits ordered. The message names the field (`coordinates[12].limits`), so a hand-edited or corrupt file says
     /// where it is wrong.
     ///
     /// # Errors
@@ -18,11 +18,11 @@ impl Calibration {
         self.skeleton.validate().map_err(inside("skeleton"))?;
         let joints = self.skeleton.len();
         self.basis.validate(joints).map_err(inside("basis"))?;
-        if self.dofs.len() != self.basis.dofs.len() {
+        if self.coordinates.len() != self.basis.coordinates.len() {
             return Err(format!(
-                "{} coordinates in basis.dofs but {} in dofs",
-                self.basis.dofs.len(),
-                self.dofs.len()
+                "{} coordinates in basis.coordinates but {} in coordinates",
+                self.basis.coordinates.len(),
+                self.coordinates.len()
             ));
         }
         if self.travel_joint >= joints {
@@ -53,20 +53,22 @@ impl Calibration {
         for (i, d) in self.drivers.iter().enumerate() {
             d.validate().map_err(|m| format!("drivers[{i}].{m}"))?;
         }
-        for (i, c) in self.channels.iter().enumerate() {
+        for (i, c) in self.delayed_drivers.iter().enumerate() {
             c.validate(self.drivers.len())
-                .map_err(|m| format!("channels[{i}].{m}"))?;
+                .map_err(|m| format!("delayed_drivers[{i}].{m}"))?;
         }
         for (i, e) in self.effectors.iter().enumerate() {
             e.validate(joints, self.drivers.len())
                 .map_err(|m| format!("effectors[{i}].{m}"))?;
         }
-        for (k, d) in self.dofs.iter().enumerate() {
-            if d.kind != self.basis.dofs[k] {
-                return Err(format!("dofs[{k}].kind differs from basis.dofs[{k}]"));
+        for (k, d) in self.coordinates.iter().enumerate() {
+            if d.kind != self.basis.coordinates[k] {
+                return Err(format!(
+                    "coordinates[{k}].kind differs from basis.coordinates[{k}]"
+                ));
             }
-            d.validate(self.channels.len())
-                .map_err(|m| format!("dofs[{k}].{m}"))?;
+            d.validate(self.delayed_drivers.len())
+                .map_err(|m| format!("coordinates[{k}].{m}"))?;
         }
         Ok(())
     }
@@ -99,8 +101,8 @@ impl Quality {
         if let Some((_, w)) = &self.worst {
             within(*w, 0.0, 1e6, "worst")?;
         }
-        for (i, (_, e)) in self.per_dof.iter().enumerate() {
-            within(*e, 0.0, 1e6, &format!("per_dof[{i}]"))?;
+        for (i, (_, e)) in self.per_coordinate.iter().enumerate() {
+            within(*e, 0.0, 1e6, &format!("per_coordinate[{i}]"))?;
         }
         Ok(())
     }
@@ -160,15 +162,15 @@ impl EffectorMatch {
 }
 
 impl CoordinateMapping {
-    /// A channel among `channels`, finite values, ordered limits, usable mapping functions, finite samples.
+    /// A delayed driver among `delayed_drivers`, finite values, ordered limits, usable mapping functions, finite samples.
     ///
     /// # Errors
     /// The field that is wrong.
-    pub fn validate(&self, channels: usize) -> Result<(), String> {
-        if self.channel.is_some_and(|c| c >= channels) {
+    pub fn validate(&self, delayed_drivers: usize) -> Result<(), String> {
+        if self.delayed_driver.is_some_and(|c| c >= delayed_drivers) {
             return Err(format!(
-                "channel names channel {:?}, there are {channels}",
-                self.channel
+                "delayed_driver names delayed driver {:?}, there are {delayed_drivers}",
+                self.delayed_driver
             ));
         }
         within(self.rest, -1e9, 1e9, "rest")?;

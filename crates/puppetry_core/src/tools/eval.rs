@@ -157,14 +157,14 @@ fn drive(cal: &Calibration, take: &PlayerTake) -> (Vec<Pose>, Vec<f64>, Vec<Vec<
     let mut ctl = Controller::new(cal.clone());
     let mut poses = Vec::with_capacity(take.recording.samples.len());
     let mut speeds = Vec::with_capacity(poses.capacity());
-    let mut dofs = Vec::with_capacity(poses.capacity());
+    let mut coordinates = Vec::with_capacity(poses.capacity());
     for s in &take.recording.samples {
         let o = ctl.update(s);
         poses.push(o.pose.clone());
         speeds.push(o.speed);
-        dofs.push(o.dofs.clone());
+        coordinates.push(o.coordinates.clone());
     }
-    (poses, speeds, dofs)
+    (poses, speeds, coordinates)
 }
 
 /// The hip and knee rotation coordinates of the index finger's leg: of the leg joints on its chain, the first
@@ -182,10 +182,10 @@ fn hip_and_knee(reference: &Reference, cal: &Calibration, legs: &[usize]) -> [Op
         .copied()
         .filter(|&j| primary.is_some_and(|p| cal.skeleton.is_ancestor(j, p.joint)))
         .collect();
-    let best_dof = |j: usize| {
-        (0..a.basis.dofs.len())
+    let best_coordinate = |j: usize| {
+        (0..a.basis.coordinates.len())
             .filter(|&k| {
-                matches!(a.basis.dofs[k], crate::dofs::DofKind::Rotation { joint, .. } if joint == j)
+                matches!(a.basis.coordinates[k], crate::coordinates::Coordinate::Rotation { joint, .. } if joint == j)
             })
             .map(|k| {
                 let c = &a.curves[k];
@@ -195,7 +195,7 @@ fn hip_and_knee(reference: &Reference, cal: &Calibration, legs: &[usize]) -> [Op
             })
             .max_by(|x, y| x.1.total_cmp(&y.1))
     };
-    let ranges: Vec<(usize, f64)> = chain.iter().filter_map(|&j| best_dof(j)).collect();
+    let ranges: Vec<(usize, f64)> = chain.iter().filter_map(|&j| best_coordinate(j)).collect();
     let top = ranges.iter().map(|r| r.1).fold(0.0, f64::max);
     let mut big = ranges.into_iter().filter(|r| r.1 >= 0.5 * top).map(|r| r.0);
     [big.next(), big.next()]
@@ -289,7 +289,7 @@ fn evaluate_with(
 
     // The other take, against the pose followed at each instant, at the best constant lag.
     let other = take(reference, kind, &player.another_take(2, 0.03), filter)?;
-    let (poses, speeds, other_dofs) = drive(&cal, &other);
+    let (poses, speeds, other_coordinates) = drive(&cal, &other);
     let legs = leg_joints(reference);
     let rate = player.rate_hz;
     let cmp = Comparison::new(reference, &poses, &other.followed, &legs, rate);
@@ -307,10 +307,10 @@ fn evaluate_with(
     let tempo_ratio = tempo_ratio(reference, kind, &player, filter, &cal, hip, cmp.warm)?;
     let names = [hip, knee].map(|k| {
         k.map_or(String::new(), |k| {
-            reference.analysis.basis.dofs[k].name(&clip.skeleton)
+            reference.analysis.basis.coordinates[k].name(&clip.skeleton)
         })
     });
-    let trace = cmp.trace(lag, [hip, knee], &other, &other_dofs);
+    let trace = cmp.trace(lag, [hip, knee], &other, &other_coordinates);
     Ok(Fidelity {
         calibration: cal,
         leg_rms,
@@ -439,7 +439,7 @@ impl<'a> Comparison<'a> {
         lag: usize,
         [hip, knee]: [Option<usize>; 2],
         other: &PlayerTake,
-        other_dofs: &[Vec<f64>],
+        other_coordinates: &[Vec<f64>],
     ) -> Vec<[f64; 5]> {
         let (clip, period) = (&self.reference.clip, self.reference.analysis.period);
         let shown = (5.0 * period * self.rate).ceil() as usize;
@@ -450,7 +450,7 @@ impl<'a> Comparison<'a> {
                 let value = |k: Option<usize>, generated: bool| {
                     k.map_or(0.0, |k| {
                         if generated {
-                            other_dofs[i][k].to_degrees()
+                            other_coordinates[i][k].to_degrees()
                         } else {
                             let curve = &self.reference.analysis.curves[k];
                             let f = c.rem_euclid(clip.duration()) / clip.frame_time;
@@ -506,9 +506,9 @@ fn tempo_ratio(
         },
         filter,
     )?;
-    let (_, _, fast_dofs) = drive(cal, &fast);
+    let (_, _, fast_coordinates) = drive(cal, &fast);
     let hip_or_any = hip.or_else(|| {
-        cal.dofs
+        cal.coordinates
             .iter()
             .enumerate()
             .filter(|(_, d)| d.category == crate::calibration::Category::Full)
@@ -520,7 +520,7 @@ fn tempo_ratio(
     });
     Ok(hip_or_any
         .and_then(|k| {
-            let x: Vec<f64> = fast_dofs[warm.min(fast_dofs.len())..]
+            let x: Vec<f64> = fast_coordinates[warm.min(fast_coordinates.len())..]
                 .iter()
                 .map(|d| d[k])
                 .collect();

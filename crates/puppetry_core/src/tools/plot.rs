@@ -3,7 +3,7 @@
 //! over time. The games' evaluation chart is drawn with [`Svg`] too.
 
 use crate::calibration::{Calibration, Category, CoordinateMapping};
-use crate::dofs::DofKind;
+use crate::coordinates::Coordinate;
 use std::fmt::Write as _;
 
 /// How text is anchored at its position.
@@ -138,11 +138,11 @@ const H: f64 = 320.0;
 const M: f64 = 48.0;
 
 /// One coordinate's mapping functions as an SVG document; `None` for an undriven coordinate.
-pub fn mapping_svg(cal: &Calibration, dof: &CoordinateMapping) -> Option<String> {
-    let (inc, dec) = (dof.inc.as_ref()?, dof.dec.as_ref()?);
-    let ch = &cal.channels[dof.channel?];
+pub fn mapping_svg(cal: &Calibration, mapping: &CoordinateMapping) -> Option<String> {
+    let (inc, dec) = (mapping.inc.as_ref()?, mapping.dec.as_ref()?);
+    let ch = &cal.delayed_drivers[mapping.delayed_driver?];
     let driver = &cal.drivers[ch.driver];
-    let scale = if matches!(dof.kind, DofKind::Rotation { .. }) {
+    let scale = if matches!(mapping.kind, Coordinate::Rotation { .. }) {
         180.0 / std::f64::consts::PI
     } else {
         1.0
@@ -168,9 +168,10 @@ pub fn mapping_svg(cal: &Calibration, dof: &CoordinateMapping) -> Option<String>
     ];
     let mut ys: Vec<f64> = parts.iter().flat_map(|p| p.0.iter().map(|q| q.1)).collect();
     ys.extend(
-        dof.samples_inc
+        mapping
+            .samples_inc
             .iter()
-            .chain(&dof.samples_dec)
+            .chain(&mapping.samples_dec)
             .map(|s| s.1 * scale),
     );
     let y_range = (
@@ -180,8 +181,8 @@ pub fn mapping_svg(cal: &Calibration, dof: &CoordinateMapping) -> Option<String>
     let c = Canvas::new(W, H, (x0, x1), y_range);
     let title = format!(
         "{} ({}) from {}{}",
-        dof.kind.name(&cal.skeleton),
-        match dof.category {
+        mapping.kind.name(&cal.skeleton),
+        match mapping.category {
             Category::Full => "full cycle",
             Category::Half => "half cycle",
             Category::Exceptional => "exceptional",
@@ -202,11 +203,11 @@ pub fn mapping_svg(cal: &Calibration, dof: &CoordinateMapping) -> Option<String>
             "2 2",
         );
     }
-    for (px, py, colour) in dof
+    for (px, py, colour) in mapping
         .samples_inc
         .iter()
         .map(|p| (p.0, p.1, "#d62728"))
-        .chain(dof.samples_dec.iter().map(|p| (p.0, p.1, "#1f77b4")))
+        .chain(mapping.samples_dec.iter().map(|p| (p.0, p.1, "#1f77b4")))
     {
         s.circle((c.sx(px), c.sy(py * scale)), 1.6, colour, 0.45);
     }

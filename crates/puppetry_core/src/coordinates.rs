@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 
 /// One generalized coordinate.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub enum DofKind {
+pub enum Coordinate {
     /// Height of the root joint (clip units): the same as `Translation { joint: 0, axis: 1 }`, kept so that
     /// calibrations written before translations became coordinates still load.
     RootHeight,
@@ -36,22 +36,22 @@ pub enum DofKind {
     },
 }
 
-impl DofKind {
+impl Coordinate {
     /// A readable name, e.g. `LeftLeg.rx`.
     pub fn name(&self, skeleton: &Skeleton) -> String {
         match self {
-            DofKind::RootHeight => format!(
+            Coordinate::RootHeight => format!(
                 "{}.height",
                 skeleton.joints.first().map_or("root", |j| j.name.as_str())
             ),
-            DofKind::Translation { joint, axis } => {
+            Coordinate::Translation { joint, axis } => {
                 format!(
                     "{}.t{}",
                     skeleton.joints[*joint].name,
                     ["x", "y", "z"][*axis]
                 )
             }
-            DofKind::Rotation { joint, axis } => {
+            Coordinate::Rotation { joint, axis } => {
                 format!(
                     "{}.r{}",
                     skeleton.joints[*joint].name,
@@ -64,31 +64,33 @@ impl DofKind {
     /// The joint this coordinate belongs to (the root for the height).
     pub fn joint(&self) -> usize {
         match self {
-            DofKind::RootHeight => 0,
-            DofKind::Translation { joint, .. } | DofKind::Rotation { joint, .. } => *joint,
+            Coordinate::RootHeight => 0,
+            Coordinate::Translation { joint, .. } | Coordinate::Rotation { joint, .. } => *joint,
         }
     }
 
     /// The joint and component of a translation coordinate.
     pub fn translation(&self) -> Option<(usize, usize)> {
         match self {
-            DofKind::RootHeight => Some((0, 1)),
-            DofKind::Translation { joint, axis } => Some((*joint, *axis)),
-            DofKind::Rotation { .. } => None,
+            Coordinate::RootHeight => Some((0, 1)),
+            Coordinate::Translation { joint, axis } => Some((*joint, *axis)),
+            Coordinate::Rotation { .. } => None,
         }
     }
 
     /// Whether this is a rotation coordinate (radians).
     pub fn is_rotation(&self) -> bool {
-        matches!(self, DofKind::Rotation { .. })
+        matches!(self, Coordinate::Rotation { .. })
     }
 }
 
 /// The rest frame of the generalized coordinates of a clip.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct DofBasis {
-    /// Every coordinate: the moving translations first, then three rotation components per joint.
-    pub dofs: Vec<DofKind>,
+pub struct CoordinateBasis {
+    /// Every coordinate: the moving translations first, then three rotation components per joint (`dofs` in
+    /// older files; still read).
+    #[serde(alias = "dofs")]
+    pub coordinates: Vec<Coordinate>,
     /// Mean rotation of each joint over the clip.
     #[serde(with = "crate::rotation::stored_quats")]
     pub mean_rotations: Vec<DQuat>,
@@ -96,7 +98,7 @@ pub struct DofBasis {
     pub mean_translations: Vec<[f64; 3]>,
 }
 
-impl DofBasis {
+impl CoordinateBasis {
     /// Check a basis read from a file against a `joints`-joint skeleton: a unit mean rotation and a plausible
     /// mean translation per joint, every coordinate naming a joint and axis that exist.
     ///
@@ -124,16 +126,16 @@ impl DofBasis {
                 within(*v, -1e6, 1e6, &format!("mean_translations[{i}][{k}]"))?;
             }
         }
-        for (k, d) in self.dofs.iter().enumerate() {
+        for (k, d) in self.coordinates.iter().enumerate() {
             let ok = match *d {
-                DofKind::RootHeight => true,
-                DofKind::Translation { joint, axis } | DofKind::Rotation { joint, axis } => {
+                Coordinate::RootHeight => true,
+                Coordinate::Translation { joint, axis } | Coordinate::Rotation { joint, axis } => {
                     joint < joints && axis < 3
                 }
             };
             if !ok {
                 return Err(format!(
-                    "dofs[{k}] names joint or axis {d:?} of a {joints}-joint skeleton"
+                    "coordinates[{k}] names joint or axis {d:?} of a {joints}-joint skeleton"
                 ));
             }
         }
@@ -141,9 +143,9 @@ impl DofBasis {
     }
 
     /// The basis of a clip whose body is `body`.
-    pub fn of_clip(clip: &Clip, body: &Body) -> DofBasis {
+    pub fn of_clip(clip: &Clip, body: &Body) -> CoordinateBasis {
         let n = clip.skeleton.len();
-        let mut dofs = Vec::new();
+        let mut coordinates = Vec::new();
         for joint in 0..n {
             for axis in 0..3 {
                 let (lo, hi) = clip
@@ -154,30 +156,30 @@ impl DofBasis {
                         (lo.min(v), hi.max(v))
                     });
                 if hi - lo > 1e-4 * body.size && !body.travel_axes[joint][axis] {
-                    dofs.push(DofKind::Translation { joint, axis });
+                    coordinates.push(Coordinate::Translation { joint, axis });
                 }
             }
         }
         for joint in 0..n {
             for axis in 0..3 {
-                dofs.push(DofKind::Rotation { joint, axis });
+                coordinates.push(Coordinate::Rotation { joint, axis });
             }
         }
         let mean = clip.mean_pose();
-        DofBasis {
-            dofs,
+        CoordinateBasis {
+            coordinates,
             mean_rotations: mean.rotations,
             mean_translations: mean.translations,
         }
     }
 
-    /// Coordinates of a pose, written into `out` (one per [`DofBasis::dofs`]).
+    /// Coordinates of a pose, written into `out` (one per [`CoordinateBasis::coordinates`]).
     pub fn values(&self, pose: &Pose, out: &mut [f64]) {
-        for (k, d) in self.dofs.iter().enumerate() {
+        for (k, d) in self.coordinates.iter().enumerate() {
             out[k] = match d {
-                DofKind::RootHeight => pose.translations[0][1],
-                DofKind::Translation { joint, axis } => pose.translations[*joint][*axis],
-                DofKind::Rotation { joint, axis } => {
+                Coordinate::RootHeight => pose.translations[0][1],
+                Coordinate::Translation { joint, axis } => pose.translations[*joint][*axis],
+                Coordinate::Rotation { joint, axis } => {
                     let v = self.mean_rotations[*joint]
                         .conjugate()
                         .mul_quat(pose.rotations[*joint])
@@ -188,17 +190,18 @@ impl DofBasis {
         }
     }
 
-    /// Every coordinate over every frame: `[dof][frame]`.
+    /// Every coordinate over every frame: `[mapping][frame]`.
     pub fn curves(&self, clip: &Clip) -> Vec<Vec<f64>> {
-        let mut out = vec![Vec::with_capacity(clip.frames.len()); self.dofs.len()];
-        let mut v = vec![0.0; self.dofs.len()];
+        let mut out = vec![Vec::with_capacity(clip.frames.len()); self.coordinates.len()];
+        let mut v = vec![0.0; self.coordinates.len()];
         let mut prev: Option<Vec<f64>> = None;
         for f in &clip.frames {
             self.values(f, &mut v);
             // Keep rotation vectors continuous across the +-pi boundary.
             if let Some(p) = &prev {
                 for k in 0..v.len() {
-                    if matches!(self.dofs[k], DofKind::Rotation { .. }) && (v[k] - p[k]).abs() > 3.0
+                    if matches!(self.coordinates[k], Coordinate::Rotation { .. })
+                        && (v[k] - p[k]).abs() > 3.0
                     {
                         v[k] = p[k];
                     }
@@ -219,11 +222,13 @@ impl DofBasis {
         out.rotations.resize(n, DQuat::IDENTITY);
         out.translations.copy_from_slice(&self.mean_translations);
         let mut rv = [0.0; 3];
-        for (k, d) in self.dofs.iter().enumerate() {
+        for (k, d) in self.coordinates.iter().enumerate() {
             match d {
-                DofKind::RootHeight => out.translations[0][1] = values[k],
-                DofKind::Translation { joint, axis } => out.translations[*joint][*axis] = values[k],
-                DofKind::Rotation { joint, axis } => {
+                Coordinate::RootHeight => out.translations[0][1] = values[k],
+                Coordinate::Translation { joint, axis } => {
+                    out.translations[*joint][*axis] = values[k]
+                }
+                Coordinate::Rotation { joint, axis } => {
                     let j = *joint;
                     rv[*axis] = values[k];
                     if *axis == 2 {
@@ -245,8 +250,8 @@ mod tests {
     fn reconstruction_is_exact() {
         let text = "HIERARCHY\nROOT A\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\nJOINT B\n{\nOFFSET 0 1 0\nCHANNELS 3 Zrotation Yrotation Xrotation\nEnd Site\n{\nOFFSET 0 1 0\n}\n}\n}\nMOTION\nFrames: 3\nFrame Time: 0.1\n0 5 0 10 20 30 40 -50 60\n1 6 0 -10 25 35 170 -20 10\n2 7 0 0 0 0 -175 10 -5\n";
         let clip = parse_bvh(text, "t", BvhOptions::default()).unwrap();
-        let basis = DofBasis::of_clip(&clip, &Body::find(&clip));
-        let mut v = vec![0.0; basis.dofs.len()];
+        let basis = CoordinateBasis::of_clip(&clip, &Body::find(&clip));
+        let mut v = vec![0.0; basis.coordinates.len()];
         let mut pose = clip.frames[0].clone();
         for f in &clip.frames {
             basis.values(f, &mut v);
