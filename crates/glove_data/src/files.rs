@@ -2,10 +2,14 @@
 //!
 //! - The bytes go to a temporary file in the target's folder, are synced, and the temporary file is renamed over
 //!   the target: a crash or a full disk leaves the old file or the new one, never a partial one.
-//! - A symlink is followed: its target is written, and the link stays a link.
+//! - A symlink is followed: its target is written, and the link stays a link ([`write_file_no_follow`], for
+//!   files written into a folder by name such as plots, refuses a link instead).
 //! - A path that exists and is not a regular file (a folder, a device, a FIFO) is refused.
+//! - A replaced file keeps its permissions; a file with other hard links is refused (a rename would detach it
+//!   from them silently).
 //! - The temporary file is removed when anything fails.
-//! - [`refuse_inputs`] refuses an output path that names one of the command's inputs.
+//! - [`refuse_inputs`] refuses an output path that names one of the command's inputs, or a file an input
+//!   refers to (a glTF's external buffer), through links and `..`.
 
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
@@ -63,6 +67,7 @@ pub fn write_file_with(
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "out".into());
+    check_replaceable(&target).map_err(named)?;
     let (tmp, file) = create_temporary(&dir, &name).map_err(named)?;
     let result = (|| {
         let mut w = io::BufWriter::new(file);
@@ -70,17 +75,78 @@ pub fn write_file_with(
         let file = w.into_inner().map_err(|e| e.into_error())?;
         file.sync_all()?;
         drop(file);
-        std::fs::rename(&tmp, &target)?;
-        // The rename is durable once the folder is synced (best effort: not every platform allows it).
-        if let Ok(d) = std::fs::File::open(&dir) {
-            let _ = d.sync_all();
-        }
-        Ok(())
+        commit(&tmp, &target)
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
     result.map_err(named)
+}
+
+/// Refuse to replace `target` when it has other hard links: the new file would not be seen through them.
+///
+/// # Errors
+/// A message naming the file and its link count.
+pub fn check_replaceable(target: &Path) -> io::Result<()> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let Ok(m) = std::fs::metadata(target)
+            && m.is_file()
+            && m.nlink() > 1
+        {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!(
+                    "{} has {} hard links; replacing it would leave the other names with the old content: \
+                     write to another path, or remove the other links first",
+                    target.display(),
+                    m.nlink()
+                ),
+            ));
+        }
+    }
+    let _ = target;
+    Ok(())
+}
+
+/// Move a complete, synced temporary file over `target`: the target's permissions are kept when it exists,
+/// the rename is atomic, and the folder is synced (best effort: not every platform allows it).
+///
+/// # Errors
+/// I/O errors; the target is then unchanged.
+pub fn commit(tmp: &Path, target: &Path) -> io::Result<()> {
+    check_replaceable(target)?;
+    if let Ok(m) = std::fs::metadata(target) {
+        std::fs::set_permissions(tmp, m.permissions())?;
+    }
+    std::fs::rename(tmp, target)?;
+    let dir = match target.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if let Ok(d) = std::fs::File::open(dir) {
+        let _ = d.sync_all();
+    }
+    Ok(())
+}
+
+/// As [`write_file`], but a `path` that is a symbolic link is refused rather than followed: for files a
+/// command names itself inside a folder it was given (plots), where a planted link must not redirect the write.
+///
+/// # Errors
+/// As [`write_file`], and a link.
+pub fn write_file_no_follow(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    if std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink()) {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!(
+                "{} is a symbolic link; it is not followed: remove it, or write to another folder",
+                path.display()
+            ),
+        ));
+    }
+    write_file(path, bytes)
 }
 
 /// Write `bytes` to a file atomically (see the module docs).
@@ -112,6 +178,113 @@ fn create_temporary(dir: &Path, name: &str) -> io::Result<(PathBuf, std::fs::Fil
     ))
 }
 
+/// The canonical path of a file that may not exist yet: its folder's canonical path joined with its name.
+fn canonical_even_if_missing(path: &Path) -> Option<PathBuf> {
+    if let Ok(c) = std::fs::canonicalize(path) {
+        return Some(c);
+    }
+    let name = path.file_name()?;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    Some(std::fs::canonicalize(dir).ok()?.join(name))
+}
+
+/// The largest input file the project's readers take, bytes (1 GiB): a recording, a BVH take, a glTF file or
+/// one of its buffers. Checked before reading, so a huge or sparse file is refused at once.
+pub const MAX_INPUT_BYTES: u64 = 1 << 30;
+
+/// Open a file to read: a regular file only (a FIFO would block and a device never end; both are refused
+/// before opening), of at most `max_bytes`. The message names the path and says what to do.
+///
+/// # Errors
+/// A missing or unreadable file, a special file, or one too large.
+pub fn open_input(path: &Path, max_bytes: u64) -> io::Result<std::fs::File> {
+    let named = |e: io::Error| io::Error::new(e.kind(), format!("{}: {e}", path.display()));
+    let check = |m: &std::fs::Metadata| -> io::Result<()> {
+        if !m.is_file() {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!(
+                    "{} is not a regular file (a folder, a device or a FIFO); give the path of a file",
+                    path.display()
+                ),
+            ));
+        }
+        if m.len() > max_bytes {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!(
+                    "{} is {} bytes, more than the {max_bytes} this reader takes; split it or give a smaller file",
+                    path.display(),
+                    m.len()
+                ),
+            ));
+        }
+        Ok(())
+    };
+    check(&std::fs::metadata(path).map_err(named)?)?;
+    let file = std::fs::File::open(path).map_err(named)?;
+    // Checked again on the open file: the path may have been replaced in between.
+    check(&file.metadata().map_err(named)?)?;
+    Ok(file)
+}
+
+/// Read a whole input file ([`open_input`]'s checks), never more than `max_bytes`.
+///
+/// # Errors
+/// As [`open_input`], and read errors.
+pub fn read_input(path: &Path, max_bytes: u64) -> io::Result<Vec<u8>> {
+    use std::io::Read;
+    let file = open_input(path, max_bytes)?;
+    let mut bytes = Vec::new();
+    file.take(max_bytes.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))?;
+    if bytes.len() as u64 > max_bytes {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!(
+                "{} grew past {max_bytes} bytes while it was read",
+                path.display()
+            ),
+        ));
+    }
+    Ok(bytes)
+}
+
+/// The file a relative reference inside `base` names (a glTF buffer's URI): only beside `base` or in a folder
+/// below it, after following links and `..`; never an absolute path or a URL.
+///
+/// # Errors
+/// A reference that leaves `base`'s folder, an absolute one, or one that does not exist.
+pub fn resolve_beside(base: &Path, reference: &str) -> Result<PathBuf, String> {
+    let refused = |why: &str| {
+        format!(
+            "{}: refers to {reference:?}, {why}; a file it needs must be beside it or in a folder below it",
+            base.display()
+        )
+    };
+    if reference.contains("://")
+        || Path::new(reference).is_absolute()
+        || reference.starts_with('\\')
+    {
+        return Err(refused("an absolute path or URL"));
+    }
+    let folder = match base.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let folder = std::fs::canonicalize(folder).map_err(|e| format!("{}: {e}", folder.display()))?;
+    let wanted = folder.join(reference);
+    let real = std::fs::canonicalize(&wanted).map_err(|e| format!("{}: {e}", wanted.display()))?;
+    if !real.starts_with(&folder) {
+        return Err(refused("outside its folder"));
+    }
+    Ok(real)
+}
+
 /// Whether two paths name the same file (after following links); `false` when either does not exist.
 pub fn same_file(a: &Path, b: &Path) -> bool {
     match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
@@ -120,13 +293,22 @@ pub fn same_file(a: &Path, b: &Path) -> bool {
     }
 }
 
-/// Refuse an output path that names one of the inputs: writing it would destroy the input.
+/// Refuse an output path that names one of the inputs (or a file an input refers to, such as a glTF's
+/// external buffer): writing it would destroy the input. Paths are compared after following links and `..`;
+/// an output that does not exist yet is compared through its folder.
 ///
 /// # Errors
 /// A message naming both.
 pub fn refuse_inputs(output: &Path, inputs: &[&Path]) -> Result<(), String> {
+    let out = resolve_target(output)
+        .ok()
+        .and_then(|t| canonical_even_if_missing(&t));
     for input in inputs {
-        if same_file(output, input) {
+        let same = match (&out, std::fs::canonicalize(input)) {
+            (Some(o), Ok(i)) => *o == i,
+            _ => same_file(output, input),
+        };
+        if same {
             return Err(format!(
                 "the output {} is the input {}: writing it would destroy the input; choose another output path",
                 output.display(),
@@ -192,6 +374,88 @@ mod tests {
                 .is_symlink()
         );
         assert_eq!(std::fs::read(&real).unwrap(), b"through the link");
+        std::fs::remove_dir_all(&d).ok();
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_replaced_file_keeps_its_mode_and_hard_links_are_not_detached() {
+        use std::os::unix::fs::PermissionsExt;
+        let d = dir("mode");
+        let p = d.join("take.csv");
+        write_file(&p, b"old").unwrap();
+        std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o600)).unwrap();
+        write_file(&p, b"new").unwrap();
+        let mode = std::fs::metadata(&p).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode, 0o600);
+        let other = d.join("other-name.csv");
+        std::fs::hard_link(&p, &other).unwrap();
+        let err = write_file(&p, b"newer").unwrap_err().to_string();
+        assert!(err.contains("2 hard links"), "{err}");
+        assert_eq!(std::fs::read(&other).unwrap(), b"new");
+        // A plot's name that is a planted link is refused, and its target is untouched.
+        let victim = d.join("victim.txt");
+        write_file(&victim, b"keep").unwrap();
+        let plot = d.join("plot.svg");
+        std::os::unix::fs::symlink(&victim, &plot).unwrap();
+        let err = write_file_no_follow(&plot, b"<svg/>")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("symbolic link"), "{err}");
+        assert_eq!(std::fs::read(&victim).unwrap(), b"keep");
+        std::fs::remove_dir_all(&d).ok();
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn inputs_are_regular_files_of_bounded_size_and_references_stay_below_their_file() {
+        let d = dir("inputs");
+        let f = d.join("take.csv");
+        write_file(&f, b"0123456789").unwrap();
+        assert_eq!(read_input(&f, 10).unwrap(), b"0123456789");
+        let e = read_input(&f, 9).unwrap_err().to_string();
+        assert!(e.contains("more than the 9"), "{e}");
+        for special in ["/dev/zero", "/dev/null"] {
+            let e = read_input(Path::new(special), MAX_INPUT_BYTES)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("not a regular file"), "{special}: {e}");
+        }
+        let fifo = d.join("fifo");
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+        if made.is_ok_and(|s| s.success()) {
+            // Refused before opening: a read would block until a writer came.
+            let e = read_input(&fifo, MAX_INPUT_BYTES).unwrap_err().to_string();
+            assert!(e.contains("not a regular file"), "{e}");
+        }
+        std::fs::create_dir_all(d.join("sub")).unwrap();
+        write_file(&d.join("sub").join("b.bin"), b"x").unwrap();
+        let base = d.join("walk.gltf");
+        assert!(resolve_beside(&base, "sub/b.bin").is_ok());
+        assert!(resolve_beside(&base, "take.csv").is_ok());
+        for bad in [
+            "../x.bin",
+            "/etc/passwd",
+            "sub/../../x",
+            "http://example.com/b.bin",
+        ] {
+            assert!(resolve_beside(&base, bad).is_err(), "{bad}");
+        }
+        std::os::unix::fs::symlink("/etc/hostname", d.join("link.bin")).unwrap();
+        let e = resolve_beside(&base, "link.bin").unwrap_err();
+        assert!(e.contains("outside its folder"), "{e}");
+        std::fs::remove_dir_all(&d).ok();
+    }
+
+    #[test]
+    fn an_output_that_does_not_exist_yet_is_still_compared_through_its_folder() {
+        let d = dir("missing");
+        std::fs::create_dir_all(d.join("sub")).unwrap();
+        let input = d.join("take.csv");
+        write_file(&input, b"x").unwrap();
+        let msg = refuse_inputs(&d.join("sub").join("..").join("take.csv"), &[&input]).unwrap_err();
+        assert!(msg.contains("destroy the input"), "{msg}");
+        assert!(refuse_inputs(&d.join("sub").join("take.csv"), &[&input]).is_ok());
         std::fs::remove_dir_all(&d).ok();
     }
 

@@ -10,16 +10,20 @@
 //! - [`random`]: a seeded generator, so that synthetic runs repeat exactly.
 //! - [`angle`]: angle wrapping.
 //! - [`bend_range`]: each finger's raw range, measured per user, that normalizes its bends.
+//! - [`validity`]: the one set of ranges and time rules every sample the project keeps must meet.
 //! - [`files`]: writes that never leave a partial file or overwrite an input.
+//! - [`options`]: command-line numbers checked where they are parsed (finite, in range, with the unit).
 
 pub mod angle;
 pub mod bend_range;
 pub mod files;
 pub mod filter;
+pub mod options;
 pub mod random;
 pub mod recording;
 pub mod sample;
 pub mod script;
+pub mod validity;
 
 pub use bend_range::{BendRange, BendRangeError, BendRangeRecorder};
 pub use filter::{FilterSettings, GloveFilter, OneEuroFilter, OneEuroParams};
@@ -29,3 +33,4 @@ pub use sample::{
     Buttons, FINGER_COUNT, Finger, GloveSample, Hand, Orientation, RAW_BEND_MAX, WristPose,
 };
 pub use script::{Script, ScriptParseError};
+pub use validity::{SampleClock, SampleError};

@@ -77,6 +77,16 @@ pub enum RecordingError {
         /// The separator character.
         raw: char,
     },
+    /// A sample in memory that a recording cannot hold (found before saving: nothing is written).
+    #[error("{path}: sample {index} (row {}) cannot be saved: {problem}; nothing was written", index + 2)]
+    Unsavable {
+        /// The file that was to be written.
+        path: PathBuf,
+        /// The sample's index, from 0.
+        index: usize,
+        /// What is wrong with it.
+        problem: crate::validity::SampleError,
+    },
     /// The timestamps are not in seconds.
     #[error("{path}: {problem}")]
     Timing {
@@ -87,15 +97,7 @@ pub enum RecordingError {
     },
 }
 
-/// The longest gap between two consecutive samples a recording may hold, seconds: longer ones are refused (a
-/// glove that was away that long is two recordings).
-pub const MAX_GAP_S: f64 = 60.0;
-/// The largest timestamp accepted, seconds (about 116 days): larger ones are epoch times.
-pub const MAX_TIME_S: f64 = 1e7;
-/// The largest wrist coordinate accepted, metres.
-pub const MAX_POSITION_M: f64 = 100.0;
-/// The largest wrist angle accepted, degrees.
-pub const MAX_ANGLE_DEG: f64 = 3600.0;
+pub use crate::validity::{MAX_ANGLE_DEG, MAX_GAP_S, MAX_POSITION_M, MAX_TIME_S};
 
 /// A glove recording in memory.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -128,10 +130,15 @@ impl Recording {
     /// I/O errors, a missing column, or the first bad value, with its line number.
     pub fn load(path: impl AsRef<Path>) -> Result<Recording, RecordingError> {
         let path = path.as_ref();
-        let file = std::fs::File::open(path).map_err(|source| RecordingError::Io {
-            path: path.to_owned(),
-            source,
-        })?;
+        // A regular file of at most 1 GiB (`files::MAX_INPUT_BYTES`): a FIFO, a device or a huge sparse file is
+        // refused before reading.
+        let file =
+            crate::files::open_input(path, crate::files::MAX_INPUT_BYTES).map_err(|source| {
+                RecordingError::Io {
+                    path: path.to_owned(),
+                    source,
+                }
+            })?;
         Self::read(std::io::BufReader::new(file), path)
     }
 
@@ -140,7 +147,11 @@ impl Recording {
     /// # Errors
     /// As [`Recording::load`].
     pub fn read(reader: impl BufRead, path: &Path) -> Result<Recording, RecordingError> {
-        let mut lines = reader.lines().enumerate();
+        let mut lines = BoundedLines {
+            reader,
+            line: 0,
+            done: false,
+        };
         let io = |source| RecordingError::Io {
             path: path.to_owned(),
             source,
@@ -170,12 +181,39 @@ impl Recording {
         Ok(Recording { samples })
     }
 
-    /// Write the recording to a file, atomically (a failure leaves the old file; see [`crate::files`]).
+    /// Check that the recording is one the reader reads back ([`Recording::read`]): at least one sample, each
+    /// within the sample ranges and the time rules of [`crate::validity`], times in seconds. `path` names it in
+    /// errors.
     ///
     /// # Errors
-    /// I/O errors.
+    /// The first sample that breaks a rule, or the timing.
+    pub fn validate(&self, path: &Path) -> Result<(), RecordingError> {
+        if self.samples.is_empty() {
+            return Err(RecordingError::NoSamples {
+                path: path.to_owned(),
+            });
+        }
+        let mut clock = crate::validity::SampleClock::new();
+        for (index, s) in self.samples.iter().enumerate() {
+            clock
+                .admit(s)
+                .map_err(|problem| RecordingError::Unsavable {
+                    path: path.to_owned(),
+                    index,
+                    problem,
+                })?;
+        }
+        check_timing(&self.samples, path)
+    }
+
+    /// Write the recording to a file, atomically (a failure leaves the old file; see [`crate::files`]). A
+    /// recording the reader would refuse ([`Recording::validate`]) is not written.
+    ///
+    /// # Errors
+    /// A recording that could not be read back, and I/O errors.
     pub fn save(&self, path: impl AsRef<Path>) -> Result<(), RecordingError> {
         let path = path.as_ref();
+        self.validate(path)?;
         let io = |source| RecordingError::Io {
             path: path.to_owned(),
             source,
@@ -188,6 +226,67 @@ impl Recording {
             w.flush()
         })
         .map_err(io)
+    }
+}
+
+/// The longest line a recording may hold, bytes: a row is under 100; a line without end (`/dev/zero`, a
+/// binary file) is refused at this length rather than read into memory.
+pub const MAX_LINE_BYTES: usize = 4096;
+
+/// A reader's lines, numbered from 0, each at most [`MAX_LINE_BYTES`] (a longer one is an `InvalidData` error
+/// and ends the reading).
+struct BoundedLines<R> {
+    reader: R,
+    line: usize,
+    done: bool,
+}
+
+impl<R: BufRead> Iterator for BoundedLines<R> {
+    type Item = (usize, std::io::Result<String>);
+
+    fn next(&mut self) -> Option<Self::Item> {
+        use std::io::Read;
+        if self.done {
+            return None;
+        }
+        let n = self.line;
+        self.line += 1;
+        let mut bytes = Vec::new();
+        let limit = (MAX_LINE_BYTES + 1) as u64;
+        match (&mut self.reader).take(limit).read_until(b'\n', &mut bytes) {
+            Ok(0) => None,
+            Err(e) => {
+                self.done = true;
+                Some((n, Err(e)))
+            }
+            Ok(_) if bytes.len() > MAX_LINE_BYTES && !bytes.ends_with(b"\n") => {
+                self.done = true;
+                Some((
+                    n,
+                    Err(std::io::Error::new(
+                        std::io::ErrorKind::InvalidData,
+                        format!(
+                            "line {} is longer than {MAX_LINE_BYTES} bytes; this is not a glove recording (CSV)",
+                            n + 1
+                        ),
+                    )),
+                ))
+            }
+            Ok(_) => {
+                while bytes.last().is_some_and(|b| *b == b'\n' || *b == b'\r') {
+                    bytes.pop();
+                }
+                Some((
+                    n,
+                    String::from_utf8(bytes).map_err(|_| {
+                        std::io::Error::new(
+                            std::io::ErrorKind::InvalidData,
+                            format!("line {} is not UTF-8 text", n + 1),
+                        )
+                    }),
+                ))
+            }
+        }
     }
 }
 
@@ -224,8 +323,11 @@ impl<W: Write> RecordingWriter<W> {
     /// Write one sample as a row. Bends are written as `bend * 63`, so a P5's raw values stay integers.
     ///
     /// # Errors
-    /// I/O errors.
+    /// I/O errors, and a sample out of the ranges of [`GloveSample::check`] (`InvalidData`; nothing is
+    /// written): a recording never holds `NaN` or `inf`.
     pub fn write(&mut self, s: &GloveSample) -> std::io::Result<()> {
+        s.check()
+            .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e))?;
         let mut row = trim_number(s.time, 6);
         for b in s.bends {
             row.push(',');
@@ -405,14 +507,18 @@ impl CycleWindow {
 }
 
 /// `sample` as a recording CSV keeps it (times to the microsecond, angles and positions as written), so that
-/// what a live source hands out and what its saved recording replays are the same numbers.
+/// what a live source hands out and what its saved recording replays are the same numbers. A sample a recording
+/// cannot hold (see [`crate::validity`]) is returned unchanged: the recorder refuses it when it is saved.
 pub fn as_written(sample: &GloveSample) -> GloveSample {
-    let mut w = RecordingWriter::new(Vec::new()).expect("writing to memory");
-    w.write(sample).expect("writing to memory");
-    let bytes = w.into_inner();
-    let rec = Recording::read(std::io::Cursor::new(bytes), Path::new("memory"))
-        .expect("a row this build wrote reads back");
-    rec.samples[0]
+    let mut w = RecordingWriter { out: Vec::new() };
+    if w.write(sample).is_err() {
+        return *sample;
+    }
+    let bytes = [HEADER.as_bytes(), b"\n", &w.out].concat();
+    Recording::read(std::io::Cursor::new(bytes), Path::new("memory"))
+        .ok()
+        .and_then(|r| r.samples.first().copied())
+        .unwrap_or(*sample)
 }
 
 /// The columns of a recording, found by name in its header.

@@ -1,5 +1,6 @@
 //! Values scripted over time (a tempo, a turn), as keyframes: `"0:1.5,10:3"`.
 
+use crate::options::show;
 use serde::{Deserialize, Serialize};
 
 /// A piecewise-linear value over time: keyframes `(time_s, value)`, held constant before the first and after
@@ -66,6 +67,45 @@ impl Script {
             return Err(err("no keyframes".into()));
         }
         Ok(Script { keys })
+    }
+
+    /// Parse as [`Script::parse`], with every time in `0..=`[`crate::options::MAX_SECONDS`] and every value in
+    /// `min..=max` (`unit` names the values in the message): what a command-line option takes.
+    ///
+    /// # Errors
+    /// As [`Script::parse`], and a time or value out of its range.
+    pub fn parse_within(
+        text: &str,
+        min: f64,
+        max: f64,
+        unit: &str,
+    ) -> Result<Self, ScriptParseError> {
+        let script = Script::parse(text)?;
+        let max_t = crate::options::MAX_SECONDS;
+        for &(t, v) in &script.keys {
+            let problem = if !(0.0..=max_t).contains(&t) {
+                format!("time {} is outside 0..={max_t} s", show(t))
+            } else if !(min..=max).contains(&v) {
+                let unit = if unit.is_empty() {
+                    String::new()
+                } else {
+                    format!(" {unit}")
+                };
+                format!(
+                    "value {} is outside {}..={}{unit}",
+                    show(v),
+                    show(min),
+                    show(max)
+                )
+            } else {
+                continue;
+            };
+            return Err(ScriptParseError {
+                text: text.to_owned(),
+                problem,
+            });
+        }
+        Ok(script)
     }
 
     /// The value at `time`.

@@ -26,7 +26,7 @@ pub mod synthetic;
 pub mod transport;
 
 // The device-independent data lives in `glove_data`; re-exported so that a user of this crate needs only it.
-pub use glove_data::{angle, files, filter, random, recording, sample, script};
+pub use glove_data::{angle, files, filter, options, random, recording, sample, script};
 
 pub use bend_range::{BendRange, BendRangeError, BendRangeRecorder, BendRangeStore};
 pub use filter::{FilterSettings, GloveFilter, OneEuroFilter, OneEuroParams};

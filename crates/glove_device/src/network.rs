@@ -117,26 +117,22 @@ pub fn parse_datagram(bytes: &[u8], now: f64) -> Result<(GloveSlot, GloveSample)
             )));
         }
     };
-    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite() && x.abs() < 1e6);
     if let Some(p) = msg.position {
-        if !finite(&p) {
-            return Err(NetError::Invalid("position must be finite".into()));
-        }
-        let orientation = match msg.orientation {
-            Some(o) if finite(&o) => Some(Orientation {
-                yaw: o[0] as f32,
-                pitch: o[1] as f32,
-                roll: o[2] as f32,
-            }),
-            Some(_) => return Err(NetError::Invalid("orientation must be finite".into())),
-            None => None,
-        };
+        let orientation = msg.orientation.map(|o| Orientation {
+            yaw: o[0] as f32,
+            pitch: o[1] as f32,
+            roll: o[2] as f32,
+        });
         sample.wrist = Some(WristPose {
             position: p.map(|x| x as f32),
             orientation,
         });
     }
     sample.buttons = Buttons(msg.buttons);
+    // The project's one set of ranges (`glove_data::validity`): what the receiver hands on, a recording holds.
+    sample
+        .check()
+        .map_err(|e| NetError::Invalid(e.to_string()))?;
     Ok((msg.glove, sample))
 }
 
@@ -341,5 +337,19 @@ mod tests {
             parse_datagram(br#"{"bends":[0,0,0,0,0],"extra":1}"#, 0.0),
             Err(NetError::Malformed(_))
         ));
+        // The ranges a recording holds (glove_data::validity), not looser ones: what the receiver accepts, a
+        // recording of it reads back.
+        for bad in [
+            br#"{"bends":[0,0,0,0,0],"position":[0,101,0]}"#.as_slice(),
+            br#"{"bends":[0,0,0,0,0],"position":[0,1e300,0]}"#,
+            br#"{"bends":[0,0,0,0,0],"position":[0,0,0],"orientation":[3601,0,0]}"#,
+            br#"{"bends":[0,0,0,0,0],"position":[0,0,0],"orientation":[0,-1e39,0]}"#,
+        ] {
+            assert!(
+                matches!(parse_datagram(bad, 0.0), Err(NetError::Invalid(_))),
+                "{}",
+                String::from_utf8_lossy(bad)
+            );
+        }
     }
 }

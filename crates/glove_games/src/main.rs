@@ -8,6 +8,7 @@
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use glove_device::GloveSourceSpec;
+use glove_device::options::{whole_within, within_f32};
 use glove_games::character::CharacterKind;
 use glove_games::choice::LauncherChoice;
 use glove_games::evaluation::{ResultsWriter, Session};
@@ -69,8 +70,9 @@ struct ShotArgs {
     /// Save a screenshot here and quit.
     #[arg(long)]
     screenshot: Option<PathBuf>,
-    /// Frames to wait before the screenshot (default 240 in the games, 120 in the monitor and the demos).
-    #[arg(long)]
+    /// Frames to wait before the screenshot, 1 to 100000 (default 240 in the games, 120 in the monitor and the
+    /// demos).
+    #[arg(long, value_parser = frame_count)]
     frames: Option<u32>,
     /// Another screenshot on the way, FRAME:OUT.png (repeatable).
     #[arg(long, value_parser = parse_also)]
@@ -81,10 +83,16 @@ fn parse_also(text: &str) -> Result<(u32, PathBuf), String> {
     let (f, p) = text
         .split_once(':')
         .ok_or_else(|| format!("{text:?}: use FRAME:OUT.png"))?;
-    let f = f
-        .parse()
-        .map_err(|_| format!("{text:?}: {f:?} is not a frame number"))?;
+    let f = frame_count(f).map_err(|e| format!("{text:?}: {e}"))?;
+    if p.is_empty() {
+        return Err(format!("{text:?}: say where to save it, FRAME:OUT.png"));
+    }
     Ok((f, p.into()))
+}
+
+/// A number of frames to wait: 1 to 100 000 (about 28 minutes at 60 Hz), so that no screenshot waits forever.
+fn frame_count(text: &str) -> Result<u32, String> {
+    whole_within(1, 100_000, "frames")(text).map(|v| v as u32)
 }
 
 impl ShotArgs {
@@ -174,8 +182,8 @@ struct RunArgs {
     /// The glove bot's seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Metres before a hop obstacle at which the glove bot raises its hand.
-    #[arg(long, value_parser = finite_f32)]
+    /// Metres before a hop obstacle at which the glove bot raises its hand (0 to 10).
+    #[arg(long, value_parser = within_f32(0.0, 10.0, "m"))]
     hop_lead: Option<f32>,
     /// Replay a saved trial's glove recording.
     #[arg(long)]
@@ -189,12 +197,6 @@ struct RunArgs {
     results: Option<PathBuf>,
 }
 
-fn finite_f32(text: &str) -> Result<f32, String> {
-    text.parse::<f32>()
-        .ok()
-        .filter(|x| x.is_finite())
-        .ok_or_else(|| format!("{text:?} is not a number"))
-}
 
 #[derive(Args)]
 struct SessionArgs {
@@ -251,11 +253,11 @@ struct DemoArgs {
     /// RobotExpressive's file (default: in the shared mocap folder, or $GLOVE_PUPPETRY_MOCAP).
     #[arg(long)]
     expressive: Option<PathBuf>,
-    /// Seconds of countdown before each recording.
-    #[arg(long, default_value_t = 1.0, value_parser = seconds)]
+    /// Seconds of countdown before each recording (0 to 60).
+    #[arg(long, default_value_t = 1.0, value_parser = within_f32(0.0, 60.0, "s"))]
     countdown: f32,
-    /// Cycles of the clip to record.
-    #[arg(long, default_value_t = 8.0, value_parser = finite_f32)]
+    /// Cycles of the clip to record (2 to 64).
+    #[arg(long, default_value_t = 8.0, value_parser = within_f32(2.0, 64.0, "cycles"))]
     record_cycles: f32,
     /// Wait for Accept in the panel instead of accepting a calibration that passes.
     #[arg(long)]
@@ -264,12 +266,6 @@ struct DemoArgs {
     shot: ShotArgs,
 }
 
-fn seconds(text: &str) -> Result<f32, String> {
-    finite_f32(text)
-        .ok()
-        .filter(|s| *s >= 0.0)
-        .ok_or_else(|| format!("{text:?} is not a number of seconds"))
-}
 
 /// The command lines of earlier releases (`--demo fox ...`, and `--source ...` for the monitor) still work.
 fn modern_args(mut args: Vec<String>) -> Vec<String> {

@@ -186,10 +186,15 @@ fn parse_number(t: &str) -> Option<f64> {
 /// I/O errors, or the first malformed line.
 pub fn load_bvh(path: impl AsRef<Path>, options: BvhOptions) -> Result<Clip, BvhError> {
     let path = path.as_ref();
-    let text = std::fs::read(path).map_err(|e| BvhError::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    })?;
+    // A regular file of at most 1 GiB (`MAX_INPUT_BYTES`; a 105 MB take peaks at 306 MB resident, so this
+    // fits): a FIFO, a device or a huge sparse file is refused before reading.
+    let text =
+        glove_data::files::read_input(path, glove_data::files::MAX_INPUT_BYTES).map_err(|e| {
+            BvhError::Io {
+                path: path.display().to_string(),
+                message: e.to_string(),
+            }
+        })?;
     let text = String::from_utf8_lossy(&text);
     let name = path
         .file_stem()
@@ -549,7 +554,8 @@ pub fn channels_from_pose(skeleton: &Skeleton, pose: &Pose, previous: Option<&[f
 pub fn write_bvh(clip: &Clip) -> String {
     let mut s = String::from("HIERARCHY\n");
     let children = clip.skeleton.children();
-    write_joint(&clip.skeleton, &children, 0, 0, &mut s);
+    let names = bvh_names(&clip.skeleton);
+    write_joint(&clip.skeleton, &children, &names, 0, 0, &mut s);
     let _ = writeln!(
         s,
         "MOTION\nFrames: {}\nFrame Time: {}",
@@ -586,11 +592,49 @@ fn fmt_num(v: f64, decimals: usize) -> String {
     }
 }
 
-fn write_joint(sk: &Skeleton, children: &[Vec<usize>], i: usize, depth: usize, s: &mut String) {
+/// Each joint's name as BVH can hold it (one token): glTF node names may have spaces, braces or nothing, so
+/// whitespace, control characters and braces become `_`, an empty name `joint<i>`, and a name taken twice gets
+/// `_<i>`; the project's reader reads every one back.
+pub fn bvh_names(sk: &Skeleton) -> Vec<String> {
+    let mut seen = std::collections::HashSet::new();
+    sk.joints
+        .iter()
+        .enumerate()
+        .map(|(i, j)| {
+            let mut name: String = j
+                .name
+                .chars()
+                .map(|c| {
+                    if c.is_whitespace() || c.is_control() || c == '{' || c == '}' {
+                        '_'
+                    } else {
+                        c
+                    }
+                })
+                .collect();
+            if name.is_empty() {
+                name = format!("joint{i}");
+            }
+            while !seen.insert(name.clone()) {
+                name = format!("{name}_{i}");
+            }
+            name
+        })
+        .collect()
+}
+
+fn write_joint(
+    sk: &Skeleton,
+    children: &[Vec<usize>],
+    names: &[String],
+    i: usize,
+    depth: usize,
+    s: &mut String,
+) {
     let j = &sk.joints[i];
     let tab = "\t".repeat(depth);
     let kind = if j.parent.is_none() { "ROOT" } else { "JOINT" };
-    let _ = writeln!(s, "{tab}{kind} {}\n{tab}{{", j.name);
+    let _ = writeln!(s, "{tab}{kind} {}\n{tab}{{", names[i]);
     let _ = writeln!(
         s,
         "{tab}\tOFFSET {} {} {}",
@@ -598,10 +642,15 @@ fn write_joint(sk: &Skeleton, children: &[Vec<usize>], i: usize, depth: usize, s
         fmt_num(j.offset[1], 6),
         fmt_num(j.offset[2], 6)
     );
-    let names: Vec<&str> = j.channels.iter().map(|c| c.bvh_name()).collect();
-    let _ = writeln!(s, "{tab}\tCHANNELS {} {}", names.len(), names.join(" "));
+    let channels: Vec<&str> = j.channels.iter().map(|c| c.bvh_name()).collect();
+    let _ = writeln!(
+        s,
+        "{tab}\tCHANNELS {} {}",
+        channels.len(),
+        channels.join(" ")
+    );
     for &c in &children[i] {
-        write_joint(sk, children, c, depth + 1, s);
+        write_joint(sk, children, names, c, depth + 1, s);
     }
     if let Some(e) = j.end_site {
         let _ = writeln!(
@@ -689,6 +738,23 @@ mod tests {
             .zip(clip.raw_channels.unwrap().iter().flatten())
         {
             assert!((a - b).abs() < 1e-6, "{a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn names_a_bvh_cannot_hold_are_written_so_that_they_read_back() {
+        let mut clip = parse_bvh(SMALL, "small.bvh", BvhOptions::default()).unwrap();
+        for (name, want) in [
+            ("Left Up Leg", "Left_Up_Leg"),
+            ("", "joint1"),
+            ("a\nb{c}", "a_b_c_"),
+            ("Hips", "Hips_1"),
+        ] {
+            clip.skeleton.joints[1].name = name.into();
+            let back = parse_bvh(&write_bvh(&clip), "named.bvh", BvhOptions::default())
+                .unwrap_or_else(|e| panic!("{name:?}: {e}"));
+            assert_eq!(back.skeleton.joints[1].name, want);
+            assert_eq!(back.frames.len(), clip.frames.len());
         }
     }
 

@@ -7,7 +7,7 @@ use crate::skeleton::{Clip, Joint, ParentFrame, Pose, Skeleton};
 use checks::{check_animation_indices, check_channel, check_glb};
 use glam::{DMat4, DQuat};
 use std::collections::HashMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 mod checks;
@@ -83,14 +83,43 @@ pub fn gltf_clip_names(path: impl AsRef<Path>) -> Result<Vec<String>, GltfError>
 /// # Errors
 /// When the bytes are not a glTF file.
 pub fn gltf_buffer_uris(bytes: &[u8], name: &str) -> Result<Vec<String>, GltfError> {
-    Ok(parse(bytes, name)?
+    parse(bytes, name)?
         .document
         .buffers()
         .filter_map(|b| match b.source() {
             gltf::buffer::Source::Uri(uri) if !uri.starts_with("data:") => Some(uri.to_owned()),
             _ => None,
         })
-        .collect())
+        .map(|uri| {
+            check_buffer_uri(&uri).map_err(|message| GltfError::File {
+                path: name.to_owned(),
+                message,
+            })?;
+            Ok(uri)
+        })
+        .collect()
+}
+
+/// A buffer's URI names a file beside the glTF file or in a folder below it: relative, without `..`, not a
+/// URL. (Reading from a folder, [`load_gltf_clip`] also follows links only within the folder.)
+///
+/// # Errors
+/// What is wrong with the URI, and what to do.
+pub fn check_buffer_uri(uri: &str) -> Result<(), String> {
+    let path = Path::new(uri);
+    let escapes = path.components().any(|c| {
+        !matches!(
+            c,
+            std::path::Component::Normal(_) | std::path::Component::CurDir
+        )
+    });
+    if uri.is_empty() || uri.contains("://") || uri.contains('\\') || escapes {
+        return Err(format!(
+            "buffer URI {uri:?} does not name a file beside the glTF file or below it (absolute paths, `..` and \
+             URLs are refused); put the buffer beside the file, or export a .glb"
+        ));
+    }
+    Ok(())
 }
 
 fn clip_names(doc: &gltf::Document) -> Vec<String> {
@@ -119,15 +148,33 @@ fn parse(bytes: &[u8], name: &str) -> Result<gltf::Gltf, GltfError> {
 pub type BufferReader<'a> = dyn FnMut(&str) -> Result<Vec<u8>, String> + 'a;
 
 fn open(path: &Path) -> Result<(gltf::Document, Vec<Vec<u8>>), GltfError> {
-    let bytes = std::fs::read(path).map_err(|e| GltfError::File {
+    let cap = glove_data::files::MAX_INPUT_BYTES;
+    let bytes = glove_data::files::read_input(path, cap).map_err(|e| GltfError::File {
         path: path.display().to_string(),
         message: e.to_string(),
     })?;
-    let folder = path.parent().unwrap_or(Path::new(".")).to_path_buf();
     open_bytes(&bytes, &path.display().to_string(), &mut |uri| {
-        let p = folder.join(uri);
-        std::fs::read(&p).map_err(|e| format!("buffer {}: {e}", p.display()))
+        check_buffer_uri(uri)?;
+        let p = glove_data::files::resolve_beside(path, uri)?;
+        glove_data::files::read_input(&p, cap).map_err(|e| format!("buffer: {e}"))
     })
+}
+
+/// The files a clip argument reads: the file itself and, for a `.gltf`, the external buffers it names (those
+/// that exist beside it), so that a command can refuse to write over any of them.
+pub fn clip_inputs(path: &Path) -> Vec<PathBuf> {
+    let mut files = vec![path.to_path_buf()];
+    let lower = path.to_string_lossy().to_ascii_lowercase();
+    if lower.ends_with(".gltf")
+        && let Ok(bytes) = glove_data::files::read_input(path, glove_data::files::MAX_INPUT_BYTES)
+        && let Ok(uris) = gltf_buffer_uris(&bytes, &path.display().to_string())
+    {
+        files.extend(
+            uris.iter()
+                .filter_map(|uri| glove_data::files::resolve_beside(path, uri).ok()),
+        );
+    }
+    files
 }
 
 fn open_bytes(

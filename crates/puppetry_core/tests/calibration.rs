@@ -1245,7 +1245,7 @@ mod fidelity {
         let f = evaluate(&r, PlayerKind::Realistic, &Default::default(), true).unwrap();
         assert!(f.leg_rms < 4.2, "{}", f.summary(true));
         assert!(
-            (f.tempo_ratio / 1.5 - 1.0).abs() < 0.02,
+            f.tempo_ratio.is_some_and(|r| (r / 1.5 - 1.0).abs() < 0.02),
             "{}",
             f.summary(false)
         );

@@ -3,6 +3,8 @@
 //! Errors go to stderr with a nonzero exit status.
 
 use clap::{Parser, Subcommand, ValueEnum};
+use glove_data::options::{MAX_SECONDS, within};
+use glove_data::recording::MAX_ANGLE_DEG;
 use glove_device::network::{NetworkConfig, NetworkSource};
 use glove_device::p5::{self, Firmware, GloveGeometry, HeadCorrections, P5Tracker};
 use glove_device::recording::{Recording, RecordingWriter, Replayer};
@@ -43,7 +45,7 @@ enum Command {
         #[arg(long)]
         port: Option<u16>,
         /// Stop after this many seconds (default: run until interrupted).
-        #[arg(long)]
+        #[arg(long, value_parser = within(0.001, MAX_SECONDS, "s"))]
         seconds: Option<f64>,
     },
     /// Record a live glove to a CSV recording (every row is flushed as it is written).
@@ -52,7 +54,7 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
         /// Stop after this many seconds (default: run until interrupted).
-        #[arg(long)]
+        #[arg(long, value_parser = within(0.001, MAX_SECONDS, "s"))]
         seconds: Option<f64>,
         /// Where samples come from: p5, synth[:HZ], udp[:PORT] or replay:FILE.csv (the games' vocabulary;
         /// their virtual glove and bot need a game window).
@@ -77,7 +79,7 @@ enum Command {
         #[arg(long = "loop")]
         looping: bool,
         /// Stop after this many seconds of replay time.
-        #[arg(long)]
+        #[arg(long, value_parser = within(0.001, MAX_SECONDS, "s"))]
         seconds: Option<f64>,
     },
     /// Decode one report given in hex (input report 1, or feature report 6, 9 or 12) and print it as JSON.
@@ -351,9 +353,12 @@ fn monitor(kind: GloveSourceSpec, port: Option<u16>, seconds: Option<f64>) -> Cl
     Ok(())
 }
 
-/// Record a live glove. The take is written row by row (flushed, so a crash or Ctrl-C keeps what arrived) to
-/// the target when it does not exist; an existing file is refused without `--force`, and with it the new take
-/// goes beside it and replaces it only when the recording ends with samples: the old take is never emptied.
+/// Record a live glove. The take is written row by row (flushed, so a crash or Ctrl-C keeps what arrived) to a
+/// new file beside the target (named when the recording starts), and becomes the target only when the recording
+/// ends well with samples: an existing take (with `--force`) is never emptied nor replaced by a part. One glove
+/// is recorded (the first that sends); every sample passes the project's one validation
+/// (`glove_data::validity`), so the take reads back: bad values are dropped and counted, and a sender's clock
+/// that jumps (back, ahead by more than a minute, or out of range) is re-based to continue the take.
 fn record(
     path: &PathBuf,
     seconds: Option<f64>,
@@ -368,43 +373,39 @@ fn record(
             path.display()
         ));
     }
+    if let GloveSourceSpec::Replay(input) = &kind {
+        glove_device::files::refuse_inputs(path, &[input])?;
+    }
     let target = glove_device::files::resolve_target(path).map_err(|e| e.to_string())?;
-    let writing = if exists {
-        let name = target
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        target.with_file_name(format!("{name}.recording-{}", std::process::id()))
-    } else {
-        target.clone()
-    };
+    glove_device::files::check_replaceable(&target).map_err(|e| e.to_string())?;
+    let name = target
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let writing = target.with_file_name(format!("{name}.recording-{}", std::process::id()));
     let mut live = Live::open(&kind, port)?;
     let file = std::fs::OpenOptions::new()
         .write(true)
         .create_new(true)
         .open(&writing)
         .map_err(|e| format!("{}: {e}", writing.display()))?;
-    let mut w = RecordingWriter::new(std::io::BufWriter::new(file))
-        .map_err(|e| format!("{}: {e}", writing.display()))?;
+    let mut take = Take::new(
+        RecordingWriter::new(std::io::BufWriter::new(file))
+            .map_err(|e| format!("{}: {e}", writing.display()))?,
+    );
     let start = Instant::now();
-    let mut t0: Option<f64> = None;
-    let mut rows = 0u64;
     eprintln!(
-        "recording to {} (Ctrl-C to stop; every row is saved as it comes)",
-        writing.display()
+        "recording to {} (Ctrl-C to stop; every row is saved as it comes; it becomes {} when the recording ends)",
+        writing.display(),
+        path.display()
     );
     let result = (|| -> CliResult {
         while seconds.is_none_or(|s| start.elapsed().as_secs_f64() < s) {
             for e in live.poll(Duration::from_millis(20)) {
                 match e {
-                    DeviceEvent::Sample { mut sample, .. } => {
-                        let base = *t0.get_or_insert(sample.time);
-                        sample.time -= base;
-                        w.write(&sample)
-                            .and_then(|()| w.flush())
-                            .map_err(|e| format!("{}: {e}", writing.display()))?;
-                        rows += 1;
-                    }
+                    DeviceEvent::Sample { slot, sample } => take
+                        .add(slot, sample)
+                        .map_err(|e| format!("{}: {e}", writing.display()))?,
                     DeviceEvent::Connected { slot, info } => {
                         eprintln!("glove {slot} connected ({})", info.path)
                     }
@@ -421,34 +422,151 @@ fn record(
         }
         Ok(())
     })();
-    drop(w);
+    let rows = take.rows;
+    let notes = take.notes();
+    let synced = take.finish();
+    let unchanged = if exists {
+        format!("; {} is unchanged", path.display())
+    } else {
+        String::new()
+    };
     if rows == 0 {
         let _ = std::fs::remove_file(&writing);
-        return Err(result.err().unwrap_or_else(|| {
-            format!(
-                "no samples arrived from the glove; nothing was written{}",
-                if exists {
-                    format!(" and {} is unchanged", path.display())
-                } else {
-                    String::new()
-                }
-            )
-        }));
+        return Err(match result {
+            Err(e) => format!("{e}; nothing was recorded{unchanged}"),
+            Ok(()) => {
+                format!("no samples arrived from the glove{notes}; nothing was written{unchanged}")
+            }
+        });
     }
-    if exists {
-        std::fs::rename(&writing, &target).map_err(|e| {
-            format!(
-                "{}: {e}; the new take is in {}",
-                target.display(),
-                writing.display()
-            )
-        })?;
+    if let Err(e) = result.and(synced.map_err(|e| format!("{}: {e}", writing.display()))) {
+        return Err(format!(
+            "the recording stopped after {rows} samples: {e}{unchanged}; the rows written before it are in {} \
+             (its last row may be cut)",
+            writing.display()
+        ));
     }
-    eprintln!("recorded {rows} samples to {}", path.display());
-    result
+    glove_device::files::commit(&writing, &target).map_err(|e| {
+        format!(
+            "{}: {e}; the new take is in {}",
+            target.display(),
+            writing.display()
+        )
+    })?;
+    eprintln!("recorded {rows} samples to {}{notes}", path.display());
+    Ok(())
+}
+
+/// The take being recorded: one glove's samples, validated and on the take's own clock.
+struct Take {
+    writer: RecordingWriter<std::io::BufWriter<std::fs::File>>,
+    glove: Option<u32>,
+    /// The sender's time of the take's time 0 (moved when the sender's clock jumps).
+    base: Option<f64>,
+    clock: glove_data::SampleClock,
+    step: f64,
+    rows: u64,
+    dropped: u64,
+    others: u64,
+    jumps: u64,
+    first_problem: Option<String>,
+}
+
+impl Take {
+    fn new(writer: RecordingWriter<std::io::BufWriter<std::fs::File>>) -> Self {
+        Take {
+            writer,
+            glove: None,
+            base: None,
+            clock: glove_data::SampleClock::new(),
+            step: 1.0 / 60.0,
+            rows: 0,
+            dropped: 0,
+            others: 0,
+            jumps: 0,
+            first_problem: None,
+        }
+    }
+
+    /// Add a sample of glove `slot`; only I/O errors stop the take.
+    fn add(&mut self, slot: u32, mut sample: GloveSample) -> std::io::Result<()> {
+        if *self.glove.get_or_insert(slot) != slot {
+            self.others += 1;
+            return Ok(());
+        }
+        let sent = sample.time;
+        if let Err(e) = sample.check() {
+            self.drop_sample(e.to_string());
+            return Ok(());
+        }
+        sample.time = sent - *self.base.get_or_insert(sent);
+        let previous = self.clock.last();
+        if self.clock.admit(&sample).is_err() {
+            // The values passed: the sender's clock jumped. Continue the take one step after its last row.
+            let last = self.clock.last().unwrap_or(0.0);
+            sample.time = last + self.step;
+            self.base = Some(sent - sample.time);
+            self.jumps += 1;
+            if let Err(e) = self.clock.admit(&sample) {
+                self.drop_sample(e.to_string());
+                return Ok(());
+            }
+        } else if let Some(previous) = previous {
+            self.step = (sample.time - previous).clamp(1e-4, 1.0);
+        }
+        self.writer.write(&sample)?;
+        self.writer.flush()?;
+        self.rows += 1;
+        Ok(())
+    }
+
+    fn drop_sample(&mut self, problem: String) {
+        self.dropped += 1;
+        self.first_problem.get_or_insert(problem);
+    }
+
+    /// What was left out, for the closing line.
+    fn notes(&self) -> String {
+        let mut notes = String::new();
+        if self.dropped > 0 {
+            notes.push_str(&format!(
+                "; {} samples dropped (the first: {})",
+                self.dropped,
+                self.first_problem.as_deref().unwrap_or("")
+            ));
+        }
+        if self.jumps > 0 {
+            notes.push_str(&format!(
+                "; the sender's clock jumped {} times, and the take went on from its last row each time",
+                self.jumps
+            ));
+        }
+        if self.others > 0 {
+            notes.push_str(&format!(
+                "; {} samples of other gloves left out (a take holds one glove)",
+                self.others
+            ));
+        }
+        notes
+    }
+
+    /// Flush and sync the file.
+    fn finish(self) -> std::io::Result<()> {
+        let file = self
+            .writer
+            .into_inner()
+            .into_inner()
+            .map_err(|e| e.into_error())?;
+        file.sync_all()
+    }
 }
 
 fn replay(path: &PathBuf, fast: bool, looping: bool, seconds: Option<f64>) -> CliResult {
+    if fast && looping && seconds.is_none() {
+        return Err(
+            "--fast --loop would write without end; give --seconds (of replay time) to stop".into(),
+        );
+    }
     let rec = Recording::load(path).map_err(|e| e.to_string())?;
     let mut replayer = Replayer::new(rec, looping);
     let stdout = std::io::stdout();
@@ -523,10 +641,10 @@ fn decode(hex: &str) -> CliResult {
 #[derive(clap::Args)]
 struct SynthArgs {
     /// Gait cycles per second.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, value_parser = within(0.0, 20.0, "Hz"))]
     cadence: f64,
     /// Length, seconds.
-    #[arg(long, default_value_t = 20.0)]
+    #[arg(long, default_value_t = 20.0, value_parser = within(0.1, 86_400.0, "s"))]
     seconds: f64,
     /// Cadence keyframes TIME:HZ,... (overrides --cadence), e.g. "0:1,10:2.5".
     #[arg(long)]
@@ -535,16 +653,16 @@ struct SynthArgs {
     #[arg(long, value_enum, default_value = "walk")]
     motion: Motion,
     /// Peak-to-peak bend of the walking fingers, 0..1.
-    #[arg(long, default_value_t = 0.6)]
+    #[arg(long, default_value_t = 0.6, value_parser = within(0.0, 1.0, ""))]
     amplitude: f64,
     /// Bend noise (standard deviation, 0..1 units).
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, value_parser = within(0.0, 1.0, ""))]
     noise: f64,
     /// Wrist yaw keyframes TIME:DEGREES,...
     #[arg(long)]
     yaw: Option<String>,
-    /// Sample rate, Hz.
-    #[arg(long, default_value_t = 60.0)]
+    /// Sample rate, Hz (at least 2: a recording steps by less than a second).
+    #[arg(long, default_value_t = 60.0, value_parser = within(2.0, 1000.0, "Hz"))]
     rate: f64,
     /// Random seed.
     #[arg(long, default_value_t = 1)]
@@ -555,15 +673,6 @@ struct SynthArgs {
 }
 
 fn synth(a: SynthArgs) -> CliResult {
-    if !(a.seconds.is_finite() && a.seconds > 0.0 && a.seconds <= 24.0 * 3600.0) {
-        return Err(format!(
-            "--seconds {} must be between 0 and 86400",
-            a.seconds
-        ));
-    }
-    if !(a.rate.is_finite() && (1.0..=2000.0).contains(&a.rate)) {
-        return Err(format!("--rate {} must be between 1 and 2000 Hz", a.rate));
-    }
     const MAX_SAMPLES: f64 = 10_000_000.0;
     if a.seconds * a.rate > MAX_SAMPLES {
         return Err(format!(
@@ -573,21 +682,15 @@ fn synth(a: SynthArgs) -> CliResult {
             a.seconds * a.rate
         ));
     }
-    if !(a.cadence.is_finite() && (0.0..=20.0).contains(&a.cadence)) {
-        return Err(format!(
-            "--cadence {} must be between 0 and 20 Hz",
-            a.cadence
-        ));
-    }
-    if !(0.0..=1.0).contains(&a.amplitude) || !(0.0..=1.0).contains(&a.noise) {
-        return Err("--amplitude and --noise must be within 0..1".into());
-    }
     let cadence = match &a.tempo_ramp {
-        Some(t) => Script::parse(t).map_err(|e| e.to_string())?,
+        Some(t) => {
+            Script::parse_within(t, 0.0, 20.0, "Hz").map_err(|e| format!("--tempo-ramp: {e}"))?
+        }
         None => Script::constant(a.cadence),
     };
     let yaw = match &a.yaw {
-        Some(t) => Script::parse(t).map_err(|e| e.to_string())?,
+        Some(t) => Script::parse_within(t, -MAX_ANGLE_DEG, MAX_ANGLE_DEG, "degrees")
+            .map_err(|e| format!("--yaw: {e}"))?,
         None => Script::constant(0.0),
     };
     let mut glove = SyntheticGlove::new(SyntheticSettings {

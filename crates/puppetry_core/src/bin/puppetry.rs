@@ -6,14 +6,15 @@ use glam::{DQuat, DVec3};
 use glove_data::Recording;
 use glove_data::Script;
 use glove_data::files::refuse_inputs;
+use glove_data::options::{number_within, within};
 use puppetry_core::bvh::{BvhOptions, ensure_channels, load_bvh, write_bvh};
 use puppetry_core::gltf_import::{ClipSelector, load_gltf_clip};
-use puppetry_core::tools::eval::{MimicWith, PlayerKind, evaluate_mimicking};
+use puppetry_core::tools::eval::{MimicWith, PlayerKind, evaluate_calibration, evaluate_mimicking};
 use puppetry_core::tools::mimic::{MimicSettings, synthesize_mimic};
 use puppetry_core::tools::player::{PlayerSettings, play};
 use puppetry_core::tools::plot::{Series, time_series_svg};
 use puppetry_core::{
-    Calibration, CalibrationOptions, Category, Clip, Controller, PrepareOptions, Reference,
+    CalibrationOptions, Category, Clip, Controller, PrepareOptions, Profile, Reference,
     calibrate_reference, prepare_reference,
 };
 use std::path::{Path, PathBuf};
@@ -50,7 +51,8 @@ enum Command {
     /// Generate motion from a calibration and a glove recording, as BVH on the clip's skeleton. Give
     /// `--calibration` several times (e.g. a walk and a run of one character) to blend them by cadence.
     Apply {
-        /// The calibration (RON); repeat to blend several clips.
+        /// A calibration (`.calibration.ron`) or a player profile (`.profile.ron`, its bend range applied to the
+        /// recording); repeat to blend several clips (the profile's rules: one skeleton, no clip twice, at most 16).
         #[arg(long, required = true)]
         calibration: Vec<PathBuf>,
         /// The glove recording (CSV).
@@ -59,8 +61,8 @@ enum Command {
         /// The BVH to write.
         #[arg(long)]
         out: PathBuf,
-        /// Output frame rate (default: the recording's sample rate).
-        #[arg(long)]
+        /// Output frame rate (default: the recording's sample rate), 1 to 1000.
+        #[arg(long, value_parser = within(1.0, 1000.0, "fps"))]
         fps: Option<f64>,
     },
     /// Measure fidelity: calibrate on one take of a player, drive the character from another take, compare
@@ -80,7 +82,7 @@ enum Command {
         #[arg(long)]
         verbose: bool,
         /// Direction hysteresis of the controller, as a fraction of the finger's range (default 0.1).
-        #[arg(long)]
+        #[arg(long, value_parser = within(0.0, 0.5, ""))]
         hysteresis: Option<f64>,
         /// Feed the raw samples, without the 1€ filter a game's glove input applies.
         #[arg(long)]
@@ -93,6 +95,10 @@ enum Command {
         /// together.
         #[arg(long)]
         hop: bool,
+        /// Evaluate this calibration (a `.calibration.ron`, or a `.profile.ron` holding one of the clip) instead
+        /// of fitting one on a first take of the player.
+        #[arg(long)]
+        calibration: Option<PathBuf>,
     },
     /// Write the glove recording a simulated player makes mimicking a clip (`synth` is the old name).
     #[command(alias = "synth")]
@@ -106,8 +112,8 @@ enum Command {
         /// Tempo relative to the clip (1.5: fingers 1.5 times faster), or keyframes TIME:TEMPO,...
         #[arg(long, default_value = "1")]
         tempo: String,
-        /// Length, seconds.
-        #[arg(long, default_value_t = 20.0)]
+        /// Length, seconds (0.5 to 3600).
+        #[arg(long, default_value_t = 20.0, value_parser = within(0.5, 3600.0, "s"))]
         seconds: f64,
         /// Mimic with the wrist (a hop) instead of two fingers.
         #[arg(long)]
@@ -139,13 +145,13 @@ enum Command {
         /// The folder (e.g. assets/clips).
         #[arg(long)]
         out_dir: PathBuf,
-        /// Frame rate.
-        #[arg(long, default_value_t = 60.0)]
+        /// Frame rate (10 to 240).
+        #[arg(long, default_value_t = 60.0, value_parser = within(10.0, 240.0, "fps"))]
         fps: f64,
     },
-    /// Summarize a calibration; with --plot, draw its mapping functions as SVG.
+    /// Summarize a calibration or a player profile; with --plot, draw the mapping functions as SVG.
     Inspect {
-        /// The calibration (RON).
+        /// The calibration (`.calibration.ron`) or player profile (`.profile.ron`).
         calibration: PathBuf,
         /// Folder for the plots.
         #[arg(long)]
@@ -195,6 +201,7 @@ fn main() -> ExitCode {
             raw,
             drop_first_frame,
             hop,
+            calibration,
         } => cmd_eval(
             &clip,
             &player,
@@ -204,6 +211,7 @@ fn main() -> ExitCode {
             raw,
             drop_first_frame,
             hop,
+            calibration.as_deref(),
         ),
         Command::Loop {
             clip,
@@ -224,15 +232,71 @@ fn main() -> ExitCode {
 
 /// The most frames `apply` writes (an hour at 240 fps is 864 000).
 const MAX_OUTPUT_FRAMES: usize = 1_000_000;
+/// The most channel values `apply` writes (frames times 6 per joint): 60 million, about 600 MB of BVH text
+/// and as much again of poses in memory; an hour at 60 fps of a 101-joint rig is 22 million.
+const MAX_OUTPUT_VALUES: usize = 60_000_000;
+
+/// Load every `--calibration` (a `.calibration.ron` or a `.profile.ron`, decided by parsing) into one profile,
+/// checked by the profile's rules (1 to 16 calibrations, one skeleton, no clip twice); an error names the
+/// files.
+fn load_profiles(paths: &[PathBuf]) -> Result<Profile, String> {
+    let mut bend_range: Option<(glove_data::BendRange, &Path)> = None;
+    let mut cals = Vec::new();
+    let mut from: Vec<&Path> = Vec::new();
+    for path in paths {
+        let p = Profile::load(path).map_err(|e| e.to_string())?;
+        if let Some(r) = p.bend_range {
+            match &bend_range {
+                Some((seen, first)) if *seen != r => {
+                    return Err(format!(
+                        "{} and {} hold different bend ranges; give the profiles of one player",
+                        first.display(),
+                        path.display()
+                    ));
+                }
+                _ => bend_range = Some((r, path)),
+            }
+        }
+        from.extend(std::iter::repeat_n(path.as_path(), p.calibrations.len()));
+        cals.extend(p.calibrations);
+    }
+    let profile = Profile::new(bend_range.map(|(r, _)| r), cals);
+    profile.validate().map_err(|m| {
+        let files: Vec<String> = from
+            .iter()
+            .enumerate()
+            .map(|(i, f)| format!("calibrations[{i}] from {}", f.display()))
+            .collect();
+        format!(
+            "the --calibration files do not make one blend: {m} ({})",
+            files.join(", ")
+        )
+    })?;
+    Ok(profile)
+}
 
 /// Write an output file atomically (a failure leaves the old file whole and no temporary file).
 fn write_out(path: &Path, bytes: &[u8]) -> Result<(), String> {
     glove_data::files::write_file(path, bytes).map_err(|e| e.to_string())
 }
 
+/// Write a plot the command names inside a folder it was given: atomically, and never through a link planted
+/// under the plot's name.
+fn write_plot(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    glove_data::files::write_file_no_follow(path, bytes).map_err(|e| e.to_string())
+}
+
 /// The file of a clip argument (`FILE.glb#CLIP` names `FILE.glb`).
 fn clip_file(spec: &str) -> &Path {
     Path::new(spec.rsplit_once('#').map_or(spec, |(f, _)| f))
+}
+
+/// Refuse an output that is one of the inputs, or a file the clip refers to (a `.gltf`'s external buffers).
+fn refuse_clip_inputs(out: &Path, clip: &str, others: &[&Path]) -> Result<(), String> {
+    let files = puppetry_core::gltf_import::clip_inputs(clip_file(clip));
+    let mut inputs: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
+    inputs.extend_from_slice(others);
+    refuse_inputs(out, &inputs)
 }
 
 /// Load `FILE.bvh` or `FILE.glb#CLIP`.
@@ -285,7 +349,7 @@ fn parse_player(player: &str) -> Result<PlayerKind, String> {
 
 fn cmd_calibrate(spec: &str, glove: &Path, out: Option<&Path>, drop: bool) -> Result<(), String> {
     if let Some(out) = out {
-        refuse_inputs(out, &[clip_file(spec), glove])?;
+        refuse_clip_inputs(out, spec, &[glove])?;
     }
     let reference = load_reference(spec, drop)?;
     let rec = Recording::load(glove).map_err(|e| e.to_string())?;
@@ -313,16 +377,29 @@ fn cmd_apply(
     let mut inputs: Vec<&Path> = cal_paths.iter().map(PathBuf::as_path).collect();
     inputs.push(glove);
     refuse_inputs(out, &inputs)?;
-    let cals: Vec<Calibration> = cal_paths
-        .iter()
-        .map(|p| Calibration::load(p).map_err(|e| e.to_string()))
-        .collect::<Result<_, _>>()?;
+    let profile = load_profiles(cal_paths)?;
+    let cals = profile.calibrations.clone();
     let cal = cals[0].clone();
-    let rec = Recording::load(glove).map_err(|e| e.to_string())?;
-    let rate = fps.unwrap_or(1.0 / rec.mean_interval());
-    if !(rate.is_finite() && (1.0..=1000.0).contains(&rate)) {
-        return Err(format!("output rate {rate} fps must be between 1 and 1000"));
+    let mut rec = Recording::load(glove).map_err(|e| e.to_string())?;
+    if let Some(range) = &profile.bend_range {
+        // The profile's bend range normalizes the raw bends, as the games' glove input does.
+        for s in &mut rec.samples {
+            range.apply(s);
+        }
     }
+    let rate = match fps {
+        Some(fps) => fps,
+        None => {
+            let rate = 1.0 / rec.mean_interval();
+            if !(rate.is_finite() && (1.0..=1000.0).contains(&rate)) {
+                return Err(format!(
+                    "{}: its sample rate, {rate:.3} Hz, is not an output rate of 1 to 1000 fps; give --fps",
+                    glove.display()
+                ));
+            }
+            rate
+        }
+    };
     enum Driver {
         One(Box<Controller>),
         Blend(Box<puppetry_core::blend::BlendController>),
@@ -347,12 +424,17 @@ fn cmd_apply(
     let mut next = 0;
     // Frame i is at t0 + i / rate (never an accumulated sum), and their number is bounded by the data.
     let count = ((end - t0) * rate + 1e-6).floor() as usize + 1;
-    if count > MAX_OUTPUT_FRAMES {
+    // Every frame is held until the BVH is written: at most MAX_OUTPUT_VALUES channel values (6 a joint at
+    // most), so that the poses and the text fit in memory (docs/reliability.md).
+    let values = count.saturating_mul(6 * cal.skeleton.joints.len());
+    if count > MAX_OUTPUT_FRAMES || values > MAX_OUTPUT_VALUES {
         return Err(format!(
-            "{}: {:.0} s at {rate:.0} fps would be {count} frames, more than {MAX_OUTPUT_FRAMES}; give a lower --fps \
-             or a shorter recording",
+            "{}: {:.0} s at {rate:.0} fps would be {count} frames of {} joints, more than {} frames or \
+             {MAX_OUTPUT_VALUES} channel values; give a lower --fps or a shorter recording",
             glove.display(),
-            end - t0
+            end - t0,
+            cal.skeleton.joints.len(),
+            MAX_OUTPUT_FRAMES
         ));
     }
     frames.reserve(count);
@@ -409,15 +491,15 @@ fn cmd_mimic(
     out: &Path,
     drop: bool,
 ) -> Result<(), String> {
-    if !(seconds.is_finite() && seconds > 0.0 && seconds <= 3600.0) {
-        return Err(format!("--seconds {seconds} must be between 0 and 3600"));
-    }
-    refuse_inputs(out, &[clip_file(clip)])?;
+    refuse_clip_inputs(out, clip, &[])?;
     let kind = parse_player(player)?;
     let tempo_script = match tempo.parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 && v <= 5.0 => Script::constant(v),
-        Ok(v) => return Err(format!("--tempo {v} must be between 0 and 5")),
-        Err(_) => Script::parse(tempo).map_err(|e| e.to_string())?,
+        Ok(_) => Script::constant(
+            number_within(tempo, 0.01, 5.0, "times the clip's tempo")
+                .map_err(|e| format!("--tempo: {e}"))?,
+        ),
+        Err(_) => Script::parse_within(tempo, 0.0, 5.0, "times the clip's tempo")
+            .map_err(|e| format!("--tempo: {e}"))?,
     };
     let reference = load_reference(clip, drop)?;
     let rec = match kind {
@@ -429,7 +511,8 @@ fn cmd_mimic(
                 seed,
                 ..Default::default()
             };
-            synthesize_mimic(&reference.clip, &reference.analysis, &settings)?
+            synthesize_mimic(&reference.clip, &reference.analysis, &settings)
+                .map_err(|e| format!("{clip}: {e}"))?
         }
         PlayerKind::Realistic => {
             let tempo = tempo.parse::<f64>().map_err(|_| {
@@ -443,7 +526,9 @@ fn cmd_mimic(
                 seed,
                 ..Default::default()
             };
-            play(&reference.clip, &reference.analysis, &settings)?.recording
+            play(&reference.clip, &reference.analysis, &settings)
+                .map_err(|e| format!("{clip}: {e}"))?
+                .recording
         }
     };
     rec.save(out).map_err(|e| e.to_string())?;
@@ -466,13 +551,11 @@ fn cmd_eval(
     raw: bool,
     drop: bool,
     hop: bool,
+    calibration: Option<&Path>,
 ) -> Result<(), String> {
     let kind = parse_player(player)?;
     let mut options = CalibrationOptions::default();
     if let Some(h) = hysteresis {
-        if !(h.is_finite() && (0.0..=0.5).contains(&h)) {
-            return Err(format!("--hysteresis {h} must be between 0 and 0.5"));
-        }
         options.control.hysteresis = h;
     }
     let reference = load_reference(clip, drop)?;
@@ -481,8 +564,30 @@ fn cmd_eval(
     } else {
         MimicWith::Auto
     };
-    let f = evaluate_mimicking(&reference, kind, &options, !raw, with)
-        .map_err(|e| format!("{clip}: {e}"))?;
+    let f = match calibration {
+        None => evaluate_mimicking(&reference, kind, &options, !raw, with).map_err(|e| e.to_string()),
+        Some(path) => {
+            if hysteresis.is_some() {
+                return Err("--hysteresis is a setting of a fit; a given --calibration has its own".into());
+            }
+            let profile = Profile::load(path).map_err(|e| e.to_string())?;
+            let name = &reference.clip.name;
+            let cal = match profile.calibrations.as_slice() {
+                [one] => one,
+                all => all.iter().find(|c| &c.clip_name == name).ok_or_else(|| {
+                    let names: Vec<&str> = all.iter().map(|c| c.clip_name.as_str()).collect();
+                    format!(
+                        "{}: no calibration of clip {name:?} (it holds {}); give the clip of one of them",
+                        path.display(),
+                        names.join(", ")
+                    )
+                })?,
+            };
+            evaluate_calibration(&reference, cal, kind, !raw, with)
+                .map_err(|e| format!("{}: {e}", path.display()))
+        }
+    }
+    .map_err(|e| format!("{clip}: {e}"))?;
     println!("clip {clip}: {}", reference.describe());
     print!("{}", f.summary(verbose));
     if let Some(dir) = plot {
@@ -507,14 +612,14 @@ fn cmd_eval(
         );
         let svg = time_series_svg(&title, "time (s)", "degrees", &series);
         let file = dir.join("eval_hip_knee.svg");
-        write_out(&file, svg.as_bytes())?;
+        write_plot(&file, svg.as_bytes())?;
         eprintln!("wrote {}", file.display());
     }
     Ok(())
 }
 
 fn cmd_loop(clip: &str, out: &Path, drop: bool) -> Result<(), String> {
-    refuse_inputs(out, &[clip_file(clip)])?;
+    refuse_clip_inputs(out, clip, &[])?;
     let reference = load_reference(clip, drop)?;
     let mut c = reference.clip.clone();
     ensure_channels(&mut c);
@@ -541,32 +646,56 @@ fn cmd_loop(clip: &str, out: &Path, drop: bool) -> Result<(), String> {
 }
 
 fn cmd_inspect(path: &Path, plot: Option<&Path>) -> Result<(), String> {
-    let cal = Calibration::load(path).map_err(|e| e.to_string())?;
-    print!("{}", cal.report());
-    if let Some(dir) = plot {
+    // A calibration, or a profile (each of its calibrations, and its bend range).
+    let profile = Profile::load(path).map_err(|e| e.to_string())?;
+    let several = profile.calibrations.len() > 1;
+    if let Some(r) = &profile.bend_range {
+        println!(
+            "bend range (raw, thumb first): min {:?}, max {:?}",
+            r.min, r.max
+        );
+    }
+    let mut n = 0;
+    for cal in &profile.calibrations {
+        if several {
+            println!("== {}", cal.clip_name);
+        }
+        print!("{}", cal.report());
+        let Some(dir) = plot else { continue };
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        let mut n = 0;
         for d in cal
             .coordinates
             .iter()
             .filter(|d| d.category != Category::Exceptional)
         {
-            if let Some(svg) = puppetry_core::tools::plot::mapping_svg(&cal, d) {
-                let name = d.kind.name(&cal.skeleton).replace(['/', '\\', ' '], "_");
+            if let Some(svg) = puppetry_core::tools::plot::mapping_svg(cal, d) {
+                let mut name = d.kind.name(&cal.skeleton);
+                if several {
+                    name = format!("{}-{name}", cal.clip_name);
+                }
+                let name: String = name
+                    .chars()
+                    .map(|c| {
+                        if c.is_alphanumeric() || "._-".contains(c) {
+                            c
+                        } else {
+                            '_'
+                        }
+                    })
+                    .collect();
                 let file = dir.join(format!("{name}.svg"));
-                write_out(&file, svg.as_bytes())?;
+                write_plot(&file, svg.as_bytes())?;
                 n += 1;
             }
         }
+    }
+    if let Some(dir) = plot {
         eprintln!("wrote {n} plots to {}", dir.display());
     }
     Ok(())
 }
 
 fn cmd_author(dir: &Path, fps: f64) -> Result<(), String> {
-    if !(fps.is_finite() && (10.0..=240.0).contains(&fps)) {
-        return Err(format!("--fps {fps} must be between 10 and 240"));
-    }
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     for (file, clip) in puppetry_core::tools::author::all_clips(fps) {
         let path = dir.join(file);

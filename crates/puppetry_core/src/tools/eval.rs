@@ -35,8 +35,9 @@ pub struct Fidelity {
     pub per_joint: Vec<(String, f64)>,
     /// The system's constant lag at which the error is least, seconds.
     pub best_lag: f64,
-    /// At 1.5x tempo: clip period / period of the generated hip (1.5 is exact).
-    pub tempo_ratio: f64,
+    /// At 1.5x tempo: clip period / period of the generated hip (1.5 is exact); `None` when the generated
+    /// motion shows no period at that tempo.
+    pub tempo_ratio: Option<f64>,
     /// At 1x tempo: relative error of the mean root speed against the clip's stride / period.
     pub speed_error: f64,
     /// For plots, five cycles of the other take: time, then clip and generated angles (degrees) of the hip
@@ -58,6 +59,16 @@ pub enum EvalError {
     /// Calibration on the first take failed.
     #[error("calibration on the player's first take failed: {0}")]
     Calibration(#[from] CalibrationError),
+    /// A given calibration is not of the clip evaluated.
+    #[error(
+        "the calibration of {calibration:?} is not of this clip: {why}; give the calibration of this clip"
+    )]
+    OtherClip {
+        /// The calibration's clip name.
+        calibration: String,
+        /// What differs.
+        why: String,
+    },
 }
 
 /// Seconds of each take.
@@ -265,6 +276,46 @@ pub fn evaluate_player(
     evaluate_with(reference, kind, options, filter, player, MimicWith::Auto)
 }
 
+/// Evaluate a calibration made elsewhere (`puppetry calibrate`, the calibration stage, a profile) for a
+/// player: the player's take is driven through `calibration` and compared with the clip, as [`evaluate`] does
+/// with the calibration it fits on a first take.
+///
+/// # Errors
+/// A calibration of another clip (other coordinates or skeleton), or a player that cannot follow the clip.
+pub fn evaluate_calibration(
+    reference: &Reference,
+    calibration: &Calibration,
+    kind: PlayerKind,
+    filter: bool,
+    with: MimicWith,
+) -> Result<Fidelity, EvalError> {
+    let other = |why: String| EvalError::OtherClip {
+        calibration: calibration.clip_name.clone(),
+        why,
+    };
+    if calibration.skeleton.joints.len() != reference.clip.skeleton.joints.len() {
+        return Err(other(format!(
+            "{} joints against the clip's {}",
+            calibration.skeleton.joints.len(),
+            reference.clip.skeleton.joints.len()
+        )));
+    }
+    if calibration.basis.coordinates != reference.analysis.basis.coordinates {
+        return Err(other(
+            "its generalized coordinates differ from the clip's".into(),
+        ));
+    }
+    evaluate_given(
+        reference,
+        kind,
+        &CalibrationOptions::default(),
+        filter,
+        &PlayerSettings::default(),
+        with,
+        Some(calibration),
+    )
+}
+
 fn evaluate_with(
     reference: &Reference,
     kind: PlayerKind,
@@ -272,6 +323,18 @@ fn evaluate_with(
     filter: bool,
     player: &PlayerSettings,
     with: MimicWith,
+) -> Result<Fidelity, EvalError> {
+    evaluate_given(reference, kind, options, filter, player, with, None)
+}
+
+fn evaluate_given(
+    reference: &Reference,
+    kind: PlayerKind,
+    options: &CalibrationOptions,
+    filter: bool,
+    player: &PlayerSettings,
+    with: MimicWith,
+    given: Option<&Calibration>,
 ) -> Result<Fidelity, EvalError> {
     let clip = &reference.clip;
     let wrist = match with {
@@ -284,8 +347,13 @@ fn evaluate_with(
         wrist,
         ..player.clone()
     };
-    let first = take(reference, kind, &player, filter)?;
-    let cal = calibrate_reference(reference, &first.recording, options)?;
+    let cal = match given {
+        Some(cal) => cal.clone(),
+        None => {
+            let first = take(reference, kind, &player, filter)?;
+            calibrate_reference(reference, &first.recording, options)?
+        }
+    };
 
     // The other take, against the pose followed at each instant, at the best constant lag.
     let other = take(reference, kind, &player.another_take(2, 0.03), filter)?;
@@ -493,7 +561,7 @@ fn tempo_ratio(
     cal: &Calibration,
     hip: Option<usize>,
     warm: usize,
-) -> Result<f64, EvalError> {
+) -> Result<Option<f64>, EvalError> {
     let period = reference.analysis.period;
     let rate = player.rate_hz;
     let fast = take(
@@ -530,7 +598,7 @@ fn tempo_ratio(
             };
             find_period(&x, 1.0 / rate, &settings, false).map(|p| period / (p.samples / rate))
         })
-        .unwrap_or(f64::NAN))
+        .filter(|r| r.is_finite()))
 }
 
 impl Fidelity {
@@ -550,12 +618,17 @@ impl Fidelity {
             let bins: Vec<String> = self.by_phase.iter().map(|e| format!("{e:.1}")).collect();
             let _ = writeln!(s, "  by tenth of the cycle: {} deg", bins.join(" "));
         }
-        let _ = writeln!(
-            s,
-            "tempo 1.5x: period ratio {:.3} ({:+.1}% off 1.5)",
-            self.tempo_ratio,
-            100.0 * (self.tempo_ratio / 1.5 - 1.0)
-        );
+        let _ = match self.tempo_ratio {
+            Some(r) => writeln!(
+                s,
+                "tempo 1.5x: period ratio {r:.3} ({:+.1}% off 1.5)",
+                100.0 * (r / 1.5 - 1.0)
+            ),
+            None => writeln!(
+                s,
+                "tempo 1.5x: no period found in the generated motion (the character does not cycle at 1.5x)"
+            ),
+        };
         let _ = writeln!(s, "root speed error {:.1}%", 100.0 * self.speed_error);
         s
     }
