@@ -120,6 +120,72 @@ mod tests {
         assert!(f("3e38").is_err());
     }
 
+    /// 10 000 option values built from hostile pieces: each parser refuses or returns a finite value in range.
+    #[test]
+    fn fuzzed_option_values_are_refused_or_in_range() {
+        let pieces = [
+            "0",
+            "1",
+            "9",
+            ".",
+            "-",
+            "+",
+            "e",
+            "E",
+            "308",
+            "309",
+            "39",
+            "NaN",
+            "inf",
+            "infinity",
+            "x",
+            " ",
+            "_",
+            "0x",
+            "1e-400",
+            "\u{0}",
+            "٣",
+            "18446744073709551616",
+        ];
+        let mut rng = crate::random::SplitMix64::new(11);
+        let parsers = [
+            within(0.001, MAX_SECONDS, "s"),
+            within(0.0, 1.0, ""),
+            within(-3600.0, 3600.0, "degrees"),
+        ];
+        let frames = whole_within(1, 100_000, "frames");
+        let (mut ok, mut refused) = (0, 0);
+        for _ in 0..10_000 {
+            let n = 1 + (rng.next_u64() % 5) as usize;
+            let text: String = (0..n)
+                .map(|_| pieces[(rng.next_u64() % pieces.len() as u64) as usize])
+                .collect();
+            for (p, (lo, hi)) in
+                parsers
+                    .iter()
+                    .zip([(0.001, MAX_SECONDS), (0.0, 1.0), (-3600.0, 3600.0)])
+            {
+                match p(&text) {
+                    Ok(v) => {
+                        assert!(v.is_finite() && (lo..=hi).contains(&v), "{text:?} gave {v}");
+                        ok += 1;
+                    }
+                    Err(e) => {
+                        assert!(e.contains("give a number between"), "{text:?}: {e}");
+                        refused += 1;
+                    }
+                }
+            }
+            if let Ok(v) = frames(&text) {
+                assert!((1..=100_000).contains(&v), "{text:?} gave {v}");
+            }
+        }
+        assert!(
+            ok > 1000 && refused > 1000,
+            "{ok} accepted, {refused} refused"
+        );
+    }
+
     #[test]
     fn whole_numbers_have_their_range_too() {
         let frames = whole_within(1, 100_000, "frames");

@@ -117,3 +117,288 @@ fn sources_share_the_games_vocabulary() {
     assert!(err.contains("--port is for --source udp"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `glove` with `args`, killed after `limit_s` (a hang fails the test rather than the run).
+fn glove_within(args: &[&str], limit_s: f64) -> (i32, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_glove"))
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            let mut err = String::new();
+            use std::io::Read;
+            child.stderr.take().unwrap().read_to_string(&mut err).ok();
+            return (status.code().unwrap_or(-1), err);
+        }
+        if start.elapsed().as_secs_f64() > limit_s {
+            child.kill().ok();
+            child.wait().ok();
+            panic!("glove {args:?} still ran after {limit_s} s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+}
+
+/// Values that must never reach a loop, a file or an allocation.
+const HOSTILE: &[&str] = &[
+    "NaN",
+    "nan",
+    "inf",
+    "-inf",
+    "1e308",
+    "-1e308",
+    "1e39",
+    "-1",
+    "0",
+    "1e-9",
+    "",
+    "x",
+    "18446744073709551616",
+];
+
+/// Every numeric option is checked where it is parsed: refused at once with its range, nothing written.
+#[test]
+fn every_numeric_option_refuses_hostile_values_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let take = dir.path().join("take.csv");
+    let t = take.display().to_string();
+    let (code, err) = glove(&["synth", "--seconds", "2", "--out", &t]);
+    assert_eq!(code, 0, "{err}");
+    let out = dir.path().join("out.csv").display().to_string();
+    let cases: Vec<Vec<&str>> = vec![
+        vec!["monitor", "--source", "synth", "--seconds"],
+        vec!["record", "--source", "synth", "--out", &out, "--seconds"],
+        vec!["replay", &t, "--fast", "--loop", "--seconds"],
+        vec!["replay", &t, "--seconds"],
+        vec!["synth", "--out", &out, "--cadence"],
+        vec!["synth", "--out", &out, "--seconds"],
+        vec!["synth", "--out", &out, "--amplitude"],
+        vec!["synth", "--out", &out, "--noise"],
+        vec!["synth", "--out", &out, "--rate"],
+        vec!["synth", "--out", &out, "--yaw"],
+        vec!["synth", "--out", &out, "--tempo-ramp"],
+    ];
+    let mut refused = 0;
+    for case in &cases {
+        for value in HOSTILE {
+            // Values in range for one option (0 for --amplitude, 0 for --cadence) are fine there: the test is
+            // that nothing hangs, nothing non-finite is written, and a refusal says why.
+            let as_script = if case
+                .last()
+                .is_some_and(|o| *o == "--yaw" || *o == "--tempo-ramp")
+            {
+                format!("0:{value}")
+            } else {
+                (*value).to_owned()
+            };
+            let mut args = case.clone();
+            args.push(&as_script);
+            let (code, err) = glove_within(&args, 10.0);
+            if code == 0 {
+                if let Ok(text) = std::fs::read_to_string(&out) {
+                    let low = text.to_ascii_lowercase();
+                    assert!(
+                        !low.contains("nan") && !low.contains("inf"),
+                        "{args:?} wrote {text:.200}"
+                    );
+                }
+            } else {
+                refused += 1;
+                assert!(!err.trim().is_empty(), "{args:?} failed without a word");
+                assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+            }
+            let _ = std::fs::remove_file(&out);
+        }
+    }
+    // Most of them are refused (a few, such as `0` for --noise, are values in range).
+    assert!(
+        refused >= cases.len() * (HOSTILE.len() - 3),
+        "{refused} refused"
+    );
+    let (code, err) = glove_within(&["replay", &t, "--fast", "--loop"], 10.0);
+    assert_ne!(code, 0);
+    assert!(err.contains("without end"), "{err}");
+}
+
+#[test]
+fn record_refuses_its_own_input_and_a_replaced_take_keeps_its_mode() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(dir.path().join("sub")).unwrap();
+    let take = dir.path().join("take.csv");
+    let t = take.display().to_string();
+    assert_eq!(glove(&["synth", "--seconds", "1", "--out", &t]).0, 0);
+    let before = std::fs::read(&take).unwrap();
+    let same = dir.path().join("sub").join("..").join("take.csv");
+    for out in [t.clone(), same.display().to_string()] {
+        let (code, err) = glove_within(
+            &[
+                "record",
+                "--source",
+                &format!("replay:{t}"),
+                "--out",
+                &out,
+                "--force",
+                "--seconds",
+                "1",
+            ],
+            10.0,
+        );
+        assert_ne!(code, 0);
+        assert!(err.contains("destroy the input"), "{err}");
+        assert_eq!(std::fs::read(&take).unwrap(), before);
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&take, std::fs::Permissions::from_mode(0o600)).unwrap();
+        let (code, err) = glove_within(
+            &[
+                "record",
+                "--source",
+                "synth",
+                "--out",
+                &t,
+                "--force",
+                "--seconds",
+                "0.5",
+            ],
+            10.0,
+        );
+        assert_eq!(code, 0, "{err}");
+        let mode = std::fs::metadata(&take).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode, 0o600);
+        assert_ne!(std::fs::read(&take).unwrap(), before);
+    }
+    // Nothing beside it: no temporary file left.
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left.len(), 2, "{left:?}");
+}
+
+/// A hostile UDP sender (times from -1e308 to 1e308, going back, far positions, a second glove): the take
+/// `glove record` makes still reads back, with finite times.
+#[test]
+fn a_hostile_udp_sender_still_gives_a_take_that_reads_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("udp.csv");
+    let port = std::net::UdpSocket::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let o = out.display().to_string();
+    let p = port.to_string();
+    let child = std::thread::spawn(move || {
+        let args = [
+            "record",
+            "--source",
+            "udp",
+            "--port",
+            &p,
+            "--out",
+            &o,
+            "--seconds",
+            "2",
+        ];
+        glove_within(&args, 20.0)
+    });
+    let sender = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(400));
+    // A glove at 100 Hz whose clock now and then jumps to a hostile value, among datagrams of a second glove
+    // and of a wrist 101 m away.
+    let hostile = [-1e308, 1e308, -1.0, 1e9, f64::MIN_POSITIVE];
+    for k in 0..200 {
+        let t = if k % 7 == 3 {
+            hostile[(k / 7) % hostile.len()]
+        } else {
+            0.01 * k as f64
+        };
+        let msg = match k % 5 {
+            0 => format!(r#"{{"time":{t:e},"bends":[0.1,0.5,0.5,0.2,0.2],"position":[0,101,0]}}"#),
+            4 if k >= 10 => format!(r#"{{"glove":1,"time":{t:e},"bends":[0.1,0.5,0.5,0.2,0.2]}}"#),
+            _ => format!(
+                r#"{{"time":{t:e},"bends":[0.1,0.5,0.5,0.2,0.2],"position":[0,0.3,0],"orientation":[10,0,0]}}"#
+            ),
+        };
+        sender.send_to(msg.as_bytes(), ("127.0.0.1", port)).unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let (code, err) = child.join().unwrap();
+    assert_eq!(code, 0, "{err}");
+    let rec = glove_device::recording::Recording::load(&out)
+        .unwrap_or_else(|e| panic!("the take does not read back: {e}\n{err}"));
+    assert!(
+        rec.samples.len() > 50,
+        "{} samples; {err}",
+        rec.samples.len()
+    );
+    assert!(
+        rec.samples
+            .iter()
+            .all(|s| s.time.is_finite() && s.check().is_ok())
+    );
+    assert!(err.contains("other gloves left out"), "{err}");
+}
+
+/// Network samples, fuzzed in process: 10 000 datagrams of hostile numbers and shapes; whatever the receiver
+/// accepts passes the one sample validation and is written and read back by the recording format.
+#[test]
+fn fuzzed_network_samples_are_refused_or_recordable() {
+    use glove_device::network::parse_datagram;
+    let numbers = [
+        "0", "1", "0.5", "-1", "2", "63", "1e308", "-1e308", "1e39", "1e400", "1e-400", "3600",
+        "3601", "100", "100.5", "-0", "NaN", "\"x\"", "null", "[]", "1e6",
+    ];
+    let mut rng = glove_device::random::SplitMix64::new(7);
+    let mut pick = |n: usize| (rng.next_u64() % n as u64) as usize;
+    let (mut accepted, mut writer) = (
+        0,
+        glove_device::recording::RecordingWriter::new(Vec::new()).unwrap(),
+    );
+    for _ in 0..10_000 {
+        // Bends mostly in range, so that many datagrams pass and their other fields are what is tried.
+        let mut b = || {
+            if pick(8) == 0 {
+                numbers[pick(numbers.len())]
+            } else {
+                ["0", "0.25", "1", "0.5"][pick(4)]
+            }
+        };
+        let bends = format!("[{},{},{},{},{}]", b(), b(), b(), b(), b());
+        let mut fields = vec![format!(r#""bends":{bends}"#)];
+        let mut n = || numbers[pick(numbers.len())];
+        fields.push(format!(r#""time":{}"#, n()));
+        fields.push(format!(r#""position":[{},{},{}]"#, n(), n(), n()));
+        fields.push(format!(r#""orientation":[{},{},{}]"#, n(), n(), n()));
+        fields.push(format!(r#""glove":{}"#, n()));
+        fields.push(format!(r#""buttons":{}"#, n()));
+        let keep: Vec<String> = fields.into_iter().filter(|_| pick(4) != 0).collect();
+        let msg = format!("{{{}}}", keep.join(","));
+        if let Ok((_, sample)) = parse_datagram(msg.as_bytes(), 1.0) {
+            accepted += 1;
+            sample
+                .check()
+                .unwrap_or_else(|e| panic!("{msg}: accepted but {e}"));
+            let mut s = sample;
+            s.time = 0.0;
+            writer
+                .write(&s)
+                .unwrap_or_else(|e| panic!("{msg}: not writable: {e}"));
+        }
+    }
+    let bytes = writer.into_inner();
+    let back = glove_device::recording::Recording::read(
+        std::io::Cursor::new(bytes),
+        std::path::Path::new("fuzz.csv"),
+    )
+    .unwrap();
+    assert_eq!(back.samples.len(), accepted);
+    // 76 of 10 000 pass with this seed (docs/reliability.md); each one checked and read back above.
+    assert!(accepted > 50, "{accepted} accepted");
+}

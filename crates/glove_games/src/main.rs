@@ -197,7 +197,6 @@ struct RunArgs {
     results: Option<PathBuf>,
 }
 
-
 #[derive(Args)]
 struct SessionArgs {
     /// The session file.
@@ -265,7 +264,6 @@ struct DemoArgs {
     #[command(flatten)]
     shot: ShotArgs,
 }
-
 
 /// The command lines of earlier releases (`--demo fox ...`, and `--source ...` for the monitor) still work.
 fn modern_args(mut args: Vec<String>) -> Vec<String> {

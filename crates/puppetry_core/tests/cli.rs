@@ -280,3 +280,267 @@ fn outputs_never_overwrite_inputs() {
     assert!(leftovers.is_empty(), "{leftovers:?}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `puppetry` with `args`, killed after `limit_s` (a hang fails the test rather than the run).
+fn puppetry_within(args: &[&str], limit_s: f64) -> (i32, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_puppetry"))
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            let mut err = String::new();
+            use std::io::Read;
+            child.stderr.take().unwrap().read_to_string(&mut err).ok();
+            return (status.code().unwrap_or(-1), err);
+        }
+        if start.elapsed().as_secs_f64() > limit_s {
+            child.kill().ok();
+            child.wait().ok();
+            panic!("puppetry {args:?} still ran after {limit_s} s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+}
+
+/// The project's own robot walk (no shared data needed), its mimicry and its calibration, in `dir`.
+fn authored_walk(dir: &std::path::Path) -> (String, String, String) {
+    let p = |n: &str| dir.join(n).display().to_string();
+    let (code, _, err) = puppetry(&["author", "--out-dir", &p("clips")]);
+    assert_eq!(code, 0, "{err}");
+    let walk = p("clips/robot_walk.bvh");
+    let (code, _, err) = puppetry(&[
+        "mimic",
+        "--clip",
+        &walk,
+        "--seconds",
+        "10",
+        "--out",
+        &p("m.csv"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = puppetry(&[
+        "calibrate",
+        "--clip",
+        &walk,
+        "--glove",
+        &p("m.csv"),
+        "--out",
+        &p("walk.calibration.ron"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    (walk, p("m.csv"), p("walk.calibration.ron"))
+}
+
+/// Every numeric option refuses what would hang, allocate without bound or write `inf`, at once and with its
+/// range; special files are refused before they are opened; nothing is written.
+#[test]
+fn hostile_options_and_special_files_are_refused_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let (walk, rec, cal) = authored_walk(dir.path());
+    let out = dir.path().join("out.any").display().to_string();
+    let hostile = [
+        "NaN", "inf", "-inf", "1e308", "-1", "1e-9", "", "x", "0:1e39",
+    ];
+    let cases: Vec<Vec<&str>> = vec![
+        vec![
+            "apply",
+            "--calibration",
+            &cal,
+            "--glove",
+            &rec,
+            "--out",
+            &out,
+            "--fps",
+        ],
+        vec!["eval", "--clip", &walk, "--hysteresis"],
+        vec!["mimic", "--clip", &walk, "--out", &out, "--seconds"],
+        vec!["mimic", "--clip", &walk, "--out", &out, "--tempo"],
+        vec!["author", "--out-dir", &out, "--fps"],
+    ];
+    for case in &cases {
+        for value in hostile {
+            if case[0] == "eval" && value == "1e-9" {
+                continue; // a hysteresis of 1e-9 is in its range
+            }
+            let mut args = case.clone();
+            args.push(value);
+            let (code, err) = puppetry_within(&args, 20.0);
+            assert_ne!(code, 0, "{args:?} was accepted");
+            assert!(
+                err.contains("number")
+                    || err.contains("outside")
+                    || err.contains("script")
+                    || err.contains("unexpected argument"),
+                "{args:?}: {err}"
+            );
+            assert!(!std::path::Path::new(&out).exists(), "{args:?} wrote {out}");
+        }
+    }
+    #[cfg(unix)]
+    {
+        let fifo = dir.path().join("fifo.bvh");
+        let made = Command::new("mkfifo").arg(&fifo).status();
+        if made.is_ok_and(|s| s.success()) {
+            let f = fifo.display().to_string();
+            let fifo_csv = dir.path().join("fifo.csv");
+            std::fs::rename(&fifo, &fifo_csv).unwrap();
+            let c = fifo_csv.display().to_string();
+            for args in [
+                vec!["loop", "--clip", "/dev/zero.bvh", "--out", &out],
+                vec!["apply", "--calibration", &cal, "--glove", &c, "--out", &out],
+                vec![
+                    "apply",
+                    "--calibration",
+                    &cal,
+                    "--glove",
+                    "/dev/zero",
+                    "--out",
+                    &out,
+                ],
+            ] {
+                let (code, err) = puppetry_within(&args, 20.0);
+                assert_ne!(code, 0, "{args:?}");
+                assert!(
+                    err.contains("not a regular file") || err.contains("No such file"),
+                    "{args:?}: {err}"
+                );
+            }
+            let _ = f;
+        }
+    }
+    // A .gltf's buffer is read only from beside it: `..`, absolute paths and devices are refused, named.
+    for uri in [
+        "../outside.bin",
+        "/dev/zero",
+        "/etc/hostname",
+        "sub/../../x.bin",
+    ] {
+        let gltf = dir.path().join("evil.gltf");
+        std::fs::write(
+            &gltf,
+            format!(
+                r#"{{"asset":{{"version":"2.0"}},"buffers":[{{"uri":"{uri}","byteLength":4}}]}}"#
+            ),
+        )
+        .unwrap();
+        let g = gltf.display().to_string();
+        let (code, err) =
+            puppetry_within(&["loop", "--clip", &format!("{g}#0"), "--out", &out], 20.0);
+        assert_ne!(code, 0, "{uri}");
+        assert!(
+            err.contains("evil.gltf") && err.contains("beside"),
+            "{uri}: {err}"
+        );
+    }
+}
+
+/// A clip's external buffer is an input too: no command writes over it, through `..` or a link either.
+#[test]
+fn a_gltf_clips_external_buffer_is_never_an_output() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(dir.path().join("sub")).unwrap();
+    let bin = dir.path().join("walk.bin");
+    std::fs::write(&bin, [0u8; 4]).unwrap();
+    let gltf = dir.path().join("walk.gltf");
+    std::fs::write(
+        &gltf,
+        r#"{"asset":{"version":"2.0"},"buffers":[{"uri":"walk.bin","byteLength":4}]}"#,
+    )
+    .unwrap();
+    let g = gltf.display().to_string();
+    let (b, via) = (
+        bin.display().to_string(),
+        dir.path().join("sub/../walk.bin").display().to_string(),
+    );
+    for out in [&b, &via] {
+        for cmd in ["mimic", "loop"] {
+            let (code, err) =
+                puppetry_within(&[cmd, "--clip", &format!("{g}#0"), "--out", out], 20.0);
+            assert_ne!(code, 0);
+            assert!(err.contains("destroy the input"), "{cmd} {out}: {err}");
+        }
+    }
+    assert_eq!(std::fs::read(&bin).unwrap(), [0u8; 4]);
+}
+
+/// Profiles are first-class: apply, inspect and eval read a `.profile.ron`; a blend given on the command line
+/// follows a profile's rules and names its files; plots never follow a planted link.
+#[test]
+fn profiles_on_the_command_line_and_plots_that_follow_no_link() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |n: &str| dir.path().join(n).display().to_string();
+    let (walk, rec, cal) = authored_walk(dir.path());
+    let one = puppetry_core::Calibration::load(&cal).unwrap();
+    let range = glove_data::BendRange {
+        version: 1,
+        min: [0; 5],
+        max: [63; 5],
+    };
+    puppetry_core::Profile::new(Some(range), vec![one])
+        .save(p("me.profile.ron"))
+        .unwrap();
+    let (code, out, err) = puppetry(&["inspect", &p("me.profile.ron")]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("bend range") && out.contains("driver"),
+        "{out}"
+    );
+    let (code, _, err) = puppetry(&[
+        "apply",
+        "--calibration",
+        &p("me.profile.ron"),
+        "--glove",
+        &rec,
+        "--out",
+        &p("a.bvh"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, out, err) = puppetry(&[
+        "eval",
+        "--clip",
+        &walk,
+        "--calibration",
+        &p("me.profile.ron"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("leg RMS"), "{out}");
+    // The same clip twice is no blend; the message names the files.
+    let (code, _, err) = puppetry(&[
+        "apply",
+        "--calibration",
+        &cal,
+        "--calibration",
+        &p("me.profile.ron"),
+        "--glove",
+        &rec,
+        "--out",
+        &p("b.bvh"),
+    ]);
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("same clip") && err.contains("me.profile.ron"),
+        "{err}"
+    );
+    assert!(!dir.path().join("b.bvh").exists());
+    // Plots: a name planted as a link is refused, and what it points at is untouched.
+    let (code, _, err) = puppetry(&["inspect", &cal, "--plot", &p("plots")]);
+    assert_eq!(code, 0, "{err}");
+    #[cfg(unix)]
+    {
+        let victim = dir.path().join("victim.txt");
+        std::fs::write(&victim, "keep").unwrap();
+        std::fs::create_dir_all(dir.path().join("trap")).unwrap();
+        for e in std::fs::read_dir(dir.path().join("plots")).unwrap() {
+            let name = e.unwrap().file_name();
+            std::os::unix::fs::symlink(&victim, dir.path().join("trap").join(name)).unwrap();
+        }
+        let (code, _, err) = puppetry(&["inspect", &cal, "--plot", &p("trap")]);
+        assert_ne!(code, 0);
+        assert!(err.contains("symbolic link"), "{err}");
+        assert_eq!(std::fs::read_to_string(&victim).unwrap(), "keep");
+    }
+}

@@ -512,7 +512,8 @@ impl Take {
                 return Ok(());
             }
         } else if let Some(previous) = previous {
-            self.step = (sample.time - previous).clamp(1e-4, 1.0);
+            // A glove sends tens of samples a second: a re-based row follows at most 0.1 s after the last.
+            self.step = (sample.time - previous).clamp(1e-4, 0.1);
         }
         self.writer.write(&sample)?;
         self.writer.flush()?;
