@@ -255,8 +255,8 @@ struct DemoArgs {
     /// Seconds of countdown before each recording (0 to 60).
     #[arg(long, default_value_t = 1.0, value_parser = within_f32(0.0, 60.0, "s"))]
     countdown: f32,
-    /// Cycles of the clip to record (2 to 64).
-    #[arg(long, default_value_t = 8.0, value_parser = within_f32(2.0, 64.0, "cycles"))]
+    /// Cycles of the clip to record (2 to 1000; the rendering tests hold the stage with 100).
+    #[arg(long, default_value_t = 8.0, value_parser = within_f32(2.0, 1000.0, "cycles"))]
     record_cycles: f32,
     /// Wait for Accept in the panel instead of accepting a calibration that passes.
     #[arg(long)]
