@@ -14,6 +14,14 @@
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
+/// The folder a file is in: its parent, or `.` for a bare name.
+fn folder_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    }
+}
+
 /// The file a write to `path` lands in: `path`, or the file its symlinks lead to.
 ///
 /// # Errors
@@ -59,16 +67,13 @@ pub fn write_file_with(
 ) -> io::Result<()> {
     let named = |e: io::Error| io::Error::new(e.kind(), format!("{}: {e}", path.display()));
     let target = resolve_target(path).map_err(named)?;
-    let dir = match target.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
+    let dir = folder_of(&target);
     let name = target
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "out".into());
     check_replaceable(&target).map_err(named)?;
-    let (tmp, file) = create_temporary(&dir, &name).map_err(named)?;
+    let (tmp, file) = create_temporary(dir, &name).map_err(named)?;
     let result = (|| {
         let mut w = io::BufWriter::new(file);
         fill(&mut w)?;
@@ -121,10 +126,7 @@ pub fn commit(tmp: &Path, target: &Path) -> io::Result<()> {
         std::fs::set_permissions(tmp, m.permissions())?;
     }
     std::fs::rename(tmp, target)?;
-    let dir = match target.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
+    let dir = folder_of(target);
     if let Ok(d) = std::fs::File::open(dir) {
         let _ = d.sync_all();
     }
@@ -184,50 +186,46 @@ fn canonical_even_if_missing(path: &Path) -> Option<PathBuf> {
         return Some(c);
     }
     let name = path.file_name()?;
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    Some(std::fs::canonicalize(dir).ok()?.join(name))
+    Some(std::fs::canonicalize(folder_of(path)).ok()?.join(name))
 }
 
 /// The largest input file the project's readers take, bytes (1 GiB): a recording, a BVH take, a glTF file or
 /// one of its buffers. Checked before reading, so a huge or sparse file is refused at once.
 pub const MAX_INPUT_BYTES: u64 = 1 << 30;
 
+/// The largest document the project reads whole as text, bytes (64 MiB): a calibration, a profile, a bend
+/// range, a level, a session or a results file (a profile of 16 calibrations is a few MB).
+pub const MAX_DOCUMENT_BYTES: u64 = 64 << 20;
+
 /// Open a file to read: a regular file only (a FIFO would block and a device never end; both are refused
-/// before opening), of at most `max_bytes`. The message names the path and says what to do.
+/// before opening), of at most `max_bytes`. The message says what is wrong and what to do; the caller names
+/// the path (as every reader's error does), and a missing file keeps `NotFound`.
 ///
 /// # Errors
 /// A missing or unreadable file, a special file, or one too large.
 pub fn open_input(path: &Path, max_bytes: u64) -> io::Result<std::fs::File> {
-    let named = |e: io::Error| io::Error::new(e.kind(), format!("{}: {e}", path.display()));
     let check = |m: &std::fs::Metadata| -> io::Result<()> {
         if !m.is_file() {
             return Err(io::Error::new(
                 io::ErrorKind::InvalidInput,
-                format!(
-                    "{} is not a regular file (a folder, a device or a FIFO); give the path of a file",
-                    path.display()
-                ),
+                "not a regular file (a folder, a device or a FIFO); give the path of a file",
             ));
         }
         if m.len() > max_bytes {
             return Err(io::Error::new(
                 io::ErrorKind::InvalidInput,
                 format!(
-                    "{} is {} bytes, more than the {max_bytes} this reader takes; split it or give a smaller file",
-                    path.display(),
+                    "{} bytes, more than the {max_bytes} this reader takes; split it or give a smaller file",
                     m.len()
                 ),
             ));
         }
         Ok(())
     };
-    check(&std::fs::metadata(path).map_err(named)?)?;
-    let file = std::fs::File::open(path).map_err(named)?;
+    check(&std::fs::metadata(path)?)?;
+    let file = std::fs::File::open(path)?;
     // Checked again on the open file: the path may have been replaced in between.
-    check(&file.metadata().map_err(named)?)?;
+    check(&file.metadata()?)?;
     Ok(file)
 }
 
@@ -240,30 +238,40 @@ pub fn read_input(path: &Path, max_bytes: u64) -> io::Result<Vec<u8>> {
     let file = open_input(path, max_bytes)?;
     let mut bytes = Vec::new();
     file.take(max_bytes.saturating_add(1))
-        .read_to_end(&mut bytes)
-        .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))?;
+        .read_to_end(&mut bytes)?;
     if bytes.len() as u64 > max_bytes {
         return Err(io::Error::new(
             io::ErrorKind::InvalidInput,
-            format!(
-                "{} grew past {max_bytes} bytes while it was read",
-                path.display()
-            ),
+            format!("grew past {max_bytes} bytes while it was read"),
         ));
     }
     Ok(bytes)
 }
 
+/// [`read_input`] of a text document of at most [`MAX_DOCUMENT_BYTES`], as UTF-8.
+///
+/// # Errors
+/// As [`read_input`], and text that is not UTF-8 (`InvalidData`).
+pub fn read_document(path: &Path) -> io::Result<String> {
+    String::from_utf8(read_input(path, MAX_DOCUMENT_BYTES)?).map_err(|_| {
+        io::Error::new(
+            io::ErrorKind::InvalidData,
+            "stream did not contain valid UTF-8",
+        )
+    })
+}
+
 /// The file a relative reference inside `base` names (a glTF buffer's URI): only beside `base` or in a folder
-/// below it, after following links and `..`; never an absolute path or a URL.
+/// below it, after following links and `..`; never an absolute path or a URL. The message does not repeat
+/// `base`: its caller names it.
 ///
 /// # Errors
 /// A reference that leaves `base`'s folder, an absolute one, or one that does not exist.
 pub fn resolve_beside(base: &Path, reference: &str) -> Result<PathBuf, String> {
+    // The caller names `base` (as the glTF importer's errors do).
     let refused = |why: &str| {
         format!(
-            "{}: refers to {reference:?}, {why}; a file it needs must be beside it or in a folder below it",
-            base.display()
+            "refers to {reference:?}, {why}; a file it needs must be beside it or in a folder below it"
         )
     };
     if reference.contains("://")
@@ -272,10 +280,7 @@ pub fn resolve_beside(base: &Path, reference: &str) -> Result<PathBuf, String> {
     {
         return Err(refused("an absolute path or URL"));
     }
-    let folder = match base.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
+    let folder = folder_of(base);
     let folder = std::fs::canonicalize(folder).map_err(|e| format!("{}: {e}", folder.display()))?;
     let wanted = folder.join(reference);
     let real = std::fs::canonicalize(&wanted).map_err(|e| format!("{}: {e}", wanted.display()))?;
@@ -415,6 +420,9 @@ mod tests {
         assert_eq!(read_input(&f, 10).unwrap(), b"0123456789");
         let e = read_input(&f, 9).unwrap_err().to_string();
         assert!(e.contains("more than the 9"), "{e}");
+        assert_eq!(read_document(&f).unwrap(), "0123456789");
+        let missing = read_document(&d.join("none.ron")).unwrap_err();
+        assert_eq!(missing.kind(), io::ErrorKind::NotFound);
         for special in ["/dev/zero", "/dev/null"] {
             let e = read_input(Path::new(special), MAX_INPUT_BYTES)
                 .unwrap_err()

@@ -80,7 +80,8 @@ pub fn number_within(text: &str, min: f64, max: f64, unit: &str) -> Result<f64, 
     Ok(v)
 }
 
-fn spaced(unit: &str) -> String {
+/// A unit after a number: ` s`, or nothing for a unitless number.
+pub(crate) fn spaced(unit: &str) -> String {
     if unit.is_empty() {
         String::new()
     } else {

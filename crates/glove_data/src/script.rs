@@ -1,6 +1,6 @@
 //! Values scripted over time (a tempo, a turn), as keyframes: `"0:1.5,10:3"`.
 
-use crate::options::show;
+use crate::options::{show, spaced};
 use serde::{Deserialize, Serialize};
 
 /// A piecewise-linear value over time: keyframes `(time_s, value)`, held constant before the first and after
@@ -86,16 +86,12 @@ impl Script {
             let problem = if !(0.0..=max_t).contains(&t) {
                 format!("time {} is outside 0..={max_t} s", show(t))
             } else if !(min..=max).contains(&v) {
-                let unit = if unit.is_empty() {
-                    String::new()
-                } else {
-                    format!(" {unit}")
-                };
                 format!(
-                    "value {} is outside {}..={}{unit}",
+                    "value {} is outside {}..={}{}",
                     show(v),
                     show(min),
-                    show(max)
+                    show(max),
+                    spaced(unit)
                 )
             } else {
                 continue;

@@ -132,7 +132,18 @@ impl SampleClock {
     /// unchanged.
     pub fn admit(&mut self, sample: &GloveSample) -> Result<(), SampleError> {
         sample.check()?;
-        let time = sample.time;
+        self.admit_time(sample.time)
+    }
+
+    /// Admit the time of a sample whose values were already [`GloveSample::check`]ed.
+    ///
+    /// # Errors
+    /// A time that is not finite or beyond [`MAX_TIME_S`], going back, or a gap over [`MAX_GAP_S`]; the clock
+    /// is then unchanged.
+    pub fn admit_time(&mut self, time: f64) -> Result<(), SampleError> {
+        if !time.is_finite() {
+            return Err(SampleError::TimeNotFinite(time));
+        }
         if time.abs() > MAX_TIME_S {
             return Err(SampleError::TimeTooLarge(time));
         }

@@ -60,7 +60,7 @@ impl BendRangeStore {
     pub fn load(&self, user: &str) -> Result<Option<BendRange>, BendRangeError> {
         check_user(user)?;
         let path = self.path(user);
-        let text = match std::fs::read_to_string(&path) {
+        let text = match crate::files::read_document(&path) {
             Ok(t) => t,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
             Err(source) => return Err(BendRangeError::Io { path, source }),

@@ -104,9 +104,6 @@ pub fn parse_datagram(bytes: &[u8], now: f64) -> Result<(GloveSlot, GloveSample)
         )));
     }
     let time = msg.time.unwrap_or(now);
-    if !time.is_finite() {
-        return Err(NetError::Invalid("time must be finite".into()));
-    }
     let mut sample = GloveSample::from_bends(time, bends.map(|b| b as f32));
     sample.hand = match msg.hand.as_deref() {
         None | Some("right") => Hand::Right,

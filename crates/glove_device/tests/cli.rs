@@ -120,27 +120,7 @@ fn sources_share_the_games_vocabulary() {
 
 /// `glove` with `args`, killed after `limit_s` (a hang fails the test rather than the run).
 fn glove_within(args: &[&str], limit_s: f64) -> (i32, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_glove"))
-        .args(args)
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let start = std::time::Instant::now();
-    loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            let mut err = String::new();
-            use std::io::Read;
-            child.stderr.take().unwrap().read_to_string(&mut err).ok();
-            return (status.code().unwrap_or(-1), err);
-        }
-        if start.elapsed().as_secs_f64() > limit_s {
-            child.kill().ok();
-            child.wait().ok();
-            panic!("glove {args:?} still ran after {limit_s} s");
-        }
-        std::thread::sleep(std::time::Duration::from_millis(10));
-    }
+    puppetry_testdata::run_within(env!("CARGO_BIN_EXE_glove"), args, limit_s)
 }
 
 /// Values that must never reach a loop, a file or an allocation.
@@ -219,6 +199,10 @@ fn every_numeric_option_refuses_hostile_values_at_once() {
         refused >= cases.len() * (HOSTILE.len() - 3),
         "{refused} refused"
     );
+    let missing = dir.path().join("missing.csv").display().to_string();
+    let (code, err) = glove_within(&["replay", &missing], 10.0);
+    assert_ne!(code, 0);
+    assert_eq!(err.matches("missing.csv").count(), 1, "{err}");
     let (code, err) = glove_within(&["replay", &t, "--fast", "--loop"], 10.0);
     assert_ne!(code, 0);
     assert!(err.contains("without end"), "{err}");

@@ -84,7 +84,8 @@ fn expressive_clips() -> Result<CharacterClips, String> {
     CLIPS
         .get_or_init(|| {
             let path = mocap_dir().join(EXPRESSIVE_FILE);
-            let bytes = std::fs::read(&path).map_err(|e| {
+            let bytes = glove_device::files::read_input(&path, glove_device::files::MAX_INPUT_BYTES)
+                .map_err(|e| {
                 format!(
                     "{}: {e}; RobotExpressive is read from the shared motion capture folder (set GLOVE_PUPPETRY_MOCAP to the folder that holds {EXPRESSIVE_FILE}), or pick the robot or dog character",
                     path.display()

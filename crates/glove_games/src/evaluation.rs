@@ -143,7 +143,7 @@ impl Session {
     /// # Errors
     /// [`EvaluationError::Session`] saying what is wrong.
     pub fn load(path: &Path) -> Result<Session, EvaluationError> {
-        let text = std::fs::read_to_string(path).map_err(io_error(path))?;
+        let text = glove_device::files::read_document(path).map_err(io_error(path))?;
         let bad = |message: String| EvaluationError::Session {
             path: path.display().to_string(),
             message,
@@ -346,7 +346,7 @@ impl TrialResult {
 /// # Errors
 /// A row that does not parse (with its line), or a file that is not a results file.
 pub fn read_results(path: &Path) -> Result<ResultsFile, EvaluationError> {
-    let text = std::fs::read_to_string(path).map_err(io_error(path))?;
+    let text = glove_device::files::read_document(path).map_err(io_error(path))?;
     parse_results(&text, path)
 }
 
@@ -433,7 +433,7 @@ impl ResultsWriter {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(io_error(dir))?;
         }
-        let existing = match std::fs::read_to_string(path) {
+        let existing = match glove_device::files::read_document(path) {
             Ok(t) => Some(t),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
             Err(e) => return Err(io_error(path)(e)),

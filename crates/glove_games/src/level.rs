@@ -266,7 +266,7 @@ impl Level {
     /// [`LevelError`] naming the file and, for syntax errors, the line.
     pub fn load(path: impl AsRef<Path>) -> Result<Level, LevelError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| LevelError::Io {
+        let text = glove_device::files::read_document(path).map_err(|source| LevelError::Io {
             path: path.display().to_string(),
             source,
         })?;

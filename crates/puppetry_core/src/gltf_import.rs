@@ -4,6 +4,7 @@
 
 use crate::rotation::RotationExt;
 use crate::skeleton::{Clip, Joint, ParentFrame, Pose, Skeleton};
+pub use checks::check_buffer_uri;
 use checks::{check_animation_indices, check_channel, check_glb};
 use glam::{DMat4, DQuat};
 use std::collections::HashMap;
@@ -100,28 +101,6 @@ pub fn gltf_buffer_uris(bytes: &[u8], name: &str) -> Result<Vec<String>, GltfErr
         .collect()
 }
 
-/// A buffer's URI names a file beside the glTF file or in a folder below it: relative, without `..`, not a
-/// URL. (Reading from a folder, [`load_gltf_clip`] also follows links only within the folder.)
-///
-/// # Errors
-/// What is wrong with the URI, and what to do.
-pub fn check_buffer_uri(uri: &str) -> Result<(), String> {
-    let path = Path::new(uri);
-    let escapes = path.components().any(|c| {
-        !matches!(
-            c,
-            std::path::Component::Normal(_) | std::path::Component::CurDir
-        )
-    });
-    if uri.is_empty() || uri.contains("://") || uri.contains('\\') || escapes {
-        return Err(format!(
-            "buffer URI {uri:?} does not name a file beside the glTF file or below it (absolute paths, `..` and \
-             URLs are refused); put the buffer beside the file, or export a .glb"
-        ));
-    }
-    Ok(())
-}
-
 fn clip_names(doc: &gltf::Document) -> Vec<String> {
     doc.animations()
         .map(|a| {
@@ -156,7 +135,7 @@ fn open(path: &Path) -> Result<(gltf::Document, Vec<Vec<u8>>), GltfError> {
     open_bytes(&bytes, &path.display().to_string(), &mut |uri| {
         check_buffer_uri(uri)?;
         let p = glove_data::files::resolve_beside(path, uri)?;
-        glove_data::files::read_input(&p, cap).map_err(|e| format!("buffer: {e}"))
+        glove_data::files::read_input(&p, cap).map_err(|e| format!("buffer {}: {e}", p.display()))
     })
 }
 

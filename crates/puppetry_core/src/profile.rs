@@ -261,7 +261,7 @@ impl Profile {
     /// As [`Profile::parse`], plus I/O errors.
     pub fn load(path: impl AsRef<std::path::Path>) -> Result<Profile, ProfileError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| ProfileError::Io {
+        let text = glove_data::files::read_document(path).map_err(|e| ProfileError::Io {
             path: path.display().to_string(),
             message: e.to_string(),
         })?;

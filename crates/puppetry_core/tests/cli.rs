@@ -283,27 +283,7 @@ fn outputs_never_overwrite_inputs() {
 
 /// `puppetry` with `args`, killed after `limit_s` (a hang fails the test rather than the run).
 fn puppetry_within(args: &[&str], limit_s: f64) -> (i32, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_puppetry"))
-        .args(args)
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let start = std::time::Instant::now();
-    loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            let mut err = String::new();
-            use std::io::Read;
-            child.stderr.take().unwrap().read_to_string(&mut err).ok();
-            return (status.code().unwrap_or(-1), err);
-        }
-        if start.elapsed().as_secs_f64() > limit_s {
-            child.kill().ok();
-            child.wait().ok();
-            panic!("puppetry {args:?} still ran after {limit_s} s");
-        }
-        std::thread::sleep(std::time::Duration::from_millis(10));
-    }
+    puppetry_testdata::run_within(env!("CARGO_BIN_EXE_puppetry"), args, limit_s)
 }
 
 /// The project's own robot walk (no shared data needed), its mimicry and its calibration, in `dir`.
@@ -382,16 +362,29 @@ fn hostile_options_and_special_files_are_refused_at_once() {
     }
     #[cfg(unix)]
     {
-        let fifo = dir.path().join("fifo.bvh");
-        let made = Command::new("mkfifo").arg(&fifo).status();
-        if made.is_ok_and(|s| s.success()) {
-            let f = fifo.display().to_string();
-            let fifo_csv = dir.path().join("fifo.csv");
-            std::fs::rename(&fifo, &fifo_csv).unwrap();
-            let c = fifo_csv.display().to_string();
+        // FIFOs would block a reader until a writer came; devices never end. Each is refused before opening.
+        let fifo = |name: &str| {
+            let path = dir.path().join(name);
+            let made = Command::new("mkfifo").arg(&path).status();
+            made.is_ok_and(|s| s.success())
+                .then(|| path.display().to_string())
+        };
+        if let (Some(bvh), Some(csv), Some(ron)) = (
+            fifo("fifo.bvh"),
+            fifo("fifo.csv"),
+            fifo("fifo.calibration.ron"),
+        ) {
             for args in [
-                vec!["loop", "--clip", "/dev/zero.bvh", "--out", &out],
-                vec!["apply", "--calibration", &cal, "--glove", &c, "--out", &out],
+                vec!["loop", "--clip", &bvh, "--out", &out],
+                vec![
+                    "apply",
+                    "--calibration",
+                    &cal,
+                    "--glove",
+                    &csv,
+                    "--out",
+                    &out,
+                ],
                 vec![
                     "apply",
                     "--calibration",
@@ -401,17 +394,39 @@ fn hostile_options_and_special_files_are_refused_at_once() {
                     "--out",
                     &out,
                 ],
+                vec![
+                    "apply",
+                    "--calibration",
+                    &ron,
+                    "--glove",
+                    &rec,
+                    "--out",
+                    &out,
+                ],
+                vec![
+                    "apply",
+                    "--calibration",
+                    "/dev/zero",
+                    "--glove",
+                    &rec,
+                    "--out",
+                    &out,
+                ],
+                vec!["inspect", &ron],
+                vec!["eval", "--clip", &walk, "--calibration", "/dev/zero"],
             ] {
                 let (code, err) = puppetry_within(&args, 20.0);
                 assert_ne!(code, 0, "{args:?}");
-                assert!(
-                    err.contains("not a regular file") || err.contains("No such file"),
-                    "{args:?}: {err}"
-                );
+                assert!(err.contains("not a regular file"), "{args:?}: {err}");
             }
-            let _ = f;
         }
     }
+    // A file that is not there is named once, with the system's reason.
+    let missing = dir.path().join("missing.bvh").display().to_string();
+    let (code, err) = puppetry_within(&["loop", "--clip", &missing, "--out", &out], 20.0);
+    assert_ne!(code, 0);
+    assert_eq!(err.matches("missing.bvh").count(), 1, "{err}");
+    assert!(err.contains("No such file"), "{err}");
     // A .gltf's buffer is read only from beside it: `..`, absolute paths and devices are refused, named.
     for uri in [
         "../outside.bin",

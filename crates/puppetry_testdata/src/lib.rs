@@ -1,5 +1,6 @@
 //! Helpers for the project's tests (not published, not part of any crate's API): locating the shared motion capture (`../shared/data/mocap/` beside the
-//! repository), and finding the numbers of a text file to corrupt in the fuzz tests.
+//! repository), finding the numbers of a text file to corrupt in the fuzz tests, and running a command-line tool
+//! under a time limit.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -57,6 +58,41 @@ pub fn number_spans(text: &str) -> Vec<(usize, usize)> {
         }
     }
     out
+}
+
+/// Run the program `exe` with `args`, killed after `limit_s` seconds: the exit code and what it wrote to
+/// stderr. A run past the limit fails the test (a hang is a bug) rather than stalling the test run.
+///
+/// # Panics
+/// When the program cannot be started or runs past the limit.
+pub fn run_within(exe: &str, args: &[&str], limit_s: f64) -> (i32, String) {
+    use std::io::Read;
+    let mut child = std::process::Command::new(exe)
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("{exe}: {e}"));
+    // Read stderr on its own thread, so that a chatty program never blocks on a full pipe.
+    let mut stderr = child.stderr.take().expect("stderr is piped");
+    let reader = std::thread::spawn(move || {
+        let mut err = String::new();
+        stderr.read_to_string(&mut err).ok();
+        err
+    });
+    let start = std::time::Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().expect("waiting on the program") {
+            let err = reader.join().unwrap_or_default();
+            return (status.code().unwrap_or(-1), err);
+        }
+        if start.elapsed().as_secs_f64() > limit_s {
+            child.kill().ok();
+            child.wait().ok();
+            panic!("{exe} {args:?} still ran after {limit_s} s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
 }
 
 #[cfg(test)]

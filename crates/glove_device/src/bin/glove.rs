@@ -501,13 +501,13 @@ impl Take {
         }
         sample.time = sent - *self.base.get_or_insert(sent);
         let previous = self.clock.last();
-        if self.clock.admit(&sample).is_err() {
+        if self.clock.admit_time(sample.time).is_err() {
             // The values passed: the sender's clock jumped. Continue the take one step after its last row.
             let last = self.clock.last().unwrap_or(0.0);
             sample.time = last + self.step;
             self.base = Some(sent - sample.time);
             self.jumps += 1;
-            if let Err(e) = self.clock.admit(&sample) {
+            if let Err(e) = self.clock.admit_time(sample.time) {
                 self.drop_sample(e.to_string());
                 return Ok(());
             }

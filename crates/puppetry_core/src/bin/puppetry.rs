@@ -377,11 +377,14 @@ fn cmd_apply(
     let mut inputs: Vec<&Path> = cal_paths.iter().map(PathBuf::as_path).collect();
     inputs.push(glove);
     refuse_inputs(out, &inputs)?;
-    let profile = load_profiles(cal_paths)?;
-    let cals = profile.calibrations.clone();
+    let Profile {
+        bend_range,
+        calibrations: cals,
+        ..
+    } = load_profiles(cal_paths)?;
     let cal = cals[0].clone();
     let mut rec = Recording::load(glove).map_err(|e| e.to_string())?;
-    if let Some(range) = &profile.bend_range {
+    if let Some(range) = &bend_range {
         // The profile's bend range normalizes the raw bends, as the games' glove input does.
         for s in &mut rec.samples {
             range.apply(s);

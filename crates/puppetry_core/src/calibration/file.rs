@@ -115,10 +115,11 @@ impl Calibration {
     /// As [`Calibration::from_ron`], plus I/O errors.
     pub fn load(path: impl AsRef<std::path::Path>) -> Result<Calibration, CalibrationFileError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| CalibrationFileError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        let text =
+            glove_data::files::read_document(path).map_err(|e| CalibrationFileError::Io {
+                path: path.display().to_string(),
+                message: e.to_string(),
+            })?;
         Calibration::from_ron(&text, &path.display().to_string())
     }
 }

@@ -1,6 +1,9 @@
 //! Checks of an untrusted glTF file before the gltf crate reads it: the binary container's lengths, the
 //! animations' indices, each channel's accessors. The gltf crate indexes, unwraps and underflows on what
-//! these refuse; the importer runs them first, so that a corrupt file is an error, never a panic.
+//! these refuse; the importer runs them first, so that a corrupt file is an error, never a panic. And the
+//! files a `.gltf` may name for its buffers.
+
+use std::path::Path;
 
 /// Check the indices in every animation that the gltf crate's validation leaves to its readers (which unwrap
 /// them): each channel's sampler and target node.
@@ -188,6 +191,28 @@ pub(super) fn check_accessor(
                 view.length()
             ));
         }
+    }
+    Ok(())
+}
+
+/// A buffer's URI names a file beside the glTF file or in a folder below it: relative, without `..`, not a
+/// URL. (Reading from a folder, [`super::load_gltf_clip`] also follows links only within the folder.)
+///
+/// # Errors
+/// What is wrong with the URI, and what to do.
+pub fn check_buffer_uri(uri: &str) -> Result<(), String> {
+    let path = Path::new(uri);
+    let escapes = path.components().any(|c| {
+        !matches!(
+            c,
+            std::path::Component::Normal(_) | std::path::Component::CurDir
+        )
+    });
+    if uri.is_empty() || uri.contains("://") || uri.contains('\\') || escapes {
+        return Err(format!(
+            "buffer URI {uri:?} does not name a file beside the glTF file or below it (absolute paths, `..` and \
+             URLs are refused); put the buffer beside the file, or export a .glb"
+        ));
     }
     Ok(())
 }

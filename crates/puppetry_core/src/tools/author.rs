@@ -35,25 +35,39 @@ fn joint(name: &str, parent: Option<usize>, offset: [f64; 3], end: Option<[f64; 
     }
 }
 
+/// A skeleton being authored: the root first, then each joint below a parent added before it.
+struct Bones(Vec<Joint>);
+
+impl Bones {
+    /// Add a joint below `parent`; its index.
+    fn add(&mut self, name: &str, parent: usize, offset: [f64; 3], end: Option<[f64; 3]>) -> usize {
+        self.0.push(joint(name, Some(parent), offset, end));
+        self.0.len() - 1
+    }
+
+    fn skeleton(self) -> Skeleton {
+        Skeleton {
+            joints: self.0,
+            parent_frame: None,
+        }
+    }
+}
+
 /// The biped robot: hips, spine, chest, head; arms; legs with feet and toes. 17 joints.
 pub fn biped_skeleton() -> Skeleton {
-    let mut j = vec![joint("Hips", None, [0.0, 0.95, 0.0], None)];
-    let mut add = |name: &str, parent: usize, offset: [f64; 3], end: Option<[f64; 3]>| {
-        j.push(joint(name, Some(parent), offset, end));
-        j.len() - 1
-    };
-    let spine = add("Spine", 0, [0.0, 0.12, 0.0], None);
-    let chest = add("Chest", spine, [0.0, 0.22, 0.0], None);
-    add("Head", chest, [0.0, 0.25, 0.0], Some([0.0, 0.2, 0.0]));
+    let mut b = Bones(vec![joint("Hips", None, [0.0, 0.95, 0.0], None)]);
+    let spine = b.add("Spine", 0, [0.0, 0.12, 0.0], None);
+    let chest = b.add("Chest", spine, [0.0, 0.22, 0.0], None);
+    b.add("Head", chest, [0.0, 0.25, 0.0], Some([0.0, 0.2, 0.0]));
     for (side, x) in [("Left", 1.0), ("Right", -1.0)] {
-        let upper = add(
+        let upper = b.add(
             &format!("{side}UpperArm"),
             chest,
             [0.2 * x, 0.18, 0.0],
             None,
         );
-        let lower = add(&format!("{side}LowerArm"), upper, [0.0, -0.28, 0.0], None);
-        add(
+        let lower = b.add(&format!("{side}LowerArm"), upper, [0.0, -0.28, 0.0], None);
+        b.add(
             &format!("{side}Hand"),
             lower,
             [0.0, -0.26, 0.0],
@@ -61,37 +75,30 @@ pub fn biped_skeleton() -> Skeleton {
         );
     }
     for (side, x) in [("Left", 1.0), ("Right", -1.0)] {
-        let thigh = add(&format!("{side}Thigh"), 0, [0.1 * x, -0.05, 0.0], None);
-        let shin = add(&format!("{side}Shin"), thigh, [0.0, -0.42, 0.0], None);
-        let foot = add(&format!("{side}Foot"), shin, [0.0, -0.42, 0.0], None);
-        add(
+        let thigh = b.add(&format!("{side}Thigh"), 0, [0.1 * x, -0.05, 0.0], None);
+        let shin = b.add(&format!("{side}Shin"), thigh, [0.0, -0.42, 0.0], None);
+        let foot = b.add(&format!("{side}Foot"), shin, [0.0, -0.42, 0.0], None);
+        b.add(
             &format!("{side}Toe"),
             foot,
             [0.0, -0.05, 0.12],
             Some([0.0, 0.0, 0.05]),
         );
     }
-    Skeleton {
-        joints: j,
-        parent_frame: None,
-    }
+    b.skeleton()
 }
 
 /// The quadruped robot: body, neck, head, tail, four legs (upper, lower, paw). 17 joints.
 pub fn quadruped_skeleton() -> Skeleton {
-    let mut j = vec![joint("Body", None, [0.0, 0.55, 0.0], None)];
-    let mut add = |name: &str, parent: usize, offset: [f64; 3], end: Option<[f64; 3]>| {
-        j.push(joint(name, Some(parent), offset, end));
-        j.len() - 1
-    };
-    let neck = add("Neck", 0, [0.0, 0.08, 0.35], None);
-    add("Head", neck, [0.0, 0.15, 0.1], Some([0.0, 0.0, 0.18]));
-    add("Tail", 0, [0.0, 0.05, -0.38], Some([0.0, 0.1, -0.3]));
+    let mut b = Bones(vec![joint("Body", None, [0.0, 0.55, 0.0], None)]);
+    let neck = b.add("Neck", 0, [0.0, 0.08, 0.35], None);
+    b.add("Head", neck, [0.0, 0.15, 0.1], Some([0.0, 0.0, 0.18]));
+    b.add("Tail", 0, [0.0, 0.05, -0.38], Some([0.0, 0.1, -0.3]));
     for (end, z) in [("Front", 0.3), ("Hind", -0.3)] {
         for (side, x) in [("Left", 1.0), ("Right", -1.0)] {
-            let upper = add(&format!("{side}{end}Upper"), 0, [0.12 * x, -0.05, z], None);
-            let lower = add(&format!("{side}{end}Lower"), upper, [0.0, -0.25, 0.0], None);
-            add(
+            let upper = b.add(&format!("{side}{end}Upper"), 0, [0.12 * x, -0.05, z], None);
+            let lower = b.add(&format!("{side}{end}Lower"), upper, [0.0, -0.25, 0.0], None);
+            b.add(
                 &format!("{side}{end}Paw"),
                 lower,
                 [0.0, -0.24, 0.0],
@@ -99,10 +106,7 @@ pub fn quadruped_skeleton() -> Skeleton {
             );
         }
     }
-    Skeleton {
-        joints: j,
-        parent_frame: None,
-    }
+    b.skeleton()
 }
 
 fn rest_pose(sk: &Skeleton) -> Pose {

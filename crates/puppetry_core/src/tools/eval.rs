@@ -258,6 +258,7 @@ pub fn evaluate_mimicking(
         filter,
         &PlayerSettings::default(),
         with,
+        None,
     )
 }
 
@@ -273,7 +274,15 @@ pub fn evaluate_player(
     filter: bool,
     player: &PlayerSettings,
 ) -> Result<Fidelity, EvalError> {
-    evaluate_with(reference, kind, options, filter, player, MimicWith::Auto)
+    evaluate_with(
+        reference,
+        kind,
+        options,
+        filter,
+        player,
+        MimicWith::Auto,
+        None,
+    )
 }
 
 /// Evaluate a calibration made elsewhere (`puppetry calibrate`, the calibration stage, a profile) for a
@@ -305,7 +314,7 @@ pub fn evaluate_calibration(
             "its generalized coordinates differ from the clip's".into(),
         ));
     }
-    evaluate_given(
+    evaluate_with(
         reference,
         kind,
         &CalibrationOptions::default(),
@@ -316,18 +325,8 @@ pub fn evaluate_calibration(
     )
 }
 
+/// Evaluate with the calibration `given`, or (`None`) one fitted on a first take of the player.
 fn evaluate_with(
-    reference: &Reference,
-    kind: PlayerKind,
-    options: &CalibrationOptions,
-    filter: bool,
-    player: &PlayerSettings,
-    with: MimicWith,
-) -> Result<Fidelity, EvalError> {
-    evaluate_given(reference, kind, options, filter, player, with, None)
-}
-
-fn evaluate_given(
     reference: &Reference,
     kind: PlayerKind,
     options: &CalibrationOptions,
