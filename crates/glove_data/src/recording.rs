@@ -2,8 +2,9 @@
 //! (`read`), and replay at real time or as fast as possible, looping or not.
 //!
 //! Columns: `time_s`, `thumb,index,middle,ring,pinky` (raw bend 0..=63; decimals allowed), `x,y,z` (wrist
-//! position, metres), `yaw,pitch,roll` (degrees), `buttons` (bit mask). Extra columns are ignored; missing or
-//! empty wrist and button columns mean "not tracked".
+//! position, metres), `yaw,pitch,roll` (degrees), `buttons` (bit mask), `joy_x,joy_y` (a thumb joystick, -1..=1).
+//! Extra columns are ignored; missing or empty wrist, button and joystick columns mean "not tracked" (files
+//! written before the joystick columns read as they did).
 
 use crate::sample::{GloveSample, RAW_BEND_MAX};
 use std::io::{BufRead, Write};
@@ -207,6 +208,15 @@ impl<W: Write> RecordingWriter<W> {
         }
         row.push(',');
         row.push_str(&s.buttons.0.to_string());
+        match s.joystick {
+            Some(j) => {
+                for a in j {
+                    row.push(',');
+                    row.push_str(&trim_number(f64::from(a), 4));
+                }
+            }
+            None => row.push_str(",,"),
+        }
         writeln!(self.out, "{row}")
     }
 
@@ -396,6 +406,7 @@ mod tests {
             }),
         });
         a.buttons = Buttons(5);
+        a.joystick = Some([-0.25, 1.0]);
         let b = GloveSample::from_raw_bends(0.016667, [10, 20, 30, 40, 50]);
         let rec = Recording {
             samples: vec![a, b],
@@ -407,18 +418,28 @@ mod tests {
         let text = String::from_utf8(w.into_inner()).unwrap();
         assert!(text.starts_with(HEADER));
         assert!(
-            text.contains("\n0,1,2,3,4,63,0.1,-0.02,0.3,12.5,-3,0.25,5\n"),
+            text.contains("\n0,1,2,3,4,63,0.1,-0.02,0.3,12.5,-3,0.25,5,-0.25,1\n"),
             "{text}"
         );
         assert!(
-            text.contains("\n0.016667,10,20,30,40,50,,,,,,,0\n"),
+            text.contains("\n0.016667,10,20,30,40,50,,,,,,,0,,\n"),
             "{text}"
         );
         let back = read(&text).unwrap();
         assert_eq!(back.samples[0].raw_bends, a.raw_bends);
         assert_eq!(back.samples[0].wrist, a.wrist);
         assert_eq!(back.samples[0].buttons, a.buttons);
+        assert_eq!(back.samples[0].joystick, a.joystick);
         assert_eq!(back.samples[1].wrist, None);
+        assert_eq!(back.samples[1].joystick, None);
+        // A joystick out of range names its column and line.
+        let e = read(&format!("{HEADER}\n0,1,2,3,4,5,,,,,,,0,1.5,0\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("rec.csv:2") && e.contains("joy_x") && e.contains("-1..=1"),
+            "{e}"
+        );
     }
 
     #[test]

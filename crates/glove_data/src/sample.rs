@@ -145,6 +145,11 @@ pub struct GloveSample {
     pub buttons: Buttons,
     /// Bit mask of the tracking LEDs (0..=7) seen in this report.
     pub leds_seen: u8,
+    /// A thumb joystick's deflection `[x, y]`, each -1..=1 (x positive to the right, y positive forward), on
+    /// gloves that have one (LucidGloves and other OpenGloves devices); `None` otherwise. A glove without a
+    /// tracked wrist steers with it.
+    #[serde(default)]
+    pub joystick: Option<[f32; 2]>,
 }
 
 impl GloveSample {
@@ -186,6 +191,11 @@ impl GloveSample {
     /// Whether the wrist position is tracked.
     pub fn wrist_tracked(&self) -> bool {
         self.wrist.is_some()
+    }
+
+    /// The joystick's x deflection (-1 left .. 1 right), 0 without a joystick.
+    pub fn joystick_x(&self) -> f32 {
+        self.joystick.map_or(0.0, |j| j[0])
     }
 }
 

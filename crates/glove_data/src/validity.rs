@@ -50,6 +50,9 @@ pub enum SampleError {
     /// A wrist angle is not finite or beyond [`MAX_ANGLE_DEG`].
     #[error("wrist angle {0:.3e} degrees is not finite or beyond {MAX_ANGLE_DEG}")]
     Angle(f32),
+    /// A joystick axis is not finite or outside -1..=1.
+    #[error("joystick axis {0} is not within -1..=1")]
+    Joystick(f32),
     /// The time goes back from the previous sample's.
     #[error("time {time} s goes back from the previous sample's {previous} s")]
     Backwards {
@@ -70,7 +73,7 @@ pub enum SampleError {
 
 impl GloveSample {
     /// Check the sample's values against the project's one set of ranges: a finite time, bends within
-    /// 0..=1, raw bends within 0..=63, a wrist within [`MAX_POSITION_M`] and [`MAX_ANGLE_DEG`]. (The time's
+    /// 0..=1, raw bends within 0..=63, joystick axes within -1..=1, a wrist within [`MAX_POSITION_M`] and [`MAX_ANGLE_DEG`]. (The time's
     /// size and order are [`SampleClock`]'s.)
     ///
     /// # Errors
@@ -88,6 +91,11 @@ impl GloveSample {
             if value > RAW_BEND_MAX {
                 return Err(SampleError::RawBend { finger, value });
             }
+        }
+        if let Some(j) = &self.joystick
+            && let Some(&v) = j.iter().find(|v| !(v.is_finite() && (-1.0..=1.0).contains(*v)))
+        {
+            return Err(SampleError::Joystick(v));
         }
         if let Some(w) = &self.wrist {
             for &v in &w.position {

@@ -10,17 +10,24 @@
 //! - [`recording`]: the glove recording CSV format, and replay.
 //! - [`synthetic`]: stand-in gloves: a synthetic finger-walking/hop generator and a keyboard/mouse glove.
 //! - [`network`]: samples from any hand tracker as UDP JSON datagrams on loopback.
+//! - [`opengloves`]: the OpenGloves serial protocol of LucidGloves (alpha and legacy lines, force feedback), and
+//!   [`serial`], the background reader of such a glove on a serial port.
 //!
 //! | feature | default | what it adds |
 //! |---|---|---|
 //! | `hid` | yes | [`hid::HidApiBackend`], real P5 gloves through hidapi (pure Rust on Linux) |
+//! | `serial` | yes | [`serial::SerialService`], LucidGloves/OpenGloves gloves on a serial port (pure Rust) |
+//! | `cli` | yes | the `glove` command-line tool |
 
 pub mod bend_range;
 #[cfg(feature = "hid")]
 pub mod hid;
 pub mod network;
+pub mod opengloves;
 pub mod p5;
 pub mod rigid;
+#[cfg(feature = "serial")]
+pub mod serial;
 pub mod source;
 pub mod synthetic;
 pub mod transport;

@@ -72,6 +72,14 @@ pub enum TransportError {
     /// The device went away or a read failed.
     #[error("device I/O failed: {0}")]
     Io(String),
+    /// A serial port this user may not open.
+    #[error("permission denied opening {path}: {message}")]
+    SerialPermission {
+        /// The port.
+        path: String,
+        /// The platform's message.
+        message: String,
+    },
 }
 
 impl TransportError {
@@ -81,6 +89,10 @@ impl TransportError {
             TransportError::PermissionDenied { .. } => Some(
                 "install the udev rule from docs/p5-linux.md (sudo cp docs/70-p5-glove.rules /etc/udev/rules.d/ && \
                  sudo udevadm control --reload && sudo udevadm trigger), then unplug and replug the glove",
+            ),
+            TransportError::SerialPermission { .. } => Some(
+                "add yourself to the group that owns the port (on Debian and Ubuntu `sudo usermod -aG dialout $USER`, \
+                 on Arch `uucp`), then log out and in; see docs/lucidgloves.md",
             ),
             TransportError::Backend(_) => Some(
                 "on Linux the kernel hides the P5 from hidraw unless booted with \
@@ -273,7 +285,8 @@ struct Reader {
     handle: JoinHandle<()>,
 }
 
-fn sleep_unless_stopped(d: Duration, stop: &AtomicBool) {
+/// Sleep for `d`, waking early when `stop` is set.
+pub(crate) fn sleep_unless_stopped(d: Duration, stop: &AtomicBool) {
     let end = Instant::now() + d;
     while !stop.load(Ordering::SeqCst) {
         let now = Instant::now();

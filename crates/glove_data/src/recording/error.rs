@@ -4,7 +4,8 @@ use std::path::PathBuf;
 use thiserror::Error;
 
 /// The header the writer produces.
-pub const HEADER: &str = "time_s,thumb,index,middle,ring,pinky,x,y,z,yaw,pitch,roll,buttons";
+pub const HEADER: &str =
+    "time_s,thumb,index,middle,ring,pinky,x,y,z,yaw,pitch,roll,buttons,joy_x,joy_y";
 
 /// Why a recording could not be read or written.
 #[derive(Debug, Error)]

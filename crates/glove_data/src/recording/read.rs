@@ -88,6 +88,7 @@ pub(super) struct Columns {
     position: [Option<usize>; 3],
     angles: [Option<usize>; 3],
     buttons: Option<usize>,
+    joystick: [Option<usize>; 2],
 }
 
 impl Columns {
@@ -150,6 +151,7 @@ impl Columns {
             position: [find("x"), find("y"), find("z")],
             angles: [find("yaw"), find("pitch"), find("roll")],
             buttons: find("buttons"),
+            joystick: [find("joy_x"), find("joy_y")],
             names,
         })
     }
@@ -213,6 +215,7 @@ impl Row<'_> {
                 sample.buttons = Buttons(b);
             }
         }
+        sample.joystick = self.joystick()?;
         Ok(sample)
     }
 
@@ -254,6 +257,22 @@ impl Row<'_> {
             }
         }
         Ok(time)
+    }
+
+    /// The joystick, when both its columns have values (each within -1..=1).
+    fn joystick(&self) -> Result<Option<[f32; 2]>, RecordingError> {
+        let mut axes = [0.0f32; 2];
+        for (axis, col) in axes.iter_mut().zip(self.columns.joystick) {
+            let Some(col) = col else { return Ok(None) };
+            let Some(v) = self.number(col)? else {
+                return Ok(None);
+            };
+            if !(-1.0..=1.0).contains(&v) {
+                return Err(self.bad(col, format!("joystick axis {v} is outside -1..=1")));
+            }
+            *axis = v as f32;
+        }
+        Ok(Some(axes))
     }
 
     /// The wrist, when all three position columns have values (its orientation when all three angles do).
