@@ -3,6 +3,8 @@
 mod glove_input_plugin;
 mod puppetry_plugin;
 mod reflection;
+#[cfg(unix)]
+mod serial_glove;
 
 use bevy::ecs::schedule::{LogLevel, ScheduleBuildSettings, ScheduleLabel};
 use bevy::prelude::*;

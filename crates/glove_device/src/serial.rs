@@ -8,7 +8,9 @@
 
 use crate::opengloves::{AnalogRange, Assembled, Decoder, LineAssembler, encode_force_feedback};
 use crate::sample::FINGER_COUNT;
-use crate::transport::{ConnectedGlove, DeviceEvent, TransportError, sleep_unless_stopped};
+use crate::transport::{
+    ConnectedGlove, DeviceEvent, GloveSlot, TransportError, sleep_unless_stopped,
+};
 use crossbeam_channel::{Receiver, Sender, bounded, unbounded};
 use std::io::{ErrorKind, Read, Write};
 use std::path::PathBuf;
@@ -18,7 +20,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 /// The LucidGloves firmware's baud rate.
-pub const DEFAULT_BAUD: u32 = 115_200;
+pub const DEFAULT_BAUD: u32 = crate::source::DEFAULT_SERIAL_BAUD;
 /// The events held for a reader that does not drain them; samples past this are dropped and counted.
 pub const MAX_QUEUED: usize = 4096;
 
@@ -40,6 +42,8 @@ pub struct SerialConfig {
     pub backoff_initial: Duration,
     /// Longest wait between reopen attempts.
     pub backoff_max: Duration,
+    /// The glove's slot in its events (0 unless several serial gloves share one consumer).
+    pub slot: GloveSlot,
 }
 
 impl SerialConfig {
@@ -53,7 +57,15 @@ impl SerialConfig {
             stale_after: Duration::from_secs(2),
             backoff_initial: Duration::from_millis(250),
             backoff_max: Duration::from_secs(2),
+            slot: 0,
         }
+    }
+
+    /// With this slot in its events.
+    #[must_use]
+    pub fn with_slot(mut self, slot: GloveSlot) -> Self {
+        self.slot = slot;
+        self
     }
 
     /// At this baud rate.
@@ -68,6 +80,20 @@ impl SerialConfig {
     pub fn with_range(mut self, range: AnalogRange) -> Self {
         self.range = range;
         self
+    }
+
+    /// The glove a `serial:PATH[:BAUD[:MAX]]` spec names (`None` for any other spec).
+    pub fn from_spec(spec: &crate::GloveSourceSpec) -> Option<Self> {
+        match spec {
+            crate::GloveSourceSpec::Serial {
+                path,
+                baud,
+                full_scale,
+            } => Some(SerialConfig::new(path).with_baud(*baud).with_range(
+                full_scale.map_or(AnalogRange::Detect, AnalogRange::Fixed),
+            )),
+            _ => None,
+        }
     }
 
     /// Timings that react within milliseconds, for tests on pseudo-terminals.
@@ -198,9 +224,6 @@ struct Link {
     epoch: Instant,
 }
 
-/// The glove's slot within its source: one glove per port.
-const SLOT: u32 = 0;
-
 impl Link {
     fn stopped(&self) -> bool {
         self.stop.load(Ordering::SeqCst)
@@ -313,7 +336,7 @@ impl Link {
 
     fn connected(&self, decoder: &Decoder) {
         let _ = self.tx.send(DeviceEvent::Connected {
-            slot: SLOT,
+            slot: self.config.slot,
             info: Box::new(ConnectedGlove {
                 path: format!(
                     "serial:{} ({:?} encoding, full scale {})",
@@ -336,20 +359,20 @@ impl Link {
             return;
         }
         self.counters.samples.fetch_add(1, Ordering::Relaxed);
-        let _ = self.tx.send(DeviceEvent::Sample { slot: SLOT, sample });
+        let _ = self.tx.send(DeviceEvent::Sample { slot: self.config.slot, sample });
     }
 
     fn bad(&self, error: String) {
         self.counters.dropped.fetch_add(1, Ordering::Relaxed);
         if self.tx.len() < MAX_QUEUED {
-            let _ = self.tx.send(DeviceEvent::BadReport { slot: SLOT, error });
+            let _ = self.tx.send(DeviceEvent::BadReport { slot: self.config.slot, error });
         }
     }
 
     fn lost(&self, live: bool, reason: &str) {
         if live {
             let _ = self.tx.send(DeviceEvent::Disconnected {
-                slot: SLOT,
+                slot: self.config.slot,
                 reason: format!("{}: {reason}", self.config.path.display()),
             });
         }

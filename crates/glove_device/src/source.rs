@@ -1,5 +1,6 @@
-//! The one way every tool names a glove source on its command line: `p5`, `virtual`, `synth[:HZ]`,
-//! `udp[:PORT]`, `replay:FILE.csv` or `bot` (`glove --source`, `glove-games --source` and `--input`).
+//! The one way every tool names a glove source on its command line: `p5`, `serial:PATH[:BAUD[:MAX]]`,
+//! `virtual`, `synth[:HZ]`, `udp[:PORT]`, `replay:FILE.csv` or `bot` (`glove --source`, `glove-games --source`
+//! and `--input`).
 
 use std::fmt;
 use std::path::PathBuf;
@@ -11,6 +12,15 @@ use std::str::FromStr;
 pub enum GloveSourceSpec {
     /// Real P5 gloves over USB HID.
     P5,
+    /// A LucidGloves or other OpenGloves glove on a serial port (USB or Bluetooth serial).
+    Serial {
+        /// The port (`/dev/ttyUSB0`, `/dev/ttyACM0`, `/dev/rfcomm0`, `COM3`).
+        path: PathBuf,
+        /// Baud rate (115200 unless given).
+        baud: u32,
+        /// The board's full scale (1023 AVR, 4095 ESP32); detected when `None`.
+        full_scale: Option<u16>,
+    },
     /// The keyboard/mouse glove of a game window (J/K walk, the mouse turns, Space hops, F is button A).
     Virtual,
     /// A synthetic finger-walking glove at this cadence (Hz; `synth` alone is 1.5 Hz).
@@ -24,7 +34,15 @@ pub enum GloveSourceSpec {
 }
 
 /// The accepted forms, for error messages and help.
-pub const SOURCE_FORMS: &str = "p5, virtual, synth[:HZ], udp[:PORT], replay:FILE.csv or bot";
+pub const SOURCE_FORMS: &str =
+    "p5, serial:PATH[:BAUD[:MAX]], virtual, synth[:HZ], udp[:PORT], replay:FILE.csv or bot";
+
+/// The baud rate of LucidGloves firmware, for `serial:PATH` without one.
+pub const DEFAULT_SERIAL_BAUD: u32 = 115_200;
+/// Baud rates a serial glove may be opened at.
+pub const BAUD_RANGE: std::ops::RangeInclusive<u32> = 300..=4_000_000;
+/// Full scales a serial glove's board may have (8- to 16-bit converters).
+pub const FULL_SCALE_RANGE: std::ops::RangeInclusive<u16> = 255..=65_535;
 
 impl GloveSourceSpec {
     /// The synthetic glove's cadence when none is given, Hz.
@@ -55,10 +73,72 @@ impl GloveSourceSpec {
                 .parse()
                 .map(Self::Udp)
                 .map_err(|_| bad(" (the port is a number up to 65535)")),
+            ("serial", Some(rest)) => Self::parse_serial(rest).map_err(|why| bad(&why)),
+            ("serial", None) => Err(bad(" (say which port: serial:/dev/ttyUSB0)")),
             ("replay", Some(f)) if !f.is_empty() => Ok(Self::Replay(PathBuf::from(f))),
             ("replay", _) => Err(bad(" (say which recording: replay:FILE.csv)")),
             _ => Err(bad("")),
         }
+    }
+}
+
+impl GloveSourceSpec {
+    /// `PATH[:BAUD[:MAX]]`: trailing numbers are the baud rate and the full scale (a path may hold colons).
+    fn parse_serial(rest: &str) -> Result<Self, String> {
+        let mut parts: Vec<&str> = rest.split(':').collect();
+        let mut numbers = Vec::new();
+        while parts.len() > 1
+            && numbers.len() < 2
+            && parts
+                .last()
+                .is_some_and(|p| !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit()))
+        {
+            numbers.insert(0, parts.pop().unwrap_or_default());
+        }
+        let path = parts.join(":");
+        if path.is_empty() {
+            return Err(" (say which port: serial:/dev/ttyUSB0)".into());
+        }
+        let baud = match numbers.first() {
+            None => DEFAULT_SERIAL_BAUD,
+            Some(b) => b
+                .parse::<u32>()
+                .ok()
+                .filter(|b| BAUD_RANGE.contains(b))
+                .ok_or_else(|| {
+                    format!(
+                        " (the baud rate is {} to {}; LucidGloves use 115200)",
+                        BAUD_RANGE.start(),
+                        BAUD_RANGE.end()
+                    )
+                })?,
+        };
+        let full_scale = match numbers.get(1) {
+            None => None,
+            Some(m) => Some(
+                m.parse::<u16>()
+                    .ok()
+                    .filter(|m| FULL_SCALE_RANGE.contains(m))
+                    .ok_or_else(|| {
+                        format!(
+                            " (the full scale is {} to {}: 1023 on AVR boards, 4095 on ESP32)",
+                            FULL_SCALE_RANGE.start(),
+                            FULL_SCALE_RANGE.end()
+                        )
+                    })?,
+            ),
+        };
+        Ok(Self::Serial {
+            path: PathBuf::from(path),
+            baud,
+            full_scale,
+        })
+    }
+
+    /// Whether gloves of this source track the wrist (P5 towers, hand trackers, recordings and simulated
+    /// players may; a serial glove never does: it steers with its joystick and hops with a button).
+    pub fn may_track_wrist(&self) -> bool {
+        !matches!(self, Self::Serial { .. })
     }
 }
 
@@ -74,6 +154,17 @@ impl fmt::Display for GloveSourceSpec {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::P5 => write!(f, "p5"),
+            Self::Serial {
+                path,
+                baud,
+                full_scale,
+            } => {
+                write!(f, "serial:{}:{baud}", path.display())?;
+                match full_scale {
+                    Some(m) => write!(f, ":{m}"),
+                    None => Ok(()),
+                }
+            }
             Self::Virtual => write!(f, "virtual"),
             Self::Synth(hz) => write!(f, "synth:{hz}"),
             Self::Udp(port) => write!(f, "udp:{port}"),
@@ -87,6 +178,14 @@ impl fmt::Display for GloveSourceSpec {
 mod tests {
     use super::*;
 
+    fn serial(path: &str, baud: u32, full_scale: Option<u16>) -> GloveSourceSpec {
+        GloveSourceSpec::Serial {
+            path: path.into(),
+            baud,
+            full_scale,
+        }
+    }
+
     #[test]
     fn every_form_parses_and_prints_back() {
         for (text, spec) in [
@@ -99,6 +198,13 @@ mod tests {
             ("replay:a.csv", GloveSourceSpec::Replay("a.csv".into())),
             ("bot", GloveSourceSpec::Bot),
             ("glove-bot", GloveSourceSpec::Bot),
+            ("serial:/dev/ttyUSB0", serial("/dev/ttyUSB0", 115_200, None)),
+            ("serial:COM3:9600", serial("COM3", 9600, None)),
+            (
+                "serial:/dev/rfcomm0:115200:4095",
+                serial("/dev/rfcomm0", 115_200, Some(4095)),
+            ),
+            ("serial:/tmp/a:b:57600", serial("/tmp/a:b", 57_600, None)),
         ] {
             assert_eq!(GloveSourceSpec::parse(text), Ok(spec.clone()), "{text}");
             assert_eq!(
@@ -119,6 +225,13 @@ mod tests {
             ("replay:", "replay:FILE.csv"),
             ("replay", "replay:FILE.csv"),
             ("p5:2", "use p5"),
+            ("serial", "which port"),
+            ("serial:", "which port"),
+            ("serial::115200", "which port"),
+            ("serial:/dev/ttyUSB0:0", "baud rate"),
+            ("serial:/dev/ttyUSB0:99999999999", "baud rate"),
+            ("serial:/dev/ttyUSB0:115200:7", "full scale"),
+            ("serial:/dev/ttyUSB0:115200:70000", "full scale"),
         ] {
             let e = GloveSourceSpec::parse(text).unwrap_err();
             assert!(

@@ -20,6 +20,8 @@ pub struct LauncherChoice {
     pub replay: String,
     /// The port for [`InputChoice::Udp`].
     pub udp_port: u16,
+    /// The serial port for [`InputChoice::Serial`]: `PATH[:BAUD[:MAX]]` (`/dev/ttyUSB0`, `COM3`).
+    pub serial_port: String,
     /// The cadence for [`InputChoice::Synth`], Hz.
     pub synth_hz: f64,
     /// The player's profile name (calibrations are saved as `profiles/NAME.calibration.ron`).
@@ -41,6 +43,8 @@ pub enum InputChoice {
     Keyboard,
     /// A P5 glove.
     P5,
+    /// A LucidGloves or other OpenGloves glove on a serial port (no tracked wrist: the joystick steers).
+    Serial,
     /// The keyboard/mouse glove (J/K walk, mouse turns, Space hops).
     Virtual,
     /// A glove recording, looped.
@@ -57,9 +61,10 @@ pub enum InputChoice {
 
 impl InputChoice {
     /// Every input, in the launcher's order.
-    pub const ALL: [InputChoice; 8] = [
+    pub const ALL: [InputChoice; 9] = [
         InputChoice::Keyboard,
         InputChoice::P5,
+        InputChoice::Serial,
         InputChoice::Virtual,
         InputChoice::Replay,
         InputChoice::Udp,
@@ -73,6 +78,7 @@ impl InputChoice {
         match self {
             InputChoice::Keyboard => "Keyboard (arrows)",
             InputChoice::P5 => "P5 glove",
+            InputChoice::Serial => "LucidGloves / OpenGloves (serial)",
             InputChoice::Virtual => "Virtual glove (J/K, mouse, Space)",
             InputChoice::Replay => "Glove recording (replay)",
             InputChoice::Udp => "Hand tracker (UDP)",
@@ -92,6 +98,23 @@ impl InputChoice {
 }
 
 impl LauncherChoice {
+    /// The glove source of the chosen input (`None` for the keyboard modes and the bot).
+    ///
+    /// # Errors
+    /// A serial port that does not parse.
+    pub fn glove_spec(&self) -> Result<Option<glove_device::GloveSourceSpec>, String> {
+        use glove_device::GloveSourceSpec as Spec;
+        Ok(Some(match self.input {
+            InputChoice::Keyboard | InputChoice::KeyboardBot | InputChoice::Bot => return Ok(None),
+            InputChoice::P5 => Spec::P5,
+            InputChoice::Serial => Spec::parse(&format!("serial:{}", self.serial_port))?,
+            InputChoice::Virtual => Spec::Virtual,
+            InputChoice::Udp => Spec::Udp(self.udp_port),
+            InputChoice::Synth => Spec::Synth(self.synth_hz),
+            InputChoice::Replay => Spec::Replay(self.replay.clone().into()),
+        }))
+    }
+
     /// Set the input from its command-line name: `keyboard`, `keyboard-bot`, or a glove source
     /// ([`glove_device::SOURCE_FORMS`]; `bot`, or `glove-bot`, is the glove bot).
     ///
@@ -109,6 +132,10 @@ impl LauncherChoice {
                 )
             })? {
                 Spec::P5 => InputChoice::P5,
+                spec @ Spec::Serial { .. } => {
+                    self.serial_port = spec.to_string()["serial:".len()..].to_owned();
+                    InputChoice::Serial
+                }
                 Spec::Virtual => InputChoice::Virtual,
                 Spec::Bot => InputChoice::Bot,
                 Spec::Replay(file) => {
@@ -137,6 +164,7 @@ impl Default for LauncherChoice {
             input: InputChoice::Keyboard,
             replay: String::new(),
             udp_port: glove_device::network::DEFAULT_PORT,
+            serial_port: "/dev/ttyUSB0".into(),
             synth_hz: glove_device::GloveSourceSpec::DEFAULT_SYNTH_HZ,
             profile: "player".into(),
             recalibrate: false,

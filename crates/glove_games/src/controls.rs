@@ -195,7 +195,17 @@ fn glove_control(
         trial.input_lost = false;
         return;
     }
-    let fire = buttons.read().any(|b| b.pressed);
+    // A glove without a tracked wrist hops on its hop buttons: those do not also fire.
+    let hop_buttons = if setup.wrist {
+        0
+    } else {
+        setup
+            .walk_calibration()
+            .map_or(glove_device::Buttons::C, |c| c.settings.hop_buttons)
+    };
+    let fire = buttons
+        .read()
+        .any(|b| b.pressed && b.button & hop_buttons == 0);
     for (intent, parent) in &puppets {
         if trial.phase == TrialPhase::Running {
             trial.input_lost = !intent.glove_active;

@@ -75,6 +75,12 @@ pub(crate) fn hud_ui(
                 } else {
                     "glove: connected".into()
                 });
+                // What steers depends on what the glove tracks.
+                ui.label(if setup.wrist {
+                    "walk: two fingers   turn: the wrist   hop: raise the hand"
+                } else {
+                    "walk: two fingers   turn: the joystick   hop: its click"
+                });
                 for (mode, intent) in &puppets {
                     if let PuppetMode::Controlling(c) = mode {
                         let cycle = c.output().cycle;

@@ -139,6 +139,13 @@ fn play_section(
         ui.label("Player profile");
         ui.text_edit_singleline(&mut choice.profile);
     });
+    if choice.input == InputChoice::Serial {
+        ui.horizontal(|ui| {
+            ui.label("Serial port");
+            ui.text_edit_singleline(&mut choice.serial_port);
+        });
+        ui.label("No tracked wrist: the joystick steers and its click hops (docs/lucidgloves.md).");
+    }
     if choice.input == InputChoice::Udp {
         ui.horizontal(|ui| {
             ui.label("UDP port");

@@ -7,6 +7,7 @@ pub mod character;
 pub mod choice;
 pub mod controls;
 pub mod evaluation;
+pub mod feedback;
 pub mod game;
 pub mod headless;
 pub mod hop;

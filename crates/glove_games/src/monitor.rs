@@ -145,12 +145,21 @@ fn draw_monitor(
                     ui.label("wrist not tracked");
                 }
             }
+            if let Some([x, y]) = s.joystick {
+                ui.label(format!("joystick x {x:+.2} y {y:+.2}"));
+            }
             ui.label(format!(
-                "buttons: A {} B {} C {} D {}",
+                "buttons: A {} B {} C {} D {}{}",
                 u8::from(s.buttons.pressed(Buttons::A)),
                 u8::from(s.buttons.pressed(Buttons::B)),
                 u8::from(s.buttons.pressed(Buttons::C)),
-                u8::from(s.buttons.pressed(Buttons::D))
+                u8::from(s.buttons.pressed(Buttons::D)),
+                // A serial glove's gestures and menu buttons, above the P5's four.
+                if s.buttons.0 >> 4 == 0 {
+                    String::new()
+                } else {
+                    format!("  more {:04b}", s.buttons.0 >> 4)
+                }
             ));
             let trace = history.traces.get(&entity);
             plot(ui, trace, trace.and_then(|t| t.back()).map_or(now, |b| b.0));

@@ -1,6 +1,7 @@
 //! The games' plugins as one group, the same for the window and for headless runs.
 
 use crate::controls::ControlsPlugin;
+use crate::feedback::CollisionFeedbackPlugin;
 use crate::game::GamePlugin;
 use crate::hop::HopPlugin;
 use crate::level::Level;
@@ -35,6 +36,7 @@ impl PluginGroup for GamesPlugins {
             .add(ZigzagPlugin)
             .add(MazePlugin)
             .add(ControlsPlugin)
+            .add(CollisionFeedbackPlugin)
             .add(SoundCuePlugin)
     }
 }

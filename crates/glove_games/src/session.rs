@@ -117,16 +117,11 @@ pub fn begin(world: &mut World, launcher: bool) -> Result<(), String> {
 }
 
 fn glove_mode(choice: &LauncherChoice, world: &mut World) -> Result<ControlMode, String> {
-    use glove_device::GloveSourceSpec as Spec;
-    let spec = match choice.input {
-        InputChoice::Keyboard => return Ok(ControlMode::Keyboard),
-        InputChoice::KeyboardBot => return Ok(ControlMode::KeyboardBot),
-        InputChoice::Bot => return Ok(ControlMode::GloveBot(GloveBotSettings::default())),
-        InputChoice::P5 => Spec::P5,
-        InputChoice::Virtual => Spec::Virtual,
-        InputChoice::Udp => Spec::Udp(choice.udp_port),
-        InputChoice::Synth => Spec::Synth(choice.synth_hz),
-        InputChoice::Replay => Spec::Replay(choice.replay.clone().into()),
+    let spec = match (choice.input, choice.glove_spec()?) {
+        (InputChoice::KeyboardBot, _) => return Ok(ControlMode::KeyboardBot),
+        (InputChoice::Bot, _) => return Ok(ControlMode::GloveBot(GloveBotSettings::default())),
+        (_, None) => return Ok(ControlMode::Keyboard),
+        (_, Some(spec)) => spec,
     };
     // glove_input starts each source once (the next game finds it running); a replay starts over.
     glove_input::start_glove_source(world, &spec).map_err(|e| e.to_string())?;
@@ -164,6 +159,11 @@ pub fn start_game(
         .and_then(|s| s.calibration.clone());
     let mut setup = PlayerSetup::prepared(mode, choice.character)?;
     setup.countdown = 3.0;
+    if matches!(setup.mode, ControlMode::Glove)
+        && choice.glove_spec()?.is_some_and(|s| !s.may_track_wrist())
+    {
+        setup.without_wrist();
+    }
     if matches!(setup.mode, ControlMode::Glove) {
         let profile = profile_path(&choice.profile, choice.character);
         if !choice.recalibrate {

@@ -106,6 +106,9 @@ pub struct PlayerSetup {
     pub countdown: f32,
     /// The glove bot's mimicry of the walk (from [`bot_profile`]).
     pub mimicry: Option<Arc<Recording>>,
+    /// Whether the player's glove tracks the wrist. A serial glove does not: it steers with its joystick,
+    /// hops with its joystick's click, and is not asked to mimic the hop clip ([`Self::without_wrist`]).
+    pub wrist: bool,
 }
 
 impl PlayerSetup {
@@ -124,7 +127,15 @@ impl PlayerSetup {
             profile: None,
             countdown: 0.0,
             mimicry: None,
+            wrist: true,
         })
+    }
+
+    /// For a glove without a tracked wrist: the hop clip (mimicked by bouncing the wrist) is left out of the
+    /// calibration; the character still hops, on the hop button.
+    pub fn without_wrist(&mut self) {
+        self.wrist = false;
+        self.clips.hop = None;
     }
 
     /// A setup ready to play: the glove bot calibrates every clip with its own mimicry (deterministic for its

@@ -7,6 +7,8 @@ use std::collections::HashMap;
 pub enum GloveSource {
     /// A real P5 over USB HID.
     P5,
+    /// A LucidGloves or other OpenGloves glove on a serial port (`--source serial:PATH`); one slot per port.
+    Serial,
     /// UDP JSON datagrams from a hand tracker (`--source udp`).
     Udp,
     /// A replayed recording.
@@ -21,6 +23,19 @@ pub enum GloveSource {
     Mock,
     /// A simulated player looping a mimicked cycle, steered by the game ([`crate::BotGloveSource`]).
     Bot,
+}
+
+impl GloveSource {
+    /// Whether this source's gloves may track the wrist. A serial glove never does: it steers with its
+    /// joystick and hops with its joystick's click (see `puppetry_core`'s `ControlSettings`).
+    pub const fn may_track_wrist(self) -> bool {
+        !matches!(self, GloveSource::Serial)
+    }
+
+    /// Whether this source's gloves take force feedback ([`crate::GloveForceFeedback`]).
+    pub const fn has_force_feedback(self) -> bool {
+        matches!(self, GloveSource::Serial)
+    }
 }
 
 /// Identity of a glove: its source and its number within that source. Stable across reconnects.

@@ -3,8 +3,9 @@
 //!
 //! Two layers, as `bevy_gilrs` over `bevy_input`:
 //! 1. [`GloveInputSystems::Backend`] (in `PreUpdate`, after Bevy's `InputSystems`) drains every source —
-//!    real P5 gloves read on background threads, a UDP network source, replay files, synthetic gloves and the
-//!    keyboard/mouse [virtual glove](VirtualGloveConfig) — and writes [`RawGloveEvent`]s.
+//!    real P5 gloves and serial (LucidGloves/OpenGloves) gloves read on background threads, a UDP network
+//!    source, replay files, synthetic gloves and the keyboard/mouse [virtual glove](VirtualGloveConfig) — and
+//!    writes [`RawGloveEvent`]s.
 //! 2. [`GloveInputSystems::Process`] turns raw events into entities and state: bend calibration, the 1€
 //!    filter, [`GloveConnectionEvent`], [`GloveSampleEvent`] and [`GloveButtonEvent`].
 //!
@@ -33,11 +34,13 @@
 //! | feature | default | what it adds |
 //! |---|---|---|
 //! | `hid` | yes | real P5 gloves through hidapi ([`GloveInputPlugin::p5`]) |
+//! | `serial` | yes | serial gloves (`--source serial:PATH`, [`start_glove_source`]) with force feedback ([`GloveForceFeedback`]); pure Rust |
 //! | `gamepad` | no | gamepad triggers as fingers ([`GloveInputPlugin::gamepad`]); needs `libudev-dev` and `pkg-config` on Linux |
 //!
 //! [Bevy]: https://bevy.org
 
 mod components;
+mod feedback;
 #[cfg(feature = "gamepad")]
 mod gamepad;
 mod messages;
@@ -47,6 +50,7 @@ mod sources;
 mod start;
 
 pub use components::*;
+pub use feedback::ForceFeedbackSinks;
 pub use glove_device;
 pub use messages::*;
 pub use sources::*;
@@ -58,7 +62,8 @@ use glove_device::FilterSettings;
 /// Common imports.
 pub mod prelude {
     pub use crate::{
-        Glove, GloveButtonEvent, GloveConnected, GloveConnectionEvent, GloveId, GloveInputPlugin,
+        Glove, GloveButtonEvent, GloveConnected, GloveConnectionEvent, GloveForceFeedback, GloveId,
+        GloveInputPlugin,
         GloveInputSystems, GloveSampleEvent, GloveSettings, GloveSource, GloveState, RawGloveEvent,
         ReplayConfig, VirtualGloveConfig, VirtualKeys,
     };
@@ -187,6 +192,8 @@ impl Plugin for GloveInputPlugin {
             .add_message::<GloveConnectionEvent>()
             .add_message::<GloveSampleEvent>()
             .add_message::<GloveButtonEvent>()
+            .add_message::<GloveForceFeedback>()
+            .init_resource::<ForceFeedbackSinks>()
             .init_resource::<GloveRegistry>()
             .insert_resource(DefaultGloveSettings(GloveSettings {
                 filter: self.filter,
@@ -215,7 +222,9 @@ impl Plugin for GloveInputPlugin {
                 (processing::handle_connections, processing::process_samples)
                     .chain()
                     .in_set(GloveInputSystems::Process),
-            );
+            )
+            // After the game's systems have written this frame's feedback.
+            .add_systems(PostUpdate, feedback::send_force_feedback);
 
         let mut threaded = ThreadedSources::default();
         let mut started = StartedSources::default();

@@ -72,3 +72,14 @@ pub struct GloveButtonEvent {
     /// Pressed (`true`) or released.
     pub pressed: bool,
 }
+
+/// Force feedback for a glove that has it (a serial glove's servos): how hard each finger is held, thumb
+/// first, 0 free ..= 1 held. Send zeros to release. Gloves without force feedback ignore it.
+#[derive(Message, Clone, Copy, Debug, PartialEq, Reflect)]
+#[reflect(Debug, PartialEq)]
+pub struct GloveForceFeedback {
+    /// The glove's entity.
+    pub entity: Entity,
+    /// The forces, thumb first, each 0..=1 (clamped; `NaN` is free).
+    pub forces: [f32; glove_device::FINGER_COUNT],
+}

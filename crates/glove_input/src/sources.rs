@@ -29,6 +29,13 @@ impl ThreadedSource for glove_device::NetworkSource {
     }
 }
 
+#[cfg(feature = "serial")]
+impl ThreadedSource for glove_device::serial::SerialService {
+    fn events(&self) -> &Receiver<DeviceEvent> {
+        glove_device::serial::SerialService::events(self)
+    }
+}
+
 impl ThreadedSource for Receiver<DeviceEvent> {
     fn events(&self) -> &Receiver<DeviceEvent> {
         self

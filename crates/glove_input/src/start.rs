@@ -21,6 +21,9 @@ pub enum StartSourceError {
     /// This build has no P5 support.
     #[error("this build has no P5 support (feature `hid`)")]
     NoHid,
+    /// This build has no serial-glove support.
+    #[error("this build has no serial-glove support (feature `serial`)")]
+    NoSerial,
     /// The UDP port could not be bound.
     #[error("cannot listen for network glove samples on 127.0.0.1:{port}: {message}")]
     Network {
@@ -52,8 +55,9 @@ impl StartedSources {
     }
 }
 
-/// Start the source `spec` names, once: P5 gloves (the background service), the virtual glove, a synthetic
-/// glove at a cadence, a UDP listener on a port. A second call with the same spec adds nothing (no second
+/// Start the source `spec` names, once: P5 gloves (the background service), a serial glove on a port (its
+/// reader; each port its own slot), the virtual glove, a synthetic glove at a cadence, a UDP listener on a
+/// port. A second call with the same spec adds nothing (no second
 /// service, no second socket). A replay starts over from its first sample each time it is started (a new
 /// game replays the recording from the start). The glove [`GloveInputPlugin`](crate::GloveInputPlugin) must
 /// be added.
@@ -81,6 +85,7 @@ pub fn start_glove_source(
         }
         _ if started => return Ok(()),
         GloveSourceSpec::P5 => start_p5(world)?,
+        GloveSourceSpec::Serial { .. } => start_serial(world, spec)?,
         GloveSourceSpec::Virtual => {
             if !world.contains_resource::<VirtualGloveSource>() {
                 world.insert_resource(VirtualGloveSource::new(VirtualGloveConfig::default()));
@@ -108,6 +113,38 @@ pub fn start_glove_source(
     }
     world.resource_mut::<StartedSources>().record(spec.clone());
     Ok(())
+}
+
+/// A serial glove: its own background reader, the next free serial slot, and its force feedback routed.
+#[cfg(feature = "serial")]
+fn start_serial(world: &mut World, spec: &GloveSourceSpec) -> Result<(), StartSourceError> {
+    let slot = world
+        .get_resource_or_init::<StartedSources>()
+        .0
+        .iter()
+        .filter(|s| matches!(s, GloveSourceSpec::Serial { .. }))
+        .count() as u32;
+    let config = glove_device::serial::SerialConfig::from_spec(spec)
+        .ok_or(StartSourceError::NoSerial)?
+        .with_slot(slot);
+    info!("reading a serial glove on {}", config.path.display());
+    let service = glove_device::serial::SerialService::spawn(config);
+    let id = crate::GloveId {
+        source: GloveSource::Serial,
+        slot,
+    };
+    world
+        .get_resource_or_init::<crate::ForceFeedbackSinks>()
+        .add(id, service.feedback_sender());
+    world
+        .get_resource_or_init::<ThreadedSources>()
+        .add(GloveSource::Serial, service);
+    Ok(())
+}
+
+#[cfg(not(feature = "serial"))]
+fn start_serial(_: &mut World, _: &GloveSourceSpec) -> Result<(), StartSourceError> {
+    Err(StartSourceError::NoSerial)
 }
 
 #[cfg(feature = "hid")]

@@ -33,9 +33,9 @@ fn stage_panel(
         let PuppetMode::Calibrating(stage) = mode else {
             continue;
         };
-        let clip = puppet
-            .clip_at(stage.clip_index)
-            .map_or(puppet.clip.name.as_str(), |(c, _)| c.name.as_str());
+        let at = puppet.clip_at(stage.clip_index);
+        let clip = at.map_or(puppet.clip.name.as_str(), |(c, _)| c.name.as_str());
+        let hop = at.is_some_and(|(_, role)| role == crate::BlendRole::Hop);
         let title = if puppet.clip_count() > 1 {
             format!(
                 "Calibration: {clip} ({} of {})",
@@ -50,7 +50,7 @@ fn stage_panel(
             .default_pos(egui::pos2(16.0, 16.0))
             .default_width(460.0)
             .show(ctx, |ui| {
-                stage_contents(ui, entity, stage, &settings, &mut commands)
+                stage_contents(ui, entity, stage, hop, &settings, &mut commands)
             });
     }
     Ok(())
@@ -60,6 +60,7 @@ fn stage_contents(
     ui: &mut egui::Ui,
     entity: Entity,
     stage: &Stage,
+    hop: bool,
     settings: &PuppetrySettings,
     commands: &mut MessageWriter<PuppetCommand>,
 ) {
@@ -76,7 +77,13 @@ fn stage_contents(
             ui.heading(format!("Make a fist ({:.0})", left.max(0.0).ceil()));
         }
         StageStep::Countdown(left) => {
-            ui.label("Watch the character and mimic it with the glove: walk the index and middle fingers like its legs (extend a finger as its leg swings forward), or move the hand up and down for a hop.");
+            // A gait is mimicked with the fingers alone (a glove without a tracked wrist calibrates it too); only
+            // a hop clip asks for the wrist.
+            ui.label(if hop {
+                "Watch the character and mimic its hop with the glove: move the hand up and down with it."
+            } else {
+                "Watch the character and mimic it with the glove: walk the index and middle fingers like its legs (extend a finger as its leg swings forward)."
+            });
             ui.heading(format!("Recording starts in {:.0}", left.max(0.0).ceil()));
             finger_trace(ui, stage);
         }

@@ -31,9 +31,10 @@ pub struct ControlOutput {
     pub pose: Pose,
     /// Forward speed, clip units per second: stride length / current cycle; 0 when the fingers stop.
     pub speed: f64,
-    /// Turn rate from the wrist's yaw, degrees per second (positive turns left).
+    /// Turn rate from the wrist's yaw (or a wristless glove's joystick), degrees per second (positive turns left).
     pub turn_rate: f64,
-    /// Wrist rise above its calibration height when past the hop threshold, metres (0 otherwise).
+    /// Wrist rise above its calibration height when past the hop threshold, metres (0 otherwise); a wristless
+    /// glove's hop button held gives `ControlSettings::button_hop_rise`.
     pub hop: f64,
     /// The current finger cycle C1, seconds.
     pub cycle: f64,
@@ -748,7 +749,7 @@ fn write_pose(compiled: &CalibrationTables, out: &mut ControlOutput) {
 }
 
 /// Phase 6, locomotion: forward speed from the finger cycle, turn rate from the wrist's yaw, a hop from its
-/// rise.
+/// rise; for a glove without a tracked wrist, the turn from its joystick and the hop from its hop buttons.
 #[inline]
 fn locomote(
     cal: &Calibration,
@@ -773,11 +774,12 @@ fn locomote(
         0.0
     };
     out.speed = base * (1.0 - motion.blend);
-    let yaw = sample
-        .wrist
-        .and_then(|w| w.orientation)
-        .map_or(cal.wrist_yaw, |o| f64::from(o.yaw));
-    let off = wrap_degrees(yaw - cal.wrist_yaw);
+    let off = match sample.wrist.and_then(|w| w.orientation) {
+        Some(o) => wrap_degrees(f64::from(o.yaw) - cal.wrist_yaw),
+        // A glove without a tracked wrist steers with its joystick: full deflection to the right stands for
+        // the wrist turned that far to the right (negative yaw).
+        None => -f64::from(sample.joystick_x()) * settings.joystick_yaw,
+    };
     let dz = settings.yaw_deadzone;
     out.turn_rate = if off.abs() <= dz {
         0.0
@@ -787,6 +789,9 @@ fn locomote(
     let rise = last_wrist - cal.wrist_height;
     out.hop = if rise > settings.hop_threshold {
         rise
+    } else if sample.wrist.is_none() && sample.buttons.0 & settings.hop_buttons != 0 {
+        // ... and hops with a button.
+        settings.button_hop_rise
     } else {
         0.0
     };

@@ -512,6 +512,64 @@ fn fingers_stopping_settle_into_the_rest_pose() {
     }
 }
 
+/// A LucidGloves-style glove tracks no wrist: the calibration takes its fingers alone, the joystick turns
+/// (through the same gain and dead zone as a wrist's yaw) and the joystick's click hops; a tracked wrist's
+/// glove does not hop on that button.
+#[test]
+fn a_glove_without_a_wrist_steers_with_its_joystick_and_hops_with_a_button() {
+    let Some(clip) = cmu_walk_loop() else { return };
+    let mut rec = mimic(&clip, for_seconds(10.0));
+    for s in &mut rec.samples {
+        s.wrist = None;
+        s.joystick = Some([0.0, 0.0]);
+    }
+    let cal = calibrate(&clip, &rec, &Default::default()).unwrap();
+    let settings = &cal.settings;
+    let mut ctl = Controller::new(cal.clone());
+    let mut run = |joystick: [f32; 2], buttons: u8, wrist: bool| {
+        let mut out = (0.0, 0.0, false);
+        for s in &rec.samples[..300] {
+            let mut s = *s;
+            s.joystick = Some(joystick);
+            s.buttons = glove_data::Buttons(buttons);
+            if wrist {
+                s.wrist = Some(glove_data::WristPose {
+                    position: [0.0, cal.wrist_height as f32, 0.3],
+                    orientation: None,
+                });
+            }
+            let o = ctl.update(&s);
+            out = (o.turn_rate, o.hop, o.moving);
+        }
+        out
+    };
+    let (turn, hop, moving) = run([1.0, 0.0], 0, false);
+    let want = -settings.turn_gain * (settings.joystick_yaw - settings.yaw_deadzone);
+    assert!((turn - want).abs() < 1e-9 && turn < 0.0, "full right: {turn}");
+    assert_eq!(hop, 0.0);
+    assert!(moving, "the fingers still walk");
+    let (turn, _, _) = run([-0.5, 0.3], 0, false);
+    assert!(turn > 0.0, "half left turns left: {turn}");
+    let (turn, _, _) = run([0.05, 0.0], 0, false);
+    assert_eq!(turn, 0.0, "a joystick's drift is inside the dead zone");
+    let (_, hop, _) = run([0.0, 0.0], glove_data::Buttons::C, false);
+    assert_eq!(hop, settings.button_hop_rise);
+    assert!(hop > settings.hop_threshold);
+    let (_, hop, _) = run([0.0, 0.0], glove_data::Buttons::A, false);
+    assert_eq!(hop, 0.0, "another button does not hop");
+    let (_, hop, _) = run([0.0, 0.0], glove_data::Buttons::C, true);
+    assert_eq!(hop, 0.0, "a tracked wrist hops with the wrist only");
+    // Files saved before these settings load with their defaults.
+    let text = ron::to_string(&cal).unwrap();
+    let old = text
+        .replace(&format!(",joystick_yaw:{:?}", settings.joystick_yaw), "")
+        .replace(&format!(",hop_buttons:{}", settings.hop_buttons), "")
+        .replace(&format!(",button_hop_rise:{:?}", settings.button_hop_rise), "");
+    assert!(!old.contains("joystick_yaw"), "{}", &old[..200.min(old.len())]);
+    let back: puppetry_core::Calibration = ron::from_str(&old).unwrap();
+    assert_eq!(back.settings, cal.settings);
+}
+
 #[test]
 fn controllers_sharing_one_compiled_calibration_stay_independent() {
     let Some(clip) = cmu_walk_loop() else { return };

@@ -37,8 +37,8 @@ enum Command {
     },
     /// Live terminal view of bends, wrist pose, buttons and report rate.
     Monitor {
-        /// Where samples come from: p5, synth[:HZ], udp[:PORT] or replay:FILE.csv (the games' vocabulary;
-        /// their virtual glove and bot need a game window).
+        /// Where samples come from: p5, serial:PATH[:BAUD[:MAX]], synth[:HZ], udp[:PORT] or replay:FILE.csv
+        /// (the games' vocabulary; their virtual glove and bot need a game window).
         #[arg(long, default_value = "p5", value_parser = GloveSourceSpec::parse)]
         source: GloveSourceSpec,
         /// UDP port for `--source udp` (the same as `--source udp:PORT`).
@@ -56,8 +56,8 @@ enum Command {
         /// Stop after this many seconds (default: run until interrupted).
         #[arg(long, value_parser = within(0.001, MAX_SECONDS, "s"))]
         seconds: Option<f64>,
-        /// Where samples come from: p5, synth[:HZ], udp[:PORT] or replay:FILE.csv (the games' vocabulary;
-        /// their virtual glove and bot need a game window).
+        /// Where samples come from: p5, serial:PATH[:BAUD[:MAX]], synth[:HZ], udp[:PORT] or replay:FILE.csv
+        /// (the games' vocabulary; their virtual glove and bot need a game window).
         #[arg(long, default_value = "p5", value_parser = GloveSourceSpec::parse)]
         source: GloveSourceSpec,
         /// UDP port for `--source udp` (the same as `--source udp:PORT`).
@@ -89,6 +89,10 @@ enum Command {
     },
     /// Write a synthetic finger-walking or hop recording.
     Synth(SynthArgs),
+    /// Emulate a LucidGloves glove on a pseudo-terminal (finger walking, the joystick swept left and right), to
+    /// try `--source serial:PATH` without hardware.
+    #[cfg(all(feature = "serial", unix))]
+    Emulate(emulate::EmulateArgs),
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -100,6 +104,10 @@ enum Motion {
 }
 
 type CliResult = Result<(), String>;
+
+#[cfg(all(feature = "serial", unix))]
+#[path = "glove/emulate.rs"]
+mod emulate;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
@@ -125,6 +133,8 @@ fn main() -> ExitCode {
         } => replay(&file, fast, looping, seconds),
         Command::Decode { hex } => decode(&hex.join(" ")),
         Command::Synth(args) => synth(args),
+        #[cfg(all(feature = "serial", unix))]
+        Command::Emulate(args) => emulate::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -197,6 +207,8 @@ enum Live {
     #[cfg(feature = "hid")]
     P5(glove_device::P5Service),
     Udp(NetworkSource),
+    #[cfg(feature = "serial")]
+    Serial(glove_device::serial::SerialService),
     Synth(SyntheticGlove, Instant),
     Replay(Replayer, Instant, bool),
 }
@@ -223,6 +235,18 @@ impl Live {
                     .map(Live::Udp)
                     .map_err(|e| format!("cannot listen on 127.0.0.1:{port}: {e}"))
             }
+            #[cfg(feature = "serial")]
+            GloveSourceSpec::Serial { .. } => {
+                let config = glove_device::serial::SerialConfig::from_spec(&spec)
+                    .ok_or("not a serial source")?;
+                Ok(Live::Serial(glove_device::serial::SerialService::spawn(
+                    config,
+                )))
+            }
+            #[cfg(not(feature = "serial"))]
+            GloveSourceSpec::Serial { .. } => {
+                Err("this build has no serial support (feature `serial`)".into())
+            }
             GloveSourceSpec::Synth(hz) => Ok(Live::Synth(
                 SyntheticGlove::new(SyntheticSettings::walking_at(hz)),
                 Instant::now(),
@@ -247,6 +271,8 @@ impl Live {
             #[cfg(feature = "hid")]
             Live::P5(s) => s.events(),
             Live::Udp(s) => s.events(),
+            #[cfg(feature = "serial")]
+            Live::Serial(s) => s.events(),
             Live::Synth(g, start) => {
                 std::thread::sleep(timeout);
                 let now = start.elapsed().as_secs_f64();
@@ -344,7 +370,10 @@ fn monitor(kind: GloveSourceSpec, port: Option<u16>, seconds: Option<f64>) -> Cl
                 }
                 None => line.push_str(" | wrist not tracked"),
             }
-            line.push_str(&format!(" | buttons {:04b}", s.buttons.0));
+            if let Some([x, y]) = s.joystick {
+                line.push_str(&format!(" | joystick {x:+.2} {y:+.2}"));
+            }
+            line.push_str(&format!(" | buttons {:08b}", s.buttons.0));
         }
         let _ = write!(out, "\r\x1b[K{line}");
         let _ = out.flush();
@@ -373,7 +402,8 @@ fn record(
             path.display()
         ));
     }
-    if let GloveSourceSpec::Replay(input) = &kind {
+    // Never write over what is read: the replayed take, or the serial port itself.
+    if let GloveSourceSpec::Replay(input) | GloveSourceSpec::Serial { path: input, .. } = &kind {
         glove_device::files::refuse_inputs(path, &[input])?;
     }
     let target = glove_device::files::resolve_target(path).map_err(|e| e.to_string())?;

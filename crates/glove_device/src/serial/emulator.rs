@@ -77,7 +77,8 @@ pub type SampleSource = Box<dyn FnMut(f64) -> GloveSample + Send>;
 
 impl FirmwareEmulator {
     /// Start the emulated glove, plugged in, its port reachable at `link` (a symbolic link to the
-    /// pseudo-terminal; an existing file there is refused, never replaced).
+    /// pseudo-terminal; an existing file there is refused, never replaced, except a link that points nowhere,
+    /// as a killed emulator leaves).
     ///
     /// # Errors
     /// When `link` exists or the pseudo-terminal cannot be made.
@@ -87,6 +88,12 @@ impl FirmwareEmulator {
         source: SampleSource,
     ) -> std::io::Result<FirmwareEmulator> {
         let link = link.into();
+        // A link left by an emulator that was killed points nowhere: it is ours to replace.
+        let dangling = std::fs::symlink_metadata(&link)
+            .is_ok_and(|m| m.file_type().is_symlink() && std::fs::metadata(&link).is_err());
+        if dangling {
+            std::fs::remove_file(&link)?;
+        }
         if std::fs::symlink_metadata(&link).is_ok() {
             return Err(std::io::Error::new(
                 std::io::ErrorKind::AlreadyExists,

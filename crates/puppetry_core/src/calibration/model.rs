@@ -142,6 +142,29 @@ pub struct ControlSettings {
     pub yaw_deadzone: f64,
     /// Wrist rise above its calibration height that starts a hop, metres.
     pub hop_threshold: f64,
+    /// For a glove without a tracked wrist (LucidGloves and other joystick gloves): the wrist yaw that the
+    /// joystick's full deflection stands for, degrees (so the turn gain and dead zone apply unchanged).
+    #[serde(default = "default_joystick_yaw")]
+    pub joystick_yaw: f64,
+    /// For a glove without a tracked wrist: the buttons (a `Buttons` bit mask) that hop while held. The
+    /// joystick's click by default (`Buttons::C` on a serial glove); 0 turns button hops off.
+    #[serde(default = "default_hop_buttons")]
+    pub hop_buttons: u8,
+    /// The wrist rise a hop button stands for, metres (above the hop threshold).
+    #[serde(default = "default_button_hop_rise")]
+    pub button_hop_rise: f64,
+}
+
+fn default_joystick_yaw() -> f64 {
+    45.0
+}
+
+fn default_hop_buttons() -> u8 {
+    glove_data::Buttons::C
+}
+
+fn default_button_hop_rise() -> f64 {
+    0.08
 }
 
 impl Default for ControlSettings {
@@ -154,6 +177,9 @@ impl Default for ControlSettings {
             turn_gain: 2.0,
             yaw_deadzone: 5.0,
             hop_threshold: 0.04,
+            joystick_yaw: default_joystick_yaw(),
+            hop_buttons: default_hop_buttons(),
+            button_hop_rise: default_button_hop_rise(),
         }
     }
 }

@@ -86,7 +86,9 @@ impl ControlSettings {
         within(self.rest_time_constant, 0.0, 100.0, "rest_time_constant")?;
         within(self.turn_gain, -1e3, 1e3, "turn_gain")?;
         within(self.yaw_deadzone, 0.0, 180.0, "yaw_deadzone")?;
-        within(self.hop_threshold, -10.0, 10.0, "hop_threshold")
+        within(self.hop_threshold, -10.0, 10.0, "hop_threshold")?;
+        within(self.joystick_yaw, 0.0, 180.0, "joystick_yaw")?;
+        within(self.button_hop_rise, 0.0, 10.0, "button_hop_rise")
     }
 }
 
