@@ -9,3 +9,5 @@ mod flow;
 mod headless;
 mod rendering;
 mod schedule;
+#[cfg(unix)]
+mod serial_chain;
