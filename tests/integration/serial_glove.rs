@@ -66,14 +66,19 @@ fn a_serial_glove_is_an_entity_with_its_joystick_and_takes_force_feedback() {
     start_glove_source(app.world_mut(), &spec).unwrap();
     assert!(app.world().resource::<ForceFeedbackSinks>().takes(SERIAL_0));
     assert!(
-        frames_until(&mut app, |app| state(app).is_some_and(|(_, s, c)| c && s.samples > 10)),
+        frames_until(&mut app, |app| state(app)
+            .is_some_and(|(_, s, c)| c && s.samples > 10)),
         "the serial glove never streamed"
     );
     let (entity, s, _) = state(&app).unwrap();
     assert!(s.sample.wrist.is_none());
     let [x, y] = s.sample.joystick.unwrap();
     assert!((x + 0.5).abs() < 0.01 && (y - 0.25).abs() < 0.01, "{x} {y}");
-    assert!((s.sample.bends[1] - 0.7).abs() < 0.02, "{:?}", s.sample.bends);
+    assert!(
+        (s.sample.bends[1] - 0.7).abs() < 0.02,
+        "{:?}",
+        s.sample.bends
+    );
     assert!(!GloveSource::Serial.may_track_wrist() && GloveSource::Serial.has_force_feedback());
     // Started twice, read once: a second reader would steal half the lines from the first.
     let second = app.world().resource::<GloveRegistry>().entity(GloveId {
@@ -99,7 +104,8 @@ fn a_serial_glove_is_an_entity_with_its_joystick_and_takes_force_feedback() {
     );
     glove.replug();
     assert!(
-        frames_until(&mut app, |app| state(app).is_some_and(|(_, s, c)| c && s.connections == 2)),
+        frames_until(&mut app, |app| state(app)
+            .is_some_and(|(_, s, c)| c && s.connections == 2)),
         "the glove did not come back"
     );
     assert_eq!(state(&app).unwrap().0, entity, "the same entity");

@@ -93,7 +93,9 @@ impl GloveSample {
             }
         }
         if let Some(j) = &self.joystick
-            && let Some(&v) = j.iter().find(|v| !(v.is_finite() && (-1.0..=1.0).contains(*v)))
+            && let Some(&v) = j
+                .iter()
+                .find(|v| !(v.is_finite() && (-1.0..=1.0).contains(*v)))
         {
             return Err(SampleError::Joystick(v));
         }

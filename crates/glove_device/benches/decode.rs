@@ -1,4 +1,5 @@
-//! P5 report decoding rate: decode alone, and decode plus the wrist tracker (four LEDs, pose estimation).
+//! P5 report decoding rate: decode alone, and decode plus the wrist tracker (four LEDs, pose estimation); and
+//! an OpenGloves (LucidGloves) line assembled and decoded.
 #![allow(
     missing_docs,
     reason = "criterion_group! generates undocumented functions"
@@ -6,6 +7,7 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::DVec3;
+use glove_device::opengloves::{AnalogRange, Assembled, Decoder, LineAssembler};
 use glove_device::p5::{P5Tracker, decode_input_report, encode_input_report, parse_hex};
 use glove_device::rigid::from_yaw_pitch_roll;
 use std::hint::black_box;
@@ -32,6 +34,30 @@ fn benches(c: &mut Criterion) {
             let r = decode_input_report(black_box(&tracked)).unwrap();
             black_box(tracker.process(&r, t))
         })
+    });
+    g.finish();
+
+    // A LucidGloves line as the firmware sends it (alpha encoding, AVR range, two flags), assembled from the
+    // bytes a port hands out and decoded into a sample.
+    let mut g = c.benchmark_group("opengloves");
+    let line = b"A102B811C233D921E920F700G512P0HJ\n";
+    g.throughput(Throughput::Bytes(line.len() as u64));
+    let mut decoder = Decoder::new(AnalogRange::Detect);
+    let mut assembler = LineAssembler::new();
+    g.bench_function("assemble + decode alpha line", |b| {
+        b.iter(|| {
+            let mut out = None;
+            assembler.push(black_box(line), |piece| {
+                if let Assembled::Line(l) = piece {
+                    out = decoder.decode(l, 1.0).ok();
+                }
+            });
+            black_box(out)
+        })
+    });
+    let legacy = b"102&811&233&921&920&700&512&1&0&1&0&0&0";
+    g.bench_function("decode legacy line", |b| {
+        b.iter(|| black_box(decoder.decode(black_box(legacy), 1.0).ok()))
     });
     g.finish();
 }

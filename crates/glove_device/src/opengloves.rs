@@ -532,7 +532,11 @@ pub fn encode_force_feedback(forces: [f32; FINGER_COUNT]) -> String {
     use std::fmt::Write;
     let mut line = String::with_capacity(32);
     for (key, f) in ['A', 'B', 'C', 'D', 'E'].into_iter().zip(forces) {
-        let f = if f.is_finite() { f.clamp(0.0, 1.0) } else { 0.0 };
+        let f = if f.is_finite() {
+            f.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         let v = (f * f32::from(FORCE_FEEDBACK_MAX)).round() as u16;
         let _ = write!(line, "{key}{v}");
     }

@@ -89,9 +89,11 @@ impl SerialConfig {
                 path,
                 baud,
                 full_scale,
-            } => Some(SerialConfig::new(path).with_baud(*baud).with_range(
-                full_scale.map_or(AnalogRange::Detect, AnalogRange::Fixed),
-            )),
+            } => Some(
+                SerialConfig::new(path)
+                    .with_baud(*baud)
+                    .with_range(full_scale.map_or(AnalogRange::Detect, AnalogRange::Fixed)),
+            ),
             _ => None,
         }
     }
@@ -325,10 +327,7 @@ impl Link {
                 assembler.clear();
                 self.lost(
                     true,
-                    &format!(
-                        "no data for {:.1} s",
-                        self.config.stale_after.as_secs_f64()
-                    ),
+                    &format!("no data for {:.1} s", self.config.stale_after.as_secs_f64()),
                 );
             }
         }
@@ -359,13 +358,19 @@ impl Link {
             return;
         }
         self.counters.samples.fetch_add(1, Ordering::Relaxed);
-        let _ = self.tx.send(DeviceEvent::Sample { slot: self.config.slot, sample });
+        let _ = self.tx.send(DeviceEvent::Sample {
+            slot: self.config.slot,
+            sample,
+        });
     }
 
     fn bad(&self, error: String) {
         self.counters.dropped.fetch_add(1, Ordering::Relaxed);
         if self.tx.len() < MAX_QUEUED {
-            let _ = self.tx.send(DeviceEvent::BadReport { slot: self.config.slot, error });
+            let _ = self.tx.send(DeviceEvent::BadReport {
+                slot: self.config.slot,
+                error,
+            });
         }
     }
 
@@ -381,10 +386,12 @@ impl Link {
 
 fn open_error(path: &str, e: &serialport::Error) -> TransportError {
     match e.kind() {
-        serialport::ErrorKind::Io(ErrorKind::PermissionDenied) => TransportError::SerialPermission {
-            path: path.to_owned(),
-            message: e.to_string(),
-        },
+        serialport::ErrorKind::Io(ErrorKind::PermissionDenied) => {
+            TransportError::SerialPermission {
+                path: path.to_owned(),
+                message: e.to_string(),
+            }
+        }
         _ => TransportError::Open {
             path: path.to_owned(),
             message: e.to_string(),

@@ -106,7 +106,7 @@ fn sources_share_the_games_vocabulary() {
     for (source, want) in [
         ("virtual", "glove-games monitor --source virtual"),
         ("bot", "glove-games monitor --source bot"),
-        ("wiimote", "p5, virtual, synth[:HZ]"),
+        ("wiimote", "p5, serial:PATH[:BAUD[:MAX]], virtual, synth[:HZ]"),
     ] {
         let (code, err) = glove(&["monitor", "--source", source, "--seconds", "0.1"]);
         assert_ne!(code, 0);
@@ -385,4 +385,125 @@ fn fuzzed_network_samples_are_refused_or_recordable() {
     assert_eq!(back.samples.len(), accepted);
     // 76 of 10 000 pass with this seed (docs/reliability.md); each one checked and read back above.
     assert!(accepted > 50, "{accepted} accepted");
+}
+
+/// A serial source named badly, or on a file that is not a serial port, is refused or reported and never hangs;
+/// a file named as the port is never written; `glove emulate` and `glove record --source serial:` make a take
+/// with the joystick that reads back.
+#[cfg(unix)]
+#[test]
+fn serial_sources_refuse_special_files_and_record_an_emulated_glove() {
+    let dir = tempfile::tempdir().unwrap();
+    for (spec, want) in [
+        ("serial:", "which port"),
+        ("serial:/dev/ttyUSB0:0", "baud rate"),
+        ("serial:/dev/ttyUSB0:18446744073709551616", "baud rate"),
+        ("serial:/dev/ttyUSB0:115200:1", "full scale"),
+    ] {
+        let (code, err) = glove_within(&["monitor", "--source", spec, "--seconds", "0.5"], 10.0);
+        assert_ne!(code, 0, "{spec}");
+        assert!(err.contains(want), "{spec}: {err}");
+    }
+    let fifo = dir.path().join("fifo");
+    assert!(
+        std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let file = dir.path().join("take-as-port.csv");
+    std::fs::write(&file, "A1B2C3D4E5\n").unwrap();
+    let fifo = fifo.display().to_string();
+    let file_name = file.display().to_string();
+    let missing = dir.path().join("missing").display().to_string();
+    let folder = dir.path().display().to_string();
+    for (path, want) in [
+        ("/dev/zero", "Not a typewriter"),
+        ("/dev/null", "Not a typewriter"),
+        (fifo.as_str(), "Not a typewriter"),
+        (file_name.as_str(), "Not a typewriter"),
+        (folder.as_str(), "directory"),
+        (missing.as_str(), "No such file"),
+        // Not a number, so part of the path (a path may hold colons): the port is not there, and says so.
+        ("/dev/no-such-port:NaN", "No such file"),
+    ] {
+        let out = dir.path().join("never.csv");
+        let (code, err) = glove_within(
+            &[
+                "record",
+                "--source",
+                &format!("serial:{path}"),
+                "--seconds",
+                "1",
+                "--out",
+                &out.display().to_string(),
+            ],
+            10.0,
+        );
+        assert_ne!(code, 0, "{path}: no samples, no take");
+        assert!(
+            err.contains(want) && err.contains("cannot open"),
+            "{path}: {err}"
+        );
+        assert!(!out.exists(), "{path}");
+    }
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "A1B2C3D4E5\n");
+    // The port is an input: recording over it is refused.
+    let (code, err) = glove_within(
+        &[
+            "record",
+            "--source",
+            &format!("serial:{file_name}"),
+            "--out",
+            &file_name,
+            "--force",
+            "--seconds",
+            "0.5",
+        ],
+        10.0,
+    );
+    assert_ne!(code, 0);
+    assert!(err.contains("input"), "{err}");
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "A1B2C3D4E5\n");
+
+    // An emulated glove, recorded.
+    let link = dir.path().join("ttyGLOVE");
+    let link_name = link.display().to_string();
+    let mut emulator = std::process::Command::new(env!("CARGO_BIN_EXE_glove"))
+        .args(["emulate", "--link", &link_name, "--seconds", "4", "--esp32"])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let end = std::time::Instant::now() + std::time::Duration::from_secs(5);
+    while std::fs::symlink_metadata(&link).is_err() && std::time::Instant::now() < end {
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let take = dir.path().join("serial.csv");
+    let (code, err) = glove_within(
+        &[
+            "record",
+            "--source",
+            &format!("serial:{link_name}"),
+            "--out",
+            &take.display().to_string(),
+            "--seconds",
+            "1.5",
+        ],
+        10.0,
+    );
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("ESP32") || err.contains("4095"), "{err}");
+    let rec = glove_data::Recording::load(&take).unwrap();
+    assert!(rec.samples.len() > 100, "{} samples", rec.samples.len());
+    assert!(
+        rec.samples
+            .iter()
+            .all(|s| s.joystick.is_some() && s.wrist.is_none())
+    );
+    let _ = emulator.wait();
+    assert!(
+        std::fs::symlink_metadata(&link).is_err(),
+        "the emulator removes its link when it ends"
+    );
 }

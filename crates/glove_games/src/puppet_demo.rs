@@ -179,8 +179,11 @@ pub fn gltf_app(
     title: &str,
 ) -> Result<App, String> {
     let clip = Arc::new(load_gltf_clip(path, selector, 60.0).map_err(|e| e.to_string())?);
+    // A glove without a tracked wrist cannot mimic a hop clip (mimicked by bouncing the wrist): it hops on its
+    // button instead, and the stage does not ask for the clip.
     let more = more
         .iter()
+        .filter(|(_, role)| source.may_track_wrist() || *role != BlendRole::Hop)
         .map(|(s, role)| {
             load_gltf_clip(path, s, 60.0)
                 .map(|c| (Arc::new(c), *role))

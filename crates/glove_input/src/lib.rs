@@ -63,9 +63,8 @@ use glove_device::FilterSettings;
 pub mod prelude {
     pub use crate::{
         Glove, GloveButtonEvent, GloveConnected, GloveConnectionEvent, GloveForceFeedback, GloveId,
-        GloveInputPlugin,
-        GloveInputSystems, GloveSampleEvent, GloveSettings, GloveSource, GloveState, RawGloveEvent,
-        ReplayConfig, VirtualGloveConfig, VirtualKeys,
+        GloveInputPlugin, GloveInputSystems, GloveSampleEvent, GloveSettings, GloveSource,
+        GloveState, RawGloveEvent, ReplayConfig, VirtualGloveConfig, VirtualKeys,
     };
     pub use glove_device::{Buttons, Finger, GloveSample, Hand};
 }

@@ -545,7 +545,10 @@ fn a_glove_without_a_wrist_steers_with_its_joystick_and_hops_with_a_button() {
     };
     let (turn, hop, moving) = run([1.0, 0.0], 0, false);
     let want = -settings.turn_gain * (settings.joystick_yaw - settings.yaw_deadzone);
-    assert!((turn - want).abs() < 1e-9 && turn < 0.0, "full right: {turn}");
+    assert!(
+        (turn - want).abs() < 1e-9 && turn < 0.0,
+        "full right: {turn}"
+    );
     assert_eq!(hop, 0.0);
     assert!(moving, "the fingers still walk");
     let (turn, _, _) = run([-0.5, 0.3], 0, false);
@@ -564,8 +567,15 @@ fn a_glove_without_a_wrist_steers_with_its_joystick_and_hops_with_a_button() {
     let old = text
         .replace(&format!(",joystick_yaw:{:?}", settings.joystick_yaw), "")
         .replace(&format!(",hop_buttons:{}", settings.hop_buttons), "")
-        .replace(&format!(",button_hop_rise:{:?}", settings.button_hop_rise), "");
-    assert!(!old.contains("joystick_yaw"), "{}", &old[..200.min(old.len())]);
+        .replace(
+            &format!(",button_hop_rise:{:?}", settings.button_hop_rise),
+            "",
+        );
+    assert!(
+        !old.contains("joystick_yaw"),
+        "{}",
+        &old[..200.min(old.len())]
+    );
     let back: puppetry_core::Calibration = ron::from_str(&old).unwrap();
     assert_eq!(back.settings, cal.settings);
 }

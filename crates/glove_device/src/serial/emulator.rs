@@ -284,7 +284,8 @@ impl Firmware {
                 let _ = slave.clear(ClearBuffer::Input);
             }
             self.read_feedback(master);
-            let pace = Duration::from_secs_f64(sent as f64 * byte_time).max(self.config.loop_period);
+            let pace =
+                Duration::from_secs_f64(sent as f64 * byte_time).max(self.config.loop_period);
             std::thread::sleep(pace);
         }
     }

@@ -33,7 +33,10 @@ fn emulator(dir: &tempfile::TempDir, config: EmulatorConfig) -> FirmwareEmulator
 }
 
 /// Events until `done` says so, or 5 s.
-fn until(service: &SerialService, mut done: impl FnMut(&[DeviceEvent]) -> bool) -> Vec<DeviceEvent> {
+fn until(
+    service: &SerialService,
+    mut done: impl FnMut(&[DeviceEvent]) -> bool,
+) -> Vec<DeviceEvent> {
     let mut seen = Vec::new();
     let end = Instant::now() + Duration::from_secs(5);
     while Instant::now() < end && !done(&seen) {
@@ -80,7 +83,10 @@ fn a_glove_streams_at_the_links_pace_with_its_joystick_and_buttons() {
     // than the link.
     let rate = got.len() as f64 / (got.last().unwrap().time - got[0].time);
     assert!(rate < 420.0 && rate > 50.0, "{rate:.0} lines/s");
-    assert!(got.windows(2).all(|w| w[1].time > w[0].time), "times increase");
+    assert!(
+        got.windows(2).all(|w| w[1].time > w[0].time),
+        "times increase"
+    );
     for s in &got {
         s.check().unwrap();
         assert!(s.wrist.is_none());
@@ -91,7 +97,10 @@ fn a_glove_streams_at_the_links_pace_with_its_joystick_and_buttons() {
         (lo.min(s.bends[1]), hi.max(s.bends[1]))
     });
     assert!(lo < 0.2 && hi > 0.8, "the index swings: {lo}..{hi}");
-    assert!(got.iter().any(|s| s.buttons.pressed(buttons::JOYSTICK_CLICK)));
+    assert!(
+        got.iter()
+            .any(|s| s.buttons.pressed(buttons::JOYSTICK_CLICK))
+    );
     assert!(got.iter().any(|s| s.buttons.0 == 0));
     assert_eq!(service.dropped(), 0);
 }
@@ -134,7 +143,10 @@ fn an_unplugged_glove_comes_back_on_its_slot_and_a_missing_port_is_reported_once
         count(e, |e| matches!(e, DeviceEvent::OpenFailed { .. })) > 0
     });
     assert_eq!(
-        count(&events, |e| matches!(e, DeviceEvent::Disconnected { slot: 0, .. })),
+        count(&events, |e| matches!(
+            e,
+            DeviceEvent::Disconnected { slot: 0, .. }
+        )),
         1,
         "{events:?}"
     );

@@ -142,7 +142,11 @@ fn the_glove_bot_runs_the_maze_through_a_serial_glove_on_a_pseudo_terminal() {
     assert!(result.reached_goal && !result.timed_out, "{result:?}");
     // The glove bot's own run of the maze with this robot takes about 60 s (docs/games.md).
     assert!((30.0..120.0).contains(&result.time_s), "{result:?}");
-    assert!(state.samples as f64 > 100.0 * result.time_s, "{}", state.samples);
+    assert!(
+        state.samples as f64 > 100.0 * result.time_s,
+        "{}",
+        state.samples
+    );
     assert_eq!(state.bad_reports, 0);
     assert_eq!(state.connections, 1, "never lost");
 }

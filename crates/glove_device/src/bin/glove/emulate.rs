@@ -35,8 +35,7 @@ pub struct EmulateArgs {
 pub fn run(args: &EmulateArgs) -> CliResult {
     let mut glove = SyntheticGlove::new(SyntheticSettings {
         // The joystick sweeps: half a turn left, straight, half a turn right, straight, every 16 s.
-        yaw: Script::parse("0:0,4:22,6:22,8:0,12:-22,14:-22,16:0")
-            .map_err(|e| e.to_string())?,
+        yaw: Script::parse("0:0,4:22,6:22,8:0,12:-22,14:-22,16:0").map_err(|e| e.to_string())?,
         ..SyntheticSettings::walking_at(args.cadence)
     });
     let config = EmulatorConfig {
@@ -57,7 +56,10 @@ pub fn run(args: &EmulateArgs) -> CliResult {
         config,
         Box::new(move |t| {
             let mut s = glove.advance((t - glove.time()).max(0.0));
-            let yaw = s.wrist.and_then(|w| w.orientation).map_or(0.0, |o| f64::from(o.yaw));
+            let yaw = s
+                .wrist
+                .and_then(|w| w.orientation)
+                .map_or(0.0, |o| f64::from(o.yaw));
             // Positive yaw turns left; the joystick's x is positive to the right.
             s.joystick = Some([(-yaw / FULL_DEFLECTION_DEG).clamp(-1.0, 1.0) as f32, 0.0]);
             s.wrist = None;
