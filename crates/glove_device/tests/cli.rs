@@ -106,7 +106,10 @@ fn sources_share_the_games_vocabulary() {
     for (source, want) in [
         ("virtual", "glove-games monitor --source virtual"),
         ("bot", "glove-games monitor --source bot"),
-        ("wiimote", "p5, serial:PATH[:BAUD[:MAX]], virtual, synth[:HZ]"),
+        (
+            "wiimote",
+            "p5, serial:PATH[:BAUD[:MAX]], virtual, synth[:HZ]",
+        ),
     ] {
         let (code, err) = glove(&["monitor", "--source", source, "--seconds", "0.1"]);
         assert_ne!(code, 0);
