@@ -14,8 +14,7 @@ use thiserror::Error;
 /// The session file format's version.
 pub const SESSION_VERSION: u32 = 1;
 
-/// The header of a results file.
-pub const RESULTS_HEADER: &str = "participant,condition,trial,input,game,level,seed,time_s,collisions,reached_goal,obstacles_cleared,obstacles_total,hit,timed_out,frames";
+pub use crate::results::{RESULTS_HEADER, ResultsFile, parse_results};
 
 /// An input condition of the experiment.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
@@ -118,16 +117,9 @@ pub enum EvaluationError {
         /// What is wrong.
         message: String,
     },
-    /// A results row is wrong.
-    #[error("{path}:{line}: {message}")]
-    Results {
-        /// The file.
-        path: String,
-        /// Line, 1-based.
-        line: usize,
-        /// What is wrong.
-        message: String,
-    },
+    /// A results file is wrong (not one, of another version, or a row that does not parse).
+    #[error(transparent)]
+    Results(#[from] crate::results::ResultsError),
 }
 
 fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> EvaluationError + '_ {
@@ -269,77 +261,6 @@ impl Session {
 /// One row of a results file: a trial's result.
 pub type ResultRow = TrialResult;
 
-impl TrialResult {
-    /// The CSV line (no newline). Text cells lose commas and quotes (ids cannot have them).
-    pub fn to_csv(&self) -> String {
-        let clean = |s: &str| s.replace([',', '"', '\n', '\r'], " ");
-        format!(
-            "{},{},{},{},{},{},{},{:.3},{},{},{},{},{},{},{}",
-            clean(&self.participant),
-            clean(&self.condition),
-            self.trial,
-            clean(&self.input),
-            clean(&self.game),
-            clean(&self.level),
-            self.seed,
-            self.time_s,
-            self.collisions,
-            self.reached_goal,
-            self.obstacles_cleared,
-            self.obstacles_total,
-            self.hit.map_or(String::new(), |h| h.to_string()),
-            self.timed_out,
-            self.frames
-        )
-    }
-
-    fn parse(line: &str) -> Result<Self, String> {
-        let cells: Vec<&str> = line.split(',').collect();
-        if cells.len() != 15 {
-            return Err(format!(
-                "expected 15 cells ({RESULTS_HEADER}), found {}",
-                cells.len()
-            ));
-        }
-        fn num<T: std::str::FromStr>(cell: &str, what: &str) -> Result<T, String> {
-            cell.trim()
-                .parse()
-                .map_err(|_| format!("{what} {cell:?} is not a number"))
-        }
-        fn flag(cell: &str, what: &str) -> Result<bool, String> {
-            match cell.trim() {
-                "true" => Ok(true),
-                "false" => Ok(false),
-                _ => Err(format!("{what} {cell:?} is not true or false")),
-            }
-        }
-        let time_s: f64 = num(cells[7], "time_s")?;
-        if !time_s.is_finite() || time_s < 0.0 {
-            return Err(format!("time_s {time_s} is not a duration"));
-        }
-        Ok(ResultRow {
-            participant: cells[0].trim().into(),
-            condition: cells[1].trim().into(),
-            trial: num(cells[2], "trial")?,
-            input: cells[3].trim().into(),
-            game: cells[4].trim().into(),
-            level: cells[5].trim().into(),
-            seed: num(cells[6], "seed")?,
-            time_s,
-            collisions: num(cells[8], "collisions")?,
-            reached_goal: flag(cells[9], "reached_goal")?,
-            obstacles_cleared: num(cells[10], "obstacles_cleared")?,
-            obstacles_total: num(cells[11], "obstacles_total")?,
-            hit: match cells[12].trim() {
-                "" => None,
-                c => Some(flag(c, "hit")?),
-            },
-            timed_out: flag(cells[13], "timed_out")?,
-            frames: num(cells[14], "frames")?,
-        })
-    }
-}
-
 /// Read a results file. A last line without its newline is an interrupted write: it is reported in
 /// `incomplete` and not returned (the trial will be run again).
 ///
@@ -347,7 +268,7 @@ impl TrialResult {
 /// A row that does not parse (with its line), or a file that is not a results file.
 pub fn read_results(path: &Path) -> Result<ResultsFile, EvaluationError> {
     let text = glove_device::files::read_document(path).map_err(io_error(path))?;
-    parse_results(&text, path)
+    Ok(parse_results(&text, path)?)
 }
 
 /// [`read_results`], with a file that does not exist yet read as empty (a session not started).
@@ -368,52 +289,6 @@ pub fn read_results_if_any(path: &Path) -> Result<ResultsFile, EvaluationError> 
 /// Where the trials of a results file keep their recordings: `RESULTS.trials/` beside it.
 pub fn trials_dir(results: &Path) -> PathBuf {
     results.with_extension("trials")
-}
-
-/// What [`read_results`] found.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct ResultsFile {
-    /// Complete rows.
-    pub rows: Vec<ResultRow>,
-    /// A trailing partial row, if a write was interrupted.
-    pub incomplete: Option<String>,
-}
-
-/// Parse results text (see [`read_results`]).
-///
-/// # Errors
-/// As [`read_results`].
-pub fn parse_results(text: &str, path: &Path) -> Result<ResultsFile, EvaluationError> {
-    let mut out = ResultsFile::default();
-    let complete = text.ends_with('\n');
-    let lines: Vec<&str> = text.lines().collect();
-    for (i, line) in lines.iter().enumerate() {
-        let n = i + 1;
-        let bad = |message: String| EvaluationError::Results {
-            path: path.display().to_string(),
-            line: n,
-            message,
-        };
-        if i == 0 {
-            if line.trim() != RESULTS_HEADER {
-                return Err(bad(format!(
-                    "this is not a glove-games results file: the header should be {RESULTS_HEADER}"
-                )));
-            }
-            continue;
-        }
-        if line.trim().is_empty() {
-            continue;
-        }
-        match ResultRow::parse(line) {
-            Ok(r) => out.rows.push(r),
-            Err(_) if i + 1 == lines.len() && !complete => {
-                out.incomplete = Some((*line).to_owned());
-            }
-            Err(e) => return Err(bad(e)),
-        }
-    }
-    Ok(out)
 }
 
 /// Appends trial results to a CSV file, one flushed and synced row per trial.
@@ -445,14 +320,33 @@ impl ResultsWriter {
             .map_err(io_error(path))?;
         match existing {
             None => {
-                writeln!(file, "{RESULTS_HEADER}").map_err(io_error(path))?;
+                file.write_all(crate::results::file_start().as_bytes())
+                    .map_err(io_error(path))?;
             }
             Some(t) if t.is_empty() => {
-                writeln!(file, "{RESULTS_HEADER}").map_err(io_error(path))?;
+                file.write_all(crate::results::file_start().as_bytes())
+                    .map_err(io_error(path))?;
             }
             Some(t) => {
                 let parsed = parse_results(&t, path)?;
-                if let Some(partial) = parsed.incomplete {
+                if parsed.format < crate::results::RESULTS_FORMAT {
+                    // A format-1 file gets the format line (its rows read the same in format 2): replaced
+                    // whole, atomically, then appended to.
+                    drop(file);
+                    let mut text = crate::results::file_start();
+                    for r in &parsed.rows {
+                        text.push_str(
+                            &crate::results::row_line(r)
+                                .map_err(|e| io_error(path)(std::io::Error::other(e)))?,
+                        );
+                    }
+                    glove_device::files::write_file(path, text.as_bytes())
+                        .map_err(io_error(path))?;
+                    file = std::fs::OpenOptions::new()
+                        .append(true)
+                        .open(path)
+                        .map_err(io_error(path))?;
+                } else if let Some(partial) = parsed.incomplete {
                     let keep = t.len() - partial.len();
                     file.set_len(keep as u64).map_err(io_error(path))?;
                 }
@@ -470,7 +364,8 @@ impl ResultsWriter {
     /// # Errors
     /// I/O errors.
     pub fn append(&mut self, row: &ResultRow) -> Result<(), EvaluationError> {
-        let line = row.to_csv() + "\n";
+        let line = crate::results::row_line(row)
+            .map_err(|e| io_error(&self.path)(std::io::Error::other(e)))?;
         self.file
             .write_all(line.as_bytes())
             .and_then(|()| self.file.flush())
@@ -595,7 +490,7 @@ mod tests {
         let text = std::fs::read_to_string(&path).unwrap();
         std::fs::write(&path, text.replace("41.250", "fast")).unwrap();
         let e = read_results(&path).unwrap_err().to_string();
-        assert!(e.contains(":2:") && e.contains("time_s"), "{e}");
+        assert!(e.contains(":3:") && e.contains("time_s"), "{e}");
         std::fs::write(&path, "a,b\n").unwrap();
         assert!(
             read_results(&path)

@@ -21,6 +21,7 @@ pub mod play;
 pub mod plugins;
 pub mod puppet_demo;
 pub mod report;
+pub mod results;
 pub mod robots;
 pub mod screenshot;
 pub mod session;

@@ -505,8 +505,13 @@ fn report(o: ReportArgs) -> Result<(), String> {
     }
     print!("{}", glove_games::report::render(&results.rows));
     if let Some(chart) = &o.chart {
-        std::fs::write(chart, glove_games::report::chart_svg(&results.rows))
-            .map_err(|e| format!("{}: {e}", chart.display()))?;
+        // Atomically, and never over the results it was drawn from.
+        glove_device::files::refuse_inputs(chart, &[file.as_path()])?;
+        glove_device::files::write_file(
+            chart,
+            glove_games::report::chart_svg(&results.rows).as_bytes(),
+        )
+        .map_err(|e| format!("{}: {e}", chart.display()))?;
         eprintln!("glove-games: chart written to {}", chart.display());
     }
     Ok(())
