@@ -32,6 +32,8 @@ pub struct LauncherChoice {
     pub session: String,
     /// The participant to run in the session.
     pub participant: usize,
+    /// Write the session's results here instead of its own results file (a rehearsal).
+    pub session_results: Option<PathBuf>,
     /// The last error to show.
     pub error: Option<String>,
 }
@@ -173,6 +175,7 @@ impl Default for LauncherChoice {
                 .display()
                 .to_string(),
             participant: 0,
+            session_results: None,
             error: None,
         }
     }

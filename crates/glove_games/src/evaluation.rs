@@ -87,6 +87,12 @@ impl PlannedTrial {
         self.trial == 0
     }
 
+    /// The glove bot's seed for this trial, the same in the window's flow and in a headless rehearsal:
+    /// `1000 * (participant index + 1) + trial` (the practice is trial 0).
+    pub fn seed(&self) -> u64 {
+        1000 * (self.participant_index as u64 + 1) + u64::from(self.trial)
+    }
+
     /// The file stem of its saved recording.
     pub fn stem(&self) -> String {
         format!(

@@ -99,6 +99,100 @@ fn headless_base(level: Level, executor: HeadlessExecutor) -> App {
     app
 }
 
+/// Rehearse an evaluation session with the bots, without a window, through the window's own flow
+/// ([`headless_flow_app`]: the same state machine, trial order, practices, seeds and files): each participant
+/// with trials left is started as the launcher's "Start session" starts one, and Enter is pressed on every
+/// between-trials panel, as an evaluator would. `results` replaces the session's results file. `on_result`
+/// gets each timed trial's result as it is saved. Returns the number of timed trials run.
+///
+/// # Errors
+/// The session, its level or its results file cannot be read, or a trial cannot start.
+pub fn rehearse_session(
+    file: &std::path::Path,
+    character: crate::character::CharacterKind,
+    results: Option<std::path::PathBuf>,
+    mut on_result: impl FnMut(&crate::game::TrialResult),
+) -> Result<usize, String> {
+    use crate::choice::{InputChoice, LauncherRequest};
+    use crate::evaluation::Session;
+    use crate::session::{Screen, SessionRun};
+    let session = Session::load(file).map_err(|e| e.to_string())?;
+    let level = Level::load(session.level_path(file)).map_err(|e| e.to_string())?;
+    let results_path = results
+        .clone()
+        .unwrap_or_else(|| Session::resolve(file, &session.results));
+    // Enough frames for every trial at its time limit (a practice at its length), and a margin.
+    let per_trial = f64::from(level.time_limit.max(session.practice_seconds)) + 30.0;
+    let mut run = 0;
+    for (index, participant) in session.participants.iter().enumerate() {
+        let done = crate::evaluation::read_results_if_any(&results_path)
+            .map_err(|e| e.to_string())?
+            .rows;
+        let pending = session.pending(&done);
+        let left = pending
+            .iter()
+            .filter(|t| &t.participant == participant)
+            .count();
+        if left == 0 {
+            continue;
+        }
+        let choice = LauncherChoice {
+            session: file.display().to_string(),
+            participant: index,
+            input: InputChoice::Bot,
+            character,
+            session_results: results.clone(),
+            ..Default::default()
+        };
+        let mut app = headless_flow_app(choice)?;
+        app.update();
+        app.world_mut().insert_resource(LauncherRequest::Session);
+        app.update();
+        let mut seen = 0;
+        let max_frames = (per_trial * (left as f64 + 1.0) * HEADLESS_HZ) as u64;
+        for _ in 0..max_frames {
+            if let Some(e) = app.world().resource::<LauncherChoice>().error.clone() {
+                return Err(e);
+            }
+            if let Some(flow) = app.world().get_resource::<SessionRun>() {
+                for r in &flow.results()[seen..] {
+                    on_result(r);
+                    run += 1;
+                }
+                seen = flow.results().len();
+            }
+            match app.world().resource::<State<Screen>>().get() {
+                Screen::Between(_) => press_enter(&mut app),
+                Screen::Launcher => break,
+                Screen::Playing => app.update(),
+            }
+        }
+        if *app.world().resource::<State<Screen>>().get() != Screen::Launcher {
+            return Err(format!(
+                "the session for {participant} did not end within {max_frames} frames"
+            ));
+        }
+    }
+    Ok(run)
+}
+
+/// Press and release Enter over two frames, as a player does.
+fn press_enter(app: &mut App) {
+    use bevy::input::ButtonState;
+    use bevy::input::keyboard::{Key, KeyboardInput};
+    for state in [ButtonState::Pressed, ButtonState::Released] {
+        app.world_mut().write_message(KeyboardInput {
+            key_code: KeyCode::Enter,
+            logical_key: Key::Enter,
+            state,
+            text: None,
+            repeat: false,
+            window: Entity::PLACEHOLDER,
+        });
+        app.update();
+    }
+}
+
 /// Run every schedule of `app` on the calling thread, one system after another.
 pub fn single_threaded(app: &mut App) {
     let mut schedules = app.world_mut().resource_mut::<Schedules>();

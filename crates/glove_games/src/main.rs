@@ -436,7 +436,7 @@ fn session(o: SessionArgs) -> Result<(), String> {
             screenshot: None,
         });
     }
-    let level = Level::load(s.level_path(&file)).map_err(|e| e.to_string())?;
+    // The window's own flow, without the window (the same trial order, seeds and files).
     let results = o
         .results
         .clone()
@@ -448,50 +448,23 @@ fn session(o: SessionArgs) -> Result<(), String> {
             "glove-games: an interrupted row is dropped and its trial run again: {partial:?}"
         );
     }
-    let done = existing.rows;
-    let mut writer = ResultsWriter::open(&results).map_err(|e| e.to_string())?;
-    let pending = s.pending(&done);
     eprintln!(
         "glove-games: session {:?}: {} trials done, {} to run (bots play: glove-bot and keyboard-bot)",
         s.name,
-        done.len(),
-        pending.iter().filter(|t| !t.is_practice()).count()
+        existing.rows.len(),
+        s.pending(&existing.rows)
+            .iter()
+            .filter(|t| !t.is_practice())
+            .count()
     );
-    for t in pending.into_iter().filter(|t| !t.is_practice()) {
-        let seed = 1000 * (t.participant_index as u64 + 1) + u64::from(t.trial);
-        let mode = match t.condition {
-            glove_games::evaluation::Condition::Glove => ControlMode::GloveBot(GloveBotSettings {
-                seed,
-                ..Default::default()
-            }),
-            glove_games::evaluation::Condition::Keyboard => ControlMode::KeyboardBot,
-        };
-        let setup = PlayerSetup::prepared(mode, o.character)?;
-        let calibration = setup.calibration.clone();
-        let info = TrialInfo {
-            input: setup.mode.name().into(),
-            condition: t.condition.name().into(),
-            participant: t.participant.clone(),
-            trial: t.trial,
-            seed,
-            practice: false,
-        };
-        let run = glove_games::headless::run_headless(level.clone(), setup, info)?;
-        if s.save_trials {
-            glove_games::trial_files::save_trial(
-                &glove_games::evaluation::trials_dir(&results),
-                &t.stem(),
-                &run,
-                calibration.as_deref(),
-            )?;
+    let mut printed = Ok(());
+    glove_games::headless::rehearse_session(&file, o.character, o.results.clone(), |r| {
+        match serde_json::to_string(r) {
+            Ok(line) => println!("{line}"),
+            Err(e) => printed = Err(e.to_string()),
         }
-        writer.append(&run.result).map_err(|e| e.to_string())?;
-        println!(
-            "{}",
-            serde_json::to_string(&run.result).map_err(|e| e.to_string())?
-        );
-    }
-    Ok(())
+    })?;
+    printed
 }
 
 fn report(o: ReportArgs) -> Result<(), String> {

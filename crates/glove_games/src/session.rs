@@ -116,10 +116,21 @@ pub fn begin(world: &mut World, launcher: bool) -> Result<(), String> {
     start_game(world, &choice, level, TrialInfo::default())
 }
 
-fn glove_mode(choice: &LauncherChoice, world: &mut World) -> Result<ControlMode, String> {
+/// The control mode of the chosen input; the glove bot mimics with `seed` (0: its default seed).
+fn glove_mode(
+    choice: &LauncherChoice,
+    seed: u64,
+    world: &mut World,
+) -> Result<ControlMode, String> {
     let spec = match (choice.input, choice.glove_spec()?) {
         (InputChoice::KeyboardBot, _) => return Ok(ControlMode::KeyboardBot),
-        (InputChoice::Bot, _) => return Ok(ControlMode::GloveBot(GloveBotSettings::default())),
+        (InputChoice::Bot, _) => {
+            let defaults = GloveBotSettings::default();
+            return Ok(ControlMode::GloveBot(GloveBotSettings {
+                seed: if seed == 0 { defaults.seed } else { seed },
+                ..defaults
+            }));
+        }
         (_, None) => return Ok(ControlMode::Keyboard),
         (_, Some(spec)) => spec,
     };
@@ -152,7 +163,7 @@ pub fn start_game(
     level: Level,
     info: TrialInfo,
 ) -> Result<(), String> {
-    let mode = glove_mode(choice, world)?;
+    let mode = glove_mode(choice, info.seed, world)?;
     let keep = world
         .get_resource::<PlayerSetup>()
         .filter(|s| s.mode.uses_glove() && s.character == choice.character)
@@ -366,6 +377,7 @@ fn next_session_trial(world: &mut World) -> Result<(), String> {
         condition: t.condition.name().into(),
         trial: t.trial,
         practice: t.is_practice(),
+        seed: t.seed(),
         ..Default::default()
     };
     if t.is_practice() {
@@ -421,7 +433,10 @@ pub(crate) fn start_session(world: &mut World, choice: &LauncherChoice) -> Resul
     let file = PathBuf::from(&choice.session);
     let session = Session::load(&file).map_err(|e| e.to_string())?;
     let level = Level::load(session.level_path(&file)).map_err(|e| e.to_string())?;
-    let results = Session::resolve(&file, &session.results);
+    let results = choice
+        .session_results
+        .clone()
+        .unwrap_or_else(|| Session::resolve(&file, &session.results));
     let done = crate::evaluation::read_results_if_any(&results)
         .map_err(|e| e.to_string())?
         .rows;

@@ -25,10 +25,13 @@ fn temp(name: &str) -> PathBuf {
     dir
 }
 
+/// The complete data rows of a results file (after its format line and header).
 fn rows(path: &Path) -> Vec<String> {
-    std::fs::read_to_string(path)
-        .unwrap_or_default()
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let complete = &text[..text.rfind('\n').map_or(0, |i| i + 1)];
+    complete
         .lines()
+        .filter(|l| !l.starts_with('#'))
         .skip(1)
         .map(str::to_owned)
         .collect()
@@ -96,7 +99,7 @@ fn bad_command_lines_say_what_is_wrong() {
         // One vocabulary for glove sources: a wrong one lists them all.
         (
             &["play", "--input", "wiimote"],
-            "use keyboard, keyboard-bot or a glove: p5, virtual, synth[:HZ], udp[:PORT], replay:FILE.csv or bot",
+            "use keyboard, keyboard-bot or a glove: p5, serial:PATH[:BAUD[:MAX]], virtual, synth[:HZ], udp[:PORT], replay:FILE.csv or bot",
         ),
         (
             &["monitor", "--source", "synth:-3"],

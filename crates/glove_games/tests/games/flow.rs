@@ -228,3 +228,80 @@ fn escape_stops_a_session_and_starting_it_again_resumes() {
         "{msg}"
     );
 }
+
+/// One session runner: `glove-games session FILE --headless` rehearses a session through the window's own flow,
+/// so that its results file and the one the window's flow writes (driven here by Enter, as an evaluator
+/// drives it) are the same bytes: the same trial order, practices, seeds and rows.
+#[test]
+fn a_headless_rehearsal_and_the_windows_flow_write_the_same_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let session = crate::cli::write_session(dir.path(), 1, 2.0);
+    let headless = dir.path().join("headless.csv");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_glove-games"))
+        .arg("session")
+        .arg(&session)
+        .args(["--headless", "--character", "robot", "--results"])
+        .arg(&headless)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let printed = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        printed.lines().count(),
+        4,
+        "one JSON line per timed trial: {printed}"
+    );
+
+    let windowed = dir.path().join("window.csv");
+    for participant in 0..2 {
+        let choice = LauncherChoice {
+            session: session.display().to_string(),
+            participant,
+            input: InputChoice::Bot,
+            character: glove_games::character::CharacterKind::Robot,
+            session_results: Some(windowed.clone()),
+            ..Default::default()
+        };
+        let mut app = headless_flow_app(choice).unwrap();
+        app.update();
+        app.world_mut().insert_resource(LauncherRequest::Session);
+        app.update();
+        // Practice, trial, practice, trial, then the closing report.
+        for _ in 0..4 {
+            between(&screen(&app));
+            press(&mut app, KeyCode::Enter);
+            play_out(&mut app, 120.0);
+        }
+        press(&mut app, KeyCode::Enter);
+        assert_eq!(screen(&app), Screen::Launcher);
+    }
+    let a = std::fs::read(&headless).unwrap();
+    let b = std::fs::read(&windowed).unwrap();
+    assert_eq!(
+        String::from_utf8_lossy(&a),
+        String::from_utf8_lossy(&b),
+        "the same results, byte for byte"
+    );
+    let rows = read_results(&headless).unwrap().rows;
+    assert_eq!(rows.len(), 4);
+    assert_eq!(rows[0].seed, 1001, "P01's first trial: 1000 * (0 + 1) + 1");
+    assert_eq!(rows[2].participant, "P02");
+    assert_eq!(
+        rows[2].condition, "keyboard",
+        "P02 starts with the keyboard"
+    );
+    // The saved trials match too.
+    for stem in ["P01_glove_1", "P02_glove_1"] {
+        let a = std::fs::read(
+            glove_games::evaluation::trials_dir(&headless).join(format!("{stem}.json")),
+        );
+        let b = std::fs::read(
+            glove_games::evaluation::trials_dir(&windowed).join(format!("{stem}.json")),
+        );
+        assert_eq!(a.unwrap(), b.unwrap(), "{stem}");
+    }
+}
