@@ -28,6 +28,7 @@ pub mod session;
 pub mod setup;
 pub mod sound;
 pub mod source_args;
+pub mod stats;
 pub mod trial_files;
 pub mod zigzag;
 

@@ -153,6 +153,74 @@ pub fn tables(rows: &[ResultRow]) -> (Table, Table) {
     )
 }
 
+/// A number for a table: `-` when it is not finite (a report never prints `NaN`).
+fn shown(v: f64, decimals: usize) -> String {
+    if v.is_finite() {
+        format!("{v:.decimals$}")
+    } else {
+        "-".into()
+    }
+}
+
+/// A p value to three decimals, `<0.001` below that.
+fn p_value(p: f64) -> String {
+    if p.is_finite() && p < 0.001 {
+        "<0.001".into()
+    } else {
+        shown(p, 3)
+    }
+}
+
+/// Table 3: the paired comparison of each measure (the second condition minus the first, per participant's
+/// mean): mean difference and 95% confidence interval, paired t-test, Wilcoxon signed-rank test, Cohen's d_z.
+/// Empty unless there are two conditions.
+pub fn comparison(tables: &[&Table]) -> String {
+    let Some(first) = tables.first().filter(|t| t.conditions.len() == 2) else {
+        return String::new();
+    };
+    let mut out = format!(
+        "Table 3: paired comparison, {} - {}, per participant's mean\n",
+        first.conditions[1], first.conditions[0]
+    );
+    let _ = writeln!(
+        out,
+        "{:<18}{:>4}{:>10}{:>22}{:>14}{:>9}{:>8}{:>10}{:>8}",
+        "measure", "n", "mean", "95% CI", "t (df)", "p", "W+", "p (W)", "d_z"
+    );
+    for table in tables {
+        let d: Vec<f64> = table.differences().into_iter().flatten().collect();
+        let name = table
+            .measure
+            .split(':')
+            .nth(1)
+            .and_then(|m| m.trim().split(',').next())
+            .unwrap_or(&table.measure)
+            .trim()
+            .to_owned();
+        let Some(p) = crate::stats::paired(&d) else {
+            let _ = writeln!(
+                out,
+                "{name:<12}{:>4}  (fewer than two participants with both)",
+                d.len()
+            );
+            continue;
+        };
+        let _ = writeln!(
+            out,
+            "{name:<18}{:>4}{:>10}{:>22}{:>14}{:>9}{:>8}{:>10}{:>8}",
+            p.n,
+            shown(p.mean, 2),
+            format!("{} .. {}", shown(p.ci95.0, 2), shown(p.ci95.1, 2)),
+            format!("{} ({})", shown(p.t, 2), p.n - 1),
+            p_value(p.p_t),
+            shown(p.w_plus, 1),
+            p_value(p.p_w),
+            shown(p.dz, 2)
+        );
+    }
+    out
+}
+
 /// The whole printed report.
 pub fn render(rows: &[ResultRow]) -> String {
     let timed = rows.iter().filter(|r| r.trial > 0).count();
@@ -172,6 +240,11 @@ pub fn render(rows: &[ResultRow]) -> String {
     out.push_str(&t.render());
     out.push('\n');
     out.push_str(&c.render());
+    let paired = comparison(&[&t, &c]);
+    if !paired.is_empty() {
+        out.push('\n');
+        out.push_str(&paired);
+    }
     out
 }
 
@@ -334,5 +407,33 @@ mod tests {
         assert!(text.contains("keyboard - glove"));
         let svg = chart_svg(&rows);
         assert!(svg.starts_with("<svg") && svg.contains("average") && svg.contains("<rect"));
+    }
+
+    #[test]
+    fn the_report_compares_the_conditions_per_participant() {
+        let rows = vec![
+            row("A", "glove", 1, 40.0, 1),
+            row("A", "keyboard", 1, 30.0, 4),
+            row("B", "glove", 1, 50.0, 0),
+            row("B", "keyboard", 1, 45.0, 2),
+            row("C", "glove", 1, 35.0, 2),
+            row("C", "keyboard", 1, 33.0, 2),
+        ];
+        let text = render(&rows);
+        assert!(
+            text.contains("Table 3: paired comparison, keyboard - glove"),
+            "{text}"
+        );
+        // Time: differences -10, -5, -2: mean -5.67.
+        let time = text
+            .lines()
+            .find(|l| l.starts_with("time to goal"))
+            .unwrap();
+        assert!(time.contains("-5.67") && time.contains("(2)"), "{time}");
+        assert!(!text.contains("NaN") && !text.contains("inf"), "{text}");
+        // One participant: no test, said so.
+        let text = render(&rows[..2]);
+        assert!(text.contains("fewer than two participants"), "{text}");
+        assert!(!text.contains("NaN"), "{text}");
     }
 }
