@@ -221,6 +221,53 @@ pub fn comparison(tables: &[&Table]) -> String {
     out
 }
 
+/// Table 4: learning over trials: per condition and trial number, the mean time and collisions over the
+/// participants who played that trial. Empty when no condition has more than one trial.
+pub fn learning(rows: &[ResultRow]) -> String {
+    let timed: Vec<&ResultRow> = rows.iter().filter(|r| r.trial > 0).collect();
+    let last = timed.iter().map(|r| r.trial).max().unwrap_or(0);
+    if last < 2 {
+        return String::new();
+    }
+    let mut conditions: Vec<&str> = Vec::new();
+    for r in &timed {
+        if !conditions.contains(&r.condition.as_str()) {
+            conditions.push(&r.condition);
+        }
+    }
+    conditions.sort_by_key(|c| (*c != "glove", c.to_string()));
+    let mut out = String::from("Table 4: learning over trials, mean over participants\n");
+    let _ = write!(out, "{:<10}", "trial");
+    for c in &conditions {
+        let _ = write!(
+            out,
+            "{:>16}{:>16}",
+            format!("{c} time"),
+            format!("{c} coll.")
+        );
+    }
+    out.push('\n');
+    for trial in 1..=last {
+        let _ = write!(out, "{trial:<10}");
+        for c in &conditions {
+            let these: Vec<&&ResultRow> = timed
+                .iter()
+                .filter(|r| r.trial == trial && r.condition == *c)
+                .collect();
+            if these.is_empty() {
+                let _ = write!(out, "{:>16}{:>16}", "-", "-");
+                continue;
+            }
+            let n = these.len() as f64;
+            let time = these.iter().map(|r| r.time_s).sum::<f64>() / n;
+            let coll = these.iter().map(|r| f64::from(r.collisions)).sum::<f64>() / n;
+            let _ = write!(out, "{:>16}{:>16}", shown(time, 2), shown(coll, 2));
+        }
+        out.push('\n');
+    }
+    out
+}
+
 /// The whole printed report.
 pub fn render(rows: &[ResultRow]) -> String {
     let timed = rows.iter().filter(|r| r.trial > 0).count();
@@ -240,10 +287,11 @@ pub fn render(rows: &[ResultRow]) -> String {
     out.push_str(&t.render());
     out.push('\n');
     out.push_str(&c.render());
-    let paired = comparison(&[&t, &c]);
-    if !paired.is_empty() {
-        out.push('\n');
-        out.push_str(&paired);
+    for more in [comparison(&[&t, &c]), learning(rows)] {
+        if !more.is_empty() {
+            out.push('\n');
+            out.push_str(&more);
+        }
     }
     out
 }
@@ -431,6 +479,24 @@ mod tests {
             .unwrap();
         assert!(time.contains("-5.67") && time.contains("(2)"), "{time}");
         assert!(!text.contains("NaN") && !text.contains("inf"), "{text}");
+        assert!(
+            !text.contains("Table 4"),
+            "one trial each: no learning table"
+        );
+        let mut more = rows.clone();
+        more.push(row("A", "glove", 2, 30.0, 0));
+        more.push(row("B", "glove", 2, 40.0, 1));
+        let text = render(&more);
+        let second = text
+            .lines()
+            .skip_while(|l| !l.starts_with("Table 4"))
+            .find(|l| l.starts_with('2'))
+            .unwrap();
+        // Trial 2: glove 35.00 s, 0.50 collisions; no keyboard trial 2.
+        assert!(
+            second.contains("35.00") && second.contains("0.50") && second.contains('-'),
+            "{second}"
+        );
         // One participant: no test, said so.
         let text = render(&rows[..2]);
         assert!(text.contains("fewer than two participants"), "{text}");
