@@ -44,16 +44,26 @@ pub mod buttons {
     pub const CALIBRATE: u8 = 128;
 }
 
-/// The flag letters in bit order of [`buttons`].
+/// The flag letters and their [`buttons`] bits, in the order the firmware sends them.
 const FLAGS: [(u8, u8); 8] = [
-    (b'J', buttons::A),
-    (b'K', buttons::B),
     (b'H', buttons::JOYSTICK_CLICK),
     (b'I', buttons::TRIGGER),
+    (b'J', buttons::A),
+    (b'K', buttons::B),
     (b'L', buttons::GRAB),
     (b'M', buttons::PINCH),
     (b'N', buttons::MENU),
     (b'O', buttons::CALIBRATE),
+];
+
+/// The legacy encoding's six 0/1 fields after the joystick, as [`buttons`] bits.
+const LEGACY_FLAGS: [u8; 6] = [
+    buttons::JOYSTICK_CLICK,
+    buttons::TRIGGER,
+    buttons::A,
+    buttons::B,
+    buttons::GRAB,
+    buttons::PINCH,
 ];
 
 /// The two line formats of OpenGloves firmware.
@@ -151,8 +161,8 @@ pub enum LineError {
 }
 
 /// Which encoding a line is in: legacy lines hold `&`, alpha lines start with a key.
-pub fn encoding_of(line: &str) -> Encoding {
-    if line.contains('&') {
+pub fn encoding_of(line: &[u8]) -> Encoding {
+    if line.contains(&b'&') {
         Encoding::Legacy
     } else {
         Encoding::Alpha
@@ -175,7 +185,7 @@ pub fn parse_line(line: &[u8]) -> Result<Frame, LineError> {
     }
     // Printable ASCII only, so this is valid UTF-8.
     let text = std::str::from_utf8(line).unwrap_or_default().trim();
-    match encoding_of(text) {
+    match encoding_of(text.as_bytes()) {
         Encoding::Legacy => parse_legacy(text),
         Encoding::Alpha => parse_alpha(text),
     }
@@ -286,15 +296,7 @@ fn parse_legacy(text: &str) -> Result<Frame, LineError> {
         *curl = Some(*v);
     }
     frame.joystick = [Some(values[5]), Some(values[6])];
-    let bits = [
-        buttons::JOYSTICK_CLICK,
-        buttons::TRIGGER,
-        buttons::A,
-        buttons::B,
-        buttons::GRAB,
-        buttons::PINCH,
-    ];
-    for (v, bit) in values[7..].iter().zip(bits) {
+    for (v, bit) in values[7..].iter().zip(LEGACY_FLAGS) {
         if *v != 0 {
             frame.buttons |= bit;
         }
@@ -386,11 +388,7 @@ impl Decoder {
         self.full_scale = full_scale;
         self.curls = curls;
         self.joystick = joystick;
-        self.encoding = Some(if line.contains(&b'&') {
-            Encoding::Legacy
-        } else {
-            Encoding::Alpha
-        });
+        self.encoding = Some(encoding_of(line));
         let scale = f64::from(full_scale);
         let bends = curls.map(|c| (f64::from(c.unwrap_or(0)) / scale).clamp(0.0, 1.0) as f32);
         let mut sample = GloveSample::from_bends(time, bends);
@@ -462,32 +460,30 @@ impl LineAssembler {
     }
 }
 
+/// A bend 0..=1 as a curl value of a board of `full_scale`.
+fn curl_value(bend: f32, full_scale: u16) -> f64 {
+    (f64::from(bend).clamp(0.0, 1.0) * f64::from(full_scale)).round()
+}
+
+/// A joystick axis -1..=1 as a value of a board of `full_scale` (the centre at half of it).
+fn axis_value(axis: f32, full_scale: u16) -> f64 {
+    ((f64::from(axis).clamp(-1.0, 1.0) + 1.0) * 0.5 * f64::from(full_scale)).round()
+}
+
 /// The alpha-encoded line a glove would send for a sample (the emulator's and the tests' side): curls and
 /// joystick scaled to `full_scale`, the flags of its buttons, `\n` at the end.
 pub fn encode_alpha(sample: &GloveSample, full_scale: u16) -> String {
     use std::fmt::Write;
-    let scale = f64::from(full_scale);
     let mut line = String::with_capacity(64);
     for (key, bend) in ['A', 'B', 'C', 'D', 'E'].into_iter().zip(sample.bends) {
-        let v = (f64::from(bend).clamp(0.0, 1.0) * scale).round();
-        let _ = write!(line, "{key}{v}");
+        let _ = write!(line, "{key}{}", curl_value(bend, full_scale));
     }
     let [x, y] = sample.joystick.unwrap_or([0.0, 0.0]);
     for (key, axis) in [('F', x), ('G', y)] {
-        let v = ((f64::from(axis).clamp(-1.0, 1.0) + 1.0) * 0.5 * scale).round();
-        let _ = write!(line, "{key}{v}");
+        let _ = write!(line, "{key}{}", axis_value(axis, full_scale));
     }
-    let _ = write!(line, "P0");
-    for (letter, bit) in [
-        (b'H', buttons::JOYSTICK_CLICK),
-        (b'I', buttons::TRIGGER),
-        (b'J', buttons::A),
-        (b'K', buttons::B),
-        (b'L', buttons::GRAB),
-        (b'M', buttons::PINCH),
-        (b'N', buttons::MENU),
-        (b'O', buttons::CALIBRATE),
-    ] {
+    line.push_str("P0");
+    for (letter, bit) in FLAGS {
         if sample.buttons.0 & bit != 0 {
             line.push(char::from(letter));
         }
@@ -498,29 +494,14 @@ pub fn encode_alpha(sample: &GloveSample, full_scale: u16) -> String {
 
 /// The legacy-encoded line for a sample (13 values joined by `&`).
 pub fn encode_legacy(sample: &GloveSample, full_scale: u16) -> String {
-    let scale = f64::from(full_scale);
-    let mut values: Vec<String> = sample
+    let [x, y] = sample.joystick.unwrap_or([0.0, 0.0]);
+    let values: Vec<String> = sample
         .bends
         .iter()
-        .map(|b| format!("{}", (f64::from(*b).clamp(0.0, 1.0) * scale).round()))
+        .map(|b| curl_value(*b, full_scale).to_string())
+        .chain([x, y].map(|a| axis_value(a, full_scale).to_string()))
+        .chain(LEGACY_FLAGS.map(|bit| u8::from(sample.buttons.0 & bit != 0).to_string()))
         .collect();
-    let [x, y] = sample.joystick.unwrap_or([0.0, 0.0]);
-    for axis in [x, y] {
-        values.push(format!(
-            "{}",
-            ((f64::from(axis).clamp(-1.0, 1.0) + 1.0) * 0.5 * scale).round()
-        ));
-    }
-    for bit in [
-        buttons::JOYSTICK_CLICK,
-        buttons::TRIGGER,
-        buttons::A,
-        buttons::B,
-        buttons::GRAB,
-        buttons::PINCH,
-    ] {
-        values.push(u8::from(sample.buttons.0 & bit != 0).to_string());
-    }
     let mut line = values.join("&");
     line.push('\n');
     line

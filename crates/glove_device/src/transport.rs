@@ -547,6 +547,22 @@ fn spawn_reader(
     Reader { handle }
 }
 
+/// The device tests' wait: events from `events` until `done` says so, or 5 s.
+#[cfg(test)]
+pub(crate) fn events_until(
+    events: &Receiver<DeviceEvent>,
+    mut done: impl FnMut(&[DeviceEvent]) -> bool,
+) -> Vec<DeviceEvent> {
+    let mut seen = Vec::new();
+    let end = Instant::now() + Duration::from_secs(5);
+    while Instant::now() < end && !done(&seen) {
+        if let Ok(e) = events.recv_timeout(Duration::from_millis(20)) {
+            seen.push(e);
+        }
+    }
+    seen
+}
+
 /// Length of a P5 input report, re-exported for backends that size their buffers.
 pub const REPORT_LEN: usize = INPUT_REPORT_LEN;
 
@@ -562,19 +578,8 @@ mod tests {
         Step::Report(encode_input_report([bend; 5], 0, &[None; LED_SLOTS]).to_vec())
     }
 
-    /// Collect events until `done` says so or 5 s pass.
-    fn until(
-        service: &P5Service,
-        mut done: impl FnMut(&[DeviceEvent]) -> bool,
-    ) -> Vec<DeviceEvent> {
-        let mut seen = Vec::new();
-        let end = Instant::now() + Duration::from_secs(5);
-        while Instant::now() < end && !done(&seen) {
-            if let Ok(e) = service.events().recv_timeout(Duration::from_millis(20)) {
-                seen.push(e);
-            }
-        }
-        seen
+    fn until(service: &P5Service, done: impl FnMut(&[DeviceEvent]) -> bool) -> Vec<DeviceEvent> {
+        events_until(service.events(), done)
     }
 
     #[test]

@@ -199,9 +199,10 @@ fn glove_control(
     let hop_buttons = if setup.wrist {
         0
     } else {
-        setup
-            .walk_calibration()
-            .map_or(glove_device::Buttons::C, |c| c.settings.hop_buttons)
+        setup.walk_calibration().map_or_else(
+            || puppetry_core::calibration::ControlSettings::default().hop_buttons,
+            |c| c.settings.hop_buttons,
+        )
     };
     let fire = buttons
         .read()

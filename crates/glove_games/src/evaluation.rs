@@ -324,12 +324,9 @@ impl ResultsWriter {
             .append(true)
             .open(path)
             .map_err(io_error(path))?;
-        match existing {
+        // A new or empty file starts with the format line and the header.
+        match existing.filter(|t| !t.is_empty()) {
             None => {
-                file.write_all(crate::results::file_start().as_bytes())
-                    .map_err(io_error(path))?;
-            }
-            Some(t) if t.is_empty() => {
                 file.write_all(crate::results::file_start().as_bytes())
                     .map_err(io_error(path))?;
             }
@@ -404,23 +401,7 @@ mod tests {
     }
 
     fn row(p: &str, c: &str, t: u32) -> ResultRow {
-        ResultRow {
-            participant: p.into(),
-            condition: c.into(),
-            trial: t,
-            input: "glove-bot".into(),
-            game: "maze".into(),
-            level: "Maze".into(),
-            seed: 3,
-            time_s: 41.25,
-            collisions: 2,
-            reached_goal: true,
-            obstacles_cleared: 0,
-            obstacles_total: 0,
-            hit: None,
-            timed_out: false,
-            frames: 2475,
-        }
+        crate::results::example_row(p, c, t)
     }
 
     #[test]

@@ -409,21 +409,12 @@ mod tests {
 
     fn row(p: &str, c: &str, trial: u32, time: f64, coll: u32) -> ResultRow {
         ResultRow {
-            participant: p.into(),
-            condition: c.into(),
-            trial,
             input: c.into(),
-            game: "maze".into(),
-            level: "Maze".into(),
             seed: 0,
             time_s: time,
             collisions: coll,
-            reached_goal: true,
-            obstacles_cleared: 0,
-            obstacles_total: 0,
-            hit: None,
-            timed_out: false,
             frames: 0,
+            ..crate::results::example_row(p, c, trial)
         }
     }
 

@@ -262,5 +262,27 @@ pub fn parse_results(text: &str, path: &Path) -> Result<ResultsFile, ResultsErro
     })
 }
 
+/// A maze trial's result for the tests: the glove bot, 41.25 s, 2 collisions, the goal reached.
+#[cfg(test)]
+pub(crate) fn example_row(participant: &str, condition: &str, trial: u32) -> TrialResult {
+    TrialResult {
+        game: "maze".into(),
+        level: "Maze".into(),
+        input: "glove-bot".into(),
+        seed: 3,
+        participant: participant.into(),
+        condition: condition.into(),
+        trial,
+        time_s: 41.25,
+        collisions: 2,
+        reached_goal: true,
+        obstacles_cleared: 0,
+        obstacles_total: 0,
+        hit: None,
+        timed_out: false,
+        frames: 2475,
+    }
+}
+
 #[cfg(test)]
 mod tests;

@@ -32,19 +32,8 @@ fn emulator(dir: &tempfile::TempDir, config: EmulatorConfig) -> FirmwareEmulator
     FirmwareEmulator::spawn(dir.path().join("ttyGLOVE"), config, walking()).unwrap()
 }
 
-/// Events until `done` says so, or 5 s.
-fn until(
-    service: &SerialService,
-    mut done: impl FnMut(&[DeviceEvent]) -> bool,
-) -> Vec<DeviceEvent> {
-    let mut seen = Vec::new();
-    let end = Instant::now() + Duration::from_secs(5);
-    while Instant::now() < end && !done(&seen) {
-        if let Ok(e) = service.events().recv_timeout(Duration::from_millis(20)) {
-            seen.push(e);
-        }
-    }
-    seen
+fn until(service: &SerialService, done: impl FnMut(&[DeviceEvent]) -> bool) -> Vec<DeviceEvent> {
+    crate::transport::events_until(service.events(), done)
 }
 
 fn samples(events: &[DeviceEvent]) -> Vec<GloveSample> {

@@ -2,21 +2,8 @@ use super::*;
 
 fn row(participant: &str, level: &str, trial: u32) -> TrialResult {
     TrialResult {
-        game: "maze".into(),
         level: level.into(),
-        input: "glove-bot".into(),
-        seed: 3,
-        participant: participant.into(),
-        condition: "glove".into(),
-        trial,
-        time_s: 41.25,
-        collisions: 2,
-        reached_goal: true,
-        obstacles_cleared: 0,
-        obstacles_total: 0,
-        hit: None,
-        timed_out: false,
-        frames: 2475,
+        ..example_row(participant, "glove", trial)
     }
 }
 
