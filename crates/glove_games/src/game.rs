@@ -182,6 +182,32 @@ pub struct PathPoint {
     pub speed: f32,
 }
 
+/// Where and when a collision began (one per onset, as counted).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CollisionMark {
+    /// Trial time, seconds.
+    pub time: f32,
+    /// The character's position x at the onset, metres.
+    pub x: f32,
+    /// The character's position z at the onset, metres.
+    pub z: f32,
+    /// What it touched: `wall`, `box`, `bar`, `bouncer` or `target`.
+    pub obstacle: String,
+}
+
+impl ObstacleKind {
+    /// The lower-case name written in a trial's collision file.
+    pub fn name(self) -> &'static str {
+        match self {
+            ObstacleKind::Wall => "wall",
+            ObstacleKind::Box => "box",
+            ObstacleKind::Bar(_) => "bar",
+            ObstacleKind::Bouncer(_) => "bouncer",
+            ObstacleKind::Target => "target",
+        }
+    }
+}
+
 /// Who plays, with what: copied into the result.
 #[derive(Resource, Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct TrialInfo {
@@ -255,6 +281,8 @@ pub struct Trial {
     pub timed_out: bool,
     /// The character's path, one point per frame while running.
     pub path: Vec<PathPoint>,
+    /// Every collision onset, where the character was.
+    pub collision_marks: Vec<CollisionMark>,
     /// A hint for the HUD (e.g. "stop inside the circle to shoot").
     pub message: Option<String>,
     /// The glove stopped sending (unplugged, out of range): the clock and the character wait for it.
@@ -533,12 +561,14 @@ pub fn wrap_radians(a: f32) -> f32 {
 fn count_collisions(
     context: ReadRapierContext,
     skins: Query<Entity, With<ContactSkin>>,
+    character: Query<&Transform, With<PlayerCharacter>>,
     obstacles: Query<&Obstacle>,
     mut trial: ResMut<Trial>,
     mut touched: MessageWriter<ObstacleTouched>,
 ) {
     let Ok(ctx) = context.single() else { return };
     let now = trial.time;
+    let at = character.single().map_or(Vec3::ZERO, |tf| tf.translation);
     for skin in &skins {
         let touching: Vec<(Entity, ObstacleKind)> = ctx
             .intersection_pairs_with(skin)
@@ -549,6 +579,12 @@ fn count_collisions(
         for (entity, kind) in touching {
             if trial.contacts.insert(entity, now).is_none() {
                 trial.collisions += 1;
+                trial.collision_marks.push(CollisionMark {
+                    time: now,
+                    x: at.x,
+                    z: at.z,
+                    obstacle: kind.name().into(),
+                });
                 touched.write(ObstacleTouched { entity, kind });
             }
         }

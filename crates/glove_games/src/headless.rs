@@ -228,6 +228,7 @@ pub fn run_headless(
     }
     let world = app.world_mut();
     let path = std::mem::take(&mut world.resource_mut::<Trial>().path);
+    let collisions = std::mem::take(&mut world.resource_mut::<Trial>().collision_marks);
     let result = world
         .resource::<Trial>()
         .result
@@ -238,5 +239,6 @@ pub fn run_headless(
         result,
         glove,
         path,
+        collisions,
     })
 }

@@ -21,6 +21,7 @@ pub mod play;
 pub mod plugins;
 pub mod puppet_demo;
 pub mod report;
+pub mod report_page;
 pub mod results;
 pub mod robots;
 pub mod screenshot;
@@ -30,6 +31,7 @@ pub mod sound;
 pub mod source_args;
 pub mod stats;
 pub mod trial_files;
+pub mod trial_picture;
 pub mod zigzag;
 
 pub use plugins::GamesPlugins;

@@ -219,6 +219,16 @@ struct ReportArgs {
     /// Write a chart of time and collisions per participant (SVG).
     #[arg(long)]
     chart: Option<PathBuf>,
+    /// Write one HTML page with the tables, the chart and a top-down picture of every trial whose path was
+    /// saved (the results' .trials folder).
+    #[arg(long)]
+    html: Option<PathBuf>,
+    /// Write each trial's top-down picture as DIR/STEM.svg.
+    #[arg(long)]
+    pictures: Option<PathBuf>,
+    /// The level the trials were played on (default: the bundled level of the results' level name).
+    #[arg(long)]
+    level: Option<PathBuf>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -476,16 +486,52 @@ fn report(o: ReportArgs) -> Result<(), String> {
     if results.rows.iter().all(|r| r.trial == 0) {
         return Err(format!("{}: no timed trials to report", file.display()));
     }
-    print!("{}", glove_games::report::render(&results.rows));
+    let text = glove_games::report::render(&results.rows);
+    print!("{text}");
+    // Every output atomically, and never over the results it was drawn from (nor the level).
+    let mut inputs = vec![file.as_path()];
+    if let Some(l) = &o.level {
+        inputs.push(l.as_path());
+    }
+    let write = |out: &std::path::Path, bytes: &[u8]| -> Result<(), String> {
+        glove_device::files::refuse_inputs(out, &inputs)?;
+        glove_device::files::write_file(out, bytes).map_err(|e| format!("{}: {e}", out.display()))
+    };
+    let chart_svg = glove_games::report::chart_svg(&results.rows);
     if let Some(chart) = &o.chart {
-        // Atomically, and never over the results it was drawn from.
-        glove_device::files::refuse_inputs(chart, &[file.as_path()])?;
-        glove_device::files::write_file(
-            chart,
-            glove_games::report::chart_svg(&results.rows).as_bytes(),
-        )
-        .map_err(|e| format!("{}: {e}", chart.display()))?;
+        write(chart, chart_svg.as_bytes())?;
         eprintln!("glove-games: chart written to {}", chart.display());
+    }
+    if o.html.is_none() && o.pictures.is_none() {
+        return Ok(());
+    }
+    let level = o
+        .level
+        .as_ref()
+        .map(|p| Level::load(p).map_err(|e| e.to_string()))
+        .transpose()?;
+    let (pictures, notes) =
+        glove_games::report_page::trial_pictures(&file, &results.rows, level.as_ref());
+    for n in &notes {
+        eprintln!("glove-games: {n}");
+    }
+    if let Some(dir) = &o.pictures {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        for p in &pictures {
+            write(&dir.join(format!("{}.svg", p.stem)), p.svg.as_bytes())?;
+        }
+        eprintln!(
+            "glove-games: {} trial pictures written to {}",
+            pictures.len(),
+            dir.display()
+        );
+    }
+    if let Some(page) = &o.html {
+        let title = format!("Evaluation report: {}", file.display());
+        let html =
+            glove_games::report_page::html_page(&title, &text, &chart_svg, &pictures, &notes);
+        write(page, html.as_bytes())?;
+        eprintln!("glove-games: report page written to {}", page.display());
     }
     Ok(())
 }

@@ -305,6 +305,7 @@ fn save_finished(
         result: result.clone(),
         glove: log.0.clone(),
         path: trial.path.clone(),
+        collisions: trial.collision_marks.clone(),
     };
     crate::trial_files::save_trial(dir, stem, &saved, setup.calibration.as_deref())
 }

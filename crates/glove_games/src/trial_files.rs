@@ -1,7 +1,7 @@
 //! A trial as saved for replay and audit: its result, the character's path, the glove samples it received and
 //! the calibrations it ran with.
 
-use crate::game::{PathPoint, TrialResult};
+use crate::game::{CollisionMark, PathPoint, TrialResult};
 use glove_device::GloveSample;
 use std::path::{Path, PathBuf};
 
@@ -14,6 +14,8 @@ pub struct HeadlessRun {
     pub glove: Vec<GloveSample>,
     /// The character's path.
     pub path: Vec<PathPoint>,
+    /// Where each collision began.
+    pub collisions: Vec<CollisionMark>,
 }
 
 /// The files a saved trial consists of.
@@ -25,11 +27,19 @@ pub struct TrialFiles {
     pub glove: Option<PathBuf>,
     /// The path (CSV: time_s,x,lift,z,heading_deg,speed).
     pub path: PathBuf,
+    /// The collisions (CSV: time_s,x,z,obstacle; only the header when there were none).
+    pub collisions: PathBuf,
     /// The calibrations the trial ran with (a profile: one per clip), when it had them.
     pub calibration: Option<PathBuf>,
 }
 
-/// Save a trial for replay and audit: `<dir>/<stem>.json`, `.path.csv`, and for glove inputs `.glove.csv`
+/// The path file's header.
+pub const PATH_HEADER: &str = "time_s,x,lift,z,heading_deg,speed";
+/// The collision file's header.
+pub const COLLISIONS_HEADER: &str = "time_s,x,z,obstacle";
+
+/// Save a trial for replay and audit: `<dir>/<stem>.json`, `.path.csv`, `.collisions.csv`, and for glove
+/// inputs `.glove.csv`
 /// and `.profile.ron` (the calibrations: what `glove-games run --replay` needs). Every file is written
 /// atomically (`glove_device::files`): a crash leaves the old file or the new one, never half of one.
 ///
@@ -48,7 +58,7 @@ pub fn save_trial(
         .map_err(|e| format!("{}: cannot write the result as JSON: {e}", result.display()))?;
     write_file(&result, (json + "\n").as_bytes()).map_err(|e| e.to_string())?;
     let path = dir.join(format!("{stem}.path.csv"));
-    let mut text = String::from("time_s,x,lift,z,heading_deg,speed\n");
+    let mut text = format!("{PATH_HEADER}\n");
     for p in &run.path {
         text.push_str(&format!(
             "{:.4},{:.4},{:.4},{:.4},{:.3},{:.4}\n",
@@ -56,6 +66,15 @@ pub fn save_trial(
         ));
     }
     write_file(&path, text.as_bytes()).map_err(|e| e.to_string())?;
+    let collisions = dir.join(format!("{stem}.collisions.csv"));
+    let mut text = format!("{COLLISIONS_HEADER}\n");
+    for c in &run.collisions {
+        text.push_str(&format!(
+            "{:.4},{:.4},{:.4},{}\n",
+            c.time, c.x, c.z, c.obstacle
+        ));
+    }
+    write_file(&collisions, text.as_bytes()).map_err(|e| e.to_string())?;
     let glove = if run.glove.is_empty() {
         None
     } else {
@@ -82,6 +101,87 @@ pub fn save_trial(
         result,
         glove,
         path,
+        collisions,
         calibration,
     })
+}
+
+/// Read a saved trial's path (`STEM.path.csv`).
+///
+/// # Errors
+/// The file and line of a row that does not parse or holds a number that is not finite.
+pub fn read_path(file: &Path) -> Result<Vec<PathPoint>, String> {
+    read_rows(file, PATH_HEADER, |cells| {
+        let n: Vec<f32> = cells.iter().map(|c| finite(c)).collect::<Result<_, _>>()?;
+        Ok(PathPoint {
+            time: n[0],
+            x: n[1],
+            lift: n[2],
+            z: n[3],
+            heading: n[4],
+            speed: n[5],
+        })
+    })
+}
+
+/// Read a saved trial's collisions (`STEM.collisions.csv`).
+///
+/// # Errors
+/// The file and line of a row that does not parse.
+pub fn read_collisions(file: &Path) -> Result<Vec<CollisionMark>, String> {
+    read_rows(file, COLLISIONS_HEADER, |cells| {
+        let obstacle = cells[3].trim();
+        if obstacle.is_empty() || !obstacle.chars().all(|c| c.is_ascii_lowercase()) {
+            return Err(format!(
+                "obstacle {obstacle:?} is not a name such as wall or box"
+            ));
+        }
+        Ok(CollisionMark {
+            time: finite(cells[0])?,
+            x: finite(cells[1])?,
+            z: finite(cells[2])?,
+            obstacle: obstacle.into(),
+        })
+    })
+}
+
+fn finite(cell: &str) -> Result<f32, String> {
+    match cell.trim().parse::<f32>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        _ => Err(format!("{cell:?} is not a finite number")),
+    }
+}
+
+/// Rows of a small CSV file the project writes: its header exactly, then rows of as many cells.
+fn read_rows<T>(
+    file: &Path,
+    header: &str,
+    row: impl Fn(&[&str]) -> Result<T, String>,
+) -> Result<Vec<T>, String> {
+    let text =
+        glove_device::files::read_document(file).map_err(|e| format!("{}: {e}", file.display()))?;
+    let mut lines = text.lines();
+    if lines.next().map(str::trim) != Some(header) {
+        return Err(format!(
+            "{}:1: the first line should be {header:?}: this is not a file glove-games saved",
+            file.display()
+        ));
+    }
+    let width = header.split(',').count();
+    lines
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(i, line)| {
+            let cells: Vec<&str> = line.split(',').collect();
+            if cells.len() != width {
+                return Err(format!(
+                    "{}:{}: {} cells where {header:?} has {width}",
+                    file.display(),
+                    i + 2,
+                    cells.len()
+                ));
+            }
+            row(&cells).map_err(|e| format!("{}:{}: {e}", file.display(), i + 2))
+        })
+        .collect()
 }
