@@ -123,7 +123,7 @@ pub fn keyboard_bot_keys(
 /// Start the glove bot for a trial: its source loops its mimicry of the walk (from [`bot_profile`]).
 pub(crate) fn bot_glove_source(setup: &PlayerSetup) -> Option<BotGloveSource> {
     match (&setup.mode, &setup.mimicry, setup.walk_calibration()) {
-        (ControlMode::GloveBot(_), Some(rec), Some(cal)) => {
+        (ControlMode::GloveBot(_) | ControlMode::ParticipantGlove(_), Some(rec), Some(cal)) => {
             Some(BotGloveSource::new((**rec).clone(), cal.clip_period))
         }
         _ => None,

@@ -59,11 +59,15 @@ pub enum InputChoice {
     Bot,
     /// The keyboard bot.
     KeyboardBot,
+    /// A simulated participant with the glove ([`crate::participant`]); in a session, with both inputs.
+    ParticipantBot,
+    /// A simulated participant at the keyboard.
+    ParticipantKeyboardBot,
 }
 
 impl InputChoice {
     /// Every input, in the launcher's order.
-    pub const ALL: [InputChoice; 9] = [
+    pub const ALL: [InputChoice; 11] = [
         InputChoice::Keyboard,
         InputChoice::P5,
         InputChoice::Serial,
@@ -73,6 +77,8 @@ impl InputChoice {
         InputChoice::Synth,
         InputChoice::Bot,
         InputChoice::KeyboardBot,
+        InputChoice::ParticipantBot,
+        InputChoice::ParticipantKeyboardBot,
     ];
 
     /// The launcher's label.
@@ -87,14 +93,24 @@ impl InputChoice {
             InputChoice::Synth => "Synthetic glove",
             InputChoice::Bot => "Glove bot",
             InputChoice::KeyboardBot => "Keyboard bot",
+            InputChoice::ParticipantBot => "Simulated participant (glove)",
+            InputChoice::ParticipantKeyboardBot => "Simulated participant (keyboard)",
         }
     }
 
     /// Whether a person's glove (or a stand-in for one) is calibrated and saved in a profile.
     pub fn calibrates(self) -> bool {
-        !matches!(
+        !self.is_bot() && self != InputChoice::Keyboard
+    }
+
+    /// Whether a program plays (the bots and the simulated participants).
+    pub fn is_bot(self) -> bool {
+        matches!(
             self,
-            InputChoice::Keyboard | InputChoice::KeyboardBot | InputChoice::Bot
+            InputChoice::KeyboardBot
+                | InputChoice::Bot
+                | InputChoice::ParticipantBot
+                | InputChoice::ParticipantKeyboardBot
         )
     }
 }
@@ -107,7 +123,11 @@ impl LauncherChoice {
     pub fn glove_spec(&self) -> Result<Option<glove_device::GloveSourceSpec>, String> {
         use glove_device::GloveSourceSpec as Spec;
         Ok(Some(match self.input {
-            InputChoice::Keyboard | InputChoice::KeyboardBot | InputChoice::Bot => return Ok(None),
+            InputChoice::Keyboard
+            | InputChoice::KeyboardBot
+            | InputChoice::Bot
+            | InputChoice::ParticipantBot
+            | InputChoice::ParticipantKeyboardBot => return Ok(None),
             InputChoice::P5 => Spec::P5,
             InputChoice::Serial => Spec::parse(&format!("serial:{}", self.serial_port))?,
             InputChoice::Virtual => Spec::Virtual,
@@ -117,7 +137,8 @@ impl LauncherChoice {
         }))
     }
 
-    /// Set the input from its command-line name: `keyboard`, `keyboard-bot`, or a glove source
+    /// Set the input from its command-line name: `keyboard`, `keyboard-bot`, `participant-bot`,
+    /// `participant-keyboard-bot`, or a glove source
     /// ([`glove_device::SOURCE_FORMS`]; `bot`, or `glove-bot`, is the glove bot).
     ///
     /// # Errors
@@ -127,9 +148,11 @@ impl LauncherChoice {
         self.input = match text {
             "keyboard" => InputChoice::Keyboard,
             "keyboard-bot" => InputChoice::KeyboardBot,
+            "participant-bot" => InputChoice::ParticipantBot,
+            "participant-keyboard-bot" => InputChoice::ParticipantKeyboardBot,
             glove => match Spec::parse(glove).map_err(|_| {
                 format!(
-                    "unknown input {text:?}; use keyboard, keyboard-bot or a glove: {}",
+                    "unknown input {text:?}; use keyboard, keyboard-bot, participant-bot, participant-keyboard-bot or a glove: {}",
                     glove_device::SOURCE_FORMS
                 )
             })? {

@@ -44,7 +44,12 @@ impl Plugin for ControlsPlugin {
                 Update,
                 (
                     start_when_ready,
-                    (crate::keyboard::read_keys, crate::bots::press_bot_keys).chain(),
+                    (
+                        crate::keyboard::read_keys,
+                        crate::bots::press_bot_keys,
+                        crate::participant_bot::press_participant_keys,
+                    )
+                        .chain(),
                     crate::keyboard::keyboard_control,
                     glove_control,
                 )
@@ -60,7 +65,12 @@ impl Plugin for ControlsPlugin {
             )
             .add_systems(
                 PreUpdate,
-                crate::bots::steer_glove_bot.before(GloveInputSystems::Backend),
+                (
+                    crate::bots::steer_glove_bot,
+                    crate::participant_bot::steer_participant_glove,
+                )
+                    .chain()
+                    .before(GloveInputSystems::Backend),
             )
             .add_systems(
                 PreUpdate,
@@ -83,6 +93,7 @@ fn attach_character(
     mut log: ResMut<GloveLog>,
     mut countdown: ResMut<Countdown>,
     trial_glove: Option<Res<TrialGlove>>,
+    level: Res<crate::game::ActiveLevel>,
 ) {
     for player in &players {
         if let Some(TrialGlove(id)) = trial_glove.as_deref()
@@ -138,6 +149,20 @@ fn attach_character(
         commands
             .entity(player)
             .insert((BotNav::default(), crate::keyboard::KeyState::default()));
+        if let Some(t) = setup.mode.participant() {
+            let condition = if setup.mode.is_keyboard() {
+                crate::evaluation::Condition::Keyboard
+            } else {
+                crate::evaluation::Condition::Glove
+            };
+            commands
+                .entity(player)
+                .insert(crate::participant_bot::ParticipantMind::new(
+                    t.clone(),
+                    condition,
+                    &level.0,
+                ));
+        }
         // The trial's own glove starts its clock with the trial.
         if let Some(bot) = crate::bots::bot_glove_source(&setup) {
             commands.insert_resource(bot);

@@ -99,7 +99,8 @@ fn headless_base(level: Level, executor: HeadlessExecutor) -> App {
     app
 }
 
-/// Rehearse an evaluation session with the bots, without a window, through the window's own flow
+/// Rehearse an evaluation session with the bots (`input`: [`crate::choice::InputChoice::Bot`]) or simulated
+/// participants ([`crate::choice::InputChoice::ParticipantBot`]), without a window, through the window's own flow
 /// ([`headless_flow_app`]: the same state machine, trial order, practices, seeds and files): each participant
 /// with trials left is started as the launcher's "Start session" starts one, and Enter is pressed on every
 /// between-trials panel, as an evaluator would. `results` replaces the session's results file. `on_result`
@@ -110,10 +111,11 @@ fn headless_base(level: Level, executor: HeadlessExecutor) -> App {
 pub fn rehearse_session(
     file: &std::path::Path,
     character: crate::character::CharacterKind,
+    input: crate::choice::InputChoice,
     results: Option<std::path::PathBuf>,
     mut on_result: impl FnMut(&crate::game::TrialResult),
 ) -> Result<usize, String> {
-    use crate::choice::{InputChoice, LauncherRequest};
+    use crate::choice::LauncherRequest;
     use crate::evaluation::Session;
     use crate::session::{Screen, SessionRun};
     let session = Session::load(file).map_err(|e| e.to_string())?;
@@ -139,7 +141,7 @@ pub fn rehearse_session(
         let choice = LauncherChoice {
             session: file.display().to_string(),
             participant: index,
-            input: InputChoice::Bot,
+            input,
             character,
             session_results: results.clone(),
             ..Default::default()

@@ -213,7 +213,7 @@ pub(crate) fn keyboard_control(
     feel: Res<KeyboardFeel>,
     mut characters: Query<(&KeyState, &mut CharacterInput), With<PlayerCharacter>>,
 ) {
-    if !matches!(setup.mode, ControlMode::Keyboard | ControlMode::KeyboardBot) {
+    if !setup.mode.is_keyboard() {
         return;
     }
     let dt = time.delta_secs();

@@ -10,7 +10,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use glove_device::GloveSourceSpec;
 use glove_device::options::{whole_within, within_f32};
 use glove_games::character::CharacterKind;
-use glove_games::choice::LauncherChoice;
+use glove_games::choice::{InputChoice, LauncherChoice};
 use glove_games::evaluation::{ResultsWriter, Session};
 use glove_games::game::TrialInfo;
 use glove_games::keyboard::KeyBindings;
@@ -47,6 +47,9 @@ enum Command {
     Session(SessionArgs),
     /// A session's results as the paper's two tables, and a chart.
     Report(ReportArgs),
+    /// How many participants a session needs: simulated participants play it, then many sessions of each
+    /// size are drawn from them and analysed (the power of the paired tests).
+    Power(PowerArgs),
     /// Check the level files of a folder (default: the bundled levels).
     Levels {
         /// The folder.
@@ -207,6 +210,10 @@ struct SessionArgs {
     /// Write the results here instead of the session's results file (headless runs).
     #[arg(long)]
     results: Option<PathBuf>,
+    /// Who plays a headless run: bot (the glove bot and the keyboard bot, perfect and the same every
+    /// trial) or participant-bot (simulated participants: reaction time, noise, learning; docs/evaluation.md).
+    #[arg(long, default_value = "bot", value_parser = session_input)]
+    input: InputChoice,
     /// The character.
     #[arg(long, default_value = "expressive", value_parser = CharacterKind::parse)]
     character: CharacterKind,
@@ -229,6 +236,38 @@ struct ReportArgs {
     /// The level the trials were played on (default: the bundled level of the results' level name).
     #[arg(long)]
     level: Option<PathBuf>,
+}
+
+/// The numbers of participants to try.
+#[derive(Clone, Debug)]
+struct Sizes(Vec<usize>);
+
+#[derive(Args)]
+struct PowerArgs {
+    /// The session file (its level, conditions, trials and practice; its participants are replaced by the
+    /// simulated pool).
+    file: PathBuf,
+    /// Numbers of participants to try: N or A..B (2 to 200).
+    #[arg(long, default_value = "4..24", value_parser = |t: &str| glove_games::power::parse_sizes(t).map(Sizes))]
+    participants: Sizes,
+    /// Simulated participants who play the whole session (2 to 200).
+    #[arg(long, default_value_t = 24, value_parser = whole_within(2, 200, "participants"))]
+    pool: u64,
+    /// Sessions drawn per number of participants (10 to 100000).
+    #[arg(long, default_value_t = 2000, value_parser = whole_within(10, 100_000, "sessions"))]
+    samples: u64,
+    /// Seed of the draws (the pool's participants are the session's: 1000 * (index + 1)).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// The significance level (0.001 to 0.5).
+    #[arg(long, default_value_t = 0.05, value_parser = glove_device::options::within(0.001, 0.5, ""))]
+    alpha: f64,
+    /// Keep the pool's results here (a results file; an interrupted simulation resumes from it).
+    #[arg(long)]
+    pool_results: Option<PathBuf>,
+    /// The character.
+    #[arg(long, default_value = "expressive", value_parser = CharacterKind::parse)]
+    character: CharacterKind,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -310,6 +349,7 @@ fn main() -> ExitCode {
         Some(Command::Run(args)) => run(args),
         Some(Command::Session(args)) => session(args),
         Some(Command::Report(args)) => report(args),
+        Some(Command::Power(args)) => power(args),
         Some(Command::Levels { dir }) => levels(dir),
         Some(Command::Monitor { source, shot }) => {
             glove_games::monitor::monitor_app(&source, shot.request(120)).map(|mut app| {
@@ -382,9 +422,15 @@ fn run(o: RunArgs) -> Result<(), String> {
             ControlMode::GloveBot(bot)
         }
         ("keyboard-bot", None) => ControlMode::KeyboardBot,
+        ("participant-bot", None) => ControlMode::ParticipantGlove(Box::new(
+            glove_games::participant::ParticipantTrial::first_run(o.seed),
+        )),
+        ("participant-keyboard-bot", None) => ControlMode::ParticipantKeyboard(Box::new(
+            glove_games::participant::ParticipantTrial::first_run(o.seed),
+        )),
         (other, None) => {
             return Err(format!(
-                "headless runs take --input bot (or glove-bot) or keyboard-bot, or --replay REC.csv (not {other:?}); a person plays with `glove-games play`"
+                "headless runs take --input bot (or glove-bot), keyboard-bot, participant-bot or participant-keyboard-bot, or --replay REC.csv (not {other:?}); a person plays with `glove-games play`"
             ));
         }
     };
@@ -431,6 +477,16 @@ fn run(o: RunArgs) -> Result<(), String> {
     Ok(())
 }
 
+fn session_input(text: &str) -> Result<InputChoice, String> {
+    match text {
+        "bot" | "glove-bot" | "keyboard-bot" => Ok(InputChoice::Bot),
+        "participant-bot" | "participant-keyboard-bot" => Ok(InputChoice::ParticipantBot),
+        other => Err(format!(
+            "{other:?}: a headless session is played by bot or participant-bot"
+        )),
+    }
+}
+
 fn session(o: SessionArgs) -> Result<(), String> {
     let file = o.file;
     let s = Session::load(&file).map_err(|e| e.to_string())?;
@@ -459,16 +515,21 @@ fn session(o: SessionArgs) -> Result<(), String> {
         );
     }
     eprintln!(
-        "glove-games: session {:?}: {} trials done, {} to run (bots play: glove-bot and keyboard-bot)",
+        "glove-games: session {:?}: {} trials done, {} to run ({} play)",
         s.name,
         existing.rows.len(),
         s.pending(&existing.rows)
             .iter()
             .filter(|t| !t.is_practice())
-            .count()
+            .count(),
+        if o.input == InputChoice::ParticipantBot {
+            "simulated participants"
+        } else {
+            "the glove bot and the keyboard bot"
+        }
     );
     let mut printed = Ok(());
-    glove_games::headless::rehearse_session(&file, o.character, o.results.clone(), |r| {
+    glove_games::headless::rehearse_session(&file, o.character, o.input, o.results.clone(), |r| {
         match serde_json::to_string(r) {
             Ok(line) => println!("{line}"),
             Err(e) => printed = Err(e.to_string()),
@@ -533,6 +594,61 @@ fn report(o: ReportArgs) -> Result<(), String> {
         write(page, html.as_bytes())?;
         eprintln!("glove-games: report page written to {}", page.display());
     }
+    Ok(())
+}
+
+fn power(o: PowerArgs) -> Result<(), String> {
+    let mut s = Session::load(&o.file).map_err(|e| e.to_string())?;
+    let level = s.level_path(&o.file);
+    let scratch = std::env::temp_dir().join(format!("glove-games-power-{}", std::process::id()));
+    std::fs::create_dir_all(&scratch).map_err(|e| format!("{}: {e}", scratch.display()))?;
+    let results = o
+        .pool_results
+        .clone()
+        .unwrap_or_else(|| scratch.join("pool.csv"));
+    glove_device::files::refuse_inputs(&results, &[o.file.as_path(), level.as_path()])?;
+    let width = o.pool.to_string().len().max(2);
+    s.participants = (1..=o.pool).map(|i| format!("S{i:0width$}")).collect();
+    s.save_trials = false;
+    s.level = level.display().to_string();
+    s.results = results.display().to_string();
+    let pool_session = scratch.join("pool.ron");
+    let text = ron::ser::to_string_pretty(&s, Default::default()).map_err(|e| e.to_string())?;
+    glove_device::files::write_file(&pool_session, text.as_bytes())
+        .map_err(|e| format!("{}: {e}", pool_session.display()))?;
+    let total = s.plan().iter().filter(|t| !t.is_practice()).count();
+    eprintln!(
+        "glove-games: {} simulated participants play {:?} ({total} timed trials)",
+        o.pool, s.name
+    );
+    let mut done = 0;
+    let simulated = glove_games::headless::rehearse_session(
+        &pool_session,
+        o.character,
+        InputChoice::ParticipantBot,
+        Some(results.clone()),
+        |_| {
+            done += 1;
+            if done % 10 == 0 {
+                eprintln!("glove-games: {done} trials simulated");
+            }
+        },
+    );
+    let rows = simulated.and_then(|_| {
+        glove_games::evaluation::read_results(&results)
+            .map(|r| r.rows)
+            .map_err(|e| e.to_string())
+    });
+    let _ = std::fs::remove_dir_all(&scratch);
+    let rows = rows?;
+    let table = glove_games::power::power(
+        &rows,
+        &o.participants.0,
+        o.samples as usize,
+        o.seed,
+        o.alpha,
+    )?;
+    print!("{}", table.render());
     Ok(())
 }
 

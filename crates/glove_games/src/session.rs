@@ -86,6 +86,8 @@ pub fn apply_launcher_request(world: &mut World) {
         return;
     };
     let choice = world.resource::<LauncherChoice>().clone();
+    // Free play's simulated participant is a first run, not a session's next trial.
+    world.remove_resource::<SessionParticipant>();
     let result = match request {
         LauncherRequest::Play => Level::load(&choice.level)
             .map_err(|e| e.to_string())
@@ -124,6 +126,16 @@ fn glove_mode(
 ) -> Result<ControlMode, String> {
     let spec = match (choice.input, choice.glove_spec()?) {
         (InputChoice::KeyboardBot, _) => return Ok(ControlMode::KeyboardBot),
+        (InputChoice::ParticipantBot, _) => {
+            return Ok(ControlMode::ParticipantGlove(participant_trial(
+                world, seed,
+            )));
+        }
+        (InputChoice::ParticipantKeyboardBot, _) => {
+            return Ok(ControlMode::ParticipantKeyboard(participant_trial(
+                world, seed,
+            )));
+        }
         (InputChoice::Bot, _) => {
             let defaults = GloveBotSettings::default();
             return Ok(ControlMode::GloveBot(GloveBotSettings {
@@ -138,6 +150,18 @@ fn glove_mode(
     glove_input::start_glove_source(world, &spec).map_err(|e| e.to_string())?;
     Ok(ControlMode::Glove)
 }
+
+/// The simulated participant of a session's trial ([`SessionParticipant`]), or a first run drawn from `seed`.
+fn participant_trial(world: &World, seed: u64) -> Box<crate::participant::ParticipantTrial> {
+    Box::new(world.get_resource::<SessionParticipant>().map_or_else(
+        || crate::participant::ParticipantTrial::first_run(seed.max(1)),
+        |p| p.0.clone(),
+    ))
+}
+
+/// The simulated participant of the session's next trial: who, and what it has done before.
+#[derive(Resource, Clone, Debug)]
+pub struct SessionParticipant(pub crate::participant::ParticipantTrial);
 
 /// The player's profile file for a character (`profiles/NAME-CHARACTER.profile.ron`: the bend range and
 /// one calibration per clip of the character).
@@ -384,6 +408,16 @@ fn next_session_trial(world: &mut World) -> Result<(), String> {
     if t.is_practice() {
         level.time_limit = run.session.practice_seconds;
     }
+    if matches!(
+        choice.input,
+        InputChoice::ParticipantBot | InputChoice::ParticipantKeyboardBot
+    ) {
+        world.insert_resource(SessionParticipant(
+            crate::participant::ParticipantTrial::in_session(&run.session, &t),
+        ));
+    } else {
+        world.remove_resource::<SessionParticipant>();
+    }
     run.current = Some(t);
     let result = start_game(world, &choice, level, info);
     world.insert_resource(run);
@@ -457,6 +491,10 @@ pub(crate) fn start_session(world: &mut World, choice: &LauncherChoice) -> Resul
     let (glove, keyboard) = match choice.input {
         InputChoice::Keyboard => (InputChoice::P5, InputChoice::Keyboard),
         InputChoice::Bot | InputChoice::KeyboardBot => (InputChoice::Bot, InputChoice::KeyboardBot),
+        InputChoice::ParticipantBot | InputChoice::ParticipantKeyboardBot => (
+            InputChoice::ParticipantBot,
+            InputChoice::ParticipantKeyboardBot,
+        ),
         other => (other, InputChoice::Keyboard),
     };
     let trials_dir = crate::evaluation::trials_dir(&results);

@@ -2,6 +2,7 @@
 //! glove bot's habits. Data only; the plugins that act on it are [`crate::controls`] and [`crate::bots`].
 
 use crate::character::{CharacterClips, CharacterKind};
+use crate::participant::ParticipantTrial;
 use bevy::prelude::*;
 use glove_device::Recording;
 use glove_input::{BotGloveSource, GloveId, ReplaySource};
@@ -49,6 +50,12 @@ pub enum ControlMode {
     GloveBot(GloveBotSettings),
     /// A recorded trial's glove samples, replayed on the trial's clock.
     Replay(Arc<Recording>),
+    /// A simulated participant with a glove: a realistic player's fingers
+    /// ([`puppetry_core::tools::player`]), the wrist steered with a person's delay and noise
+    /// ([`crate::participant`]).
+    ParticipantGlove(Box<ParticipantTrial>),
+    /// A simulated participant at the keyboard: keys pressed and released with a person's timing.
+    ParticipantKeyboard(Box<ParticipantTrial>),
 }
 
 impl ControlMode {
@@ -60,26 +67,46 @@ impl ControlMode {
             ControlMode::Glove => "glove",
             ControlMode::GloveBot(_) => "glove-bot",
             ControlMode::Replay(_) => "replay",
+            ControlMode::ParticipantGlove(_) => "participant-bot",
+            ControlMode::ParticipantKeyboard(_) => "participant-keyboard-bot",
         }
     }
 
     /// The condition a results table groups this input under.
     pub fn condition(&self) -> &'static str {
         match self {
-            ControlMode::Keyboard | ControlMode::KeyboardBot => "keyboard",
+            ControlMode::Keyboard
+            | ControlMode::KeyboardBot
+            | ControlMode::ParticipantKeyboard(_) => "keyboard",
             _ => "glove",
         }
     }
 
     /// Whether the puppetry plugin drives the character.
     pub fn uses_glove(&self) -> bool {
-        !matches!(self, ControlMode::Keyboard | ControlMode::KeyboardBot)
+        !self.is_keyboard()
+    }
+
+    /// Whether the keyboard mode's keys drive the character (a person's, a bot's or a participant's).
+    pub fn is_keyboard(&self) -> bool {
+        matches!(
+            self,
+            ControlMode::Keyboard | ControlMode::KeyboardBot | ControlMode::ParticipantKeyboard(_)
+        )
+    }
+
+    /// The simulated participant playing, if one is.
+    pub fn participant(&self) -> Option<&ParticipantTrial> {
+        match self {
+            ControlMode::ParticipantGlove(t) | ControlMode::ParticipantKeyboard(t) => Some(t),
+            _ => None,
+        }
     }
 
     /// The glove the puppet follows: the bot's, the replay's, or `None` for the first glove connected.
     pub fn glove(&self) -> Option<GloveId> {
         match self {
-            ControlMode::GloveBot(_) => Some(BotGloveSource::ID),
+            ControlMode::GloveBot(_) | ControlMode::ParticipantGlove(_) => Some(BotGloveSource::ID),
             ControlMode::Replay(_) => Some(ReplaySource::ID),
             _ => None,
         }
@@ -147,6 +174,17 @@ impl PlayerSetup {
         let mut setup = PlayerSetup::new(mode, character)?;
         if let ControlMode::GloveBot(bot) = &setup.mode {
             let (profile, rec) = bot_profile(&setup.clips.with_roles(), bot.seed)?;
+            setup.calibration = Some(Arc::new(profile));
+            setup.mimicry = Some(Arc::new(rec));
+        }
+        if let ControlMode::ParticipantGlove(t) = &setup.mode {
+            // Calibrated on the participant's take of each clip; it plays another take of the walk.
+            let (profile, rec) = puppetry_core::tools::bot::player_profile(
+                &setup.clips.with_roles(),
+                &t.who.player,
+                t.seed,
+                0.02,
+            )?;
             setup.calibration = Some(Arc::new(profile));
             setup.mimicry = Some(Arc::new(rec));
         }

@@ -7,6 +7,7 @@ mod collisions;
 mod files;
 mod flow;
 mod headless;
+mod participants;
 mod rendering;
 mod schedule;
 #[cfg(unix)]
