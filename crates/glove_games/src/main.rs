@@ -265,6 +265,10 @@ struct PowerArgs {
     /// Keep the pool's results here (a results file; an interrupted simulation resumes from it).
     #[arg(long)]
     pool_results: Option<PathBuf>,
+    /// Draw the sessions from the participants of this results file instead (a pilot study with people):
+    /// nothing is simulated.
+    #[arg(long, conflicts_with = "pool_results")]
+    from_results: Option<PathBuf>,
     /// The character.
     #[arg(long, default_value = "expressive", value_parser = CharacterKind::parse)]
     character: CharacterKind,
@@ -598,49 +602,19 @@ fn report(o: ReportArgs) -> Result<(), String> {
 }
 
 fn power(o: PowerArgs) -> Result<(), String> {
-    let mut s = Session::load(&o.file).map_err(|e| e.to_string())?;
-    let level = s.level_path(&o.file);
-    let scratch = std::env::temp_dir().join(format!("glove-games-power-{}", std::process::id()));
-    std::fs::create_dir_all(&scratch).map_err(|e| format!("{}: {e}", scratch.display()))?;
-    let results = o
-        .pool_results
-        .clone()
-        .unwrap_or_else(|| scratch.join("pool.csv"));
-    glove_device::files::refuse_inputs(&results, &[o.file.as_path(), level.as_path()])?;
-    let width = o.pool.to_string().len().max(2);
-    s.participants = (1..=o.pool).map(|i| format!("S{i:0width$}")).collect();
-    s.save_trials = false;
-    s.level = level.display().to_string();
-    s.results = results.display().to_string();
-    let pool_session = scratch.join("pool.ron");
-    let text = ron::ser::to_string_pretty(&s, Default::default()).map_err(|e| e.to_string())?;
-    glove_device::files::write_file(&pool_session, text.as_bytes())
-        .map_err(|e| format!("{}: {e}", pool_session.display()))?;
-    let total = s.plan().iter().filter(|t| !t.is_practice()).count();
-    eprintln!(
-        "glove-games: {} simulated participants play {:?} ({total} timed trials)",
-        o.pool, s.name
-    );
-    let mut done = 0;
-    let simulated = glove_games::headless::rehearse_session(
-        &pool_session,
-        o.character,
-        InputChoice::ParticipantBot,
-        Some(results.clone()),
-        |_| {
-            done += 1;
-            if done % 10 == 0 {
-                eprintln!("glove-games: {done} trials simulated");
-            }
-        },
-    );
-    let rows = simulated.and_then(|_| {
-        glove_games::evaluation::read_results(&results)
-            .map(|r| r.rows)
-            .map_err(|e| e.to_string())
-    });
-    let _ = std::fs::remove_dir_all(&scratch);
-    let rows = rows?;
+    let rows = match &o.from_results {
+        Some(pilot) => {
+            glove_games::evaluation::read_results(pilot)
+                .map_err(|e| e.to_string())?
+                .rows
+        }
+        None => glove_games::power::simulate_pool(
+            &o.file,
+            o.pool as usize,
+            o.character,
+            o.pool_results.as_deref(),
+        )?,
+    };
     let table = glove_games::power::power(
         &rows,
         &o.participants.0,

@@ -269,7 +269,8 @@ mod tests {
         let kb1 = Practice::before(&s, &plan[5]);
         assert_eq!(kb1.runs_of_level, 5);
         assert_eq!(kb1.runs_with_input, 1);
-        assert!((kb1.minutes_on_task - 4.0).abs() < 1e-6);
+        // The glove practice (a minute), its three trials (a nominal minute each), the keyboard practice.
+        assert!((kb1.minutes_on_task - 5.0).abs() < 1e-6);
         // P2 starts afresh.
         assert_eq!(Practice::before(&s, &plan[8]), Practice::default());
         let t0 = ParticipantTrial::in_session(&s, &plan[0]);

@@ -109,6 +109,66 @@ pub fn power(
     })
 }
 
+/// Simulated participants `S01`..`S<pool>` play the session of `session_file` (its level, conditions,
+/// trials and practices) through the session flow ([`crate::headless::rehearse_session`]), without saving
+/// their trials; their results go to `keep` (resumed from it when it holds some) or a scratch file removed
+/// afterwards. Returns the results.
+///
+/// # Errors
+/// The session or its level cannot be read, `keep` is one of them, or a trial cannot run.
+pub fn simulate_pool(
+    session_file: &std::path::Path,
+    pool: usize,
+    character: crate::character::CharacterKind,
+    keep: Option<&std::path::Path>,
+) -> Result<Vec<ResultRow>, String> {
+    let mut s = crate::evaluation::Session::load(session_file).map_err(|e| e.to_string())?;
+    let level = s.level_path(session_file);
+    let scratch = std::env::temp_dir().join(format!("glove-games-power-{}", std::process::id()));
+    std::fs::create_dir_all(&scratch).map_err(|e| format!("{}: {e}", scratch.display()))?;
+    let results = keep.map_or_else(|| scratch.join("pool.csv"), std::path::Path::to_path_buf);
+    glove_device::files::refuse_inputs(&results, &[session_file, level.as_path()])?;
+    let width = pool.to_string().len().max(2);
+    s.participants = (1..=pool).map(|i| format!("S{i:0width$}")).collect();
+    s.save_trials = false;
+    s.level = level.display().to_string();
+    s.results = results.display().to_string();
+    let pool_session = scratch.join("pool.ron");
+    let simulated = ron::ser::to_string_pretty(&s, Default::default())
+        .map_err(|e| e.to_string())
+        .and_then(|text| {
+            glove_device::files::write_file(&pool_session, text.as_bytes())
+                .map_err(|e| format!("{}: {e}", pool_session.display()))
+        })
+        .and_then(|()| {
+            let total = s.plan().iter().filter(|t| !t.is_practice()).count();
+            eprintln!(
+                "glove-games: {pool} simulated participants play {:?} ({total} timed trials)",
+                s.name
+            );
+            let mut done = 0;
+            crate::headless::rehearse_session(
+                &pool_session,
+                character,
+                crate::choice::InputChoice::ParticipantBot,
+                Some(results.clone()),
+                |_| {
+                    done += 1;
+                    if done % 10 == 0 {
+                        eprintln!("glove-games: {done} trials simulated");
+                    }
+                },
+            )
+        })
+        .and_then(|_| {
+            crate::evaluation::read_results(&results)
+                .map(|r| r.rows)
+                .map_err(|e| e.to_string())
+        });
+    let _ = std::fs::remove_dir_all(&scratch);
+    simulated
+}
+
 /// `n` participants of a pool of `pool`: different ones while the pool has enough (a session does not test
 /// anyone twice), then with replacement.
 fn draw(rng: &mut SplitMix64, n: usize, pool: usize) -> Vec<usize> {
@@ -216,10 +276,13 @@ mod tests {
             power(&rows, &[3, 8, 12], 400, 7, 0.05).unwrap(),
             "deterministic"
         );
-        assert_ne!(table, power(&rows, &[3, 8, 12], 400, 8, 0.05).unwrap());
+        // Another seed draws other sessions: the small sessions' power moves, a whole pool's cannot.
+        let other = power(&rows, &[3, 8, 12], 400, 8, 0.05).unwrap();
+        assert_ne!(table.power[0][0], other.power[0][0]);
+        assert_eq!(table.power[0][2], other.power[0][2]);
         let text = table.render();
         assert!(
-            text.contains("time to goal: t-test") && !text.contains("NaN"),
+            text.contains("time to goal (s): t-test") && !text.contains("NaN"),
             "{text}"
         );
     }
