@@ -34,6 +34,8 @@ pub struct LauncherChoice {
     pub participant: usize,
     /// Write the session's results here instead of its own results file (a rehearsal).
     pub session_results: Option<PathBuf>,
+    /// Do not ask the session's questionnaires (a headless rehearsal: a bot has no opinion to give).
+    pub skip_questionnaires: bool,
     /// The last error to show.
     pub error: Option<String>,
 }
@@ -199,6 +201,7 @@ impl Default for LauncherChoice {
                 .to_string(),
             participant: 0,
             session_results: None,
+            skip_questionnaires: false,
             error: None,
         }
     }

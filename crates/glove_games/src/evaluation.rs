@@ -59,6 +59,9 @@ pub struct Session {
     /// Save each trial's glove recording, path and calibration next to the results.
     #[serde(default = "default_true")]
     pub save_trials: bool,
+    /// Ask the SUS and the raw NASA-TLX after each condition ([`crate::questionnaire`]).
+    #[serde(default)]
+    pub questionnaires: bool,
 }
 
 fn default_practice() -> f32 {
@@ -397,6 +400,7 @@ mod tests {
             practice_seconds: 30.0,
             results: "r.csv".into(),
             save_trials: false,
+            questionnaires: false,
         }
     }
 

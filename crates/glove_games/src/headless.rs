@@ -144,6 +144,7 @@ pub fn rehearse_session(
             input,
             character,
             session_results: results.clone(),
+            skip_questionnaires: true,
             ..Default::default()
         };
         let mut app = headless_flow_app(choice)?;
@@ -167,6 +168,9 @@ pub fn rehearse_session(
                 Screen::Between(_) => press_enter(&mut app),
                 Screen::Launcher => break,
                 Screen::Playing => app.update(),
+                Screen::Questionnaire => {
+                    return Err("a rehearsal does not answer questionnaires (this is a bug)".into());
+                }
             }
         }
         if *app.world().resource::<State<Screen>>().get() != Screen::Launcher {

@@ -24,6 +24,8 @@ pub mod play;
 pub mod plugins;
 pub mod power;
 pub mod puppet_demo;
+pub mod questionnaire;
+pub mod questionnaire_ui;
 pub mod report;
 pub mod report_page;
 pub mod results;

@@ -551,7 +551,23 @@ fn report(o: ReportArgs) -> Result<(), String> {
     if results.rows.iter().all(|r| r.trial == 0) {
         return Err(format!("{}: no timed trials to report", file.display()));
     }
-    let text = glove_games::report::render(&results.rows);
+    // The questionnaires answered beside the trials (when the session asked them).
+    let mut participants: Vec<String> = Vec::new();
+    let mut conditions: Vec<String> = Vec::new();
+    for r in &results.rows {
+        if !participants.contains(&r.participant) {
+            participants.push(r.participant.clone());
+        }
+        if !conditions.contains(&r.condition) {
+            conditions.push(r.condition.clone());
+        }
+    }
+    let (answers, notes) =
+        glove_games::questionnaire::read_completed(&file, &participants, &conditions);
+    for n in &notes {
+        eprintln!("glove-games: {n}");
+    }
+    let text = glove_games::report::render_with(&results.rows, &answers);
     print!("{text}");
     // Every output atomically, and never over the results it was drawn from (nor the level).
     let mut inputs = vec![file.as_path()];

@@ -232,6 +232,7 @@ mod tests {
             practice_seconds: 60.0,
             results: "r.csv".into(),
             save_trials: false,
+            questionnaires: false,
         }
     }
 

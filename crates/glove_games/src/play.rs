@@ -63,6 +63,8 @@ pub fn play_app(options: PlayOptions) -> Result<App, String> {
             (
                 crate::launcher::launcher_ui.run_if(in_state(crate::session::Screen::Launcher)),
                 crate::hud::hud_ui,
+                crate::questionnaire_ui::questionnaire_ui
+                    .run_if(in_state(crate::session::Screen::Questionnaire)),
             ),
         );
     // Below 20 frames per second the game slows down rather than taking physics steps too long for the

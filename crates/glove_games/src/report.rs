@@ -268,8 +268,61 @@ pub fn learning(rows: &[ResultRow]) -> String {
     out
 }
 
+/// Tables 5 and 6: per participant and condition, the SUS score and the raw TLX (`None` without answers).
+pub fn questionnaire_tables(answers: &[crate::questionnaire::Answers]) -> Option<(Table, Table)> {
+    if answers.is_empty() {
+        return None;
+    }
+    let mut conditions: Vec<String> = Vec::new();
+    let mut participants: Vec<String> = Vec::new();
+    for a in answers {
+        if !conditions.contains(&a.condition) {
+            conditions.push(a.condition.clone());
+        }
+        if !participants.contains(&a.participant) {
+            participants.push(a.participant.clone());
+        }
+    }
+    conditions.sort_by_key(|c| (c != "glove", c.clone()));
+    let table = |measure: &str, score: fn(&crate::questionnaire::Answers) -> Option<f64>| Table {
+        measure: measure.into(),
+        conditions: conditions.clone(),
+        rows: participants
+            .iter()
+            .map(|p| {
+                let cells = conditions
+                    .iter()
+                    .map(|c| {
+                        answers
+                            .iter()
+                            .find(|a| &a.participant == p && &a.condition == c)
+                            .and_then(score)
+                    })
+                    .collect();
+                (p.clone(), cells)
+            })
+            .collect(),
+    };
+    Some((
+        table(
+            "Table 5: SUS score (0-100, higher is more usable), per participant",
+            crate::questionnaire::Answers::sus_score,
+        ),
+        table(
+            "Table 6: raw NASA-TLX (0-100, higher is more workload), per participant",
+            crate::questionnaire::Answers::tlx_raw,
+        ),
+    ))
+}
+
 /// The whole printed report.
 pub fn render(rows: &[ResultRow]) -> String {
+    render_with(rows, &[])
+}
+
+/// The whole printed report, with the questionnaires' tables (5 and 6, and their rows of Table 3) when there
+/// are answers.
+pub fn render_with(rows: &[ResultRow], answers: &[crate::questionnaire::Answers]) -> String {
     let timed = rows.iter().filter(|r| r.trial > 0).count();
     let unfinished = rows
         .iter()
@@ -287,7 +340,16 @@ pub fn render(rows: &[ResultRow]) -> String {
     out.push_str(&t.render());
     out.push('\n');
     out.push_str(&c.render());
-    for more in [comparison(&[&t, &c]), learning(rows)] {
+    let questionnaires = questionnaire_tables(answers);
+    let mut compared = vec![&t, &c];
+    if let Some((sus, tlx)) = &questionnaires {
+        for q in [sus, tlx] {
+            out.push('\n');
+            out.push_str(&q.render());
+            compared.push(q);
+        }
+    }
+    for more in [comparison(&compared), learning(rows)] {
         if !more.is_empty() {
             out.push('\n');
             out.push_str(&more);

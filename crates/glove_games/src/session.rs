@@ -32,6 +32,34 @@ pub enum Screen {
     Playing,
     /// Between the trials of a session: who and what is next.
     Between(String),
+    /// The questionnaires after a condition ([`QuestionnaireRun`]).
+    Questionnaire,
+}
+
+/// What a session does next for its participant.
+#[derive(Clone, Debug, PartialEq)]
+enum Step {
+    /// Play a trial (or the practice).
+    Trial(PlannedTrial),
+    /// Ask the questionnaires about a condition.
+    Questionnaire(Condition),
+}
+
+/// The questionnaires being answered: the answers so far (saved after every change), the item picked.
+#[derive(Resource, Clone, Debug)]
+pub struct QuestionnaireRun {
+    /// The answers so far.
+    pub answers: crate::questionnaire::Answers,
+    /// Where they are saved.
+    pub path: PathBuf,
+    /// The item picked (0..[`crate::questionnaire::ITEMS`]).
+    pub cursor: usize,
+    /// Changed since last saved (the panel sets it; the flow saves).
+    pub dirty: bool,
+    /// The participant confirmed (the panel's button; Enter does the same).
+    pub submit: bool,
+    /// The last save's error, shown on the panel.
+    pub error: Option<String>,
 }
 
 /// A session being run in the window.
@@ -41,7 +69,9 @@ pub struct SessionRun {
     level: Level,
     writer: ResultsWriter,
     trials_dir: PathBuf,
-    pending: VecDeque<PlannedTrial>,
+    results_path: PathBuf,
+    participant: String,
+    pending: VecDeque<Step>,
     current: Option<PlannedTrial>,
     glove: InputChoice,
     keyboard: InputChoice,
@@ -336,12 +366,16 @@ fn save_finished(
 
 fn describe_next(run: &SessionRun) -> String {
     match run.pending.front() {
-        Some(t) if t.is_practice() => format!(
+        Some(Step::Questionnaire(c)) => format!(
+            "Next: the questionnaires about the {} (usability and workload). Press Enter to start.",
+            c.name()
+        ),
+        Some(Step::Trial(t)) if t.is_practice() => format!(
             "Next: {} practice for {} (untimed). Press Enter to start.",
             t.condition.name(),
             t.participant
         ),
-        Some(t) => format!(
+        Some(Step::Trial(t)) => format!(
             "Next: {} trial {} of {} for {}. Press Enter to start.",
             t.condition.name(),
             t.trial,
@@ -386,9 +420,31 @@ fn next_session_trial(world: &mut World) -> Result<(), String> {
     let Some(mut run) = world.remove_resource::<SessionRun>() else {
         return Ok(());
     };
-    let Some(t) = run.pending.pop_front() else {
-        show(world, Screen::Launcher);
-        return Ok(());
+    let t = match run.pending.pop_front() {
+        None => {
+            show(world, Screen::Launcher);
+            return Ok(());
+        }
+        Some(Step::Questionnaire(c)) => {
+            let participant = run.participant.clone();
+            let path =
+                crate::questionnaire::answers_path(&run.results_path, &participant, c.name());
+            let loaded = crate::questionnaire::Answers::load(&path, &participant, c.name());
+            world.insert_resource(run);
+            let answers = loaded?
+                .unwrap_or_else(|| crate::questionnaire::Answers::new(&participant, c.name()));
+            world.insert_resource(QuestionnaireRun {
+                cursor: answers.first_unanswered().unwrap_or(0),
+                answers,
+                path,
+                dirty: false,
+                submit: false,
+                error: None,
+            });
+            show(world, Screen::Questionnaire);
+            return Ok(());
+        }
+        Some(Step::Trial(t)) => t,
     };
     let mut choice = world.resource::<LauncherChoice>().clone();
     choice.input = match t.condition {
@@ -447,6 +503,12 @@ fn keys_after_trial(world: &mut World) {
                 world.resource_mut::<LauncherChoice>().error = Some(e);
             }
         }
+        Screen::Questionnaire if escape => {
+            world.remove_resource::<QuestionnaireRun>();
+            world.remove_resource::<SessionRun>();
+            show(world, Screen::Launcher);
+        }
+        Screen::Questionnaire => questionnaire_keys(world, enter),
         Screen::Launcher if escape => {
             world.write_message(AppExit::Success);
         }
@@ -462,6 +524,96 @@ fn keys_after_trial(world: &mut World) {
         }
         _ => {}
     }
+}
+
+/// The questionnaire's keys (Up/Down pick an item, Left/Right step its answer, 1-5 answer a SUS item, Enter
+/// confirms when all are answered or goes to the first left), and saving what changed.
+fn questionnaire_keys(world: &mut World, enter: bool) {
+    let Some(keys) = world.get_resource::<ButtonInput<KeyCode>>().cloned() else {
+        return;
+    };
+    let Some(mut q) = world.get_resource::<QuestionnaireRun>().cloned() else {
+        return;
+    };
+    let last = crate::questionnaire::ITEMS - 1;
+    if keys.just_pressed(KeyCode::ArrowDown) {
+        q.cursor = (q.cursor + 1).min(last);
+    }
+    if keys.just_pressed(KeyCode::ArrowUp) {
+        q.cursor = q.cursor.saturating_sub(1);
+    }
+    for (key, up) in [(KeyCode::ArrowRight, true), (KeyCode::ArrowLeft, false)] {
+        if keys.just_pressed(key) {
+            q.answers.step(q.cursor, up);
+            q.dirty = true;
+        }
+    }
+    let digits = [
+        KeyCode::Digit1,
+        KeyCode::Digit2,
+        KeyCode::Digit3,
+        KeyCode::Digit4,
+        KeyCode::Digit5,
+    ];
+    if q.cursor < 10
+        && let Some(v) = digits.iter().position(|d| keys.just_pressed(*d))
+    {
+        q.answers.set(q.cursor, v as i32 + 1);
+        q.dirty = true;
+        q.cursor = (q.cursor + 1).min(last);
+    }
+    if enter || q.submit {
+        q.submit = false;
+        match q.answers.first_unanswered() {
+            Some(i) => q.cursor = i,
+            None => {
+                q.answers.complete = true;
+                q.dirty = true;
+            }
+        }
+    }
+    if q.dirty {
+        q.error = q.answers.save(&q.path).err();
+        q.dirty = q.error.is_some();
+    }
+    let done = q.answers.complete && !q.dirty;
+    if done {
+        world.remove_resource::<QuestionnaireRun>();
+        let msg = world
+            .get_resource::<SessionRun>()
+            .map_or_else(String::new, |run| {
+                format!("Questionnaires saved. {}", describe_next(run))
+            });
+        show(world, Screen::Between(msg));
+    } else {
+        world.insert_resource(q);
+    }
+}
+
+/// The participant's steps: per condition in their order, the trials left, then the questionnaires when the
+/// session asks them and they are not completed.
+fn steps(
+    session: &Session,
+    pending: &[PlannedTrial],
+    participant: &str,
+    index: usize,
+    ask: bool,
+    results: &std::path::Path,
+) -> VecDeque<Step> {
+    let mut out = VecDeque::new();
+    for c in session.order(index) {
+        out.extend(
+            pending
+                .iter()
+                .filter(|t| t.participant == participant && t.condition == c)
+                .cloned()
+                .map(Step::Trial),
+        );
+        if ask && !crate::questionnaire::answered(results, participant, c.name()) {
+            out.push_back(Step::Questionnaire(c));
+        }
+    }
+    out
 }
 
 pub(crate) fn start_session(world: &mut World, choice: &LauncherChoice) -> Result<(), String> {
@@ -480,11 +632,15 @@ pub(crate) fn start_session(world: &mut World, choice: &LauncherChoice) -> Resul
         .get(choice.participant)
         .cloned()
         .ok_or("pick a participant")?;
-    let pending: VecDeque<PlannedTrial> = session
-        .pending(&done)
-        .into_iter()
-        .filter(|t| t.participant == participant)
-        .collect();
+    let ask = session.questionnaires && !choice.skip_questionnaires;
+    let pending = steps(
+        &session,
+        &session.pending(&done),
+        &participant,
+        choice.participant,
+        ask,
+        &results,
+    );
     let writer = ResultsWriter::open(&results).map_err(|e| e.to_string())?;
     // The glove condition uses the chosen glove (the keyboard means the P5); a bot rehearses the whole session
     // with both bots.
@@ -503,6 +659,8 @@ pub(crate) fn start_session(world: &mut World, choice: &LauncherChoice) -> Resul
         level,
         writer,
         trials_dir,
+        results_path: results.clone(),
+        participant: participant.clone(),
         pending,
         current: None,
         glove,

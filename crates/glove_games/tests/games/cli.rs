@@ -99,7 +99,7 @@ fn bad_command_lines_say_what_is_wrong() {
         // One vocabulary for glove sources: a wrong one lists them all.
         (
             &["play", "--input", "wiimote"],
-            "use keyboard, keyboard-bot or a glove: p5, serial:PATH[:BAUD[:MAX]], virtual, synth[:HZ], udp[:PORT], replay:FILE.csv or bot",
+            "use keyboard, keyboard-bot, participant-bot, participant-keyboard-bot or a glove: p5, serial:PATH[:BAUD[:MAX]], virtual, synth[:HZ], udp[:PORT], replay:FILE.csv or bot",
         ),
         (
             &["monitor", "--source", "synth:-3"],

@@ -32,6 +32,14 @@ fn press(app: &mut App, code: KeyCode) {
     app.update();
 }
 
+/// The flow with `choice`, its session started as the launcher's "Start session" starts it.
+fn session_app(choice: LauncherChoice) -> App {
+    let mut app = headless_flow_app(choice).unwrap();
+    app.world_mut().insert_resource(LauncherRequest::Session);
+    app.update();
+    app
+}
+
 fn screen(app: &App) -> Screen {
     app.world().resource::<State<Screen>>().get().clone()
 }
@@ -48,6 +56,12 @@ fn play_out(app: &mut App, seconds: f64) -> Screen {
         "the trial did not end within {seconds} s: {:?}",
         app.world().resource::<Trial>().phase
     );
+}
+
+/// Enter on the panel, then the trial it starts played out (at most two minutes).
+fn start_and_play(app: &mut App) -> Screen {
+    press(app, KeyCode::Enter);
+    play_out(app, 120.0)
 }
 
 fn between(s: &Screen) -> &str {
@@ -107,8 +121,7 @@ fn a_session_runs_practice_trials_and_report_through_the_windows_flow() {
     );
 
     // The keyboard trial: timed, saved as soon as it ends.
-    press(&mut app, KeyCode::Enter);
-    let s = play_out(&mut app, 120.0);
+    let s = start_and_play(&mut app);
     assert!(between(&s).starts_with("Trial saved: "), "{s:?}");
     assert!(
         between(&s).contains("Next: glove practice for P02"),
@@ -129,8 +142,7 @@ fn a_session_runs_practice_trials_and_report_through_the_windows_flow() {
         ControlMode::GloveBot(_)
     ));
     play_out(&mut app, 10.0);
-    press(&mut app, KeyCode::Enter);
-    let s = play_out(&mut app, 120.0);
+    let s = start_and_play(&mut app);
     // The closing report: each condition's trials, mean time and collisions.
     let report = between(&s).to_owned();
     assert!(
@@ -194,14 +206,11 @@ fn escape_stops_a_session_and_starting_it_again_resumes() {
         character: glove_games::character::CharacterKind::Robot,
         ..Default::default()
     };
-    let mut app = headless_flow_app(choice).unwrap();
-    app.world_mut().insert_resource(LauncherRequest::Session);
-    app.update();
+    let mut app = session_app(choice);
     // P01: glove practice first; skip through it and play the glove trial.
     press(&mut app, KeyCode::Enter);
     play_out(&mut app, 10.0);
-    press(&mut app, KeyCode::Enter);
-    let s = play_out(&mut app, 120.0);
+    let s = start_and_play(&mut app);
     assert!(
         between(&s).contains("Next: keyboard practice for P01"),
         "{s:?}"
@@ -304,4 +313,118 @@ fn a_headless_rehearsal_and_the_windows_flow_write_the_same_results() {
         );
         assert_eq!(a.unwrap(), b.unwrap(), "{stem}");
     }
+}
+
+/// Answer the questionnaire's items from the cursor on with the keys: a SUS item with its digit (the cursor
+/// moves on), a TLX subscale with Right (50, then 55 ...) and Down. Stops after `count` items.
+fn answer(app: &mut App, count: usize) {
+    for _ in 0..count {
+        let cursor = app
+            .world()
+            .resource::<glove_games::session::QuestionnaireRun>()
+            .cursor;
+        if cursor < 10 {
+            press(app, [KeyCode::Digit4, KeyCode::Digit2][cursor % 2]);
+        } else {
+            press(app, KeyCode::ArrowRight);
+            press(app, KeyCode::ArrowRight);
+            press(app, KeyCode::ArrowDown);
+        }
+    }
+}
+
+/// The questionnaires after each condition: answers are saved as they are given, survive the program being
+/// killed mid-questionnaire, resume where they stopped, and are scored in the report.
+#[test]
+fn questionnaire_answers_survive_a_kill_and_are_scored() {
+    use glove_games::questionnaire::{Answers, answers_path};
+    let dir = tempfile::tempdir().unwrap();
+    let session = crate::cli::write_session(dir.path(), 1, 0.0);
+    let text = std::fs::read_to_string(&session).unwrap();
+    std::fs::write(
+        &session,
+        text.replace(
+            "save_trials: true,",
+            "save_trials: true,\n    questionnaires: true,",
+        ),
+    )
+    .unwrap();
+    let choice = LauncherChoice {
+        session: session.display().to_string(),
+        participant: 0,
+        input: InputChoice::KeyboardBot,
+        character: glove_games::character::CharacterKind::Robot,
+        ..Default::default()
+    };
+    let results = dir.path().join("results.csv");
+    let glove = answers_path(&results, "P01", "glove");
+    {
+        let mut app = session_app(choice.clone());
+        let s = start_and_play(&mut app);
+        assert!(
+            between(&s).contains("Next: the questionnaires about the glove"),
+            "{s:?}"
+        );
+        press(&mut app, KeyCode::Enter);
+        assert_eq!(screen(&app), Screen::Questionnaire);
+        // Enter before everything is answered goes to the first item left, not on.
+        press(&mut app, KeyCode::Enter);
+        assert_eq!(screen(&app), Screen::Questionnaire);
+        answer(&mut app, 12);
+        // Killed here: the app is dropped with the questionnaire open.
+    }
+    let saved = Answers::load(&glove, "P01", "glove").unwrap().unwrap();
+    assert!(!saved.complete);
+    assert_eq!(saved.sus, [4, 2, 4, 2, 4, 2, 4, 2, 4, 2].map(Some));
+    assert_eq!(saved.tlx[..2], [Some(55), Some(55)]);
+    assert_eq!(saved.tlx[2], None);
+    {
+        let mut app = session_app(choice);
+        let msg = between(&screen(&app)).to_owned();
+        assert!(
+            msg.contains("Next: the questionnaires about the glove"),
+            "{msg}"
+        );
+        press(&mut app, KeyCode::Enter);
+        let q = app
+            .world()
+            .resource::<glove_games::session::QuestionnaireRun>();
+        assert_eq!(q.answers, saved, "resumed with the answers given");
+        assert_eq!(q.cursor, 12, "at the first item left");
+        answer(&mut app, 4);
+        press(&mut app, KeyCode::Enter);
+        let msg = between(&screen(&app)).to_owned();
+        assert!(
+            msg.contains("Questionnaires saved. Next: keyboard trial 1"),
+            "{msg}"
+        );
+        press(&mut app, KeyCode::Enter);
+        play_out(&mut app, 120.0);
+        press(&mut app, KeyCode::Enter);
+        answer(&mut app, 16);
+        press(&mut app, KeyCode::Enter);
+        let msg = between(&screen(&app)).to_owned();
+        assert!(msg.contains("The session is complete"), "{msg}");
+    }
+    let done = Answers::load(&glove, "P01", "glove").unwrap().unwrap();
+    assert!(done.complete);
+    // 4 on the odd items, 2 on the even: (3 + 3) x 5 x 2.5 = 75; the TLX all 55.
+    assert_eq!(done.sus_score(), Some(75.0));
+    assert_eq!(done.tlx_raw(), Some(55.0));
+    let (answers, notes) = glove_games::questionnaire::read_completed(
+        &results,
+        &["P01".into()],
+        &["glove".into(), "keyboard".into()],
+    );
+    assert!(notes.is_empty(), "{notes:?}");
+    let rows = read_results(&results).unwrap().rows;
+    let report = glove_games::report::render_with(&rows, &answers);
+    assert!(report.contains("Table 5: SUS score"), "{report}");
+    assert!(report.contains("Table 6: raw NASA-TLX"), "{report}");
+    let sus_row = report
+        .lines()
+        .skip_while(|l| !l.starts_with("Table 5"))
+        .find(|l| l.starts_with("P01"))
+        .unwrap();
+    assert!(sus_row.contains("75.00"), "{sus_row}");
 }
