@@ -47,6 +47,9 @@ enum Command {
     Session(SessionArgs),
     /// A session's results as the paper's two tables, and a chart.
     Report(ReportArgs),
+    /// Answer (or finish) a participant's questionnaires about a condition in the window, outside a session:
+    /// saved beside the results as a session saves them.
+    Questionnaire(QuestionnaireArgs),
     /// How many participants a session needs: simulated participants play it, then many sessions of each
     /// size are drawn from them and analysed (the power of the paired tests).
     Power(PowerArgs),
@@ -238,6 +241,28 @@ struct ReportArgs {
     level: Option<PathBuf>,
 }
 
+#[derive(Args)]
+struct QuestionnaireArgs {
+    /// The session's results file (the answers go to its .trials folder).
+    results: PathBuf,
+    /// The participant id.
+    #[arg(long)]
+    participant: String,
+    /// The condition the questionnaires are about: glove or keyboard.
+    #[arg(long, value_parser = condition_name)]
+    condition: glove_games::evaluation::Condition,
+    #[command(flatten)]
+    shot: ShotArgs,
+}
+
+fn condition_name(text: &str) -> Result<glove_games::evaluation::Condition, String> {
+    use glove_games::evaluation::Condition;
+    [Condition::Glove, Condition::Keyboard]
+        .into_iter()
+        .find(|c| c.name() == text)
+        .ok_or_else(|| format!("{text:?}: the condition is glove or keyboard"))
+}
+
 /// The numbers of participants to try.
 #[derive(Clone, Debug)]
 struct Sizes(Vec<usize>);
@@ -354,6 +379,7 @@ fn main() -> ExitCode {
         Some(Command::Session(args)) => session(args),
         Some(Command::Report(args)) => report(args),
         Some(Command::Power(args)) => power(args),
+        Some(Command::Questionnaire(args)) => questionnaire(args),
         Some(Command::Levels { dir }) => levels(dir),
         Some(Command::Monitor { source, shot }) => {
             glove_games::monitor::monitor_app(&source, shot.request(120)).map(|mut app| {
@@ -614,6 +640,27 @@ fn report(o: ReportArgs) -> Result<(), String> {
         write(page, html.as_bytes())?;
         eprintln!("glove-games: report page written to {}", page.display());
     }
+    Ok(())
+}
+
+fn questionnaire(o: QuestionnaireArgs) -> Result<(), String> {
+    let p = &o.participant;
+    if p.is_empty()
+        || !p
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+    {
+        return Err(format!(
+            "participant id {p:?} must be letters, digits, '-' or '_' (as in the session file)"
+        ));
+    }
+    let mut app = play_app(PlayOptions {
+        launcher: true,
+        choice: LauncherChoice::default(),
+        screenshot: o.shot.request(120),
+    })?;
+    glove_games::session::open_questionnaire(app.world_mut(), &o.results, p, o.condition)?;
+    app.run();
     Ok(())
 }
 

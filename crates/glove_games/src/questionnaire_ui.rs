@@ -12,6 +12,7 @@ use bevy_egui::{EguiContexts, egui};
 pub(crate) fn questionnaire_ui(
     mut contexts: EguiContexts,
     run: Option<ResMut<QuestionnaireRun>>,
+    mut shown_cursor: Local<Option<usize>>,
 ) -> Result {
     let Some(mut run) = run else {
         return Ok(());
@@ -33,13 +34,19 @@ pub(crate) fn questionnaire_ui(
             ui.separator();
             ui.label("1 strongly disagree .. 5 strongly agree");
             let cursor = run.cursor;
+            // The keys moved the cursor: bring its item into view (the mouse scrolls freely otherwise).
+            let follow = *shown_cursor != Some(cursor);
+            *shown_cursor = Some(cursor);
             let mut changed: Vec<(usize, i32)> = Vec::new();
             egui::ScrollArea::vertical()
                 .max_height(520.0)
                 .show(ui, |ui| {
                     for (i, text) in SUS_ITEMS.iter().enumerate() {
                         let mark = if i == cursor { "▶ " } else { "" };
-                        ui.label(format!("{mark}{}. {text}", i + 1));
+                        let label = ui.label(format!("{mark}{}. {text}", i + 1));
+                        if follow && i == cursor {
+                            label.scroll_to_me(Some(egui::Align::Center));
+                        }
                         ui.horizontal(|ui| {
                             for v in 1..=5u8 {
                                 let on = run.answers.sus[i] == Some(v);
@@ -54,7 +61,10 @@ pub(crate) fn questionnaire_ui(
                     for (k, (name, question)) in TLX_SCALES.iter().enumerate() {
                         let i = 10 + k;
                         let mark = if i == cursor { "▶ " } else { "" };
-                        ui.label(format!("{mark}{name}: {question}"));
+                        let label = ui.label(format!("{mark}{name}: {question}"));
+                        if follow && i == cursor {
+                            label.scroll_to_me(Some(egui::Align::Center));
+                        }
                         let mut value = i32::from(run.answers.tlx[k].unwrap_or(50));
                         ui.horizontal(|ui| {
                             let slider =

@@ -426,23 +426,9 @@ fn next_session_trial(world: &mut World) -> Result<(), String> {
             return Ok(());
         }
         Some(Step::Questionnaire(c)) => {
-            let participant = run.participant.clone();
-            let path =
-                crate::questionnaire::answers_path(&run.results_path, &participant, c.name());
-            let loaded = crate::questionnaire::Answers::load(&path, &participant, c.name());
+            let (results, participant) = (run.results_path.clone(), run.participant.clone());
             world.insert_resource(run);
-            let answers = loaded?
-                .unwrap_or_else(|| crate::questionnaire::Answers::new(&participant, c.name()));
-            world.insert_resource(QuestionnaireRun {
-                cursor: answers.first_unanswered().unwrap_or(0),
-                answers,
-                path,
-                dirty: false,
-                submit: false,
-                error: None,
-            });
-            show(world, Screen::Questionnaire);
-            return Ok(());
+            return open_questionnaire(world, &results, &participant, c);
         }
         Some(Step::Trial(t)) => t,
     };
@@ -524,6 +510,32 @@ fn keys_after_trial(world: &mut World) {
         }
         _ => {}
     }
+}
+
+/// Show the questionnaires `participant` answers about `condition`, with the answers already saved beside
+/// `results` (the cursor on the first one left).
+///
+/// # Errors
+/// A saved answers file that cannot be read (named, with what to do).
+pub fn open_questionnaire(
+    world: &mut World,
+    results: &std::path::Path,
+    participant: &str,
+    condition: Condition,
+) -> Result<(), String> {
+    let path = crate::questionnaire::answers_path(results, participant, condition.name());
+    let answers = crate::questionnaire::Answers::load(&path, participant, condition.name())?
+        .unwrap_or_else(|| crate::questionnaire::Answers::new(participant, condition.name()));
+    world.insert_resource(QuestionnaireRun {
+        cursor: answers.first_unanswered().unwrap_or(0),
+        answers,
+        path,
+        dirty: false,
+        submit: false,
+        error: None,
+    });
+    show(world, Screen::Questionnaire);
+    Ok(())
 }
 
 /// The questionnaire's keys (Up/Down pick an item, Left/Right step its answer, 1-5 answer a SUS item, Enter

@@ -337,6 +337,50 @@ fn the_launcher_opens() {
     publish(&out, "launcher.png");
 }
 
+/// The questionnaire panel opens on a participant's answers saved beside the results, every item of the SUS
+/// and the TLX on it; opening it writes nothing.
+#[test]
+#[ignore = "needs a display: run under xvfb-run (see .ci/run)"]
+fn the_questionnaire_panel_opens_on_the_saved_answers() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("questionnaire");
+    let _ = std::fs::remove_dir_all(&dir);
+    let results = dir.join("results.csv");
+    let answers = glove_games::questionnaire::answers_path(&results, "P01", "glove");
+    let mut saved = glove_games::questionnaire::Answers::new("P01", "glove");
+    for (i, v) in [4, 2, 5, 1, 4].into_iter().enumerate() {
+        saved.set(i, v);
+    }
+    saved.save(&answers).unwrap();
+    let before = std::fs::read(&answers).unwrap();
+    let results_arg = results.display().to_string();
+    let (out, px) = screenshot_of(
+        "questionnaire",
+        &[
+            "questionnaire",
+            &results_arg,
+            "--participant",
+            "P01",
+            "--condition",
+            "glove",
+        ],
+        40,
+    );
+    let dark = px
+        .chunks(4)
+        .filter(|p| p[0] < 40 && p[1] < 40 && p[2] < 40)
+        .count();
+    assert!(
+        dark > 50_000,
+        "no questionnaire window ({dark} dark pixels)"
+    );
+    assert_eq!(
+        std::fs::read(&answers).unwrap(),
+        before,
+        "opening writes nothing"
+    );
+    publish(&out, "questionnaire.png");
+}
+
 /// CesiumMan (one unnamed clip, chosen by index) is calibrated from a bot and puppeteered: two frames of live
 /// control differ and the picture is not blank. Its texture is a JPEG: needs the `jpeg` feature.
 #[cfg(feature = "jpeg")]
