@@ -15,6 +15,7 @@ fn main() {
     let options = PrepareOptions {
         detect_up: true,
         drop_first_frame: None,
+        max_loop_cycles: None,
     };
     let r = prepare_reference(
         load_bvh(&path, Default::default()).unwrap(),

@@ -55,6 +55,18 @@ impl LoopCut {
 /// # Errors
 /// When the moving part of the clip holds less than one whole cycle.
 pub fn make_loop(clip: &Clip, analysis: &ClipAnalysis) -> Result<LoopCut, String> {
+    make_loop_within(clip, analysis, MAX_LOOP_CYCLES)
+}
+
+/// [`make_loop`] with a loop of at most `max_cycles` whole cycles (at least 1; [`MAX_LOOP_CYCLES`] by default).
+///
+/// # Errors
+/// As [`make_loop`].
+pub fn make_loop_within(
+    clip: &Clip,
+    analysis: &ClipAnalysis,
+    max_cycles: usize,
+) -> Result<LoopCut, String> {
     let n = clip.frames.len();
     if analysis.loops {
         return Ok(LoopCut {
@@ -72,7 +84,7 @@ pub fn make_loop(clip: &Clip, analysis: &ClipAnalysis) -> Result<LoopCut, String
     // The seam frame (start + len) must exist, so a window uses len + 1 frames.
     let span = a1.saturating_sub(a0);
     let cycles = (((span.saturating_sub(1)) as f64 / (per - 2.0).max(1.0)).floor() as usize)
-        .min(MAX_LOOP_CYCLES);
+        .min(max_cycles.max(1));
     if cycles == 0 {
         return Err(format!(
             "the moving part of the clip holds {:.2} s, less than one gait cycle of {:.2} s; nothing to loop",

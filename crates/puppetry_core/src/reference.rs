@@ -5,7 +5,7 @@
 
 use crate::analysis::{ClipAnalysis, ClipError, analyse_clip};
 use crate::body::{bake_up, detect_up, first_frame_is_reference};
-use crate::looping::{LoopCut, make_loop};
+use crate::looping::{LoopCut, MAX_LOOP_CYCLES, make_loop_within};
 use crate::signal::PeriodSettings;
 use crate::skeleton::Clip;
 
@@ -18,6 +18,9 @@ pub struct PrepareOptions {
     /// Drop the first frame: `Some(true)` always (a known T-pose frame), `Some(false)` never, `None` when it
     /// is detected as a reference pose.
     pub drop_first_frame: Option<bool>,
+    /// The most whole cycles the loop cut from a raw take holds (`None`:
+    /// [`crate::looping::MAX_LOOP_CYCLES`]).
+    pub max_loop_cycles: Option<usize>,
 }
 
 /// A reference clip ready for calibration, with what was done to it.
@@ -82,7 +85,8 @@ pub fn prepare_reference(
     }
     let name = clip.name.clone();
     let analysis = analyse_clip(&clip, periods)?;
-    let cut = make_loop(&clip, &analysis).map_err(|message| ClipError::NoLoop {
+    let most = options.max_loop_cycles.unwrap_or(MAX_LOOP_CYCLES);
+    let cut = make_loop_within(&clip, &analysis, most).map_err(|message| ClipError::NoLoop {
         clip: name.clone(),
         message,
     })?;

@@ -984,6 +984,7 @@ mod rigs {
         let options = PrepareOptions {
             detect_up: true,
             drop_first_frame: None,
+            max_loop_cycles: None,
         };
         prepare_reference(clip, options, &Default::default()).unwrap()
     }
@@ -1303,6 +1304,7 @@ mod fidelity {
         let options = PrepareOptions {
             detect_up: true,
             drop_first_frame: None,
+            max_loop_cycles: None,
         };
         let r = prepare_reference(
             load_bvh(p, Default::default()).unwrap(),

@@ -337,13 +337,17 @@ fn hostile_options_and_special_files_are_refused_at_once() {
             "--fps",
         ],
         vec!["eval", "--clip", &walk, "--hysteresis"],
+        vec!["eval", "--clip", &walk, "--loop-cycles"],
         vec!["mimic", "--clip", &walk, "--out", &out, "--seconds"],
         vec!["mimic", "--clip", &walk, "--out", &out, "--tempo"],
         vec!["author", "--out-dir", &out, "--fps"],
     ];
     for case in &cases {
         for value in hostile {
-            if case[0] == "eval" && value == "1e-9" {
+            if case[..3] == ["eval", "--clip", &walk]
+                && case[3] == "--hysteresis"
+                && value == "1e-9"
+            {
                 continue; // a hysteresis of 1e-9 is in its range
             }
             let mut args = case.clone();

@@ -6,7 +6,7 @@ use glam::{DQuat, DVec3};
 use glove_data::Recording;
 use glove_data::Script;
 use glove_data::files::refuse_inputs;
-use glove_data::options::{number_within, within};
+use glove_data::options::{number_within, whole_within, within};
 use puppetry_core::bvh::{BvhOptions, ensure_channels, load_bvh, write_bvh};
 use puppetry_core::gltf_import::{ClipSelector, load_gltf_clip};
 use puppetry_core::tools::eval::{MimicWith, PlayerKind, evaluate_calibration, evaluate_mimicking};
@@ -99,6 +99,9 @@ enum Command {
         /// of fitting one on a first take of the player.
         #[arg(long)]
         calibration: Option<PathBuf>,
+        /// The most whole cycles of a raw take the reference loop holds (1 to 1000; default 4).
+        #[arg(long, value_parser = whole_within(1, 1000, "cycles"))]
+        loop_cycles: Option<u64>,
     },
     /// Write the glove recording a simulated player makes mimicking a clip (`synth` is the old name).
     #[command(alias = "synth")]
@@ -202,6 +205,7 @@ fn main() -> ExitCode {
             drop_first_frame,
             hop,
             calibration,
+            loop_cycles,
         } => cmd_eval(
             &clip,
             &player,
@@ -212,6 +216,7 @@ fn main() -> ExitCode {
             drop_first_frame,
             hop,
             calibration.as_deref(),
+            loop_cycles.map(|c| c as usize),
         ),
         Command::Loop {
             clip,
@@ -328,10 +333,20 @@ fn load_clip(spec: &str) -> Result<Clip, String> {
 /// Load a clip and prepare it as a reference: a T-pose first frame dropped (detected, or by the flag), a BVH
 /// file turned Y-up, a take cut into its best loop of whole cycles.
 fn load_reference(spec: &str, drop_first_frame: bool) -> Result<Reference, String> {
+    load_reference_within(spec, drop_first_frame, None)
+}
+
+/// [`load_reference`] with a loop of at most `loop_cycles` whole cycles cut from a raw take.
+fn load_reference_within(
+    spec: &str,
+    drop_first_frame: bool,
+    loop_cycles: Option<usize>,
+) -> Result<Reference, String> {
     let clip = load_clip(spec)?;
     let options = PrepareOptions {
         detect_up: spec.to_ascii_lowercase().ends_with(".bvh"),
         drop_first_frame: drop_first_frame.then_some(true),
+        max_loop_cycles: loop_cycles,
     };
     prepare_reference(clip, options, &Default::default()).map_err(|e| format!("{spec}: {e}"))
 }
@@ -555,13 +570,14 @@ fn cmd_eval(
     drop: bool,
     hop: bool,
     calibration: Option<&Path>,
+    loop_cycles: Option<usize>,
 ) -> Result<(), String> {
     let kind = parse_player(player)?;
     let mut options = CalibrationOptions::default();
     if let Some(h) = hysteresis {
         options.control.hysteresis = h;
     }
-    let reference = load_reference(clip, drop)?;
+    let reference = load_reference_within(clip, drop, loop_cycles)?;
     let with = if hop {
         MimicWith::Wrist
     } else {
