@@ -315,6 +315,56 @@ pub fn questionnaire_tables(answers: &[crate::questionnaire::Answers]) -> Option
     ))
 }
 
+/// The paper's averages over its four users (Komura & Lam, Tables 1 and 2): (glove, keyboard).
+pub const PAPER_TIME_S: (f64, f64) = (27.25, 25.0);
+/// The paper's mean collisions: (glove, keyboard).
+pub const PAPER_COLLISIONS: (f64, f64) = (7.0, 15.25);
+
+/// How this session's averages compare with the paper's Tables 1 and 2 (keyboard minus glove, and whether the
+/// direction is the same); empty unless the conditions are the glove and the keyboard.
+pub fn paper_comparison(time: &Table, collisions: &Table) -> String {
+    if time.conditions != ["glove", "keyboard"] {
+        return String::new();
+    }
+    let mut out = String::from(
+        "Compared with the paper (Komura & Lam, Tables 1 and 2: four novices, after 30 minutes' practice, its own maze)\n",
+    );
+    let _ = writeln!(
+        out,
+        "{:<14}{:>16}{:>16}{:>16}{:>16}{:>16}{:>12}",
+        "measure",
+        "paper glove",
+        "paper keyb.",
+        "here glove",
+        "here keyb.",
+        "here k - g",
+        "direction"
+    );
+    for (table, paper, name) in [
+        (time, PAPER_TIME_S, "time (s)"),
+        (collisions, PAPER_COLLISIONS, "collisions"),
+    ] {
+        let (g, k) = (mean_sd(&table.column(0)).0, mean_sd(&table.column(1)).0);
+        let direction = if !(g.is_finite() && k.is_finite()) {
+            "-"
+        } else if (k - g).signum() == (paper.1 - paper.0).signum() && k != g {
+            "the same"
+        } else {
+            "not the same"
+        };
+        let _ = writeln!(
+            out,
+            "{name:<14}{:>16}{:>16}{:>16}{:>16}{:>16}{direction:>12}",
+            shown(paper.0, 2),
+            shown(paper.1, 2),
+            shown(g, 2),
+            shown(k, 2),
+            shown(k - g, 2)
+        );
+    }
+    out
+}
+
 /// The whole printed report.
 pub fn render(rows: &[ResultRow]) -> String {
     render_with(rows, &[])
@@ -349,7 +399,11 @@ pub fn render_with(rows: &[ResultRow], answers: &[crate::questionnaire::Answers]
             compared.push(q);
         }
     }
-    for more in [comparison(&compared), learning(rows)] {
+    for more in [
+        comparison(&compared),
+        learning(rows),
+        paper_comparison(&t, &c),
+    ] {
         if !more.is_empty() {
             out.push('\n');
             out.push_str(&more);
@@ -536,6 +590,26 @@ mod tests {
             !text.contains("Table 4"),
             "one trial each: no learning table"
         );
+        // Beside the paper: time 41.67 vs 36.00 (keyboard faster, as the paper), collisions 1.00 vs 2.67
+        // (fewer with the glove, as the paper).
+        let paper: Vec<&str> = text
+            .lines()
+            .skip_while(|l| !l.starts_with("Compared with the paper"))
+            .collect();
+        assert!(
+            paper[2].contains("27.25") && paper[2].contains("-5.67"),
+            "{}",
+            paper[2]
+        );
+        assert!(
+            paper[2].ends_with("the same") && paper[3].ends_with("the same"),
+            "{paper:?}"
+        );
+        let mut reversed = rows.clone();
+        reversed[1].time_s = 60.0;
+        let text = render(&reversed);
+        let line = text.lines().find(|l| l.starts_with("time (s)")).unwrap();
+        assert!(line.ends_with("not the same"), "{line}");
         let mut more = rows.clone();
         more.push(row("A", "glove", 2, 30.0, 0));
         more.push(row("B", "glove", 2, 40.0, 1));
