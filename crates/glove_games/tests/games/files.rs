@@ -1,4 +1,5 @@
-//! The games' own files, corrupted: levels, evaluation sessions and results tables. None may panic; every
+//! The games' own files, corrupted: levels, evaluation sessions, results tables, saved paths and collisions,
+//! questionnaire answers. None may panic; every
 //! refusal names the file.
 
 use glove_device::random::SplitMix64;
@@ -82,6 +83,73 @@ fn corrupt_levels_sessions_and_results_never_panic() {
         }
         tried += 1;
     }
+    tried += corrupt_trial_files(&dir);
     std::fs::remove_dir_all(&dir).ok();
     eprintln!("{tried} corrupt game files, none panicked");
+}
+
+/// A saved trial's path and collisions, and a questionnaire's answers, corrupted: each is read back as what
+/// was saved or refused with its file named, never a panic, never a number that is not finite, never an
+/// answer off its scale.
+fn corrupt_trial_files(dir: &Path) -> usize {
+    use glove_games::questionnaire::Answers;
+    use glove_games::trial_files::{read_collisions, read_path};
+    let mut tried = 0;
+    let path_text = "time_s,x,lift,z,heading_deg,speed\n0.0167,-6.2500,0.0000,-6.2300,0.000,0.0200\n\
+                     0.0333,-6.2500,0.0100,-6.2000,1.500,0.0400\n";
+    let marks_text = "time_s,x,z,obstacle\n2.5000,-6.1000,4.0000,wall\n7.2500,1.2000,-0.5000,box\n";
+    let mut answers = Answers::new("P01", "glove");
+    for (i, v) in [4, 2, 5, 1, 3, 3, 4, 2, 5, 1, 20, 35, 50, 10, 40, 15]
+        .into_iter()
+        .enumerate()
+    {
+        answers.set(i, v);
+    }
+    answers.complete = true;
+    let answers_text = serde_json::to_string_pretty(&answers).unwrap();
+    let (p, m, a) = (
+        dir.join("t.path.csv"),
+        dir.join("t.collisions.csv"),
+        dir.join("t.questionnaire.json"),
+    );
+    for (file, text) in [
+        (&p, path_text),
+        (&m, marks_text),
+        (&a, answers_text.as_str()),
+    ] {
+        for t in corruptions(text, 600, 6) {
+            std::fs::write(file, &t).unwrap();
+            let name = file.file_name().unwrap().to_string_lossy().to_string();
+            let outcome = std::panic::catch_unwind(|| {
+                if file == &p {
+                    read_path(file).map(|points| {
+                        assert!(points.iter().all(|q| {
+                            [q.time, q.x, q.lift, q.z, q.heading, q.speed]
+                                .iter()
+                                .all(|v| v.is_finite())
+                        }));
+                    })
+                } else if file == &m {
+                    read_collisions(file).map(|marks| {
+                        assert!(marks.iter().all(|c| c.x.is_finite() && c.z.is_finite()));
+                    })
+                } else {
+                    Answers::load(file, "P01", "glove").map(|loaded| {
+                        if let Some(l) = loaded {
+                            assert!(l.sus.iter().flatten().all(|v| (1..=5).contains(v)));
+                            assert!(l.tlx.iter().flatten().all(|v| *v <= 100 && v % 5 == 0));
+                            assert!(l.sus_score().is_none_or(f64::is_finite));
+                        }
+                    })
+                }
+            });
+            match outcome {
+                Ok(Ok(())) => {}
+                Ok(Err(e)) => assert!(e.contains(&name), "{e}"),
+                Err(_) => panic!("a corrupt {name} panicked:\n{t}"),
+            }
+            tried += 1;
+        }
+    }
+    tried
 }
