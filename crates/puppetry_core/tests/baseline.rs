@@ -1,7 +1,8 @@
 //! Never worse without knowing: `puppetry eval` on every shared clip, as a user runs it (both simulated
 //! players, the 1€ filter on), against the committed baseline
-//! `tests/data/fidelity_baseline.tsv`. A figure worse than its baseline by more than 0.2 degrees of leg RMS or
-//! 0.5 percentage points of tempo or speed error fails the test: a change that trades one clip for another
+//! `tests/data/fidelity_baseline.tsv`. A figure worse than its baseline by more than 0.2 degrees of leg RMS,
+//! 0.5 percentage points of tempo or speed error, 0.05 of the body's speed of foot slide or 0.1% of the body's
+//! height of foot tremble fails the test: a change that trades one clip for another
 //! updates the baseline in the same commit and says so (`GLOVE_PUPPETRY_UPDATE_BASELINE=1 cargo test -p
 //! puppetry_core --test baseline` rewrites it with what was measured). No shared take holds more than four
 //! cycles (the longest loop cut from one is two), so the loop-length choice (`puppetry eval --loop-cycles N`)
@@ -11,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 const BASELINE: &str = "tests/data/fidelity_baseline.tsv";
-const HEADER: &str = "clip\toptions\tplayer\tleg_rms_deg\ttempo_ratio_at_1.5\tspeed_error_percent";
+const HEADER: &str = "clip\toptions\tplayer\tleg_rms_deg\ttempo_ratio_at_1.5\tspeed_error_percent\tfeet_slide\tfeet_tremble_percent";
 
 /// One evaluation: what was run, and its figures.
 #[derive(Clone, Debug, PartialEq)]
@@ -23,12 +24,17 @@ struct Figures {
     /// `None`: no period at 1.5x.
     tempo: Option<f64>,
     speed_percent: f64,
+    /// The feet's slide during contacts (share of the body's speed) and tremble (% of the body's height).
+    feet: Option<(f64, f64)>,
 }
 
 impl Figures {
     fn line(&self) -> String {
+        let (slide, tremble) = self.feet.map_or(("-".into(), "-".into()), |(s, t)| {
+            (format!("{s:.2}"), format!("{t:.2}"))
+        });
         format!(
-            "{}\t{}\t{}\t{:.2}\t{}\t{:.1}",
+            "{}\t{}\t{}\t{:.2}\t{}\t{:.1}\t{slide}\t{tremble}",
             self.clip,
             self.options,
             self.player,
@@ -51,7 +57,12 @@ fn parse_baseline(text: &str) -> Vec<Figures> {
         .filter(|(_, l)| !l.trim().is_empty())
         .map(|(i, l)| {
             let c: Vec<&str> = l.split('\t').collect();
-            assert_eq!(c.len(), 6, "{BASELINE}:{}: six tab-separated cells", i + 2);
+            assert_eq!(
+                c.len(),
+                8,
+                "{BASELINE}:{}: eight tab-separated cells",
+                i + 2
+            );
             let num = |s: &str| -> f64 {
                 s.parse()
                     .unwrap_or_else(|_| panic!("{BASELINE}:{}: {s:?} is not a number", i + 2))
@@ -63,6 +74,7 @@ fn parse_baseline(text: &str) -> Vec<Figures> {
                 leg_rms: num(c[3]),
                 tempo: (c[4] != "-").then(|| num(c[4])),
                 speed_percent: num(c[5]),
+                feet: (c[6] != "-").then(|| (num(c[6]), num(c[7]))),
             }
         })
         .collect()
@@ -112,6 +124,10 @@ fn measure(row: &Figures) -> Option<Figures> {
     let tempo = number_after(&text, "period ratio ").and_then(|v| v.parse().ok());
     let speed =
         number_after(&text, "root speed error ").and_then(|v| v.trim_end_matches('%').parse().ok());
+    let slide = number_after(&text, "slide during contacts ").and_then(|v| v.parse().ok());
+    let tremble =
+        number_after(&text, "tremble ").and_then(|v| v.trim_end_matches('%').parse().ok());
+    let feet = slide.zip(tremble);
     let (Some(leg_rms), Some(speed_percent)) = (leg, speed) else {
         panic!("puppetry eval {}: no figures in {text}", row.clip);
     };
@@ -119,6 +135,7 @@ fn measure(row: &Figures) -> Option<Figures> {
         leg_rms,
         tempo,
         speed_percent,
+        feet,
         ..row.clone()
     })
 }
@@ -138,6 +155,22 @@ fn worse(then: &Figures, now: &Figures) -> Vec<String> {
             out.push(format!("tempo {b:.2}% off 1.5, baseline {a:.2}%"));
         }
         (Some(_), None) => out.push("no period at 1.5x any more".into()),
+        _ => {}
+    }
+    match (then.feet, now.feet) {
+        (Some((s0, t0)), Some((s1, t1))) => {
+            if s1 > s0 + 0.05 {
+                out.push(format!(
+                    "feet slide {s1:.2} of the body's speed, baseline {s0:.2}"
+                ));
+            }
+            if t1 > t0 + 0.1 {
+                out.push(format!(
+                    "feet tremble {t1:.2}% of the body's height, baseline {t0:.2}%"
+                ));
+            }
+        }
+        (Some(_), None) => out.push("no feet figures any more".into()),
         _ => {}
     }
     if now.speed_percent > then.speed_percent + 0.5 {
@@ -223,6 +256,7 @@ fn a_worse_figure_is_seen_and_noise_is_not() {
         leg_rms: 3.63,
         tempo: Some(1.497),
         speed_percent: 1.1,
+        feet: Some((0.11, 1.11)),
     };
     assert!(worse(&then, &then).is_empty());
     let slightly = Figures {
@@ -236,11 +270,12 @@ fn a_worse_figure_is_seen_and_noise_is_not() {
         leg_rms: 3.9,
         tempo: Some(1.52),
         speed_percent: 1.7,
+        feet: Some((0.2, 1.3)),
         ..then.clone()
     };
     assert_eq!(
         worse(&then, &regressed).len(),
-        3,
+        5,
         "{:?}",
         worse(&then, &regressed)
     );

@@ -45,6 +45,9 @@ pub struct Fidelity {
     pub trace: Vec<[f64; 5]>,
     /// The hip and knee coordinates in [`Self::trace`].
     pub plotted: [String; 2],
+    /// The feet: slide during the clip's contacts and tremble, against the clip's own
+    /// ([`crate::tools::feet`]); `None` for a clip without two feet.
+    pub feet: Option<crate::tools::feet::FeetFigures>,
     /// RMS leg error by the phase of the gait cycle the player followed, in ten bins from the clip's frame 0,
     /// degrees: where in the cycle the error is made.
     pub by_phase: [f64; 10],
@@ -362,6 +365,15 @@ fn evaluate_with(
     let cmp = Comparison::new(reference, &poses, &other.followed, &legs, rate);
     let (leg_rms, lag, per_leg) = cmp.best_lag();
     let by_phase = cmp.by_phase(lag);
+    let feet = crate::tools::feet::measure(
+        reference,
+        &poses,
+        &speeds,
+        &other.followed,
+        (cmp.lead, lag),
+        (cmp.warm, cmp.end),
+        rate,
+    );
     let mut per_joint: Vec<(String, f64)> = legs
         .iter()
         .zip(&per_leg)
@@ -388,6 +400,7 @@ fn evaluate_with(
         trace,
         plotted: names,
         by_phase,
+        feet,
     })
 }
 
@@ -629,6 +642,16 @@ impl Fidelity {
             ),
         };
         let _ = writeln!(s, "root speed error {:.1}%", 100.0 * self.speed_error);
+        if let Some(f) = &self.feet {
+            let _ = writeln!(
+                s,
+                "feet: slide during contacts {:.2} of the body's speed (the clip {:.2}); tremble {:.2}% of the body's height (the clip {:.2}%)",
+                f.slide,
+                f.clip_slide,
+                100.0 * f.tremble,
+                100.0 * f.clip_tremble
+            );
+        }
         s
     }
 }

@@ -6,6 +6,7 @@
 pub mod author;
 pub mod bot;
 pub mod eval;
+pub mod feet;
 pub mod mimic;
 pub mod player;
 pub mod plot;
