@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 const BASELINE: &str = "tests/data/fidelity_baseline.tsv";
-const HEADER: &str = "clip\toptions\tplayer\tleg_rms_deg\ttempo_ratio_at_1.5\tspeed_error_percent\tfeet_slide\tfeet_tremble_percent";
+const HEADER: &str = "clip\toptions\tplayer\tleg_rms_deg\ttempo_ratio_at_1.5\tspeed_error_percent\tfeet_slide\tfeet_tremble_percent\theld_out_deg";
 
 /// One evaluation: what was run, and its figures.
 #[derive(Clone, Debug, PartialEq)]
@@ -26,6 +26,8 @@ struct Figures {
     speed_percent: f64,
     /// The feet's slide during contacts (share of the body's speed) and tremble (% of the body's height).
     feet: Option<(f64, f64)>,
+    /// The calibration's self-check on cycles it never fitted, degrees.
+    held_out: Option<f64>,
 }
 
 impl Figures {
@@ -34,13 +36,14 @@ impl Figures {
             (format!("{s:.2}"), format!("{t:.2}"))
         });
         format!(
-            "{}\t{}\t{}\t{:.2}\t{}\t{:.1}\t{slide}\t{tremble}",
+            "{}\t{}\t{}\t{:.2}\t{}\t{:.1}\t{slide}\t{tremble}\t{}",
             self.clip,
             self.options,
             self.player,
             self.leg_rms,
             self.tempo.map_or("-".into(), |t| format!("{t:.3}")),
-            self.speed_percent
+            self.speed_percent,
+            self.held_out.map_or("-".into(), |h| format!("{h:.2}"))
         )
     }
 }
@@ -57,12 +60,7 @@ fn parse_baseline(text: &str) -> Vec<Figures> {
         .filter(|(_, l)| !l.trim().is_empty())
         .map(|(i, l)| {
             let c: Vec<&str> = l.split('\t').collect();
-            assert_eq!(
-                c.len(),
-                8,
-                "{BASELINE}:{}: eight tab-separated cells",
-                i + 2
-            );
+            assert_eq!(c.len(), 9, "{BASELINE}:{}: nine tab-separated cells", i + 2);
             let num = |s: &str| -> f64 {
                 s.parse()
                     .unwrap_or_else(|_| panic!("{BASELINE}:{}: {s:?} is not a number", i + 2))
@@ -75,6 +73,7 @@ fn parse_baseline(text: &str) -> Vec<Figures> {
                 tempo: (c[4] != "-").then(|| num(c[4])),
                 speed_percent: num(c[5]),
                 feet: (c[6] != "-").then(|| (num(c[6]), num(c[7]))),
+                held_out: (c[8] != "-").then(|| num(c[8])),
             }
         })
         .collect()
@@ -128,6 +127,7 @@ fn measure(row: &Figures) -> Option<Figures> {
     let tremble =
         number_after(&text, "tremble ").and_then(|v| v.trim_end_matches('%').parse().ok());
     let feet = slide.zip(tremble);
+    let held_out = number_after(&text, "self-check: ").and_then(|v| v.parse().ok());
     let (Some(leg_rms), Some(speed_percent)) = (leg, speed) else {
         panic!("puppetry eval {}: no figures in {text}", row.clip);
     };
@@ -136,6 +136,7 @@ fn measure(row: &Figures) -> Option<Figures> {
         tempo,
         speed_percent,
         feet,
+        held_out,
         ..row.clone()
     })
 }
@@ -171,6 +172,15 @@ fn worse(then: &Figures, now: &Figures) -> Vec<String> {
             }
         }
         (Some(_), None) => out.push("no feet figures any more".into()),
+        _ => {}
+    }
+    match (then.held_out, now.held_out) {
+        (Some(a), Some(b)) if b > a + 0.2 => {
+            out.push(format!(
+                "self-check {b:.2} deg on cycles never fitted, baseline {a:.2}"
+            ));
+        }
+        (Some(_), None) => out.push("no self-check any more".into()),
         _ => {}
     }
     if now.speed_percent > then.speed_percent + 0.5 {
@@ -257,6 +267,7 @@ fn a_worse_figure_is_seen_and_noise_is_not() {
         tempo: Some(1.497),
         speed_percent: 1.1,
         feet: Some((0.11, 1.11)),
+        held_out: Some(2.5),
     };
     assert!(worse(&then, &then).is_empty());
     let slightly = Figures {
@@ -271,11 +282,12 @@ fn a_worse_figure_is_seen_and_noise_is_not() {
         tempo: Some(1.52),
         speed_percent: 1.7,
         feet: Some((0.2, 1.3)),
+        held_out: Some(2.8),
         ..then.clone()
     };
     assert_eq!(
         worse(&then, &regressed).len(),
-        5,
+        6,
         "{:?}",
         worse(&then, &regressed)
     );

@@ -376,6 +376,18 @@ fn cmd_calibrate(spec: &str, glove: &Path, out: Option<&Path>, drop: bool) -> Re
             )
         })?;
     print!("{}", cal.report());
+    // The quality above is on the recording the mapping was fitted to; this one is on cycles it never fitted.
+    match puppetry_core::calibration::cross_validate(
+        &reference,
+        &rec,
+        &CalibrationOptions::default(),
+    ) {
+        Ok(cv) => println!(
+            "self-check: {:.2} deg on cycles it never fitted (each half of the recording from a fit on the other; {:.2} deg in sample)",
+            cv.held_out_degrees, cv.in_sample_degrees
+        ),
+        Err(e) => println!("self-check: not made ({e}); record twice as long for it"),
+    }
     if let Some(out) = out {
         cal.save(out).map_err(|e| e.to_string())?;
         eprintln!("saved {}", out.display());

@@ -8,6 +8,7 @@
 //! (classification and the mapping functions), then `quality`. The result is the [`model`], which is all the
 //! controller depends on; `file` reads and writes it, `validate` checks it, `report` says it.
 
+mod crossval;
 mod drivers;
 mod error;
 mod file;
@@ -22,6 +23,7 @@ mod sync;
 mod validate;
 mod warp;
 
+pub use crossval::{CrossValidation, cross_validate};
 pub use error::CalibrationError;
 pub use file::CalibrationFileError;
 pub(crate) use file::read_version;

@@ -45,6 +45,10 @@ pub struct Fidelity {
     pub trace: Vec<[f64; 5]>,
     /// The hip and knee coordinates in [`Self::trace`].
     pub plotted: [String; 2],
+    /// The calibration's self-check on cycles it never fitted (each half of the calibration take driven by the
+    /// calibration fitted on the other, [`crate::calibration::cross_validate`]); `None` for a given calibration
+    /// or a take too short to halve.
+    pub held_out: Option<crate::calibration::CrossValidation>,
     /// The feet: slide during the clip's contacts and tremble, against the clip's own
     /// ([`crate::tools::feet`]); `None` for a clip without two feet.
     pub feet: Option<crate::tools::feet::FeetFigures>,
@@ -349,11 +353,14 @@ fn evaluate_with(
         wrist,
         ..player.clone()
     };
-    let cal = match given {
-        Some(cal) => cal.clone(),
+    let (cal, held_out) = match given {
+        Some(cal) => (cal.clone(), None),
         None => {
             let first = take(reference, kind, &player, filter)?;
-            calibrate_reference(reference, &first.recording, options)?
+            let cal = calibrate_reference(reference, &first.recording, options)?;
+            let check =
+                crate::calibration::cross_validate(reference, &first.recording, options).ok();
+            (cal, check)
         }
     };
 
@@ -400,6 +407,7 @@ fn evaluate_with(
         trace,
         plotted: names,
         by_phase,
+        held_out,
         feet,
     })
 }
@@ -642,6 +650,13 @@ impl Fidelity {
             ),
         };
         let _ = writeln!(s, "root speed error {:.1}%", 100.0 * self.speed_error);
+        if let Some(h) = &self.held_out {
+            let _ = writeln!(
+                s,
+                "self-check: {:.2} deg on cycles it never fitted (each half of the calibration take from a fit on the other; {:.2} deg in sample)",
+                h.held_out_degrees, h.in_sample_degrees
+            );
+        }
         if let Some(f) = &self.feet {
             let _ = writeln!(
                 s,
