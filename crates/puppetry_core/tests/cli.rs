@@ -56,6 +56,15 @@ fn loop_synth_calibrate_apply_inspect() {
         out.contains("Quality on the calibration recording"),
         "{out}"
     );
+    // And on cycles it never fitted: 12 s halve into two takes of 6 s.
+    let check = out.lines().find(|l| l.starts_with("self-check: ")).unwrap();
+    let held_out: f64 = check["self-check: ".len()..]
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(held_out.is_finite() && held_out < 8.0, "{check}");
     let (code, _, err) = puppetry(&[
         "synth",
         "--clip",

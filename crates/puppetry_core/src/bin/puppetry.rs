@@ -382,10 +382,20 @@ fn cmd_calibrate(spec: &str, glove: &Path, out: Option<&Path>, drop: bool) -> Re
         &rec,
         &CalibrationOptions::default(),
     ) {
-        Ok(cv) => println!(
-            "self-check: {:.2} deg on cycles it never fitted (each half of the recording from a fit on the other; {:.2} deg in sample)",
-            cv.held_out_degrees, cv.in_sample_degrees
-        ),
+        Ok(cv) => {
+            println!(
+                "self-check: {:.2} deg on cycles it never fitted (each half of the recording from a fit on the other; {:.2} deg in sample)",
+                cv.held_out_degrees, cv.in_sample_degrees
+            );
+            let poor = puppetry_core::calibration::POOR_QUALITY_DEGREES;
+            if cv.held_out_degrees > poor && cv.in_sample_degrees <= poor {
+                println!(
+                    "warning: the mapping fits this recording but not cycles it never saw ({:.1} deg, over {poor}): \
+                     the mimicry changed during the take; calibrate again with a steadier rhythm",
+                    cv.held_out_degrees
+                );
+            }
+        }
         Err(e) => println!("self-check: not made ({e}); record twice as long for it"),
     }
     if let Some(out) = out {
