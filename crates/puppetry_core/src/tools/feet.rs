@@ -28,28 +28,13 @@ pub struct FeetFigures {
     pub clip_tremble: f64,
 }
 
-/// Where the feet are, per sample: relative to the pelvis in the heading frame, plus the body's travel.
-fn carried(
-    reference: &Reference,
-    feet: &[usize],
-    poses: impl Iterator<Item = Pose>,
-    travelled: &[f64],
-) -> Vec<Vec<DVec3>> {
+/// Each foot of `pose` relative to the pelvis, in the heading frame (left, up, forward), and its height.
+fn foot_frame(reference: &Reference, feet: &[usize], pose: &Pose) -> (Vec<DVec3>, Vec<f64>) {
     let a = &reference.analysis;
-    let sk = &reference.clip.skeleton;
-    poses
-        .zip(travelled)
-        .map(|(pose, s)| {
-            let (p, _) = forward_kinematics(sk, &pose);
-            feet.iter()
-                .map(|&j| {
-                    let rel = a.heading.local(p[j] - p[a.body.pelvis]);
-                    // (left, up, forward): the travel is forward.
-                    rel + DVec3::new(0.0, 0.0, *s)
-                })
-                .collect()
-        })
-        .collect()
+    let (p, _) = forward_kinematics(&reference.clip.skeleton, pose);
+    feet.iter()
+        .map(|&j| (a.heading.local(p[j] - p[a.body.pelvis]), p[j].y))
+        .unzip()
 }
 
 /// The feet's drift over the contacts: per run of contact samples of a foot, its horizontal displacement from
@@ -125,15 +110,20 @@ pub fn measure(
     let clip = &reference.clip;
     let clip_speed = a.stride_length / a.period;
     let times: Vec<f64> = (from..to).map(|i| followed[i + lead - lag]).collect();
-    let sample = |c: f64| {
-        let mut p = clip.mean_pose();
-        clip.sample(c, true, &mut p);
-        p
-    };
-    let still: Vec<f64> = vec![0.0; times.len()];
-    let clip_rel = carried(reference, &feet, times.iter().map(|&c| sample(c)), &still);
-    let generated_rel = carried(reference, &feet, poses[from..to].iter().cloned(), &still);
-    // Contacts from the clip: the lowest fifth of each foot's height range over the clip.
+    // The clip's feet at the followed times (one pose buffer, one forward kinematics per time).
+    let mut buffer = clip.frames[0].clone();
+    let (clip_rel, heights): (Vec<Vec<DVec3>>, Vec<Vec<f64>>) = times
+        .iter()
+        .map(|&c| {
+            clip.sample(c, true, &mut buffer);
+            foot_frame(reference, &feet, &buffer)
+        })
+        .unzip();
+    let generated_rel: Vec<Vec<DVec3>> = poses[from..to]
+        .iter()
+        .map(|pose| foot_frame(reference, &feet, pose).0)
+        .collect();
+    // Each foot's height range over the clip.
     let global = clip.global_positions();
     let (lo, hi): (Vec<f64>, Vec<f64>) = feet
         .iter()
@@ -144,13 +134,6 @@ pub fn measure(
                 .fold((f64::MAX, f64::MIN), |(l, h), y| (l.min(y), h.max(y)))
         })
         .unzip();
-    let heights: Vec<Vec<f64>> = times
-        .iter()
-        .map(|&c| {
-            let (p, _) = forward_kinematics(&clip.skeleton, &sample(c));
-            feet.iter().map(|&j| p[j].y).collect()
-        })
-        .collect();
     let body = speeds[from..to].iter().sum::<f64>() / (to - from) as f64;
     // Contacts from the clip, by height and speed: low (the lowest 30% of the foot's height range) and nearly
     // still on the ground (under half the body's speed), the body travelling along the heading frame's forward
