@@ -380,6 +380,7 @@ fn cmd_calibrate(spec: &str, glove: &Path, out: Option<&Path>, drop: bool) -> Re
     match puppetry_core::calibration::cross_validate(
         &reference,
         &rec,
+        &cal,
         &CalibrationOptions::default(),
     ) {
         Ok(cv) => {

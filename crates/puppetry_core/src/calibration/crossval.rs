@@ -76,7 +76,8 @@ fn quality_on(
     Ok(measure_quality(cal, analysis, test, warps))
 }
 
-/// Fit on each half of `recording` and measure on the other (see the module docs).
+/// Fit on each half of `recording` and measure on the other (see the module docs); `full` is the calibration
+/// fitted on the whole of it (its in-sample quality and the fingers' period).
 ///
 /// # Errors
 /// When a half cannot be calibrated (too short: each half needs what a calibration needs, at least two clip
@@ -84,9 +85,9 @@ fn quality_on(
 pub fn cross_validate(
     reference: &Reference,
     recording: &Recording,
+    full: &super::model::Calibration,
     options: &CalibrationOptions,
 ) -> Result<CrossValidation, CalibrationError> {
-    let full = super::calibrate_reference(reference, recording, options)?;
     let finger_period = full
         .drivers
         .first()
@@ -135,7 +136,10 @@ mod tests {
         };
         let take =
             crate::tools::player::play(&reference.clip, &reference.analysis, &player).unwrap();
-        let cv = cross_validate(&reference, &take.recording, &Default::default()).unwrap();
+        let options = CalibrationOptions::default();
+        let full =
+            super::super::calibrate_reference(&reference, &take.recording, &options).unwrap();
+        let cv = cross_validate(&reference, &take.recording, &full, &options).unwrap();
         assert!(cv.held_out_degrees.is_finite() && cv.held_out_degrees > 0.0);
         // Fitting sees its own noise: out of sample the error is not smaller than in sample.
         assert!(cv.held_out_degrees >= 0.9 * cv.in_sample_degrees, "{cv:?}");
@@ -144,6 +148,6 @@ mod tests {
         let short = Recording {
             samples: take.recording.samples[..take.recording.samples.len() / 8].to_vec(),
         };
-        assert!(cross_validate(&reference, &short, &Default::default()).is_err());
+        assert!(cross_validate(&reference, &short, &full, &options).is_err());
     }
 }

@@ -359,7 +359,7 @@ fn evaluate_with(
             let first = take(reference, kind, &player, filter)?;
             let cal = calibrate_reference(reference, &first.recording, options)?;
             let check =
-                crate::calibration::cross_validate(reference, &first.recording, options).ok();
+                crate::calibration::cross_validate(reference, &first.recording, &cal, options).ok();
             (cal, check)
         }
     };
