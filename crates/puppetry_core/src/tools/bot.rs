@@ -7,6 +7,27 @@ use crate::skeleton::Clip;
 use glove_data::Recording;
 use std::sync::Arc;
 
+/// Each clip's analysis, how many of the clips are gaits, and the longest gait's stride (a simulated player
+/// mimics a shorter stride beside it with a narrower swing).
+fn analysed(
+    clips: &[(Arc<Clip>, BlendRole)],
+) -> Result<(Vec<crate::analysis::ClipAnalysis>, usize, f64), String> {
+    let analyses = clips
+        .iter()
+        .map(|(c, _)| {
+            crate::analysis::analyse_clip(c, &Default::default()).map_err(|e| e.to_string())
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let strides: Vec<f64> = clips
+        .iter()
+        .zip(&analyses)
+        .filter(|((_, role), _)| *role == BlendRole::Gait)
+        .map(|(_, a)| a.stride_length)
+        .collect();
+    let longest = strides.iter().copied().fold(0.0, f64::max);
+    Ok((analyses, strides.len(), longest))
+}
+
 /// A simulated player's mimicry of each of a character's clips, in order: a gait with the fingers (with
 /// several gaits, a longer stride with a wider swing, [`crate::tools::mimic::gain_for_stride`], as a player
 /// mimics a run beside a walk; a lone gait with `base`'s swing), a hop with the hand bouncing. Clip `i` is
@@ -19,26 +40,14 @@ pub fn mimic_clips(
     base: &crate::tools::mimic::MimicSettings,
     seed_of: impl Fn(usize) -> u64,
 ) -> Result<Vec<Recording>, String> {
-    let analyses = clips
-        .iter()
-        .map(|(c, _)| {
-            crate::analysis::analyse_clip(c, &Default::default()).map_err(|e| e.to_string())
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let gait_strides: Vec<f64> = clips
-        .iter()
-        .zip(&analyses)
-        .filter(|((_, role), _)| *role == BlendRole::Gait)
-        .map(|(_, a)| a.stride_length)
-        .collect();
-    let longest = gait_strides.iter().cloned().fold(0.0, f64::max);
+    let (analyses, gaits, longest) = analysed(clips)?;
     clips
         .iter()
         .zip(&analyses)
         .enumerate()
         .map(|(i, ((clip, role), analysis))| {
             let hop = *role == BlendRole::Hop;
-            let gain = if hop || gait_strides.len() < 2 {
+            let gain = if hop || gaits < 2 {
                 base.gain
             } else {
                 crate::tools::mimic::gain_for_stride(analysis.stride_length, longest)
@@ -95,19 +104,7 @@ pub fn player_profile(
     play_seed: u64,
     extra_lag: f64,
 ) -> Result<(Profile, Recording), String> {
-    let analyses = all
-        .iter()
-        .map(|(c, _)| {
-            crate::analysis::analyse_clip(c, &Default::default()).map_err(|e| e.to_string())
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let strides: Vec<f64> = all
-        .iter()
-        .zip(&analyses)
-        .filter(|((_, role), _)| *role == BlendRole::Gait)
-        .map(|(_, a)| a.stride_length)
-        .collect();
-    let longest = strides.iter().copied().fold(0.0, f64::max);
+    let (analyses, gaits, longest) = analysed(all)?;
     let settings_for = |i: usize, seed: u64| {
         let (role, analysis) = (all[i].1, &analyses[i]);
         let mut s = crate::tools::player::PlayerSettings {
@@ -115,7 +112,7 @@ pub fn player_profile(
             seed,
             ..player.clone()
         };
-        if role == BlendRole::Gait && strides.len() > 1 {
+        if role == BlendRole::Gait && gaits > 1 {
             let scale = crate::tools::mimic::gain_for_stride(analysis.stride_length, longest)
                 / crate::tools::mimic::gain_for_stride(longest, longest);
             for r in &mut s.ranges {
