@@ -186,6 +186,20 @@ pub(crate) fn steer_glove_bot(
     } else {
         0.0
     };
+    let fire = done && aimed && motion.speed < 0.05 && level.0.game == GameKind::Zigzag;
+    hold_hand(&mut bot, (wrist_height, wrist_yaw), yaw_off, hop, fire);
+}
+
+/// A simulated glove's hand for this frame: the wrist at its calibrated height and yaw (`wrist`), turned by
+/// `yaw_offset_deg`, 0.08 m higher for a hop, and button A held to `fire` (the glove bot's and the simulated
+/// participant's).
+pub(crate) fn hold_hand(
+    bot: &mut BotGloveSource,
+    (wrist_height, wrist_yaw): (f64, f64),
+    yaw_offset_deg: f32,
+    hop: bool,
+    fire: bool,
+) {
     bot.steer.wrist = Some(WristPose {
         position: [
             0.0,
@@ -193,13 +207,12 @@ pub(crate) fn steer_glove_bot(
             glove_device::synthetic::SYNTHETIC_WRIST_DEPTH,
         ],
         orientation: Some(Orientation {
-            yaw: (wrist_yaw + f64::from(yaw_off)) as f32,
+            yaw: (wrist_yaw + f64::from(yaw_offset_deg)) as f32,
             pitch: 0.0,
             roll: 0.0,
         }),
     });
-    bot.steer.buttons = if done && aimed && motion.speed < 0.05 && level.0.game == GameKind::Zigzag
-    {
+    bot.steer.buttons = if fire {
         Buttons(Buttons::A)
     } else {
         Buttons::default()

@@ -64,6 +64,23 @@ pub struct Session {
     pub questionnaires: bool,
 }
 
+/// Check a participant id: letters, digits, `-` and `_` (it names files and CSV cells).
+///
+/// # Errors
+/// What is wrong with it.
+pub fn check_participant_id(p: &str) -> Result<(), String> {
+    if p.is_empty()
+        || !p
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+    {
+        return Err(format!(
+            "participant id {p:?} must be letters, digits, '-' or '_' (it names files and CSV cells)"
+        ));
+    }
+    Ok(())
+}
+
 fn default_practice() -> f32 {
     60.0
 }
@@ -174,15 +191,7 @@ impl Session {
             return Err("the session has no participants".into());
         }
         for p in &self.participants {
-            if p.is_empty()
-                || !p
-                    .chars()
-                    .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
-            {
-                return Err(format!(
-                    "participant id {p:?} must be letters, digits, '-' or '_' (it names files and CSV cells)"
-                ));
-            }
+            check_participant_id(p)?;
         }
         let mut seen = std::collections::HashSet::new();
         if let Some(d) = self.participants.iter().find(|p| !seen.insert(*p)) {
@@ -264,6 +273,23 @@ impl Session {
         } else {
             crate::level::assets_dir().join("levels").join(&self.level)
         }
+    }
+}
+
+/// A session for the tests: three participants, glove then keyboard, two trials after a 30 s practice.
+#[cfg(test)]
+pub(crate) fn example_session() -> Session {
+    Session {
+        version: 1,
+        name: "t".into(),
+        level: "maze.ron".into(),
+        participants: vec!["P1".into(), "P2".into(), "P3".into()],
+        conditions: vec![Condition::Glove, Condition::Keyboard],
+        trials: 2,
+        practice_seconds: 30.0,
+        results: "r.csv".into(),
+        save_trials: false,
+        questionnaires: false,
     }
 }
 
@@ -390,18 +416,7 @@ mod tests {
     use super::*;
 
     fn session() -> Session {
-        Session {
-            version: 1,
-            name: "t".into(),
-            level: "maze.ron".into(),
-            participants: vec!["P1".into(), "P2".into(), "P3".into()],
-            conditions: vec![Condition::Glove, Condition::Keyboard],
-            trials: 2,
-            practice_seconds: 30.0,
-            results: "r.csv".into(),
-            save_trials: false,
-            questionnaires: false,
-        }
+        example_session()
     }
 
     fn row(p: &str, c: &str, t: u32) -> ResultRow {

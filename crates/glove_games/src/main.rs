@@ -645,15 +645,7 @@ fn report(o: ReportArgs) -> Result<(), String> {
 
 fn questionnaire(o: QuestionnaireArgs) -> Result<(), String> {
     let p = &o.participant;
-    if p.is_empty()
-        || !p
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
-    {
-        return Err(format!(
-            "participant id {p:?} must be letters, digits, '-' or '_' (as in the session file)"
-        ));
-    }
+    glove_games::evaluation::check_participant_id(p)?;
     let mut app = play_app(PlayOptions {
         launcher: true,
         choice: LauncherChoice::default(),

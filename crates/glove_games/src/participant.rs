@@ -223,16 +223,10 @@ mod tests {
 
     fn session() -> Session {
         Session {
-            version: 1,
-            name: "t".into(),
-            level: "maze.ron".into(),
             participants: vec!["P1".into(), "P2".into()],
-            conditions: vec![Condition::Glove, Condition::Keyboard],
             trials: 3,
             practice_seconds: 60.0,
-            results: "r.csv".into(),
-            save_trials: false,
-            questionnaires: false,
+            ..crate::evaluation::example_session()
         }
     }
 

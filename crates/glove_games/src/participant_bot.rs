@@ -21,7 +21,6 @@ use crate::participant::ParticipantTrial;
 use crate::setup::{ControlMode, PlayerSetup};
 use bevy::prelude::*;
 use glove_device::random::SplitMix64;
-use glove_device::{Buttons, Orientation, WristPose};
 use glove_input::BotGloveSource;
 use std::collections::VecDeque;
 
@@ -440,24 +439,14 @@ pub(crate) fn steer_participant_glove(
         dt,
     );
     bot.steer.tempo = act.tempo;
-    bot.steer.wrist = Some(WristPose {
-        position: [
-            0.0,
-            (wrist_height + if hop { 0.08 } else { 0.0 }) as f32,
-            glove_device::synthetic::SYNTHETIC_WRIST_DEPTH,
-        ],
-        orientation: Some(Orientation {
-            yaw: (wrist_yaw + f64::from(act.yaw_offset_deg)) as f32,
-            pitch: 0.0,
-            roll: 0.0,
-        }),
-    });
-    bot.steer.buttons =
-        if act.done && act.aimed && motion.speed < 0.05 && level.0.game == GameKind::Zigzag {
-            Buttons(Buttons::A)
-        } else {
-            Buttons::default()
-        };
+    let fire = act.done && act.aimed && motion.speed < 0.05 && level.0.game == GameKind::Zigzag;
+    crate::bots::hold_hand(
+        &mut bot,
+        (wrist_height, wrist_yaw),
+        act.yaw_offset_deg,
+        hop,
+        fire,
+    );
 }
 
 /// The simulated participant's keys, from [`ParticipantMind::keys`].
