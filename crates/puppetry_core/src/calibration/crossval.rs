@@ -28,15 +28,21 @@ pub struct CrossValidation {
     pub cut: f64,
 }
 
-/// The recording's two halves, cut at a whole number of `period`s nearest its middle.
-fn halves(recording: &Recording, period: f64) -> Option<(Recording, Recording, f64)> {
-    let start = recording.samples.first()?.time;
-    let half = recording.duration() / 2.0;
-    let cut = if period > 0.0 {
+/// Where a recording of `duration` seconds is cut in two: at a whole number of `period`s nearest its middle,
+/// seconds from its start.
+pub(super) fn cut_at(duration: f64, period: f64) -> f64 {
+    let half = duration / 2.0;
+    if period > 0.0 {
         (half / period).round().max(1.0) * period
     } else {
         half
-    };
+    }
+}
+
+/// The recording's two halves, cut at a whole number of `period`s nearest its middle.
+fn halves(recording: &Recording, period: f64) -> Option<(Recording, Recording, f64)> {
+    let start = recording.samples.first()?.time;
+    let cut = cut_at(recording.duration(), period);
     let (a, b): (Vec<_>, Vec<_>) = recording.samples.iter().partition(|s| s.time - start < cut);
     Some((Recording { samples: a }, Recording { samples: b }, cut))
 }

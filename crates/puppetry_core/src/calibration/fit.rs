@@ -1,8 +1,9 @@
 //! Stage 6, classification and fitting: each coordinate full cycle, half cycle or exceptional, and for the
 //! driven ones the increasing and decreasing mapping functions.
 
+use super::cycle::{Window, coordinate_cycle, driver_cycle, inside};
 use super::drivers::Drivers;
-use super::model::{CalibratedDriver, Category, CoordinateMapping, DelayedDriver};
+use super::model::{CalibratedDriver, Category, CoordinateMapping, DelayedDriver, DriverCycle};
 use super::options::CalibrationOptions;
 use super::warp::{Warp, clip_value};
 use crate::analysis::ClipAnalysis;
@@ -42,46 +43,103 @@ pub(super) fn centred_smooth(x: &[f64], sigma: f64) -> Vec<f64> {
         .collect()
 }
 
+/// What the fitting stage reads: the clip, the recording's drivers and their warps, and how each joint reads
+/// them; the drivers' values smoothed without delay for the fit.
+pub(super) struct FitInputs<'a> {
+    pub(super) analysis: &'a ClipAnalysis,
+    pub(super) clip: &'a Clip,
+    pub(super) drivers: &'a Drivers,
+    pub(super) warps: &'a [Warp],
+    pub(super) driver_cals: &'a [CalibratedDriver],
+    pub(super) delayed_drivers: &'a [DelayedDriver],
+    pub(super) joint_delayed_driver: &'a [usize],
+    pub(super) options: &'a CalibrationOptions,
+    /// The mapping's x samples from the drivers smoothed without delay: the sensor's 6-bit steps hold one
+    /// value for several samples while the limb moves on, and a column of poses at one x fits to their mean,
+    /// cutting the limb's peaks. Offline, a centred smoothing recovers the value between the steps.
+    smoothed: Vec<Vec<f64>>,
+}
+
+impl<'a> FitInputs<'a> {
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn new(
+        analysis: &'a ClipAnalysis,
+        clip: &'a Clip,
+        drivers: &'a Drivers,
+        warps: &'a [Warp],
+        driver_cals: &'a [CalibratedDriver],
+        delayed_drivers: &'a [DelayedDriver],
+        joint_delayed_driver: &'a [usize],
+        options: &'a CalibrationOptions,
+    ) -> Self {
+        let dt = drivers.u.dt;
+        let smoothed = drivers
+            .values
+            .iter()
+            .map(|v| centred_smooth(v, options.fit_smoothing_s / dt))
+            .collect();
+        FitInputs {
+            analysis,
+            clip,
+            drivers,
+            warps,
+            driver_cals,
+            delayed_drivers,
+            joint_delayed_driver,
+            options,
+            smoothed,
+        }
+    }
+
+    /// Each driver's cycle for the phase mapping, from the recording's half cycles inside `window`.
+    pub(super) fn driver_cycles(&self, window: Window) -> Vec<Option<DriverCycle>> {
+        (0..self.driver_cals.len())
+            .map(|d| {
+                driver_cycle(
+                    &self.warps[d],
+                    &self.drivers.u.times,
+                    &self.smoothed[d],
+                    &self.driver_cals[d],
+                    self.analysis.period,
+                    window,
+                )
+            })
+            .collect()
+    }
+}
+
 /// Stage 6, classification and fitting: each coordinate full cycle, half cycle or exceptional against the
 /// gait period, and for the driven ones the increasing and decreasing mapping functions, fitted to (finger value,
-/// coordinate at the synchronized clip time) samples and pinned to meet at the ends.
-#[allow(clippy::too_many_arguments)]
-pub(super) fn fit_coordinates(
-    analysis: &ClipAnalysis,
-    clip: &Clip,
-    m: &Drivers,
-    warps: &[Warp],
-    driver_cals: &[CalibratedDriver],
-    delayed_drivers: &[DelayedDriver],
-    joint_delayed_driver: &[usize],
-    options: &CalibrationOptions,
-) -> Vec<CoordinateMapping> {
-    let dt = m.u.dt;
-    // The mapping's x samples from the drivers smoothed without delay: the sensor's 6-bit steps hold one value
-    // for several samples while the limb moves on, and a column of poses at one x fits to their mean, cutting
-    // the limb's peaks. Offline, a centred smoothing recovers the value between the steps.
-    let smoothed: Vec<Vec<f64>> = m
-        .values
-        .iter()
-        .map(|v| centred_smooth(v, options.fit_smoothing_s / dt))
-        .collect();
+/// coordinate at the synchronized clip time) samples of the recording inside `window` and pinned to meet at
+/// the ends, and the clip's curve over one period for the phase mapping.
+pub(super) fn fit_coordinates(inputs: &FitInputs, window: Window) -> Vec<CoordinateMapping> {
+    let (analysis, m) = (inputs.analysis, inputs.drivers);
     let mut coordinates = Vec::with_capacity(analysis.basis.coordinates.len());
     for (k, kind) in analysis.basis.coordinates.iter().enumerate() {
-        let mut mapping = classify(analysis, k, options.period_tolerance);
+        let mut mapping = classify(analysis, k, inputs.options.period_tolerance);
         if mapping.category != Category::Exceptional {
-            let ch = joint_delayed_driver[kind.joint()];
-            let DelayedDriver { driver, delay } = delayed_drivers[ch];
+            let ch = inputs.joint_delayed_driver[kind.joint()];
+            let DelayedDriver { driver, delay } = inputs.delayed_drivers[ch];
             let source = PhaseSamples {
                 times: &m.u.times,
-                dt,
-                warp: &warps[driver],
-                x: &smoothed[driver],
+                dt: m.u.dt,
+                warp: &inputs.warps[driver],
+                x: &inputs.smoothed[driver],
                 curve: &analysis.curves[k],
-                frame_time: clip.frame_time,
+                frame_time: inputs.clip.frame_time,
                 loops: analysis.loops,
+                window,
             };
             let (inc, dec) = source.split(delay);
-            fit_pair(&mut mapping, &inc, &dec, &driver_cals[driver], ch);
+            fit_pair(&mut mapping, &inc, &dec, &inputs.driver_cals[driver], ch);
+            if mapping.category != Category::Exceptional {
+                mapping.cycle = coordinate_cycle(
+                    &analysis.curves[k],
+                    inputs.clip.frame_time,
+                    analysis.loops,
+                    analysis.period,
+                );
+            }
         }
         coordinates.push(mapping);
     }
@@ -132,6 +190,9 @@ fn classify(analysis: &ClipAnalysis, k: usize, tol: f64) -> CoordinateMapping {
         limits: (cmin - margin, cmax + margin),
         samples_inc: Vec::new(),
         samples_dec: Vec::new(),
+        mapping: Default::default(),
+        cycle: Vec::new(),
+        held_out: None,
     }
 }
 
@@ -148,6 +209,7 @@ struct PhaseSamples<'a> {
     curve: &'a [f64],
     frame_time: f64,
     loops: bool,
+    window: Window,
 }
 
 impl PhaseSamples<'_> {
@@ -156,6 +218,9 @@ impl PhaseSamples<'_> {
     fn split(&self, delay: f64) -> (Samples, Samples) {
         let (mut inc, mut dec) = (Vec::new(), Vec::new());
         for (i, &t) in self.times.iter().enumerate() {
+            if !inside(self.window, t) {
+                continue;
+            }
             let Some((c, _)) = self.warp.clip_time_at(t) else {
                 continue;
             };

@@ -8,7 +8,9 @@
 //! (classification and the mapping functions), then `quality`. The result is the [`model`], which is all the
 //! controller depends on; `file` reads and writes it, `validate` checks it, `report` says it.
 
+mod choice;
 mod crossval;
+mod cycle;
 mod drivers;
 mod error;
 mod file;
@@ -29,7 +31,7 @@ pub use file::CalibrationFileError;
 pub(crate) use file::read_version;
 pub use model::{
     CALIBRATION_VERSION, CalibratedDriver, Calibration, Category, ControlSettings,
-    CoordinateMapping, DelayedDriver, DriverSignal, EffectorMatch, Quality,
+    CoordinateMapping, DelayedDriver, DriverCycle, DriverSignal, EffectorMatch, Mapping, Quality,
 };
 pub use options::{CalibrationOptions, MIN_MATCH_SCORE};
 pub use quality::POOR_QUALITY_DEGREES;
@@ -37,7 +39,7 @@ pub use quality::POOR_QUALITY_DEGREES;
 use crate::reference::{Reference, prepare_reference};
 use crate::skeleton::Clip;
 use drivers::read_drivers;
-use fit::fit_coordinates;
+use fit::{FitInputs, fit_coordinates};
 use glove_data::Recording;
 use matching::match_limbs;
 use phase::{joint_delayed_drivers, phase_shifts};
@@ -79,7 +81,7 @@ pub fn calibrate_reference(
     let effector_delay = phase_shifts(analysis, clip, drivers.hop, &mut matching);
     let (delayed_drivers, joint_delayed_driver) =
         joint_delayed_drivers(analysis, clip, drivers.hop, &matching, &effector_delay);
-    let coordinates = fit_coordinates(
+    let inputs = FitInputs::new(
         analysis,
         clip,
         &drivers,
@@ -89,6 +91,11 @@ pub fn calibrate_reference(
         &joint_delayed_driver,
         options,
     );
+    let coordinates = fit_coordinates(&inputs, None);
+    let mut driver_cals = driver_cals.clone();
+    for (dc, cycle) in driver_cals.iter_mut().zip(inputs.driver_cycles(None)) {
+        dc.cycle = cycle;
+    }
     let (u, user_lag, assignment) = (&drivers.u, matching.user_lag, &matching.assignment);
     let (period, warnings, sk) = (analysis.period, Vec::new(), &clip.skeleton);
     let n_eff = analysis.effectors.len();
@@ -116,7 +123,7 @@ pub fn calibrate_reference(
         heading: analysis.heading,
         travel_joint: analysis.body.travel_joint,
         drivers: driver_cals,
-        delayed_drivers,
+        delayed_drivers: delayed_drivers.clone(),
         coordinates,
         effectors,
         user_lag,
@@ -127,6 +134,7 @@ pub fn calibrate_reference(
         warnings,
     };
     check_legs_driven(&cal, analysis)?;
+    choice::choose_mappings(&mut cal, &inputs, recording);
     cal.validate().map_err(CalibrationError::Invalid)?;
     cal.quality = measure_quality(&cal, analysis, recording, &warps);
     if cal.quality.rms_degrees > POOR_QUALITY_DEGREES {

@@ -56,6 +56,47 @@ pub struct CalibratedDriver {
     pub hi: f64,
     /// Period during calibration, C0, seconds.
     pub period: f64,
+    /// The driver's cycle as the phase mapping reads it ([`Mapping::Phase`]); `None` in files written before
+    /// it, whose coordinates all map per bend.
+    #[serde(default)]
+    pub cycle: Option<DriverCycle>,
+}
+
+/// Samples of a [`DriverCycle`]'s finger shape over each half cycle (its first at the half's start, its last
+/// at the half's end).
+pub const SHAPE_SAMPLES: usize = 17;
+
+/// Samples of a coordinate's [`CoordinateMapping::cycle`] over one clip period.
+pub const CYCLE_SAMPLES: usize = 96;
+
+/// A driver's cycle, for the phase mapping: where in the clip its pits and tips fall, and how the finger
+/// moves between them (its bend against the time since the half cycle began), so that the controller can read
+/// the clip phase from the bend where the bend moves and from the cadence where it is flat.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DriverCycle {
+    /// Clip time the driver's pits are matched to, seconds, within one clip period.
+    pub pit: f64,
+    /// Clip time its tips are matched to, seconds, within one clip period.
+    pub tip: f64,
+    /// Share of the finger's cycle it spends rising (pit to tip), 0..1.
+    pub rising_share: f64,
+    /// Normalized bend (0 at `lo`, 1 at `hi`) at [`SHAPE_SAMPLES`] evenly spaced times of the rising half,
+    /// from its pit to its tip: not decreasing.
+    pub rising: Vec<f64>,
+    /// The same over the falling half, from its tip to its pit: not increasing.
+    pub falling: Vec<f64>,
+}
+
+/// How a driven coordinate follows its delayed driver.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Mapping {
+    /// The paper's: a function of the finger's bend in each phase (`inc` while it rises, `dec` while it falls).
+    #[default]
+    PerBend,
+    /// Beyond the paper: the clip's own curve ([`CoordinateMapping::cycle`]) at the clip phase the controller
+    /// estimates from the bend and the cadence, scaled about the clip's mean by how far this swing reaches
+    /// against the calibrated one.
+    Phase,
 }
 
 /// A driver, possibly delayed: joints whose chain lags its finger in the clip (a trotting dog's diagonal legs)
@@ -108,6 +149,18 @@ pub struct CoordinateMapping {
     /// A subset of the calibration samples of the decreasing phase, for plots.
     #[serde(default)]
     pub samples_dec: Vec<(f64, f64)>,
+    /// Which mapping the controller uses, chosen by the error on cycles the fit never saw (per bend in files
+    /// written before the choice).
+    #[serde(default)]
+    pub mapping: Mapping,
+    /// The clip's curve of this coordinate over one clip period, [`CYCLE_SAMPLES`] values from clip time 0
+    /// (the mean over the reference loop's cycles), for [`Mapping::Phase`]; empty when not fitted.
+    #[serde(default)]
+    pub cycle: Vec<f64>,
+    /// The choice's evidence: RMS error on the held-out cycles per bend and by phase, degrees (or clip units
+    /// for a translation); `None` when no choice was measured.
+    #[serde(default)]
+    pub held_out: Option<(f64, f64)>,
 }
 
 /// Which finger drives an end effector.
@@ -311,7 +364,14 @@ impl Calibration {
                         .map(|f| f.control.capacity() * 8)
                         .sum::<usize>()
                     + (d.samples_inc.capacity() + d.samples_dec.capacity()) * 16
+                    + d.cycle.capacity() * 8
             })
+            .sum();
+        let cycles: usize = self
+            .drivers
+            .iter()
+            .filter_map(|d| d.cycle.as_ref())
+            .map(|c| (c.rising.capacity() + c.falling.capacity()) * 8)
             .sum();
         let eff: usize = self
             .effectors
@@ -320,6 +380,7 @@ impl Calibration {
             .sum();
         sk + basis
             + coordinates
+            + cycles
             + eff
             + self.drivers.capacity() * size_of::<CalibratedDriver>()
             + self.delayed_drivers.capacity() * size_of::<DelayedDriver>()

@@ -51,6 +51,82 @@ pub(super) fn check_legs_driven(
     })
 }
 
+/// Squared errors of each coordinate, summed, with their counts, from [`replay`].
+pub(super) struct Errors {
+    /// Per coordinate, the sum of squared errors against the clip (radians or clip units).
+    pub(super) squares: Vec<f64>,
+    /// Per coordinate, the samples compared.
+    pub(super) counts: Vec<usize>,
+    /// The controller's root speed at each sample compared.
+    pub(super) speeds: Vec<f64>,
+    /// Samples compared.
+    pub(super) samples: usize,
+}
+
+/// Replay `recording` through the controller on `cal` and compare every driven coordinate with the clip at the
+/// time the user followed (`warps`), at the samples inside `window` (the controller fed from two clip periods
+/// before it) after the first 1.5 clip periods it was fed.
+pub(super) fn replay(
+    cal: &Calibration,
+    analysis: &ClipAnalysis,
+    recording: &Recording,
+    warps: &[Warp],
+    window: super::cycle::Window,
+) -> Errors {
+    let mut ctl = crate::controller::Controller::new(cal.clone());
+    // The controller starts two clip periods before the window (its cycle estimates warm), and compares from
+    // 1.5 periods after it starts.
+    let first = recording.samples.first().map_or(0.0, |s| s.time);
+    let fed = window.map_or(first, |(a, _)| first.max(a - 2.0 * cal.clip_period));
+    let start = fed + 1.5 * cal.clip_period;
+    let end = window.map_or(f64::INFINITY, |(_, b)| b);
+    let n = cal.coordinates.len();
+    let mut e = Errors {
+        squares: vec![0.0; n],
+        counts: vec![0; n],
+        speeds: Vec::new(),
+        samples: 0,
+    };
+    // Each compared coordinate with its driver.
+    let compared: Vec<(usize, usize)> = cal
+        .coordinates
+        .iter()
+        .enumerate()
+        .filter(|(_, d)| d.category != Category::Exceptional)
+        .filter_map(|(k, d)| Some((k, cal.delayed_drivers.get(d.delayed_driver?)?.driver)))
+        .filter(|&(_, driver)| driver < warps.len())
+        .collect();
+    let mut clip_times: Vec<Option<f64>> = vec![None; warps.len()];
+    for s in &recording.samples {
+        if s.time < fed {
+            continue;
+        }
+        if s.time >= end {
+            break;
+        }
+        let out = ctl.update(s);
+        if s.time < start || !super::cycle::inside(window, s.time) {
+            continue;
+        }
+        e.speeds.push(out.speed);
+        // The clip time each driver's user followed, once per sample.
+        for (c, warp) in clip_times.iter_mut().zip(warps) {
+            *c = warp.clip_time_at(s.time).map(|(c, _)| c);
+        }
+        for &(k, driver) in &compared {
+            let Some(c) = clip_times[driver] else {
+                continue;
+            };
+            let want = clip_value(&analysis.curves[k], c, analysis.frame_time, cal.clip_loops);
+            let err = out.coordinates[k] - want;
+            e.squares[k] += err * err;
+            e.counts[k] += 1;
+        }
+        e.samples += 1;
+    }
+    e
+}
+
 /// Replay the calibration recording through the controller and compare with the clip at the synchronized time.
 pub(super) fn measure_quality(
     cal: &Calibration,
@@ -58,34 +134,17 @@ pub(super) fn measure_quality(
     recording: &Recording,
     warps: &[Warp],
 ) -> Quality {
-    let mut ctl = crate::controller::Controller::new(cal.clone());
-    let start = recording.samples.first().map_or(0.0, |s| s.time) + 1.5 * cal.clip_period;
-    let mut sq = vec![0.0; cal.coordinates.len()];
-    let mut counts = vec![0usize; cal.coordinates.len()];
-    let mut speeds = Vec::new();
-    let mut samples = 0;
-    for s in &recording.samples {
-        let out = ctl.update(s);
-        if s.time < start {
-            continue;
+    let Errors {
+        squares: mut sq,
+        mut counts,
+        speeds,
+        samples,
+    } = replay(cal, analysis, recording, warps, None);
+    // The quality is in degrees: the rotations only.
+    for (k, d) in cal.coordinates.iter().enumerate() {
+        if !matches!(d.kind, Coordinate::Rotation { .. }) {
+            (sq[k], counts[k]) = (0.0, 0);
         }
-        speeds.push(out.speed);
-        for (k, d) in cal.coordinates.iter().enumerate() {
-            if d.category == Category::Exceptional || !matches!(d.kind, Coordinate::Rotation { .. })
-            {
-                continue;
-            }
-            let Some(ch) = d.delayed_driver else { continue };
-            let warp = &warps[cal.delayed_drivers[ch].driver];
-            let Some((c, _)) = warp.clip_time_at(s.time) else {
-                continue;
-            };
-            let want = clip_value(&analysis.curves[k], c, analysis.frame_time, cal.clip_loops);
-            let e = out.coordinates[k] - want;
-            sq[k] += e * e;
-            counts[k] += 1;
-        }
-        samples += 1;
     }
     let (mut total, mut n) = (0.0, 0usize);
     let mut per_coordinate = Vec::new();

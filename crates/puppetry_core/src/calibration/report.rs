@@ -1,6 +1,7 @@
 //! The calibration report, in plain words.
 
-use super::model::{Calibration, Category};
+use super::model::{Calibration, Category, Mapping};
+use crate::coordinates::Coordinate;
 
 impl Calibration {
     /// The calibration report, in plain words.
@@ -93,10 +94,15 @@ impl Calibration {
         {
             let ch = d.delayed_driver.map(|c| &self.delayed_drivers[c]);
             let label = format!(
-                "{}{} {}",
+                "{}{}{} {}",
                 d.kind.name(sk).rsplit('.').next().unwrap_or(""),
                 if d.category == Category::Half {
                     " (half)"
+                } else {
+                    ""
+                },
+                if d.mapping == Mapping::Phase {
+                    " by phase"
                 } else {
                     ""
                 },
@@ -110,6 +116,48 @@ impl Calibration {
         for (j, labels) in by_joint {
             let _ = writeln!(s, "  {:<18} {}", sk.joints[j].name, labels.join("; "));
         }
+        self.report_mappings(s);
+    }
+
+    /// How many coordinates follow the clip by phase, and the held-out errors that chose it.
+    fn report_mappings(&self, s: &mut String) {
+        if let Some(line) = self.mapping_choice() {
+            s.push_str(&line);
+            s.push('\n');
+        }
+    }
+
+    /// The mapping choice in one line: how many driven rotations follow the clip by phase, and the held-out
+    /// errors that chose it; `None` when no choice was measured (an older file, or a recording too short).
+    pub fn mapping_choice(&self) -> Option<String> {
+        let measured: Vec<&crate::calibration::CoordinateMapping> = self
+            .coordinates
+            .iter()
+            .filter(|d| d.held_out.is_some() && matches!(d.kind, Coordinate::Rotation { .. }))
+            .collect();
+        if measured.is_empty() {
+            return None;
+        }
+        let phase = measured
+            .iter()
+            .filter(|d| d.mapping == Mapping::Phase)
+            .count();
+        let rms = |f: &dyn Fn(&(f64, f64)) -> f64| {
+            let sum: f64 = measured
+                .iter()
+                .filter_map(|d| d.held_out.as_ref())
+                .map(|h| f(h).powi(2))
+                .sum();
+            (sum / measured.len() as f64).sqrt()
+        };
+        Some(format!(
+            "mapping, chosen on cycles each fit never saw: {phase} of {} driven rotations follow the clip by \
+             phase, the others per bend (held out: per bend {:.2} deg, by phase {:.2} deg, as chosen {:.2} deg)",
+            measured.len(),
+            rms(&|h| h.0),
+            rms(&|h| h.1),
+            rms(&|h| h.0.min(h.1)),
+        ))
     }
 
     /// The quality on the calibration recording.

@@ -82,6 +82,7 @@ pub(super) fn synchronize(
             lo,
             hi: if hi > lo { hi } else { lo + 1e-3 },
             period: p,
+            cycle: None,
         });
         warps.push(warp);
     }

@@ -2,8 +2,8 @@
 //! to each other. A hand-edited or corrupt file says which field is wrong (`coordinates[12].limits`).
 
 use super::model::{
-    CalibratedDriver, Calibration, ControlSettings, CoordinateMapping, DelayedDriver,
-    EffectorMatch, Quality,
+    CYCLE_SAMPLES, CalibratedDriver, Calibration, ControlSettings, CoordinateMapping,
+    DelayedDriver, DriverCycle, EffectorMatch, Quality, SHAPE_SAMPLES,
 };
 use crate::checks::{finite, inside, within};
 
@@ -126,7 +126,35 @@ impl CalibratedDriver {
                 self.hi
             ));
         }
-        within(self.period, 1e-3, 1e3, "period")
+        within(self.period, 1e-3, 1e3, "period")?;
+        if let Some(c) = &self.cycle {
+            c.validate().map_err(inside("cycle"))?;
+        }
+        Ok(())
+    }
+}
+
+impl DriverCycle {
+    /// Clip times and share in range, the shapes of [`SHAPE_SAMPLES`] finite bends each.
+    ///
+    /// # Errors
+    /// The field that is wrong.
+    pub fn validate(&self) -> Result<(), String> {
+        within(self.pit, 0.0, 1e3, "pit")?;
+        within(self.tip, 0.0, 1e3, "tip")?;
+        within(self.rising_share, 0.0, 1.0, "rising_share")?;
+        for (shape, name) in [(&self.rising, "rising"), (&self.falling, "falling")] {
+            if shape.len() != SHAPE_SAMPLES {
+                return Err(format!(
+                    "{name} holds {} bends, a shape holds {SHAPE_SAMPLES}",
+                    shape.len()
+                ));
+            }
+            for v in shape.iter() {
+                within(*v, -100.0, 100.0, name)?;
+            }
+        }
+        Ok(())
     }
 }
 
@@ -198,6 +226,19 @@ impl CoordinateMapping {
         for (x, y) in self.samples_inc.iter().chain(&self.samples_dec) {
             finite(*x, "samples")?;
             finite(*y, "samples")?;
+        }
+        if !self.cycle.is_empty() && self.cycle.len() != CYCLE_SAMPLES {
+            return Err(format!(
+                "cycle holds {} values, a cycle holds {CYCLE_SAMPLES} (or none)",
+                self.cycle.len()
+            ));
+        }
+        for v in &self.cycle {
+            within(*v, -1e9, 1e9, "cycle")?;
+        }
+        if let Some((a, b)) = self.held_out {
+            within(a, 0.0, 1e9, "held_out")?;
+            within(b, 0.0, 1e9, "held_out")?;
         }
         Ok(())
     }

@@ -650,6 +650,19 @@ impl Fidelity {
             ),
         };
         let _ = writeln!(s, "root speed error {:.1}%", 100.0 * self.speed_error);
+        if let Some(line) = self.calibration.mapping_choice() {
+            let _ = writeln!(s, "{line}");
+        }
+        if verbose {
+            for d in &self.calibration.coordinates {
+                if let Some((b, p)) = d.held_out
+                    && matches!(d.kind, crate::coordinates::Coordinate::Rotation { .. })
+                {
+                    let name = d.kind.name(&self.calibration.skeleton);
+                    let _ = writeln!(s, "  {name:<28} per bend {b:.2}, by phase {p:.2} deg");
+                }
+            }
+        }
         if let Some(h) = &self.held_out {
             let _ = writeln!(
                 s,

@@ -2,7 +2,7 @@
 //! time in, joint rotations and root motion out. No allocation per frame.
 
 use crate::calibration::model::{
-    CalibratedDriver, Calibration, Category, ControlSettings, DriverSignal,
+    CalibratedDriver, Calibration, Category, ControlSettings, DriverSignal, Mapping,
 };
 use crate::coordinates::Coordinate;
 use crate::rotation::wrap_degrees;
@@ -12,14 +12,17 @@ use glam::DVec3;
 use glove_data::GloveSample;
 use std::sync::Arc;
 
+mod history;
+mod phase;
+
+use history::History;
+use phase::{CompiledCycle, CycleTable, PhaseState};
+
 /// A finger turns (tip or pit) within this fraction of its calibrated range from the end it turns at ...
 const TURN_BAND: f64 = 0.15;
 /// ... or anywhere, once it has come back this many hysteresis widths (a short swing that stops before the
 /// band still turns).
 const FORCED_TURN: f64 = 3.0;
-
-/// Samples of driver history kept for phase-shifted joints (at 240 Hz, about 4 s).
-const HISTORY: usize = 1024;
 
 /// What the controller produces each frame.
 #[derive(Clone, Debug)]
@@ -137,102 +140,6 @@ fn exp_rotation(x: f64, y: f64, z: f64) -> DQuat {
     DQuat::from_xyzw(x * s, y * s, z * s, c)
 }
 
-/// A fixed-capacity ring buffer of (time, value), addressed by sample number (the count of pushes before it).
-#[derive(Clone, Debug)]
-struct History {
-    times: Box<[f64; HISTORY]>,
-    values: Box<[f64; HISTORY]>,
-    /// Samples pushed so far; the newest is number `count - 1`.
-    count: usize,
-    len: usize,
-}
-
-/// How far a hinted lookup walks before it falls back to a binary search.
-const WALK: usize = 8;
-
-impl History {
-    fn new() -> Self {
-        History {
-            times: Box::new([0.0; HISTORY]),
-            values: Box::new([0.0; HISTORY]),
-            count: 0,
-            len: 0,
-        }
-    }
-
-    fn push(&mut self, t: f64, v: f64) {
-        let slot = self.count % HISTORY;
-        self.times[slot] = t;
-        self.values[slot] = v;
-        self.count += 1;
-        self.len = (self.len + 1).min(HISTORY);
-    }
-
-    #[inline]
-    fn time(&self, n: usize) -> f64 {
-        self.times[n % HISTORY]
-    }
-
-    /// The value at time `t`, linearly interpolated; the oldest value before the history starts.
-    fn value_at(&self, t: f64) -> f64 {
-        let mut hint = usize::MAX;
-        self.value_at_hinted(t, &mut hint)
-    }
-
-    /// [`Self::value_at`], starting from the sample a previous lookup ended on (`hint`, updated). A lookup that moves
-    /// with the clock finds its samples in a step or two and touches one or two cache lines instead of a
-    /// binary search's ten.
-    fn value_at_hinted(&self, t: f64, hint: &mut usize) -> f64 {
-        if self.len == 0 {
-            return 0.0;
-        }
-        let (first, last) = (self.count - self.len, self.count - 1);
-        if t <= self.time(first) {
-            *hint = first;
-            return self.values[first % HISTORY];
-        }
-        if t >= self.time(last) {
-            *hint = last;
-            return self.values[last % HISTORY];
-        }
-        // Find `lo` with time(lo) <= t < time(lo + 1): here first <= lo < last.
-        let mut lo = None;
-        if (first..last).contains(hint) {
-            let mut n = *hint;
-            for _ in 0..WALK {
-                if self.time(n) > t {
-                    n -= 1; // time(first) < t, so n > first here
-                } else if self.time(n + 1) <= t {
-                    n += 1; // time(last) > t, so n + 1 < last here
-                } else {
-                    lo = Some(n);
-                    break;
-                }
-            }
-        }
-        let lo = lo.unwrap_or_else(|| {
-            let (mut lo, mut hi) = (first, last);
-            while hi - lo > 1 {
-                let m = lo + (hi - lo) / 2;
-                if self.time(m) <= t {
-                    lo = m;
-                } else {
-                    hi = m;
-                }
-            }
-            lo
-        });
-        *hint = lo;
-        let (ta, tb) = (self.time(lo), self.time(lo + 1));
-        let (va, vb) = (self.values[lo % HISTORY], self.values[(lo + 1) % HISTORY]);
-        if tb > ta {
-            va + (vb - va) * (t - ta) / (tb - ta)
-        } else {
-            vb
-        }
-    }
-}
-
 #[derive(Clone, Debug)]
 struct DriverState {
     value: f64,
@@ -266,10 +173,24 @@ struct DelayedDriverState {
 #[derive(Clone, Debug)]
 pub struct CompiledCalibration(Arc<CalibrationTables>);
 
+/// A coordinate mapped by phase, compiled: the clip's curve in the arena, read at its delayed driver's clip
+/// time.
+#[derive(Clone, Copy, Debug)]
+struct PhaseCoordinate {
+    index: usize,
+    delayed_driver: usize,
+    table: CycleTable,
+    limits: (f64, f64),
+}
+
 #[derive(Debug)]
 struct CalibrationTables {
     cal: Calibration,
     fast: Vec<CompiledCoordinate>,
+    /// The coordinates mapped by phase ([`Mapping::Phase`]).
+    by_phase: Vec<PhaseCoordinate>,
+    /// Per delayed driver, its compiled cycle when a coordinate mapped by phase reads it.
+    cycles: Vec<Option<CompiledCycle>>,
     arena: Vec<f64>,
     /// Joints with at least one driven rotation coordinate, with the indices of their x, y, z coordinates.
     driven_joints: Vec<(usize, [usize; 3])>,
@@ -283,11 +204,33 @@ impl CompiledCalibration {
     pub fn new(cal: Calibration) -> Self {
         let rest: Vec<f64> = cal.coordinates.iter().map(|d| d.rest).collect();
         let mut arena = Vec::new();
+        let mut cycles: Vec<Option<CompiledCycle>> = vec![None; cal.delayed_drivers.len()];
+        let mut by_phase = Vec::new();
+        for (index, d) in cal.coordinates.iter().enumerate() {
+            if d.category == Category::Exceptional || d.mapping != Mapping::Phase {
+                continue;
+            }
+            let Some(ch) = d.delayed_driver else { continue };
+            let Some(cycle) = compile_cycle(&cal, ch) else {
+                continue;
+            };
+            let Some(table) = CycleTable::new(&d.cycle, cal.clip_period, &mut arena) else {
+                continue;
+            };
+            cycles[ch] = Some(cycle);
+            by_phase.push(PhaseCoordinate {
+                index,
+                delayed_driver: ch,
+                table,
+                limits: d.limits,
+            });
+        }
         let fast = cal
             .coordinates
             .iter()
             .enumerate()
             .filter(|(_, d)| d.category != Category::Exceptional)
+            .filter(|(index, _)| !by_phase.iter().any(|p| p.index == *index))
             .filter_map(|(index, d)| {
                 let (delayed_driver, inc, dec) =
                     (d.delayed_driver?, d.inc.as_ref()?, d.dec.as_ref()?);
@@ -313,7 +256,11 @@ impl CompiledCalibration {
                 }
             }
         }
-        driven_joints.retain(|(_, idx)| idx.iter().any(|k| fast.iter().any(|f| f.index == *k)));
+        driven_joints.retain(|(_, idx)| {
+            idx.iter().any(|k| {
+                fast.iter().any(|f| f.index == *k) || by_phase.iter().any(|f| f.index == *k)
+            })
+        });
         let translations = cal
             .basis
             .coordinates
@@ -324,6 +271,8 @@ impl CompiledCalibration {
         CompiledCalibration(Arc::new(CalibrationTables {
             cal,
             fast,
+            by_phase,
+            cycles,
             arena,
             driven_joints,
             translations,
@@ -340,6 +289,8 @@ impl CompiledCalibration {
     pub fn heap_bytes(&self) -> usize {
         let c = &self.0;
         std::mem::size_of_val(c.fast.as_slice())
+            + std::mem::size_of_val(c.by_phase.as_slice())
+            + std::mem::size_of_val(c.cycles.as_slice())
             + std::mem::size_of_val(c.arena.as_slice())
             + std::mem::size_of_val(c.driven_joints.as_slice())
             + std::mem::size_of_val(c.translations.as_slice())
@@ -350,6 +301,21 @@ impl CompiledCalibration {
     pub fn ptr_eq(&self, other: &Self) -> bool {
         Arc::ptr_eq(&self.0, &other.0)
     }
+}
+
+/// The cycle of delayed driver `ch` compiled for the phase mapping, when its driver has one.
+fn compile_cycle(cal: &Calibration, ch: usize) -> Option<CompiledCycle> {
+    let dd = cal.delayed_drivers.get(ch)?;
+    let dc = cal.drivers.get(dd.driver)?;
+    CompiledCycle::new(
+        dc.cycle.as_ref()?,
+        dc.lo,
+        dc.hi,
+        cal.clip_period,
+        dd.delay,
+        cal.settings.hysteresis,
+        cal.settings.extrapolation,
+    )
 }
 
 impl From<Calibration> for CompiledCalibration {
@@ -364,6 +330,8 @@ pub struct Controller {
     compiled: CompiledCalibration,
     drivers: Vec<DriverState>,
     delayed_drivers: Vec<DelayedDriverState>,
+    /// Per delayed driver, where it is in its cycle (for the coordinates mapped by phase).
+    phases: Vec<PhaseState>,
     /// Per coordinate, the last value inside its joint limits: what the output holds while the mapping would
     /// cross them.
     held_at_limit: Vec<Option<f64>>,
@@ -425,9 +393,11 @@ impl Controller {
         };
         let held_at_limit = vec![None; cal.coordinates.len()];
         let last_wrist = cal.wrist_height;
+        let phases = vec![PhaseState::default(); cal.delayed_drivers.len()];
         Controller {
             drivers,
             delayed_drivers,
+            phases,
             held_at_limit,
             out,
             last_time: None,
@@ -486,10 +456,24 @@ impl Controller {
         let cal = &compiled.cal;
         let moving = observe_drivers(&mut self.drivers, cal, sample, self.last_wrist, t);
         follow_delayed_drivers(&mut self.delayed_drivers, &self.drivers, cal, t);
+        track_phases(
+            &mut self.phases,
+            &self.delayed_drivers,
+            &self.drivers,
+            compiled,
+            t,
+        );
         let blend = settle_rest(&mut self.out.rest_blend, moving, dt, &cal.settings);
         map_coordinates(
             compiled,
             &self.delayed_drivers,
+            &mut self.held_at_limit,
+            &mut self.out.coordinates,
+            blend,
+        );
+        map_by_phase(
+            compiled,
+            &self.phases,
             &mut self.held_at_limit,
             &mut self.out.coordinates,
             blend,
@@ -682,6 +666,24 @@ fn follow_delayed_drivers(
     }
 }
 
+/// Phase 2b, the phase mapping's clock: each delayed driver that a coordinate mapped by phase reads, where it
+/// is in its cycle and the clip time that stands for.
+#[inline]
+fn track_phases(
+    phases: &mut [PhaseState],
+    delayed_drivers: &[DelayedDriverState],
+    drivers: &[DriverState],
+    compiled: &CalibrationTables,
+    t: f64,
+) {
+    for (ch, cycle) in compiled.cycles.iter().enumerate() {
+        if let Some(c) = cycle {
+            let d = &drivers[compiled.cal.delayed_drivers[ch].driver];
+            phases[ch].track(delayed_drivers[ch].x, t, d.cycle, c);
+        }
+    }
+}
+
 /// Phase 3, rest: settle into the rest pose when the fingers stop (and out of it when they start). Returns
 /// the blend, 0 live .. 1 at rest.
 #[inline]
@@ -723,14 +725,40 @@ fn map_coordinates(
         if c.turning > 0.0 {
             y += (other.eval(c.x, &compiled.arena) - y) * c.turning;
         }
-        let live = if y < f.limits.0 || y > f.limits.1 {
-            held_at_limit[i].unwrap_or_else(|| y.clamp(f.limits.0, f.limits.1))
-        } else {
-            held_at_limit[i] = Some(y);
-            y
-        };
+        coordinates[i] = limited(y, f.limits, &mut held_at_limit[i], compiled.rest[i], blend);
+    }
+}
+
+/// A mapped value within the joint limits (held at the last value inside while the mapping would cross them),
+/// blended towards rest.
+#[inline]
+fn limited(y: f64, limits: (f64, f64), held: &mut Option<f64>, rest: f64, blend: f64) -> f64 {
+    let live = if y < limits.0 || y > limits.1 {
+        held.unwrap_or_else(|| y.clamp(limits.0, limits.1))
+    } else {
+        *held = Some(y);
+        y
+    };
+    live + (rest - live) * blend
+}
+
+/// Phase 4b, the phase mapping: each coordinate mapped by phase is the clip's curve at its delayed driver's
+/// clip time, scaled about the clip's mean (the rest value) by the swing, with the joint limits, blended
+/// towards rest.
+#[inline]
+fn map_by_phase(
+    compiled: &CalibrationTables,
+    phases: &[PhaseState],
+    held_at_limit: &mut [Option<f64>],
+    coordinates: &mut [f64],
+    blend: f64,
+) {
+    for f in &compiled.by_phase {
+        let i = f.index;
+        let p = &phases[f.delayed_driver];
         let rest = compiled.rest[i];
-        coordinates[i] = live + (rest - live) * blend;
+        let y = rest + (f.table.eval(p.clip_time, &compiled.arena) - rest) * p.amplitude;
+        coordinates[i] = limited(y, f.limits, &mut held_at_limit[i], rest, blend);
     }
 }
 
@@ -810,39 +838,6 @@ mod tests {
             let exact = DQuat::from_scaled_axis(DVec3::new(v[0], v[1], v[2]));
             assert!(fast.dot(exact).abs() > 1.0 - 1e-12, "{v:?}");
             assert!((fast.dot(fast) - 1.0).abs() < 1e-10);
-        }
-    }
-
-    #[test]
-    fn hinted_history_lookups_match_the_binary_search() {
-        let mut rng = glove_data::SplitMix64::new(9);
-        let mut h = History::new();
-        let mut t = 0.0;
-        let mut hints = [usize::MAX; 3];
-        // Three times round the ring, with jittered steps, repeated timestamps and lookups that move with the
-        // clock, jump back, and fall before or after the history.
-        for step in 0..3 * HISTORY {
-            t += if step % 97 == 0 {
-                0.0
-            } else {
-                0.004 * (0.5 + rng.uniform())
-            };
-            h.push(t, (t * 7.0).sin() + rng.normal() * 0.01);
-            let queries = [t - 0.3, t - 0.3 + 0.02, t - 0.3 - 0.02];
-            for (q, hint) in queries.into_iter().zip(&mut hints) {
-                let q = if step % 211 == 0 { q - 2.0 } else { q };
-                let binary = h.value_at(q);
-                assert_eq!(h.value_at_hinted(q, hint), binary, "step {step}, t {q}");
-            }
-            let far = [t - 10.0, t + 1.0, t];
-            for q in far {
-                let mut hint = rng.next_u64() as usize % (h.count + 2);
-                assert_eq!(
-                    h.value_at_hinted(q, &mut hint),
-                    h.value_at(q),
-                    "step {step}, t {q}"
-                );
-            }
         }
     }
 

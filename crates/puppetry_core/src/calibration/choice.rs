@@ -1,0 +1,81 @@
+//! Stage 7, the mapping of each coordinate, chosen by measured error on cycles it never fitted: the
+//! recording cut in two at a whole number of the fingers' cycles, the mapping functions and the drivers'
+//! cycles fitted on each half drive the whole recording twice (every coordinate per bend, then every one by
+//! phase), and each coordinate's error is measured on the other half. A coordinate maps by phase only where
+//! that error is lower; the paper's per-bend mapping otherwise. The reading of the user (limb matching, lag,
+//! synchronization) is the whole recording's in both, so that only the mapping is judged.
+
+use super::crossval::cut_at;
+use super::fit::{FitInputs, fit_coordinates};
+use super::model::{Calibration, Category, Mapping};
+use super::quality::replay;
+use crate::coordinates::Coordinate;
+use glove_data::Recording;
+
+/// Choose each driven coordinate's mapping (see the module docs) and record the evidence in
+/// [`super::model::CoordinateMapping::held_out`]. A recording too short for the phase mapping's tables on
+/// each half keeps every coordinate per bend.
+pub(super) fn choose_mappings(cal: &mut Calibration, inputs: &FitInputs, recording: &Recording) {
+    let times = &inputs.drivers.u.times;
+    let (Some(&t0), Some(&t1)) = (times.first(), times.last()) else {
+        return;
+    };
+    let period = cal.drivers.first().map_or(cal.clip_period, |d| d.period);
+    let cut = t0 + cut_at(t1 - t0, period);
+    let n = cal.coordinates.len();
+    let mut squares = vec![[0.0f64; 2]; n];
+    let mut counts = vec![0usize; n];
+    for (train, test) in [
+        ((t0, cut), (cut, f64::INFINITY)),
+        ((cut, f64::INFINITY), (f64::NEG_INFINITY, cut)),
+    ] {
+        let mut fold = cal.clone();
+        fold.coordinates = fit_coordinates(inputs, Some(train));
+        for (dc, cycle) in fold
+            .drivers
+            .iter_mut()
+            .zip(inputs.driver_cycles(Some(train)))
+        {
+            dc.cycle = cycle;
+        }
+        for (m, mapping) in [Mapping::PerBend, Mapping::Phase].into_iter().enumerate() {
+            for d in &mut fold.coordinates {
+                d.mapping = mapping;
+            }
+            let e = replay(&fold, inputs.analysis, recording, inputs.warps, Some(test));
+            for k in 0..n {
+                squares[k][m] += e.squares[k];
+                if m == 0 {
+                    counts[k] += e.counts[k];
+                }
+            }
+        }
+    }
+    let phase_ready = |cal: &Calibration, k: usize| -> bool {
+        let d = &cal.coordinates[k];
+        !d.cycle.is_empty()
+            && d.delayed_driver
+                .and_then(|ch| cal.delayed_drivers.get(ch))
+                .and_then(|dd| cal.drivers.get(dd.driver))
+                .is_some_and(|dc| dc.cycle.is_some())
+    };
+    for k in 0..n {
+        if cal.coordinates[k].category == Category::Exceptional || counts[k] == 0 {
+            continue;
+        }
+        let to_unit = |v: f64| match cal.coordinates[k].kind {
+            Coordinate::Rotation { .. } => v.to_degrees(),
+            _ => v,
+        };
+        let rms = |m: usize| to_unit((squares[k][m] / counts[k] as f64).sqrt());
+        let (per_bend, by_phase) = (rms(0), rms(1));
+        let ready = phase_ready(cal, k);
+        let d = &mut cal.coordinates[k];
+        d.held_out = Some((per_bend, by_phase));
+        d.mapping = if ready && by_phase < per_bend {
+            Mapping::Phase
+        } else {
+            Mapping::PerBend
+        };
+    }
+}

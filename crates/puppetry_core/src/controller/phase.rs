@@ -1,0 +1,488 @@
+//! The phase mapping's clock (beyond the paper): each delayed driver's position in its cycle, read from the
+//! finger's bend where the bend moves and carried on by the cadence where it is flat (near tips and pits, and
+//! through a plateau), and the clip time that position stands for. A coordinate mapped by phase is then the
+//! clip's own curve at that clip time ([`CycleTable`]), scaled about the clip's mean by the swing.
+
+use crate::calibration::model::{CYCLE_SAMPLES, DriverCycle, SHAPE_SAMPLES};
+
+/// Entries of the inverse shape tables (phase and weight against the normalized bend).
+const INVERSE: usize = 33;
+
+/// How far the cadence may carry the phase past the half cycle the finger is still in, as a share of the
+/// cycle: the finger's turn is seen only once it has come back by the hysteresis, and the phase goes on
+/// through that; a finger held at its tip holds the limb there, not walking on.
+const CARRY: f64 = 0.12;
+
+/// The noise of the normalized bend against the drift of the cadence's prediction, in phase per unit of bend:
+/// where the finger moves faster than this through its half cycle the bend decides the phase, where it moves
+/// slower (near tips and pits) the cadence does. The bend's sensor steps (1/63 of the full bend, about 3% of a
+/// mimicking finger's range) against a cadence a few percent off over a half cycle.
+const BEND_NOISE: f64 = 0.5;
+
+/// Weight of each completed half cycle's swing in the swing the amplitude follows: a swing made bigger (or
+/// smaller) on purpose is followed within two or three half cycles, one half cycle's wobble moves it a third.
+const SWING_WEIGHT: f64 = 1.0 / 3.0;
+
+/// A driver's cycle compiled for the per-frame loop.
+#[derive(Clone, Debug)]
+pub(super) struct CompiledCycle {
+    lo: f64,
+    range: f64,
+    pit: f64,
+    tip: f64,
+    span_rising: f64,
+    span_falling: f64,
+    period: f64,
+    rising_share: f64,
+    /// Clip time the joints read ahead of the driver (the delayed driver's phase shift), seconds.
+    delay: f64,
+    /// The phase within the rising half (0..1) at each normalized bend `k / (INVERSE - 1)`, and how far the
+    /// bend is trusted there (0..1); the same for the falling half (by `1 - bend`).
+    rising: [(f64, f64); INVERSE],
+    falling: [(f64, f64); INVERSE],
+    hysteresis: f64,
+    max_amplitude: f64,
+}
+
+/// The inverse of a finger's shape over a half cycle (`shape`: the bend, not decreasing, at evenly spaced times
+/// from 0 to 1): at each of [`INVERSE`] bends, the time the finger is there (the middle of a flat stretch) and
+/// the weight of that reading against the cadence's (the Kalman gain of the slope against [`BEND_NOISE`]).
+fn invert(shape: &[f64]) -> [(f64, f64); INVERSE] {
+    let n = shape.len();
+    let mut out = [(0.0, 0.0); INVERSE];
+    if n < 2 {
+        return out;
+    }
+    let step = 1.0 / (n - 1) as f64;
+    for (k, entry) in out.iter_mut().enumerate() {
+        let u = k as f64 / (INVERSE - 1) as f64;
+        // The first and last times the shape reaches u: a flat stretch gives its middle.
+        let cross = |i: usize| -> Option<f64> {
+            let (a, b) = (shape[i], shape[i + 1]);
+            ((a <= u && u <= b) || (b <= u && u <= a)).then(|| {
+                let f = if (b - a).abs() > 1e-12 {
+                    (u - a) / (b - a)
+                } else {
+                    0.5
+                };
+                (i as f64 + f) * step
+            })
+        };
+        let outside = if u <= shape[0] { 0.0 } else { 1.0 };
+        let first = (0..n - 1).find_map(cross).unwrap_or(outside);
+        let last = (0..n - 1).rev().find_map(cross).unwrap_or(outside);
+        let s = 0.5 * (first + last);
+        let i = ((s / step) as usize).min(n - 2);
+        let slope = (shape[i + 1] - shape[i]) / step;
+        let w = slope * slope / (slope * slope + BEND_NOISE * BEND_NOISE);
+        *entry = (s, w);
+    }
+    out
+}
+
+impl CompiledCycle {
+    /// Compile a driver's cycle for a delayed driver reading it `delay` seconds of clip time behind; `None`
+    /// when the cycle is unusable (a hand-edited file's tables of the wrong size).
+    pub(super) fn new(
+        cycle: &DriverCycle,
+        lo: f64,
+        hi: f64,
+        period: f64,
+        delay: f64,
+        hysteresis: f64,
+        extrapolation: f64,
+    ) -> Option<Self> {
+        if cycle.rising.len() != SHAPE_SAMPLES || cycle.falling.len() != SHAPE_SAMPLES {
+            return None;
+        }
+        let span_rising = (cycle.tip - cycle.pit).rem_euclid(period);
+        let falling: Vec<f64> = cycle.falling.iter().map(|u| 1.0 - u).collect();
+        Some(CompiledCycle {
+            lo,
+            range: (hi - lo).max(1e-9),
+            pit: cycle.pit,
+            tip: cycle.tip,
+            span_rising,
+            span_falling: period - span_rising,
+            period,
+            rising_share: cycle.rising_share.clamp(0.05, 0.95),
+            delay,
+            rising: invert(&cycle.rising),
+            falling: invert(&falling),
+            hysteresis: hysteresis.max(0.0),
+            max_amplitude: 1.0 + 2.0 * extrapolation.max(0.0),
+        })
+    }
+
+    /// The bend's reading of the phase within the half (0..1) and its weight.
+    #[inline]
+    fn read(&self, u: f64, rising: bool) -> (f64, f64) {
+        let (table, v) = if rising {
+            (&self.rising, u)
+        } else {
+            (&self.falling, 1.0 - u)
+        };
+        let f = v.clamp(0.0, 1.0) * (INVERSE - 1) as f64;
+        let i = (f as usize).min(INVERSE - 2);
+        let g = f - i as f64;
+        let (a, b) = (table[i], table[i + 1]);
+        (a.0 + (b.0 - a.0) * g, a.1 + (b.1 - a.1) * g)
+    }
+}
+
+/// Where a delayed driver is in its cycle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct PhaseState {
+    /// The cycle's phase, unwrapped: whole cycles plus 0..rising share (rising) or rising share..1 (falling).
+    phase: f64,
+    rising: bool,
+    /// The bend where this half began, and the running extreme of this half.
+    start: f64,
+    extreme: f64,
+    /// The swing of the last half cycles (an exponential average), in the driver's units; the calibrated
+    /// swing before the first.
+    swing: f64,
+    last_time: f64,
+    started: bool,
+    /// Clip time the driven joints are at, seconds, within one clip period.
+    pub(super) clip_time: f64,
+    /// This swing against the calibrated one (0 at rest .. 1 + twice the extrapolation).
+    pub(super) amplitude: f64,
+}
+
+impl Default for PhaseState {
+    fn default() -> Self {
+        PhaseState {
+            phase: 0.0,
+            rising: true,
+            start: 0.0,
+            extreme: 0.0,
+            swing: 0.0,
+            last_time: 0.0,
+            started: false,
+            clip_time: 0.0,
+            amplitude: 0.0,
+        }
+    }
+}
+
+impl PhaseState {
+    /// Take the delayed driver's value `x` at time `t`, the driver's current cycle C1 `cycle` seconds.
+    #[inline]
+    pub(super) fn track(&mut self, x: f64, t: f64, cycle: f64, c: &CompiledCycle) {
+        let u = (x - c.lo) / c.range;
+        let h = c.hysteresis * c.range;
+        let r = c.rising_share;
+        if !self.started {
+            let rising = u < 0.5;
+            let (s, _) = c.read(u, rising);
+            *self = PhaseState {
+                phase: if rising { s * r } else { r + s * (1.0 - r) },
+                rising,
+                start: x,
+                extreme: x,
+                swing: c.range,
+                last_time: t,
+                started: true,
+                clip_time: 0.0,
+                amplitude: 0.0,
+            };
+        }
+        let dt = (t - self.last_time).max(0.0);
+        self.last_time = t;
+        // The turn, with hysteresis: the finger has come back from this half's extreme.
+        let turned = if self.rising {
+            x < self.extreme - h
+        } else {
+            x > self.extreme + h
+        };
+        if turned {
+            let swing = (self.extreme - self.start).abs();
+            self.swing += (swing - self.swing) * SWING_WEIGHT;
+            self.start = self.extreme;
+            self.rising = !self.rising;
+            self.extreme = x;
+        } else if (self.rising && x > self.extreme) || (!self.rising && x < self.extreme) {
+            self.extreme = x;
+        }
+        // The half the finger is in, in the unwrapped phase: [base, base + r) rising, [base + r, base + 1)
+        // falling, with base the whole cycles so far (the half nearest the phase carried on).
+        let whole = self.phase.floor();
+        let (half_start, half_len) = if self.rising {
+            let b = if self.phase - whole >= r + 0.5 * (1.0 - r) {
+                whole + 1.0
+            } else {
+                whole
+            };
+            (b, r)
+        } else {
+            let b = if self.phase - whole < 0.5 * r {
+                whole - 1.0
+            } else {
+                whole
+            };
+            (b + r, 1.0 - r)
+        };
+        let by_cadence = self.phase + dt / cycle.max(1e-3);
+        let (s, mut w) = c.read(u, self.rising);
+        let mut by_bend = half_start + s * half_len;
+        // Come back from this half's extreme but not yet by the hysteresis, the finger may be turning: its
+        // bend reads as well in the next half, and the reading nearer the cadence's is taken.
+        let back = if self.rising {
+            x < self.extreme
+        } else {
+            x > self.extreme
+        };
+        if back {
+            let (s2, w2) = c.read(u, !self.rising);
+            let next = half_start + half_len + s2 * (1.0 - half_len);
+            if (next - by_cadence).abs() < (by_bend - by_cadence).abs() {
+                (by_bend, w) = (next, w2);
+            }
+        }
+        let fused = by_cadence + w * (by_bend - by_cadence);
+        // Never back (a limb does not walk backwards), and carried at most a little past the finger's half.
+        let limit = half_start + half_len + CARRY;
+        self.phase = fused.min(limit).max(self.phase);
+        let p = self.phase - self.phase.floor();
+        let clip = if p < r {
+            c.pit + p / r * c.span_rising
+        } else {
+            c.tip + (p - r) / (1.0 - r) * c.span_falling
+        };
+        self.clip_time = (clip + c.delay).rem_euclid(c.period);
+        self.amplitude = (self.swing / c.range).min(c.max_amplitude);
+    }
+}
+
+/// A coordinate's clip curve over one clip period, compiled: [`CYCLE_SAMPLES`] values in the controller's
+/// arena, linearly interpolated, wrapping.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct CycleTable {
+    offset: usize,
+    scale: f64,
+}
+
+impl CycleTable {
+    /// Put the table in the arena; `None` unless it has [`CYCLE_SAMPLES`] values.
+    pub(super) fn new(values: &[f64], period: f64, arena: &mut Vec<f64>) -> Option<Self> {
+        if values.len() != CYCLE_SAMPLES || period <= 0.0 {
+            return None;
+        }
+        let offset = arena.len();
+        arena.extend_from_slice(values);
+        Some(CycleTable {
+            offset,
+            scale: CYCLE_SAMPLES as f64 / period,
+        })
+    }
+
+    /// The curve at clip time `t`, seconds within one period (outside it, the nearest end's sample).
+    #[inline]
+    pub(super) fn eval(&self, t: f64, arena: &[f64]) -> f64 {
+        let f = (t * self.scale).clamp(0.0, CYCLE_SAMPLES as f64);
+        let i = (f as usize).min(CYCLE_SAMPLES - 1);
+        let g = f - i as f64;
+        let next = if i + 1 == CYCLE_SAMPLES { 0 } else { i + 1 };
+        let a = arena[self.offset + i];
+        let b = arena[self.offset + next];
+        a + (b - a) * g
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::calibration::model::DriverCycle;
+
+    #[test]
+    fn the_inverse_shape_reads_a_flat_stretch_as_its_middle_and_trusts_the_slope() {
+        // A finger that moves in the middle of its half and rests at both ends.
+        let shape: Vec<f64> = (0..SHAPE_SAMPLES)
+            .map(|i| {
+                let s = i as f64 / (SHAPE_SAMPLES - 1) as f64;
+                0.5 - 0.5 * (std::f64::consts::PI * s).cos()
+            })
+            .collect();
+        let inv = invert(&shape);
+        assert!(
+            (inv[INVERSE / 2].0 - 0.5).abs() < 0.02,
+            "{:?}",
+            inv[INVERSE / 2]
+        );
+        assert!(inv[INVERSE / 2].1 > 0.8, "mid swing trusts the bend");
+        assert!(
+            inv[0].1 < 0.3 && inv[INVERSE - 1].1 < 0.3,
+            "the ends trust the cadence"
+        );
+        // A plateau: the bend at the plateau reads its middle.
+        let plateau: Vec<f64> = (0..SHAPE_SAMPLES)
+            .map(|i| match i {
+                0..=4 => i as f64 / 8.0,
+                5..=11 => 0.5,
+                _ => 0.5 + (i - 11) as f64 / 10.0,
+            })
+            .collect();
+        let inv = invert(&plateau);
+        let mid = inv[INVERSE / 2];
+        assert!((mid.0 - 0.5).abs() < 0.05 && mid.1 < 0.05, "{mid:?}");
+    }
+
+    /// A finger cycle of 1 s rising half the time, its bend a raised cosine (flat at the tip and the pit), pits
+    /// at clip time 0.2 and tips at 0.7 of a 1 s clip period.
+    fn cosine_cycle() -> CompiledCycle {
+        let shape = |rising: bool| -> Vec<f64> {
+            (0..SHAPE_SAMPLES)
+                .map(|i| {
+                    let s = i as f64 / (SHAPE_SAMPLES - 1) as f64;
+                    let u = 0.5 - 0.5 * (std::f64::consts::PI * s).cos();
+                    if rising { u } else { 1.0 - u }
+                })
+                .collect()
+        };
+        let cycle = DriverCycle {
+            pit: 0.2,
+            tip: 0.7,
+            rising_share: 0.5,
+            rising: shape(true),
+            falling: shape(false),
+        };
+        CompiledCycle::new(&cycle, 0.2, 0.8, 1.0, 0.0, 0.1, 0.15).unwrap()
+    }
+
+    /// The bend of [`cosine_cycle`]'s finger at time `t` with swing `a` (1: the calibrated one).
+    fn bend(t: f64, a: f64) -> f64 {
+        0.5 - 0.3 * a * (std::f64::consts::TAU * t).cos()
+    }
+
+    /// Clip time within the 1 s period.
+    fn wrapped(t: f64) -> f64 {
+        t.rem_euclid(1.0)
+    }
+
+    /// The distance between two clip times on the 1 s circle.
+    fn apart(a: f64, b: f64) -> f64 {
+        let d = (a - b).rem_euclid(1.0);
+        d.min(1.0 - d)
+    }
+
+    #[test]
+    fn the_clock_follows_a_steady_finger_and_stays_put_when_it_holds() {
+        let c = cosine_cycle();
+        let mut p = PhaseState::default();
+        let mut worst: f64 = 0.0;
+        for i in 0..600 {
+            let t = f64::from(i) / 120.0;
+            p.track(bend(t, 1.0), t, 1.0, &c);
+            if t > 1.0 {
+                // The finger's pit at t = 0, 1, ... is clip time 0.2.
+                worst = worst.max(apart(wrapped(p.clip_time), wrapped(t + 0.2)));
+                assert!((p.amplitude - 1.0).abs() < 0.02, "{}", p.amplitude);
+            }
+        }
+        assert!(worst < 0.03, "off the clip by {worst} s of a 1 s cycle");
+        // From its pit at t = 5 (clip time 0.2), then held at its tip from t = 5.5: the clock goes to the tip
+        // (clip time 0.7) and at most a little past it, not round the cycle.
+        let held = p.clip_time;
+        for i in 0..120 {
+            let t = 5.0 + f64::from(i) / 120.0;
+            p.track(bend(t.min(5.5), 1.0), t, 1.0, &c);
+        }
+        let went = p.clip_time - held;
+        assert!(
+            (0.45..0.5 + CARRY + 0.01).contains(&went),
+            "{held} -> {}",
+            p.clip_time
+        );
+        let at = p.clip_time;
+        for i in 0..120 {
+            let t = 6.0 + f64::from(i) / 120.0;
+            p.track(bend(5.5, 1.0), t, 1.0, &c);
+        }
+        // Held on, the limb holds (the cadence's push and the bend's reading balance a little past the tip),
+        // never past what the cadence may carry it.
+        assert!(
+            p.clip_time - held <= 0.5 + CARRY + 1e-9,
+            "{held} -> {}",
+            p.clip_time
+        );
+        assert!(p.clip_time - at < 0.01, "{at} -> {}", p.clip_time);
+    }
+
+    #[test]
+    fn an_early_turn_turns_the_limb_and_a_bigger_swing_reaches_further() {
+        let c = cosine_cycle();
+        let mut p = PhaseState::default();
+        for i in 0..240 {
+            let t = f64::from(i) / 120.0;
+            p.track(bend(t, 1.0), t, 1.0, &c);
+        }
+        // From the pit at t = 2, the finger turns back at 60% of its rise (t = 2.3) instead of at its tip.
+        let mut before = 0.0;
+        for i in 0..=60 {
+            let t = 2.0 + f64::from(i) / 120.0;
+            let x = if t <= 2.3 {
+                bend(t, 1.0)
+            } else {
+                bend(4.6 - t, 1.0)
+            };
+            p.track(x, t, 1.0, &c);
+            if (t - 2.3).abs() < 1e-9 {
+                before = p.clip_time;
+            }
+        }
+        // Rising, the clip goes from 0.2 to 0.7; a turn puts it in the falling half (0.7 to 1.2).
+        assert!(wrapped(before) < 0.7, "{before}");
+        let after = wrapped(p.clip_time);
+        assert!(!(0.2..0.7).contains(&after), "still rising: {after}");
+        // A swing 20% bigger than the calibrated one, for a few cycles: the amplitude follows.
+        for i in 0..600 {
+            let t = 3.0 + f64::from(i) / 120.0;
+            p.track(bend(t, 1.2), t, 1.0, &c);
+        }
+        assert!((p.amplitude - 1.2).abs() < 0.03, "{}", p.amplitude);
+        // And no further than the extrapolation allows (1 + 2 x 0.15).
+        for i in 0..600 {
+            let t = 8.0 + f64::from(i) / 120.0;
+            p.track(bend(t, 2.0), t, 1.0, &c);
+        }
+        assert!((p.amplitude - 1.3).abs() < 1e-9, "{}", p.amplitude);
+    }
+
+    #[test]
+    fn the_bend_moves_the_clock_in_the_same_sample() {
+        // Mid-swing, where the bend is trusted, a faster finger moves the clip time in the very sample it
+        // arrives: no frame of delay.
+        let c = cosine_cycle();
+        let (mut slow, mut fast) = (PhaseState::default(), PhaseState::default());
+        for i in 0..=150 {
+            let t = f64::from(i) / 120.0;
+            slow.track(bend(t, 1.0), t, 1.0, &c);
+            fast.track(bend(t, 1.0), t, 1.0, &c);
+        }
+        let t = 151.0 / 120.0;
+        slow.track(bend(t, 1.0), t, 1.0, &c);
+        fast.track(bend(t + 0.05, 1.0), t, 1.0, &c);
+        assert!(
+            fast.clip_time > slow.clip_time + 0.02,
+            "{} {}",
+            fast.clip_time,
+            slow.clip_time
+        );
+    }
+
+    #[test]
+    fn the_cycle_table_interpolates_round_the_period() {
+        let values: Vec<f64> = (0..CYCLE_SAMPLES).map(|i| i as f64).collect();
+        let mut arena = vec![7.0];
+        let t = CycleTable::new(&values, 2.0, &mut arena).unwrap();
+        assert_eq!(t.eval(0.0, &arena), 0.0);
+        assert!((t.eval(1.0, &arena) - 48.0).abs() < 1e-9);
+        assert!((t.eval(1.5, &arena) - 72.0).abs() < 1e-9);
+        assert_eq!(t.eval(-1.0, &arena), 0.0);
+        // Between the last sample and the first.
+        let last = 2.0 * (CYCLE_SAMPLES as f64 - 0.5) / CYCLE_SAMPLES as f64;
+        assert!((t.eval(last, &arena) - 0.5 * (CYCLE_SAMPLES as f64 - 1.0)).abs() < 1e-9);
+        assert!(CycleTable::new(&values[1..], 2.0, &mut arena).is_none());
+    }
+}

@@ -1,0 +1,34 @@
+//! Fidelity for the realistic player on another take than the one calibrated on (docs/fidelity.md). The
+//! bounds are today's figures with a margin: they catch regressions; the targets are in the docs.
+use super::*;
+use puppetry_core::tools::eval::{PlayerKind, evaluate};
+use puppetry_core::{PrepareOptions, prepare_reference};
+
+#[test]
+fn the_realistic_player_drives_the_cmu_take_on_another_take() {
+    let Some(p) = mocap("02_01.bvh") else { return };
+    let options = PrepareOptions {
+        detect_up: true,
+        drop_first_frame: None,
+        max_loop_cycles: None,
+    };
+    let r = prepare_reference(
+        load_bvh(p, Default::default()).unwrap(),
+        options,
+        &Default::default(),
+    )
+    .unwrap();
+    let f = evaluate(&r, PlayerKind::Realistic, &Default::default(), true).unwrap();
+    assert!(f.leg_rms < 4.2, "{}", f.summary(true));
+    assert!(
+        f.tempo_ratio.is_some_and(|r| (r / 1.5 - 1.0).abs() < 0.02),
+        "{}",
+        f.summary(false)
+    );
+    assert!(f.speed_error < 0.05, "{}", f.summary(false));
+    assert!(
+        f.per_joint.iter().any(|(n, _)| n == "LeftLeg"),
+        "{:?}",
+        f.per_joint
+    );
+}
