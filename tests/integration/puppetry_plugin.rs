@@ -229,14 +229,17 @@ fn a_saved_calibration_loads_through_the_asset_system_and_skips_the_stage() {
     assert_eq!(mode_name(&app, puppet), "controlling");
 }
 
-#[test]
-fn a_sample_before_pre_update_is_in_that_frames_pose_and_disconnect_leads_to_rest() {
-    let Some(clip) = walk_loop() else { return };
-    let cal = calibrated(&clip);
-    let dir = tempfile::tempdir().unwrap();
-    cal.save(dir.path().join("walk.calibration.ron")).unwrap();
-    let mut app = app(dir.path(), PuppetrySettings::default());
-    let puppet = spawn_puppet(&mut app, &clip);
+/// An app with one puppet of `clip` under control from `cal` (saved in `dir`, loaded through the asset
+/// system) and glove 0 connected.
+fn controlled(
+    clip: &Arc<Clip>,
+    cal: &puppetry_core::Calibration,
+    dir: &std::path::Path,
+    settings: PuppetrySettings,
+) -> (App, Entity) {
+    cal.save(dir.join("walk.calibration.ron")).unwrap();
+    let mut app = app(dir, settings);
+    let puppet = spawn_puppet(&mut app, clip);
     let handle = app
         .world()
         .resource::<AssetServer>()
@@ -250,6 +253,15 @@ fn a_sample_before_pre_update_is_in_that_frames_pose_and_disconnect_leads_to_res
         app.update();
         std::thread::sleep(Duration::from_millis(1));
     }
+    (app, puppet)
+}
+
+#[test]
+fn a_sample_before_pre_update_is_in_that_frames_pose_and_disconnect_leads_to_rest() {
+    let Some(clip) = walk_loop() else { return };
+    let cal = calibrated(&clip);
+    let dir = tempfile::tempdir().unwrap();
+    let (mut app, puppet) = controlled(&clip, &cal, dir.path(), PuppetrySettings::default());
     // Drive the plugin and a bare controller with the same samples: each frame's joint rotation equals the
     // controller's output for that frame's sample.
     let mut reference = Controller::new(cal.clone());
@@ -287,6 +299,48 @@ fn a_sample_before_pre_update_is_in_that_frames_pose_and_disconnect_leads_to_res
         got.angle_between(rest) < 0.05,
         "knee {} rad from rest",
         got.angle_between(rest)
+    );
+}
+
+/// With the feet planted (the settings' `plant_feet`), the pose written to the joints is the planted one, in
+/// the same frame as its sample.
+#[test]
+fn planted_feet_are_in_the_pose_of_the_samples_frame() {
+    let Some(clip) = walk_loop() else { return };
+    let cal = calibrated(&clip);
+    assert!(!cal.feet.is_empty(), "the walk's two feet are found");
+    let dir = tempfile::tempdir().unwrap();
+    let settings = PuppetrySettings {
+        plant_feet: Some(true),
+        ..Default::default()
+    };
+    let (mut app, puppet) = controlled(&clip, &cal, dir.path(), settings);
+    let (mut planted, mut free) = (Controller::new(cal.clone()), Controller::new(cal.clone()));
+    planted.set_foot_planting(true);
+    assert_eq!(planted.foot_planting(), (true, 2));
+    let rec = mimicry(&clip, 6.0);
+    let knee = joint(&app, puppet, "LeftLeg", &clip);
+    let k = clip.skeleton.find("LeftLeg").unwrap();
+    let mut differs = 0;
+    for (i, s) in rec.samples.iter().enumerate() {
+        let mut s = *s;
+        s.time = 10.0 + i as f64 * DT;
+        mock::push_sample(app.world_mut(), 0, s);
+        app.update();
+        let want = planted.update(&s).pose.rotations[k];
+        let unplanted = free.update(&s).pose.rotations[k];
+        let got = app.world().get::<Transform>(knee).unwrap().rotation;
+        assert!(
+            got.angle_between(want.to_bevy()) < 1e-3,
+            "frame {i}: the joint is not the planted pose of its frame"
+        );
+        if want.angle_between(unplanted) > 1e-4 {
+            differs += 1;
+        }
+    }
+    assert!(
+        differs > rec.samples.len() / 10,
+        "the planter moved the knee in {differs} frames"
     );
 }
 

@@ -494,6 +494,10 @@ pub struct PuppetrySettings {
     /// Off: fit within the frame that ends the recording, as a headless run that must give the same result
     /// every time wants.
     pub fit_off_frame: bool,
+    /// Hold each foot where it landed while the clip's foot is on the ground (two-bone IK on the leg, in the
+    /// controller: the pose written to the joints has it the same frame). `None`: as each calibration's
+    /// `ControlSettings::plant_feet` says (off unless calibrated with it).
+    pub plant_feet: Option<bool>,
 }
 
 impl Default for PuppetrySettings {
@@ -505,6 +509,7 @@ impl Default for PuppetrySettings {
             glove_timeout: 0.25,
             bend_range_seconds: 1.5,
             fit_off_frame: true,
+            plant_feet: None,
         }
     }
 }

@@ -239,7 +239,7 @@ pub(crate) fn load_calibrations(
                         .flatten()
                         .map(Controller::from_compiled)
                         .collect();
-                    match blended(puppet, controllers) {
+                    match blended(puppet, controllers, &settings) {
                         Ok(controller) => {
                             info!(
                                 "puppet {entity}: loaded calibration for {}",
@@ -289,15 +289,22 @@ pub(crate) fn load_calibrations(
     }
 }
 
-/// The puppet's clips' controllers blended, in clip order, with their roles.
+/// The puppet's clips' controllers blended, in clip order, with their roles; their feet planted as the
+/// settings say (or as each calibration says).
 fn blended(
     puppet: &Puppet,
     controllers: Vec<Controller>,
+    settings: &PuppetrySettings,
 ) -> Result<BlendController, puppetry_core::blend::BlendError> {
     let members = controllers
         .into_iter()
         .enumerate()
-        .map(|(i, c)| (c, puppet.clip_at(i).map_or(Default::default(), |(_, r)| r)))
+        .map(|(i, mut c)| {
+            if let Some(on) = settings.plant_feet {
+                c.set_foot_planting(on);
+            }
+            (c, puppet.clip_at(i).map_or(Default::default(), |(_, r)| r))
+        })
         .collect();
     BlendController::with_roles(members)
 }
@@ -455,7 +462,11 @@ fn accept(
             Err(e) => error!("puppet {entity}: {e}"),
         }
     }
-    match blended(puppet, cals.into_iter().map(Controller::new).collect()) {
+    match blended(
+        puppet,
+        cals.into_iter().map(Controller::new).collect(),
+        settings,
+    ) {
         Ok(controller) => {
             *mode = PuppetMode::Controlling(Box::new(Control {
                 controller,

@@ -57,6 +57,8 @@ fn benches(c: &mut Criterion) {
         cal.heap_bytes(),
         cal.to_ron().expect("RON").len()
     );
+    let mut planted = Controller::new(cal.clone());
+    planted.set_foot_planting(true);
     let mut ctl = Controller::new(cal);
     println!(
         "compiled mapping: {} bytes on the heap (shared by the controllers of one calibration)",
@@ -70,6 +72,17 @@ fn benches(c: &mut Criterion) {
             black_box(ctl.update(black_box(s)).speed)
         })
     });
+    let mut i = 0;
+    c.bench_function(
+        "controller update, feet planted, 31-joint CMU skeleton",
+        |b| {
+            b.iter(|| {
+                let s = &rec.samples[i % rec.samples.len()];
+                i += 1;
+                black_box(planted.update(black_box(s)).speed)
+            })
+        },
+    );
 }
 
 criterion_group!(group, benches);

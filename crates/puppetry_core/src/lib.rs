@@ -9,6 +9,7 @@ pub mod body;
 pub mod bvh;
 mod checks;
 pub mod coordinates;
+pub mod feet;
 pub mod gltf_import;
 pub mod looping;
 pub mod profile;

@@ -102,6 +102,9 @@ enum Command {
         /// The most whole cycles of a raw take the reference loop holds (1 to 1000; default 4).
         #[arg(long, value_parser = whole_within(1, 1000, "cycles"))]
         loop_cycles: Option<u64>,
+        /// Hold each foot where it landed while the clip's foot is on the ground (two-bone IK on the leg).
+        #[arg(long)]
+        plant_feet: bool,
     },
     /// Write the glove recording a simulated player makes mimicking a clip (`synth` is the old name).
     #[command(alias = "synth")]
@@ -206,6 +209,7 @@ fn main() -> ExitCode {
             hop,
             calibration,
             loop_cycles,
+            plant_feet,
         } => cmd_eval(
             &clip,
             &player,
@@ -217,6 +221,7 @@ fn main() -> ExitCode {
             hop,
             calibration.as_deref(),
             loop_cycles.map(|c| c as usize),
+            plant_feet,
         ),
         Command::Loop {
             clip,
@@ -594,12 +599,14 @@ fn cmd_eval(
     hop: bool,
     calibration: Option<&Path>,
     loop_cycles: Option<usize>,
+    plant_feet: bool,
 ) -> Result<(), String> {
     let kind = parse_player(player)?;
     let mut options = CalibrationOptions::default();
     if let Some(h) = hysteresis {
         options.control.hysteresis = h;
     }
+    options.control.plant_feet = plant_feet;
     let reference = load_reference_within(clip, drop, loop_cycles)?;
     let with = if hop {
         MimicWith::Wrist
@@ -625,7 +632,9 @@ fn cmd_eval(
                     )
                 })?,
             };
-            evaluate_calibration(&reference, cal, kind, !raw, with)
+            let mut cal = cal.clone();
+            cal.settings.plant_feet |= plant_feet;
+            evaluate_calibration(&reference, &cal, kind, !raw, with)
                 .map_err(|e| format!("{}: {e}", path.display()))
         }
     }

@@ -23,12 +23,8 @@ pub(super) fn choose_mappings(cal: &mut Calibration, inputs: &FitInputs, recordi
     let period = cal.drivers.first().map_or(cal.clip_period, |d| d.period);
     let cut = t0 + cut_at(t1 - t0, period);
     let n = cal.coordinates.len();
-    let mut squares = vec![[0.0f64; 2]; n];
-    let mut counts = vec![0usize; n];
-    for (train, test) in [
-        ((t0, cut), (cut, f64::INFINITY)),
-        ((cut, f64::INFINITY), (f64::NEG_INFINITY, cut)),
-    ] {
+    // One fold: fit on `train`, replay per bend and by phase, each coordinate's squared errors on `test`.
+    let fold = |train: (f64, f64), test: (f64, f64)| -> (Vec<[f64; 2]>, Vec<usize>) {
         let mut fold = cal.clone();
         fold.coordinates = fit_coordinates(inputs, Some(train));
         for (dc, cycle) in fold
@@ -38,6 +34,8 @@ pub(super) fn choose_mappings(cal: &mut Calibration, inputs: &FitInputs, recordi
         {
             dc.cycle = cycle;
         }
+        let mut squares = vec![[0.0f64; 2]; n];
+        let mut counts = vec![0usize; n];
         for (m, mapping) in [Mapping::PerBend, Mapping::Phase].into_iter().enumerate() {
             for d in &mut fold.coordinates {
                 d.mapping = mapping;
@@ -50,6 +48,24 @@ pub(super) fn choose_mappings(cal: &mut Calibration, inputs: &FitInputs, recordi
                 }
             }
         }
+        (squares, counts)
+    };
+    // The two folds at once, one on another thread: the choice costs one fold's time on two cores.
+    let first = ((t0, cut), (cut, f64::INFINITY));
+    let second = ((cut, f64::INFINITY), (f64::NEG_INFINITY, cut));
+    let ((mut squares, mut counts), (s2, c2)) = std::thread::scope(|scope| {
+        let other = scope.spawn(|| fold(second.0, second.1));
+        let mine = fold(first.0, first.1);
+        // A panic on the other thread is a bug of this crate: passed on as it is.
+        let theirs = other
+            .join()
+            .unwrap_or_else(|e| std::panic::resume_unwind(e));
+        (mine, theirs)
+    });
+    for k in 0..n {
+        squares[k][0] += s2[k][0];
+        squares[k][1] += s2[k][1];
+        counts[k] += c2[k];
     }
     let phase_ready = |cal: &Calibration, k: usize| -> bool {
         let d = &cal.coordinates[k];

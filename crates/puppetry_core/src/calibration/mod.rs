@@ -126,6 +126,7 @@ pub fn calibrate_reference(
         delayed_drivers: delayed_drivers.clone(),
         coordinates,
         effectors,
+        feet: crate::feet::find_feet(analysis, clip, &joint_delayed_driver),
         user_lag,
         wrist_yaw: mean(&u.yaw),
         wrist_height: mean(&u.wrist_y),

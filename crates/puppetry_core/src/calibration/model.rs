@@ -206,6 +206,14 @@ pub struct ControlSettings {
     /// The wrist rise a hop button stands for, metres (above the hop threshold).
     #[serde(default = "default_button_hop_rise")]
     pub button_hop_rise: f64,
+    /// Hold each foot where it landed while the clip's foot is on the ground ([`crate::feet`]). Off by
+    /// default: on the shared clips it costs more leg fidelity than the slide it takes out (docs/fidelity.md).
+    #[serde(default = "default_plant_feet")]
+    pub plant_feet: bool,
+}
+
+fn default_plant_feet() -> bool {
+    false
 }
 
 fn default_joystick_yaw() -> f64 {
@@ -233,6 +241,7 @@ impl Default for ControlSettings {
             joystick_yaw: default_joystick_yaw(),
             hop_buttons: default_hop_buttons(),
             button_hop_rise: default_button_hop_rise(),
+            plant_feet: default_plant_feet(),
         }
     }
 }
@@ -292,6 +301,9 @@ pub struct Calibration {
     pub coordinates: Vec<CoordinateMapping>,
     /// End effector matching.
     pub effectors: Vec<EffectorMatch>,
+    /// The feet the controller holds on the ground during the clip's contacts (none in files written before).
+    #[serde(default)]
+    pub feet: Vec<crate::feet::FootContact>,
     /// The user's lag behind the clip on screen, seconds.
     pub user_lag: f64,
     /// Mean wrist yaw during calibration, degrees (straight ahead).

@@ -61,6 +61,10 @@ impl Calibration {
             e.validate(joints, self.drivers.len())
                 .map_err(|m| format!("effectors[{i}].{m}"))?;
         }
+        for (i, f) in self.feet.iter().enumerate() {
+            f.validate(&self.skeleton, self.delayed_drivers.len())
+                .map_err(|m| format!("feet[{i}].{m}"))?;
+        }
         for (k, d) in self.coordinates.iter().enumerate() {
             if d.kind != self.basis.coordinates[k] {
                 return Err(format!(
@@ -239,6 +243,63 @@ impl CoordinateMapping {
         if let Some((a, b)) = self.held_out {
             within(a, 0.0, 1e9, "held_out")?;
             within(b, 0.0, 1e9, "held_out")?;
+        }
+        Ok(())
+    }
+}
+
+impl crate::feet::FootContact {
+    /// A leg of the skeleton (hip above knee above ankle), a delayed driver among `delayed_drivers`, contact
+    /// weights of [`CYCLE_SAMPLES`] values in 0..1 and a horizontal unit ground direction.
+    ///
+    /// # Errors
+    /// The field that is wrong.
+    pub fn validate(
+        &self,
+        skeleton: &crate::skeleton::Skeleton,
+        delayed_drivers: usize,
+    ) -> Result<(), String> {
+        let joints = skeleton.len();
+        if self.toe >= joints || !skeleton.is_ancestor(self.ankle, self.toe) {
+            return Err(format!(
+                "toe {} is not the ankle {} or a joint below it",
+                self.toe, self.ankle
+            ));
+        }
+        if self.hip >= joints || self.knee >= joints || self.ankle >= joints {
+            return Err(format!(
+                "hip {}, knee {} or ankle {} is out of range ({joints} joints)",
+                self.hip, self.knee, self.ankle
+            ));
+        }
+        if self.hip == self.knee
+            || self.knee == self.ankle
+            || !skeleton.is_ancestor(self.hip, self.knee)
+            || !skeleton.is_ancestor(self.knee, self.ankle)
+        {
+            return Err("hip, knee and ankle are not one chain down the leg".into());
+        }
+        if self.delayed_driver >= delayed_drivers {
+            return Err(format!(
+                "delayed_driver is {}, there are {delayed_drivers}",
+                self.delayed_driver
+            ));
+        }
+        if self.contact.len() != CYCLE_SAMPLES {
+            return Err(format!(
+                "contact holds {} weights, a cycle holds {CYCLE_SAMPLES}",
+                self.contact.len()
+            ));
+        }
+        for w in &self.contact {
+            within(*w, 0.0, 1.0, "contact")?;
+        }
+        for v in self.ground {
+            within(v, -1.0 - 1e-6, 1.0 + 1e-6, "ground")?;
+        }
+        let g = self.ground;
+        if (g[0] * g[0] + g[2] * g[2] - 1.0).abs() > 1e-3 || g[1].abs() > 1e-6 {
+            return Err("ground is not a horizontal unit vector".into());
         }
         Ok(())
     }

@@ -189,8 +189,14 @@ struct CalibrationTables {
     fast: Vec<CompiledCoordinate>,
     /// The coordinates mapped by phase ([`Mapping::Phase`]).
     by_phase: Vec<PhaseCoordinate>,
-    /// Per delayed driver, its compiled cycle when a coordinate mapped by phase reads it.
+    /// Per delayed driver, its compiled cycle when a coordinate mapped by phase or a planted foot reads it,
+    /// and whether a coordinate mapped by phase does (else it is tracked only while the feet are planted).
     cycles: Vec<Option<CompiledCycle>>,
+    for_phase: Vec<bool>,
+    /// The feet held on the ground ([`Calibration::feet`] whose legs' cycles are tracked), and the turn's
+    /// sign in the skeleton's frame (1 when the heading's left is up x forward).
+    feet: Vec<crate::feet::FootContact>,
+    turn_sign: f64,
     arena: Vec<f64>,
     /// Joints with at least one driven rotation coordinate, with the indices of their x, y, z coordinates.
     driven_joints: Vec<(usize, [usize; 3])>,
@@ -206,6 +212,16 @@ impl CompiledCalibration {
         let mut arena = Vec::new();
         let mut cycles: Vec<Option<CompiledCycle>> = vec![None; cal.delayed_drivers.len()];
         let mut by_phase = Vec::new();
+        // The feet's legs read their delayed drivers' clip time: their cycles are tracked too while the feet
+        // are planted.
+        let mut feet = Vec::new();
+        for (i, f) in cal.feet.iter().enumerate() {
+            if let Some(cycle) = compile_cycle(&cal, f.delayed_driver) {
+                cycles[f.delayed_driver] = Some(cycle);
+                feet.push(i);
+            }
+        }
+        let mut for_phase = vec![false; cal.delayed_drivers.len()];
         for (index, d) in cal.coordinates.iter().enumerate() {
             if d.category == Category::Exceptional || d.mapping != Mapping::Phase {
                 continue;
@@ -218,6 +234,7 @@ impl CompiledCalibration {
                 continue;
             };
             cycles[ch] = Some(cycle);
+            for_phase[ch] = true;
             by_phase.push(PhaseCoordinate {
                 index,
                 delayed_driver: ch,
@@ -256,10 +273,16 @@ impl CompiledCalibration {
                 }
             }
         }
-        driven_joints.retain(|(_, idx)| {
-            idx.iter().any(|k| {
-                fast.iter().any(|f| f.index == *k) || by_phase.iter().any(|f| f.index == *k)
-            })
+        // A planted leg's joints are rewritten every frame too (the planter turns them), driven or not.
+        let planted = |j: usize| {
+            feet.iter()
+                .any(|&i| [cal.feet[i].hip, cal.feet[i].knee, cal.feet[i].ankle].contains(&j))
+        };
+        driven_joints.retain(|(j, idx)| {
+            (planted(*j) && idx.iter().all(|k| *k != usize::MAX))
+                || idx.iter().any(|k| {
+                    fast.iter().any(|f| f.index == *k) || by_phase.iter().any(|f| f.index == *k)
+                })
         });
         let translations = cal
             .basis
@@ -268,11 +291,25 @@ impl CompiledCalibration {
             .enumerate()
             .filter_map(|(k, d)| d.translation().map(|(j, a)| (k, j, a)))
             .collect();
+        let feet: Vec<crate::feet::FootContact> =
+            feet.into_iter().map(|i| cal.feet[i].clone()).collect();
+        let (forward, left) = (
+            DVec3::from(cal.heading.forward),
+            DVec3::from(cal.heading.left),
+        );
+        let turn_sign = if DVec3::Y.cross(forward).dot(left) < 0.0 {
+            -1.0
+        } else {
+            1.0
+        };
         CompiledCalibration(Arc::new(CalibrationTables {
             cal,
             fast,
             by_phase,
             cycles,
+            for_phase,
+            feet,
+            turn_sign,
             arena,
             driven_joints,
             translations,
@@ -330,8 +367,13 @@ pub struct Controller {
     compiled: CompiledCalibration,
     drivers: Vec<DriverState>,
     delayed_drivers: Vec<DelayedDriverState>,
-    /// Per delayed driver, where it is in its cycle (for the coordinates mapped by phase).
+    /// Per delayed driver, where it is in its cycle (for the coordinates mapped by phase and the feet).
     phases: Vec<PhaseState>,
+    /// The feet held on the ground, and each one's contact weight this frame.
+    planter: crate::feet::FootPlanter,
+    contact: Vec<f64>,
+    /// Whether the feet are planted ([`ControlSettings::plant_feet`] unless set).
+    plant: bool,
     /// Per coordinate, the last value inside its joint limits: what the output holds while the mapping would
     /// cross them.
     held_at_limit: Vec<Option<f64>>,
@@ -394,10 +436,14 @@ impl Controller {
         let held_at_limit = vec![None; cal.coordinates.len()];
         let last_wrist = cal.wrist_height;
         let phases = vec![PhaseState::default(); cal.delayed_drivers.len()];
+        let legs = compiled.0.feet.len();
         Controller {
             drivers,
             delayed_drivers,
             phases,
+            planter: crate::feet::FootPlanter::new(legs, cal.skeleton.len()),
+            contact: vec![0.0; legs],
+            plant: cal.settings.plant_feet,
             held_at_limit,
             out,
             last_time: None,
@@ -456,12 +502,13 @@ impl Controller {
         let cal = &compiled.cal;
         let moving = observe_drivers(&mut self.drivers, cal, sample, self.last_wrist, t);
         follow_delayed_drivers(&mut self.delayed_drivers, &self.drivers, cal, t);
+        let plant = self.plant && !compiled.feet.is_empty();
         track_phases(
             &mut self.phases,
             &self.delayed_drivers,
             &self.drivers,
             compiled,
-            t,
+            (t, plant),
         );
         let blend = settle_rest(&mut self.out.rest_blend, moving, dt, &cal.settings);
         map_coordinates(
@@ -487,7 +534,60 @@ impl Controller {
             Motion { moving, blend },
             &mut self.out,
         );
+        if plant {
+            self.plant_feet(dt);
+        }
         &self.out
+    }
+
+    /// Phase 7, the feet: each leg's contact weight from its clip time (none at rest), and the feet held on
+    /// their spot of the ground while the body travels and turns on.
+    fn plant_feet(&mut self, dt: f64) {
+        let compiled = &*self.compiled.0;
+        let cal = &compiled.cal;
+        let live = 1.0 - self.out.rest_blend;
+        for (w, f) in self.contact.iter_mut().zip(&compiled.feet) {
+            let t = self.phases[f.delayed_driver].clip_time;
+            *w = crate::feet::cycle_at(&f.contact, t, cal.clip_period) * live;
+        }
+        let travel = self.out.speed * dt;
+        let turn = compiled.turn_sign * self.out.turn_rate.to_radians() * dt;
+        let root = self
+            .out
+            .pose
+            .translations
+            .first()
+            .copied()
+            .unwrap_or_default();
+        self.planter.plant(
+            &cal.skeleton,
+            &compiled.feet,
+            &mut self.out.pose,
+            &self.contact,
+            (travel, turn, DVec3::from(root)),
+        );
+    }
+
+    /// Plant the feet or not, whatever the calibration's settings say (a leg's clock starts on its next
+    /// frame; a foot let go is the mapping's again at once).
+    pub fn set_foot_planting(&mut self, on: bool) {
+        if self.plant && !on {
+            let joints = self.calibration().skeleton.len();
+            self.planter = crate::feet::FootPlanter::new(self.contact.len(), joints);
+            self.contact.iter_mut().for_each(|w| *w = 0.0);
+        }
+        self.plant = on;
+    }
+
+    /// Whether the feet are planted, and how many of the calibration's feet can be.
+    pub fn foot_planting(&self) -> (bool, usize) {
+        (self.plant, self.contact.len())
+    }
+
+    /// Each planted foot's contact weight this frame (0 in the air .. 1 held), in the order of the
+    /// calibration's feet that are planted.
+    pub fn foot_contacts(&self) -> &[f64] {
+        &self.contact
     }
 
     /// The time step since the last sample (0 for the first, or when time does not advance), and the wrist
@@ -674,10 +774,12 @@ fn track_phases(
     delayed_drivers: &[DelayedDriverState],
     drivers: &[DriverState],
     compiled: &CalibrationTables,
-    t: f64,
+    (t, feet): (f64, bool),
 ) {
     for (ch, cycle) in compiled.cycles.iter().enumerate() {
-        if let Some(c) = cycle {
+        if let Some(c) = cycle
+            && (feet || compiled.for_phase[ch])
+        {
             let d = &drivers[compiled.cal.delayed_drivers[ch].driver];
             phases[ch].track(delayed_drivers[ch].x, t, d.cycle, c);
         }

@@ -467,8 +467,12 @@ fn calibrations_round_trip_through_ron_and_bad_files_are_explained() {
     }
     let text = std::fs::read_to_string(&path).unwrap();
     // A file written before the glossary's one word per thing (`dofs`, `per_dof`, `channels`, `channel`) still
-    // loads, the same.
-    let old = text
+    // loads, the same. (Such a file has no feet: they came later.)
+    let mut footless = puppetry_core::Calibration::load(&path).unwrap();
+    footless.feet.clear();
+    let old = footless
+        .to_ron()
+        .unwrap()
         .replace("coordinates:", "dofs:")
         .replace("per_coordinate:", "per_dof:")
         .replace("delayed_drivers:", "channels:")
@@ -476,7 +480,7 @@ fn calibrations_round_trip_through_ron_and_bad_files_are_explained() {
     assert!(old.contains("dofs:") && old.contains("channel:") && !old.contains("delayed_driver"));
     assert_eq!(
         puppetry_core::Calibration::from_ron(&old, "old.ron").unwrap(),
-        puppetry_core::Calibration::load(&path).unwrap()
+        footless
     );
     let e = puppetry_core::Calibration::from_ron(&text[..text.len() / 2], "half.ron")
         .unwrap_err()
@@ -952,5 +956,6 @@ mod fuzz_gltf;
 mod fuzz_profiles;
 mod fuzz_recordings;
 mod phase_mapping;
+mod planted_feet;
 mod rigs;
 mod takes;
