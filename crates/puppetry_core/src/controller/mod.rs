@@ -355,6 +355,29 @@ fn compile_cycle(cal: &Calibration, ch: usize) -> Option<CompiledCycle> {
     )
 }
 
+/// What the phase mapping of coordinate `k` gives against its driver's value for a steady finger at the
+/// calibrated swing, rising and falling (`(driver value, coordinate)`, 41 points each over the calibrated
+/// range): the phase mapping drawn as the paper's mapping functions are, for plots. `None` for a coordinate
+/// without the phase mapping's tables.
+pub fn phase_mapping_by_bend(cal: &Calibration, k: usize) -> Option<[Vec<(f64, f64)>; 2]> {
+    let d = cal.coordinates.get(k)?;
+    let ch = d.delayed_driver?;
+    let cycle = compile_cycle(cal, ch)?;
+    let mut arena = Vec::new();
+    let table = CycleTable::new(&d.cycle, cal.clip_period, &mut arena)?;
+    let dc = &cal.drivers[cal.delayed_drivers[ch].driver];
+    let half = |rising: bool| -> Vec<(f64, f64)> {
+        (0..=40)
+            .map(|i| {
+                let u = f64::from(i) / 40.0;
+                let t = cycle.steady_clip_time(u, rising);
+                (dc.lo + u * (dc.hi - dc.lo), table.eval(t, &arena))
+            })
+            .collect()
+    };
+    Some([half(true), half(false)])
+}
+
 impl From<Calibration> for CompiledCalibration {
     fn from(cal: Calibration) -> Self {
         CompiledCalibration::new(cal)

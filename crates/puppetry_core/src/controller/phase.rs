@@ -114,6 +114,18 @@ impl CompiledCycle {
         })
     }
 
+    /// The clip time the joints are at for a steady finger at normalized bend `u`, rising or falling (the
+    /// bend's reading alone), seconds within the clip period.
+    pub(super) fn steady_clip_time(&self, u: f64, rising: bool) -> f64 {
+        let (s, _) = self.read(u, rising);
+        let clip = if rising {
+            self.pit + s * self.span_rising
+        } else {
+            self.tip + s * self.span_falling
+        };
+        (clip + self.delay).rem_euclid(self.period)
+    }
+
     /// The bend's reading of the phase within the half (0..1) and its weight.
     #[inline]
     fn read(&self, u: f64, rising: bool) -> (f64, f64) {

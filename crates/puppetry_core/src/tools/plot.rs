@@ -2,7 +2,7 @@
 //! the calibrated range, solid; their limited extrapolation, dashed; the calibration samples, dots) and lines
 //! over time. The games' evaluation chart is drawn with [`Svg`] too.
 
-use crate::calibration::{Calibration, Category, CoordinateMapping};
+use crate::calibration::{Calibration, Category, CoordinateMapping, Mapping};
 use crate::coordinates::Coordinate;
 use std::fmt::Write as _;
 
@@ -137,7 +137,9 @@ const W: f64 = 480.0;
 const H: f64 = 320.0;
 const M: f64 = 48.0;
 
-/// One coordinate's mapping functions as an SVG document; `None` for an undriven coordinate.
+/// One coordinate's mapping functions as an SVG document; `None` for an undriven coordinate. The paper's f_inc
+/// and f_dec and, where the phase mapping has its tables, what it gives a steady finger against the bend;
+/// the mapping the controller uses is drawn solid, the other thin and dashed.
 pub fn mapping_svg(cal: &Calibration, mapping: &CoordinateMapping) -> Option<String> {
     let (inc, dec) = (mapping.inc.as_ref()?, mapping.dec.as_ref()?);
     let ch = &cal.delayed_drivers[mapping.delayed_driver?];
@@ -166,7 +168,24 @@ pub fn mapping_svg(cal: &Calibration, mapping: &CoordinateMapping) -> Option<Str
         (curve(dec, x0, dec.lo), "#1f77b4", "4 3"),
         (curve(dec, dec.hi, x1), "#1f77b4", "4 3"),
     ];
+    // The phase mapping, drawn against the bend for a steady finger (where the controller uses it, solid).
+    let index = cal
+        .coordinates
+        .iter()
+        .position(|d| std::ptr::eq(d, mapping))
+        .or_else(|| cal.coordinates.iter().position(|d| d.kind == mapping.kind));
+    let by_phase = index
+        .and_then(|k| crate::controller::phase_mapping_by_bend(cal, k))
+        .map(|[r, f]| {
+            let scaled = |v: Vec<(f64, f64)>| -> Vec<(f64, f64)> {
+                v.into_iter().map(|(x, y)| (x, y * scale)).collect()
+            };
+            [scaled(r), scaled(f)]
+        });
     let mut ys: Vec<f64> = parts.iter().flat_map(|p| p.0.iter().map(|q| q.1)).collect();
+    if let Some(curves) = &by_phase {
+        ys.extend(curves.iter().flatten().map(|p| p.1));
+    }
     ys.extend(
         mapping
             .samples_inc
@@ -180,7 +199,7 @@ pub fn mapping_svg(cal: &Calibration, mapping: &CoordinateMapping) -> Option<Str
     );
     let c = Canvas::new(W, H, (x0, x1), y_range);
     let title = format!(
-        "{} ({}) from {}{}",
+        "{} ({}) from {}{}{}",
         mapping.kind.name(&cal.skeleton),
         match mapping.category {
             Category::Full => "full cycle",
@@ -192,6 +211,11 @@ pub fn mapping_svg(cal: &Calibration, mapping: &CoordinateMapping) -> Option<Str
             format!(", phase shift {:.2} s", ch.delay)
         } else {
             String::new()
+        },
+        if mapping.mapping == Mapping::Phase {
+            ", by phase"
+        } else {
+            ""
         }
     );
     let mut s = c.open(&title);
@@ -211,8 +235,23 @@ pub fn mapping_svg(cal: &Calibration, mapping: &CoordinateMapping) -> Option<Str
     {
         s.circle((c.sx(px), c.sy(py * scale)), 1.6, colour, 0.45);
     }
+    // The mapping the controller does not use is drawn thin and dashed.
+    let phase = mapping.mapping == Mapping::Phase && by_phase.is_some();
     for (pts, colour, dash) in &parts {
-        c.line(&mut s, pts, colour, 2.0, dash);
+        let (width, dash) = if phase { (1.0, "2 3") } else { (2.0, *dash) };
+        c.line(&mut s, pts, colour, width, dash);
+    }
+    if let Some([rising, falling]) = &by_phase {
+        let (width, dash) = if phase { (2.0, "") } else { (1.0, "2 3") };
+        c.line(&mut s, rising, "#2ca02c", width, dash);
+        c.line(&mut s, falling, "#9467bd", width, dash);
+        s.text(
+            (M + 330.0, 36.0),
+            "by phase",
+            Anchor::Start,
+            None,
+            "#2ca02c",
+        );
     }
     s.text(
         (M, 36.0),
@@ -229,8 +268,12 @@ pub fn mapping_svg(cal: &Calibration, mapping: &CoordinateMapping) -> Option<Str
         "#1f77b4",
     );
     let unit = if scale > 1.0 { "deg" } else { "units" };
+    // The held-out errors are saved in degrees (clip units for a translation) already.
+    let held_out = mapping.held_out.map_or(String::new(), |(b, p)| {
+        format!("; held out: per bend {b:.1}, by phase {p:.1} {unit}")
+    });
     let x_label = format!(
-        "{} ({:.2} .. {:.2}, dashed: extrapolation)",
+        "{} ({:.2} .. {:.2}){held_out}",
         driver.signal.describe(),
         x0,
         x1

@@ -65,6 +65,18 @@ fn the_choice_is_recorded_and_files_from_before_it_drive_per_bend_as_they_did() 
         }
     }
     assert!(cal.report().contains("follow the clip by phase"));
+    // Its plot draws what the phase mapping gives a steady finger, and says which mapping is used and why.
+    let phased = cal
+        .coordinates
+        .iter()
+        .find(|d| d.mapping == Mapping::Phase)
+        .unwrap();
+    let svg = puppetry_core::tools::plot::mapping_svg(&cal, phased).unwrap();
+    assert!(svg.contains(", by phase</text>") && svg.contains("held out: per bend"));
+    assert!(
+        svg.contains("#2ca02c") && svg.contains("#9467bd"),
+        "both halves drawn"
+    );
     // Saved and read back: the same choice.
     let back = Calibration::from_ron(&cal.to_ron().unwrap(), "walk.ron").unwrap();
     assert_eq!(back, cal);
