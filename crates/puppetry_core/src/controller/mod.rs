@@ -1,22 +1,22 @@
 //! The control stage (the paper's sections 4.3 to 4.4 and the locomotion of section 5): one glove sample at a
 //! time in, joint rotations and root motion out. No allocation per frame.
 
-use crate::calibration::model::{
-    CalibratedDriver, Calibration, Category, ControlSettings, DriverSignal, Mapping,
-};
-use crate::coordinates::Coordinate;
+use crate::calibration::model::{CalibratedDriver, Calibration, ControlSettings, DriverSignal};
 use crate::rotation::wrap_degrees;
 use crate::skeleton::Pose;
 use glam::DQuat;
 use glam::DVec3;
 use glove_data::GloveSample;
-use std::sync::Arc;
 
+mod compiled;
 mod history;
 mod phase;
 
+use compiled::CalibrationTables;
+pub use compiled::{CompiledCalibration, phase_mapping_by_bend};
+
 use history::History;
-use phase::{CompiledCycle, CycleTable, PhaseState};
+use phase::PhaseState;
 
 /// A finger turns (tip or pit) within this fraction of its calibrated range from the end it turns at ...
 const TURN_BAND: f64 = 0.15;
@@ -45,67 +45,6 @@ pub struct ControlOutput {
     pub moving: bool,
     /// How far the pose has settled into the rest pose (0 live .. 1 at rest).
     pub rest_blend: f64,
-}
-
-/// A mapping function compiled for the per-frame loop: its control points live in the controller's arena, the
-/// span scale is precomputed (no division), and the extrapolation lines are ready.
-#[derive(Clone, Copy, Debug)]
-struct FastSpline {
-    lo: f64,
-    hi: f64,
-    scale: f64,
-    spans: usize,
-    offset: usize,
-    y_lo: f64,
-    slope_lo: f64,
-    y_hi: f64,
-    slope_hi: f64,
-    reach: f64,
-}
-
-impl FastSpline {
-    fn new(f: &crate::spline::CubicBSpline, arena: &mut Vec<f64>, limit: f64) -> Self {
-        let offset = arena.len();
-        arena.extend_from_slice(&f.control);
-        let spans = f.control.len().saturating_sub(3).max(1);
-        FastSpline {
-            lo: f.lo,
-            hi: f.hi,
-            scale: spans as f64 / (f.hi - f.lo),
-            spans,
-            offset,
-            y_lo: f.eval(f.lo),
-            slope_lo: f.slope(f.lo),
-            y_hi: f.eval(f.hi),
-            slope_hi: f.slope(f.hi),
-            reach: limit.max(0.0) * (f.hi - f.lo),
-        }
-    }
-
-    /// Same result as `CubicBSpline::eval_extrapolated`.
-    #[inline]
-    fn eval(&self, x: f64, arena: &[f64]) -> f64 {
-        if x < self.lo {
-            return self.y_lo + self.slope_lo * (x - self.lo).max(-self.reach);
-        }
-        if x > self.hi {
-            return self.y_hi + self.slope_hi * (x - self.hi).min(self.reach);
-        }
-        let s = (x - self.lo) * self.scale;
-        let i = (s as usize).min(self.spans - 1);
-        let u = s - i as f64;
-        crate::spline::cubic(u, &arena[self.offset + i..self.offset + i + 4])
-    }
-}
-
-/// A driven coordinate, compiled.
-#[derive(Clone, Copy, Debug)]
-struct CompiledCoordinate {
-    index: usize,
-    delayed_driver: usize,
-    inc: FastSpline,
-    dec: FastSpline,
-    limits: (f64, f64),
 }
 
 /// The rotation of a rotation vector without `sqrt` or `sin_cos`: `cos(t/2)` and `sin(t/2)/t` as even power
@@ -164,224 +103,6 @@ struct DelayedDriverState {
     started: bool,
     /// Where a delayed driver's three history lookups (now, ahead, behind) ended last frame.
     hints: [usize; 3],
-}
-
-/// A [`Calibration`] compiled for the per-frame loop: the mapping functions' control points in one arena, the
-/// driven joints listed. Immutable and cheap to clone (shared), so that every controller made from one
-/// calibration reads the same memory: a thousand puppets of one calibration keep one copy in the cache, as a
-/// thousand animation players of one clip do.
-#[derive(Clone, Debug)]
-pub struct CompiledCalibration(Arc<CalibrationTables>);
-
-/// A coordinate mapped by phase, compiled: the clip's curve in the arena, read at its delayed driver's clip
-/// time.
-#[derive(Clone, Copy, Debug)]
-struct PhaseCoordinate {
-    index: usize,
-    delayed_driver: usize,
-    table: CycleTable,
-    limits: (f64, f64),
-}
-
-#[derive(Debug)]
-struct CalibrationTables {
-    cal: Calibration,
-    fast: Vec<CompiledCoordinate>,
-    /// The coordinates mapped by phase ([`Mapping::Phase`]).
-    by_phase: Vec<PhaseCoordinate>,
-    /// Per delayed driver, its compiled cycle when a coordinate mapped by phase or a planted foot reads it,
-    /// and whether a coordinate mapped by phase does (else it is tracked only while the feet are planted).
-    cycles: Vec<Option<CompiledCycle>>,
-    for_phase: Vec<bool>,
-    /// The feet held on the ground ([`Calibration::feet`] whose legs' cycles are tracked), and the turn's
-    /// sign in the skeleton's frame (1 when the heading's left is up x forward).
-    feet: Vec<crate::feet::FootContact>,
-    turn_sign: f64,
-    arena: Vec<f64>,
-    /// Joints with at least one driven rotation coordinate, with the indices of their x, y, z coordinates.
-    driven_joints: Vec<(usize, [usize; 3])>,
-    /// Translation coordinates: (coordinate, joint, component).
-    translations: Vec<(usize, usize, usize)>,
-    rest: Vec<f64>,
-}
-
-impl CompiledCalibration {
-    /// Compile a calibration.
-    pub fn new(cal: Calibration) -> Self {
-        let rest: Vec<f64> = cal.coordinates.iter().map(|d| d.rest).collect();
-        let mut arena = Vec::new();
-        let mut cycles: Vec<Option<CompiledCycle>> = vec![None; cal.delayed_drivers.len()];
-        let mut by_phase = Vec::new();
-        // The feet's legs read their delayed drivers' clip time: their cycles are tracked too while the feet
-        // are planted.
-        let mut feet = Vec::new();
-        for (i, f) in cal.feet.iter().enumerate() {
-            if let Some(cycle) = compile_cycle(&cal, f.delayed_driver) {
-                cycles[f.delayed_driver] = Some(cycle);
-                feet.push(i);
-            }
-        }
-        let mut for_phase = vec![false; cal.delayed_drivers.len()];
-        for (index, d) in cal.coordinates.iter().enumerate() {
-            if d.category == Category::Exceptional || d.mapping != Mapping::Phase {
-                continue;
-            }
-            let Some(ch) = d.delayed_driver else { continue };
-            let Some(cycle) = compile_cycle(&cal, ch) else {
-                continue;
-            };
-            let Some(table) = CycleTable::new(&d.cycle, cal.clip_period, &mut arena) else {
-                continue;
-            };
-            cycles[ch] = Some(cycle);
-            for_phase[ch] = true;
-            by_phase.push(PhaseCoordinate {
-                index,
-                delayed_driver: ch,
-                table,
-                limits: d.limits,
-            });
-        }
-        let fast = cal
-            .coordinates
-            .iter()
-            .enumerate()
-            .filter(|(_, d)| d.category != Category::Exceptional)
-            .filter(|(index, _)| !by_phase.iter().any(|p| p.index == *index))
-            .filter_map(|(index, d)| {
-                let (delayed_driver, inc, dec) =
-                    (d.delayed_driver?, d.inc.as_ref()?, d.dec.as_ref()?);
-                Some(CompiledCoordinate {
-                    index,
-                    delayed_driver,
-                    inc: FastSpline::new(inc, &mut arena, cal.settings.extrapolation),
-                    dec: FastSpline::new(dec, &mut arena, cal.settings.extrapolation),
-                    limits: d.limits,
-                })
-            })
-            .collect::<Vec<_>>();
-        let mut driven_joints: Vec<(usize, [usize; 3])> = Vec::new();
-        for (k, d) in cal.basis.coordinates.iter().enumerate() {
-            if let Coordinate::Rotation { joint, axis } = *d {
-                match driven_joints.iter_mut().find(|(j, _)| *j == joint) {
-                    Some((_, idx)) => idx[axis] = k,
-                    None => {
-                        let mut idx = [usize::MAX; 3];
-                        idx[axis] = k;
-                        driven_joints.push((joint, idx));
-                    }
-                }
-            }
-        }
-        // A planted leg's joints are rewritten every frame too (the planter turns them), driven or not.
-        let planted = |j: usize| {
-            feet.iter()
-                .any(|&i| [cal.feet[i].hip, cal.feet[i].knee, cal.feet[i].ankle].contains(&j))
-        };
-        driven_joints.retain(|(j, idx)| {
-            (planted(*j) && idx.iter().all(|k| *k != usize::MAX))
-                || idx.iter().any(|k| {
-                    fast.iter().any(|f| f.index == *k) || by_phase.iter().any(|f| f.index == *k)
-                })
-        });
-        let translations = cal
-            .basis
-            .coordinates
-            .iter()
-            .enumerate()
-            .filter_map(|(k, d)| d.translation().map(|(j, a)| (k, j, a)))
-            .collect();
-        let feet: Vec<crate::feet::FootContact> =
-            feet.into_iter().map(|i| cal.feet[i].clone()).collect();
-        let (forward, left) = (
-            DVec3::from(cal.heading.forward),
-            DVec3::from(cal.heading.left),
-        );
-        let turn_sign = if DVec3::Y.cross(forward).dot(left) < 0.0 {
-            -1.0
-        } else {
-            1.0
-        };
-        CompiledCalibration(Arc::new(CalibrationTables {
-            cal,
-            fast,
-            by_phase,
-            cycles,
-            for_phase,
-            feet,
-            turn_sign,
-            arena,
-            driven_joints,
-            translations,
-            rest,
-        }))
-    }
-
-    /// The calibration.
-    pub fn calibration(&self) -> &Calibration {
-        &self.0.cal
-    }
-
-    /// Bytes of the compiled mapping on the heap, not counting the calibration it was compiled from.
-    pub fn heap_bytes(&self) -> usize {
-        let c = &self.0;
-        std::mem::size_of_val(c.fast.as_slice())
-            + std::mem::size_of_val(c.by_phase.as_slice())
-            + std::mem::size_of_val(c.cycles.as_slice())
-            + std::mem::size_of_val(c.arena.as_slice())
-            + std::mem::size_of_val(c.driven_joints.as_slice())
-            + std::mem::size_of_val(c.translations.as_slice())
-            + std::mem::size_of_val(c.rest.as_slice())
-    }
-
-    /// Whether two values share one compiled copy.
-    pub fn ptr_eq(&self, other: &Self) -> bool {
-        Arc::ptr_eq(&self.0, &other.0)
-    }
-}
-
-/// The cycle of delayed driver `ch` compiled for the phase mapping, when its driver has one.
-fn compile_cycle(cal: &Calibration, ch: usize) -> Option<CompiledCycle> {
-    let dd = cal.delayed_drivers.get(ch)?;
-    let dc = cal.drivers.get(dd.driver)?;
-    CompiledCycle::new(
-        dc.cycle.as_ref()?,
-        dc.lo,
-        dc.hi,
-        cal.clip_period,
-        dd.delay,
-        cal.settings.hysteresis,
-        cal.settings.extrapolation,
-    )
-}
-
-/// What the phase mapping of coordinate `k` gives against its driver's value for a steady finger at the
-/// calibrated swing, rising and falling (`(driver value, coordinate)`, 41 points each over the calibrated
-/// range): the phase mapping drawn as the paper's mapping functions are, for plots. `None` for a coordinate
-/// without the phase mapping's tables.
-pub fn phase_mapping_by_bend(cal: &Calibration, k: usize) -> Option<[Vec<(f64, f64)>; 2]> {
-    let d = cal.coordinates.get(k)?;
-    let ch = d.delayed_driver?;
-    let cycle = compile_cycle(cal, ch)?;
-    let mut arena = Vec::new();
-    let table = CycleTable::new(&d.cycle, cal.clip_period, &mut arena)?;
-    let dc = &cal.drivers[cal.delayed_drivers[ch].driver];
-    let half = |rising: bool| -> Vec<(f64, f64)> {
-        (0..=40)
-            .map(|i| {
-                let u = f64::from(i) / 40.0;
-                let t = cycle.steady_clip_time(u, rising);
-                (dc.lo + u * (dc.hi - dc.lo), table.eval(t, &arena))
-            })
-            .collect()
-    };
-    Some([half(true), half(false)])
-}
-
-impl From<Calibration> for CompiledCalibration {
-    fn from(cal: Calibration) -> Self {
-        CompiledCalibration::new(cal)
-    }
 }
 
 /// Drives one character from one glove with a [`Calibration`].
@@ -963,23 +684,6 @@ mod tests {
             let exact = DQuat::from_scaled_axis(DVec3::new(v[0], v[1], v[2]));
             assert!(fast.dot(exact).abs() > 1.0 - 1e-12, "{v:?}");
             assert!((fast.dot(fast) - 1.0).abs() < 1e-10);
-        }
-    }
-
-    #[test]
-    fn compiled_splines_match_the_reference() {
-        let samples: Vec<(f64, f64)> = (0..200)
-            .map(|i| (i as f64 / 199.0, (i as f64 / 30.0).sin()))
-            .collect();
-        let f = crate::spline::CubicBSpline::fit(&samples, 0.0, 1.0, 12, 1e-4).unwrap();
-        let mut arena = Vec::new();
-        let fast = FastSpline::new(&f, &mut arena, 0.15);
-        for i in -60..=260 {
-            let x = f64::from(i) / 200.0;
-            assert!(
-                (fast.eval(x, &arena) - f.eval_extrapolated(x, 0.15)).abs() < 1e-12,
-                "{x}"
-            );
         }
     }
 }
