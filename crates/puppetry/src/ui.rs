@@ -7,7 +7,8 @@ use crate::{Puppet, PuppetCommand, PuppetMode, PuppetrySettings};
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPlugin, EguiPrimaryContextPass, egui};
 use egui_plot::{Line, Plot, PlotPoints, Points, VLine};
-use puppetry_core::calibration::{Calibration, Category, CoordinateMapping};
+use puppetry_core::calibration::{Calibration, Category, CoordinateMapping, Mapping};
+use puppetry_core::controller::phase_mapping_by_bend;
 use puppetry_core::coordinates::Coordinate;
 
 /// Shows the calibration stage of every puppet in it.
@@ -113,8 +114,11 @@ fn stage_contents(
         StageStep::Review(report) => {
             if let Some(cal) = stage.pending() {
                 ui.label(format!(
-                    "Quality: RMS {:.1} deg over the driven joints; speed error {:.1}%",
+                    "Quality: RMS {:.1} deg over the driven joints{}; speed error {:.1}%",
                     cal.quality.rms_degrees,
+                    cal.held_out_degrees().map_or(String::new(), |h| format!(
+                        " ({h:.1} deg on cycles each half's fit never saw)"
+                    )),
                     100.0 * cal.quality.speed_error
                 ));
                 ui.horizontal_wrapped(|ui| {
@@ -263,6 +267,9 @@ fn plot(ui: &mut egui::Ui, cal: &Calibration, mapping: &CoordinateMapping) {
                             .color(colour.gamma_multiply(0.5)),
                     );
                 }
+                // The mapping the controller uses is drawn bold: the paper's per bend, or the clip's own curve
+                // by phase (what it gives a steady finger against the bend).
+                let by_phase = mapping.mapping == Mapping::Phase;
                 for (label, f, colour) in [("f_inc", inc, RED), ("f_dec", dec, BLUE)] {
                     let pts: Vec<[f64; 2]> = (0..=40)
                         .map(|i| {
@@ -272,9 +279,30 @@ fn plot(ui: &mut egui::Ui, cal: &Calibration, mapping: &CoordinateMapping) {
                         .collect();
                     plot.line(
                         Line::new(label, PlotPoints::from(pts))
-                            .color(colour)
-                            .width(1.5),
+                            .color(if by_phase {
+                                colour.gamma_multiply(0.4)
+                            } else {
+                                colour
+                            })
+                            .width(if by_phase { 0.8 } else { 1.5 }),
                     );
+                }
+                let index = cal.coordinates.iter().position(|d| d.kind == mapping.kind);
+                if by_phase
+                    && let Some([rising, falling]) =
+                        index.and_then(|k| phase_mapping_by_bend(cal, k))
+                {
+                    for (label, pts, colour) in [
+                        ("by phase, rising", rising, RED),
+                        ("by phase, falling", falling, BLUE),
+                    ] {
+                        let pts: Vec<[f64; 2]> = pts.into_iter().map(|(x, y)| [x, y]).collect();
+                        plot.line(
+                            Line::new(label, PlotPoints::from(pts))
+                                .color(colour)
+                                .width(1.5),
+                        );
+                    }
                 }
             });
     });

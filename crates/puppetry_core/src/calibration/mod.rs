@@ -138,6 +138,17 @@ pub fn calibrate_reference(
     choice::choose_mappings(&mut cal, &inputs, recording);
     cal.validate().map_err(CalibrationError::Invalid)?;
     cal.quality = measure_quality(&cal, analysis, recording, &warps);
+    if let Some(held_out) = cal.held_out_degrees()
+        && held_out > POOR_QUALITY_DEGREES
+        && cal.quality.rms_degrees <= POOR_QUALITY_DEGREES
+    {
+        cal.warnings.push(format!(
+            "the mapping fits this recording (RMS {:.1} deg) but not the cycles of it each half's fit never saw \
+             ({held_out:.1} deg): the mimicry changed within the recording (the fingers followed the clip one way, \
+             then another); calibrate again following one limb per finger the whole time",
+            cal.quality.rms_degrees
+        ));
+    }
     if cal.quality.rms_degrees > POOR_QUALITY_DEGREES {
         cal.warnings.push(format!(
             "the mapping reproduces clip {:?} poorly even on this recording (RMS {:.1} deg, worst {}): the \

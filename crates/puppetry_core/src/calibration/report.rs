@@ -156,8 +156,25 @@ impl Calibration {
             measured.len(),
             rms(&|h| h.0),
             rms(&|h| h.1),
-            rms(&|h| h.0.min(h.1)),
+            self.held_out_degrees().unwrap_or(0.0),
         ))
+    }
+
+    /// The RMS error of the driven rotations on cycles each fit never saw, each by the mapping chosen for it
+    /// (the evidence of the choice, [`crate::calibration::CoordinateMapping::held_out`]), degrees; `None` when
+    /// no choice was measured.
+    pub fn held_out_degrees(&self) -> Option<f64> {
+        let chosen: Vec<f64> = self
+            .coordinates
+            .iter()
+            .filter(|d| matches!(d.kind, Coordinate::Rotation { .. }))
+            .filter_map(|d| {
+                let (b, p) = d.held_out?;
+                Some(if d.mapping == Mapping::Phase { p } else { b })
+            })
+            .collect();
+        (!chosen.is_empty())
+            .then(|| (chosen.iter().map(|e| e * e).sum::<f64>() / chosen.len() as f64).sqrt())
     }
 
     /// The quality on the calibration recording.

@@ -65,6 +65,24 @@ fn the_choice_is_recorded_and_files_from_before_it_drive_per_bend_as_they_did() 
         }
     }
     assert!(cal.report().contains("follow the clip by phase"));
+    // The quality on cycles each fit never saw, as chosen: no worse than either mapping alone, and a clean take
+    // gets no warning about it.
+    let rms = |pick: &dyn Fn((f64, f64)) -> f64| {
+        let v: Vec<f64> = cal
+            .coordinates
+            .iter()
+            .filter(|d| matches!(d.kind, Coordinate::Rotation { .. }))
+            .filter_map(|d| d.held_out.map(pick))
+            .collect();
+        (v.iter().map(|e| e * e).sum::<f64>() / v.len() as f64).sqrt()
+    };
+    let chosen = cal.held_out_degrees().unwrap();
+    assert!(chosen <= rms(&|h| h.0) + 1e-12 && chosen <= rms(&|h| h.1) + 1e-12);
+    assert!(
+        !cal.warnings.iter().any(|w| w.contains("never saw")),
+        "{:?}",
+        cal.warnings
+    );
     // Its plot draws what the phase mapping gives a steady finger, and says which mapping is used and why.
     let phased = cal
         .coordinates
