@@ -24,7 +24,8 @@ pub(super) fn choose_mappings(cal: &mut Calibration, inputs: &FitInputs, recordi
     let cut = t0 + cut_at(t1 - t0, period);
     let n = cal.coordinates.len();
     // One fold: fit on `train`, replay per bend and by phase, each coordinate's squared errors on `test`.
-    let fold = |train: (f64, f64), test: (f64, f64)| -> (Vec<[f64; 2]>, Vec<usize>) {
+    type Fold = (Vec<[f64; 2]>, Vec<usize>, Vec<bool>);
+    let fold = |train: (f64, f64), test: (f64, f64)| -> Fold {
         let mut fold = cal.clone();
         fold.coordinates = fit_coordinates(inputs, Some(train));
         for (dc, cycle) in fold
@@ -34,6 +35,8 @@ pub(super) fn choose_mappings(cal: &mut Calibration, inputs: &FitInputs, recordi
         {
             dc.cycle = cycle;
         }
+        // A half too short for the phase mapping's tables drives it per bend: that is no measure of it.
+        let ready: Vec<bool> = (0..n).map(|k| phase_ready(&fold, k)).collect();
         let mut squares = vec![[0.0f64; 2]; n];
         let mut counts = vec![0usize; n];
         for (m, mapping) in [Mapping::PerBend, Mapping::Phase].into_iter().enumerate() {
@@ -48,12 +51,12 @@ pub(super) fn choose_mappings(cal: &mut Calibration, inputs: &FitInputs, recordi
                 }
             }
         }
-        (squares, counts)
+        (squares, counts, ready)
     };
     // The two folds at once, one on another thread: the choice costs one fold's time on two cores.
     let first = ((t0, cut), (cut, f64::INFINITY));
     let second = ((cut, f64::INFINITY), (f64::NEG_INFINITY, cut));
-    let ((mut squares, mut counts), (s2, c2)) = std::thread::scope(|scope| {
+    let ((mut squares, mut counts, mut ready), (s2, c2, r2)) = std::thread::scope(|scope| {
         let other = scope.spawn(|| fold(second.0, second.1));
         let mine = fold(first.0, first.1);
         // A panic on the other thread is a bug of this crate: passed on as it is.
@@ -66,15 +69,8 @@ pub(super) fn choose_mappings(cal: &mut Calibration, inputs: &FitInputs, recordi
         squares[k][0] += s2[k][0];
         squares[k][1] += s2[k][1];
         counts[k] += c2[k];
+        ready[k] &= r2[k];
     }
-    let phase_ready = |cal: &Calibration, k: usize| -> bool {
-        let d = &cal.coordinates[k];
-        !d.cycle.is_empty()
-            && d.delayed_driver
-                .and_then(|ch| cal.delayed_drivers.get(ch))
-                .and_then(|dd| cal.drivers.get(dd.driver))
-                .is_some_and(|dc| dc.cycle.is_some())
-    };
     for k in 0..n {
         if cal.coordinates[k].category == Category::Exceptional || counts[k] == 0 {
             continue;
@@ -85,6 +81,9 @@ pub(super) fn choose_mappings(cal: &mut Calibration, inputs: &FitInputs, recordi
         };
         let rms = |m: usize| to_unit((squares[k][m] / counts[k] as f64).sqrt());
         let (per_bend, by_phase) = (rms(0), rms(1));
+        if !ready[k] {
+            continue;
+        }
         let ready = phase_ready(cal, k);
         let d = &mut cal.coordinates[k];
         d.held_out = Some((per_bend, by_phase));
@@ -94,4 +93,14 @@ pub(super) fn choose_mappings(cal: &mut Calibration, inputs: &FitInputs, recordi
             Mapping::PerBend
         };
     }
+}
+
+/// Whether coordinate `k` of `cal` has the phase mapping's tables: its curve and its driver's cycle.
+fn phase_ready(cal: &Calibration, k: usize) -> bool {
+    let d = &cal.coordinates[k];
+    !d.cycle.is_empty()
+        && d.delayed_driver
+            .and_then(|ch| cal.delayed_drivers.get(ch))
+            .and_then(|dd| cal.drivers.get(dd.driver))
+            .is_some_and(|dc| dc.cycle.is_some())
 }

@@ -136,7 +136,12 @@ impl Calibration {
             .filter(|d| d.held_out.is_some() && matches!(d.kind, Coordinate::Rotation { .. }))
             .collect();
         if measured.is_empty() {
-            return None;
+            // Tables fitted but no choice measured: each half of the recording was too short for them.
+            return self.drivers.iter().any(|d| d.cycle.is_some()).then(|| {
+                "mapping: every driven coordinate per bend; the recording is too short to choose the phase \
+                 mapping (each half needs two whole finger cycles of its own: record longer)"
+                    .to_string()
+            });
         }
         let phase = measured
             .iter()

@@ -208,3 +208,21 @@ fn a_bigger_swing_makes_a_bigger_step_by_phase_too() {
         phase.len()
     );
 }
+
+#[test]
+fn a_recording_too_short_to_choose_keeps_the_papers_mapping_and_says_so() {
+    let Some(clip) = cmu_walk_loop() else { return };
+    let rec = mimic(&clip, for_seconds(4.0));
+    let cal = calibrate(&clip, &rec, &Default::default()).unwrap();
+    assert!(
+        cal.coordinates
+            .iter()
+            .all(|d| d.mapping == Mapping::PerBend && d.held_out.is_none())
+    );
+    assert!(cal.held_out_degrees().is_none());
+    let report = cal.report();
+    assert!(
+        report.contains("too short to choose the phase mapping"),
+        "{report}"
+    );
+}
