@@ -6,7 +6,7 @@
 //! turn: the foot stays on its spot of the world's ground. The same frame: planting adds no delay.
 
 use crate::analysis::ClipAnalysis;
-use crate::calibration::model::CYCLE_SAMPLES;
+use crate::calibration::model::{CYCLE_SAMPLES, sample_cycle};
 use crate::skeleton::{Clip, Pose, Skeleton};
 use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
@@ -40,6 +40,38 @@ pub struct FootContact {
     /// The direction the ground moves under the body in the skeleton's frame (horizontal unit vector): the
     /// way the clip's planted foot moves relative to the root, backwards as the body walks forwards.
     pub ground: [f64; 3],
+}
+
+/// Whether a foot at `height` (its clip's height range `range`) moving at `velocity` relative to the pelvis
+/// (heading frame: left, up, forward) is on the ground while the body moves at `speed` along the forward axis,
+/// `sign` saying which way: in the lowest [`LOW`] of its range and moving over the ground at under [`STILL`] of
+/// the body's speed. The contacts' one definition, for the planter and for `tools::feet`'s measure.
+pub(crate) fn on_ground(
+    height: f64,
+    (lo, hi): (f64, f64),
+    velocity: DVec3,
+    (sign, speed): (f64, f64),
+) -> bool {
+    let over_ground = DVec3::new(velocity.x, 0.0, velocity.z + sign * speed).length();
+    height <= lo + LOW * (hi - lo) && over_ground < STILL * speed
+}
+
+/// The contacts for the body moving along the heading's forward axis one way or the other, whichever has more
+/// (a rig's forward axis may face either way), with that way's sign. `contacts(sign)` gives them for one way.
+pub(crate) fn either_way(contacts: impl Fn(f64) -> Vec<Vec<bool>>) -> (f64, Vec<Vec<bool>>) {
+    let count = |c: &[Vec<bool>]| c.iter().flatten().filter(|on| **on).count();
+    let (ahead, behind) = (contacts(1.0), contacts(-1.0));
+    if count(&ahead) >= count(&behind) {
+        (1.0, ahead)
+    } else {
+        (-1.0, behind)
+    }
+}
+
+/// The bin of [`CYCLE_SAMPLES`] over one clip period that frame `i` of a clip falls in.
+fn bin_of(i: usize, frame_time: f64, period: f64) -> usize {
+    let c = (i as f64 * frame_time).rem_euclid(period) / period;
+    ((c * CYCLE_SAMPLES as f64) as usize).min(CYCLE_SAMPLES - 1)
 }
 
 /// The hip, knee and ankle of a leg ending at `end`: the joints around the two longest consecutive bones on
@@ -87,32 +119,24 @@ pub fn find_feet(
     if global.is_empty() || speed <= 0.0 {
         return Vec::new();
     }
-    // On the ground, per leg and frame, with the body moving one way (`sign` 1) or the other along forward.
-    let on_ground = |sign: f64| -> Vec<Vec<bool>> {
+    // On the ground, per leg and frame.
+    let (_, contacts) = either_way(|sign| {
         legs.iter()
             .map(|&e| {
                 let track = &analysis.effectors[e];
-                let (lo, hi) = global
+                let range = global
                     .iter()
                     .map(|p| p[track.joint].y)
                     .fold((f64::MAX, f64::MIN), |(l, h), y| (l.min(y), h.max(y)));
                 (0..global.len().min(track.velocity.len()))
                     .map(|i| {
-                        let v = track.velocity[i];
-                        let ground = DVec3::new(v.x, 0.0, v.z + sign * speed).length();
-                        global[i][track.joint].y <= lo + LOW * (hi - lo) && ground < STILL * speed
+                        let height = global[i][track.joint].y;
+                        on_ground(height, range, track.velocity[i], (sign, speed))
                     })
                     .collect()
             })
             .collect()
-    };
-    let count = |c: &[Vec<bool>]| c.iter().flatten().filter(|on| **on).count();
-    let (ahead, behind) = (on_ground(1.0), on_ground(-1.0));
-    let contacts = if count(&ahead) >= count(&behind) {
-        ahead
-    } else {
-        behind
-    };
+    });
     let root = (0..clip.skeleton.len())
         .find(|&j| clip.skeleton.joints[j].parent.is_none())
         .unwrap_or(0);
@@ -151,8 +175,7 @@ fn fold(on: &[bool], frame_time: f64, period: f64) -> Option<Vec<f64>> {
     let mut hits = vec![0usize; CYCLE_SAMPLES];
     let mut all = vec![0usize; CYCLE_SAMPLES];
     for (i, &o) in on.iter().enumerate() {
-        let c = (i as f64 * frame_time).rem_euclid(period) / period;
-        let b = ((c * CYCLE_SAMPLES as f64) as usize).min(CYCLE_SAMPLES - 1);
+        let b = bin_of(i, frame_time, period);
         all[b] += 1;
         hits[b] += usize::from(o);
     }
@@ -189,8 +212,7 @@ fn fold_track(relative: &[DVec3], frame_time: f64, period: f64) -> Option<Vec<[f
     let mut sum = vec![DVec3::ZERO; CYCLE_SAMPLES];
     let mut count = vec![0usize; CYCLE_SAMPLES];
     for (i, p) in relative.iter().enumerate() {
-        let c = (i as f64 * frame_time).rem_euclid(period) / period;
-        let b = ((c * CYCLE_SAMPLES as f64) as usize).min(CYCLE_SAMPLES - 1);
+        let b = bin_of(i, frame_time, period);
         sum[b] += *p;
         count[b] += 1;
     }
@@ -214,11 +236,7 @@ pub(crate) fn cycle_at(contact: &[f64], t: f64, period: f64) -> f64 {
     if contact.len() != CYCLE_SAMPLES || period <= 0.0 {
         return 0.0;
     }
-    let f = (t / period * CYCLE_SAMPLES as f64).clamp(0.0, CYCLE_SAMPLES as f64);
-    let i = (f as usize).min(CYCLE_SAMPLES - 1);
-    let g = f - i as f64;
-    let next = if i + 1 == CYCLE_SAMPLES { 0 } else { i + 1 };
-    contact[i] + (contact[next] - contact[i]) * g
+    sample_cycle(contact, t / period * CYCLE_SAMPLES as f64)
 }
 
 /// Global position and rotation of `joint` and of every joint above it, into `pos`/`rot` (the others left

@@ -69,6 +69,17 @@ pub const SHAPE_SAMPLES: usize = 17;
 /// Samples of a coordinate's [`CoordinateMapping::cycle`] over one clip period.
 pub const CYCLE_SAMPLES: usize = 96;
 
+/// A table of [`CYCLE_SAMPLES`] values over one clip period at `at` samples from its start (0..CYCLE_SAMPLES;
+/// clamped), linearly interpolated, the last sample running on into the first.
+#[inline]
+pub(crate) fn sample_cycle(values: &[f64], at: f64) -> f64 {
+    let f = at.clamp(0.0, CYCLE_SAMPLES as f64);
+    let i = (f as usize).min(CYCLE_SAMPLES - 1);
+    let g = f - i as f64;
+    let next = if i + 1 == CYCLE_SAMPLES { 0 } else { i + 1 };
+    values[i] + (values[next] - values[i]) * g
+}
+
 /// A driver's cycle, for the phase mapping: where in the clip its pits and tips fall, and how the finger
 /// moves between them (its bend against the time since the half cycle began), so that the controller can read
 /// the clip phase from the bend where the bend moves and from the cadence where it is flat.

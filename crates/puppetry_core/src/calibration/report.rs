@@ -1,6 +1,6 @@
 //! The calibration report, in plain words.
 
-use super::model::{Calibration, Category, Mapping};
+use super::model::{Calibration, Category, CoordinateMapping, Mapping};
 use crate::coordinates::Coordinate;
 
 impl Calibration {
@@ -130,38 +130,27 @@ impl Calibration {
     /// The mapping choice in one line: how many driven rotations follow the clip by phase, and the held-out
     /// errors that chose it; `None` when no choice was measured (an older file, or a recording too short).
     pub fn mapping_choice(&self) -> Option<String> {
-        let measured: Vec<&crate::calibration::CoordinateMapping> = self
-            .coordinates
-            .iter()
-            .filter(|d| d.held_out.is_some() && matches!(d.kind, Coordinate::Rotation { .. }))
-            .collect();
-        if measured.is_empty() {
+        let Some(chosen) = self.held_out_degrees() else {
             // Tables fitted but no choice measured: each half of the recording was too short for them.
             return self.drivers.iter().any(|d| d.cycle.is_some()).then(|| {
                 "mapping: every driven coordinate per bend; the recording is too short to choose the phase \
                  mapping (each half needs two whole finger cycles of its own: record longer)"
                     .to_string()
             });
-        }
-        let phase = measured
-            .iter()
-            .filter(|d| d.mapping == Mapping::Phase)
-            .count();
-        let rms = |f: &dyn Fn(&(f64, f64)) -> f64| {
-            let sum: f64 = measured
-                .iter()
-                .filter_map(|d| d.held_out.as_ref())
-                .map(|h| f(h).powi(2))
-                .sum();
-            (sum / measured.len() as f64).sqrt()
         };
+        let measured = self.held_out_rotations().count();
+        let phase = self
+            .held_out_rotations()
+            .filter(|(d, _)| d.mapping == Mapping::Phase)
+            .count();
+        let rms =
+            |pick: fn((f64, f64)) -> f64| rms(self.held_out_rotations().map(|(_, h)| pick(h)));
         Some(format!(
-            "mapping, chosen on cycles each fit never saw: {phase} of {} driven rotations follow the clip by \
-             phase, the others per bend (held out: per bend {:.2} deg, by phase {:.2} deg, as chosen {:.2} deg)",
-            measured.len(),
-            rms(&|h| h.0),
-            rms(&|h| h.1),
-            self.held_out_degrees().unwrap_or(0.0),
+            "mapping, chosen on cycles each fit never saw: {phase} of {measured} driven rotations follow the clip \
+             by phase, the others per bend (held out: per bend {:.2} deg, by phase {:.2} deg, as chosen \
+             {chosen:.2} deg)",
+            rms(|h| h.0).unwrap_or(0.0),
+            rms(|h| h.1).unwrap_or(0.0),
         ))
     }
 
@@ -169,17 +158,17 @@ impl Calibration {
     /// (the evidence of the choice, [`crate::calibration::CoordinateMapping::held_out`]), degrees; `None` when
     /// no choice was measured.
     pub fn held_out_degrees(&self) -> Option<f64> {
-        let chosen: Vec<f64> = self
-            .coordinates
+        rms(self
+            .held_out_rotations()
+            .map(|(d, (b, p))| if d.mapping == Mapping::Phase { p } else { b }))
+    }
+
+    /// The driven rotations whose choice was measured, with their held-out errors (per bend, by phase).
+    fn held_out_rotations(&self) -> impl Iterator<Item = (&CoordinateMapping, (f64, f64))> {
+        self.coordinates
             .iter()
             .filter(|d| matches!(d.kind, Coordinate::Rotation { .. }))
-            .filter_map(|d| {
-                let (b, p) = d.held_out?;
-                Some(if d.mapping == Mapping::Phase { p } else { b })
-            })
-            .collect();
-        (!chosen.is_empty())
-            .then(|| (chosen.iter().map(|e| e * e).sum::<f64>() / chosen.len() as f64).sqrt())
+            .filter_map(|d| d.held_out.map(|h| (d, h)))
     }
 
     /// The quality on the calibration recording.
@@ -204,4 +193,10 @@ impl Calibration {
             );
         }
     }
+}
+
+/// The root mean square of some errors; `None` for none.
+fn rms(errors: impl Iterator<Item = f64>) -> Option<f64> {
+    let (sum, n) = errors.fold((0.0, 0usize), |(s, n), e| (s + e * e, n + 1));
+    (n > 0).then(|| (sum / n as f64).sqrt())
 }

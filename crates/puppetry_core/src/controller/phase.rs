@@ -3,7 +3,7 @@
 //! through a plateau), and the clip time that position stands for. A coordinate mapped by phase is then the
 //! clip's own curve at that clip time ([`CycleTable`]), scaled about the clip's mean by the swing.
 
-use crate::calibration::model::{CYCLE_SAMPLES, DriverCycle, SHAPE_SAMPLES};
+use crate::calibration::model::{CYCLE_SAMPLES, DriverCycle, SHAPE_SAMPLES, sample_cycle};
 
 /// Entries of the inverse shape tables (phase and weight against the normalized bend).
 const INVERSE: usize = 33;
@@ -292,13 +292,10 @@ impl CycleTable {
     /// The curve at clip time `t`, seconds within one period (outside it, the nearest end's sample).
     #[inline]
     pub(super) fn eval(&self, t: f64, arena: &[f64]) -> f64 {
-        let f = (t * self.scale).clamp(0.0, CYCLE_SAMPLES as f64);
-        let i = (f as usize).min(CYCLE_SAMPLES - 1);
-        let g = f - i as f64;
-        let next = if i + 1 == CYCLE_SAMPLES { 0 } else { i + 1 };
-        let a = arena[self.offset + i];
-        let b = arena[self.offset + next];
-        a + (b - a) * g
+        sample_cycle(
+            &arena[self.offset..self.offset + CYCLE_SAMPLES],
+            t * self.scale,
+        )
     }
 }
 

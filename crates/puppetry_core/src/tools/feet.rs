@@ -135,31 +135,21 @@ pub fn measure(
         })
         .unzip();
     let body = speeds[from..to].iter().sum::<f64>() / (to - from) as f64;
-    // Contacts from the clip, by height and speed: low (the lowest 30% of the foot's height range) and nearly
-    // still on the ground (under half the body's speed), the body travelling along the heading frame's forward
-    // axis one way or the other (a rig's forward axis may face either way: the way with more contacts).
-    let contacts_for = |sign: f64| -> Vec<Vec<bool>> {
+    // Contacts from the clip, by height and speed ([`crate::feet::on_ground`]: low and nearly still on the
+    // ground), the body travelling along the heading frame's forward axis one way or the other.
+    let (sign, contact) = crate::feet::either_way(|sign| {
         (0..times.len())
             .map(|i| {
                 (0..feet.len())
                     .map(|k| {
-                        let low = heights[i][k] <= lo[k] + 0.3 * (hi[k] - lo[k]);
                         let j = i.max(1);
                         let v = (clip_rel[j][k] - clip_rel[j - 1][k]) * rate;
-                        let ground = DVec3::new(v.x, 0.0, v.z + sign * clip_speed).length();
-                        low && ground < 0.5 * clip_speed
+                        crate::feet::on_ground(heights[i][k], (lo[k], hi[k]), v, (sign, clip_speed))
                     })
                     .collect()
             })
             .collect()
-    };
-    let count = |c: &[Vec<bool>]| c.iter().flatten().filter(|on| **on).count();
-    let (forward, backward) = (contacts_for(1.0), contacts_for(-1.0));
-    let (sign, contact) = if count(&forward) >= count(&backward) {
-        (1.0, forward)
-    } else {
-        (-1.0, backward)
-    };
+    });
     let carry = |rel: &[Vec<DVec3>], travelled: &[f64]| -> Vec<Vec<DVec3>> {
         rel.iter()
             .zip(travelled)
