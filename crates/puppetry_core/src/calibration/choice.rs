@@ -2,13 +2,15 @@
 //! recording cut in two at a whole number of the fingers' cycles, the mapping functions and the drivers'
 //! cycles fitted on each half drive the whole recording twice (every coordinate per bend, then every one by
 //! phase), and each coordinate's error is measured on the other half. A coordinate maps by phase only where
-//! that error is lower; the paper's per-bend mapping otherwise. The reading of the user (limb matching, lag,
+//! that error is lower; the paper's per-bend mapping otherwise. An exceptional coordinate (not of the finger's
+//! period, held at rest by the paper) is judged the same way: at rest, or following the clip's mean cycle by
+//! phase. The reading of the user (limb matching, lag,
 //! synchronization) is the whole recording's in both, so that only the mapping is judged.
 
 use super::crossval::cut_at;
 use super::fit::{FitInputs, fit_coordinates};
-use super::model::{Calibration, Category, Mapping};
-use super::quality::replay;
+use super::model::{Calibration, Mapping};
+use super::quality::{Compared, replay};
 use crate::coordinates::Coordinate;
 use glove_data::Recording;
 
@@ -43,7 +45,14 @@ pub(super) fn choose_mappings(cal: &mut Calibration, inputs: &FitInputs, recordi
             for d in &mut fold.coordinates {
                 d.mapping = mapping;
             }
-            let e = replay(&fold, inputs.analysis, recording, inputs.warps, Some(test));
+            let e = replay(
+                &fold,
+                inputs.analysis,
+                recording,
+                inputs.warps,
+                Some(test),
+                Compared::Followable,
+            );
             for k in 0..n {
                 squares[k][m] += e.squares[k];
                 if m == 0 {
@@ -72,7 +81,7 @@ pub(super) fn choose_mappings(cal: &mut Calibration, inputs: &FitInputs, recordi
         ready[k] &= r2[k];
     }
     for k in 0..n {
-        if cal.coordinates[k].category == Category::Exceptional || counts[k] == 0 {
+        if counts[k] == 0 {
             continue;
         }
         let to_unit = |v: f64| match cal.coordinates[k].kind {

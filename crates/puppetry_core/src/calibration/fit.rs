@@ -132,14 +132,20 @@ pub(super) fn fit_coordinates(inputs: &FitInputs, window: Window) -> Vec<Coordin
             };
             let (inc, dec) = source.split(delay);
             fit_pair(&mut mapping, &inc, &dec, &inputs.driver_cals[driver], ch);
-            if mapping.category != Category::Exceptional {
-                mapping.cycle = coordinate_cycle(
-                    &analysis.curves[k],
-                    inputs.clip.frame_time,
-                    analysis.loops,
-                    analysis.period,
-                );
+        }
+        // Every coordinate that moves gets the clip's curve over one period: a driven one for the phase
+        // mapping, an exceptional one (held at rest by the paper) to follow its mean cycle where the choice
+        // measures that closer to the clip, with its joint's delayed driver.
+        if !barely_moves(analysis, *kind, mapping.clip_range) {
+            if mapping.category == Category::Exceptional {
+                mapping.delayed_driver = Some(inputs.joint_delayed_driver[kind.joint()]);
             }
+            mapping.cycle = coordinate_cycle(
+                &analysis.curves[k],
+                inputs.clip.frame_time,
+                analysis.loops,
+                analysis.period,
+            );
         }
         coordinates.push(mapping);
     }
@@ -160,12 +166,7 @@ fn classify(analysis: &ClipAnalysis, k: usize, tol: f64) -> CoordinateMapping {
     );
     let rest = curve.iter().sum::<f64>() / curve.len() as f64;
     let range = cmax - cmin;
-    let tiny = match kind {
-        Coordinate::RootHeight | Coordinate::Translation { .. } => {
-            range < 1e-3 * analysis.body.size
-        }
-        Coordinate::Rotation { .. } => range < 0.5f64.to_radians(),
-    };
+    let tiny = barely_moves(analysis, kind, (cmin, cmax));
     let p = analysis.coordinate_periods[k];
     let category = match p {
         _ if tiny => Category::Exceptional,
@@ -193,6 +194,18 @@ fn classify(analysis: &ClipAnalysis, k: usize, tol: f64) -> CoordinateMapping {
         mapping: Default::default(),
         cycle: Vec::new(),
         held_out: None,
+    }
+}
+
+/// Whether a coordinate's clip range is too small to follow: under half a degree, or a thousandth of the
+/// body's size for a translation.
+fn barely_moves(analysis: &ClipAnalysis, kind: Coordinate, (lo, hi): (f64, f64)) -> bool {
+    let range = hi - lo;
+    match kind {
+        Coordinate::RootHeight | Coordinate::Translation { .. } => {
+            range < 1e-3 * analysis.body.size
+        }
+        Coordinate::Rotation { .. } => range < 0.5f64.to_radians(),
     }
 }
 

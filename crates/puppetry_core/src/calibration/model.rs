@@ -127,7 +127,9 @@ pub enum Category {
     Full,
     /// Half the finger's period (a whole cycle within each finger phase).
     Half,
-    /// Held at its rest value.
+    /// Not of the finger's period (another period, or none): the paper holds it at its rest value; beyond the
+    /// paper it may follow the clip's curve over one period by phase ([`CoordinateMapping::follows_mean_cycle`]),
+    /// where that was measured closer to the clip on cycles the fit never saw.
     Exceptional,
 }
 
@@ -165,13 +167,32 @@ pub struct CoordinateMapping {
     #[serde(default)]
     pub mapping: Mapping,
     /// The clip's curve of this coordinate over one clip period, [`CYCLE_SAMPLES`] values from clip time 0
-    /// (the mean over the reference loop's cycles), for [`Mapping::Phase`]; empty when not fitted.
+    /// (the mean over the reference loop's cycles), for [`Mapping::Phase`] (a driven coordinate) or to follow
+    /// its mean cycle (an exceptional one); empty when not fitted or when it barely moves.
     #[serde(default)]
     pub cycle: Vec<f64>,
-    /// The choice's evidence: RMS error on the held-out cycles per bend and by phase, degrees (or clip units
-    /// for a translation); `None` when no choice was measured.
+    /// The choice's evidence: RMS error on the held-out cycles per bend (for an exceptional coordinate: held
+    /// at rest) and by phase, degrees (or clip units for a translation); `None` when no choice was measured.
     #[serde(default)]
     pub held_out: Option<(f64, f64)>,
+}
+
+impl CoordinateMapping {
+    /// Whether the controller moves this coordinate: of the finger's period or half of it, or exceptional and
+    /// following the clip's mean cycle by phase. Otherwise it is held at rest.
+    pub fn is_driven(&self) -> bool {
+        self.category != Category::Exceptional || self.follows_mean_cycle()
+    }
+
+    /// An exceptional coordinate (not of the finger's period) that follows the clip's curve over one period
+    /// (the mean over the loop's cycles) at the clip phase of its joint's delayed driver, instead of resting:
+    /// the part of its motion that does repeat each cycle (a hip's twist whose strides differ).
+    pub fn follows_mean_cycle(&self) -> bool {
+        self.category == Category::Exceptional
+            && self.mapping == Mapping::Phase
+            && !self.cycle.is_empty()
+            && self.delayed_driver.is_some()
+    }
 }
 
 /// Which finger drives an end effector.

@@ -63,7 +63,17 @@ pub(super) struct Errors {
     pub(super) samples: usize,
 }
 
-/// Replay `recording` through the controller on `cal` and compare every driven coordinate with the clip at the
+/// Which coordinates a [`replay`] compares with the clip.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Compared {
+    /// Those the controller moves ([`super::model::CoordinateMapping::is_driven`]): the quality.
+    Driven,
+    /// Those with a delayed driver, held at rest or not: the mapping choice, which weighs rest against the
+    /// clip's mean cycle for an exceptional one.
+    Followable,
+}
+
+/// Replay `recording` through the controller on `cal` and compare the `which` coordinates with the clip at the
 /// time the user followed (`warps`), at the samples inside `window` (the controller fed from two clip periods
 /// before it) after the first 1.5 clip periods it was fed.
 pub(super) fn replay(
@@ -72,6 +82,7 @@ pub(super) fn replay(
     recording: &Recording,
     warps: &[Warp],
     window: super::cycle::Window,
+    which: Compared,
 ) -> Errors {
     let mut ctl = crate::controller::Controller::new(cal.clone());
     // The controller starts two clip periods before the window (its cycle estimates warm), and compares from
@@ -92,7 +103,7 @@ pub(super) fn replay(
         .coordinates
         .iter()
         .enumerate()
-        .filter(|(_, d)| d.category != Category::Exceptional)
+        .filter(|(_, d)| which == Compared::Followable || d.is_driven())
         .filter_map(|(k, d)| Some((k, cal.delayed_drivers.get(d.delayed_driver?)?.driver)))
         .filter(|&(_, driver)| driver < warps.len())
         .collect();
@@ -139,7 +150,7 @@ pub(super) fn measure_quality(
         mut counts,
         speeds,
         samples,
-    } = replay(cal, analysis, recording, warps, None);
+    } = replay(cal, analysis, recording, warps, None, Compared::Driven);
     // The quality is in degrees: the rotations only.
     for (k, d) in cal.coordinates.iter().enumerate() {
         if !matches!(d.kind, Coordinate::Rotation { .. }) {

@@ -79,27 +79,35 @@ impl Calibration {
         use std::fmt::Write as _;
         let sk = &self.skeleton;
         let count = |c: Category| self.coordinates.iter().filter(|d| d.category == c).count();
-        let _ = writeln!(
-            s,
-            "Coordinates: {} full cycle, {} half cycle, {} exceptional (held at rest)",
-            count(Category::Full),
-            count(Category::Half),
-            count(Category::Exceptional)
-        );
-        let mut by_joint: Vec<(usize, Vec<String>)> = Vec::new();
-        for d in self
+        let following = self
             .coordinates
             .iter()
-            .filter(|d| d.category != Category::Exceptional)
-        {
+            .filter(|d| d.follows_mean_cycle())
+            .count();
+        let _ = writeln!(
+            s,
+            "Coordinates: {} full cycle, {} half cycle, {} exceptional ({})",
+            count(Category::Full),
+            count(Category::Half),
+            count(Category::Exceptional),
+            if following > 0 {
+                format!(
+                    "{following} follow the clip's mean cycle by phase, the others held at rest"
+                )
+            } else {
+                "held at rest".to_string()
+            }
+        );
+        let mut by_joint: Vec<(usize, Vec<String>)> = Vec::new();
+        for d in self.coordinates.iter().filter(|d| d.is_driven()) {
             let ch = d.delayed_driver.map(|c| &self.delayed_drivers[c]);
             let label = format!(
                 "{}{}{} {}",
                 d.kind.name(sk).rsplit('.').next().unwrap_or(""),
-                if d.category == Category::Half {
-                    " (half)"
-                } else {
-                    ""
+                match d.category {
+                    Category::Half => " (half)",
+                    Category::Exceptional => " (mean cycle)",
+                    Category::Full => "",
                 },
                 if d.mapping == Mapping::Phase {
                     " by phase"
@@ -121,10 +129,39 @@ impl Calibration {
 
     /// How many coordinates follow the clip by phase, and the held-out errors that chose it.
     fn report_mappings(&self, s: &mut String) {
-        if let Some(line) = self.mapping_choice() {
+        for line in [self.mapping_choice(), self.exceptional_choice()]
+            .into_iter()
+            .flatten()
+        {
             s.push_str(&line);
             s.push('\n');
         }
+    }
+
+    /// The exceptional rotations' choice in one line: how many follow the clip's mean cycle by phase rather
+    /// than rest, and the held-out errors that chose it; `None` when none was measured.
+    pub fn exceptional_choice(&self) -> Option<String> {
+        let measured: Vec<(bool, (f64, f64))> = self
+            .coordinates
+            .iter()
+            .filter(|d| d.category == Category::Exceptional && d.kind.is_rotation())
+            .filter_map(|d| d.held_out.map(|h| (d.follows_mean_cycle(), h)))
+            .collect();
+        if measured.is_empty() {
+            return None;
+        }
+        let following = measured.iter().filter(|m| m.0).count();
+        let at =
+            |pick: fn(&(bool, (f64, f64))) -> f64| rms(measured.iter().map(pick)).unwrap_or(0.0);
+        Some(format!(
+            "exceptional rotations (not of the fingers' period), chosen the same way: {following} of {} follow the \
+             clip's mean cycle by phase, the others rest (held out: at rest {:.2} deg, by phase {:.2} deg, as \
+             chosen {:.2} deg)",
+            measured.len(),
+            at(|m| m.1.0),
+            at(|m| m.1.1),
+            at(|m| if m.0 { m.1.1 } else { m.1.0 }),
+        ))
     }
 
     /// The mapping choice in one line: how many driven rotations follow the clip by phase, and the held-out
@@ -163,11 +200,13 @@ impl Calibration {
             .map(|(d, (b, p))| if d.mapping == Mapping::Phase { p } else { b }))
     }
 
-    /// The driven rotations whose choice was measured, with their held-out errors (per bend, by phase).
+    /// The driven rotations of the finger's period (or half of it) whose choice was measured, with their
+    /// held-out errors (per bend, by phase).
     fn held_out_rotations(&self) -> impl Iterator<Item = (&CoordinateMapping, (f64, f64))> {
         self.coordinates
             .iter()
             .filter(|d| matches!(d.kind, Coordinate::Rotation { .. }))
+            .filter(|d| d.category != Category::Exceptional)
             .filter_map(|d| d.held_out.map(|h| (d, h)))
     }
 

@@ -126,7 +126,8 @@ impl CompiledCalibration {
         }
         let mut for_phase = vec![false; cal.delayed_drivers.len()];
         for (index, d) in cal.coordinates.iter().enumerate() {
-            if d.category == Category::Exceptional || d.mapping != Mapping::Phase {
+            // By phase: a driven coordinate so mapped, or an exceptional one following its mean cycle.
+            if d.mapping != Mapping::Phase || !d.is_driven() {
                 continue;
             }
             let Some(ch) = d.delayed_driver else { continue };

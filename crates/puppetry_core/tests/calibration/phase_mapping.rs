@@ -1,6 +1,7 @@
 //! The phase mapping through the whole pipeline: chosen per coordinate by the error on cycles the fit never
 //! saw and recorded in the file, files written before it load and drive per bend as they always did, and a
-//! bigger swing of the fingers still makes a bigger step.
+//! bigger swing of the fingers still makes a bigger step; coordinates off the fingers' period follow the clip's
+//! mean cycle where that was measured closer than rest.
 use super::*;
 use puppetry_core::Calibration;
 use puppetry_core::calibration::Mapping;
@@ -72,6 +73,7 @@ fn the_choice_is_recorded_and_files_from_before_it_drive_per_bend_as_they_did() 
             .coordinates
             .iter()
             .filter(|d| matches!(d.kind, Coordinate::Rotation { .. }))
+            .filter(|d| d.category != Category::Exceptional)
             .filter_map(|d| d.held_out.map(pick))
             .collect();
         (v.iter().map(|e| e * e).sum::<f64>() / v.len() as f64).sqrt()
@@ -224,5 +226,57 @@ fn a_recording_too_short_to_choose_keeps_the_papers_mapping_and_says_so() {
     assert!(
         report.contains("too short to choose the phase mapping"),
         "{report}"
+    );
+}
+
+#[test]
+fn an_exceptional_coordinate_follows_its_mean_cycle_only_where_that_beats_rest() {
+    let Some(clip) = cmu_walk_loop() else { return };
+    let rec = mimic(&clip, for_seconds(16.0));
+    let cal = calibrate(&clip, &rec, &Default::default()).unwrap();
+    let exceptional: Vec<usize> = (0..cal.coordinates.len())
+        .filter(|&k| cal.coordinates[k].category == Category::Exceptional)
+        .filter(|&k| cal.coordinates[k].held_out.is_some())
+        .collect();
+    // The loop of two strides has coordinates whose period is the loop's (its strides differ): each judged
+    // against rest on cycles the fit never saw, and followed only where closer.
+    assert!(!exceptional.is_empty());
+    let mut following = Vec::new();
+    for &k in &exceptional {
+        let d = &cal.coordinates[k];
+        let (at_rest, by_phase) = d.held_out.unwrap();
+        assert!(at_rest.is_finite() && by_phase.is_finite());
+        assert_eq!(d.follows_mean_cycle(), by_phase < at_rest, "{:?}", d.kind);
+        assert!(d.is_driven() == d.follows_mean_cycle());
+        if d.follows_mean_cycle() {
+            following.push(k);
+        }
+    }
+    assert!(!following.is_empty(), "the CMU walk's two-stride hip twist");
+    assert!(
+        cal.report()
+            .contains("follow the clip's mean cycle by phase")
+    );
+    // Driven, a followed one moves with the walk; held (the paper, or the choice), one stays at rest exactly.
+    let mut paper = cal.clone();
+    for d in &mut paper.coordinates {
+        d.mapping = Mapping::PerBend;
+    }
+    let (mut ours, mut theirs) = (Controller::new(cal.clone()), Controller::new(paper));
+    let k = following[0];
+    let (mut lo, mut hi) = (f64::MAX, f64::MIN);
+    for s in &rec.samples {
+        let y = ours.update(s).coordinates[k];
+        (lo, hi) = (lo.min(y), hi.max(y));
+        let out = theirs.update(s);
+        for &j in &exceptional {
+            assert_eq!(out.coordinates[j], cal.coordinates[j].rest, "at {}", s.time);
+        }
+    }
+    assert!(
+        hi - lo > 0.5f64.to_radians(),
+        "{:?} moved {}",
+        cal.coordinates[k].kind,
+        hi - lo
     );
 }
