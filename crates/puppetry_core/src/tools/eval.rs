@@ -189,16 +189,39 @@ fn drive(cal: &Calibration, take: &PlayerTake) -> (Vec<Pose>, Vec<f64>, Vec<Vec<
 /// two that move by at least half as much as the most moving one; for each, its coordinate of largest range.
 fn hip_and_knee(reference: &Reference, cal: &Calibration, legs: &[usize]) -> [Option<usize>; 2] {
     let a = &reference.analysis;
-    let primary = cal.effectors.iter().find(|e| {
+    // The index finger's leg without a phase shift; else its leg with the least (a quadruped's limbs may all
+    // lag the one the finger was matched to by a little), else any leg's.
+    let feet: Vec<usize> = a
+        .leg_effectors()
+        .into_iter()
+        .map(|e| a.effectors[e].joint)
+        .collect();
+    let on_leg = |e: &&crate::calibration::EffectorMatch| {
+        feet.contains(&e.joint) && legs.iter().any(|&j| cal.skeleton.is_ancestor(j, e.joint))
+    };
+    let index = |e: &&crate::calibration::EffectorMatch| {
         cal.drivers[e.driver].signal
             == crate::calibration::DriverSignal::Finger(glove_data::Finger::Index)
-            && e.delay == 0.0
-            && legs.iter().any(|&j| cal.skeleton.is_ancestor(j, e.joint))
-    });
+    };
+    let primary = cal
+        .effectors
+        .iter()
+        .filter(on_leg)
+        .filter(index)
+        .min_by(|a, b| a.delay.total_cmp(&b.delay))
+        .or_else(|| cal.effectors.iter().find(on_leg));
+    // The joints of that limb alone (not a spine above both fore legs).
     let chain: Vec<usize> = legs
         .iter()
         .copied()
-        .filter(|&j| primary.is_some_and(|p| cal.skeleton.is_ancestor(j, p.joint)))
+        .filter(|&j| {
+            primary.is_some_and(|p| {
+                cal.skeleton.is_ancestor(j, p.joint)
+                    && !cal.effectors.iter().any(|e| {
+                        e.joint != p.joint && on_leg(&e) && cal.skeleton.is_ancestor(j, e.joint)
+                    })
+            })
+        })
         .collect();
     let best_coordinate = |j: usize| {
         (0..a.basis.coordinates.len())
