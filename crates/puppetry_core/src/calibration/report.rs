@@ -141,26 +141,24 @@ impl Calibration {
     /// The exceptional rotations' choice in one line: how many follow the clip's mean cycle by phase rather
     /// than rest, and the held-out errors that chose it; `None` when none was measured.
     pub fn exceptional_choice(&self) -> Option<String> {
-        let measured: Vec<(bool, (f64, f64))> = self
-            .coordinates
-            .iter()
-            .filter(|d| d.category == Category::Exceptional && d.kind.is_rotation())
-            .filter_map(|d| d.held_out.map(|h| (d.follows_mean_cycle(), h)))
-            .collect();
-        if measured.is_empty() {
+        let measured = self.held_out_rotations(true).count();
+        if measured == 0 {
             return None;
         }
-        let following = measured.iter().filter(|m| m.0).count();
-        let at =
-            |pick: fn(&(bool, (f64, f64))) -> f64| rms(measured.iter().map(pick)).unwrap_or(0.0);
+        let following = self
+            .held_out_rotations(true)
+            .filter(|(d, _)| by_phase(d))
+            .count();
+        let rms = |pick: fn(&CoordinateMapping, (f64, f64)) -> f64| {
+            rms(self.held_out_rotations(true).map(|(d, h)| pick(d, h))).unwrap_or(0.0)
+        };
         Some(format!(
-            "exceptional rotations (not of the fingers' period), chosen the same way: {following} of {} follow the \
-             clip's mean cycle by phase, the others rest (held out: at rest {:.2} deg, by phase {:.2} deg, as \
-             chosen {:.2} deg)",
-            measured.len(),
-            at(|m| m.1.0),
-            at(|m| m.1.1),
-            at(|m| if m.0 { m.1.1 } else { m.1.0 }),
+            "exceptional rotations (not of the fingers' period), chosen the same way: {following} of {measured} \
+             follow the clip's mean cycle by phase, the others rest (held out: at rest {:.2} deg, by phase {:.2} \
+             deg, as chosen {:.2} deg)",
+            rms(|_, h| h.0),
+            rms(|_, h| h.1),
+            rms(as_chosen),
         ))
     }
 
@@ -175,13 +173,13 @@ impl Calibration {
                     .to_string()
             });
         };
-        let measured = self.held_out_rotations().count();
+        let measured = self.held_out_rotations(false).count();
         let phase = self
-            .held_out_rotations()
-            .filter(|(d, _)| d.mapping == Mapping::Phase)
+            .held_out_rotations(false)
+            .filter(|(d, _)| by_phase(d))
             .count();
         let rms =
-            |pick: fn((f64, f64)) -> f64| rms(self.held_out_rotations().map(|(_, h)| pick(h)));
+            |pick: fn((f64, f64)) -> f64| rms(self.held_out_rotations(false).map(|(_, h)| pick(h)));
         Some(format!(
             "mapping, chosen on cycles each fit never saw: {phase} of {measured} driven rotations follow the clip \
              by phase, the others per bend (held out: per bend {:.2} deg, by phase {:.2} deg, as chosen \
@@ -195,18 +193,19 @@ impl Calibration {
     /// (the evidence of the choice, [`crate::calibration::CoordinateMapping::held_out`]), degrees; `None` when
     /// no choice was measured.
     pub fn held_out_degrees(&self) -> Option<f64> {
-        rms(self
-            .held_out_rotations()
-            .map(|(d, (b, p))| if d.mapping == Mapping::Phase { p } else { b }))
+        rms(self.held_out_rotations(false).map(|(d, h)| as_chosen(d, h)))
     }
 
-    /// The driven rotations of the finger's period (or half of it) whose choice was measured, with their
-    /// held-out errors (per bend, by phase).
-    fn held_out_rotations(&self) -> impl Iterator<Item = (&CoordinateMapping, (f64, f64))> {
+    /// The rotations whose choice was measured, with their held-out errors (per bend or at rest, by phase): of
+    /// the finger's period (or half of it), or the `exceptional` ones.
+    fn held_out_rotations(
+        &self,
+        exceptional: bool,
+    ) -> impl Iterator<Item = (&CoordinateMapping, (f64, f64))> {
         self.coordinates
             .iter()
             .filter(|d| matches!(d.kind, Coordinate::Rotation { .. }))
-            .filter(|d| d.category != Category::Exceptional)
+            .filter(move |d| (d.category == Category::Exceptional) == exceptional)
             .filter_map(|d| d.held_out.map(|h| (d, h)))
     }
 
@@ -235,6 +234,17 @@ impl Calibration {
 }
 
 /// The root mean square of some errors; `None` for none.
+/// Whether the controller moves `d` by phase: a driven coordinate so mapped, or an exceptional one following
+/// its mean cycle.
+fn by_phase(d: &CoordinateMapping) -> bool {
+    d.mapping == Mapping::Phase && d.is_driven()
+}
+
+/// A coordinate's held-out error (per bend or at rest, by phase) by the mapping chosen for it.
+fn as_chosen(d: &CoordinateMapping, (other, phase): (f64, f64)) -> f64 {
+    if by_phase(d) { phase } else { other }
+}
+
 fn rms(errors: impl Iterator<Item = f64>) -> Option<f64> {
     let (sum, n) = errors.fold((0.0, 0usize), |(s, n), e| (s + e * e, n + 1));
     (n > 0).then(|| (sum / n as f64).sqrt())
