@@ -4,6 +4,7 @@
 
 use super::model::{CYCLE_SAMPLES, CalibratedDriver, DriverCycle, SHAPE_SAMPLES};
 use super::warp::{Warp, clip_value};
+use crate::controller::phase::natural_swing;
 
 /// Valid half cycles of each direction a driver's cycle needs.
 const MIN_HALVES: usize = 2;
@@ -115,14 +116,19 @@ fn circular_mean(times: &[f64], period: f64) -> f64 {
 }
 
 /// A driver's cycle from the recording's half cycles inside `window` (each between two matched events of its
-/// warp); `None` with fewer than [`MIN_HALVES`] valid halves of each direction.
+/// warp; `x` the driver's smoothed values); `None` with fewer than [`MIN_HALVES`] valid halves of each
+/// direction. The swing the controller's clock will see is measured on the driver's `raw` values inside the
+/// window, with the controller's `hysteresis`.
+#[allow(clippy::too_many_arguments)]
 pub(super) fn driver_cycle(
     warp: &Warp,
     times: &[f64],
     x: &[f64],
+    raw: &[f64],
     dc: &CalibratedDriver,
     period: f64,
     window: Window,
+    hysteresis: f64,
 ) -> Option<DriverCycle> {
     let (mut rising, mut falling) = (Shape::new(), Shape::new());
     let (mut pits, mut tips) = (Vec::new(), Vec::new());
@@ -156,12 +162,22 @@ pub(super) fn driver_cycle(
     }
     let (up, down) = (rising.mean(true)?, falling.mean(false)?);
     let (tr, tf) = (rising.mean_duration(), falling.mean_duration());
+    let within: Vec<f64> = times
+        .iter()
+        .zip(raw)
+        .filter(|(t, _)| inside(window, **t))
+        .map(|(_, v)| *v)
+        .collect();
+    let (swing, swing_spread) =
+        natural_swing(&within, dc.lo, dc.hi, hysteresis).unwrap_or((0.0, 0.0));
     Some(DriverCycle {
         pit: circular_mean(&pits, period),
         tip: circular_mean(&tips, period),
         rising_share: tr / (tr + tf),
         rising: up,
         falling: down,
+        swing,
+        swing_spread,
     })
 }
 

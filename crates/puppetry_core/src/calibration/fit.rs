@@ -99,9 +99,11 @@ impl<'a> FitInputs<'a> {
                     &self.warps[d],
                     &self.drivers.u.times,
                     &self.smoothed[d],
+                    &self.drivers.values[d],
                     &self.driver_cals[d],
                     self.analysis.period,
                     window,
+                    self.options.control.hysteresis,
                 )
             })
             .collect()

@@ -96,6 +96,16 @@ pub struct DriverCycle {
     pub rising: Vec<f64>,
     /// The same over the falling half, from its tip to its pit: not increasing.
     pub falling: Vec<f64>,
+    /// The swing the controller's clock saw on the calibration recording (the median of its tracked swing),
+    /// in the driver's units; 0 in files written before it was measured (the calibrated range is used).
+    #[serde(default)]
+    pub swing: f64,
+    /// How far that swing strayed while the player mimicked the clip at its one size (the 95th percentile of
+    /// its relative distance from the median); 0 in older files. A swing within this of the calibrated one is
+    /// the player's natural variation and makes the clip's own step; beyond it the step grows (or shrinks) by
+    /// the excess.
+    #[serde(default)]
+    pub swing_spread: f64,
 }
 
 /// How a driven coordinate follows its delayed driver.

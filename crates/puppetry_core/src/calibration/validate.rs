@@ -147,6 +147,8 @@ impl DriverCycle {
         within(self.pit, 0.0, 1e3, "pit")?;
         within(self.tip, 0.0, 1e3, "tip")?;
         within(self.rising_share, 0.0, 1.0, "rising_share")?;
+        within(self.swing, 0.0, 1e3, "swing")?;
+        within(self.swing_spread, 0.0, 1.0, "swing_spread")?;
         for (shape, name) in [(&self.rising, "rising"), (&self.falling, "falling")] {
             if shape.len() != SHAPE_SAMPLES {
                 return Err(format!(

@@ -10,7 +10,7 @@ use glove_data::GloveSample;
 
 mod compiled;
 mod history;
-mod phase;
+pub(crate) mod phase;
 
 use compiled::CalibrationTables;
 pub use compiled::{CompiledCalibration, phase_mapping_by_bend};

@@ -42,6 +42,10 @@ pub(super) struct CompiledCycle {
     falling: [(f64, f64); INVERSE],
     hysteresis: f64,
     max_amplitude: f64,
+    /// The swing the clock saw at calibration, in the driver's units, and how far it strayed
+    /// ([`DriverCycle::swing`], [`DriverCycle::swing_spread`]).
+    swing: f64,
+    swing_spread: f64,
 }
 
 /// The inverse of a finger's shape over a half cycle (`shape`: the bend, not decreasing, at evenly spaced times
@@ -111,6 +115,13 @@ impl CompiledCycle {
             falling: invert(&falling),
             hysteresis: hysteresis.max(0.0),
             max_amplitude: 1.0 + 2.0 * extrapolation.max(0.0),
+            swing: if cycle.swing > 0.0 {
+                cycle.swing
+            } else {
+                hi - lo
+            }
+            .max(1e-9),
+            swing_spread: cycle.swing_spread,
         })
     }
 
@@ -142,18 +153,118 @@ impl CompiledCycle {
     }
 }
 
+/// A finger's turns and its swing, as the phase clock sees them: the half it is in (a turn once it has come
+/// back from this half's extreme by the hysteresis), that half's start and running extreme, and the swing of
+/// the last halves (an exponential average). The calibration runs the same tracker over its recording to
+/// measure the swing the clock will see ([`natural_swing`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct SwingTracker {
+    rising: bool,
+    /// The bend where this half began, and the running extreme of this half.
+    start: f64,
+    extreme: f64,
+    /// The swing of the last half cycles, in the driver's units.
+    swing: f64,
+}
+
+impl SwingTracker {
+    /// A tracker starting at bend `x`, rising or not, expecting `swing`.
+    pub(crate) fn new(x: f64, rising: bool, swing: f64) -> Self {
+        SwingTracker {
+            rising,
+            start: x,
+            extreme: x,
+            swing,
+        }
+    }
+
+    /// Take the next bend; `true` when the finger turned (the half changed). `h`: the hysteresis, `lo` and
+    /// `range` the calibrated pit and swing, all in the driver's units. As the paper's mapping's drivers do, a
+    /// finger turns with the hysteresis near the end it turns at ([`super::TURN_BAND`] of the range), and
+    /// elsewhere only once it has come back [`super::FORCED_TURN`] times that: a pause in mid-swing with a
+    /// little noise on it is not a turn.
+    #[inline]
+    pub(crate) fn update(&mut self, x: f64, h: f64, lo: f64, range: f64) -> bool {
+        let turned = if self.rising {
+            let near_end = self.extreme > lo + (1.0 - super::TURN_BAND) * range;
+            x < self.extreme - if near_end { h } else { super::FORCED_TURN * h }
+        } else {
+            let near_end = self.extreme < lo + super::TURN_BAND * range;
+            x > self.extreme + if near_end { h } else { super::FORCED_TURN * h }
+        };
+        if turned {
+            let swing = (self.extreme - self.start).abs();
+            self.swing += (swing - self.swing) * SWING_WEIGHT;
+            self.start = self.extreme;
+            self.rising = !self.rising;
+            self.extreme = x;
+        } else if (self.rising && x > self.extreme) || (!self.rising && x < self.extreme) {
+            self.extreme = x;
+        }
+        turned
+    }
+}
+
+/// Fewer turns than this and a recording has no measured natural swing.
+const MIN_TURNS: usize = 8;
+
+/// The swing the phase clock sees on a recording of a player mimicking the clip at its one size (the driver's
+/// values `x`, its calibrated `lo` and `hi`, the hysteresis as a fraction of that range), and how far it
+/// strays from that: the median of the tracked swing over the recording's turns, and the 95th percentile of
+/// its relative distance from the median. `None` with fewer than [`MIN_TURNS`] turns after the first few.
+pub(crate) fn natural_swing(x: &[f64], lo: f64, hi: f64, hysteresis: f64) -> Option<(f64, f64)> {
+    let range = (hi - lo).max(1e-9);
+    let first = *x.first()?;
+    let mut tracker = SwingTracker::new(first, (first - lo) / range < 0.5, range);
+    let h = hysteresis.max(0.0) * range;
+    let mut swings = Vec::new();
+    let mut turns = 0;
+    for &v in x {
+        if tracker.update(v, h, lo, range) {
+            turns += 1;
+            // The first turns measure from wherever the recording began, and the average still holds the
+            // calibrated range's guess.
+            if turns > 4 {
+                swings.push(tracker.swing);
+            }
+        }
+    }
+    if swings.len() < MIN_TURNS {
+        return None;
+    }
+    swings.sort_by(f64::total_cmp);
+    let median = swings[swings.len() / 2];
+    if median <= 1e-9 {
+        return None;
+    }
+    let mut off: Vec<f64> = swings.iter().map(|s| (s / median - 1.0).abs()).collect();
+    off.sort_by(f64::total_cmp);
+    let spread = off[(off.len() * 95 / 100).min(off.len() - 1)];
+    Some((median, spread))
+}
+
+/// The step's size against the clip's for a tracked swing `r` times the natural one, when the player's own
+/// swing strays by up to `spread` while mimicking the clip at its one size: within that band the clip's
+/// step (1); beyond it, bigger by the excess; below it, smaller in proportion down to 0 at rest.
+#[inline]
+pub(crate) fn step_size(r: f64, spread: f64) -> f64 {
+    let band = spread.clamp(0.0, 0.9);
+    if r > 1.0 + band {
+        r - band
+    } else if r < 1.0 - band {
+        r.max(0.0) / (1.0 - band)
+    } else {
+        1.0
+    }
+}
+
 /// Where a delayed driver is in its cycle.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct PhaseState {
     /// The cycle's phase, unwrapped: whole cycles plus 0..rising share (rising) or rising share..1 (falling).
     phase: f64,
-    rising: bool,
-    /// The bend where this half began, and the running extreme of this half.
-    start: f64,
-    extreme: f64,
-    /// The swing of the last half cycles (an exponential average), in the driver's units; the calibrated
-    /// swing before the first.
-    swing: f64,
+    /// The finger's half, turns and swing (the natural swing before the first turn).
+    turns: SwingTracker,
     last_time: f64,
     started: bool,
     /// Clip time the driven joints are at, seconds, within one clip period.
@@ -166,10 +277,7 @@ impl Default for PhaseState {
     fn default() -> Self {
         PhaseState {
             phase: 0.0,
-            rising: true,
-            start: 0.0,
-            extreme: 0.0,
-            swing: 0.0,
+            turns: SwingTracker::new(0.0, true, 0.0),
             last_time: 0.0,
             started: false,
             clip_time: 0.0,
@@ -190,10 +298,7 @@ impl PhaseState {
             let (s, _) = c.read(u, rising);
             *self = PhaseState {
                 phase: if rising { s * r } else { r + s * (1.0 - r) },
-                rising,
-                start: x,
-                extreme: x,
-                swing: c.range,
+                turns: SwingTracker::new(x, rising, c.swing),
                 last_time: t,
                 started: true,
                 clip_time: 0.0,
@@ -203,24 +308,12 @@ impl PhaseState {
         let dt = (t - self.last_time).max(0.0);
         self.last_time = t;
         // The turn, with hysteresis: the finger has come back from this half's extreme.
-        let turned = if self.rising {
-            x < self.extreme - h
-        } else {
-            x > self.extreme + h
-        };
-        if turned {
-            let swing = (self.extreme - self.start).abs();
-            self.swing += (swing - self.swing) * SWING_WEIGHT;
-            self.start = self.extreme;
-            self.rising = !self.rising;
-            self.extreme = x;
-        } else if (self.rising && x > self.extreme) || (!self.rising && x < self.extreme) {
-            self.extreme = x;
-        }
+        self.turns.update(x, h, c.lo, c.range);
+        let (rising, extreme) = (self.turns.rising, self.turns.extreme);
         // The half the finger is in, in the unwrapped phase: [base, base + r) rising, [base + r, base + 1)
         // falling, with base the whole cycles so far (the half nearest the phase carried on).
         let whole = self.phase.floor();
-        let (half_start, half_len) = if self.rising {
+        let (half_start, half_len) = if rising {
             let b = if self.phase - whole >= r + 0.5 * (1.0 - r) {
                 whole + 1.0
             } else {
@@ -236,17 +329,13 @@ impl PhaseState {
             (b + r, 1.0 - r)
         };
         let by_cadence = self.phase + dt / cycle.max(1e-3);
-        let (s, mut w) = c.read(u, self.rising);
+        let (s, mut w) = c.read(u, rising);
         let mut by_bend = half_start + s * half_len;
         // Come back from this half's extreme but not yet by the hysteresis, the finger may be turning: its
         // bend reads as well in the next half, and the reading nearer the cadence's is taken.
-        let back = if self.rising {
-            x < self.extreme
-        } else {
-            x > self.extreme
-        };
+        let back = if rising { x < extreme } else { x > extreme };
         if back {
-            let (s2, w2) = c.read(u, !self.rising);
+            let (s2, w2) = c.read(u, !rising);
             let next = half_start + half_len + s2 * (1.0 - half_len);
             if (next - by_cadence).abs() < (by_bend - by_cadence).abs() {
                 (by_bend, w) = (next, w2);
@@ -263,7 +352,7 @@ impl PhaseState {
             c.tip + (p - r) / (1.0 - r) * c.span_falling
         };
         self.clip_time = (clip + c.delay).rem_euclid(c.period);
-        self.amplitude = (self.swing / c.range).min(c.max_amplitude);
+        self.amplitude = step_size(self.turns.swing / c.swing, c.swing_spread).min(c.max_amplitude);
     }
 }
 
@@ -355,6 +444,8 @@ mod tests {
             rising_share: 0.5,
             rising: shape(true),
             falling: shape(false),
+            swing: 0.0,
+            swing_spread: 0.0,
         };
         CompiledCycle::new(&cycle, 0.2, 0.8, 1.0, 0.0, 0.1, 0.15).unwrap()
     }
@@ -456,6 +547,78 @@ mod tests {
             p.track(bend(t, 2.0), t, 1.0, &c);
         }
         assert!((p.amplitude - 1.3).abs() < 1e-9, "{}", p.amplitude);
+    }
+
+    #[test]
+    fn a_pause_in_mid_swing_is_not_a_turn_and_a_short_swing_still_turns() {
+        // Calibrated pit 0.2, swing 0.6, hysteresis 0.06: a rise that pauses at the middle with noise that dips
+        // 1.5 hysteresis widths below the pause's highest bend, then goes on to the tip and turns there.
+        let (lo, range, h) = (0.2, 0.6, 0.06);
+        let mut t = SwingTracker::new(0.2, true, range);
+        let mut turns = 0;
+        let rise = (0..=50).map(|i| 0.2 + 0.3 * f64::from(i) / 50.0);
+        let pause = (0..40).map(|i| if i % 2 == 0 { 0.5 } else { 0.5 - 1.5 * h });
+        let on = (0..=50).map(|i| 0.5 + 0.3 * f64::from(i) / 50.0);
+        for x in rise.chain(pause).chain(on) {
+            turns += usize::from(t.update(x, h, lo, range));
+        }
+        assert_eq!(turns, 0, "a pause in mid-swing turned");
+        assert!(t.update(0.8 - 1.1 * h, h, lo, range), "no turn at the tip");
+        assert!((t.swing - range).abs() < 1e-9, "{}", t.swing);
+        // Falling, the finger stops halfway and goes back up: a turn once it has come back far enough.
+        for i in 0..=50 {
+            t.update(0.8 - 0.3 * f64::from(i) / 50.0, h, lo, range);
+        }
+        assert!(!t.update(0.5 + 2.0 * h, h, lo, range));
+        assert!(t.update(0.5 + (FORCED + 0.1) * h, h, lo, range));
+    }
+
+    const FORCED: f64 = super::super::FORCED_TURN;
+
+    #[test]
+    fn the_step_keeps_the_clips_size_within_the_natural_swing() {
+        // Within the player's own variation, the clip's step; beyond it, bigger or smaller by the excess.
+        assert_eq!(step_size(1.08, 0.1), 1.0);
+        assert_eq!(step_size(0.92, 0.1), 1.0);
+        assert!((step_size(1.3, 0.1) - 1.2).abs() < 1e-12);
+        assert!((step_size(0.45, 0.1) - 0.5).abs() < 1e-12);
+        // At rest, no step; a player who never varied gets the swing as it is.
+        assert_eq!(step_size(0.0, 0.1), 0.0);
+        assert!((step_size(1.17, 0.0) - 1.17).abs() < 1e-12);
+        // Never smaller for a bigger swing.
+        let mut last = 0.0;
+        for i in 0..=200 {
+            let a = step_size(f64::from(i) / 100.0, 0.12);
+            assert!(a >= last, "{i}: {a} < {last}");
+            last = a;
+        }
+    }
+
+    /// 20 s at 60 Hz of a finger swinging 0.2..0.8 once a second, its swing varied by `vary` (a 5 s wave),
+    /// quantized to 63 steps.
+    fn varied_take(vary: f64) -> Vec<f64> {
+        (0..1200)
+            .map(|i| {
+                let t = f64::from(i) / 60.0;
+                let a = 1.0 + vary * (std::f64::consts::TAU * t / 5.0).sin();
+                let x = 0.5 - 0.3 * a * (std::f64::consts::TAU * t).cos();
+                (x * 63.0).round() / 63.0
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_natural_swing_is_measured_as_the_clock_sees_it() {
+        let (swing, spread) = natural_swing(&varied_take(0.0), 0.2, 0.8, 0.1).unwrap();
+        assert!((swing - 0.6).abs() < 0.02, "{swing}");
+        assert!(spread < 0.02, "{spread}");
+        // A swing that wanders by 10%: the tracked swing (an average over half cycles) strays by most of it.
+        let (swing, spread) = natural_swing(&varied_take(0.1), 0.2, 0.8, 0.1).unwrap();
+        assert!((swing - 0.6).abs() < 0.03, "{swing}");
+        assert!((0.05..0.12).contains(&spread), "{spread}");
+        // Too few turns to tell.
+        assert!(natural_swing(&varied_take(0.1)[..200], 0.2, 0.8, 0.1).is_none());
+        assert!(natural_swing(&[], 0.2, 0.8, 0.1).is_none());
     }
 
     #[test]

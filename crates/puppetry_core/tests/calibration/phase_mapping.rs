@@ -145,6 +145,12 @@ fn a_bigger_swing_makes_a_bigger_step_by_phase_too() {
     let Some(clip) = cmu_walk_loop() else { return };
     let rec = mimic(&clip, for_seconds(16.0));
     let cal = calibrate(&clip, &rec, &Default::default()).unwrap();
+    // The swing the clock saw while the player mimicked the clip at its one size, and how far it strayed: a
+    // steady synthesized player strays little, so a tenth more is more than its own variation.
+    for d in cal.drivers.iter().filter_map(|d| d.cycle.as_ref()) {
+        assert!(d.swing > 0.0, "{d:?}");
+        assert!((0.0..0.06).contains(&d.swing_spread), "{}", d.swing_spread);
+    }
     let play = mimic(
         &clip,
         MimicSettings {
