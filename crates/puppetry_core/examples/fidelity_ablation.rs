@@ -73,7 +73,21 @@ fn main() {
                 ..ideal.clone()
             },
         ),
-        ("all (the realistic player)", real),
+        ("all (the realistic player)", real.clone()),
+        (
+            "all, and step timing off by 3% (not keeping time)",
+            PlayerSettings {
+                step_jitter: 0.03,
+                ..real.clone()
+            },
+        ),
+        (
+            "all, and step timing off by 6%",
+            PlayerSettings {
+                step_jitter: 0.06,
+                ..real
+            },
+        ),
     ];
     if std::env::var_os("ABLATION_HYSTERESIS").is_some() {
         for h in [0.01, 0.03, 0.06, 0.1] {

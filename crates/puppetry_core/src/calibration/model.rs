@@ -106,6 +106,12 @@ pub struct DriverCycle {
     /// the excess.
     #[serde(default)]
     pub swing_spread: f64,
+    /// How well the player's last cycle foretells the next on the calibration recording: the RMS of the relative
+    /// change from one cycle's duration to the next (cycles timed at the finger's crossings of its middle). The
+    /// phase clock trusts the cadence more for a player who keeps time, the bend more for one whose steps come
+    /// early and late; 0 in older files (the clock's fixed weighing).
+    #[serde(default)]
+    pub timing_spread: f64,
 }
 
 /// How a driven coordinate follows its delayed driver.

@@ -149,6 +149,7 @@ impl DriverCycle {
         within(self.rising_share, 0.0, 1.0, "rising_share")?;
         within(self.swing, 0.0, 1e3, "swing")?;
         within(self.swing_spread, 0.0, 1.0, "swing_spread")?;
+        within(self.timing_spread, 0.0, 10.0, "timing_spread")?;
         for (shape, name) in [(&self.rising, "rising"), (&self.falling, "falling")] {
             if shape.len() != SHAPE_SAMPLES {
                 return Err(format!(

@@ -15,9 +15,32 @@ const CARRY: f64 = 0.12;
 
 /// The noise of the normalized bend against the drift of the cadence's prediction, in phase per unit of bend:
 /// where the finger moves faster than this through its half cycle the bend decides the phase, where it moves
-/// slower (near tips and pits) the cadence does. The bend's sensor steps (1/63 of the full bend, about 3% of a
-/// mimicking finger's range) against a cadence a few percent off over a half cycle.
+/// slower (near tips and pits) the cadence does. For a calibration that did not measure the player's timing
+/// (files written before [`DriverCycle::timing_spread`]): the bend's sensor steps (1/63 of the full bend,
+/// about 3% of a mimicking finger's range) against a cadence a few percent off over a half cycle.
 const BEND_NOISE: f64 = 0.5;
+
+/// How far the bend's reading of the phase strays, as a share of the finger's range: a bend step of noise,
+/// the swing that differs from one step to the next (a tenth of the range for the project's realistic
+/// player), and halves that are not all of one shape. Weighed against the cadence's error as the calibration
+/// measured it on the player ([`reading_noise`]).
+const BEND_SPREAD: f64 = 0.1;
+
+/// The bounds of that ratio: never all cadence (a finger that speeds up still moves the limb in the sample it
+/// arrives) nor all bend.
+const READING_NOISE: (f64, f64) = (0.25, 4.0);
+
+/// The bend's reading noise against the cadence's for a player whose cycles change by `timing_spread` (the
+/// relative change from one cycle's duration to the next, measured at calibration): a player who keeps time
+/// is followed more by the cadence, one whose steps come early and late more by the bend. [`BEND_NOISE`] when
+/// not measured (0).
+pub(super) fn reading_noise(timing_spread: f64) -> f64 {
+    if timing_spread > 0.0 {
+        (BEND_SPREAD / timing_spread).clamp(READING_NOISE.0, READING_NOISE.1)
+    } else {
+        BEND_NOISE
+    }
+}
 
 /// Weight of each completed half cycle's swing in the swing the amplitude follows: a swing made bigger (or
 /// smaller) on purpose is followed within two or three half cycles, one half cycle's wobble moves it a third.
@@ -50,8 +73,9 @@ pub(super) struct CompiledCycle {
 
 /// The inverse of a finger's shape over a half cycle (`shape`: the bend, not decreasing, at evenly spaced times
 /// from 0 to 1): at each of [`INVERSE`] bends, the time the finger is there (the middle of a flat stretch) and
-/// the weight of that reading against the cadence's (the Kalman gain of the slope against [`BEND_NOISE`]).
-fn invert(shape: &[f64]) -> [(f64, f64); INVERSE] {
+/// the weight of that reading against the cadence's (the Kalman gain of the slope against `noise`, the
+/// bend's reading noise against the cadence's: [`reading_noise`]).
+fn invert(shape: &[f64], noise: f64) -> [(f64, f64); INVERSE] {
     let n = shape.len();
     let mut out = [(0.0, 0.0); INVERSE];
     if n < 2 {
@@ -78,7 +102,7 @@ fn invert(shape: &[f64]) -> [(f64, f64); INVERSE] {
         let s = 0.5 * (first + last);
         let i = ((s / step) as usize).min(n - 2);
         let slope = (shape[i + 1] - shape[i]) / step;
-        let w = slope * slope / (slope * slope + BEND_NOISE * BEND_NOISE);
+        let w = slope * slope / (slope * slope + noise * noise);
         *entry = (s, w);
     }
     out
@@ -111,8 +135,8 @@ impl CompiledCycle {
             period,
             rising_share: cycle.rising_share.clamp(0.05, 0.95),
             delay,
-            rising: invert(&cycle.rising),
-            falling: invert(&falling),
+            rising: invert(&cycle.rising, reading_noise(cycle.timing_spread)),
+            falling: invert(&falling, reading_noise(cycle.timing_spread)),
             hysteresis: hysteresis.max(0.0),
             max_amplitude: 1.0 + 2.0 * extrapolation.max(0.0),
             swing: if cycle.swing > 0.0 {
@@ -402,7 +426,7 @@ mod tests {
                 0.5 - 0.5 * (std::f64::consts::PI * s).cos()
             })
             .collect();
-        let inv = invert(&shape);
+        let inv = invert(&shape, BEND_NOISE);
         assert!(
             (inv[INVERSE / 2].0 - 0.5).abs() < 0.02,
             "{:?}",
@@ -421,7 +445,7 @@ mod tests {
                 _ => 0.5 + (i - 11) as f64 / 10.0,
             })
             .collect();
-        let inv = invert(&plateau);
+        let inv = invert(&plateau, BEND_NOISE);
         let mid = inv[INVERSE / 2];
         assert!((mid.0 - 0.5).abs() < 0.05 && mid.1 < 0.05, "{mid:?}");
     }
@@ -429,6 +453,11 @@ mod tests {
     /// A finger cycle of 1 s rising half the time, its bend a raised cosine (flat at the tip and the pit), pits
     /// at clip time 0.2 and tips at 0.7 of a 1 s clip period.
     fn cosine_cycle() -> CompiledCycle {
+        timed_cosine_cycle(0.0)
+    }
+
+    /// [`cosine_cycle`] for a player whose cycles change by `timing_spread` from one to the next.
+    fn timed_cosine_cycle(timing_spread: f64) -> CompiledCycle {
         let shape = |rising: bool| -> Vec<f64> {
             (0..SHAPE_SAMPLES)
                 .map(|i| {
@@ -446,6 +475,7 @@ mod tests {
             falling: shape(false),
             swing: 0.0,
             swing_spread: 0.0,
+            timing_spread,
         };
         CompiledCycle::new(&cycle, 0.2, 0.8, 1.0, 0.0, 0.1, 0.15).unwrap()
     }
@@ -619,6 +649,37 @@ mod tests {
         // Too few turns to tell.
         assert!(natural_swing(&varied_take(0.1)[..200], 0.2, 0.8, 0.1).is_none());
         assert!(natural_swing(&[], 0.2, 0.8, 0.1).is_none());
+    }
+
+    #[test]
+    fn a_player_who_keeps_time_is_followed_by_the_cadence_through_a_short_swing() {
+        // The reading's noise against the cadence's falls as the player's timing wanders more, within bounds.
+        assert_eq!(reading_noise(0.0), BEND_NOISE);
+        let mut last = f64::MAX;
+        for i in 1..100 {
+            let r = reading_noise(f64::from(i) / 200.0);
+            assert!(r <= last && (READING_NOISE.0..=READING_NOISE.1).contains(&r));
+            last = r;
+        }
+        // A finger keeping time exactly, its swing a tenth short of the calibrated one: the bend never reads
+        // its tips and pits, and a clock that trusts it lags there. Measured timing (1% from cycle to cycle)
+        // lets the cadence carry it.
+        let error = |c: &CompiledCycle| {
+            let mut p = PhaseState::default();
+            let (mut sum, mut count) = (0.0, 0.0);
+            for i in 0..1200 {
+                let t = f64::from(i) / 120.0;
+                p.track(bend(t, 0.9), t, 1.0, c);
+                if t > 2.0 {
+                    sum += apart(wrapped(p.clip_time), wrapped(t + 0.2)).powi(2);
+                    count += 1.0;
+                }
+            }
+            (sum / count).sqrt()
+        };
+        let (fixed, timed) = (error(&cosine_cycle()), error(&timed_cosine_cycle(0.01)));
+        assert!(timed < 0.7 * fixed, "{timed} against {fixed}");
+        assert!(timed < 0.02, "{timed}");
     }
 
     #[test]

@@ -11,6 +11,8 @@
 //!   the phase drifts away and comes back. The clip time the player follows at each instant is recorded
 //!   ([`PlayerTake::followed`]), so fidelity can be judged against the pose the player was actually following.
 //! - **Signal.** Noise of about one bend step, then 6-bit quantization, as the P5 reports.
+//! - **Step timing** (off by default, [`PlayerSettings::step_jitter`]): a player who does not keep time, each
+//!   step a little early or late about the slow drift.
 //! - **A hop** is mimicked with the wrist: its height follows the pelvis's, with the same lag and wobble.
 
 use crate::analysis::ClipAnalysis;
@@ -42,6 +44,10 @@ pub struct PlayerSettings {
     /// Peak variation of the swing from step to step, as a fraction of the range (0.1: the swing is 90% to
     /// 110% of the range, slowly varying): a player does not reach the same tip and pit every step.
     pub swing_wobble: f64,
+    /// Step-to-step timing error, as a fraction of the clip period (a standard deviation; 0 by default): where
+    /// the player is in the cycle wanders about the slow drift, to a new offset every quarter second, joined
+    /// smoothly. A player who does not keep time; the fidelity ablation measures it.
+    pub step_jitter: f64,
     /// Mimic with the wrist (a hop) instead of two fingers.
     pub wrist: bool,
     /// Random seed: noise and the wobble's phases.
@@ -60,6 +66,7 @@ impl Default for PlayerSettings {
             exponents: [1.3, 1.45],
             ranges: [(9.0, 52.0), (15.0, 44.0)],
             swing_wobble: 0.1,
+            step_jitter: 0.0,
             wrist: false,
             seed: 1,
         }
@@ -147,6 +154,9 @@ fn followed_signals(
         .collect())
 }
 
+/// Seconds between the step timing's offsets ([`PlayerSettings::step_jitter`]).
+const JITTER_STEP: f64 = 0.25;
+
 /// Play a clip: the take a realistic player makes following `clip` looping on screen.
 ///
 /// # Errors
@@ -189,12 +199,23 @@ pub fn play(
         .map(|_| (1.0 / (4.0 + 3.0 * rng.uniform()), TAU * rng.uniform()))
         .collect();
     let count = (s.seconds * s.rate_hz).round() as usize;
+    // The step timing's offsets, from a generator of their own (the other traits' draws stay as they were).
+    let mut steps = SplitMix64::new(s.seed ^ 0x57e9_1177);
+    let knots: Vec<f64> = (0..(s.seconds / JITTER_STEP).ceil() as usize + 2)
+        .map(|_| s.step_jitter * analysis.period * steps.normal())
+        .collect();
+    let jitter = |t: f64| -> f64 {
+        let f = (t / JITTER_STEP).max(0.0);
+        let i = (f.floor() as usize).min(knots.len() - 2);
+        let w = 0.5 - 0.5 * (std::f64::consts::PI * (f - i as f64).min(1.0)).cos();
+        knots[i] + (knots[i + 1] - knots[i]) * w
+    };
     let mut samples = Vec::with_capacity(count);
     let mut followed = Vec::with_capacity(count);
     let step = 1.0 / 63.0;
     for i in 0..count {
         let t = i as f64 / s.rate_hz;
-        let c = s.tempo * (t + drift(t)) - s.lag;
+        let c = s.tempo * (t + drift(t)) - s.lag + jitter(t);
         followed.push(c);
         let mut bends = [0.3f32, 0.7, 0.7, 0.7, 0.7];
         let mut wrist_y = 0.0;
