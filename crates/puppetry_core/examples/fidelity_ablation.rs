@@ -85,6 +85,13 @@ fn main() {
             "all, and step timing off by 6%",
             PlayerSettings {
                 step_jitter: 0.06,
+                ..real.clone()
+            },
+        ),
+        (
+            "all, calibrated keeping time, playing 6% off",
+            PlayerSettings {
+                step_jitter_in_play: Some(0.06),
                 ..real
             },
         ),

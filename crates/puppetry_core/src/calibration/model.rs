@@ -109,7 +109,8 @@ pub struct DriverCycle {
     /// How well the player's last cycle foretells the next on the calibration recording: the RMS of the relative
     /// change from one cycle's duration to the next (cycles timed at the finger's crossings of its middle). The
     /// phase clock trusts the cadence more for a player who keeps time, the bend more for one whose steps come
-    /// early and late; 0 in older files (the clock's fixed weighing).
+    /// early and late: it starts from this and follows the player's timing as they play. 0 in older files
+    /// (the clock's fixed weighing, not followed).
     #[serde(default)]
     pub timing_spread: f64,
 }

@@ -31,9 +31,9 @@ const BEND_SPREAD: f64 = 0.1;
 const READING_NOISE: (f64, f64) = (0.25, 4.0);
 
 /// The bend's reading noise against the cadence's for a player whose cycles change by `timing_spread` (the
-/// relative change from one cycle's duration to the next, measured at calibration): a player who keeps time
-/// is followed more by the cadence, one whose steps come early and late more by the bend. [`BEND_NOISE`] when
-/// not measured (0).
+/// relative change from one cycle's duration to the next, as measured on the player while they play,
+/// [`TimingTracker`]): a player who keeps time is followed more by the cadence, one whose steps come early and
+/// late more by the bend. [`BEND_NOISE`] when not measured (0).
 pub(super) fn reading_noise(timing_spread: f64) -> f64 {
     if timing_spread > 0.0 {
         (BEND_SPREAD / timing_spread).clamp(READING_NOISE.0, READING_NOISE.1)
@@ -59,10 +59,14 @@ pub(super) struct CompiledCycle {
     rising_share: f64,
     /// Clip time the joints read ahead of the driver (the delayed driver's phase shift), seconds.
     delay: f64,
-    /// The phase within the rising half (0..1) at each normalized bend `k / (INVERSE - 1)`, and how far the
-    /// bend is trusted there (0..1); the same for the falling half (by `1 - bend`).
+    /// The phase within the rising half (0..1) at each normalized bend `k / (INVERSE - 1)`, and the square of
+    /// the shape's slope there (how well the bend tells the phase); the same for the falling half (by
+    /// `1 - bend`).
     rising: [(f64, f64); INVERSE],
     falling: [(f64, f64); INVERSE],
+    /// The player's timing spread measured at calibration ([`DriverCycle::timing_spread`]; 0: not measured,
+    /// the fixed [`BEND_NOISE`]).
+    timing_spread: f64,
     hysteresis: f64,
     max_amplitude: f64,
     /// The swing the clock saw at calibration, in the driver's units, and how far it strayed
@@ -71,11 +75,94 @@ pub(super) struct CompiledCycle {
     swing_spread: f64,
 }
 
+/// The weight of the bend's reading of the phase against the cadence's, where the shape's slope squared is
+/// `slope2` and the bend's reading noise against the cadence's is `noise`: the Kalman gain
+/// `slope^2 / (slope^2 + noise^2)`.
+#[inline]
+fn bend_weight(slope2: f64, noise: f64) -> f64 {
+    slope2 / (slope2 + noise * noise)
+}
+
+/// Weight of each cycle-to-cycle change in the timing spread the clock follows while the player plays: a player
+/// who starts to hurry or stumble is seen within two or three cycles.
+const TIMING_WEIGHT: f64 = 0.25;
+
+/// A gap between two crossings longer than this many clip periods is a stop, not a slow cycle.
+const TIMING_GAP: f64 = 3.0;
+
+/// The player's timing as they play: the finger's crossings of the middle of its calibrated range (each
+/// direction once it has been a tenth of the range on the other side), the last cycle between two of them,
+/// and an exponential average of the squared relative change from one cycle to the next. Starts at the
+/// calibration's measure ([`DriverCycle::timing_spread`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct TimingTracker {
+    last_x: f64,
+    last_t: f64,
+    /// Per direction (rising, falling): whether it has been on the other side, the last crossing's time, the
+    /// last cycle (0: none yet).
+    armed: [bool; 2],
+    crossed: [Option<f64>; 2],
+    cycle: [f64; 2],
+    /// The mean squared relative change from one cycle to the next.
+    variance: f64,
+}
+
+impl TimingTracker {
+    fn new(x: f64, t: f64, spread: f64) -> Self {
+        TimingTracker {
+            last_x: x,
+            last_t: t,
+            armed: [false; 2],
+            crossed: [None; 2],
+            cycle: [0.0; 2],
+            variance: spread * spread,
+        }
+    }
+
+    /// Take the bend `x` at time `t`; `mid` and `h` the middle of the calibrated range and a tenth of it,
+    /// `period` the clip period.
+    #[inline]
+    fn update(&mut self, x: f64, t: f64, mid: f64, h: f64, period: f64) {
+        for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
+            let (a, b) = (sign * (self.last_x - mid), sign * (x - mid));
+            if b < -h {
+                self.armed[k] = true;
+            }
+            if !(self.armed[k] && a < 0.0 && b >= 0.0) {
+                continue;
+            }
+            self.armed[k] = false;
+            let f = if b > a { -a / (b - a) } else { 0.0 };
+            let at = self.last_t + (t - self.last_t) * f;
+            if let Some(before) = self.crossed[k] {
+                let d = at - before;
+                if d > TIMING_GAP * period {
+                    self.cycle[k] = 0.0;
+                } else {
+                    if self.cycle[k] > 0.0 {
+                        let e = d / self.cycle[k] - 1.0;
+                        self.variance += (e * e - self.variance) * TIMING_WEIGHT;
+                    }
+                    self.cycle[k] = d;
+                }
+            }
+            self.crossed[k] = Some(at);
+        }
+        self.last_x = x;
+        self.last_t = t;
+    }
+
+    /// The spread the clock weighs the bend by now.
+    fn spread(&self) -> f64 {
+        self.variance.max(0.0).sqrt()
+    }
+}
+
 /// The inverse of a finger's shape over a half cycle (`shape`: the bend, not decreasing, at evenly spaced times
 /// from 0 to 1): at each of [`INVERSE`] bends, the time the finger is there (the middle of a flat stretch) and
-/// the weight of that reading against the cadence's (the Kalman gain of the slope against `noise`, the
-/// bend's reading noise against the cadence's: [`reading_noise`]).
-fn invert(shape: &[f64], noise: f64) -> [(f64, f64); INVERSE] {
+/// the square of the shape's slope there, from which the weight of that reading against the cadence's is
+/// made ([`bend_weight`]).
+fn invert(shape: &[f64]) -> [(f64, f64); INVERSE] {
     let n = shape.len();
     let mut out = [(0.0, 0.0); INVERSE];
     if n < 2 {
@@ -102,8 +189,7 @@ fn invert(shape: &[f64], noise: f64) -> [(f64, f64); INVERSE] {
         let s = 0.5 * (first + last);
         let i = ((s / step) as usize).min(n - 2);
         let slope = (shape[i + 1] - shape[i]) / step;
-        let w = slope * slope / (slope * slope + noise * noise);
-        *entry = (s, w);
+        *entry = (s, slope * slope);
     }
     out
 }
@@ -135,8 +221,9 @@ impl CompiledCycle {
             period,
             rising_share: cycle.rising_share.clamp(0.05, 0.95),
             delay,
-            rising: invert(&cycle.rising, reading_noise(cycle.timing_spread)),
-            falling: invert(&falling, reading_noise(cycle.timing_spread)),
+            rising: invert(&cycle.rising),
+            falling: invert(&falling),
+            timing_spread: cycle.timing_spread.max(0.0),
             hysteresis: hysteresis.max(0.0),
             max_amplitude: 1.0 + 2.0 * extrapolation.max(0.0),
             swing: if cycle.swing > 0.0 {
@@ -161,7 +248,7 @@ impl CompiledCycle {
         (clip + self.delay).rem_euclid(self.period)
     }
 
-    /// The bend's reading of the phase within the half (0..1) and its weight.
+    /// The bend's reading of the phase within the half (0..1) and the shape's slope squared there.
     #[inline]
     fn read(&self, u: f64, rising: bool) -> (f64, f64) {
         let (table, v) = if rising {
@@ -289,6 +376,8 @@ pub(super) struct PhaseState {
     phase: f64,
     /// The finger's half, turns and swing (the natural swing before the first turn).
     turns: SwingTracker,
+    /// The player's timing as they play.
+    timing: TimingTracker,
     last_time: f64,
     started: bool,
     /// Clip time the driven joints are at, seconds, within one clip period.
@@ -302,6 +391,7 @@ impl Default for PhaseState {
         PhaseState {
             phase: 0.0,
             turns: SwingTracker::new(0.0, true, 0.0),
+            timing: TimingTracker::new(0.0, 0.0, 0.0),
             last_time: 0.0,
             started: false,
             clip_time: 0.0,
@@ -323,6 +413,7 @@ impl PhaseState {
             *self = PhaseState {
                 phase: if rising { s * r } else { r + s * (1.0 - r) },
                 turns: SwingTracker::new(x, rising, c.swing),
+                timing: TimingTracker::new(x, t, c.timing_spread),
                 last_time: t,
                 started: true,
                 clip_time: 0.0,
@@ -334,6 +425,15 @@ impl PhaseState {
         // The turn, with hysteresis: the finger has come back from this half's extreme.
         self.turns.update(x, h, c.lo, c.range);
         let (rising, extreme) = (self.turns.rising, self.turns.extreme);
+        // A calibration that measured the player's timing follows it as they play; one that did not keeps
+        // the fixed weighing.
+        let noise = if c.timing_spread > 0.0 {
+            self.timing
+                .update(x, t, c.lo + 0.5 * c.range, 0.1 * c.range, c.period);
+            reading_noise(self.timing.spread())
+        } else {
+            BEND_NOISE
+        };
         // The half the finger is in, in the unwrapped phase: [base, base + r) rising, [base + r, base + 1)
         // falling, with base the whole cycles so far (the half nearest the phase carried on).
         let whole = self.phase.floor();
@@ -353,16 +453,17 @@ impl PhaseState {
             (b + r, 1.0 - r)
         };
         let by_cadence = self.phase + dt / cycle.max(1e-3);
-        let (s, mut w) = c.read(u, rising);
+        let (s, slope2) = c.read(u, rising);
+        let mut w = bend_weight(slope2, noise);
         let mut by_bend = half_start + s * half_len;
         // Come back from this half's extreme but not yet by the hysteresis, the finger may be turning: its
         // bend reads as well in the next half, and the reading nearer the cadence's is taken.
         let back = if rising { x < extreme } else { x > extreme };
         if back {
-            let (s2, w2) = c.read(u, !rising);
+            let (s2, slope2) = c.read(u, !rising);
             let next = half_start + half_len + s2 * (1.0 - half_len);
             if (next - by_cadence).abs() < (by_bend - by_cadence).abs() {
-                (by_bend, w) = (next, w2);
+                (by_bend, w) = (next, bend_weight(slope2, noise));
             }
         }
         let fused = by_cadence + w * (by_bend - by_cadence);
@@ -426,15 +527,16 @@ mod tests {
                 0.5 - 0.5 * (std::f64::consts::PI * s).cos()
             })
             .collect();
-        let inv = invert(&shape, BEND_NOISE);
+        let inv = invert(&shape);
         assert!(
             (inv[INVERSE / 2].0 - 0.5).abs() < 0.02,
             "{:?}",
             inv[INVERSE / 2]
         );
-        assert!(inv[INVERSE / 2].1 > 0.8, "mid swing trusts the bend");
+        let weight = |e: (f64, f64)| bend_weight(e.1, BEND_NOISE);
+        assert!(weight(inv[INVERSE / 2]) > 0.8, "mid swing trusts the bend");
         assert!(
-            inv[0].1 < 0.3 && inv[INVERSE - 1].1 < 0.3,
+            weight(inv[0]) < 0.3 && weight(inv[INVERSE - 1]) < 0.3,
             "the ends trust the cadence"
         );
         // A plateau: the bend at the plateau reads its middle.
@@ -445,9 +547,9 @@ mod tests {
                 _ => 0.5 + (i - 11) as f64 / 10.0,
             })
             .collect();
-        let inv = invert(&plateau, BEND_NOISE);
+        let inv = invert(&plateau);
         let mid = inv[INVERSE / 2];
-        assert!((mid.0 - 0.5).abs() < 0.05 && mid.1 < 0.05, "{mid:?}");
+        assert!((mid.0 - 0.5).abs() < 0.05 && weight(mid) < 0.05, "{mid:?}");
     }
 
     /// A finger cycle of 1 s rising half the time, its bend a raised cosine (flat at the tip and the pit), pits
@@ -680,6 +782,44 @@ mod tests {
         let (fixed, timed) = (error(&cosine_cycle()), error(&timed_cosine_cycle(0.01)));
         assert!(timed < 0.7 * fixed, "{timed} against {fixed}");
         assert!(timed < 0.02, "{timed}");
+    }
+
+    #[test]
+    fn the_timing_is_followed_as_the_player_plays() {
+        // A finger swinging 0.2..0.8, its cycles `d(k)` seconds, sampled at 120 Hz from the time `t0`.
+        let run = |tracker: &mut TimingTracker, t0: f64, cycles: &[f64]| {
+            let mut start = t0;
+            for &d in cycles {
+                for i in 0..(d * 120.0) as usize {
+                    let t = start + i as f64 / 120.0;
+                    let x = 0.5 - 0.3 * (std::f64::consts::TAU * (t - start) / d).cos();
+                    tracker.update(x, t, 0.5, 0.06, 1.0);
+                }
+                start += d;
+            }
+            start
+        };
+        // Starting from the calibration's 5%, a player who keeps time: the spread falls towards none.
+        let mut tracker = TimingTracker::new(0.2, 0.0, 0.05);
+        let end = run(&mut tracker, 0.0, &[1.0; 12]);
+        assert!(tracker.spread() < 0.01, "{}", tracker.spread());
+        // Who starts to stumble, cycles alternately 10% long and short: seen within a few cycles (timed between
+        // crossings a quarter and three quarters into them, the cycles between crossings differ by 10%).
+        let stumbling: Vec<f64> = (0..8).map(|k| if k % 2 == 0 { 1.1 } else { 0.9 }).collect();
+        let end = run(&mut tracker, end, &stumbling);
+        assert!(
+            (0.07..0.15).contains(&tracker.spread()),
+            "{}",
+            tracker.spread()
+        );
+        // A stop of ten seconds is not a slow cycle.
+        let before = tracker.spread();
+        run(&mut tracker, end + 10.0, &[1.0; 2]);
+        assert!(
+            tracker.spread() <= before,
+            "{} after {before}",
+            tracker.spread()
+        );
     }
 
     #[test]

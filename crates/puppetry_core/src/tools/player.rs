@@ -48,6 +48,9 @@ pub struct PlayerSettings {
     /// the player is in the cycle wanders about the slow drift, to a new offset every quarter second, joined
     /// smoothly. A player who does not keep time; the fidelity ablation measures it.
     pub step_jitter: f64,
+    /// The step timing error of the takes after the first ([`Self::another_take`]), when it differs from the
+    /// first's: a player who calibrates calmly and plays in a hurry. `None`: as the first.
+    pub step_jitter_in_play: Option<f64>,
     /// Mimic with the wrist (a hop) instead of two fingers.
     pub wrist: bool,
     /// Random seed: noise and the wobble's phases.
@@ -67,6 +70,7 @@ impl Default for PlayerSettings {
             ranges: [(9.0, 52.0), (15.0, 44.0)],
             swing_wobble: 0.1,
             step_jitter: 0.0,
+            step_jitter_in_play: None,
             wrist: false,
             seed: 1,
         }
@@ -74,11 +78,13 @@ impl Default for PlayerSettings {
 }
 
 impl PlayerSettings {
-    /// Another take of the same player: new noise and wobble, `extra_lag` seconds later.
+    /// Another take of the same player: new noise and wobble, `extra_lag` seconds later (and the step timing
+    /// of play, [`Self::step_jitter_in_play`]).
     pub fn another_take(&self, seed: u64, extra_lag: f64) -> PlayerSettings {
         PlayerSettings {
             seed,
             lag: self.lag + extra_lag,
+            step_jitter: self.step_jitter_in_play.unwrap_or(self.step_jitter),
             ..self.clone()
         }
     }
