@@ -44,6 +44,9 @@ impl Calibration {
                 d.lo,
                 d.hi
             );
+            if let Some(line) = d.cycle.as_ref().and_then(player_variation) {
+                let _ = writeln!(s, "    {line}");
+            }
         }
         self.report_limbs(&mut s);
         self.report_coordinates(&mut s);
@@ -248,4 +251,25 @@ fn as_chosen(d: &CoordinateMapping, (other, phase): (f64, f64)) -> f64 {
 fn rms(errors: impl Iterator<Item = f64>) -> Option<f64> {
     let (sum, n) = errors.fold((0.0, 0usize), |(s, n), e| (s + e * e, n + 1));
     (n > 0).then(|| (sum / n as f64).sqrt())
+}
+
+/// How the player's swing and timing varied on the calibration recording, and what the phase mapping's clock
+/// makes of it, in words; `None` for a cycle that did not measure them (files written before).
+fn player_variation(c: &super::model::DriverCycle) -> Option<String> {
+    if c.swing <= 0.0 && c.timing_spread <= 0.0 {
+        return None;
+    }
+    let noise = crate::controller::reading_noise(c.timing_spread);
+    let leans = if noise >= 1.0 {
+        "the phase clock leans on your cadence"
+    } else if noise <= 0.5 {
+        "the phase clock leans on your bend"
+    } else {
+        "the phase clock weighs your cadence and your bend alike"
+    };
+    Some(format!(
+        "your swing strayed by {:.0}% (within that, the clip's own step) and your cycles by {:.1}% from one to the next: {leans}",
+        100.0 * c.swing_spread,
+        100.0 * c.timing_spread
+    ))
 }

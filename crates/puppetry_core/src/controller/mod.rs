@@ -17,6 +17,7 @@ pub use compiled::{CompiledCalibration, phase_mapping_by_bend};
 
 use history::History;
 use phase::PhaseState;
+pub(crate) use phase::reading_noise;
 
 /// A finger turns (tip or pit) within this fraction of its calibrated range from the end it turns at ...
 const TURN_BAND: f64 = 0.15;

@@ -34,7 +34,7 @@ const READING_NOISE: (f64, f64) = (0.25, 4.0);
 /// relative change from one cycle's duration to the next, as measured on the player while they play,
 /// [`TimingTracker`]): a player who keeps time is followed more by the cadence, one whose steps come early and
 /// late more by the bend. [`BEND_NOISE`] when not measured (0).
-pub(super) fn reading_noise(timing_spread: f64) -> f64 {
+pub(crate) fn reading_noise(timing_spread: f64) -> f64 {
     if timing_spread > 0.0 {
         (BEND_SPREAD / timing_spread).clamp(READING_NOISE.0, READING_NOISE.1)
     } else {

@@ -151,6 +151,17 @@ fn a_bigger_swing_makes_a_bigger_step_by_phase_too() {
         assert!(d.swing > 0.0, "{d:?}");
         assert!((0.0..0.06).contains(&d.swing_spread), "{}", d.swing_spread);
     }
+    // The report says what was measured; a file from before the measure says nothing of it.
+    assert!(
+        cal.report().contains("your swing strayed by"),
+        "{}",
+        cal.report()
+    );
+    let mut old = cal.clone();
+    for c in old.drivers.iter_mut().filter_map(|d| d.cycle.as_mut()) {
+        (c.swing, c.swing_spread, c.timing_spread) = (0.0, 0.0, 0.0);
+    }
+    assert!(!old.report().contains("your swing strayed"));
     let play = mimic(
         &clip,
         MimicSettings {
