@@ -4,7 +4,7 @@
 
 use super::model::{CYCLE_SAMPLES, CalibratedDriver, DriverCycle, SHAPE_SAMPLES};
 use super::warp::{Warp, clip_value};
-use crate::controller::phase::natural_swing;
+use crate::controller::{natural_swing, timing_spread};
 
 /// Valid half cycles of each direction a driver's cycle needs.
 const MIN_HALVES: usize = 2;
@@ -183,44 +183,6 @@ pub(super) fn driver_cycle(
     })
 }
 
-/// Fewer cycle-to-cycle changes than this and a recording has no measured timing.
-const MIN_CHANGES: usize = 6;
-
-/// How well a player's last cycle foretells the next: the RMS of the relative change from one cycle's duration
-/// to the next, the cycles timed between the finger's crossings of the middle of its range (`lo`..`hi`),
-/// where it moves fastest and a bend step of noise moves a crossing least, rising and falling. A crossing
-/// counts once the finger has been a tenth of the range on the other side. `None` with fewer than
-/// [`MIN_CHANGES`] changes.
-pub(super) fn timing_spread(times: &[f64], x: &[f64], lo: f64, hi: f64) -> Option<f64> {
-    let mid = 0.5 * (lo + hi);
-    let h = 0.1 * (hi - lo);
-    let n = x.len().min(times.len());
-    let mut changes = Vec::new();
-    for sign in [1.0, -1.0] {
-        let mut armed = false;
-        let mut crossings: Vec<f64> = Vec::new();
-        for i in 1..n {
-            let (a, b) = (sign * (x[i - 1] - mid), sign * (x[i] - mid));
-            if b < -h {
-                armed = true;
-            }
-            if armed && a < 0.0 && b >= 0.0 {
-                let f = if b > a { -a / (b - a) } else { 0.0 };
-                crossings.push(times[i - 1] + (times[i] - times[i - 1]) * f);
-                armed = false;
-            }
-        }
-        for w in crossings.windows(3) {
-            let (d0, d1) = (w[1] - w[0], w[2] - w[1]);
-            if d0 > 0.0 {
-                changes.push(d1 / d0 - 1.0);
-            }
-        }
-    }
-    (changes.len() >= MIN_CHANGES)
-        .then(|| (changes.iter().map(|c| c * c).sum::<f64>() / changes.len() as f64).sqrt())
-}
-
 /// A coordinate's curve over one clip period from clip time 0, [`CYCLE_SAMPLES`] values, the mean over the
 /// whole periods of the reference (a loop of two strides gives their average stride).
 pub(super) fn coordinate_cycle(
@@ -258,40 +220,6 @@ mod tests {
         let m = circular_mean(&[0.95, 0.05, 1.95, 3.05], 1.0);
         assert!(!(0.01..=0.99).contains(&m), "{m}");
         assert!((circular_mean(&[0.3, 1.3, 2.3], 1.0) - 0.3).abs() < 1e-9);
-    }
-
-    /// 20 s at 60 Hz of a finger swinging 0.2..0.8, its cycles 1 s each, every cycle's length off by up to
-    /// `jitter` (alternately longer and shorter), quantized to 63 steps.
-    fn timed_take(jitter: f64) -> (Vec<f64>, Vec<f64>) {
-        let mut starts = vec![0.0];
-        for k in 0..25 {
-            let d =
-                1.0 + jitter * if k % 2 == 0 { 1.0 } else { -1.0 } * (0.5 + 0.5 * (k % 3) as f64);
-            starts.push(starts[k] + d);
-        }
-        let times: Vec<f64> = (0..1200).map(|i| f64::from(i) / 60.0).collect();
-        let x = times
-            .iter()
-            .map(|&t| {
-                let k = starts.partition_point(|&s| s <= t) - 1;
-                let phase = (t - starts[k]) / (starts[k + 1] - starts[k]);
-                let v = 0.5 - 0.3 * (std::f64::consts::TAU * phase).cos();
-                (v * 63.0).round() / 63.0
-            })
-            .collect();
-        (times, x)
-    }
-
-    #[test]
-    fn the_timing_spread_tells_a_steady_player_from_one_whose_steps_wander() {
-        let (t, x) = timed_take(0.0);
-        let steady = timing_spread(&t, &x, 0.2, 0.8).unwrap();
-        assert!(steady < 0.01, "{steady}");
-        let (t, x) = timed_take(0.05);
-        let wandering = timing_spread(&t, &x, 0.2, 0.8).unwrap();
-        assert!((0.05..0.2).contains(&wandering), "{wandering}");
-        assert!(timing_spread(&t[..200], &x[..200], 0.2, 0.8).is_none());
-        assert!(timing_spread(&[], &[], 0.2, 0.8).is_none());
     }
 
     #[test]

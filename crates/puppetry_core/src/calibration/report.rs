@@ -236,7 +236,6 @@ impl Calibration {
     }
 }
 
-/// The root mean square of some errors; `None` for none.
 /// Whether the controller moves `d` by phase: a driven coordinate so mapped, or an exceptional one following
 /// its mean cycle.
 fn by_phase(d: &CoordinateMapping) -> bool {
@@ -248,6 +247,7 @@ fn as_chosen(d: &CoordinateMapping, (other, phase): (f64, f64)) -> f64 {
     if by_phase(d) { phase } else { other }
 }
 
+/// The root mean square of some errors; `None` for none.
 fn rms(errors: impl Iterator<Item = f64>) -> Option<f64> {
     let (sum, n) = errors.fold((0.0, 0usize), |(s, n), e| (s + e * e, n + 1));
     (n > 0).then(|| (sum / n as f64).sqrt())

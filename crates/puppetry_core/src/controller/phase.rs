@@ -90,12 +90,12 @@ const TIMING_WEIGHT: f64 = 0.25;
 /// A gap between two crossings longer than this many clip periods is a stop, not a slow cycle.
 const TIMING_GAP: f64 = 3.0;
 
-/// The player's timing as they play: the finger's crossings of the middle of its calibrated range (each
-/// direction once it has been a tenth of the range on the other side), the last cycle between two of them,
-/// and an exponential average of the squared relative change from one cycle to the next. Starts at the
-/// calibration's measure ([`DriverCycle::timing_spread`]).
+/// A finger's crossings of the middle of its calibrated range, each direction once it has been
+/// [`CROSSING_BAND`] of the range on the other side (where it moves fastest, so a bend step of noise moves a
+/// crossing least), and the cycle between two crossings of one direction. Both the calibration's measure of the
+/// player's timing ([`timing_spread`]) and the clock's as they play ([`TimingTracker`]) are made of it.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(super) struct TimingTracker {
+pub(super) struct MidCrossings {
     last_x: f64,
     last_t: f64,
     /// Per direction (rising, falling): whether it has been on the other side, the last crossing's time, the
@@ -103,26 +103,37 @@ pub(super) struct TimingTracker {
     armed: [bool; 2],
     crossed: [Option<f64>; 2],
     cycle: [f64; 2],
-    /// The mean squared relative change from one cycle to the next.
-    variance: f64,
 }
 
-impl TimingTracker {
-    fn new(x: f64, t: f64, spread: f64) -> Self {
-        TimingTracker {
+/// How far on the other side of the middle a finger must have been for its next crossing to count, as a share
+/// of the calibrated range.
+const CROSSING_BAND: f64 = 0.1;
+
+impl MidCrossings {
+    fn new(x: f64, t: f64) -> Self {
+        MidCrossings {
             last_x: x,
             last_t: t,
             armed: [false; 2],
             crossed: [None; 2],
             cycle: [0.0; 2],
-            variance: spread * spread,
         }
     }
 
-    /// Take the bend `x` at time `t`; `mid` and `h` the middle of the calibrated range and a tenth of it,
-    /// `period` the clip period.
+    /// Take the bend `x` at time `t` (`lo`, `range`: the calibrated range); each completed cycle's relative
+    /// change from the one before goes to `change`. A cycle longer than `gap` seconds is a stop, not a slow
+    /// cycle: the next change is measured from the cycle after it.
     #[inline]
-    fn update(&mut self, x: f64, t: f64, mid: f64, h: f64, period: f64) {
+    fn update(
+        &mut self,
+        x: f64,
+        t: f64,
+        lo: f64,
+        range: f64,
+        gap: f64,
+        mut change: impl FnMut(f64),
+    ) {
+        let (mid, h) = (lo + 0.5 * range, CROSSING_BAND * range);
         for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
             let (a, b) = (sign * (self.last_x - mid), sign * (x - mid));
             if b < -h {
@@ -136,12 +147,11 @@ impl TimingTracker {
             let at = self.last_t + (t - self.last_t) * f;
             if let Some(before) = self.crossed[k] {
                 let d = at - before;
-                if d > TIMING_GAP * period {
+                if d > gap {
                     self.cycle[k] = 0.0;
                 } else {
                     if self.cycle[k] > 0.0 {
-                        let e = d / self.cycle[k] - 1.0;
-                        self.variance += (e * e - self.variance) * TIMING_WEIGHT;
+                        change(d / self.cycle[k] - 1.0);
                     }
                     self.cycle[k] = d;
                 }
@@ -150,6 +160,58 @@ impl TimingTracker {
         }
         self.last_x = x;
         self.last_t = t;
+    }
+}
+
+/// Fewer cycle-to-cycle changes than this and a recording has no measured timing.
+const MIN_CHANGES: usize = 6;
+
+/// How well a player's last cycle foretells the next on a recording (`times`, the driver's values `x`, its
+/// calibrated `lo` and `hi`): the RMS of the relative change from one cycle's duration to the next, the cycles
+/// timed between the finger's crossings of the middle of its range, rising and falling ([`MidCrossings`]).
+/// `None` with fewer than [`MIN_CHANGES`] changes.
+pub(crate) fn timing_spread(times: &[f64], x: &[f64], lo: f64, hi: f64) -> Option<f64> {
+    let n = x.len().min(times.len());
+    if n == 0 {
+        return None;
+    }
+    let mut crossings = MidCrossings::new(x[0], times[0]);
+    let (mut sum, mut count) = (0.0, 0usize);
+    for i in 1..n {
+        crossings.update(x[i], times[i], lo, hi - lo, f64::INFINITY, |e| {
+            sum += e * e;
+            count += 1;
+        });
+    }
+    (count >= MIN_CHANGES).then(|| (sum / count as f64).sqrt())
+}
+
+/// The player's timing as they play: the finger's crossings of the middle of its calibrated range
+/// ([`MidCrossings`]) and an exponential average of the squared relative change from one cycle to the next.
+/// Starts at the calibration's measure ([`DriverCycle::timing_spread`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct TimingTracker {
+    crossings: MidCrossings,
+    /// The mean squared relative change from one cycle to the next.
+    variance: f64,
+}
+
+impl TimingTracker {
+    fn new(x: f64, t: f64, spread: f64) -> Self {
+        TimingTracker {
+            crossings: MidCrossings::new(x, t),
+            variance: spread * spread,
+        }
+    }
+
+    /// Take the bend `x` at time `t`; `lo` and `range` the calibrated range, `period` the clip period.
+    #[inline]
+    fn update(&mut self, x: f64, t: f64, lo: f64, range: f64, period: f64) {
+        let variance = &mut self.variance;
+        self.crossings
+            .update(x, t, lo, range, TIMING_GAP * period, |e| {
+                *variance += (e * e - *variance) * TIMING_WEIGHT;
+            });
     }
 
     /// The spread the clock weighs the bend by now.
@@ -269,7 +331,7 @@ impl CompiledCycle {
 /// the last halves (an exponential average). The calibration runs the same tracker over its recording to
 /// measure the swing the clock will see ([`natural_swing`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct SwingTracker {
+struct SwingTracker {
     rising: bool,
     /// The bend where this half began, and the running extreme of this half.
     start: f64,
@@ -280,7 +342,7 @@ pub(crate) struct SwingTracker {
 
 impl SwingTracker {
     /// A tracker starting at bend `x`, rising or not, expecting `swing`.
-    pub(crate) fn new(x: f64, rising: bool, swing: f64) -> Self {
+    fn new(x: f64, rising: bool, swing: f64) -> Self {
         SwingTracker {
             rising,
             start: x,
@@ -295,7 +357,7 @@ impl SwingTracker {
     /// elsewhere only once it has come back [`super::FORCED_TURN`] times that: a pause in mid-swing with a
     /// little noise on it is not a turn.
     #[inline]
-    pub(crate) fn update(&mut self, x: f64, h: f64, lo: f64, range: f64) -> bool {
+    fn update(&mut self, x: f64, h: f64, lo: f64, range: f64) -> bool {
         let turned = if self.rising {
             let near_end = self.extreme > lo + (1.0 - super::TURN_BAND) * range;
             x < self.extreme - if near_end { h } else { super::FORCED_TURN * h }
@@ -358,7 +420,7 @@ pub(crate) fn natural_swing(x: &[f64], lo: f64, hi: f64, hysteresis: f64) -> Opt
 /// swing strays by up to `spread` while mimicking the clip at its one size: within that band the clip's
 /// step (1); beyond it, bigger by the excess; below it, smaller in proportion down to 0 at rest.
 #[inline]
-pub(crate) fn step_size(r: f64, spread: f64) -> f64 {
+fn step_size(r: f64, spread: f64) -> f64 {
     let band = spread.clamp(0.0, 0.9);
     if r > 1.0 + band {
         r - band
@@ -428,8 +490,7 @@ impl PhaseState {
         // A calibration that measured the player's timing follows it as they play; one that did not keeps
         // the fixed weighing.
         let noise = if c.timing_spread > 0.0 {
-            self.timing
-                .update(x, t, c.lo + 0.5 * c.range, 0.1 * c.range, c.period);
+            self.timing.update(x, t, c.lo, c.range, c.period);
             reading_noise(self.timing.spread())
         } else {
             BEND_NOISE
@@ -784,6 +845,40 @@ mod tests {
         assert!(timed < 0.02, "{timed}");
     }
 
+    /// 20 s at 60 Hz of a finger swinging 0.2..0.8, its cycles 1 s each, every cycle's length off by up to
+    /// `jitter` (alternately longer and shorter), quantized to 63 steps.
+    fn timed_take(jitter: f64) -> (Vec<f64>, Vec<f64>) {
+        let mut starts = vec![0.0];
+        for k in 0..25 {
+            let d =
+                1.0 + jitter * if k % 2 == 0 { 1.0 } else { -1.0 } * (0.5 + 0.5 * (k % 3) as f64);
+            starts.push(starts[k] + d);
+        }
+        let times: Vec<f64> = (0..1200).map(|i| f64::from(i) / 60.0).collect();
+        let x = times
+            .iter()
+            .map(|&t| {
+                let k = starts.partition_point(|&s| s <= t) - 1;
+                let phase = (t - starts[k]) / (starts[k + 1] - starts[k]);
+                let v = 0.5 - 0.3 * (std::f64::consts::TAU * phase).cos();
+                (v * 63.0).round() / 63.0
+            })
+            .collect();
+        (times, x)
+    }
+
+    #[test]
+    fn the_timing_spread_tells_a_steady_player_from_one_whose_steps_wander() {
+        let (t, x) = timed_take(0.0);
+        let steady = timing_spread(&t, &x, 0.2, 0.8).unwrap();
+        assert!(steady < 0.01, "{steady}");
+        let (t, x) = timed_take(0.05);
+        let wandering = timing_spread(&t, &x, 0.2, 0.8).unwrap();
+        assert!((0.05..0.2).contains(&wandering), "{wandering}");
+        assert!(timing_spread(&t[..200], &x[..200], 0.2, 0.8).is_none());
+        assert!(timing_spread(&[], &[], 0.2, 0.8).is_none());
+    }
+
     #[test]
     fn the_timing_is_followed_as_the_player_plays() {
         // A finger swinging 0.2..0.8, its cycles `d(k)` seconds, sampled at 120 Hz from the time `t0`.
@@ -793,7 +888,7 @@ mod tests {
                 for i in 0..(d * 120.0) as usize {
                     let t = start + i as f64 / 120.0;
                     let x = 0.5 - 0.3 * (std::f64::consts::TAU * (t - start) / d).cos();
-                    tracker.update(x, t, 0.5, 0.06, 1.0);
+                    tracker.update(x, t, 0.2, 0.6, 1.0);
                 }
                 start += d;
             }
