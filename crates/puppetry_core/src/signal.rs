@@ -271,16 +271,66 @@ pub fn sample_circular(x: &[f64], f: f64) -> f64 {
     if n == 0 {
         return 0.0;
     }
-    let f = f.rem_euclid(n as f64);
-    let i = f.floor() as usize % n;
-    let j = (i + 1) % n;
-    x[i] + (x[j] - x[i]) * (f - f.floor())
+    let f = wrap(f, n as f64);
+    // `f` is in 0..=n, so truncation is the floor (and n itself, a rounding of a value just below 0, is 0).
+    let i = f as usize % n;
+    let j = if i + 1 == n { 0 } else { i + 1 };
+    x[i] + (x[j] - x[i]) * (f - (f as usize) as f64)
+}
+
+/// `x` wrapped into `0..period` (`period > 0`), as [`f64::rem_euclid`] computes it, and like it possibly
+/// `period` itself where a value just below 0 rounds up. Without the exact remainder's bit loop (`fmod`, a
+/// library call of 50 to 100 instructions, which was a fifth of a calibration's instructions): the quotient is
+/// truncated and the remainder corrected into range, which differs from the exact remainder by at most a
+/// rounding of `x`. Quotients beyond 2^52, infinities and NaN take `rem_euclid` itself.
+#[inline]
+pub fn wrap(x: f64, period: f64) -> f64 {
+    let q = x / period;
+    if q.is_nan() || q.abs() >= 4.5e15 {
+        return x.rem_euclid(period);
+    }
+    let r = x - (q as i64) as f64 * period;
+    if r < 0.0 {
+        r + period
+    } else if r >= period {
+        r - period
+    } else {
+        r
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use std::f64::consts::TAU;
+
+    #[test]
+    fn wrap_is_the_euclidean_remainder_to_a_rounding() {
+        let periods = [1.0, 0.0083, 2.4666666666666663, 96.0, 1234.5];
+        let mut x = -5000.0;
+        while x < 5000.0 {
+            for p in periods {
+                let w = wrap(x, p);
+                let exact = x.rem_euclid(p);
+                assert!((0.0..=p).contains(&w), "wrap({x}, {p}) = {w}");
+                // The same point of the cycle: equal, or across the seam by a rounding.
+                let d = (w - exact).abs().min(p - (w - exact).abs());
+                assert!(
+                    d <= 1e-12 * x.abs().max(p),
+                    "wrap({x}, {p}) = {w}, rem_euclid {exact}"
+                );
+            }
+            x += 0.7318;
+        }
+        assert_eq!(wrap(-1e-300, 2.0), (-1e-300f64).rem_euclid(2.0));
+        assert_eq!(wrap(1e300, 3.0), 1e300f64.rem_euclid(3.0));
+        assert!(wrap(f64::NAN, 1.0).is_nan());
+        assert!(wrap(f64::INFINITY, 1.0).is_nan());
+        // Just below a whole number of periods: not past the period.
+        assert!(wrap(3.0 - 1e-17, 1.0) <= 1.0);
+        assert_eq!(sample_circular(&[1.0, 2.0, 3.0], -1e-18), 1.0);
+        assert_eq!(sample_circular(&[1.0, 2.0, 3.0], 4.5), 2.5);
+    }
 
     fn wave(n: usize, period: f64, harmonic: f64) -> Vec<f64> {
         (0..n)

@@ -300,9 +300,10 @@ impl Clip {
         }
         let f = t / self.frame_time;
         let (a, b, u) = if looping {
-            let f = f.rem_euclid(n as f64);
-            let a = f.floor() as usize % n;
-            (a, (a + 1) % n, f - f.floor())
+            let f = crate::signal::wrap(f, n as f64);
+            // `f` is in 0..=n: truncation is the floor.
+            let a = f as usize % n;
+            (a, (a + 1) % n, f - (f as usize) as f64)
         } else {
             let f = f.clamp(0.0, (n - 1) as f64);
             let a = f.floor() as usize;

@@ -5,7 +5,7 @@ use super::cycle::{Window, coordinate_cycle, driver_cycle, inside};
 use super::drivers::Drivers;
 use super::model::{CalibratedDriver, Category, CoordinateMapping, DelayedDriver, DriverCycle};
 use super::options::CalibrationOptions;
-use super::warp::{Warp, clip_value};
+use super::warp::{ClipPoint, Warp};
 use crate::analysis::ClipAnalysis;
 use crate::coordinates::Coordinate;
 use crate::signal::sample_linear;
@@ -117,22 +117,28 @@ impl<'a> FitInputs<'a> {
 pub(super) fn fit_coordinates(inputs: &FitInputs, window: Window) -> Vec<CoordinateMapping> {
     let (analysis, m) = (inputs.analysis, inputs.drivers);
     let mut coordinates = Vec::with_capacity(analysis.basis.coordinates.len());
+    // Per delayed driver, its samples' finger values and clip points: the same for each coordinate it drives.
+    let mut points: Vec<Option<Vec<PhasePoint>>> = vec![None; inputs.delayed_drivers.len()];
+    let frames = analysis.curves.first().map_or(0, Vec::len);
     for (k, kind) in analysis.basis.coordinates.iter().enumerate() {
         let mut mapping = classify(analysis, k, inputs.options.period_tolerance);
         if mapping.category != Category::Exceptional {
             let ch = inputs.joint_delayed_driver[kind.joint()];
             let DelayedDriver { driver, delay } = inputs.delayed_drivers[ch];
-            let source = PhaseSamples {
-                times: &m.u.times,
-                dt: m.u.dt,
-                warp: &inputs.warps[driver],
-                x: &inputs.smoothed[driver],
-                curve: &analysis.curves[k],
-                frame_time: inputs.clip.frame_time,
-                loops: analysis.loops,
-                window,
-            };
-            let (inc, dec) = source.split(delay);
+            let points = points[ch].get_or_insert_with(|| {
+                PhaseSamples {
+                    times: &m.u.times,
+                    dt: m.u.dt,
+                    warp: &inputs.warps[driver],
+                    x: &inputs.smoothed[driver],
+                    frames,
+                    frame_time: inputs.clip.frame_time,
+                    loops: analysis.loops,
+                    window,
+                }
+                .points(delay)
+            });
+            let (inc, dec) = split(points, &analysis.curves[k]);
             fit_pair(&mut mapping, &inc, &dec, &inputs.driver_cals[driver], ch);
         }
         // Every coordinate that moves gets the clip's curve over one period: a driven one for the phase
@@ -214,29 +220,37 @@ fn barely_moves(analysis: &ClipAnalysis, kind: Coordinate, (lo, hi): (f64, f64))
 /// (driver value, coordinate value) samples of one phase.
 type Samples = Vec<(f64, f64)>;
 
-/// The (driver value, coordinate value) samples of one coordinate on the recording's grid, through its
-/// driver's warp.
+/// One sample of the recording's grid through a delayed driver's warp: the finger value it reads, where in
+/// the clip the user was, and whether the finger was rising.
+#[derive(Clone, Copy, Debug)]
+struct PhasePoint {
+    x: f64,
+    clip: ClipPoint,
+    rising: bool,
+}
+
+/// The recording's grid read through one driver's warp.
 struct PhaseSamples<'a> {
     times: &'a [f64],
     dt: f64,
     warp: &'a Warp,
     x: &'a [f64],
-    curve: &'a [f64],
+    frames: usize,
     frame_time: f64,
     loops: bool,
     window: Window,
 }
 
 impl PhaseSamples<'_> {
-    /// The samples of the increasing and of the decreasing phase. A delayed driver takes the driver's value
-    /// (and direction) from `delay` seconds of clip time earlier.
-    fn split(&self, delay: f64) -> (Samples, Samples) {
-        let (mut inc, mut dec) = (Vec::new(), Vec::new());
+    /// The grid's samples inside the window for a delayed driver that takes the driver's value (and
+    /// direction) from `delay` seconds of clip time earlier.
+    fn points(&self, delay: f64) -> Vec<PhasePoint> {
+        let mut out = Vec::new();
         for (i, &t) in self.times.iter().enumerate() {
             if !inside(self.window, t) {
                 continue;
             }
-            let Some((c, _)) = self.warp.clip_time_at(t) else {
+            let Some((c, rising_now)) = self.warp.clip_time_at(t) else {
                 continue;
             };
             let (x, rising) = if delay > 0.0 {
@@ -248,20 +262,30 @@ impl PhaseSamples<'_> {
                 };
                 (sample_linear(self.x, (t2 - self.times[0]) / self.dt), r)
             } else {
-                let Some((_, r)) = self.warp.clip_time_at(t) else {
-                    continue;
-                };
-                (self.x[i], r)
+                (self.x[i], rising_now)
             };
-            let y = clip_value(self.curve, c, self.frame_time, self.loops);
-            if rising {
-                inc.push((x, y))
-            } else {
-                dec.push((x, y))
-            }
+            out.push(PhasePoint {
+                x,
+                clip: ClipPoint::new(c, self.frames, self.frame_time, self.loops),
+                rising,
+            });
         }
-        (inc, dec)
+        out
     }
+}
+
+/// One coordinate's (driver value, coordinate value) samples of the increasing and of the decreasing phase.
+fn split(points: &[PhasePoint], curve: &[f64]) -> (Samples, Samples) {
+    let (mut inc, mut dec) = (Vec::new(), Vec::new());
+    for p in points {
+        let sample = (p.x, p.clip.value(curve));
+        if p.rising {
+            inc.push(sample)
+        } else {
+            dec.push(sample)
+        }
+    }
+    (inc, dec)
 }
 
 /// Fit the increasing and decreasing mapping functions over the driver's calibrated range, pinned to meet at

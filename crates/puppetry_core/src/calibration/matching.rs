@@ -99,14 +99,15 @@ impl Scorer<'_> {
     /// Effector `e`'s velocity at clip time `c`, interpolated (across the seam of a looping clip).
     fn effector_velocity(&self, e: usize, c: f64) -> DVec3 {
         let v = &self.analysis.effectors[e].velocity;
-        let f = c.rem_euclid(self.duration) / self.frame_time;
-        let i = (f.floor() as usize).min(v.len() - 1);
+        let f = crate::signal::wrap(c, self.duration) / self.frame_time;
+        // `f` is not negative: truncation is the floor.
+        let i = (f as usize).min(v.len() - 1);
         let j = if self.analysis.loops {
             (i + 1) % v.len()
         } else {
             (i + 1).min(v.len() - 1)
         };
-        let w = f - f.floor();
+        let w = f - (f as usize) as f64;
         v[i] * (1.0 - w) + v[j] * w
     }
 

@@ -3,7 +3,7 @@
 
 use super::error::CalibrationError;
 use super::model::{Calibration, Category, DriverSignal, Quality};
-use super::warp::{Warp, clip_value};
+use super::warp::{ClipPoint, Warp};
 use crate::analysis::ClipAnalysis;
 use crate::coordinates::Coordinate;
 use glove_data::Recording;
@@ -107,7 +107,8 @@ pub(super) fn replay(
         .filter_map(|(k, d)| Some((k, cal.delayed_drivers.get(d.delayed_driver?)?.driver)))
         .filter(|&(_, driver)| driver < warps.len())
         .collect();
-    let mut clip_times: Vec<Option<f64>> = vec![None; warps.len()];
+    let mut clip_points: Vec<Option<ClipPoint>> = vec![None; warps.len()];
+    let frames = analysis.curves.first().map_or(0, Vec::len);
     for s in &recording.samples {
         if s.time < fed {
             continue;
@@ -121,14 +122,16 @@ pub(super) fn replay(
         }
         e.speeds.push(out.speed);
         // The clip time each driver's user followed, once per sample.
-        for (c, warp) in clip_times.iter_mut().zip(warps) {
-            *c = warp.clip_time_at(s.time).map(|(c, _)| c);
+        for (p, warp) in clip_points.iter_mut().zip(warps) {
+            *p = warp
+                .clip_time_at(s.time)
+                .map(|(c, _)| ClipPoint::new(c, frames, analysis.frame_time, cal.clip_loops));
         }
         for &(k, driver) in &compared {
-            let Some(c) = clip_times[driver] else {
+            let Some(p) = clip_points[driver] else {
                 continue;
             };
-            let want = clip_value(&analysis.curves[k], c, analysis.frame_time, cal.clip_loops);
+            let want = p.value(&analysis.curves[k]);
             let err = out.coordinates[k] - want;
             e.squares[k] += err * err;
             e.counts[k] += 1;

@@ -1,7 +1,7 @@
 //! Warp events: the recording's tips and pits matched to the clip's, and the piecewise-linear map they make
 //! from recording time to unwrapped clip time (which removes the user's reaction lag).
 
-use crate::signal::{Extremum, sample_circular, sample_linear, tips_and_pits};
+use crate::signal::{Extremum, tips_and_pits, wrap};
 
 /// A tip or pit of the recording matched to one of the clip's.
 #[derive(Clone, Copy, Debug)]
@@ -107,13 +107,13 @@ pub(super) fn build_warp(
     let mut u = 0.0;
     for (i, kind) in events {
         let t = times[i];
-        let shown = (t - lag).rem_euclid(duration);
+        let shown = wrap(t - lag, duration);
         let best = clip_events
             .iter()
             .filter(|(_, k)| *k == kind)
             .map(|(c, _)| {
                 let d = if loops {
-                    let d = (c - shown).rem_euclid(duration);
+                    let d = wrap(c - shown, duration);
                     d.min(duration - d)
                 } else {
                     (c - shown).abs()
@@ -124,19 +124,11 @@ pub(super) fn build_warp(
         let Some((m, _)) = best else { continue };
         let mut valid = true;
         if let Some(p) = prev_m {
-            let step = if loops {
-                (m - p).rem_euclid(duration)
-            } else {
-                m - p
-            };
+            let step = if loops { wrap(m - p, duration) } else { m - p };
             // A half cycle should advance the clip by about half a period.
             if !(step > 0.15 * period && step < 0.85 * period) {
                 valid = false;
-                u += if loops {
-                    step
-                } else {
-                    (m - p).rem_euclid(duration)
-                };
+                u += if loops { step } else { wrap(m - p, duration) };
                 if let Some(last) = out.last_mut() {
                     last.valid = false;
                 }
@@ -158,12 +150,85 @@ pub(super) fn build_warp(
     Warp { events: out }
 }
 
+/// A clip curve's value at an unwrapped clip time (the clip's frames `dt` apart; a looping clip wraps across its
+/// seam, another one wraps the time into the clip and holds its last frame).
 pub(super) fn clip_value(curve: &[f64], clip_time_unwrapped: f64, dt: f64, loops: bool) -> f64 {
-    let duration = curve.len() as f64 * dt;
-    let c = clip_time_unwrapped.rem_euclid(duration) / dt;
-    if loops {
-        sample_circular(curve, c)
-    } else {
-        sample_linear(curve, c)
+    ClipPoint::new(clip_time_unwrapped, curve.len(), dt, loops).value(curve)
+}
+
+/// Where an unwrapped clip time falls between the frames of a clip of `frames` frames: the two frames and the
+/// weight of the second. Found once per clip time, and read off every curve of the clip (each of its
+/// coordinates) at the cost of one interpolation.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct ClipPoint {
+    a: usize,
+    b: usize,
+    w: f64,
+}
+
+impl ClipPoint {
+    pub(super) fn new(clip_time_unwrapped: f64, frames: usize, dt: f64, loops: bool) -> Self {
+        if frames == 0 {
+            return ClipPoint { a: 0, b: 0, w: 0.0 };
+        }
+        let n = frames as f64;
+        if loops {
+            let f = wrap(clip_time_unwrapped / dt, n);
+            // `f` is in 0..=n: truncation is the floor (and n, a rounding of a value just below 0, is frame 0).
+            let a = f as usize % frames;
+            let b = if a + 1 == frames { 0 } else { a + 1 };
+            ClipPoint {
+                a,
+                b,
+                w: f - (f as usize) as f64,
+            }
+        } else {
+            let f = (wrap(clip_time_unwrapped, n * dt) / dt).clamp(0.0, n - 1.0);
+            let a = f as usize;
+            ClipPoint {
+                a,
+                b: (a + 1).min(frames - 1),
+                w: f - a as f64,
+            }
+        }
+    }
+
+    /// The curve's value here (0 for an empty curve); the curve has the clip's frame count.
+    #[inline]
+    pub(super) fn value(&self, curve: &[f64]) -> f64 {
+        match (curve.get(self.a), curve.get(self.b)) {
+            (Some(x), Some(y)) => x + (y - x) * self.w,
+            _ => 0.0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod clip_point_tests {
+    use super::*;
+    use crate::signal::{sample_circular, sample_linear};
+
+    #[test]
+    fn a_clip_point_reads_as_the_samplers_do() {
+        let curve: Vec<f64> = (0..37)
+            .map(|i| (i as f64 * 0.37).sin() + 0.01 * i as f64)
+            .collect();
+        let dt = 1.0 / 30.0;
+        let mut c = -7.3;
+        while c < 9.1 {
+            let d = curve.len() as f64 * dt;
+            let looped = sample_circular(&curve, c / dt);
+            let held = sample_linear(&curve, c.rem_euclid(d) / dt);
+            assert!(
+                (clip_value(&curve, c, dt, true) - looped).abs() < 1e-9,
+                "at {c}"
+            );
+            assert!(
+                (clip_value(&curve, c, dt, false) - held).abs() < 1e-9,
+                "at {c}"
+            );
+            c += 0.0137;
+        }
+        assert_eq!(clip_value(&[], 1.0, dt, true), 0.0);
     }
 }

@@ -307,7 +307,7 @@ impl CompiledCycle {
         } else {
             self.tip + s * self.span_falling
         };
-        (clip + self.delay).rem_euclid(self.period)
+        crate::signal::wrap(clip + self.delay, self.period)
     }
 
     /// The bend's reading of the phase within the half (0..1) and the shape's slope squared there.
