@@ -43,9 +43,10 @@ pub fn circular_autocorrelation(x: &[f64], k: usize) -> Option<f64> {
     let m = x.iter().sum::<f64>() / n as f64;
     let (mut sab, mut saa) = (0.0, 0.0);
     let k = k % n;
-    for i in 0..n {
-        let a = x[i] - m;
-        let b = x[(i + n - k) % n] - m;
+    for (i, v) in x.iter().enumerate() {
+        let a = v - m;
+        // x[(i - k) mod n], without a division per sample.
+        let b = if i >= k { x[i - k] } else { x[i + n - k] } - m;
         sab += a * b;
         saa += a * a;
     }
@@ -131,31 +132,26 @@ pub fn find_period(
             r: 1.0,
         });
     }
-    let r = |k: usize| {
-        if circular {
-            circular_autocorrelation(x, k)
-        } else {
-            autocorrelation(x, k)
-        }
+    let mut values = Correlogram {
+        x,
+        circular,
+        values: Vec::with_capacity(max_lag + 2),
     };
-    let values: Vec<f64> = (0..=max_lag + 1)
-        .map(|k| r(k).unwrap_or(f64::NAN))
-        .collect();
     // Only look past the first dip: right after lag 0 the correlation is high for any smooth signal.
     let mut k = 1;
     while k < max_lag
-        && values[k].is_finite()
-        && values[k] >= values[k - 1].min(settings.threshold)
-        && values[k] > 0.0
+        && values.at(k).is_finite()
+        && values.at(k) >= values.at(k - 1).min(settings.threshold)
+        && values.at(k) > 0.0
     {
         k += 1;
-        if values[k] < values[k - 1] && values[k] < settings.threshold {
+        if values.at(k) < values.at(k - 1) && values.at(k) < settings.threshold {
             break;
         }
     }
     let start = k.max(min_lag);
     for k in start..max_lag {
-        let (a, b, c) = (values[k - 1], values[k], values[k + 1]);
+        let (a, b, c) = (values.at(k - 1), values.at(k), values.at(k + 1));
         if !(a.is_finite() && b.is_finite() && c.is_finite()) {
             continue;
         }
@@ -176,6 +172,29 @@ pub fn find_period(
         samples: n as f64,
         r: 1.0,
     })
+}
+
+/// A signal's autocorrelation R(k), each lag computed when first asked for (NaN where undefined): the search
+/// for the first period stops at its peak, long before the longest lag.
+struct Correlogram<'a> {
+    x: &'a [f64],
+    circular: bool,
+    values: Vec<f64>,
+}
+
+impl Correlogram<'_> {
+    fn at(&mut self, k: usize) -> f64 {
+        while self.values.len() <= k {
+            let lag = self.values.len();
+            let r = if self.circular {
+                circular_autocorrelation(self.x, lag)
+            } else {
+                autocorrelation(self.x, lag)
+            };
+            self.values.push(r.unwrap_or(f64::NAN));
+        }
+        self.values[k]
+    }
 }
 
 /// Samples within this fraction of the signal's range of a tip or pit belong to its plateau; the extremum is

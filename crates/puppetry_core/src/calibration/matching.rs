@@ -30,12 +30,18 @@ pub(super) fn match_limbs(
 ) -> Result<Matching, CalibrationError> {
     let hop = m.hop;
     let n_eff = analysis.effectors.len();
+    let finger_vel = finger_velocities(m);
+    let finger_speed = finger_vel
+        .iter()
+        .map(|v| v.iter().map(|v| v.length()).collect())
+        .collect();
     let scorer = Scorer {
         analysis,
         duration: clip.duration(),
         frame_time: clip.frame_time,
         times: &m.u.times,
-        finger_vel: finger_velocities(m),
+        finger_vel,
+        finger_speed,
     };
     let (user_lag, all_scores): (f64, Vec<[f64; 2]>) = if hop {
         (0.0, vec![[1.0, f64::MIN]; n_eff])
@@ -93,6 +99,8 @@ struct Scorer<'a> {
     frame_time: f64,
     times: &'a [f64],
     finger_vel: Vec<Vec<DVec3>>,
+    /// The length of each of `finger_vel`, found once rather than at every lag and limb.
+    finger_speed: Vec<Vec<f64>>,
 }
 
 impl Scorer<'_> {
@@ -111,19 +119,34 @@ impl Scorer<'_> {
         v[i] * (1.0 - w) + v[j] * w
     }
 
-    /// The mean cosine of effector `e` with finger `j` when the user lags the screen by `lag` seconds.
-    fn score(&self, e: usize, j: usize, lag: f64) -> f64 {
-        let (mut sum, mut count) = (0.0, 0.0);
-        for (k, vh) in self.finger_vel[j].iter().enumerate().step_by(2) {
+    /// The mean cosine of effector `e` with each of the two fingers when the user lags the screen by `lag`
+    /// seconds (0 for a finger that never moves while the effector does). One pass: the effector's velocity
+    /// at each sample is read once for both fingers, and the fingers' speeds are [`Scorer::finger_speed`].
+    fn scores(&self, e: usize, lag: f64) -> [f64; 2] {
+        let (mut sum, mut count) = ([0.0; 2], [0.0; 2]);
+        let n = self.finger_vel.iter().map(Vec::len).max().unwrap_or(0);
+        for k in (0..n).step_by(2) {
             let t = self.times[k + 1];
             let vc = self.effector_velocity(e, t - lag);
-            let (a, b) = (vh.length(), vc.length());
-            if a > 1e-6 && b > 1e-9 {
-                sum += vh.dot(vc) / (a * b);
-                count += 1.0;
+            let b = vc.length();
+            for j in 0..self.finger_vel.len().min(2) {
+                let (Some(vh), Some(&a)) = (self.finger_vel[j].get(k), self.finger_speed[j].get(k))
+                else {
+                    continue;
+                };
+                if a > 1e-6 && b > 1e-9 {
+                    sum[j] += vh.dot(vc) / (a * b);
+                    count[j] += 1.0;
+                }
             }
         }
-        if count > 0.0 { sum / count } else { 0.0 }
+        [0, 1].map(|j| {
+            if count[j] > 0.0 {
+                sum[j] / count[j]
+            } else {
+                0.0
+            }
+        })
     }
 }
 
@@ -152,9 +175,7 @@ fn search_lag(
     let max_speed = fastest_limb(analysis);
     let mut best = (f64::MIN, 0.0, Vec::new());
     for &lag in &lag_steps {
-        let scores: Vec<[f64; 2]> = (0..n_eff)
-            .map(|e| [scorer.score(e, 0, lag), scorer.score(e, 1, lag)])
-            .collect();
+        let scores: Vec<[f64; 2]> = (0..n_eff).map(|e| scorer.scores(e, lag)).collect();
         let total: f64 = (0..2)
             .map(|j| {
                 (0..n_eff)

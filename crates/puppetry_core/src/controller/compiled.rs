@@ -2,7 +2,8 @@
 //! mapping's curves in one arena, the driven joints listed, the feet and their clocks; shared by every
 //! controller made from one calibration.
 
-use super::phase::{CompiledCycle, CycleTable};
+use super::phase::CompiledCycle;
+use super::tables::{CycleTable, PhaseGroup, PhaseTarget};
 use crate::calibration::model::{Calibration, Category, Mapping};
 use crate::coordinates::Coordinate;
 use glam::DVec3;
@@ -76,22 +77,13 @@ pub(super) struct CompiledCoordinate {
 #[derive(Clone, Debug)]
 pub struct CompiledCalibration(pub(super) Arc<CalibrationTables>);
 
-/// A coordinate mapped by phase, compiled: the clip's curve in the arena, read at its delayed driver's clip
-/// time.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct PhaseCoordinate {
-    pub(super) index: usize,
-    pub(super) delayed_driver: usize,
-    pub(super) table: CycleTable,
-    pub(super) limits: (f64, f64),
-}
-
 #[derive(Debug)]
 pub(super) struct CalibrationTables {
     pub(super) cal: Calibration,
     pub(super) fast: Vec<CompiledCoordinate>,
-    /// The coordinates mapped by phase ([`Mapping::Phase`]).
-    pub(super) by_phase: Vec<PhaseCoordinate>,
+    /// The coordinates mapped by phase ([`Mapping::Phase`]), grouped by the delayed driver whose clock they
+    /// read.
+    pub(super) by_phase: Vec<PhaseGroup>,
     /// Per delayed driver, its compiled cycle when a coordinate mapped by phase or a planted foot reads it,
     /// and whether a coordinate mapped by phase does (else it is tracked only while the feet are planted).
     pub(super) cycles: Vec<Option<CompiledCycle>>,
@@ -114,7 +106,9 @@ impl CompiledCalibration {
         let rest: Vec<f64> = cal.coordinates.iter().map(|d| d.rest).collect();
         let mut arena = Vec::new();
         let mut cycles: Vec<Option<CompiledCycle>> = vec![None; cal.delayed_drivers.len()];
-        let mut by_phase = Vec::new();
+        let mut groups: Vec<Option<(PhaseGroup, Vec<Vec<f64>>)>> =
+            vec![None; cal.delayed_drivers.len()];
+        let mut mapped_by_phase = vec![false; cal.coordinates.len()];
         // The feet's legs read their delayed drivers' clip time: their cycles are tracked too while the feet
         // are planted.
         let mut feet = Vec::new();
@@ -134,24 +128,39 @@ impl CompiledCalibration {
             let Some(cycle) = compile_cycle(&cal, ch) else {
                 continue;
             };
-            let Some(table) = CycleTable::new(&d.cycle, cal.clip_period, &mut arena) else {
+            if groups[ch].is_none() {
+                groups[ch] = PhaseGroup::new(ch, cal.clip_period).map(|g| (g, Vec::new()));
+            }
+            let Some((group, curves)) = groups[ch].as_mut() else {
                 continue;
             };
+            let target = PhaseTarget {
+                index,
+                rest: d.rest,
+                limits: d.limits,
+            };
+            if !group.push(target, &d.cycle, curves) {
+                continue;
+            }
             cycles[ch] = Some(cycle);
             for_phase[ch] = true;
-            by_phase.push(PhaseCoordinate {
-                index,
-                delayed_driver: ch,
-                table,
-                limits: d.limits,
-            });
+            mapped_by_phase[index] = true;
         }
+        let by_phase: Vec<PhaseGroup> = groups
+            .into_iter()
+            .flatten()
+            .filter(|(group, _)| !group.targets.is_empty())
+            .map(|(mut group, curves)| {
+                group.lay_out(&curves, &mut arena);
+                group
+            })
+            .collect();
         let fast = cal
             .coordinates
             .iter()
             .enumerate()
             .filter(|(_, d)| d.category != Category::Exceptional)
-            .filter(|(index, _)| !by_phase.iter().any(|p| p.index == *index))
+            .filter(|(index, _)| !mapped_by_phase[*index])
             .filter_map(|(index, d)| {
                 let (delayed_driver, inc, dec) =
                     (d.delayed_driver?, d.inc.as_ref()?, d.dec.as_ref()?);
@@ -185,7 +194,7 @@ impl CompiledCalibration {
         driven_joints.retain(|(j, idx)| {
             (planted(*j) && idx.iter().all(|k| *k != usize::MAX))
                 || idx.iter().any(|k| {
-                    fast.iter().any(|f| f.index == *k) || by_phase.iter().any(|f| f.index == *k)
+                    fast.iter().any(|f| f.index == *k) || mapped_by_phase.get(*k) == Some(&true)
                 })
         });
         let translations = cal
@@ -230,7 +239,10 @@ impl CompiledCalibration {
     pub fn heap_bytes(&self) -> usize {
         let c = &self.0;
         std::mem::size_of_val(c.fast.as_slice())
-            + std::mem::size_of_val(c.by_phase.as_slice())
+            + c.by_phase
+                .iter()
+                .map(|g| std::mem::size_of_val(g) + std::mem::size_of_val(g.targets.as_slice()))
+                .sum::<usize>()
             + std::mem::size_of_val(c.cycles.as_slice())
             + std::mem::size_of_val(c.arena.as_slice())
             + std::mem::size_of_val(c.driven_joints.as_slice())

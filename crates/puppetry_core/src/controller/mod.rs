@@ -11,6 +11,7 @@ use glove_data::GloveSample;
 mod compiled;
 mod history;
 mod phase;
+mod tables;
 
 use compiled::CalibrationTables;
 pub use compiled::{CompiledCalibration, phase_mapping_by_bend};
@@ -600,12 +601,13 @@ fn map_by_phase(
     coordinates: &mut [f64],
     blend: f64,
 ) {
-    for f in &compiled.by_phase {
-        let i = f.index;
-        let p = &phases[f.delayed_driver];
-        let rest = compiled.rest[i];
-        let y = rest + (f.table.eval(p.clip_time, &compiled.arena) - rest) * p.amplitude;
-        coordinates[i] = limited(y, f.limits, &mut held_at_limit[i], rest, blend);
+    for group in &compiled.by_phase {
+        let p = &phases[group.delayed_driver];
+        let (a, b, w) = group.rows(p.clip_time, &compiled.arena);
+        for ((t, a), b) in group.targets.iter().zip(a).zip(b) {
+            let y = t.rest + (a + (b - a) * w - t.rest) * p.amplitude;
+            coordinates[t.index] = limited(y, t.limits, &mut held_at_limit[t.index], t.rest, blend);
+        }
     }
 }
 

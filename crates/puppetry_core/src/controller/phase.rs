@@ -1,9 +1,9 @@
 //! The phase mapping's clock (beyond the paper): each delayed driver's position in its cycle, read from the
 //! finger's bend where the bend moves and carried on by the cadence where it is flat (near tips and pits, and
 //! through a plateau), and the clip time that position stands for. A coordinate mapped by phase is then the
-//! clip's own curve at that clip time ([`CycleTable`]), scaled about the clip's mean by the swing.
+//! clip's own curve at that clip time (`tables.rs`), scaled about the clip's mean by the swing.
 
-use crate::calibration::model::{CYCLE_SAMPLES, DriverCycle, SHAPE_SAMPLES, sample_cycle};
+use crate::calibration::model::{DriverCycle, SHAPE_SAMPLES};
 
 /// Entries of the inverse shape tables (phase and weight against the normalized bend).
 const INVERSE: usize = 33;
@@ -537,40 +537,8 @@ impl PhaseState {
         } else {
             c.tip + (p - r) / (1.0 - r) * c.span_falling
         };
-        self.clip_time = (clip + c.delay).rem_euclid(c.period);
+        self.clip_time = crate::signal::wrap(clip + c.delay, c.period);
         self.amplitude = step_size(self.turns.swing / c.swing, c.swing_spread).min(c.max_amplitude);
-    }
-}
-
-/// A coordinate's clip curve over one clip period, compiled: [`CYCLE_SAMPLES`] values in the controller's
-/// arena, linearly interpolated, wrapping.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct CycleTable {
-    offset: usize,
-    scale: f64,
-}
-
-impl CycleTable {
-    /// Put the table in the arena; `None` unless it has [`CYCLE_SAMPLES`] values.
-    pub(super) fn new(values: &[f64], period: f64, arena: &mut Vec<f64>) -> Option<Self> {
-        if values.len() != CYCLE_SAMPLES || period <= 0.0 {
-            return None;
-        }
-        let offset = arena.len();
-        arena.extend_from_slice(values);
-        Some(CycleTable {
-            offset,
-            scale: CYCLE_SAMPLES as f64 / period,
-        })
-    }
-
-    /// The curve at clip time `t`, seconds within one period (outside it, the nearest end's sample).
-    #[inline]
-    pub(super) fn eval(&self, t: f64, arena: &[f64]) -> f64 {
-        sample_cycle(
-            &arena[self.offset..self.offset + CYCLE_SAMPLES],
-            t * self.scale,
-        )
     }
 }
 
@@ -937,20 +905,5 @@ mod tests {
             fast.clip_time,
             slow.clip_time
         );
-    }
-
-    #[test]
-    fn the_cycle_table_interpolates_round_the_period() {
-        let values: Vec<f64> = (0..CYCLE_SAMPLES).map(|i| i as f64).collect();
-        let mut arena = vec![7.0];
-        let t = CycleTable::new(&values, 2.0, &mut arena).unwrap();
-        assert_eq!(t.eval(0.0, &arena), 0.0);
-        assert!((t.eval(1.0, &arena) - 48.0).abs() < 1e-9);
-        assert!((t.eval(1.5, &arena) - 72.0).abs() < 1e-9);
-        assert_eq!(t.eval(-1.0, &arena), 0.0);
-        // Between the last sample and the first.
-        let last = 2.0 * (CYCLE_SAMPLES as f64 - 0.5) / CYCLE_SAMPLES as f64;
-        assert!((t.eval(last, &arena) - 0.5 * (CYCLE_SAMPLES as f64 - 1.0)).abs() < 1e-9);
-        assert!(CycleTable::new(&values[1..], 2.0, &mut arena).is_none());
     }
 }
