@@ -50,34 +50,31 @@ pub struct ControlOutput {
 }
 
 /// The rotation of a rotation vector without `sqrt` or `sin_cos`: `cos(t/2)` and `sin(t/2)/t` as even power
-/// series in `t^2`, accurate to about 1e-12 for angles up to pi (larger angles take the exact path).
+/// series in `t^2`, accurate to about 1e-12 for angles up to pi (larger angles take the exact path). The
+/// series are summed by Estrin's scheme (pairs of terms, then pairs of pairs) rather than Horner's: the same
+/// terms in four dependent steps instead of nine, which is what a pose of 20-odd joints waits on.
 #[inline]
 fn exp_rotation(x: f64, y: f64, z: f64) -> DQuat {
     let t2 = x * x + y * y + z * z;
     if t2 > std::f64::consts::PI * std::f64::consts::PI {
         return DQuat::from_scaled_axis(DVec3::new(x, y, z));
     }
-    let q = 0.25 * t2;
-    // cos(t/2) = sum (-q)^k / (2k)!,  sin(t/2)/t = 1/2 sum (-q)^k / (2k+1)!
-    let c = 1.0
-        - q * (1.0 / 2.0
-            - q * (1.0 / 24.0
-                - q * (1.0 / 720.0
-                    - q * (1.0 / 40_320.0
-                        - q * (1.0 / 3_628_800.0
-                            - q * (1.0 / 479_001_600.0
-                                - q * (1.0 / 87_178_291_200.0
-                                    - q * (1.0 / 20_922_789_888_000.0))))))));
+    // cos(t/2) = sum p^k / (2k)!,  sin(t/2)/t = 1/2 sum p^k / (2k+1)!,  with p = -(t/2)^2.
+    let p = -0.25 * t2;
+    let p2 = p * p;
+    let p4 = p2 * p2;
+    let p8 = p4 * p4;
+    let c = (1.0 + p * (1.0 / 2.0))
+        + p2 * (1.0 / 24.0 + p * (1.0 / 720.0))
+        + p4 * ((1.0 / 40_320.0 + p * (1.0 / 3_628_800.0))
+            + p2 * (1.0 / 479_001_600.0 + p * (1.0 / 87_178_291_200.0)))
+        + p8 * (1.0 / 20_922_789_888_000.0);
     let s = 0.5
-        * (1.0
-            - q * (1.0 / 6.0
-                - q * (1.0 / 120.0
-                    - q * (1.0 / 5_040.0
-                        - q * (1.0 / 362_880.0
-                            - q * (1.0 / 39_916_800.0
-                                - q * (1.0 / 6_227_020_800.0
-                                    - q * (1.0 / 1_307_674_368_000.0
-                                        - q * (1.0 / 355_687_428_096_000.0)))))))));
+        * ((1.0 + p * (1.0 / 6.0))
+            + p2 * (1.0 / 120.0 + p * (1.0 / 5_040.0))
+            + p4 * ((1.0 / 362_880.0 + p * (1.0 / 39_916_800.0))
+                + p2 * (1.0 / 6_227_020_800.0 + p * (1.0 / 1_307_674_368_000.0)))
+            + p8 * (1.0 / 355_687_428_096_000.0));
     DQuat::from_xyzw(x * s, y * s, z * s, c)
 }
 
@@ -681,12 +678,21 @@ mod tests {
     #[test]
     fn the_series_exponential_matches_the_exact_one() {
         let mut rng = glove_data::SplitMix64::new(4);
-        for _ in 0..10_000 {
+        for i in 0..20_000 {
             let v = [rng.normal(), rng.normal(), rng.normal()].map(|c| c * 1.2);
+            // Up to pi, where the series holds, and beyond (the exact path).
+            let v = if i % 2 == 0 {
+                v
+            } else {
+                let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt().max(1e-300);
+                let t = std::f64::consts::PI * f64::from(i % 1000) / 999.0;
+                v.map(|c| c / n * t)
+            };
             let fast = exp_rotation(v[0], v[1], v[2]);
             let exact = DQuat::from_scaled_axis(DVec3::new(v[0], v[1], v[2]));
-            assert!(fast.dot(exact).abs() > 1.0 - 1e-12, "{v:?}");
-            assert!((fast.dot(fast) - 1.0).abs() < 1e-10);
+            let err = (fast - exact).length();
+            assert!(err < 1e-12, "{v:?}: {err:e}");
+            assert!((fast.dot(fast) - 1.0).abs() < 1e-12);
         }
     }
 }
