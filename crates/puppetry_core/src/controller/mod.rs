@@ -12,13 +12,15 @@ mod compiled;
 mod history;
 mod phase;
 mod tables;
+mod trackers;
 
 use compiled::CalibrationTables;
 pub use compiled::{CompiledCalibration, phase_mapping_by_bend};
 
 use history::History;
 use phase::PhaseState;
-pub(crate) use phase::{natural_swing, reading_noise, timing_spread};
+pub(crate) use phase::reading_noise;
+pub(crate) use trackers::{natural_swing, timing_spread};
 
 /// A finger turns (tip or pit) within this fraction of its calibrated range from the end it turns at ...
 const TURN_BAND: f64 = 0.15;
