@@ -195,16 +195,24 @@ impl CoordinateBasis {
         let mut out = vec![Vec::with_capacity(clip.frames.len()); self.coordinates.len()];
         let mut v = vec![0.0; self.coordinates.len()];
         let mut prev: Option<Vec<f64>> = None;
+        // Each joint's three rotation coordinates (x, y, z in a row).
+        let rotations: Vec<usize> = (0..self.coordinates.len())
+            .filter(|&k| {
+                matches!(self.coordinates[k], Coordinate::Rotation { axis: 0, .. })
+                    && k + 2 < self.coordinates.len()
+            })
+            .collect();
         for f in &clip.frames {
             self.values(f, &mut v);
-            // Keep rotation vectors continuous across the +-pi boundary.
+            // Keep rotation vectors continuous across the +-pi boundary: a joint that turns through half a
+            // turn from its mean (an IK foot rolling over) has its vector flip there, to the same rotation
+            // the other way round; the curve takes the equivalent vector nearest the last frame's.
             if let Some(p) = &prev {
-                for k in 0..v.len() {
-                    if matches!(self.coordinates[k], Coordinate::Rotation { .. })
-                        && (v[k] - p[k]).abs() > 3.0
-                    {
-                        v[k] = p[k];
-                    }
+                for &k in &rotations {
+                    let now = DVec3::new(v[k], v[k + 1], v[k + 2]);
+                    let last = DVec3::new(p[k], p[k + 1], p[k + 2]);
+                    let u = continuous_rotation_vector(now, last);
+                    (v[k], v[k + 1], v[k + 2]) = (u.x, u.y, u.z);
                 }
             }
             for (k, c) in out.iter_mut().enumerate() {
@@ -241,6 +249,25 @@ impl CoordinateBasis {
     }
 }
 
+/// Of the rotation vectors of `now`'s rotation (its angle plus or minus whole turns about its axis), the one
+/// nearest `last`: the same rotation, continuous with the frame before across the half turn where the
+/// shortest-arc vector flips.
+pub(crate) fn continuous_rotation_vector(now: DVec3, last: DVec3) -> DVec3 {
+    let angle = now.length();
+    let axis = if angle > 1e-9 {
+        now / angle
+    } else if last.length() > 1e-9 {
+        last.normalize()
+    } else {
+        return now;
+    };
+    let turns = ((last.dot(axis) - angle) / std::f64::consts::TAU).round();
+    if turns == 0.0 || !turns.is_finite() {
+        return now;
+    }
+    axis * (angle + turns * std::f64::consts::TAU)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -261,5 +288,57 @@ mod tests {
             }
             assert_eq!(pose.translations[0][1], f.translations[0][1]);
         }
+    }
+
+    #[test]
+    fn a_joint_rolling_through_half_a_turn_keeps_a_continuous_curve_of_its_own_rotations() {
+        // Joint B rests, then rolls about X through 240 degrees and back (an IK foot rolling over): its mean
+        // stays near the rest, so the roll passes half a turn from the mean, where the shortest-arc vector
+        // flips to the other way round.
+        let mut rolls = vec![0.0; 40];
+        rolls.extend((1..=8).map(|i| 30.0 * f64::from(i)));
+        rolls.extend((1..=7).rev().map(|i| 30.0 * f64::from(i)));
+        let mut text = String::from(
+            "HIERARCHY\nROOT A\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\nJOINT B\n{\nOFFSET 0 1 0\nCHANNELS 3 Zrotation Yrotation Xrotation\nEnd Site\n{\nOFFSET 0 1 0\n}\n}\n}\nMOTION\n",
+        );
+        text += &format!("Frames: {}\nFrame Time: 0.1\n", rolls.len());
+        for r in &rolls {
+            text += &format!("0 5 0 0 0 0 0 0 {r}\n");
+        }
+        let clip = parse_bvh(&text, "t", BvhOptions::default()).unwrap();
+        let basis = CoordinateBasis::of_clip(&clip, &Body::find(&clip));
+        let curves = basis.curves(&clip);
+        let k = basis
+            .coordinates
+            .iter()
+            .position(|c| *c == Coordinate::Rotation { joint: 1, axis: 0 })
+            .unwrap();
+        // Continuous: no step between frames larger than the roll's (30 degrees) and a bit.
+        for w in curves[k].windows(2) {
+            assert!((w[1] - w[0]).abs() < 31f64.to_radians(), "{:?}", curves[k]);
+        }
+        // And each frame's curve values still make that frame's rotation.
+        let mut pose = clip.frames[0].clone();
+        for (i, f) in clip.frames.iter().enumerate() {
+            let v: Vec<f64> = curves.iter().map(|c| c[i]).collect();
+            basis.pose(&v, &mut pose);
+            assert!(
+                pose.rotations[1].dot(f.rotations[1]).abs() > 1.0 - 1e-12,
+                "frame {i}"
+            );
+        }
+        // The nearest equivalent vector: across the half turn, and unchanged elsewhere.
+        let pi = std::f64::consts::PI;
+        let flipped = continuous_rotation_vector(
+            DVec3::new(-(pi - 0.1), 0.0, 0.0),
+            DVec3::new(pi - 0.05, 0.0, 0.0),
+        );
+        assert!((flipped.x - (pi + 0.1)).abs() < 1e-12, "{flipped}");
+        let v = DVec3::new(0.3, -0.2, 0.1);
+        assert_eq!(continuous_rotation_vector(v, v * 1.1), v);
+        assert_eq!(
+            continuous_rotation_vector(DVec3::ZERO, DVec3::ZERO),
+            DVec3::ZERO
+        );
     }
 }

@@ -55,6 +55,10 @@ pub struct Fidelity {
     /// RMS leg error by the phase of the gait cycle the player followed, in ten bins from the clip's frame 0,
     /// degrees: where in the cycle the error is made.
     pub by_phase: [f64; 10],
+    /// The clip's cycles against their mean cycle, leg RMS in degrees ([`cycle_floor`]): what no mapping
+    /// from a periodic finger follows, since it repeats one cycle where the clip's cycles differ. `None`
+    /// without a clip period.
+    pub cycle_floor: Option<f64>,
 }
 
 /// Why an evaluation failed.
@@ -420,6 +424,7 @@ fn evaluate_with(
         })
     });
     let trace = cmp.trace(lag, [hip, knee], &other, &other_coordinates);
+    let cycle_floor = cycle_floor(reference, &cal, &legs);
     Ok(Fidelity {
         calibration: cal,
         leg_rms,
@@ -432,7 +437,52 @@ fn evaluate_with(
         by_phase,
         held_out,
         feet,
+        cycle_floor,
     })
+}
+
+/// The clip's cycles against their mean, over the leg joints: the RMS angle, degrees, between each frame of
+/// the clip and the pose of the calibration's mean cycles ([`CoordinateMapping::cycle`]; the rest value for a
+/// coordinate without one) at the same clip time, as a perfect clock with the clip's own swing would play
+/// them. A loop of one cycle has (nearly) none; a take whose strides differ has what the phase mapping and
+/// the paper's per-bend one alike cannot follow, since both repeat one cycle: the floor under the leg RMS.
+///
+/// [`CoordinateMapping::cycle`]: crate::calibration::model::CoordinateMapping::cycle
+pub fn cycle_floor(reference: &Reference, cal: &Calibration, legs: &[usize]) -> Option<f64> {
+    use crate::calibration::model::{CYCLE_SAMPLES, sample_cycle};
+    let clip = &reference.clip;
+    let period = cal.clip_period;
+    let first = clip.frames.first()?;
+    if period.is_nan()
+        || period <= 0.0
+        || legs.is_empty()
+        || cal.coordinates.len() != cal.basis.coordinates.len()
+    {
+        return None;
+    }
+    let mut values = vec![0.0; cal.coordinates.len()];
+    let mut pose = first.clone();
+    let (mut total, mut count) = (0.0, 0usize);
+    for (i, frame) in clip.frames.iter().enumerate() {
+        let at = crate::signal::wrap(i as f64 * clip.frame_time, period) / period;
+        for (v, d) in values.iter_mut().zip(&cal.coordinates) {
+            *v = if d.cycle.len() == CYCLE_SAMPLES {
+                sample_cycle(&d.cycle, at * CYCLE_SAMPLES as f64)
+            } else {
+                d.rest
+            };
+        }
+        cal.basis.pose(&values, &mut pose);
+        for &j in legs {
+            let (Some(a), Some(b)) = (frame.rotations.get(j), pose.rotations.get(j)) else {
+                continue;
+            };
+            let e = a.conjugate().mul_quat(*b).rotation_angle();
+            total += e * e;
+            count += 1;
+        }
+    }
+    (count > 0).then(|| (total / count as f64).sqrt().to_degrees())
 }
 
 /// The generated poses of a take against the poses the player followed, over the leg joints.
@@ -673,6 +723,12 @@ impl Fidelity {
             ),
         };
         let _ = writeln!(s, "root speed error {:.1}%", 100.0 * self.speed_error);
+        if let Some(f) = self.cycle_floor {
+            let _ = writeln!(
+                s,
+                "the clip's own cycles differ from their mean by {f:.2} deg (leg RMS): the floor of a mapping that repeats one cycle"
+            );
+        }
         if let Some(line) = self.calibration.mapping_choice() {
             let _ = writeln!(s, "{line}");
         }
