@@ -31,4 +31,29 @@ fn the_realistic_player_drives_the_cmu_take_on_another_take() {
         "{:?}",
         f.per_joint
     );
+    // The loop holds two strides that differ: that much of the leg RMS is the clip's own.
+    let floor = f.cycle_floor.expect("a clip period");
+    assert!(floor > 1.0 && floor < f.leg_rms, "{}", f.summary(false));
+}
+
+#[test]
+fn a_loop_of_one_stride_has_no_floor_of_its_own() {
+    // The same take cut to a loop of one cycle: the mean cycle is the cycle, and the floor is only the
+    // tables' interpolation (and a curve that turned wrong, as a rotation vector flipping at half a turn did,
+    // would show here).
+    let Some(p) = mocap("02_01.bvh") else { return };
+    let options = PrepareOptions {
+        detect_up: true,
+        drop_first_frame: None,
+        max_loop_cycles: Some(1),
+    };
+    let r = prepare_reference(
+        load_bvh(p, Default::default()).unwrap(),
+        options,
+        &Default::default(),
+    )
+    .unwrap();
+    let f = evaluate(&r, PlayerKind::Ideal, &Default::default(), true).unwrap();
+    let floor = f.cycle_floor.expect("a clip period");
+    assert!(floor < 0.3, "{}", f.summary(false));
 }
