@@ -650,7 +650,9 @@ fn cmd_eval(
                 format!("{which} {}", f.plotted[k / 2])
             })
             .collect();
+        // A leg with one moving joint has no knee to draw.
         let series: Vec<Series> = (0..4)
+            .filter(|k| !f.plotted[k / 2].is_empty())
             .map(|k| Series {
                 label: &labels[k],
                 colour: if k < 2 { "#1f77b4" } else { "#d62728" },

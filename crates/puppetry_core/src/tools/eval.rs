@@ -242,8 +242,29 @@ fn hip_and_knee(reference: &Reference, cal: &Calibration, legs: &[usize]) -> [Op
     };
     let ranges: Vec<(usize, f64)> = chain.iter().filter_map(|&j| best_coordinate(j)).collect();
     let top = ranges.iter().map(|r| r.1).fold(0.0, f64::max);
-    let mut big = ranges.into_iter().filter(|r| r.1 >= 0.5 * top).map(|r| r.0);
-    [big.next(), big.next()]
+    let mut picked: Vec<usize> = ranges
+        .iter()
+        .filter(|r| r.1 >= 0.5 * top)
+        .map(|r| r.0)
+        .take(2)
+        .collect();
+    // A foot that turns far more than the leg above it leaves the knee under the half, and an IK rig's foot
+    // hangs off the body rather than the leg: the next most moving joint of the chain stands in, then the
+    // most moving leg joint that is not a foot, rather than no curve.
+    let mut rest: Vec<(usize, f64)> = ranges
+        .into_iter()
+        .filter(|r| !picked.contains(&r.0))
+        .collect();
+    rest.sort_by(|x, y| y.1.total_cmp(&x.1));
+    let mut others: Vec<(usize, f64)> = legs
+        .iter()
+        .filter(|j| !chain.contains(j) && !feet.contains(j))
+        .filter_map(|&j| best_coordinate(j))
+        .collect();
+    others.sort_by(|x, y| y.1.total_cmp(&x.1));
+    let fill: Vec<usize> = rest.into_iter().chain(others).map(|r| r.0).collect();
+    picked.extend(fill.into_iter().take(2 - picked.len()));
+    [picked.first().copied(), picked.get(1).copied()]
 }
 
 /// Evaluate a reference clip for a player (see the module docs). With `filter`, every take goes through the
