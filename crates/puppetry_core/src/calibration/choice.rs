@@ -1,15 +1,16 @@
 //! Stage 7, the mapping of each coordinate, chosen by measured error on cycles it never fitted: the
 //! recording cut in two at a whole number of the fingers' cycles, the mapping functions and the drivers'
 //! cycles fitted on each half drive the whole recording twice (every coordinate per bend, then every one by
-//! phase), and each coordinate's error is measured on the other half. A coordinate maps by phase only where
-//! that error is lower; the paper's per-bend mapping otherwise. An exceptional coordinate (not of the finger's
-//! period, held at rest by the paper) is judged the same way: at rest, or following the clip's mean cycle by
-//! phase. The reading of the user (limb matching, lag,
-//! synchronization) is the whole recording's in both, so that only the mapping is judged.
+//! phase), and each coordinate's error is measured on the other half. A coordinate maps per bend, the paper's
+//! mapping, where that measured better on both halves, and by phase otherwise: the judge is the warp's clip
+//! time, which the per-bend mapping was fitted to, so a split verdict is within its noise. An exceptional
+//! coordinate (not of the finger's period, held at rest by the paper) is judged on the sum of the halves: at
+//! rest, or following the clip's mean cycle by phase where that measured closer. The reading of the user
+//! (limb matching, lag, synchronization) is the whole recording's in both, so that only the mapping is judged.
 
 use super::crossval::cut_at;
 use super::fit::{FitInputs, fit_coordinates};
-use super::model::{Calibration, Mapping};
+use super::model::{Calibration, Category, Mapping};
 use super::quality::{Compared, replay};
 use crate::coordinates::Coordinate;
 use glove_data::Recording;
@@ -74,6 +75,7 @@ pub(super) fn choose_mappings(cal: &mut Calibration, inputs: &FitInputs, recordi
             .unwrap_or_else(|e| std::panic::resume_unwind(e));
         (mine, theirs)
     });
+    let halves: Vec<[[f64; 2]; 2]> = (0..n).map(|k| [squares[k], s2[k]]).collect();
     for k in 0..n {
         squares[k][0] += s2[k][0];
         squares[k][1] += s2[k][1];
@@ -96,11 +98,25 @@ pub(super) fn choose_mappings(cal: &mut Calibration, inputs: &FitInputs, recordi
         let ready = phase_ready(cal, k);
         let d = &mut cal.coordinates[k];
         d.held_out = Some((per_bend, by_phase));
-        d.mapping = if ready && by_phase < per_bend {
+        d.mapping = if ready && by_phase_wins(d.category, halves[k]) {
             Mapping::Phase
         } else {
             Mapping::PerBend
         };
+    }
+}
+
+/// Whether a coordinate of `category` maps by phase, from its held-out squared errors `[per bend, by phase]`
+/// on each half. A driven coordinate maps by phase unless the paper's mapping measured better on both halves:
+/// the judge is the warp's clip time, a reading of the user that the per-bend mapping was fitted to and the
+/// phase mapping was not, so a win on one half and a loss on the other is within its noise (docs/fidelity.md).
+/// An exceptional coordinate follows its mean cycle only where that measured closer than rest over both.
+fn by_phase_wins(category: Category, halves: [[f64; 2]; 2]) -> bool {
+    let [a, b] = halves;
+    if category == Category::Exceptional {
+        a[1] + b[1] < a[0] + b[0]
+    } else {
+        !(a[0] < a[1] && b[0] < b[1])
     }
 }
 
@@ -112,4 +128,27 @@ fn phase_ready(cal: &Calibration, k: usize) -> bool {
             .and_then(|ch| cal.delayed_drivers.get(ch))
             .and_then(|dd| cal.drivers.get(dd.driver))
             .is_some_and(|dc| dc.cycle.is_some())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_papers_mapping_is_kept_where_it_wins_on_both_halves() {
+        // [per bend, by phase] squared errors on each half.
+        assert!(!by_phase_wins(Category::Full, [[1.0, 2.0], [1.0, 1.5]]));
+        assert!(by_phase_wins(Category::Full, [[2.0, 1.0], [2.0, 1.5]]));
+        // A split verdict goes to the phase mapping, even where the sum favours the paper's.
+        assert!(by_phase_wins(Category::Half, [[1.0, 3.0], [2.0, 1.9]]));
+        // An exceptional coordinate: its mean cycle against rest over both halves.
+        assert!(!by_phase_wins(
+            Category::Exceptional,
+            [[1.0, 3.0], [2.0, 1.9]]
+        ));
+        assert!(by_phase_wins(
+            Category::Exceptional,
+            [[2.0, 1.0], [1.0, 1.5]]
+        ));
+    }
 }
