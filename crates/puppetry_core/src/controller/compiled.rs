@@ -3,7 +3,7 @@
 //! controller made from one calibration.
 
 use super::phase::CompiledCycle;
-use super::tables::{CycleTable, PhaseGroup, PhaseTarget};
+use super::tables::{CycleTable, PhaseGroup, PhaseGroupBuilder, PhaseTarget};
 use crate::calibration::model::{Calibration, Category, Mapping};
 use crate::coordinates::Coordinate;
 use glam::DVec3;
@@ -106,8 +106,7 @@ impl CompiledCalibration {
         let rest: Vec<f64> = cal.coordinates.iter().map(|d| d.rest).collect();
         let mut arena = Vec::new();
         let mut cycles: Vec<Option<CompiledCycle>> = vec![None; cal.delayed_drivers.len()];
-        let mut groups: Vec<Option<(PhaseGroup, Vec<Vec<f64>>)>> =
-            vec![None; cal.delayed_drivers.len()];
+        let mut groups: Vec<Option<PhaseGroupBuilder>> = vec![None; cal.delayed_drivers.len()];
         let mut mapped_by_phase = vec![false; cal.coordinates.len()];
         // The feet's legs read their delayed drivers' clip time: their cycles are tracked too while the feet
         // are planted.
@@ -129,9 +128,9 @@ impl CompiledCalibration {
                 continue;
             };
             if groups[ch].is_none() {
-                groups[ch] = PhaseGroup::new(ch, cal.clip_period).map(|g| (g, Vec::new()));
+                groups[ch] = PhaseGroupBuilder::new(ch, cal.clip_period);
             }
-            let Some((group, curves)) = groups[ch].as_mut() else {
+            let Some(group) = groups[ch].as_mut() else {
                 continue;
             };
             let target = PhaseTarget {
@@ -139,7 +138,7 @@ impl CompiledCalibration {
                 rest: d.rest,
                 limits: d.limits,
             };
-            if !group.push(target, &d.cycle, curves) {
+            if !group.push(target, &d.cycle) {
                 continue;
             }
             cycles[ch] = Some(cycle);
@@ -149,11 +148,8 @@ impl CompiledCalibration {
         let by_phase: Vec<PhaseGroup> = groups
             .into_iter()
             .flatten()
-            .filter(|(group, _)| !group.targets.is_empty())
-            .map(|(mut group, curves)| {
-                group.lay_out(&curves, &mut arena);
-                group
-            })
+            .filter(|group| !group.is_empty())
+            .map(|group| group.build(&mut arena))
             .collect();
         let fast = cal
             .coordinates

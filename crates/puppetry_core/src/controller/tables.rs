@@ -57,40 +57,55 @@ pub(super) struct PhaseGroup {
     scale: f64,
 }
 
-impl PhaseGroup {
+/// A [`PhaseGroup`] being gathered: its coordinates and their curves, laid into the arena as rows once all
+/// are in ([`PhaseGroupBuilder::build`]).
+#[derive(Clone, Debug)]
+pub(super) struct PhaseGroupBuilder {
+    group: PhaseGroup,
+    curves: Vec<Vec<f64>>,
+}
+
+impl PhaseGroupBuilder {
     /// An empty group for a clock over a clip period of `period` seconds (`None` unless positive).
     pub(super) fn new(delayed_driver: usize, period: f64) -> Option<Self> {
-        (period > 0.0).then(|| PhaseGroup {
-            delayed_driver,
-            targets: Vec::new(),
-            offset: 0,
-            scale: CYCLE_SAMPLES as f64 / period,
+        (period > 0.0).then(|| PhaseGroupBuilder {
+            group: PhaseGroup {
+                delayed_driver,
+                targets: Vec::new(),
+                offset: 0,
+                scale: CYCLE_SAMPLES as f64 / period,
+            },
+            curves: Vec::new(),
         })
     }
 
     /// Add a coordinate whose curve has [`CYCLE_SAMPLES`] values; `false` (and nothing added) otherwise.
-    pub(super) fn push(
-        &mut self,
-        target: PhaseTarget,
-        curve: &[f64],
-        curves: &mut Vec<Vec<f64>>,
-    ) -> bool {
+    pub(super) fn push(&mut self, target: PhaseTarget, curve: &[f64]) -> bool {
         if curve.len() != CYCLE_SAMPLES {
             return false;
         }
-        self.targets.push(target);
-        curves.push(curve.to_vec());
+        self.group.targets.push(target);
+        self.curves.push(curve.to_vec());
         true
     }
 
-    /// Lay the group's curves, as [`push`](Self::push) collected them, into the arena as rows.
-    pub(super) fn lay_out(&mut self, curves: &[Vec<f64>], arena: &mut Vec<f64>) {
-        self.offset = arena.len();
+    /// Whether no coordinate was added.
+    pub(super) fn is_empty(&self) -> bool {
+        self.curves.is_empty()
+    }
+
+    /// The group, its curves laid into the arena as rows.
+    pub(super) fn build(self, arena: &mut Vec<f64>) -> PhaseGroup {
+        let PhaseGroupBuilder { mut group, curves } = self;
+        group.offset = arena.len();
         for row in 0..=CYCLE_SAMPLES {
             arena.extend(curves.iter().map(|c| c[row % CYCLE_SAMPLES]));
         }
+        group
     }
+}
 
+impl PhaseGroup {
     /// The two rows around clip time `t` (seconds within one period; outside it, the nearest end's row) and
     /// the weight of the second: coordinate `k`'s value is `a[k] + (b[k] - a[k]) * w`, exactly as
     /// [`CycleTable::eval`] gives it.
@@ -137,18 +152,18 @@ mod tests {
             .iter()
             .map(|c| CycleTable::new(c, 1.3, &mut arena).unwrap())
             .collect();
-        let mut group = PhaseGroup::new(2, 1.3).unwrap();
-        let mut collected = Vec::new();
+        let mut builder = PhaseGroupBuilder::new(2, 1.3).unwrap();
+        let target = |index| PhaseTarget {
+            index,
+            rest: 0.0,
+            limits: (-9.0, 9.0),
+        };
         for (k, c) in curves.iter().enumerate() {
-            let target = PhaseTarget {
-                index: k,
-                rest: 0.0,
-                limits: (-9.0, 9.0),
-            };
-            assert!(group.push(target, c, &mut collected));
+            assert!(builder.push(target(k), c));
         }
-        assert!(!group.push(group.targets[0], &curves[0][1..], &mut collected));
-        group.lay_out(&collected, &mut arena);
+        assert!(!builder.push(target(3), &curves[0][1..]));
+        let group = builder.build(&mut arena);
+        assert_eq!(group.targets.len(), 3);
         let mut t = -0.2;
         while t < 1.5 {
             let (a, b, w) = group.rows(t, &arena);
@@ -161,6 +176,6 @@ mod tests {
             }
             t += 0.0031;
         }
-        assert!(PhaseGroup::new(0, 0.0).is_none());
+        assert!(PhaseGroupBuilder::new(0, 0.0).is_none());
     }
 }
