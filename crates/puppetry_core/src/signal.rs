@@ -273,28 +273,43 @@ pub fn tips_and_pits(x: &[f64]) -> Vec<(usize, Extremum)> {
     out
 }
 
+/// Where fractional index `f` falls in a series of `n > 0` samples held at its ends (`f` clamped): the sample
+/// at or before it, the next one, and the weight of the next.
+#[inline]
+pub(crate) fn clamped_index(f: f64, n: usize) -> (usize, usize, f64) {
+    let f = f.clamp(0.0, (n - 1) as f64);
+    // Not negative: truncation is the floor.
+    let i = f as usize;
+    (i, (i + 1).min(n - 1), f - i as f64)
+}
+
+/// Where fractional index `f` falls in a looping series of `n > 0` samples (`f` wrapped): the sample at or
+/// before it, the next one (the first after the last), and the weight of the next.
+#[inline]
+pub(crate) fn circular_index(f: f64, n: usize) -> (usize, usize, f64) {
+    let f = wrap(f, n as f64);
+    // `f` is in 0..=n, so truncation is the floor (and n itself, a rounding of a value just below 0, is 0).
+    let i = f as usize % n;
+    let j = if i + 1 == n { 0 } else { i + 1 };
+    (i, j, f - (f as usize) as f64)
+}
+
 /// Linear interpolation of a uniformly sampled series at fractional index `f` (clamped).
 pub fn sample_linear(x: &[f64], f: f64) -> f64 {
     if x.is_empty() {
         return 0.0;
     }
-    let f = f.clamp(0.0, (x.len() - 1) as f64);
-    let i = f.floor() as usize;
-    let j = (i + 1).min(x.len() - 1);
-    x[i] + (x[j] - x[i]) * (f - i as f64)
+    let (i, j, w) = clamped_index(f, x.len());
+    x[i] + (x[j] - x[i]) * w
 }
 
 /// Linear interpolation of a looping series at fractional index `f` (wrapped).
 pub fn sample_circular(x: &[f64], f: f64) -> f64 {
-    let n = x.len();
-    if n == 0 {
+    if x.is_empty() {
         return 0.0;
     }
-    let f = wrap(f, n as f64);
-    // `f` is in 0..=n, so truncation is the floor (and n itself, a rounding of a value just below 0, is 0).
-    let i = f as usize % n;
-    let j = if i + 1 == n { 0 } else { i + 1 };
-    x[i] + (x[j] - x[i]) * (f - (f as usize) as f64)
+    let (i, j, w) = circular_index(f, x.len());
+    x[i] + (x[j] - x[i]) * w
 }
 
 /// `x` wrapped into `0..period` (`period > 0`), as [`f64::rem_euclid`] computes it, and like it possibly

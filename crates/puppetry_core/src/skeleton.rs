@@ -300,14 +300,9 @@ impl Clip {
         }
         let f = t / self.frame_time;
         let (a, b, u) = if looping {
-            let f = crate::signal::wrap(f, n as f64);
-            // `f` is in 0..=n: truncation is the floor.
-            let a = f as usize % n;
-            (a, (a + 1) % n, f - (f as usize) as f64)
+            crate::signal::circular_index(f, n)
         } else {
-            let f = f.clamp(0.0, (n - 1) as f64);
-            let a = f.floor() as usize;
-            (a, (a + 1).min(n - 1), f - f.floor())
+            crate::signal::clamped_index(f, n)
         };
         let (pa, pb) = (&self.frames[a], &self.frames[b]);
         out.translations.resize(pa.translations.len(), [0.0; 3]);

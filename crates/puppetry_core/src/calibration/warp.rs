@@ -1,7 +1,7 @@
 //! Warp events: the recording's tips and pits matched to the clip's, and the piecewise-linear map they make
 //! from recording time to unwrapped clip time (which removes the user's reaction lag).
 
-use crate::signal::{Extremum, tips_and_pits, wrap};
+use crate::signal::{Extremum, circular_index, clamped_index, tips_and_pits, wrap};
 
 /// A tip or pit of the recording matched to one of the clip's.
 #[derive(Clone, Copy, Debug)]
@@ -171,26 +171,12 @@ impl ClipPoint {
         if frames == 0 {
             return ClipPoint { a: 0, b: 0, w: 0.0 };
         }
-        let n = frames as f64;
-        if loops {
-            let f = wrap(clip_time_unwrapped / dt, n);
-            // `f` is in 0..=n: truncation is the floor (and n, a rounding of a value just below 0, is frame 0).
-            let a = f as usize % frames;
-            let b = if a + 1 == frames { 0 } else { a + 1 };
-            ClipPoint {
-                a,
-                b,
-                w: f - (f as usize) as f64,
-            }
+        let (a, b, w) = if loops {
+            circular_index(clip_time_unwrapped / dt, frames)
         } else {
-            let f = (wrap(clip_time_unwrapped, n * dt) / dt).clamp(0.0, n - 1.0);
-            let a = f as usize;
-            ClipPoint {
-                a,
-                b: (a + 1).min(frames - 1),
-                w: f - a as f64,
-            }
-        }
+            clamped_index(wrap(clip_time_unwrapped, frames as f64 * dt) / dt, frames)
+        };
+        ClipPoint { a, b, w }
     }
 
     /// The curve's value here (0 for an empty curve); the curve has the clip's frame count.

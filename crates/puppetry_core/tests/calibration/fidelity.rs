@@ -2,22 +2,30 @@
 //! bounds are today's figures with a margin: they catch regressions; the targets are in the docs.
 use super::*;
 use puppetry_core::tools::eval::{PlayerKind, evaluate};
-use puppetry_core::{PrepareOptions, prepare_reference};
+use puppetry_core::{PrepareOptions, Reference, prepare_reference};
 
-#[test]
-fn the_realistic_player_drives_the_cmu_take_on_another_take() {
-    let Some(p) = mocap("02_01.bvh") else { return };
+/// The CMU walk prepared as a user's take is (its loop of at most `max_loop_cycles` cycles); `None` where
+/// the shared data is missing outside CI.
+fn cmu_walk(max_loop_cycles: Option<usize>) -> Option<Reference> {
+    let p = mocap("02_01.bvh")?;
     let options = PrepareOptions {
         detect_up: true,
         drop_first_frame: None,
-        max_loop_cycles: None,
+        max_loop_cycles,
     };
-    let r = prepare_reference(
-        load_bvh(p, Default::default()).unwrap(),
-        options,
-        &Default::default(),
+    Some(
+        prepare_reference(
+            load_bvh(p, Default::default()).unwrap(),
+            options,
+            &Default::default(),
+        )
+        .unwrap(),
     )
-    .unwrap();
+}
+
+#[test]
+fn the_realistic_player_drives_the_cmu_take_on_another_take() {
+    let Some(r) = cmu_walk(None) else { return };
     let f = evaluate(&r, PlayerKind::Realistic, &Default::default(), true).unwrap();
     assert!(f.leg_rms < 4.2, "{}", f.summary(true));
     assert!(
@@ -41,18 +49,7 @@ fn a_loop_of_one_stride_has_no_floor_of_its_own() {
     // The same take cut to a loop of one cycle: the mean cycle is the cycle, and the floor is only the
     // tables' interpolation (and a curve that turned wrong, as a rotation vector flipping at half a turn did,
     // would show here).
-    let Some(p) = mocap("02_01.bvh") else { return };
-    let options = PrepareOptions {
-        detect_up: true,
-        drop_first_frame: None,
-        max_loop_cycles: Some(1),
-    };
-    let r = prepare_reference(
-        load_bvh(p, Default::default()).unwrap(),
-        options,
-        &Default::default(),
-    )
-    .unwrap();
+    let Some(r) = cmu_walk(Some(1)) else { return };
     let f = evaluate(&r, PlayerKind::Ideal, &Default::default(), true).unwrap();
     let floor = f.cycle_floor.expect("a clip period");
     assert!(floor < 0.3, "{}", f.summary(false));
