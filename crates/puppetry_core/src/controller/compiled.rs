@@ -111,9 +111,14 @@ impl CompiledCalibration {
         // The feet's legs read their delayed drivers' clip time: their cycles are tracked too while the feet
         // are planted.
         let mut feet = Vec::new();
+        // Each delayed driver's cycle compiled once (its inverse shape tables), for every coordinate and foot
+        // that reads it.
+        let compiled: Vec<Option<CompiledCycle>> = (0..cal.delayed_drivers.len())
+            .map(|ch| compile_cycle(&cal, ch))
+            .collect();
         for (i, f) in cal.feet.iter().enumerate() {
-            if let Some(cycle) = compile_cycle(&cal, f.delayed_driver) {
-                cycles[f.delayed_driver] = Some(cycle);
+            if let Some(Some(cycle)) = compiled.get(f.delayed_driver) {
+                cycles[f.delayed_driver] = Some(cycle.clone());
                 feet.push(i);
             }
         }
@@ -124,7 +129,7 @@ impl CompiledCalibration {
                 continue;
             }
             let Some(ch) = d.delayed_driver else { continue };
-            let Some(cycle) = compile_cycle(&cal, ch) else {
+            let Some(Some(cycle)) = compiled.get(ch) else {
                 continue;
             };
             if groups[ch].is_none() {
@@ -141,7 +146,7 @@ impl CompiledCalibration {
             if !group.push(target, &d.cycle) {
                 continue;
             }
-            cycles[ch] = Some(cycle);
+            cycles[ch] = Some(cycle.clone());
             for_phase[ch] = true;
             mapped_by_phase[index] = true;
         }
