@@ -212,9 +212,10 @@ fn eval_hop_measures_a_jump_whose_feet_do_not_swing_together() {
         .and_then(|t| t.split(' ').next())
         .and_then(|t| t.parse().ok())
         .unwrap_or_else(|| panic!("{out}"));
-    // docs/fidelity.md measures 9.66 degrees (realistic player, deterministic): a change that makes it worse by
-    // more than 0.2 degrees must say so there and here.
-    assert!(rms.is_finite() && rms <= 9.66 + 0.2, "{out}");
+    // docs/fidelity.md measures 9.87 degrees (realistic player, deterministic; 9.63 before the warp kept the
+    // player's pace, a trade said there): a change that makes it worse by more than 0.2 degrees must say so
+    // there and here.
+    assert!(rms.is_finite() && rms <= 9.87 + 0.2, "{out}");
 }
 
 #[test]

@@ -36,8 +36,15 @@ pub(super) fn clip_reference(
     }
 }
 
+/// How far either side of a tip or pit the warp's pace is fitted ([`Warp::smoothed`]), in the driver's
+/// periods: two turns of the finger either side. Measured (docs/fidelity.md): on RobotExpressive's run the warp's
+/// clip time was 50-61 ms RMS off the time the realistic player followed, 37-42 ms after; leg RMS on another
+/// take 8.92 -> 4.59 deg. 0.6 periods changed little (8.91), 2.5 gave 4.91.
+const SMOOTHING_CYCLES: f64 = 1.0;
+
 /// Stage 3, synchronization: per driver, a warp from recording time to clip time through matched tips and
-/// pits (which removes the user's reaction lag), and the driver's calibrated range and period.
+/// pits (which removes the user's reaction lag), its pace fitted over a few turns of the finger, and the
+/// driver's calibrated range and period.
 pub(super) fn synchronize(
     analysis: &ClipAnalysis,
     clip: &Clip,
@@ -84,7 +91,7 @@ pub(super) fn synchronize(
             period: p,
             cycle: None,
         });
-        warps.push(warp);
+        warps.push(warp.smoothed(SMOOTHING_CYCLES * p));
     }
     Ok((warps, driver_cals))
 }

@@ -49,6 +49,56 @@ impl Warp {
         Some((a.clip_time + (b.clip_time - a.clip_time) * u, a.rising))
     }
 
+    /// The warp with each event's clip time re-estimated from the events around it: a local linear fit of
+    /// clip time against recording time over the events within `half_window` seconds either side that a run
+    /// of valid segments joins to it (tricube weights), evaluated at the event. A turn of the finger is a noisy
+    /// moment (a flat tip, one bend step of noise and 6-bit quantization move it by a tenth of a second on a
+    /// run), while the player's pace changes slowly; the fit keeps the pace and drops the event's own noise.
+    /// Where too few events are joined, an event keeps its clip time; where the fit would make a valid segment
+    /// go back in clip time, the warp is kept as it was.
+    pub(super) fn smoothed(&self, half_window: f64) -> Warp {
+        let ev = &self.events;
+        let mut out = self.clone();
+        if half_window <= 0.0 || !half_window.is_finite() {
+            return out;
+        }
+        for (i, e) in out.events.iter_mut().enumerate() {
+            let mut lo = i;
+            while lo > 0 && ev[lo - 1].valid && ev[i].time - ev[lo - 1].time <= half_window {
+                lo -= 1;
+            }
+            let mut hi = i;
+            while hi + 1 < ev.len() && ev[hi].valid && ev[hi + 1].time - ev[i].time <= half_window {
+                hi += 1;
+            }
+            if hi - lo < 2 {
+                continue;
+            }
+            // Weighted sums for the line c = a + b x, x the time from this event.
+            let (mut sw, mut sx, mut sc, mut sxx, mut sxc) = (0.0, 0.0, 0.0, 0.0, 0.0);
+            for other in &ev[lo..=hi] {
+                let x = other.time - ev[i].time;
+                let r = (x / half_window).abs().min(1.0);
+                let w = (1.0 - r * r * r).powi(3).max(1e-6);
+                sw += w;
+                sx += w * x;
+                sc += w * other.clip_time;
+                sxx += w * x * x;
+                sxc += w * x * other.clip_time;
+            }
+            let det = sw * sxx - sx * sx;
+            if det > 1e-12 * sw * sw {
+                let slope = (sw * sxc - sx * sc) / det;
+                e.clip_time = (sc - slope * sx) / sw;
+            }
+        }
+        let goes_back = out
+            .events
+            .windows(2)
+            .any(|p| p[0].valid && p[1].clip_time <= p[0].clip_time);
+        if goes_back { self.clone() } else { out }
+    }
+
     /// Recording time at unwrapped clip time `c`.
     pub(super) fn inverse(&self, c: f64) -> Option<f64> {
         if self.events.len() < 2 {
@@ -216,5 +266,81 @@ mod clip_point_tests {
             c += 0.0137;
         }
         assert_eq!(clip_value(&[], 1.0, dt, true), 0.0);
+    }
+}
+
+#[cfg(test)]
+mod smoothing_tests {
+    use super::*;
+
+    /// Events every half period of 0.5 s, tips and pits alternating, at clip times `clip(t)`.
+    fn warp_of(times: &[f64], clip: impl Fn(usize, f64) -> f64) -> Warp {
+        Warp {
+            events: times
+                .iter()
+                .enumerate()
+                .map(|(i, &t)| WarpEvent {
+                    time: t,
+                    clip_time: clip(i, t),
+                    valid: true,
+                    rising: i % 2 == 1,
+                })
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn a_turn_read_late_or_early_is_brought_back_to_the_pace() {
+        let times: Vec<f64> = (0..40).map(|i| i as f64 * 0.5).collect();
+        // The player's pace drifts slowly (3% over 10 s); each turn is read up to 0.1 s off.
+        let pace = |t: f64| 0.9 * t + 0.15 * (t / 10.0).sin();
+        let noise = |i: usize| 0.1 * ((i as f64 * 2.39).sin());
+        let warp = warp_of(&times, |i, t| pace(t) + noise(i));
+        let smooth = warp.smoothed(1.0);
+        let rms = |w: &Warp| {
+            let s: f64 = w.events[2..38]
+                .iter()
+                .map(|e| (e.clip_time - pace(e.time)).powi(2))
+                .sum();
+            (s / 36.0).sqrt()
+        };
+        assert!(rms(&warp) > 0.06, "the test's noise: {}", rms(&warp));
+        assert!(
+            rms(&smooth) < 0.6 * rms(&warp),
+            "{} against {}",
+            rms(&smooth),
+            rms(&warp)
+        );
+        // A steady pace without noise is kept exactly, edges included.
+        let steady = warp_of(&times, |_, t| 0.3 + 1.1 * t).smoothed(1.0);
+        for e in &steady.events {
+            assert!((e.clip_time - (0.3 + 1.1 * e.time)).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn a_broken_run_or_a_backward_fit_keeps_the_events() {
+        let times: Vec<f64> = (0..12).map(|i| i as f64 * 0.5).collect();
+        let mut warp = warp_of(&times, |i, t| t + 0.05 * (i % 2) as f64);
+        // Segments 4-5 and 5-6 are invalid: events 5 is joined to no other.
+        warp.events[4].valid = false;
+        warp.events[5].valid = false;
+        let smooth = warp.smoothed(1.0);
+        assert_eq!(smooth.events[5].clip_time, warp.events[5].clip_time);
+        assert_ne!(smooth.events[2].clip_time, warp.events[2].clip_time);
+        // A fit that would turn the clip back (a reading far off the pace) leaves the warp as it was.
+        let jumpy = warp_of(&times, |i, t| if i == 6 { t + 3.0 } else { t });
+        let kept = jumpy.smoothed(1.0);
+        for (a, b) in kept.events.iter().zip(&jumpy.events) {
+            assert_eq!(a.clip_time, b.clip_time);
+        }
+        assert_eq!(
+            warp.smoothed(0.0).events[2].clip_time,
+            warp.events[2].clip_time
+        );
+        assert_eq!(
+            warp.smoothed(f64::NAN).events[2].clip_time,
+            warp.events[2].clip_time
+        );
     }
 }
