@@ -573,3 +573,55 @@ fn profiles_on_the_command_line_and_plots_that_follow_no_link() {
         assert_eq!(std::fs::read_to_string(&victim).unwrap(), "keep");
     }
 }
+
+/// A reader that goes away (`puppetry calibrate ... | head -1`) is no reason to panic nor to lose the work: the
+/// calibration is still saved, whole, and the command exits as it would have.
+#[test]
+fn a_closed_standard_output_loses_nothing() {
+    let Some(walk) = puppetry_testdata::mocap("02_01.bvh") else {
+        return;
+    };
+    let walk = walk.display().to_string();
+    let dir = std::env::temp_dir().join(format!("gp-cli-pipe-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = |n: &str| dir.join(n).display().to_string();
+    let (code, _, err) = puppetry(&[
+        "mimic",
+        "--clip",
+        &walk,
+        "--seconds",
+        "12",
+        "--out",
+        &p("mimic.csv"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    for args in [
+        vec![
+            "calibrate",
+            "--clip",
+            &walk,
+            "--glove",
+            &p("mimic.csv"),
+            "--out",
+            &p("cal.ron"),
+        ],
+        vec!["eval", "--clip", &walk, "--verbose"],
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_puppetry"))
+            .args(&args)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        // The reader goes before the command has printed anything.
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+    let (code, out, err) = puppetry(&["inspect", &p("cal.ron")]);
+    assert_eq!(code, 0, "the calibration was saved whole: {err}");
+    assert!(out.contains("LeftToeBase"), "{out}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -20,6 +20,34 @@ use puppetry_core::{
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+/// Whether standard output's reader has gone (a pipe into `head` that closed).
+static STDOUT_GONE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Print to standard output as a script may read it: once the reader has gone (`puppetry calibrate ... | head`),
+/// what is left to print is dropped and the command still does the rest of its work (a calibration is still
+/// saved) and exits as it would have, instead of panicking on the closed pipe.
+fn say_fmt(args: std::fmt::Arguments) {
+    use std::io::Write;
+    use std::sync::atomic::Ordering;
+    if STDOUT_GONE.load(Ordering::Relaxed) {
+        return;
+    }
+    let mut out = std::io::stdout().lock();
+    if out.write_fmt(args).and_then(|()| out.flush()).is_err() {
+        STDOUT_GONE.store(true, Ordering::Relaxed);
+    }
+}
+
+/// `print!` through [`say_fmt`].
+macro_rules! say {
+    ($($t:tt)*) => { say_fmt(format_args!($($t)*)) };
+}
+
+/// `println!` through [`say_fmt`].
+macro_rules! sayln {
+    ($($t:tt)*) => { say_fmt(format_args!("{}\n", format_args!($($t)*))) };
+}
+
 #[derive(Parser)]
 #[command(
     name = "puppetry",
@@ -380,7 +408,7 @@ fn cmd_calibrate(spec: &str, glove: &Path, out: Option<&Path>, drop: bool) -> Re
                 glove.display()
             )
         })?;
-    print!("{}", cal.report());
+    say!("{}", cal.report());
     // The quality above is on the recording the mapping was fitted to; this one is on cycles it never fitted.
     match puppetry_core::calibration::cross_validate(
         &reference,
@@ -389,20 +417,21 @@ fn cmd_calibrate(spec: &str, glove: &Path, out: Option<&Path>, drop: bool) -> Re
         &CalibrationOptions::default(),
     ) {
         Ok(cv) => {
-            println!(
+            sayln!(
                 "self-check: {:.2} deg on cycles it never fitted (each half of the recording from a fit on the other; {:.2} deg in sample)",
-                cv.held_out_degrees, cv.in_sample_degrees
+                cv.held_out_degrees,
+                cv.in_sample_degrees
             );
             let poor = puppetry_core::calibration::POOR_QUALITY_DEGREES;
             if cv.held_out_degrees > poor && cv.in_sample_degrees <= poor {
-                println!(
+                sayln!(
                     "warning: the mapping fits this recording but not cycles it never saw ({:.1} deg, over {poor}): \
                      the mimicry changed during the take; calibrate again with a steadier rhythm",
                     cv.held_out_degrees
                 );
             }
         }
-        Err(e) => println!("self-check: not made ({e}); record twice as long for it"),
+        Err(e) => sayln!("self-check: not made ({e}); record twice as long for it"),
     }
     if let Some(out) = out {
         cal.save(out).map_err(|e| e.to_string())?;
@@ -639,8 +668,8 @@ fn cmd_eval(
         }
     }
     .map_err(|e| format!("{clip}: {e}"))?;
-    println!("clip {clip}: {}", reference.describe());
-    print!("{}", f.summary(verbose));
+    sayln!("clip {clip}: {}", reference.describe());
+    say!("{}", f.summary(verbose));
     if let Some(dir) = plot {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         let col = |k: usize| f.trace.iter().map(|r| (r[0], r[k])).collect::<Vec<_>>();
@@ -703,17 +732,18 @@ fn cmd_inspect(path: &Path, plot: Option<&Path>) -> Result<(), String> {
     let profile = Profile::load(path).map_err(|e| e.to_string())?;
     let several = profile.calibrations.len() > 1;
     if let Some(r) = &profile.bend_range {
-        println!(
+        sayln!(
             "bend range (raw, thumb first): min {:?}, max {:?}",
-            r.min, r.max
+            r.min,
+            r.max
         );
     }
     let mut n = 0;
     for cal in &profile.calibrations {
         if several {
-            println!("== {}", cal.clip_name);
+            sayln!("== {}", cal.clip_name);
         }
-        print!("{}", cal.report());
+        say!("{}", cal.report());
         let Some(dir) = plot else { continue };
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         for d in cal
