@@ -12,6 +12,7 @@ pub mod coordinates;
 pub mod feet;
 pub mod gltf_import;
 pub mod looping;
+pub mod preparation;
 pub mod profile;
 pub mod reference;
 pub mod rotation;
@@ -31,9 +32,9 @@ pub mod calibration;
 pub mod controller;
 
 pub use calibration::{
-    Calibration, CalibrationError, CalibrationOptions, Category, DriverSignal, calibrate,
-    calibrate_reference,
+    Calibration, CalibrationError, CalibrationOptions, Category, DriverSignal, calibrate_reference,
 };
 pub use controller::{CompiledCalibration, ControlOutput, Controller};
+pub use preparation::{calibrate, prepare_reference};
 pub use profile::{Profile, ProfileError};
-pub use reference::{PrepareOptions, Reference, prepare_reference};
+pub use reference::{PrepareOptions, Reference};

@@ -58,6 +58,19 @@ pub fn make_loop(clip: &Clip, analysis: &ClipAnalysis) -> Result<LoopCut, String
     make_loop_within(clip, analysis, MAX_LOOP_CYCLES)
 }
 
+/// How many whole cycles a loop cut from the moving part of `clip` can hold (0: less than one); a clip that
+/// already loops is used whole, so this is its cycles.
+pub fn whole_cycles(clip: &Clip, analysis: &ClipAnalysis) -> usize {
+    if analysis.loops {
+        return (clip.duration() / analysis.period).round().max(1.0) as usize;
+    }
+    let per = analysis.period / clip.frame_time;
+    let (a0, a1) = analysis.active;
+    // The seam frame (start + len) must exist, so a window uses len + 1 frames.
+    let span = a1.saturating_sub(a0);
+    ((span.saturating_sub(1)) as f64 / (per - 2.0).max(1.0)).floor() as usize
+}
+
 /// [`make_loop`] with a loop of at most `max_cycles` whole cycles (at least 1; [`MAX_LOOP_CYCLES`] by default).
 ///
 /// # Errors
@@ -79,12 +92,9 @@ pub fn make_loop_within(
         });
     }
     let body = &analysis.body;
-    let per = analysis.period / clip.frame_time;
     let (a0, a1) = analysis.active;
-    // The seam frame (start + len) must exist, so a window uses len + 1 frames.
     let span = a1.saturating_sub(a0);
-    let cycles = (((span.saturating_sub(1)) as f64 / (per - 2.0).max(1.0)).floor() as usize)
-        .min(max_cycles.max(1));
+    let cycles = whole_cycles(clip, analysis).min(max_cycles.max(1));
     if cycles == 0 {
         return Err(format!(
             "the moving part of the clip holds {:.2} s, less than one gait cycle of {:.2} s; nothing to loop",

@@ -5,8 +5,9 @@
 //! height of foot tremble fails the test: a change that trades one clip for another
 //! updates the baseline in the same commit and says so (`GLOVE_PUPPETRY_UPDATE_BASELINE=1 cargo test -p
 //! puppetry_core --test baseline` rewrites it with what was measured). No shared take holds more than four
-//! cycles (the longest loop cut from one is two), so the loop-length choice (`puppetry eval --loop-cycles N`)
-//! has no second row here yet: a longer take added to the shared data gets one row per choice.
+//! cycles (the longest loop cut from one is two), so the loop-length choice (`puppetry_core::prepare_reference`
+//! between four cycles and the longest loop; `puppetry eval --loop-cycles N` fixes it) makes none and has no
+//! second row here yet: a longer take added to the shared data gets one row per choice.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -127,7 +127,9 @@ enum Command {
         /// of fitting one on a first take of the player.
         #[arg(long)]
         calibration: Option<PathBuf>,
-        /// The most whole cycles of a raw take the reference loop holds (1 to 1000; default 4).
+        /// The most whole cycles of a raw take the reference loop holds (1 to 1000). Default: at most 4, or, where
+        /// the take holds more and 4 measure worse by a self-check of the project's mimicry, its longest loop (at
+        /// most 12).
         #[arg(long, value_parser = whole_within(1, 1000, "cycles"))]
         loop_cycles: Option<u64>,
         /// Hold each foot where it landed while the clip's foot is on the ground (two-bone IK on the leg).
@@ -714,9 +716,12 @@ fn cmd_loop(clip: &str, out: &Path, drop: bool) -> Result<(), String> {
             out.display()
         );
     } else {
+        if !reference.notes.is_empty() {
+            eprintln!("{clip}: {}", reference.notes.join("; "));
+        }
         eprintln!(
             "loop of {}: frames {}..{} ({:.3} s), seam difference {:.1} deg spread over the loop; wrote {}",
-            reference.describe(),
+            cut.describe(),
             cut.start,
             cut.start + cut.frames,
             c.duration(),

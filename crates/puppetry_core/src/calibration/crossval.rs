@@ -133,9 +133,12 @@ mod tests {
     #[test]
     fn the_held_out_error_is_measured_on_cycles_the_fit_never_saw() {
         let clip = crate::tools::author::biped_walk(60.0);
-        let reference =
-            crate::reference::prepare_reference(clip, Default::default(), &Default::default())
-                .unwrap();
+        let reference = crate::reference::prepare_reference_fixed(
+            clip,
+            Default::default(),
+            &Default::default(),
+        )
+        .unwrap();
         let player = crate::tools::player::PlayerSettings {
             seconds: 20.0,
             ..Default::default()

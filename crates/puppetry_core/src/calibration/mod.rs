@@ -36,8 +36,7 @@ pub use model::{
 pub use options::{CalibrationOptions, MIN_MATCH_SCORE};
 pub use quality::POOR_QUALITY_DEGREES;
 
-use crate::reference::{Reference, prepare_reference};
-use crate::skeleton::Clip;
+use crate::reference::Reference;
 use drivers::read_drivers;
 use fit::{FitInputs, fit_coordinates};
 use glove_data::Recording;
@@ -46,28 +45,13 @@ use phase::{joint_delayed_drivers, phase_shifts};
 use quality::{check_legs_driven, measure_quality};
 use sync::synchronize;
 
-/// Calibrate: match the recording's mimicry to the clip. A clip that does not loop is first prepared as
-/// [`prepare_reference`] does (its best loop of whole cycles cut from the take): the recording must have been
-/// made against that loop, as the calibration stage and `puppetry mimic` show it.
-///
-/// # Errors
-/// A [`CalibrationError`] saying what was wrong with the clip or the mimicry and what to do.
-pub fn calibrate(
-    clip: &Clip,
-    recording: &Recording,
-    options: &CalibrationOptions,
-) -> Result<Calibration, CalibrationError> {
-    let reference = prepare_reference(clip.clone(), options.prepare, &options.periods)?;
-    calibrate_reference(&reference, recording, options)
-}
-
-/// Calibrate against a prepared reference clip (see [`calibrate`]). The paper's stages, in order: drivers and
+/// Calibrate against a prepared reference clip (see [`crate::calibrate`]). The paper's stages, in order: drivers and
 /// periods (`read_drivers`), topology matching (`match_limbs`), synchronization (`synchronize`), phase shifts
 /// (`phase_shifts`), the delayed driver of each joint (`joint_delayed_drivers`), classification and fitting
 /// (`fit_coordinates`), then the checks and the quality measured on the recording.
 ///
 /// # Errors
-/// As [`calibrate`].
+/// As [`crate::calibrate`].
 pub fn calibrate_reference(
     reference: &Reference,
     recording: &Recording,

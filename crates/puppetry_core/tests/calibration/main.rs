@@ -4,9 +4,8 @@ use glove_data::Script;
 use glove_data::{Finger, GloveSample, Recording};
 use puppetry_core::RotationExt;
 use puppetry_core::analysis::analyse_clip;
-use puppetry_core::calibration::{
-    CalibrationError, CalibrationOptions, Category, DriverSignal, calibrate,
-};
+use puppetry_core::calibrate;
+use puppetry_core::calibration::{CalibrationError, CalibrationOptions, Category, DriverSignal};
 use puppetry_core::controller::{CompiledCalibration, Controller};
 use puppetry_core::coordinates::Coordinate;
 use puppetry_core::looping::make_loop;
@@ -571,6 +570,7 @@ mod fuzz;
 mod fuzz_gltf;
 mod fuzz_profiles;
 mod fuzz_recordings;
+mod loop_length;
 mod phase_mapping;
 mod planted_feet;
 mod rigs;
