@@ -51,6 +51,29 @@ fn benches(c: &mut Criterion) {
         });
         group.finish();
     }
+    // A take of many cycles: the loop's length is chosen by the self-check of each candidate (four mimicries
+    // calibrated), once per clip at preparation.
+    let long = puppetry_core::tools::author::walked_on(
+        &reference.clip,
+        reference.analysis.body.travel_joint,
+        9,
+    );
+    let mut group = c.benchmark_group("prepare_reference");
+    group.sample_size(10);
+    group.bench_function(
+        "a take of 9 cycles of the 02_01 loop (loop length chosen)",
+        |b| {
+            b.iter(|| {
+                prepare_reference(
+                    black_box(long.clone()),
+                    PrepareOptions::default(),
+                    &Default::default(),
+                )
+                .unwrap()
+            })
+        },
+    );
+    group.finish();
     let cal = calibrate(&clip, &rec, &options).unwrap();
     println!(
         "calibration memory: {} bytes on the heap, {} bytes as RON",

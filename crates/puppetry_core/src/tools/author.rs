@@ -240,6 +240,34 @@ fn clip(name: &str, skeleton: Skeleton, fps: f64, frames: Vec<Pose>) -> Clip {
     }
 }
 
+/// A raw take of many cycles made from a loop: `one` played `times` times and a half more, its root carried on
+/// by the loop's travel each time (`travel_joint`, the joint that carries the body; the horizontal axes), so
+/// that it walks on and does not loop. For the loop-length choice's tests and benchmark.
+pub fn walked_on(one: &Clip, travel_joint: usize, times: usize) -> Clip {
+    let n = one.frames.len();
+    let mut take = one.clone();
+    take.frames.clear();
+    take.raw_channels = None;
+    if n < 2 {
+        return take;
+    }
+    let (first, last) = (&one.frames[0].translations, &one.frames[n - 1].translations);
+    // The travel of one pass: the first frame to the last, and one more frame's step to the seam.
+    let step =
+        |k: usize| (last[travel_joint][k] - first[travel_joint][k]) * n as f64 / (n - 1) as f64;
+    for pass in 0..=times {
+        let frames = if pass == times { n / 2 } else { n };
+        for f in &one.frames[..frames] {
+            let mut pose = f.clone();
+            for k in [0, 2] {
+                pose.translations[travel_joint][k] += step(k) * pass as f64;
+            }
+            take.frames.push(pose);
+        }
+    }
+    take
+}
+
 /// Every authored clip, by file name.
 pub fn all_clips(fps: f64) -> Vec<(&'static str, Clip)> {
     vec![

@@ -3,27 +3,14 @@
 
 use puppetry_core::looping::MAX_LOOP_CYCLES;
 use puppetry_core::reference::{LONGEST_LOOP_CYCLES, prepare_reference_judged};
-use puppetry_core::tools::author::biped_walk;
+use puppetry_core::tools::author::{biped_walk, walked_on};
 use puppetry_core::{Clip, PrepareOptions, Reference, prepare_reference};
 use std::cell::RefCell;
 
-/// The authored walk (1 s a cycle) walked on for `cycles` cycles and a half, travelling on: a raw take of many
-/// cycles that does not loop.
+/// The authored walk (1 s a cycle) walked on for `cycles` cycles and a half: a raw take of many cycles that
+/// does not loop.
 fn long_take(cycles: usize) -> Clip {
-    let one = biped_walk(60.0);
-    let n = one.frames.len();
-    let stride = one.frames[n - 1].translations[0][2] - one.frames[0].translations[0][2];
-    let stride = stride * n as f64 / (n - 1) as f64;
-    let mut take = one.clone();
-    take.frames.clear();
-    for k in 0..=cycles {
-        let frames = if k == cycles { n / 2 } else { n };
-        for f in &one.frames[..frames] {
-            let mut pose = f.clone();
-            pose.translations[0][2] += stride * k as f64;
-            take.frames.push(pose);
-        }
-    }
+    let mut take = walked_on(&biped_walk(60.0), 0, cycles);
     take.name = "long_walk".into();
     take
 }
