@@ -14,7 +14,7 @@ pub struct CalibrationOptions {
     pub control: ControlSettings,
     /// Tolerance on the period ratios for classification and for the finger-vs-clip check.
     pub period_tolerance: f64,
-    /// How a clip given to [`calibrate`](super::calibrate) is prepared as a reference.
+    /// How a clip given to [`calibrate`](crate::calibrate) is prepared as a reference.
     pub prepare: PrepareOptions,
     /// The lowest mean cosine between a finger's velocity and its primary limb's that counts as a match
     /// ([`MIN_MATCH_SCORE`]).
