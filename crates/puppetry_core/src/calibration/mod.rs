@@ -136,7 +136,7 @@ pub fn calibrate_reference(
     if cal.quality.rms_degrees > POOR_QUALITY_DEGREES {
         cal.warnings.push(format!(
             "the mapping reproduces clip {:?} poorly even on this recording (RMS {:.1} deg, worst {}): the \
-             fingers may not follow one limb each (a gallop or bound, where the legs move together, is mimicked \
+             fingers may not follow one limb each (a two-footed hop, where the legs move together, is mimicked \
              better with the wrist); calibrate again following one leg per finger",
             cal.clip_name,
             cal.quality.rms_degrees,

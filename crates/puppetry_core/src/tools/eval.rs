@@ -163,15 +163,22 @@ fn leg_joints(reference: &Reference) -> Vec<usize> {
     legs
 }
 
+/// How alike the left and right legs' swings must be (their correlation) for a clip to be a hop: a two-footed
+/// jump's feet move within a few hundredths of a cycle of each other (CMU 01_01 0.97, RobotExpressive's `Jump`
+/// 0.99, the robot hop 1.0). A bound or gallop lands its feet apart (the Fox's run: 0.80, the hind feet 0.07
+/// cycle apart), and two fingers follow it: calibrated so, the Fox's run measured 3.16 deg of leg RMS on another
+/// take against 18.48 with the wrist (docs/fidelity.md).
+pub const HOP_CORRELATION: f64 = 0.9;
+
 /// Whether a clip is a hop (mimicked with the wrist): it has no left and right legs to follow, or they swing
-/// together rather than in turn.
+/// together ([`HOP_CORRELATION`]) rather than in turn.
 pub fn is_hop(reference: &Reference) -> bool {
     let a = &reference.analysis;
     let Some((l, r)) = crate::tools::player::followed_limbs(a) else {
         return true;
     };
     let fwd = |e: usize| -> Vec<f64> { a.effectors[e].relative.iter().map(|p| p.z).collect() };
-    crate::signal::correlation(&fwd(l), &fwd(r)).is_some_and(|c| c > 0.5)
+    crate::signal::correlation(&fwd(l), &fwd(r)).is_some_and(|c| c > HOP_CORRELATION)
 }
 
 /// Drive a controller from a take; the poses and root speeds per sample.

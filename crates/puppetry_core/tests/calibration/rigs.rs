@@ -360,3 +360,23 @@ fn a_window_that_moves_nothing_is_refused() {
         Ok(cal) => panic!("a clip with frozen legs calibrated:\n{}", cal.report()),
     }
 }
+
+/// A clip is a hop, mimicked with the wrist, when its feet move together, as a two-footed jump's; a bound whose
+/// feet land apart (the Fox's run) is followed with two fingers, which calibrate it (docs/fidelity.md: 3.16 deg
+/// against 18.48 with the wrist).
+#[test]
+fn jumps_are_hops_and_the_foxs_bound_is_for_the_fingers() {
+    use puppetry_core::tools::eval::is_hop;
+    let hop = prepared(puppetry_core::tools::author::biped_hop(60.0));
+    assert!(is_hop(&hop));
+    let walk = prepared(puppetry_core::tools::author::biped_walk(60.0));
+    assert!(!is_hop(&walk));
+    let (Some(fox), Some(jumps)) = (mocap("Fox.glb"), mocap("01_01.bvh")) else {
+        return;
+    };
+    let run = load_gltf_clip(fox, &ClipSelector::parse("Run"), 60.0).unwrap();
+    assert!(!is_hop(&prepared(run)));
+    assert!(is_hop(&prepared(
+        load_bvh(jumps, Default::default()).unwrap()
+    )));
+}
