@@ -14,6 +14,16 @@ const INVERSE: usize = 33;
 /// through that; a finger held at its tip holds the limb there, not walking on.
 const CARRY: f64 = 0.12;
 
+/// A finger that has come back from this half's extreme by more than this share of the hysteresis (more than
+/// its noise, about one bend step at the default hysteresis on a P5's range) has begun to turn ...
+const BACK_SEEN: f64 = 0.2;
+
+/// ... and the cadence may carry the phase up to this much further past the half (a share of the cycle), more
+/// the further it has come back, until it has come back by the hysteresis and the turn is registered: the
+/// clock does not stall at [`CARRY`] waiting for the hysteresis while the finger is already on its way back
+/// (RobotExpressive's run held its foot at the top of its roll, docs/fidelity.md).
+const CARRY_TURNING: f64 = 0.25;
+
 /// The noise of the normalized bend against the drift of the cadence's prediction, in phase per unit of bend:
 /// where the finger moves faster than this through its half cycle the bend decides the phase, where it moves
 /// slower (near tips and pits) the cadence does. For a calibration that did not measure the player's timing
@@ -283,8 +293,9 @@ impl PhaseState {
             }
         }
         let fused = by_cadence + w * (by_bend - by_cadence);
-        // Never back (a limb does not walk backwards), and carried at most a little past the finger's half.
-        let limit = half_start + half_len + CARRY;
+        // Never back (a limb does not walk backwards), and carried at most a little past the finger's half; a
+        // little further once the finger is seen coming back.
+        let limit = half_start + half_len + carry((extreme - x).abs(), h);
         self.phase = fused.min(limit).max(self.phase);
         let p = self.phase - self.phase.floor();
         let clip = if p < r {
@@ -295,6 +306,18 @@ impl PhaseState {
         self.clip_time = crate::signal::wrap(clip + c.delay, c.period);
         self.amplitude = step_size(self.turns.swing / c.swing, c.swing_spread).min(c.max_amplitude);
     }
+}
+
+/// How far the cadence may carry the phase past the finger's half (a share of the cycle) when the finger has
+/// come back `back` from this half's extreme, `h` the hysteresis (both in the driver's units): [`CARRY`],
+/// growing to [`CARRY`] + [`CARRY_TURNING`] as it comes back from [`BACK_SEEN`] of the hysteresis to all of it.
+#[inline]
+fn carry(back: f64, h: f64) -> f64 {
+    if h <= 0.0 {
+        return CARRY;
+    }
+    let turning = ((back / h - BACK_SEEN) / (1.0 - BACK_SEEN)).clamp(0.0, 1.0);
+    CARRY + turning * CARRY_TURNING
 }
 
 #[cfg(test)]
@@ -423,6 +446,21 @@ mod tests {
             p.clip_time
         );
         assert!(p.clip_time - at < 0.01, "{at} -> {}", p.clip_time);
+    }
+
+    #[test]
+    fn the_cadence_carries_a_finger_seen_turning_further_than_a_held_one() {
+        let h = 0.06;
+        // Held at its tip, or back by no more than its noise: the limb is carried CARRY past the half.
+        assert_eq!(carry(0.0, h), CARRY);
+        assert_eq!(carry(BACK_SEEN * h, h), CARRY);
+        // On its way back: further, the more it has come back, up to the turn (back by the hysteresis).
+        let (a, b) = (carry(0.5 * h, h), carry(0.9 * h, h));
+        assert!(CARRY < a && a < b && b < CARRY + CARRY_TURNING, "{a} {b}");
+        assert_eq!(carry(h, h), CARRY + CARRY_TURNING);
+        assert_eq!(carry(3.0 * h, h), CARRY + CARRY_TURNING);
+        // No hysteresis: nothing to see.
+        assert_eq!(carry(0.1, 0.0), CARRY);
     }
 
     #[test]
