@@ -105,7 +105,6 @@ impl CompiledCalibration {
     pub fn new(cal: Calibration) -> Self {
         let rest: Vec<f64> = cal.coordinates.iter().map(|d| d.rest).collect();
         let mut arena = Vec::new();
-        let mut cycles: Vec<Option<CompiledCycle>> = vec![None; cal.delayed_drivers.len()];
         let mut groups: Vec<Option<PhaseGroupBuilder>> = vec![None; cal.delayed_drivers.len()];
         let mut mapped_by_phase = vec![false; cal.coordinates.len()];
         // The feet's legs read their delayed drivers' clip time: their cycles are tracked too while the feet
@@ -116,9 +115,12 @@ impl CompiledCalibration {
         let compiled: Vec<Option<CompiledCycle>> = (0..cal.delayed_drivers.len())
             .map(|ch| compile_cycle(&cal, ch))
             .collect();
+        let has_cycle = |ch: usize| matches!(compiled.get(ch), Some(Some(_)));
+        // Which of them the controller tracks: those a foot or a coordinate mapped by phase reads.
+        let mut tracked = vec![false; compiled.len()];
         for (i, f) in cal.feet.iter().enumerate() {
-            if let Some(Some(cycle)) = compiled.get(f.delayed_driver) {
-                cycles[f.delayed_driver] = Some(cycle.clone());
+            if has_cycle(f.delayed_driver) {
+                tracked[f.delayed_driver] = true;
                 feet.push(i);
             }
         }
@@ -129,9 +131,9 @@ impl CompiledCalibration {
                 continue;
             }
             let Some(ch) = d.delayed_driver else { continue };
-            let Some(Some(cycle)) = compiled.get(ch) else {
+            if !has_cycle(ch) {
                 continue;
-            };
+            }
             if groups[ch].is_none() {
                 groups[ch] = PhaseGroupBuilder::new(ch, cal.clip_period);
             }
@@ -146,7 +148,7 @@ impl CompiledCalibration {
             if !group.push(target, &d.cycle) {
                 continue;
             }
-            cycles[ch] = Some(cycle.clone());
+            tracked[ch] = true;
             for_phase[ch] = true;
             mapped_by_phase[index] = true;
         }
@@ -216,6 +218,11 @@ impl CompiledCalibration {
         } else {
             1.0
         };
+        let cycles: Vec<Option<CompiledCycle>> = compiled
+            .into_iter()
+            .zip(tracked)
+            .map(|(cycle, tracked)| cycle.filter(|_| tracked))
+            .collect();
         CompiledCalibration(Arc::new(CalibrationTables {
             cal,
             fast,
