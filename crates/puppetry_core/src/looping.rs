@@ -86,7 +86,7 @@ pub fn make_loop_within(
             clip: clip.clone(),
             start: 0,
             frames: n,
-            cycles: (clip.duration() / analysis.period).round().max(1.0) as usize,
+            cycles: whole_cycles(clip, analysis),
             seam_error_degrees: 0.0,
             unchanged: true,
         });

@@ -118,16 +118,26 @@ pub fn prepare_reference_judged(
     }
     let analysis = analyse_clip(&clip, periods)?;
     let holds = whole_cycles(&clip, &analysis);
-    let cut_at_most = |most: usize| -> Result<Reference, ClipError> {
-        looped(&clip, &analysis, most, periods, notes.clone())
-    };
     let Some(judge) = judge.filter(|_| {
         options.max_loop_cycles.is_none() && !analysis.loops && holds > MAX_LOOP_CYCLES
     }) else {
-        return cut_at_most(options.max_loop_cycles.unwrap_or(MAX_LOOP_CYCLES));
+        let most = options.max_loop_cycles.unwrap_or(MAX_LOOP_CYCLES);
+        return looped(clip, analysis, most, periods, notes);
     };
-    let short = cut_at_most(MAX_LOOP_CYCLES)?;
-    let long = cut_at_most(holds.min(LONGEST_LOOP_CYCLES))?;
+    let short = looped(
+        clip.clone(),
+        analysis.clone(),
+        MAX_LOOP_CYCLES,
+        periods,
+        notes.clone(),
+    )?;
+    let long = looped(
+        clip,
+        analysis,
+        holds.min(LONGEST_LOOP_CYCLES),
+        periods,
+        notes,
+    )?;
     let (s, l) = (judge(&short), judge(&long));
     let take_long = match (s, l) {
         (Some(s), Some(l)) => s > l + LOOP_CHOICE_TOLERANCE_DEGREES,
@@ -148,19 +158,19 @@ pub fn prepare_reference_judged(
 
 /// The reference of `clip` (analysed as `analysis`) cut to its best loop of at most `most` whole cycles.
 fn looped(
-    clip: &Clip,
-    analysis: &ClipAnalysis,
+    clip: Clip,
+    analysis: ClipAnalysis,
     most: usize,
     periods: &PeriodSettings,
     notes: Vec<String>,
 ) -> Result<Reference, ClipError> {
     let name = clip.name.clone();
-    let cut = make_loop_within(clip, analysis, most).map_err(|message| ClipError::NoLoop {
+    let cut = make_loop_within(&clip, &analysis, most).map_err(|message| ClipError::NoLoop {
         clip: name.clone(),
         message,
     })?;
     let (clip, analysis) = if cut.unchanged {
-        (clip.clone(), analysis.clone())
+        (clip, analysis)
     } else {
         let mut looped = cut.clip.clone();
         looped.name = name.clone();
