@@ -14,13 +14,25 @@ fn puppetry(args: &[&str]) -> (i32, String, String) {
     )
 }
 
+/// A fresh folder of this test process's own under the system's temporary folder, for one test's files
+/// (`gp-cli-TAG-PID`; `gp-cli-PID` for an empty tag).
+fn scratch(tag: &str) -> std::path::PathBuf {
+    let name = if tag.is_empty() {
+        format!("gp-cli-{}", std::process::id())
+    } else {
+        format!("gp-cli-{tag}-{}", std::process::id())
+    };
+    let dir = std::env::temp_dir().join(name);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
 #[test]
 fn loop_synth_calibrate_apply_inspect() {
     let Some(walk) = puppetry_testdata::mocap("02_01.bvh") else {
         return;
     };
-    let dir = std::env::temp_dir().join(format!("gp-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("");
     let p = |n: &str| dir.join(n).display().to_string();
     let (code, _, err) = puppetry(&[
         "loop",
@@ -112,8 +124,7 @@ fn loop_synth_calibrate_apply_inspect() {
 
 #[test]
 fn errors_go_to_stderr_with_a_nonzero_exit() {
-    let dir = std::env::temp_dir().join(format!("gp-cli-err-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("err");
     let bad = dir.join("bad.bvh");
     std::fs::write(&bad, "HIERARCHY\nROOT A\n{\nOFFSET 0 0\n").unwrap();
     let (code, out, err) = puppetry(&[
@@ -144,8 +155,7 @@ fn raw_takes_work_everywhere_and_eval_measures_another_take() {
         return;
     };
     let walk = walk.display().to_string();
-    let dir = std::env::temp_dir().join(format!("gp-cli-raw-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("raw");
     let p = |n: &str| dir.join(n).display().to_string();
     // synth and calibrate straight on the raw take: both use its loop, and the report says which part.
     let (code, _, err) = puppetry(&[
@@ -223,8 +233,7 @@ fn outputs_never_overwrite_inputs() {
     let Some(walk) = puppetry_testdata::mocap("02_01.bvh") else {
         return;
     };
-    let dir = std::env::temp_dir().join(format!("gp-cli-inputs-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("inputs");
     let p = |n: &str| dir.join(n).display().to_string();
     std::fs::copy(&walk, dir.join("walk.bvh")).unwrap();
     let before = std::fs::read(dir.join("walk.bvh")).unwrap();
@@ -582,8 +591,7 @@ fn a_closed_standard_output_loses_nothing() {
         return;
     };
     let walk = walk.display().to_string();
-    let dir = std::env::temp_dir().join(format!("gp-cli-pipe-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("pipe");
     let p = |n: &str| dir.join(n).display().to_string();
     let (code, _, err) = puppetry(&[
         "mimic",
