@@ -18,16 +18,24 @@ use glove_data::Recording;
 /// Choose each driven coordinate's mapping (see the module docs) and record the evidence in
 /// [`super::model::CoordinateMapping::held_out`]. A recording too short for the phase mapping's tables on
 /// each half keeps every coordinate per bend.
-pub(super) fn choose_mappings(cal: &mut Calibration, inputs: &FitInputs, recording: &Recording) {
+///
+/// Returns the held-out error of the mappings as chosen over the rotations of the finger's period (RMS of
+/// their RMS, degrees), each half cycle compared at the clip time within the warp's timing spread that fits
+/// best, as the quality is ([`super::quality::replay`]); `None` when none was measured.
+pub(super) fn choose_mappings(
+    cal: &mut Calibration,
+    inputs: &FitInputs,
+    recording: &Recording,
+) -> Option<f64> {
     let times = &inputs.drivers.u.times;
     let (Some(&t0), Some(&t1)) = (times.first(), times.last()) else {
-        return;
+        return None;
     };
     let period = cal.drivers.first().map_or(cal.clip_period, |d| d.period);
     let cut = t0 + cut_at(t1 - t0, period);
     let n = cal.coordinates.len();
     // One fold: fit on `train`, replay per bend and by phase, each coordinate's squared errors on `test`.
-    type Fold = (Vec<[f64; 2]>, Vec<usize>, Vec<bool>);
+    type Fold = (Vec<[f64; 2]>, Vec<[f64; 2]>, Vec<usize>, Vec<bool>);
     let fold = |train: (f64, f64), test: (f64, f64)| -> Fold {
         let mut fold = cal.clone();
         fold.coordinates = fit_coordinates(inputs, Some(train));
@@ -41,6 +49,7 @@ pub(super) fn choose_mappings(cal: &mut Calibration, inputs: &FitInputs, recordi
         // A half too short for the phase mapping's tables drives it per bend: that is no measure of it.
         let ready: Vec<bool> = (0..n).map(|k| phase_ready(&fold, k)).collect();
         let mut squares = vec![[0.0f64; 2]; n];
+        let mut timed = vec![[0.0f64; 2]; n];
         let mut counts = vec![0usize; n];
         for (m, mapping) in [Mapping::PerBend, Mapping::Phase].into_iter().enumerate() {
             for d in &mut fold.coordinates {
@@ -56,32 +65,37 @@ pub(super) fn choose_mappings(cal: &mut Calibration, inputs: &FitInputs, recordi
             );
             for k in 0..n {
                 squares[k][m] += e.squares[k];
+                timed[k][m] += e.timed[k];
                 if m == 0 {
                     counts[k] += e.counts[k];
                 }
             }
         }
-        (squares, counts, ready)
+        (squares, timed, counts, ready)
     };
     // The two folds at once, one on another thread: the choice costs one fold's time on two cores.
     let first = ((t0, cut), (cut, f64::INFINITY));
     let second = ((cut, f64::INFINITY), (f64::NEG_INFINITY, cut));
-    let ((mut squares, mut counts, mut ready), (s2, c2, r2)) = std::thread::scope(|scope| {
-        let other = scope.spawn(|| fold(second.0, second.1));
-        let mine = fold(first.0, first.1);
-        // A panic on the other thread is a bug of this crate: passed on as it is.
-        let theirs = other
-            .join()
-            .unwrap_or_else(|e| std::panic::resume_unwind(e));
-        (mine, theirs)
-    });
+    let ((mut squares, mut timed, mut counts, mut ready), (s2, t2, c2, r2)) =
+        std::thread::scope(|scope| {
+            let other = scope.spawn(|| fold(second.0, second.1));
+            let mine = fold(first.0, first.1);
+            // A panic on the other thread is a bug of this crate: passed on as it is.
+            let theirs = other
+                .join()
+                .unwrap_or_else(|e| std::panic::resume_unwind(e));
+            (mine, theirs)
+        });
     let halves: Vec<[[f64; 2]; 2]> = (0..n).map(|k| [squares[k], s2[k]]).collect();
     for k in 0..n {
-        squares[k][0] += s2[k][0];
-        squares[k][1] += s2[k][1];
+        for m in 0..2 {
+            squares[k][m] += s2[k][m];
+            timed[k][m] += t2[k][m];
+        }
         counts[k] += c2[k];
         ready[k] &= r2[k];
     }
+    let (mut chosen, mut measured) = (0.0, 0usize);
     for k in 0..n {
         if counts[k] == 0 {
             continue;
@@ -103,7 +117,13 @@ pub(super) fn choose_mappings(cal: &mut Calibration, inputs: &FitInputs, recordi
         } else {
             Mapping::PerBend
         };
+        if matches!(d.kind, Coordinate::Rotation { .. }) && d.category != Category::Exceptional {
+            let m = usize::from(d.mapping == Mapping::Phase);
+            chosen += timed[k][m] / counts[k] as f64;
+            measured += 1;
+        }
     }
+    (measured > 0).then(|| (chosen / measured as f64).sqrt().to_degrees())
 }
 
 /// Whether a coordinate of `category` maps by phase, from its held-out squared errors `[per bend, by phase]`

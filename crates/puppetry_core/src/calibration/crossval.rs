@@ -132,19 +132,7 @@ mod tests {
 
     #[test]
     fn the_held_out_error_is_measured_on_cycles_the_fit_never_saw() {
-        let clip = crate::tools::author::biped_walk(60.0);
-        let reference = crate::reference::prepare_reference_fixed(
-            clip,
-            Default::default(),
-            &Default::default(),
-        )
-        .unwrap();
-        let player = crate::tools::player::PlayerSettings {
-            seconds: 20.0,
-            ..Default::default()
-        };
-        let take =
-            crate::tools::player::play(&reference.clip, &reference.analysis, &player).unwrap();
+        let (reference, take) = super::super::test_support::authored_walk_take();
         let options = CalibrationOptions::default();
         let full =
             super::super::calibrate_reference(&reference, &take.recording, &options).unwrap();

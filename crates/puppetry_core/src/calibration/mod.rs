@@ -119,10 +119,11 @@ pub fn calibrate_reference(
         warnings,
     };
     check_legs_driven(&cal, analysis)?;
-    choice::choose_mappings(&mut cal, &inputs, recording);
+    let held_out = choice::choose_mappings(&mut cal, &inputs, recording);
     cal.validate().map_err(CalibrationError::Invalid)?;
     cal.quality = measure_quality(&cal, analysis, recording, &warps);
-    if let Some(held_out) = cal.held_out_degrees()
+    // Both figures allow for the warp's timing (each half cycle at the best clip time within its spread).
+    if let Some(held_out) = held_out
         && held_out > POOR_QUALITY_DEGREES
         && cal.quality.rms_degrees <= POOR_QUALITY_DEGREES
     {
@@ -144,4 +145,29 @@ pub fn calibrate_reference(
         ));
     }
     Ok(cal)
+}
+
+/// What the calibration's unit tests share.
+#[cfg(test)]
+pub(super) mod test_support {
+    /// The authored biped walk prepared as a reference, and the default realistic player's 20 s take of it.
+    pub(crate) fn authored_walk_take() -> (
+        crate::reference::Reference,
+        crate::tools::player::PlayerTake,
+    ) {
+        let clip = crate::tools::author::biped_walk(60.0);
+        let reference = crate::reference::prepare_reference_fixed(
+            clip,
+            Default::default(),
+            &Default::default(),
+        )
+        .unwrap();
+        let player = crate::tools::player::PlayerSettings {
+            seconds: 20.0,
+            ..Default::default()
+        };
+        let take =
+            crate::tools::player::play(&reference.clip, &reference.analysis, &player).unwrap();
+        (reference, take)
+    }
 }

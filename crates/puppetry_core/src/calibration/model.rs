@@ -295,7 +295,9 @@ impl Default for ControlSettings {
     }
 }
 
-/// How well the mapping reproduces the clip on the calibration recording.
+/// How well the mapping reproduces the clip on the calibration recording: each half cycle of a finger against
+/// the clip at the time within the warp's timing spread that fits it best (files written before 2026-12-22
+/// measured at the warp's own time, which reads higher where a limb moves fast).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Quality {
     /// RMS joint-angle error over the driven rotation coordinates, degrees.

@@ -1,5 +1,6 @@
 //! What a fitted calibration is worth: it must drive the legs, and its quality is the controller replayed on
-//! the recording against the clip at the synchronized time.
+//! the recording against the clip at the synchronized time, allowing for the synchronization's own timing
+//! ([`replay`]).
 
 use super::error::CalibrationError;
 use super::model::{Calibration, Category, DriverSignal, Quality};
@@ -53,8 +54,12 @@ pub(super) fn check_legs_driven(
 
 /// Squared errors of each coordinate, summed, with their counts, from [`replay`].
 pub(super) struct Errors {
-    /// Per coordinate, the sum of squared errors against the clip (radians or clip units).
+    /// Per coordinate, the sum of squared errors against the clip at the warp's clip time (radians or clip
+    /// units).
     pub(super) squares: Vec<f64>,
+    /// The same, each half cycle of a driver at the clip time within the warp's timing spread that fits its
+    /// rotations best (see [`replay`]).
+    pub(super) timed: Vec<f64>,
     /// Per coordinate, the samples compared.
     pub(super) counts: Vec<usize>,
     /// The controller's root speed at each sample compared.
@@ -73,9 +78,64 @@ pub(super) enum Compared {
     Followable,
 }
 
+/// The clip times a half cycle of the quality's comparison may be shifted by, in multiples of its warp's
+/// timing spread ([`Warp::timing_spread`]).
+const SHIFTS: [f64; 7] = [-1.0, -2.0 / 3.0, -1.0 / 3.0, 0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0];
+
+/// The largest shift, as a share of the clip period: a player whose turns scatter more than this is judged
+/// as though they scattered this much.
+const MAX_SHIFT_CYCLES: f64 = 0.1;
+
+/// One driver's comparison in a [`replay`] that allows for the warp's timing: the squared errors of the
+/// current half cycle (warp segment) at each shift, until the segment ends and the best shift's are kept.
+struct TimedSegment {
+    segment: Option<usize>,
+    shifts: Vec<f64>,
+    /// The driver's compared coordinates, and whether each is a rotation (the shift is chosen on those).
+    coordinates: Vec<(usize, bool)>,
+    /// Squared errors, `[shift * coordinates.len() + slot]`.
+    sums: Vec<f64>,
+}
+
+impl TimedSegment {
+    /// Keep the best shift's squared errors of the segment that ended, and start anew.
+    fn flush(&mut self, squares: &mut [f64]) {
+        let n = self.coordinates.len();
+        if n == 0 {
+            return;
+        }
+        let score = |j: usize| -> f64 {
+            self.coordinates
+                .iter()
+                .enumerate()
+                .filter(|(_, (_, rotation))| *rotation)
+                .map(|(slot, _)| self.sums[j * n + slot])
+                .sum()
+        };
+        // Ties go to the unshifted comparison (the middle shift) when it is among them.
+        let middle = self.shifts.len() / 2;
+        let best =
+            (0..self.shifts.len()).fold(
+                middle,
+                |best, j| {
+                    if score(j) < score(best) { j } else { best }
+                },
+            );
+        for (slot, &(k, _)) in self.coordinates.iter().enumerate() {
+            squares[k] += self.sums[best * n + slot];
+        }
+        self.sums.iter_mut().for_each(|v| *v = 0.0);
+    }
+}
+
 /// Replay `recording` through the controller on `cal` and compare the `which` coordinates with the clip at the
 /// time the user followed (`warps`), at the samples inside `window` (the controller fed from two clip periods
-/// before it) after the first 1.5 clip periods it was fed.
+/// before it) after the first 1.5 clip periods it was fed. Each coordinate is compared twice: at the warp's
+/// clip time ([`Errors::squares`]), and, each half cycle of a driver (a warp segment), at the clip time
+/// shifted by up to its warp's timing spread that fits the driver's rotations best ([`Errors::timed`]). The
+/// warp reads the time the user followed from the finger's turns, and a turn read a few hundredths of a
+/// second off (a flat tip, a bend step of noise) counts at the warp's time as the mapping's error where the
+/// limb moves fast; a pose off the clip's path is no nearer it at any shift.
 pub(super) fn replay(
     cal: &Calibration,
     analysis: &ClipAnalysis,
@@ -94,6 +154,7 @@ pub(super) fn replay(
     let n = cal.coordinates.len();
     let mut e = Errors {
         squares: vec![0.0; n],
+        timed: vec![0.0; n],
         counts: vec![0; n],
         speeds: Vec::new(),
         samples: 0,
@@ -107,8 +168,38 @@ pub(super) fn replay(
         .filter_map(|(k, d)| Some((k, cal.delayed_drivers.get(d.delayed_driver?)?.driver)))
         .filter(|&(_, driver)| driver < warps.len())
         .collect();
-    let mut clip_points: Vec<Option<ClipPoint>> = vec![None; warps.len()];
+    let mut timed: Vec<TimedSegment> = warps
+        .iter()
+        .enumerate()
+        .map(|(driver, warp)| {
+            let spread = warp
+                .timing_spread
+                .min(MAX_SHIFT_CYCLES * cal.clip_period)
+                .max(0.0);
+            let shifts: Vec<f64> = if spread > 0.0 {
+                SHIFTS.iter().map(|f| f * spread).collect()
+            } else {
+                vec![0.0]
+            };
+            let coordinates: Vec<(usize, bool)> = compared
+                .iter()
+                .filter(|&&(_, d)| d == driver)
+                .map(|&(k, _)| {
+                    let rotation = matches!(cal.coordinates[k].kind, Coordinate::Rotation { .. });
+                    (k, rotation)
+                })
+                .collect();
+            let sums = vec![0.0; shifts.len() * coordinates.len()];
+            TimedSegment {
+                segment: None,
+                shifts,
+                coordinates,
+                sums,
+            }
+        })
+        .collect();
     let frames = analysis.curves.first().map_or(0, Vec::len);
+    let point = |c: f64| ClipPoint::new(c, frames, analysis.frame_time, cal.clip_loops);
     for s in &recording.samples {
         if s.time < fed {
             continue;
@@ -121,22 +212,41 @@ pub(super) fn replay(
             continue;
         }
         e.speeds.push(out.speed);
-        // The clip time each driver's user followed, once per sample.
-        for (p, warp) in clip_points.iter_mut().zip(warps) {
-            *p = warp
-                .clip_time_at(s.time)
-                .map(|(c, _)| ClipPoint::new(c, frames, analysis.frame_time, cal.clip_loops));
-        }
-        for &(k, driver) in &compared {
-            let Some(p) = clip_points[driver] else {
+        for (warp, seg) in warps.iter().zip(&mut timed) {
+            // The clip time this driver's user followed, once per sample (and per shift).
+            let Some((c, _)) = warp.clip_time_at(s.time) else {
                 continue;
             };
-            let want = p.value(&analysis.curves[k]);
-            let err = out.coordinates[k] - want;
-            e.squares[k] += err * err;
-            e.counts[k] += 1;
+            let p = point(c);
+            for &(k, _) in &seg.coordinates {
+                let err = out.coordinates[k] - p.value(&analysis.curves[k]);
+                e.squares[k] += err * err;
+                e.counts[k] += 1;
+                if seg.shifts.len() == 1 {
+                    e.timed[k] += err * err;
+                }
+            }
+            if seg.shifts.len() == 1 {
+                continue;
+            }
+            let segment = warp.segment(s.time);
+            if seg.segment != segment {
+                seg.flush(&mut e.timed);
+                seg.segment = segment;
+            }
+            let m = seg.coordinates.len();
+            for (j, shift) in seg.shifts.iter().enumerate() {
+                let p = point(c + shift);
+                for (slot, &(k, _)) in seg.coordinates.iter().enumerate() {
+                    let err = out.coordinates[k] - p.value(&analysis.curves[k]);
+                    seg.sums[j * m + slot] += err * err;
+                }
+            }
         }
         e.samples += 1;
+    }
+    for seg in &mut timed {
+        seg.flush(&mut e.timed);
     }
     e
 }
@@ -149,10 +259,11 @@ pub(super) fn measure_quality(
     warps: &[Warp],
 ) -> Quality {
     let Errors {
-        squares: mut sq,
+        timed: mut sq,
         mut counts,
         speeds,
         samples,
+        ..
     } = replay(cal, analysis, recording, warps, None, Compared::Driven);
     // The quality is in degrees: the rotations only.
     for (k, d) in cal.coordinates.iter().enumerate() {
@@ -189,5 +300,70 @@ pub(super) fn measure_quality(
         },
         per_coordinate,
         samples,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::calibration::drivers::read_drivers;
+    use crate::calibration::matching::match_limbs;
+    use crate::calibration::sync::synchronize;
+
+    /// The warps shifted by `shift` seconds of clip time (the judge believing the user followed later).
+    fn shifted(warps: &[Warp], shift: f64) -> Vec<Warp> {
+        let mut out = warps.to_vec();
+        for w in &mut out {
+            for e in &mut w.events {
+                e.clip_time += shift;
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_quality_allows_for_the_warps_timing_and_no_more() {
+        let (reference, take) = super::super::test_support::authored_walk_take();
+        let (clip, analysis) = (&reference.clip, &reference.analysis);
+        let options = Default::default();
+        let cal = super::super::calibrate_reference(&reference, &take.recording, &options).unwrap();
+        let drivers = read_drivers(analysis, &take.recording, &options).unwrap();
+        let matching = match_limbs(analysis, clip, &drivers, &options).unwrap();
+        let (warps, _) = synchronize(analysis, clip, &drivers, &matching).unwrap();
+        let spread = warps.iter().map(|w| w.timing_spread).fold(0.0, f64::max);
+        assert!(
+            spread > 0.0 && spread < MAX_SHIFT_CYCLES * cal.clip_period,
+            "{spread}"
+        );
+        let q = |w: &[Warp]| measure_quality(&cal, analysis, &take.recording, w).rms_degrees;
+        let at_warp = |w: &[Warp]| {
+            let e = replay(&cal, analysis, &take.recording, w, None, Compared::Driven);
+            let rotations = cal
+                .coordinates
+                .iter()
+                .enumerate()
+                .filter(|(_, d)| matches!(d.kind, Coordinate::Rotation { .. }));
+            let (s, n) = rotations.fold((0.0, 0), |(s, n), (k, _)| {
+                (s + e.squares[k], n + e.counts[k])
+            });
+            (s / n as f64).sqrt().to_degrees()
+        };
+        let (good, good_at_warp) = (q(&warps), at_warp(&warps));
+        // The best time within the spread is never worse than the warp's own.
+        assert!(good <= good_at_warp + 1e-9, "{good} against {good_at_warp}");
+        // A judge off by half the spread costs little; one off by a quarter of a cycle, far past any spread,
+        // costs as much as it does at the warp's time less what the spread allows.
+        let near = q(&shifted(&warps, 0.5 * spread));
+        assert!(
+            near < good + 0.5 * (at_warp(&shifted(&warps, 0.5 * spread)) - good),
+            "{near}"
+        );
+        let quarter = 0.25 * cal.clip_period;
+        let far = q(&shifted(&warps, quarter));
+        let far_at_warp = at_warp(&shifted(&warps, quarter));
+        assert!(
+            far > 3.0 * good && far > 0.6 * far_at_warp,
+            "{far} against {far_at_warp} ({good})"
+        );
     }
 }

@@ -20,6 +20,9 @@ pub(super) struct WarpEvent {
 #[derive(Clone, Debug)]
 pub(crate) struct Warp {
     pub(super) events: Vec<WarpEvent>,
+    /// How far the turns' own clip times scatter about the pace fitted through them ([`Warp::smoothed`]),
+    /// RMS, seconds of clip time: the uncertainty of the time the user followed (0 for a warp not fitted).
+    pub(super) timing_spread: f64,
 }
 
 impl Warp {
@@ -62,6 +65,7 @@ impl Warp {
         if half_window <= 0.0 || !half_window.is_finite() {
             return out;
         }
+        let (mut scatter, mut fitted) = (0.0, 0usize);
         for (i, e) in out.events.iter_mut().enumerate() {
             let mut lo = i;
             while lo > 0 && ev[lo - 1].valid && ev[i].time - ev[lo - 1].time <= half_window {
@@ -90,13 +94,28 @@ impl Warp {
             if det > 1e-12 * sw * sw {
                 let slope = (sw * sxc - sx * sc) / det;
                 e.clip_time = (sc - slope * sx) / sw;
+                scatter += (e.clip_time - ev[i].clip_time).powi(2);
+                fitted += 1;
             }
         }
+        out.timing_spread = if fitted > 0 {
+            (scatter / fitted as f64).sqrt()
+        } else {
+            0.0
+        };
         let goes_back = out
             .events
             .windows(2)
             .any(|p| p[0].valid && p[1].clip_time <= p[0].clip_time);
-        if goes_back { self.clone() } else { out }
+        if goes_back {
+            // The turns still scatter as measured, whatever the fit could not be used for.
+            Warp {
+                timing_spread: out.timing_spread,
+                ..self.clone()
+            }
+        } else {
+            out
+        }
     }
 
     /// Recording time at unwrapped clip time `c`.
@@ -197,7 +216,10 @@ pub(super) fn build_warp(
         });
         prev_m = Some(m);
     }
-    Warp { events: out }
+    Warp {
+        events: out,
+        timing_spread: 0.0,
+    }
 }
 
 /// A clip curve's value at an unwrapped clip time (the clip's frames `dt` apart; a looping clip wraps across its
@@ -286,6 +308,7 @@ mod smoothing_tests {
                     rising: i % 2 == 1,
                 })
                 .collect(),
+            timing_spread: 0.0,
         }
     }
 

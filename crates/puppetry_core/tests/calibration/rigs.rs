@@ -380,3 +380,38 @@ fn jumps_are_hops_and_the_foxs_bound_is_for_the_fingers() {
         load_bvh(jumps, Default::default()).unwrap()
     )));
 }
+
+/// A good player calibrating the games' run is not told it reproduces poorly. RobotExpressive's run rolls its
+/// IK foot through about 290 degrees a cycle, so the few hundredths of a second by which the warp reads each
+/// turn of a noisy 6-bit finger off (a flat tip, a bend step) cost 8-10.5 deg at the warp's own clip time on
+/// the recording, where another take measures 3.4 deg; the quality now compares each half cycle at the best
+/// clip time within the warp's timing spread (docs/fidelity.md, "The quality allows for the warp's timing").
+#[test]
+fn a_good_player_calibrating_the_games_run_is_not_warned() {
+    let Some(robot) = mocap("RobotExpressive.glb") else {
+        return;
+    };
+    let clip = load_gltf_clip(robot, &ClipSelector::parse("Running"), 60.0).unwrap();
+    // A glTF clip is Y-up by the format: its up axis is not guessed (as `puppetry` and the plugin load it).
+    let options = PrepareOptions {
+        detect_up: false,
+        drop_first_frame: None,
+        max_loop_cycles: None,
+    };
+    let run = prepare_reference(clip, options, &Default::default()).unwrap();
+    for seed in 1..=3 {
+        let player = puppetry_core::tools::player::PlayerSettings {
+            seed,
+            ..Default::default()
+        };
+        let take = puppetry_core::tools::player::play(&run.clip, &run.analysis, &player).unwrap();
+        let cal = calibrate_reference(&run, &take.recording, &Default::default())
+            .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        assert!(
+            cal.quality.rms_degrees < 0.75 * puppetry_core::calibration::POOR_QUALITY_DEGREES,
+            "seed {seed}: {:?}",
+            cal.quality
+        );
+        assert!(cal.warnings.is_empty(), "seed {seed}: {:?}", cal.warnings);
+    }
+}
