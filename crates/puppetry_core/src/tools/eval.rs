@@ -196,6 +196,10 @@ fn drive(cal: &Calibration, take: &PlayerTake) -> (Vec<Pose>, Vec<f64>, Vec<Vec<
     (poses, speeds, coordinates)
 }
 
+/// How far above the lowest of the index finger's low effectors another still counts as a foot for the plot,
+/// as a share of the body's size.
+const FOOT_BAND: f64 = 0.05;
+
 /// The hip and knee rotation coordinates of the index finger's leg: of the leg joints on its chain, the first
 /// two that move by at least half as much as the most moving one; for each, its coordinate of largest range.
 fn hip_and_knee(reference: &Reference, cal: &Calibration, legs: &[usize]) -> [Option<usize>; 2] {
@@ -214,14 +218,37 @@ fn hip_and_knee(reference: &Reference, cal: &Calibration, legs: &[usize]) -> [Op
         cal.drivers[e.driver].signal
             == crate::calibration::DriverSignal::Finger(glove_data::Finger::Index)
     };
+    // Of those, a foot: the lowest (a rig's hands may hang within the band of the low effectors, and follow the
+    // index finger too), among the lowest the one of least phase shift.
+    let height = |joint: usize| {
+        a.effectors
+            .iter()
+            .find(|e| e.joint == joint)
+            .map_or(0.0, |e| {
+                e.relative.iter().map(|p| p.y).sum::<f64>() / e.relative.len().max(1) as f64
+            })
+    };
+    let lowest = cal
+        .effectors
+        .iter()
+        .filter(on_leg)
+        .filter(index)
+        .map(|e| height(e.joint))
+        .fold(f64::INFINITY, f64::min);
+    let near_lowest = |e: &&crate::calibration::EffectorMatch| {
+        height(e.joint) <= lowest + FOOT_BAND * a.body.size
+    };
     let primary = cal
         .effectors
         .iter()
         .filter(on_leg)
         .filter(index)
+        .filter(near_lowest)
         .min_by(|a, b| a.delay.total_cmp(&b.delay))
         .or_else(|| cal.effectors.iter().find(on_leg));
-    // The joints of that limb alone (not a spine above both fore legs).
+    // The joints of that limb alone: not a spine above both fore legs, where a leg that another driver moves
+    // hangs too. A foot's own toes (a Character Creator foot ends in five effectors, all of the same finger)
+    // keep the leg above them.
     let chain: Vec<usize> = legs
         .iter()
         .copied()
@@ -229,7 +256,7 @@ fn hip_and_knee(reference: &Reference, cal: &Calibration, legs: &[usize]) -> [Op
             primary.is_some_and(|p| {
                 cal.skeleton.is_ancestor(j, p.joint)
                     && !cal.effectors.iter().any(|e| {
-                        e.joint != p.joint && on_leg(&e) && cal.skeleton.is_ancestor(j, e.joint)
+                        e.driver != p.driver && on_leg(&e) && cal.skeleton.is_ancestor(j, e.joint)
                     })
             })
         })
@@ -263,12 +290,22 @@ fn hip_and_knee(reference: &Reference, cal: &Calibration, legs: &[usize]) -> [Op
         .filter(|r| !picked.contains(&r.0))
         .collect();
     rest.sort_by(|x, y| y.1.total_cmp(&x.1));
-    let mut others: Vec<(usize, f64)> = legs
+    // Of those, first the joints above a low effector of the index finger (an IK rig's thigh and shin end in
+    // an effector of their own): the same leg, not an arm or the other leg.
+    let of_index = |j: usize| {
+        cal.effectors
+            .iter()
+            .filter(on_leg)
+            .filter(index)
+            .any(|e| e.joint == j || cal.skeleton.is_ancestor(j, e.joint))
+    };
+    let mut others: Vec<(bool, usize, f64)> = legs
         .iter()
         .filter(|j| !chain.contains(j) && !feet.contains(j))
-        .filter_map(|&j| best_coordinate(j))
+        .filter_map(|&j| best_coordinate(j).map(|(k, r)| (of_index(j), k, r)))
         .collect();
-    others.sort_by(|x, y| y.1.total_cmp(&x.1));
+    others.sort_by(|x, y| y.0.cmp(&x.0).then(y.2.total_cmp(&x.2)));
+    let others = others.into_iter().map(|(_, k, r)| (k, r));
     let fill: Vec<usize> = rest.into_iter().chain(others).map(|r| r.0).collect();
     picked.extend(fill.into_iter().take(2 - picked.len()));
     [picked.first().copied(), picked.get(1).copied()]

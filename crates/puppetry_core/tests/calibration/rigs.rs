@@ -51,9 +51,19 @@ fn as_file(clip: &Clip) -> Clip {
     parse_bvh(&text, "variant.bvh", Default::default()).unwrap()
 }
 
+/// A BVH clip prepared as `puppetry` prepares it: its up axis detected.
 fn prepared(clip: Clip) -> Reference {
+    prepared_up(clip, true)
+}
+
+/// A glTF clip prepared as `puppetry` and the plugin prepare it: Y-up by the format, its up axis not guessed.
+fn prepared_gltf(clip: Clip) -> Reference {
+    prepared_up(clip, false)
+}
+
+fn prepared_up(clip: Clip, detect_up: bool) -> Reference {
     let options = PrepareOptions {
-        detect_up: true,
+        detect_up,
         drop_first_frame: None,
         max_loop_cycles: None,
     };
@@ -391,14 +401,7 @@ fn a_good_player_calibrating_the_games_run_is_not_warned() {
     let Some(robot) = mocap("RobotExpressive.glb") else {
         return;
     };
-    let clip = load_gltf_clip(robot, &ClipSelector::parse("Running"), 60.0).unwrap();
-    // A glTF clip is Y-up by the format: its up axis is not guessed (as `puppetry` and the plugin load it).
-    let options = PrepareOptions {
-        detect_up: false,
-        drop_first_frame: None,
-        max_loop_cycles: None,
-    };
-    let run = prepare_reference(clip, options, &Default::default()).unwrap();
+    let run = prepared_gltf(load_gltf_clip(robot, &ClipSelector::parse("Running"), 60.0).unwrap());
     for seed in 1..=3 {
         let player = puppetry_core::tools::player::PlayerSettings {
             seed,
@@ -414,4 +417,30 @@ fn a_good_player_calibrating_the_games_run_is_not_warned() {
         );
         assert!(cal.warnings.is_empty(), "seed {seed}: {:?}", cal.warnings);
     }
+}
+
+/// `puppetry eval --plot` draws one leg's hip and knee: on the Character Creator rig, whose feet end in five
+/// toe effectors each, it drew both calves (the leg above its own toes was dropped as shared); on
+/// RobotExpressive, whose hands hang within the band of the low effectors and follow the fingers too, it drew
+/// an arm.
+#[test]
+fn the_plot_draws_one_legs_hip_and_knee() {
+    use puppetry_core::tools::eval::{PlayerKind, evaluate};
+    let (Some(cc), Some(robot)) = (mocap("cc_002_01.bvh"), mocap("RobotExpressive.glb")) else {
+        return;
+    };
+    let walk = prepared(load_bvh(cc, Default::default()).unwrap());
+    let f = evaluate(&walk, PlayerKind::Realistic, &Default::default(), true).unwrap();
+    assert_eq!(f.plotted, ["CC_Base_L_Thigh.rx", "CC_Base_L_Calf.rx"]);
+    let walk = prepared_gltf(load_gltf_clip(robot, &ClipSelector::parse("Walking"), 60.0).unwrap());
+    let f = evaluate(&walk, PlayerKind::Realistic, &Default::default(), true).unwrap();
+    let side = |name: &str| name.split('.').next().and_then(|j| j.chars().last());
+    assert!(
+        f.plotted
+            .iter()
+            .all(|p| !p.contains("Arm") && !p.contains("Hand")),
+        "{:?}",
+        f.plotted
+    );
+    assert_eq!(side(&f.plotted[0]), side(&f.plotted[1]), "{:?}", f.plotted);
 }
