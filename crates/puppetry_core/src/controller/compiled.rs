@@ -156,7 +156,14 @@ impl CompiledCalibration {
             .into_iter()
             .flatten()
             .filter(|group| !group.is_empty())
-            .map(|group| group.build(&mut arena))
+            .map(|group| {
+                // The clock's swing scales a curve about its mean by at most this much.
+                let most = compiled
+                    .get(group.delayed_driver())
+                    .and_then(Option::as_ref)
+                    .map_or(f64::INFINITY, |c| c.max_amplitude);
+                group.build(&mut arena, most)
+            })
             .collect();
         let fast = cal
             .coordinates

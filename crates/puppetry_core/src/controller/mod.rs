@@ -603,7 +603,13 @@ fn map_by_phase(
     for group in &compiled.by_phase {
         let p = &phases[group.delayed_driver];
         let (a, b, w) = group.rows(p.clip_time, &compiled.arena);
-        for ((t, a), b) in group.targets.iter().zip(a).zip(b) {
+        let n = group.bounded;
+        // Those that never reach their limits: no limit to test, nothing to hold.
+        for ((t, a), b) in group.targets[..n].iter().zip(a).zip(b) {
+            let y = t.rest + (a + (b - a) * w - t.rest) * p.amplitude;
+            coordinates[t.index] = y + (t.rest - y) * blend;
+        }
+        for ((t, a), b) in group.targets[n..].iter().zip(&a[n..]).zip(&b[n..]) {
             let y = t.rest + (a + (b - a) * w - t.rest) * p.amplitude;
             coordinates[t.index] = limited(y, t.limits, &mut held_at_limit[t.index], t.rest, blend);
         }

@@ -75,7 +75,7 @@ pub(super) struct CompiledCycle {
     /// the fixed [`BEND_NOISE`]).
     timing_spread: f64,
     hysteresis: f64,
-    max_amplitude: f64,
+    pub(super) max_amplitude: f64,
     /// The swing the clock saw at calibration, in the driver's units, and how far it strayed
     /// ([`DriverCycle::swing`], [`DriverCycle::swing_spread`]).
     swing: f64,

@@ -52,7 +52,11 @@ pub(super) struct PhaseTarget {
 #[derive(Clone, Debug)]
 pub(super) struct PhaseGroup {
     pub(super) delayed_driver: usize,
+    /// The coordinates, those that stay within their joint limits at any swing first.
     pub(super) targets: Vec<PhaseTarget>,
+    /// How many of the first targets stay within their joint limits at any swing the clock makes (their
+    /// curves scaled about the rest value by up to the largest amplitude): no limit to test each frame.
+    pub(super) bounded: usize,
     offset: usize,
     scale: f64,
 }
@@ -72,6 +76,7 @@ impl PhaseGroupBuilder {
             group: PhaseGroup {
                 delayed_driver,
                 targets: Vec::new(),
+                bounded: 0,
                 offset: 0,
                 scale: CYCLE_SAMPLES as f64 / period,
             },
@@ -94,9 +99,32 @@ impl PhaseGroupBuilder {
         self.curves.is_empty()
     }
 
-    /// The group, its curves laid into the arena as rows.
-    pub(super) fn build(self, arena: &mut Vec<f64>) -> PhaseGroup {
+    /// The delayed driver whose clock the group reads.
+    pub(super) fn delayed_driver(&self) -> usize {
+        self.group.delayed_driver
+    }
+
+    /// The group, its curves laid into the arena as rows: first those that stay within their joint limits
+    /// when scaled about their rest value by any amplitude up to `most_amplitude` (the clock's largest).
+    pub(super) fn build(self, arena: &mut Vec<f64>, most_amplitude: f64) -> PhaseGroup {
         let PhaseGroupBuilder { mut group, curves } = self;
+        let within = |t: &PhaseTarget, curve: &[f64]| {
+            let (lo, hi) = t.limits;
+            let scaled = |v: f64| t.rest + (v - t.rest) * most_amplitude;
+            most_amplitude.is_finite()
+                && (lo..=hi).contains(&t.rest)
+                && curve.iter().all(|&v| (lo..=hi).contains(&scaled(v)))
+        };
+        let (mut inside, mut rest): (Vec<_>, Vec<_>) = group
+            .targets
+            .iter()
+            .copied()
+            .zip(curves)
+            .partition(|(t, c)| within(t, c));
+        group.bounded = inside.len();
+        inside.append(&mut rest);
+        let (targets, curves): (Vec<PhaseTarget>, Vec<Vec<f64>>) = inside.into_iter().unzip();
+        group.targets = targets;
         group.offset = arena.len();
         for row in 0..=CYCLE_SAMPLES {
             arena.extend(curves.iter().map(|c| c[row % CYCLE_SAMPLES]));
@@ -153,25 +181,29 @@ mod tests {
             .map(|c| CycleTable::new(c, 1.3, &mut arena).unwrap())
             .collect();
         let mut builder = PhaseGroupBuilder::new(2, 1.3).unwrap();
+        // The first curve (a swing of 1) leaves limits of 1.5 when scaled by 2; the others stay within 9.
         let target = |index| PhaseTarget {
             index,
             rest: 0.0,
-            limits: (-9.0, 9.0),
+            limits: if index == 0 { (-1.5, 1.5) } else { (-9.0, 9.0) },
         };
         for (k, c) in curves.iter().enumerate() {
             assert!(builder.push(target(k), c));
         }
         assert!(!builder.push(target(3), &curves[0][1..]));
-        let group = builder.build(&mut arena);
-        assert_eq!(group.targets.len(), 3);
+        let group = builder.build(&mut arena, 2.0);
+        // Those that stay within their limits come first.
+        let order: Vec<usize> = group.targets.iter().map(|t| t.index).collect();
+        assert_eq!((order, group.bounded), (vec![1, 2, 0], 2));
         let mut t = -0.2;
         while t < 1.5 {
             let (a, b, w) = group.rows(t, &arena);
-            for (k, table) in tables.iter().enumerate() {
+            for (slot, target) in group.targets.iter().enumerate() {
                 assert_eq!(
-                    a[k] + (b[k] - a[k]) * w,
-                    table.eval(t, &arena),
-                    "{k} at {t}"
+                    a[slot] + (b[slot] - a[slot]) * w,
+                    tables[target.index].eval(t, &arena),
+                    "{} at {t}",
+                    target.index
                 );
             }
             t += 0.0031;
