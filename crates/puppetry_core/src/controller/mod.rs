@@ -52,9 +52,10 @@ pub struct ControlOutput {
 }
 
 /// The rotation of a rotation vector without `sqrt` or `sin_cos`: `cos(t/2)` and `sin(t/2)/t` as even power
-/// series in `t^2`, accurate to about 1e-12 for angles up to pi (larger angles take the exact path). The
-/// series are summed by Estrin's scheme (pairs of terms, then pairs of pairs) rather than Horner's: the same
-/// terms in four dependent steps instead of nine, which is what a pose of 20-odd joints waits on.
+/// series in `t^2`, accurate to about 1e-12 for angles up to pi (larger angles take the exact path); up to
+/// one radian, where nearly every joint of a gait stays about its mean rotation, three terms fewer reach the
+/// same accuracy. The series are summed by Estrin's scheme (pairs of terms, then pairs of pairs) rather than
+/// Horner's: the same terms in fewer dependent steps, which is what a pose of 20-odd joints waits on.
 #[inline]
 fn exp_rotation(x: f64, y: f64, z: f64) -> DQuat {
     let t2 = x * x + y * y + z * z;
@@ -64,6 +65,17 @@ fn exp_rotation(x: f64, y: f64, z: f64) -> DQuat {
     // cos(t/2) = sum p^k / (2k)!,  sin(t/2)/t = 1/2 sum p^k / (2k+1)!,  with p = -(t/2)^2.
     let p = -0.25 * t2;
     let p2 = p * p;
+    if t2 <= 1.0 {
+        // |p| <= 1/4: the first term left out is under 1e-12 (p^6 / 12! and p^6 / 13!).
+        let c = (1.0 + p * (1.0 / 2.0))
+            + p2 * (1.0 / 24.0 + p * (1.0 / 720.0))
+            + p2 * p2 * (1.0 / 40_320.0 + p * (1.0 / 3_628_800.0));
+        let s = 0.5
+            * ((1.0 + p * (1.0 / 6.0))
+                + p2 * (1.0 / 120.0 + p * (1.0 / 5_040.0))
+                + p2 * p2 * (1.0 / 362_880.0 + p * (1.0 / 39_916_800.0)));
+        return DQuat::from_xyzw(x * s, y * s, z * s, c);
+    }
     let p4 = p2 * p2;
     let p8 = p4 * p4;
     let c = (1.0 + p * (1.0 / 2.0))
@@ -693,7 +705,13 @@ mod tests {
                 v
             } else {
                 let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt().max(1e-300);
-                let t = std::f64::consts::PI * f64::from(i % 1000) / 999.0;
+                // Half of them up to one radian (the short series), half up to pi.
+                let top = if i % 4 == 1 {
+                    1.0
+                } else {
+                    std::f64::consts::PI
+                };
+                let t = top * f64::from(i % 1000) / 999.0;
                 v.map(|c| c / n * t)
             };
             let fast = exp_rotation(v[0], v[1], v[2]);
