@@ -11,91 +11,57 @@
 use super::crossval::cut_at;
 use super::fit::{FitInputs, fit_coordinates};
 use super::model::{Calibration, Category, Mapping};
-use super::quality::{Compared, replay};
+use super::quality::{Compared, Timing, replay};
 use crate::coordinates::Coordinate;
 use glove_data::Recording;
 
 /// Choose each driven coordinate's mapping (see the module docs) and record the evidence in
 /// [`super::model::CoordinateMapping::held_out`]. A recording too short for the phase mapping's tables on
 /// each half keeps every coordinate per bend.
-///
-/// Returns the held-out error of the mappings as chosen over the rotations of the finger's period (RMS of
-/// their RMS, degrees), each half cycle compared at the clip time within the warp's timing spread that fits
-/// best, as the quality is ([`super::quality::replay`]); `None` when none was measured.
-pub(super) fn choose_mappings(
-    cal: &mut Calibration,
-    inputs: &FitInputs,
-    recording: &Recording,
-) -> Option<f64> {
-    let times = &inputs.drivers.u.times;
-    let (Some(&t0), Some(&t1)) = (times.first(), times.last()) else {
-        return None;
+pub(super) fn choose_mappings(cal: &mut Calibration, inputs: &FitInputs, recording: &Recording) {
+    let Some([first, second]) = folds(cal, inputs) else {
+        return;
     };
-    let period = cal.drivers.first().map_or(cal.clip_period, |d| d.period);
-    let cut = t0 + cut_at(t1 - t0, period);
     let n = cal.coordinates.len();
     // One fold: fit on `train`, replay per bend and by phase, each coordinate's squared errors on `test`.
-    type Fold = (Vec<[f64; 2]>, Vec<[f64; 2]>, Vec<usize>, Vec<bool>);
+    type Fold = (Vec<[f64; 2]>, Vec<usize>, Vec<bool>);
     let fold = |train: (f64, f64), test: (f64, f64)| -> Fold {
-        let mut fold = cal.clone();
-        fold.coordinates = fit_coordinates(inputs, Some(train));
-        for (dc, cycle) in fold
-            .drivers
-            .iter_mut()
-            .zip(inputs.driver_cycles(Some(train)))
-        {
-            dc.cycle = cycle;
-        }
+        let mut fold = fitted_on(cal, inputs, train);
         // A half too short for the phase mapping's tables drives it per bend: that is no measure of it.
         let ready: Vec<bool> = (0..n).map(|k| phase_ready(&fold, k)).collect();
         let mut squares = vec![[0.0f64; 2]; n];
-        let mut timed = vec![[0.0f64; 2]; n];
         let mut counts = vec![0usize; n];
         for (m, mapping) in [Mapping::PerBend, Mapping::Phase].into_iter().enumerate() {
             for d in &mut fold.coordinates {
                 d.mapping = mapping;
             }
-            let e = replay(
-                &fold,
-                inputs.analysis,
-                recording,
-                inputs.warps,
-                Some(test),
-                Compared::Followable,
-            );
+            let e = on_test(&fold, inputs, recording, test, Timing::AtWarp);
             for k in 0..n {
                 squares[k][m] += e.squares[k];
-                timed[k][m] += e.timed[k];
                 if m == 0 {
                     counts[k] += e.counts[k];
                 }
             }
         }
-        (squares, timed, counts, ready)
+        (squares, counts, ready)
     };
     // The two folds at once, one on another thread: the choice costs one fold's time on two cores.
-    let first = ((t0, cut), (cut, f64::INFINITY));
-    let second = ((cut, f64::INFINITY), (f64::NEG_INFINITY, cut));
-    let ((mut squares, mut timed, mut counts, mut ready), (s2, t2, c2, r2)) =
-        std::thread::scope(|scope| {
-            let other = scope.spawn(|| fold(second.0, second.1));
-            let mine = fold(first.0, first.1);
-            // A panic on the other thread is a bug of this crate: passed on as it is.
-            let theirs = other
-                .join()
-                .unwrap_or_else(|e| std::panic::resume_unwind(e));
-            (mine, theirs)
-        });
+    let ((mut squares, mut counts, mut ready), (s2, c2, r2)) = std::thread::scope(|scope| {
+        let other = scope.spawn(|| fold(second.0, second.1));
+        let mine = fold(first.0, first.1);
+        // A panic on the other thread is a bug of this crate: passed on as it is.
+        let theirs = other
+            .join()
+            .unwrap_or_else(|e| std::panic::resume_unwind(e));
+        (mine, theirs)
+    });
     let halves: Vec<[[f64; 2]; 2]> = (0..n).map(|k| [squares[k], s2[k]]).collect();
     for k in 0..n {
-        for m in 0..2 {
-            squares[k][m] += s2[k][m];
-            timed[k][m] += t2[k][m];
-        }
+        squares[k][0] += s2[k][0];
+        squares[k][1] += s2[k][1];
         counts[k] += c2[k];
         ready[k] &= r2[k];
     }
-    let (mut chosen, mut measured) = (0.0, 0usize);
     for k in 0..n {
         if counts[k] == 0 {
             continue;
@@ -117,13 +83,95 @@ pub(super) fn choose_mappings(
         } else {
             Mapping::PerBend
         };
-        if matches!(d.kind, Coordinate::Rotation { .. }) && d.category != Category::Exceptional {
-            let m = usize::from(d.mapping == Mapping::Phase);
-            chosen += timed[k][m] / counts[k] as f64;
+    }
+}
+
+/// Replay `recording` through `fold` and compare the followable coordinates with the clip on the `test`
+/// window, at the clip time `timing` says.
+fn on_test(
+    fold: &Calibration,
+    inputs: &FitInputs,
+    recording: &Recording,
+    test: Span,
+    timing: Timing,
+) -> super::quality::Errors {
+    replay(
+        fold,
+        inputs.analysis,
+        recording,
+        inputs.warps,
+        Some(test),
+        Compared::Followable,
+        timing,
+    )
+}
+
+/// A window of recording time, seconds (from, to).
+type Span = (f64, f64);
+
+/// The recording's two folds, each (train, test) windows of recording time: cut at a whole number of the
+/// fingers' cycles nearest its middle, the first half trained and the second tested, then the other way round.
+fn folds(cal: &Calibration, inputs: &FitInputs) -> Option<[(Span, Span); 2]> {
+    let times = &inputs.drivers.u.times;
+    let (&t0, &t1) = (times.first()?, times.last()?);
+    let period = cal.drivers.first().map_or(cal.clip_period, |d| d.period);
+    let cut = t0 + cut_at(t1 - t0, period);
+    Some([
+        ((t0, cut), (cut, f64::INFINITY)),
+        ((cut, f64::INFINITY), (f64::NEG_INFINITY, cut)),
+    ])
+}
+
+/// `cal` with its mapping functions and its drivers' cycles fitted on the recording's `train` window alone (the
+/// mapping of each coordinate kept).
+fn fitted_on(cal: &Calibration, inputs: &FitInputs, train: (f64, f64)) -> Calibration {
+    let mut fold = cal.clone();
+    let mappings: Vec<Mapping> = cal.coordinates.iter().map(|d| d.mapping).collect();
+    fold.coordinates = fit_coordinates(inputs, Some(train));
+    for (d, m) in fold.coordinates.iter_mut().zip(mappings) {
+        d.mapping = m;
+    }
+    for (dc, cycle) in fold
+        .drivers
+        .iter_mut()
+        .zip(inputs.driver_cycles(Some(train)))
+    {
+        dc.cycle = cycle;
+    }
+    fold
+}
+
+/// The held-out error of `cal`'s mappings as chosen, over the rotations of the finger's period whose choice was
+/// measured (RMS of their RMS, degrees), each half cycle compared at the clip time within the warp's timing
+/// spread that fits best, as the quality is ([`Timing::WithinSpread`]): the figure the warning that the mimicry
+/// changed within the recording weighs against the quality. Each half is driven by the fit on the other, with
+/// the mappings the choice made; `None` when no such rotation was measured.
+pub(super) fn held_out_within_spread(
+    cal: &Calibration,
+    inputs: &FitInputs,
+    recording: &Recording,
+) -> Option<f64> {
+    let n = cal.coordinates.len();
+    let (mut squares, mut counts) = (vec![0.0; n], vec![0usize; n]);
+    for (train, test) in folds(cal, inputs)? {
+        let fold = fitted_on(cal, inputs, train);
+        let e = on_test(&fold, inputs, recording, test, Timing::WithinSpread);
+        for k in 0..n {
+            squares[k] += e.squares[k];
+            counts[k] += e.counts[k];
+        }
+    }
+    let (mut sum, mut measured) = (0.0, 0usize);
+    for (k, d) in cal.coordinates.iter().enumerate() {
+        let chosen = d.held_out.is_some()
+            && matches!(d.kind, Coordinate::Rotation { .. })
+            && d.category != Category::Exceptional;
+        if chosen && counts[k] > 0 {
+            sum += squares[k] / counts[k] as f64;
             measured += 1;
         }
     }
-    (measured > 0).then(|| (chosen / measured as f64).sqrt().to_degrees())
+    (measured > 0).then(|| (sum / measured as f64).sqrt().to_degrees())
 }
 
 /// Whether a coordinate of `category` maps by phase, from its held-out squared errors `[per bend, by phase]`

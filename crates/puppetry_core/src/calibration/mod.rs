@@ -119,13 +119,19 @@ pub fn calibrate_reference(
         warnings,
     };
     check_legs_driven(&cal, analysis)?;
-    let held_out = choice::choose_mappings(&mut cal, &inputs, recording);
+    choice::choose_mappings(&mut cal, &inputs, recording);
     cal.validate().map_err(CalibrationError::Invalid)?;
     cal.quality = measure_quality(&cal, analysis, recording, &warps);
-    // Both figures allow for the warp's timing (each half cycle at the best clip time within its spread).
+    // Judged as the quality is, allowing for the warp's timing; measured only where the choice's own figure (at
+    // the warp's time, which reads no lower) says the mimicry may have changed.
+    let held_out = cal
+        .held_out_degrees()
+        .filter(|&at_warp| {
+            at_warp > POOR_QUALITY_DEGREES && cal.quality.rms_degrees <= POOR_QUALITY_DEGREES
+        })
+        .and_then(|_| choice::held_out_within_spread(&cal, &inputs, recording));
     if let Some(held_out) = held_out
         && held_out > POOR_QUALITY_DEGREES
-        && cal.quality.rms_degrees <= POOR_QUALITY_DEGREES
     {
         cal.warnings.push(format!(
             "the mapping fits this recording (RMS {:.1} deg) but not the cycles of it each half's fit never saw \

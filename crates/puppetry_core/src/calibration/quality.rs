@@ -54,12 +54,9 @@ pub(super) fn check_legs_driven(
 
 /// Squared errors of each coordinate, summed, with their counts, from [`replay`].
 pub(super) struct Errors {
-    /// Per coordinate, the sum of squared errors against the clip at the warp's clip time (radians or clip
-    /// units).
+    /// Per coordinate, the sum of squared errors against the clip (radians or clip units), at the clip time
+    /// the [`Timing`] says.
     pub(super) squares: Vec<f64>,
-    /// The same, each half cycle of a driver at the clip time within the warp's timing spread that fits its
-    /// rotations best (see [`replay`]).
-    pub(super) timed: Vec<f64>,
     /// Per coordinate, the samples compared.
     pub(super) counts: Vec<usize>,
     /// The controller's root speed at each sample compared.
@@ -78,6 +75,21 @@ pub(super) enum Compared {
     Followable,
 }
 
+/// At which clip time a [`replay`] compares a sample with the clip.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Timing {
+    /// The warp's: the mapping choice, which the per-bend mapping's fit to the same warp is judged by.
+    AtWarp,
+    /// Each half cycle of a driver (a warp segment) at the clip time shifted by up to its warp's timing spread
+    /// ([`SHIFTS`]) that fits its rotations best: the quality and the self-check. The warp reads the time the
+    /// user followed from the finger's turns, and a turn read a few hundredths of a second off (a flat tip, a
+    /// bend step of noise) counts at the warp's time as the mapping's error where the limb moves fast; a pose
+    /// off the clip's path is no nearer it at any shift. Only the rotations the figure is read from are
+    /// shifted (all of them for [`Compared::Driven`], those of the finger's period for
+    /// [`Compared::Followable`]); the others count at the warp's time.
+    WithinSpread,
+}
+
 /// The clip times a half cycle of the quality's comparison may be shifted by, in multiples of its warp's
 /// timing spread ([`Warp::timing_spread`]).
 const SHIFTS: [f64; 7] = [-1.0, -2.0 / 3.0, -1.0 / 3.0, 0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0];
@@ -91,27 +103,24 @@ const MAX_SHIFT_CYCLES: f64 = 0.1;
 struct TimedSegment {
     segment: Option<usize>,
     shifts: Vec<f64>,
-    /// The driver's compared coordinates, and whether each is a rotation (the shift is chosen on those).
+    /// The driver's compared coordinates, and whether each is compared at the shifts: the rotations the
+    /// timed figure is read from (the quality's, or the driven ones of the choice's); the others count at the
+    /// warp's time.
     coordinates: Vec<(usize, bool)>,
-    /// Squared errors, `[shift * coordinates.len() + slot]`.
+    /// How many of them are shifted.
+    shifted: usize,
+    /// Squared errors of the shifted ones, `[shift * shifted + slot]`.
     sums: Vec<f64>,
 }
 
 impl TimedSegment {
     /// Keep the best shift's squared errors of the segment that ended, and start anew.
     fn flush(&mut self, squares: &mut [f64]) {
-        let n = self.coordinates.len();
+        let n = self.shifted;
         if n == 0 {
             return;
         }
-        let score = |j: usize| -> f64 {
-            self.coordinates
-                .iter()
-                .enumerate()
-                .filter(|(_, (_, rotation))| *rotation)
-                .map(|(slot, _)| self.sums[j * n + slot])
-                .sum()
-        };
+        let score = |j: usize| -> f64 { self.sums[j * n..(j + 1) * n].iter().sum() };
         // Ties go to the unshifted comparison (the middle shift) when it is among them.
         let middle = self.shifts.len() / 2;
         let best =
@@ -121,7 +130,8 @@ impl TimedSegment {
                     if score(j) < score(best) { j } else { best }
                 },
             );
-        for (slot, &(k, _)) in self.coordinates.iter().enumerate() {
+        let shifted = self.coordinates.iter().filter(|(_, s)| *s);
+        for (slot, &(k, _)) in shifted.enumerate() {
             squares[k] += self.sums[best * n + slot];
         }
         self.sums.iter_mut().for_each(|v| *v = 0.0);
@@ -130,12 +140,7 @@ impl TimedSegment {
 
 /// Replay `recording` through the controller on `cal` and compare the `which` coordinates with the clip at the
 /// time the user followed (`warps`), at the samples inside `window` (the controller fed from two clip periods
-/// before it) after the first 1.5 clip periods it was fed. Each coordinate is compared twice: at the warp's
-/// clip time ([`Errors::squares`]), and, each half cycle of a driver (a warp segment), at the clip time
-/// shifted by up to its warp's timing spread that fits the driver's rotations best ([`Errors::timed`]). The
-/// warp reads the time the user followed from the finger's turns, and a turn read a few hundredths of a
-/// second off (a flat tip, a bend step of noise) counts at the warp's time as the mapping's error where the
-/// limb moves fast; a pose off the clip's path is no nearer it at any shift.
+/// before it) after the first 1.5 clip periods it was fed, at the clip time `timing` says.
 pub(super) fn replay(
     cal: &Calibration,
     analysis: &ClipAnalysis,
@@ -143,6 +148,7 @@ pub(super) fn replay(
     warps: &[Warp],
     window: super::cycle::Window,
     which: Compared,
+    timing: Timing,
 ) -> Errors {
     let mut ctl = crate::controller::Controller::new(cal.clone());
     // The controller starts two clip periods before the window (its cycle estimates warm), and compares from
@@ -154,7 +160,6 @@ pub(super) fn replay(
     let n = cal.coordinates.len();
     let mut e = Errors {
         squares: vec![0.0; n],
-        timed: vec![0.0; n],
         counts: vec![0; n],
         speeds: Vec::new(),
         samples: 0,
@@ -176,7 +181,7 @@ pub(super) fn replay(
                 .timing_spread
                 .min(MAX_SHIFT_CYCLES * cal.clip_period)
                 .max(0.0);
-            let shifts: Vec<f64> = if spread > 0.0 {
+            let shifts: Vec<f64> = if timing == Timing::WithinSpread && spread > 0.0 {
                 SHIFTS.iter().map(|f| f * spread).collect()
             } else {
                 vec![0.0]
@@ -185,15 +190,19 @@ pub(super) fn replay(
                 .iter()
                 .filter(|&&(_, d)| d == driver)
                 .map(|&(k, _)| {
-                    let rotation = matches!(cal.coordinates[k].kind, Coordinate::Rotation { .. });
-                    (k, rotation)
+                    let d = &cal.coordinates[k];
+                    let rotation = matches!(d.kind, Coordinate::Rotation { .. });
+                    let read = which == Compared::Driven || d.category != Category::Exceptional;
+                    (k, shifts.len() > 1 && rotation && read)
                 })
                 .collect();
-            let sums = vec![0.0; shifts.len() * coordinates.len()];
+            let shifted = coordinates.iter().filter(|(_, s)| *s).count();
+            let sums = vec![0.0; shifts.len() * shifted];
             TimedSegment {
                 segment: None,
                 shifts,
                 coordinates,
+                shifted,
                 sums,
             }
         })
@@ -218,26 +227,26 @@ pub(super) fn replay(
                 continue;
             };
             let p = point(c);
-            for &(k, _) in &seg.coordinates {
-                let err = out.coordinates[k] - p.value(&analysis.curves[k]);
-                e.squares[k] += err * err;
+            for &(k, shifted) in &seg.coordinates {
                 e.counts[k] += 1;
-                if seg.shifts.len() == 1 {
-                    e.timed[k] += err * err;
+                if !shifted {
+                    let err = out.coordinates[k] - p.value(&analysis.curves[k]);
+                    e.squares[k] += err * err;
                 }
             }
-            if seg.shifts.len() == 1 {
+            if seg.shifted == 0 {
                 continue;
             }
             let segment = warp.segment(s.time);
             if seg.segment != segment {
-                seg.flush(&mut e.timed);
+                seg.flush(&mut e.squares);
                 seg.segment = segment;
             }
-            let m = seg.coordinates.len();
+            let m = seg.shifted;
             for (j, shift) in seg.shifts.iter().enumerate() {
                 let p = point(c + shift);
-                for (slot, &(k, _)) in seg.coordinates.iter().enumerate() {
+                let shifted = seg.coordinates.iter().filter(|(_, s)| *s);
+                for (slot, &(k, _)) in shifted.enumerate() {
                     let err = out.coordinates[k] - p.value(&analysis.curves[k]);
                     seg.sums[j * m + slot] += err * err;
                 }
@@ -246,7 +255,7 @@ pub(super) fn replay(
         e.samples += 1;
     }
     for seg in &mut timed {
-        seg.flush(&mut e.timed);
+        seg.flush(&mut e.squares);
     }
     e
 }
@@ -259,12 +268,19 @@ pub(super) fn measure_quality(
     warps: &[Warp],
 ) -> Quality {
     let Errors {
-        timed: mut sq,
+        squares: mut sq,
         mut counts,
         speeds,
         samples,
-        ..
-    } = replay(cal, analysis, recording, warps, None, Compared::Driven);
+    } = replay(
+        cal,
+        analysis,
+        recording,
+        warps,
+        None,
+        Compared::Driven,
+        Timing::WithinSpread,
+    );
     // The quality is in degrees: the rotations only.
     for (k, d) in cal.coordinates.iter().enumerate() {
         if !matches!(d.kind, Coordinate::Rotation { .. }) {
@@ -337,7 +353,15 @@ mod tests {
         );
         let q = |w: &[Warp]| measure_quality(&cal, analysis, &take.recording, w).rms_degrees;
         let at_warp = |w: &[Warp]| {
-            let e = replay(&cal, analysis, &take.recording, w, None, Compared::Driven);
+            let e = replay(
+                &cal,
+                analysis,
+                &take.recording,
+                w,
+                None,
+                Compared::Driven,
+                Timing::AtWarp,
+            );
             let rotations = cal
                 .coordinates
                 .iter()
