@@ -6,6 +6,13 @@ use super::model::{CYCLE_SAMPLES, CalibratedDriver, DriverCycle, SHAPE_SAMPLES};
 use super::warp::{Warp, clip_value};
 use crate::controller::{natural_swing, timing_spread};
 
+/// The standard deviation of the Gaussian that smooths each coordinate's mean cycle, seconds: half the amplitude
+/// at 16 Hz, 93% at 5 Hz, so a gait's motion passes and the capture's frame-to-frame jitter does not. In the
+/// clip that jitter cancels between the pelvis and the legs (the feet stay on the ground); the controller reads
+/// the pelvis and each leg at their own clocks, so it no longer cancels and shakes the feet (docs/fidelity.md,
+/// "The clip's jitter is not the feet's": the walks' tremble 0.32% -> 0.18% of the body's height).
+pub(super) const CYCLE_SMOOTHING: f64 = 0.012;
+
 /// Valid half cycles of each direction a driver's cycle needs.
 const MIN_HALVES: usize = 2;
 
@@ -193,13 +200,36 @@ pub(super) fn coordinate_cycle(
 ) -> Vec<f64> {
     let duration = curve.len() as f64 * frame_time;
     let cycles = ((duration / period) + 0.05).floor().max(1.0) as usize;
-    (0..CYCLE_SAMPLES)
+    let mean: Vec<f64> = (0..CYCLE_SAMPLES)
         .map(|j| {
             let c = j as f64 * period / CYCLE_SAMPLES as f64;
             (0..cycles)
                 .map(|m| clip_value(curve, c + m as f64 * period, frame_time, loops))
                 .sum::<f64>()
                 / cycles as f64
+        })
+        .collect();
+    smooth_cycle(&mean, CYCLE_SMOOTHING * CYCLE_SAMPLES as f64 / period)
+}
+
+/// A cycle's table smoothed by a circular Gaussian of `sigma` samples (as it is for none).
+fn smooth_cycle(values: &[f64], sigma: f64) -> Vec<f64> {
+    let n = values.len();
+    if sigma.is_nan() || sigma <= 0.0 || n == 0 {
+        return values.to_vec();
+    }
+    let reach = ((3.0 * sigma).ceil() as usize).min(n / 2);
+    let weights: Vec<f64> = (0..=reach)
+        .map(|d| (-0.5 * (d as f64 / sigma).powi(2)).exp())
+        .collect();
+    let total = weights[0] + 2.0 * weights[1..].iter().sum::<f64>();
+    (0..n)
+        .map(|i| {
+            let mut sum = weights[0] * values[i];
+            for (d, w) in weights.iter().enumerate().skip(1) {
+                sum += w * (values[(i + d) % n] + values[(i + n - d) % n]);
+            }
+            sum / total
         })
         .collect()
 }
@@ -234,7 +264,66 @@ mod tests {
             .collect();
         let c = coordinate_cycle(&curve, 0.01, true, 1.0);
         assert_eq!(c.len(), CYCLE_SAMPLES);
+        // The mean stride, less what the smoothing takes from a 1 Hz swing (0.3%).
+        let gain = (-0.5 * (std::f64::consts::TAU * CYCLE_SMOOTHING).powi(2)).exp();
         let quarter = c[CYCLE_SAMPLES / 4];
-        assert!((quarter - 1.05).abs() < 1e-6, "{quarter}");
+        assert!((quarter - 1.05 * gain).abs() < 1e-4, "{quarter}");
+    }
+
+    #[test]
+    fn the_mean_cycle_keeps_the_gait_and_drops_the_captures_jitter() {
+        // A 1 s stride with a fast feature (a 6 Hz dip, as at a heel strike) and frame-to-frame jitter of a
+        // 120 Hz capture, over two strides.
+        let gait = |t: f64| {
+            (std::f64::consts::TAU * t).sin() + 0.2 * (std::f64::consts::TAU * 6.0 * t).sin()
+        };
+        let curve: Vec<f64> = (0..240)
+            .map(|i| {
+                let t = i as f64 / 120.0;
+                gait(t) + if i % 2 == 0 { 0.01 } else { -0.01 }
+            })
+            .collect();
+        let c = coordinate_cycle(&curve, 1.0 / 120.0, true, 1.0);
+        let raw: Vec<f64> = (0..CYCLE_SAMPLES)
+            .map(|j| clip_value(&curve, j as f64 / CYCLE_SAMPLES as f64, 1.0 / 120.0, true))
+            .collect();
+        let n = CYCLE_SAMPLES as f64;
+        let wave = |j: usize, hz: f64| (std::f64::consts::TAU * hz * j as f64 / n).sin();
+        // Each table's size of the stride and of the dip, and what is left besides them.
+        let sizes = |v: &[f64]| {
+            let size = |hz: f64| {
+                2.0 / n
+                    * v.iter()
+                        .enumerate()
+                        .map(|(j, x)| x * wave(j, hz))
+                        .sum::<f64>()
+            };
+            let (a1, a6) = (size(1.0), size(6.0));
+            let left = v
+                .iter()
+                .enumerate()
+                .map(|(j, x)| (x - a1 * wave(j, 1.0) - a6 * wave(j, 6.0)).powi(2))
+                .sum::<f64>();
+            (a1, a6, (left / n).sqrt())
+        };
+        let (a1, a6, left) = sizes(&c);
+        let (_, _, raw_left) = sizes(&raw);
+        // The stride and the dip are kept (the dip to 90% of its size); the jitter (read at 96 samples a period,
+        // it beats down to 24 Hz) to under a fifth.
+        assert!(a1 > 0.99 && a6 > 0.85 * 0.2, "{a1} {a6}");
+        assert!(
+            raw_left > 0.005 && left < 0.2 * raw_left,
+            "{left} against {raw_left}"
+        );
+        // Round the period's end as anywhere else: a constant stays itself, and the seam is smooth.
+        let flat = smooth_cycle(&[2.0; CYCLE_SAMPLES], 1.5);
+        assert!(flat.iter().all(|v| (v - 2.0).abs() < 1e-12));
+        let mut step = vec![0.0; CYCLE_SAMPLES];
+        step[0] = 1.0;
+        let spread = smooth_cycle(&step, 1.5);
+        assert!((spread[1] - spread[CYCLE_SAMPLES - 1]).abs() < 1e-12 && spread[0] < 0.5);
+        assert!((spread.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        assert_eq!(smooth_cycle(&step, 0.0), step);
+        assert_eq!(smooth_cycle(&step, f64::NAN), step);
     }
 }

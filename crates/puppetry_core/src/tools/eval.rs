@@ -509,8 +509,9 @@ fn evaluate_with(
 /// The clip's cycles against their mean, over the leg joints: the RMS angle, degrees, between each frame of
 /// the clip and the pose of the calibration's mean cycles ([`CoordinateMapping::cycle`]; the rest value for a
 /// coordinate without one) at the same clip time, as a perfect clock with the clip's own swing would play
-/// them. A loop of one cycle has (nearly) none; a take whose strides differ has what the phase mapping and
-/// the paper's per-bend one alike cannot follow, since both repeat one cycle: the floor under the leg RMS.
+/// them. A loop of one cycle has little (the capture's frame-to-frame jitter, which the mean cycles are
+/// smoothed of: about half a degree on the CMU walk); a take whose strides differ has what the phase mapping
+/// and the paper's per-bend one alike cannot follow, since both repeat one cycle: the floor under the leg RMS.
 ///
 /// [`CoordinateMapping::cycle`]: crate::calibration::model::CoordinateMapping::cycle
 pub fn cycle_floor(reference: &Reference, cal: &Calibration, legs: &[usize]) -> Option<f64> {

@@ -47,10 +47,11 @@ fn the_realistic_player_drives_the_cmu_take_on_another_take() {
 #[test]
 fn a_loop_of_one_stride_has_no_floor_of_its_own() {
     // The same take cut to a loop of one cycle: the mean cycle is the cycle, and the floor is only the
-    // tables' interpolation (and a curve that turned wrong, as a rotation vector flipping at half a turn did,
-    // would show here).
+    // tables' interpolation and the capture's frame-to-frame jitter they are smoothed of (0.47 deg; 0.18 before
+    // the smoothing). A curve that turned wrong, as a rotation vector flipping at half a turn did, would show
+    // here by degrees.
     let Some(r) = cmu_walk(Some(1)) else { return };
     let f = evaluate(&r, PlayerKind::Ideal, &Default::default(), true).unwrap();
     let floor = f.cycle_floor.expect("a clip period");
-    assert!(floor < 0.3, "{}", f.summary(false));
+    assert!(floor < 0.6, "{}", f.summary(false));
 }
