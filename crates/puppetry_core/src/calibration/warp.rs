@@ -334,11 +334,21 @@ mod smoothing_tests {
             rms(&smooth),
             rms(&warp)
         );
-        // A steady pace without noise is kept exactly, edges included.
+        // The turns' scatter about the fitted pace is measured: near the noise's size (what the fit keeps of
+        // it is not counted), the uncertainty the quality allows for.
+        assert!(
+            (0.5 * rms(&warp)..1.2 * rms(&warp)).contains(&smooth.timing_spread),
+            "{} against {}",
+            smooth.timing_spread,
+            rms(&warp)
+        );
+        assert_eq!(warp.timing_spread, 0.0, "a warp not fitted has none");
+        // A steady pace without noise is kept exactly, edges included, and scatters by nothing.
         let steady = warp_of(&times, |_, t| 0.3 + 1.1 * t).smoothed(1.0);
         for e in &steady.events {
             assert!((e.clip_time - (0.3 + 1.1 * e.time)).abs() < 1e-9);
         }
+        assert!(steady.timing_spread < 1e-9, "{}", steady.timing_spread);
     }
 
     #[test]
