@@ -12,6 +12,7 @@ use super::crossval::cut_at;
 use super::fit::{FitInputs, fit_coordinates};
 use super::model::{Calibration, Category, Mapping};
 use super::quality::{Compared, Timing, replay};
+use super::report::{choice_measured, rms};
 use crate::coordinates::Coordinate;
 use glove_data::Recording;
 
@@ -124,7 +125,7 @@ fn folds(cal: &Calibration, inputs: &FitInputs) -> Option<[(Span, Span); 2]> {
 
 /// `cal` with its mapping functions and its drivers' cycles fitted on the recording's `train` window alone (the
 /// mapping of each coordinate kept).
-fn fitted_on(cal: &Calibration, inputs: &FitInputs, train: (f64, f64)) -> Calibration {
+fn fitted_on(cal: &Calibration, inputs: &FitInputs, train: Span) -> Calibration {
     let mut fold = cal.clone();
     let mappings: Vec<Mapping> = cal.coordinates.iter().map(|d| d.mapping).collect();
     fold.coordinates = fit_coordinates(inputs, Some(train));
@@ -161,17 +162,13 @@ pub(super) fn held_out_within_spread(
             counts[k] += e.counts[k];
         }
     }
-    let (mut sum, mut measured) = (0.0, 0usize);
-    for (k, d) in cal.coordinates.iter().enumerate() {
-        let chosen = d.held_out.is_some()
-            && matches!(d.kind, Coordinate::Rotation { .. })
-            && d.category != Category::Exceptional;
-        if chosen && counts[k] > 0 {
-            sum += squares[k] / counts[k] as f64;
-            measured += 1;
-        }
-    }
-    (measured > 0).then(|| (sum / measured as f64).sqrt().to_degrees())
+    let held_out = cal
+        .coordinates
+        .iter()
+        .enumerate()
+        .filter(|&(k, d)| choice_measured(d, false) && counts[k] > 0)
+        .map(|(k, _)| (squares[k] / counts[k] as f64).sqrt().to_degrees());
+    rms(held_out)
 }
 
 /// Whether a coordinate of `category` maps by phase, from its held-out squared errors `[per bend, by phase]`

@@ -103,36 +103,37 @@ const MAX_SHIFT_CYCLES: f64 = 0.1;
 struct TimedSegment {
     segment: Option<usize>,
     shifts: Vec<f64>,
-    /// The driver's compared coordinates, and whether each is compared at the shifts: the rotations the
-    /// timed figure is read from (the quality's, or the driven ones of the choice's); the others count at the
-    /// warp's time.
-    coordinates: Vec<(usize, bool)>,
-    /// How many of them are shifted.
-    shifted: usize,
-    /// Squared errors of the shifted ones, `[shift * shifted + slot]`.
+    /// The driver's compared coordinates that count at the warp's time.
+    plain: Vec<usize>,
+    /// Those compared at the shifts: the rotations the timed figure is read from (the quality's, or the
+    /// driven ones of the choice's).
+    shifted: Vec<usize>,
+    /// Squared errors of the shifted ones, `[shift * shifted.len() + slot]`.
     sums: Vec<f64>,
 }
 
 impl TimedSegment {
     /// Keep the best shift's squared errors of the segment that ended, and start anew.
     fn flush(&mut self, squares: &mut [f64]) {
-        let n = self.shifted;
+        let n = self.shifted.len();
         if n == 0 {
             return;
         }
-        let score = |j: usize| -> f64 { self.sums[j * n..(j + 1) * n].iter().sum() };
-        // Ties go to the unshifted comparison (the middle shift) when it is among them.
+        let scores: Vec<f64> = self.sums.chunks(n).map(|c| c.iter().sum()).collect();
+        // Ties go to the unshifted comparison (the middle shift).
         let middle = self.shifts.len() / 2;
-        let best =
-            (0..self.shifts.len()).fold(
-                middle,
-                |best, j| {
-                    if score(j) < score(best) { j } else { best }
-                },
-            );
-        let shifted = self.coordinates.iter().filter(|(_, s)| *s);
-        for (slot, &(k, _)) in shifted.enumerate() {
-            squares[k] += self.sums[best * n + slot];
+        let best = (0..scores.len()).fold(
+            middle,
+            |best, j| {
+                if scores[j] < scores[best] { j } else { best }
+            },
+        );
+        for (&k, e) in self
+            .shifted
+            .iter()
+            .zip(&self.sums[best * n..(best + 1) * n])
+        {
+            squares[k] += e;
         }
         self.sums.iter_mut().for_each(|v| *v = 0.0);
     }
@@ -186,22 +187,21 @@ pub(super) fn replay(
             } else {
                 vec![0.0]
             };
-            let coordinates: Vec<(usize, bool)> = compared
+            let (shifted, plain): (Vec<usize>, Vec<usize>) = compared
                 .iter()
                 .filter(|&&(_, d)| d == driver)
-                .map(|&(k, _)| {
+                .map(|&(k, _)| k)
+                .partition(|&k| {
                     let d = &cal.coordinates[k];
                     let rotation = matches!(d.kind, Coordinate::Rotation { .. });
                     let read = which == Compared::Driven || d.category != Category::Exceptional;
-                    (k, shifts.len() > 1 && rotation && read)
-                })
-                .collect();
-            let shifted = coordinates.iter().filter(|(_, s)| *s).count();
-            let sums = vec![0.0; shifts.len() * shifted];
+                    shifts.len() > 1 && rotation && read
+                });
+            let sums = vec![0.0; shifts.len() * shifted.len()];
             TimedSegment {
                 segment: None,
                 shifts,
-                coordinates,
+                plain,
                 shifted,
                 sums,
             }
@@ -227,14 +227,12 @@ pub(super) fn replay(
                 continue;
             };
             let p = point(c);
-            for &(k, shifted) in &seg.coordinates {
+            for &k in &seg.plain {
+                let err = out.coordinates[k] - p.value(&analysis.curves[k]);
+                e.squares[k] += err * err;
                 e.counts[k] += 1;
-                if !shifted {
-                    let err = out.coordinates[k] - p.value(&analysis.curves[k]);
-                    e.squares[k] += err * err;
-                }
             }
-            if seg.shifted == 0 {
+            if seg.shifted.is_empty() {
                 continue;
             }
             let segment = warp.segment(s.time);
@@ -242,14 +240,16 @@ pub(super) fn replay(
                 seg.flush(&mut e.squares);
                 seg.segment = segment;
             }
-            let m = seg.shifted;
+            let m = seg.shifted.len();
             for (j, shift) in seg.shifts.iter().enumerate() {
                 let p = point(c + shift);
-                let shifted = seg.coordinates.iter().filter(|(_, s)| *s);
-                for (slot, &(k, _)) in shifted.enumerate() {
+                for (slot, &k) in seg.shifted.iter().enumerate() {
                     let err = out.coordinates[k] - p.value(&analysis.curves[k]);
                     seg.sums[j * m + slot] += err * err;
                 }
+            }
+            for &k in &seg.shifted {
+                e.counts[k] += 1;
             }
         }
         e.samples += 1;

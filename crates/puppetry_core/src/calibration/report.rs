@@ -207,8 +207,7 @@ impl Calibration {
     ) -> impl Iterator<Item = (&CoordinateMapping, (f64, f64))> {
         self.coordinates
             .iter()
-            .filter(|d| matches!(d.kind, Coordinate::Rotation { .. }))
-            .filter(move |d| (d.category == Category::Exceptional) == exceptional)
+            .filter(move |d| choice_measured(d, exceptional))
             .filter_map(|d| d.held_out.map(|h| (d, h)))
     }
 
@@ -236,6 +235,14 @@ impl Calibration {
     }
 }
 
+/// Whether `d` is a rotation whose mapping choice was measured ([`CoordinateMapping::held_out`]): of the
+/// finger's period (or half of it), or an `exceptional` one.
+pub(super) fn choice_measured(d: &CoordinateMapping, exceptional: bool) -> bool {
+    matches!(d.kind, Coordinate::Rotation { .. })
+        && (d.category == Category::Exceptional) == exceptional
+        && d.held_out.is_some()
+}
+
 /// Whether the controller moves `d` by phase: a driven coordinate so mapped, or an exceptional one following
 /// its mean cycle.
 fn by_phase(d: &CoordinateMapping) -> bool {
@@ -248,7 +255,7 @@ fn as_chosen(d: &CoordinateMapping, (other, phase): (f64, f64)) -> f64 {
 }
 
 /// The root mean square of some errors; `None` for none.
-fn rms(errors: impl Iterator<Item = f64>) -> Option<f64> {
+pub(super) fn rms(errors: impl Iterator<Item = f64>) -> Option<f64> {
     let (sum, n) = errors.fold((0.0, 0usize), |(s, n), e| (s + e * e, n + 1));
     (n > 0).then(|| (sum / n as f64).sqrt())
 }
