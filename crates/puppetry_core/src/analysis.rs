@@ -41,6 +41,13 @@ pub struct EffectorTrack {
     pub mean_speed: f64,
 }
 
+impl EffectorTrack {
+    /// Its mean height relative to the pelvis over the clip (0 for a track of no frames).
+    pub fn mean_height(&self) -> f64 {
+        self.relative.iter().map(|p| p.y).sum::<f64>() / self.relative.len().max(1) as f64
+    }
+}
+
 /// Everything calibration needs to know about the clip.
 #[derive(Clone, Debug)]
 pub struct ClipAnalysis {
@@ -81,7 +88,7 @@ impl ClipAnalysis {
         let heights: Vec<f64> = self
             .effectors
             .iter()
-            .map(|e| e.relative.iter().map(|p| p.y).sum::<f64>() / e.relative.len().max(1) as f64)
+            .map(EffectorTrack::mean_height)
             .collect();
         let lowest = heights.iter().cloned().fold(f64::MAX, f64::min);
         (0..self.effectors.len())

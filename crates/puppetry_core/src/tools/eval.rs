@@ -220,30 +220,22 @@ fn hip_and_knee(reference: &Reference, cal: &Calibration, legs: &[usize]) -> [Op
     };
     // Of those, a foot: the lowest (a rig's hands may hang within the band of the low effectors, and follow the
     // index finger too), among the lowest the one of least phase shift.
+    let index_feet: Vec<&crate::calibration::EffectorMatch> =
+        cal.effectors.iter().filter(on_leg).filter(index).collect();
     let height = |joint: usize| {
         a.effectors
             .iter()
             .find(|e| e.joint == joint)
-            .map_or(0.0, |e| {
-                e.relative.iter().map(|p| p.y).sum::<f64>() / e.relative.len().max(1) as f64
-            })
+            .map_or(0.0, crate::analysis::EffectorTrack::mean_height)
     };
-    let lowest = cal
-        .effectors
+    let lowest = index_feet
         .iter()
-        .filter(on_leg)
-        .filter(index)
         .map(|e| height(e.joint))
         .fold(f64::INFINITY, f64::min);
-    let near_lowest = |e: &&crate::calibration::EffectorMatch| {
-        height(e.joint) <= lowest + FOOT_BAND * a.body.size
-    };
-    let primary = cal
-        .effectors
+    let primary = index_feet
         .iter()
-        .filter(on_leg)
-        .filter(index)
-        .filter(near_lowest)
+        .copied()
+        .filter(|e| height(e.joint) <= lowest + FOOT_BAND * a.body.size)
         .min_by(|a, b| a.delay.total_cmp(&b.delay))
         .or_else(|| cal.effectors.iter().find(on_leg));
     // The joints of that limb alone: not a spine above both fore legs, where a leg that another driver moves
@@ -293,10 +285,8 @@ fn hip_and_knee(reference: &Reference, cal: &Calibration, legs: &[usize]) -> [Op
     // Of those, first the joints above a low effector of the index finger (an IK rig's thigh and shin end in
     // an effector of their own): the same leg, not an arm or the other leg.
     let of_index = |j: usize| {
-        cal.effectors
+        index_feet
             .iter()
-            .filter(on_leg)
-            .filter(index)
             .any(|e| e.joint == j || cal.skeleton.is_ancestor(j, e.joint))
     };
     let mut others: Vec<(bool, usize, f64)> = legs
