@@ -4,6 +4,8 @@
 //! Three headless apps per count, each `MinimalPlugins` + `TransformPlugin` + `AssetPlugin` and the same
 //! skeletons (spawned by `puppetry::spawn_skeleton`):
 //! - `skeletons`: nothing animates them (transform propagation and the schedule alone: the baseline);
+//! - `skeletons_moved`: one system sets every joint's rotation each frame and nothing else, so that every
+//!   transform changes and propagates: the least any animation system of these characters pays;
 //! - `puppetry`: `GloveInputPlugin` + `PuppetryPlugin`, every puppet calibrated and under control, one mock
 //!   glove fed one mimicry sample per frame (each puppet runs its own controller on it);
 //! - `puppetry_own_calibrations`: the same, but each puppet from its own calibration asset (as if each had
@@ -79,6 +81,24 @@ fn skeletons_app(clip: &Clip, n: usize) -> App {
     let mut app = base_app();
     app.finish();
     spawn_skeletons(&mut app, clip, n);
+    app
+}
+
+/// Skeletons whose every joint is turned each frame by one trivial system: the floor of any animation.
+fn moved_skeletons_app(clip: &Clip, n: usize) -> App {
+    let mut app = skeletons_app(clip, n);
+    app.add_systems(
+        Update,
+        |time: Res<Time>, mut joints: Query<&mut Transform, With<Name>>| {
+            let r = Quat::from_rotation_x(time.elapsed_secs().sin());
+            for mut t in &mut joints {
+                t.rotation = r;
+            }
+        },
+    );
+    for _ in 0..10 {
+        app.update();
+    }
     app
 }
 
@@ -269,6 +289,11 @@ fn frame_cost(c: &mut Criterion) {
     for n in COUNTS {
         let mut app = skeletons_app(&clip, n);
         group.bench_with_input(BenchmarkId::new("skeletons", n), &n, |b, _| {
+            b.iter(|| app.update())
+        });
+        drop(app);
+        let mut app = moved_skeletons_app(&clip, n);
+        group.bench_with_input(BenchmarkId::new("skeletons_moved", n), &n, |b, _| {
             b.iter(|| app.update())
         });
         drop(app);
