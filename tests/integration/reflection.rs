@@ -9,7 +9,7 @@ use glove_input::{
     mock,
 };
 use puppetry::prelude::*;
-use puppetry::{PuppetJointOf, PuppetJoints, StageStep};
+use puppetry::{PuppetJoints, StageStep};
 use std::any::TypeId;
 
 fn app() -> App {
@@ -42,7 +42,6 @@ fn public_types_are_registered() {
         ("PuppetMode", TypeId::of::<PuppetMode>()),
         ("LocomotionIntent", TypeId::of::<LocomotionIntent>()),
         ("PuppetJoints", TypeId::of::<PuppetJoints>()),
-        ("PuppetJointOf", TypeId::of::<PuppetJointOf>()),
         ("PuppetrySettings", TypeId::of::<PuppetrySettings>()),
         ("StageStep", TypeId::of::<StageStep>()),
         ("CalibrationStarted", TypeId::of::<CalibrationStarted>()),

@@ -470,6 +470,11 @@ impl Control {
     }
 }
 
+/// The joint entities of a puppet, by skeleton joint index.
+#[derive(Component, Debug, Default, Clone, Reflect)]
+#[reflect(Component, Default, Debug)]
+pub struct PuppetJoints(pub Vec<Option<Entity>>);
+
 /// Settings of the calibration stage.
 #[derive(Resource, Clone, Debug, Reflect)]
 #[reflect(Resource, Debug, Default)]

@@ -16,7 +16,6 @@ mod asset;
 pub mod clip_asset;
 mod components;
 pub mod convert;
-mod joints;
 mod stage;
 mod systems;
 #[cfg(feature = "ui")]
@@ -27,11 +26,10 @@ pub use clip_asset::{ClipLibrary, ClipLibraryLoader, ClipLibrarySettings, ClipLo
 pub use components::StageStep;
 pub use components::*;
 pub use convert::ToBevy;
-pub use joints::{PuppetJointOf, PuppetJoints, find_joints, write_pose};
 pub use puppetry_core;
 pub use puppetry_core::blend::BlendRole;
 pub use stage::StageEvent;
-pub use systems::{spawn_puppet, spawn_skeleton, spawn_skeleton_joints};
+pub use systems::{find_joints, spawn_puppet, spawn_skeleton, spawn_skeleton_joints, write_pose};
 
 use bevy::prelude::*;
 
@@ -86,7 +84,7 @@ impl Plugin for PuppetryPlugin {
                 Update,
                 (
                     systems::resolve_clip_assets,
-                    joints::bind_joints,
+                    systems::bind_joints,
                     systems::load_calibrations,
                     systems::give_bend_ranges,
                 )
@@ -101,7 +99,7 @@ impl Plugin for PuppetryPlugin {
             )
             .add_systems(
                 Update,
-                (systems::run_controllers, joints::write_joint_transforms)
+                (systems::run_controllers, systems::write_joint_transforms)
                     .chain()
                     .in_set(PuppetrySystems::Control),
             );

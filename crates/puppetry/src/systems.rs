@@ -1,5 +1,4 @@
-use crate::components::{CalibrationFit, Control, Stage, StageStep};
-use crate::joints::{PuppetJoints, write_pose};
+use crate::components::{CalibrationFit, Control, PuppetJoints, Stage, StageStep};
 use crate::stage::StageEvent;
 use crate::{
     CalibrationAsset, CalibrationFailed, CalibrationFinished, CalibrationStarted, ClipLibrary,
@@ -11,8 +10,9 @@ use bevy::tasks::{AsyncComputeTaskPool, block_on, futures_lite::future};
 use glove_device::{BendRange, Finger};
 use glove_input::{Glove, GloveConnected, GloveRegistry, GloveSampleEvent, GloveSettings};
 use puppetry_core::blend::BlendController;
-use puppetry_core::skeleton::Skeleton;
+use puppetry_core::skeleton::{Pose, Skeleton};
 use puppetry_core::{Calibration, CalibrationOptions, CompiledCalibration, Controller, calibrate};
+use std::collections::HashMap;
 
 use crate::convert::ToBevy;
 
@@ -154,6 +154,55 @@ pub(crate) fn resolve_clip_assets(
         puppet.clip_ready = true;
         *mode = PuppetMode::Starting;
         commands.entity(entity).remove::<PuppetJoints>();
+    }
+}
+
+/// The entities of `skeleton`'s joints among `root` and its descendants, by `Name` (the first of a name), once
+/// most of them are there (`None` before: a glTF scene spawns its nodes a few frames after its root). A joint
+/// not found stays `None` and is left still. For a game's own playback of a clip on a character (see
+/// [`write_pose`]).
+pub fn find_joints(
+    root: Entity,
+    skeleton: &Skeleton,
+    children: &Query<&Children>,
+    names: &Query<&Name>,
+) -> Option<PuppetJoints> {
+    let mut by_name: HashMap<&str, Entity> = HashMap::new();
+    for e in std::iter::once(root).chain(children.iter_descendants(root)) {
+        if let Ok(n) = names.get(e) {
+            by_name.entry(n.as_str()).or_insert(e);
+        }
+    }
+    let joints: Vec<Option<Entity>> = skeleton
+        .joints
+        .iter()
+        .map(|j| by_name.get(j.name.as_str()).copied())
+        .collect();
+    let found = joints.iter().filter(|j| j.is_some()).count();
+    (found * 2 >= joints.len() && found > 0).then_some(PuppetJoints(joints))
+}
+
+/// Find each puppet's joints among its descendants by name (including the puppet itself).
+pub(crate) fn bind_joints(
+    mut commands: Commands,
+    puppets: Query<(Entity, &Puppet), Without<PuppetJoints>>,
+    children: Query<&Children>,
+    names: Query<&Name>,
+) {
+    for (entity, puppet) in &puppets {
+        if !puppet.clip_ready {
+            continue;
+        }
+        if let Some(joints) = find_joints(entity, &puppet.clip.skeleton, &children, &names) {
+            let missing = joints.0.iter().filter(|j| j.is_none()).count();
+            if missing > 0 {
+                warn!(
+                    "puppet {entity}: {missing} of {} joints not found by name; they stay still",
+                    joints.0.len()
+                );
+            }
+            commands.entity(entity).insert(joints);
+        }
     }
 }
 
@@ -574,6 +623,32 @@ pub(crate) fn run_calibration_stage(
     }
 }
 
+/// Write a pose of a clip's skeleton to its joint entities' local transforms, clip units times `scale` (a glTF
+/// skeleton's baked parent frame taken back out: the engine keeps the nodes above the root joint). What the
+/// plugin does each frame; public for a game's own playback of a clip (a keyboard mode's walk).
+pub fn write_pose(
+    pose: &Pose,
+    skeleton: &Skeleton,
+    joints: &PuppetJoints,
+    scale: f32,
+    transforms: &mut Query<&mut Transform>,
+) {
+    for (j, e) in joints.0.iter().enumerate() {
+        let (Some(e), Some(r), Some(t)) = (e, pose.rotations.get(j), pose.translations.get(j))
+        else {
+            continue;
+        };
+        if j >= skeleton.len() {
+            continue;
+        }
+        let (t, r) = skeleton.file_local(j, *t, *r);
+        if let Ok(mut tf) = transforms.get_mut(*e) {
+            tf.rotation = r.to_bevy();
+            tf.translation = t.to_bevy() * scale;
+        }
+    }
+}
+
 /// Feed each controlled puppet its glove's new samples (or, with none for a while, let it settle to rest),
 /// and publish its locomotion intent.
 pub(crate) fn run_controllers(
@@ -627,4 +702,22 @@ pub(crate) fn run_controllers(
                 glove_active: connected && !stale,
             };
         });
+}
+
+/// Write each controlled puppet's pose to its joints' transforms.
+pub(crate) fn write_joint_transforms(
+    puppets: Query<(&Puppet, &PuppetMode, &PuppetJoints)>,
+    mut transforms: Query<&mut Transform>,
+) {
+    for (puppet, mode, joints) in &puppets {
+        if let PuppetMode::Controlling(control) = mode {
+            write_pose(
+                &control.output().pose,
+                &puppet.clip.skeleton,
+                joints,
+                puppet.joint_units,
+                &mut transforms,
+            );
+        }
+    }
 }

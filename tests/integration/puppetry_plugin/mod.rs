@@ -6,7 +6,7 @@ use glove_device::{FilterSettings, GloveSample, Recording};
 use glove_input::{GloveInputPlugin, mock};
 use puppetry::ToBevy;
 use puppetry::prelude::*;
-use puppetry::{PuppetJointOf, PuppetJoints, StageStep, spawn_skeleton};
+use puppetry::{PuppetJoints, StageStep, spawn_skeleton};
 use puppetry_core::analysis::analyse_clip;
 use puppetry_core::looping::make_loop;
 use puppetry_core::tools::mimic::{MimicSettings, synthesize_mimic};
@@ -405,15 +405,6 @@ fn several_puppets_follow_their_own_gloves() {
             .rotation
     };
     assert!(knee(puppets[0]).angle_between(knee(puppets[1])) > 1e-3);
-    // Each joint entity links back to its own puppet, as the joint it is.
-    let knee_index = clip.skeleton.find("LeftLeg").unwrap();
-    for p in &puppets {
-        let link = app
-            .world()
-            .get::<PuppetJointOf>(joint(&app, *p, "LeftLeg", &clip))
-            .expect("a bound joint links to its puppet");
-        assert_eq!((link.puppet(), link.index()), (*p, knee_index));
-    }
 }
 
 /// CesiumMan's skeleton hangs below two rotated glTF nodes, which the core bakes into its clip. The plugin
