@@ -100,6 +100,10 @@ pub struct GloveInputPlugin {
     pub sources: Vec<glove_device::GloveSourceSpec>,
 }
 
+#[allow(
+    clippy::derivable_impls,
+    reason = "derivable only when the `hid` and `gamepad` features are both off"
+)]
 impl Default for GloveInputPlugin {
     fn default() -> Self {
         GloveInputPlugin {
