@@ -109,7 +109,8 @@ enum Command {
         /// Per-joint errors and the error by phase of the cycle.
         #[arg(long)]
         verbose: bool,
-        /// Direction hysteresis of the controller, as a fraction of the finger's range (default 0.1).
+        /// Direction hysteresis of the controller, as a fraction of the finger's range. Default: 0.1, or 0.2
+        /// where that measures closer on cycles each fit never saw; given, it is used as it is.
         #[arg(long, value_parser = within(0.0, 0.5, ""))]
         hysteresis: Option<f64>,
         /// Feed the raw samples, without the 1€ filter a game's glove input applies.
@@ -636,6 +637,7 @@ fn cmd_eval(
     let mut options = CalibrationOptions::default();
     if let Some(h) = hysteresis {
         options.control.hysteresis = h;
+        options.choose_hysteresis = false;
     }
     options.control.plant_feet = plant_feet;
     let reference = load_reference_within(clip, drop, loop_cycles)?;

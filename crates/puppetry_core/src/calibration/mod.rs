@@ -33,7 +33,7 @@ pub use model::{
     CALIBRATION_VERSION, CalibratedDriver, Calibration, Category, ControlSettings,
     CoordinateMapping, DelayedDriver, DriverCycle, DriverSignal, EffectorMatch, Mapping, Quality,
 };
-pub use options::{CalibrationOptions, MIN_MATCH_SCORE};
+pub use options::{CalibrationOptions, MAX_CHOSEN_HYSTERESIS, MIN_MATCH_SCORE, WIDER_TURN};
 pub use quality::POOR_QUALITY_DEGREES;
 
 use crate::reference::Reference;
@@ -65,7 +65,8 @@ pub fn calibrate_reference(
     let effector_delay = phase_shifts(analysis, clip, drivers.hop, &mut matching);
     let (delayed_drivers, joint_delayed_driver) =
         joint_delayed_drivers(analysis, clip, drivers.hop, &matching, &effector_delay);
-    let inputs = FitInputs::new(
+    let wider = wider_turn(options);
+    let mut inputs = FitInputs::new(
         analysis,
         clip,
         &drivers,
@@ -120,6 +121,25 @@ pub fn calibrate_reference(
     };
     check_legs_driven(&cal, analysis)?;
     choice::choose_mappings(&mut cal, &inputs, recording);
+    if let Some(wider) = &wider {
+        let wide_inputs = FitInputs::new(
+            analysis,
+            clip,
+            &drivers,
+            &warps,
+            inputs.driver_cals,
+            &delayed_drivers,
+            &joint_delayed_driver,
+            wider,
+        );
+        let wide = refitted(&cal, &wide_inputs, recording);
+        if let (Some(w), Some(b)) = (wide.held_out_degrees(), cal.held_out_degrees())
+            && w < b
+        {
+            cal = wide;
+            inputs = wide_inputs;
+        }
+    }
     cal.validate().map_err(CalibrationError::Invalid)?;
     cal.quality = measure_quality(&cal, analysis, recording, &warps);
     // Judged as the quality is, allowing for the warp's timing; measured only where the choice's own figure (at
@@ -153,6 +173,31 @@ pub fn calibrate_reference(
     Ok(cal)
 }
 
+/// The options with the wider soft turn the calibration also tries ([`CalibrationOptions::choose_hysteresis`]),
+/// or `None` where it tries none (the choice off, or the given turn already as wide as the choice goes).
+fn wider_turn(options: &CalibrationOptions) -> Option<CalibrationOptions> {
+    let h = options.control.hysteresis;
+    let wide = (h * options::WIDER_TURN).min(options::MAX_CHOSEN_HYSTERESIS);
+    (options.choose_hysteresis && wide > h).then(|| {
+        let mut wider = options.clone();
+        wider.control.hysteresis = wide;
+        wider
+    })
+}
+
+/// `cal` fitted again on `inputs` (whose options differ in the control settings): its mapping functions,
+/// drivers' cycles and settings, and each coordinate's mapping chosen again on cycles each fit never saw.
+fn refitted(cal: &Calibration, inputs: &FitInputs, recording: &Recording) -> Calibration {
+    let mut fitted = cal.clone();
+    fitted.coordinates = fit_coordinates(inputs, None);
+    for (dc, cycle) in fitted.drivers.iter_mut().zip(inputs.driver_cycles(None)) {
+        dc.cycle = cycle;
+    }
+    fitted.settings = inputs.options.control.clone();
+    choice::choose_mappings(&mut fitted, inputs, recording);
+    fitted
+}
+
 /// What the calibration's unit tests share.
 #[cfg(test)]
 pub(super) mod test_support {
@@ -175,5 +220,46 @@ pub(super) mod test_support {
         let take =
             crate::tools::player::play(&reference.clip, &reference.analysis, &player).unwrap();
         (reference, take)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_wider_turn_is_kept_only_where_it_measures_closer_on_cycles_never_fitted() {
+        let (reference, take) = test_support::authored_walk_take();
+        let pinned = |h: f64| {
+            let mut o = CalibrationOptions {
+                choose_hysteresis: false,
+                ..Default::default()
+            };
+            o.control.hysteresis = h;
+            calibrate_reference(&reference, &take.recording, &o).unwrap()
+        };
+        let (narrow, wide) = (pinned(0.1), pinned(0.2));
+        assert_eq!(narrow.settings.hysteresis, 0.1);
+        assert_eq!(wide.settings.hysteresis, 0.2);
+        let chosen = calibrate_reference(&reference, &take.recording, &Default::default()).unwrap();
+        let (n, w) = (
+            narrow.held_out_degrees().unwrap(),
+            wide.held_out_degrees().unwrap(),
+        );
+        let expected = if w < n { 0.2 } else { 0.1 };
+        assert_eq!(
+            chosen.settings.hysteresis, expected,
+            "held out {n} at 0.1, {w} at 0.2"
+        );
+        assert_eq!(chosen.held_out_degrees().unwrap(), n.min(w));
+        // A given turn as wide as the choice goes is not widened further.
+        let mut o = CalibrationOptions::default();
+        o.control.hysteresis = options::MAX_CHOSEN_HYSTERESIS;
+        assert!(wider_turn(&o).is_none());
+        o.control.hysteresis = 0.2;
+        assert_eq!(
+            wider_turn(&o).map(|w| w.control.hysteresis),
+            Some(options::MAX_CHOSEN_HYSTERESIS)
+        );
     }
 }

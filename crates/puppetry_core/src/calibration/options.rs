@@ -33,7 +33,18 @@ pub struct CalibrationOptions {
     /// Standard deviation of the centred smoothing of the finger values the mapping functions are fitted to,
     /// seconds (default 0.025; 0 for none).
     pub fit_smoothing_s: f64,
+    /// Whether the calibration also tries [`WIDER_TURN`] times the control's direction hysteresis (the width of
+    /// the soft turn between the rising and falling mappings at a finger's tip and pit) and keeps it where
+    /// that measures closer on cycles each fit never saw (default on). Off: `control.hysteresis` as given.
+    pub choose_hysteresis: bool,
 }
+
+/// The wider turn the calibration tries ([`CalibrationOptions::choose_hysteresis`]): twice the given
+/// hysteresis, at most [`MAX_CHOSEN_HYSTERESIS`].
+pub const WIDER_TURN: f64 = 2.0;
+
+/// The widest hysteresis the choice gives, as a fraction of the finger's range.
+pub const MAX_CHOSEN_HYSTERESIS: f64 = 0.3;
 
 /// The default [`CalibrationOptions::min_match_score`]: a finger whose best limb agrees with it in direction
 /// less than this on average (1 is always the same direction, 0 unrelated) followed nothing on screen.
@@ -52,6 +63,7 @@ impl Default for CalibrationOptions {
             lag_search: (-0.15, 0.35),
             limb_speed_fraction: 0.3,
             fit_smoothing_s: 0.025,
+            choose_hysteresis: true,
         }
     }
 }
