@@ -252,6 +252,15 @@ mod tests {
             "held out {n} at 0.1, {w} at 0.2"
         );
         assert_eq!(chosen.held_out_degrees().unwrap(), n.min(w));
+        // The report says the width it chose.
+        let line = chosen.mapping_choice().unwrap();
+        assert!(
+            line.ends_with(&format!(
+                "blended over {:.0}% of its range",
+                100.0 * expected
+            )),
+            "{line}"
+        );
         // A given turn as wide as the choice goes is not widened further.
         let mut o = CalibrationOptions::default();
         o.control.hysteresis = options::MAX_CHOSEN_HYSTERESIS;
