@@ -91,6 +91,17 @@ impl<'a> FitInputs<'a> {
         }
     }
 
+    /// The same inputs under other control settings (`options` differing from these only there): the
+    /// smoothed drivers, which depend on the fit's smoothing alone, are kept.
+    pub(super) fn with_options(&self, options: &'a CalibrationOptions) -> Self {
+        debug_assert_eq!(options.fit_smoothing_s, self.options.fit_smoothing_s);
+        FitInputs {
+            options,
+            smoothed: self.smoothed.clone(),
+            ..*self
+        }
+    }
+
     /// Each driver's cycle for the phase mapping, from the recording's half cycles inside `window`.
     pub(super) fn driver_cycles(&self, window: Window) -> Vec<Option<DriverCycle>> {
         (0..self.driver_cals.len())

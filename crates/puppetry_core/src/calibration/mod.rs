@@ -76,11 +76,6 @@ pub fn calibrate_reference(
         &joint_delayed_driver,
         options,
     );
-    let coordinates = fit_coordinates(&inputs, None);
-    let mut driver_cals = driver_cals.clone();
-    for (dc, cycle) in driver_cals.iter_mut().zip(inputs.driver_cycles(None)) {
-        dc.cycle = cycle;
-    }
     let (u, user_lag, assignment) = (&drivers.u, matching.user_lag, &matching.assignment);
     let (period, warnings, sk) = (analysis.period, Vec::new(), &clip.skeleton);
     let n_eff = analysis.effectors.len();
@@ -107,9 +102,9 @@ pub fn calibrate_reference(
         stride_measured: analysis.stride_measured,
         heading: analysis.heading,
         travel_joint: analysis.body.travel_joint,
-        drivers: driver_cals,
+        drivers: driver_cals.clone(),
         delayed_drivers: delayed_drivers.clone(),
-        coordinates,
+        coordinates: Vec::new(),
         effectors,
         feet: crate::feet::find_feet(analysis, clip, &joint_delayed_driver),
         user_lag,
@@ -119,19 +114,11 @@ pub fn calibrate_reference(
         quality: Quality::default(),
         warnings,
     };
+    fit_whole(&mut cal, &inputs);
     check_legs_driven(&cal, analysis)?;
     choice::choose_mappings(&mut cal, &inputs, recording);
     if let Some(wider) = &wider {
-        let wide_inputs = FitInputs::new(
-            analysis,
-            clip,
-            &drivers,
-            &warps,
-            inputs.driver_cals,
-            &delayed_drivers,
-            &joint_delayed_driver,
-            wider,
-        );
+        let wide_inputs = inputs.with_options(wider);
         let wide = refitted(&cal, &wide_inputs, recording);
         if let (Some(w), Some(b)) = (wide.held_out_degrees(), cal.held_out_degrees())
             && w < b
@@ -185,15 +172,21 @@ fn wider_turn(options: &CalibrationOptions) -> Option<CalibrationOptions> {
     })
 }
 
-/// `cal` fitted again on `inputs` (whose options differ in the control settings): its mapping functions,
-/// drivers' cycles and settings, and each coordinate's mapping chosen again on cycles each fit never saw.
-fn refitted(cal: &Calibration, inputs: &FitInputs, recording: &Recording) -> Calibration {
-    let mut fitted = cal.clone();
-    fitted.coordinates = fit_coordinates(inputs, None);
-    for (dc, cycle) in fitted.drivers.iter_mut().zip(inputs.driver_cycles(None)) {
+/// Stage 6 on the whole recording: `cal`'s mapping functions and drivers' cycles fitted on `inputs`, with the
+/// control settings they were fitted under.
+fn fit_whole(cal: &mut Calibration, inputs: &FitInputs) {
+    cal.coordinates = fit_coordinates(inputs, None);
+    for (dc, cycle) in cal.drivers.iter_mut().zip(inputs.driver_cycles(None)) {
         dc.cycle = cycle;
     }
-    fitted.settings = inputs.options.control.clone();
+    cal.settings = inputs.options.control.clone();
+}
+
+/// `cal` fitted again on `inputs` (whose options differ in the control settings), and each coordinate's
+/// mapping chosen again on cycles each fit never saw.
+fn refitted(cal: &Calibration, inputs: &FitInputs, recording: &Recording) -> Calibration {
+    let mut fitted = cal.clone();
+    fit_whole(&mut fitted, inputs);
     choice::choose_mappings(&mut fitted, inputs, recording);
     fitted
 }

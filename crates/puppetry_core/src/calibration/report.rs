@@ -166,7 +166,8 @@ impl Calibration {
     }
 
     /// The mapping choice in one line: how many driven rotations follow the clip by phase, the held-out
-    /// errors that chose it, and the width of the fingers' soft turn (chosen on the same cycles unless given); `None` when no choice was measured (an older file, or a recording too short).
+    /// errors that chose it, and the width of the fingers' soft turn (chosen on the same cycles unless given);
+    /// `None` when no choice was measured (an older file, or a recording too short).
     pub fn mapping_choice(&self) -> Option<String> {
         let Some(chosen) = self.held_out_degrees() else {
             // Tables fitted but no choice measured: each half of the recording was too short for them.
