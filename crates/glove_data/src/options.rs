@@ -54,6 +54,20 @@ pub fn whole_within(
     }
 }
 
+/// A parser of a switch given as `on` or `off` (any case), for an option whose default is chosen unless given.
+///
+/// # Errors
+/// Anything else, with a message that says what to give.
+pub fn on_off(text: &str) -> Result<bool, String> {
+    match text.trim().to_ascii_lowercase().as_str() {
+        "on" => Ok(true),
+        "off" => Ok(false),
+        _ => Err(format!(
+            "{text:?} is neither on nor off; give `on` or `off`"
+        )),
+    }
+}
+
 /// Parse `text` as a finite number in `min..=max`; the message says the range and the unit.
 ///
 /// # Errors
@@ -194,6 +208,16 @@ mod tests {
         for bad in ["0", "100001", "18446744073709551616", "-1", "1.5", "NaN"] {
             let e = frames(bad).unwrap_err();
             assert!(e.contains("from 1 to 100000 frames"), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn a_switch_is_on_or_off_and_nothing_else() {
+        assert_eq!(on_off("on"), Ok(true));
+        assert_eq!(on_off(" OFF "), Ok(false));
+        for bad in ["", "yes", "1", "true", "onn", "o\u{0}n"] {
+            let e = on_off(bad).unwrap_err();
+            assert!(e.contains("give `on` or `off`"), "{bad:?}: {e}");
         }
     }
 }

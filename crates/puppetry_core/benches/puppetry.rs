@@ -1,5 +1,6 @@
 //! Benchmarks: calibration time for a 20 s recording against the CMU walk, controller time per frame for the
-//! 31-joint CMU skeleton, and the memory a calibration takes. Needs `../shared/data/mocap/`.
+//! 31-joint CMU skeleton (a walk, and a hop from the wrist with its turns carried or not), and the memory a
+//! calibration takes. Needs `../shared/data/mocap/`.
 #![allow(
     missing_docs,
     reason = "criterion_group! generates undocumented functions"
@@ -106,6 +107,44 @@ fn benches(c: &mut Criterion) {
             })
         },
     );
+    hop_controllers(c);
+}
+
+/// The controller on a hop mimicked with the wrist (CMU 01_01's jumps, 31 joints, nearly every coordinate per
+/// bend), with the turns carried and not: the carry's cost per frame.
+fn hop_controllers(c: &mut Criterion) {
+    let Some(path) = puppetry_testdata::mocap("01_01.bvh") else {
+        return;
+    };
+    let raw = load_bvh(path, Default::default()).unwrap();
+    let reference = prepare_reference(raw, PrepareOptions::default(), &Default::default()).unwrap();
+    let settings = MimicSettings {
+        wrist: true,
+        ..Default::default()
+    };
+    let rec = synthesize_mimic(&reference.clip, &reference.analysis, &settings).unwrap();
+    let cal = calibrate_reference(&reference, &rec, &CalibrationOptions::default()).unwrap();
+    for carry in [false, true] {
+        let mut cal = cal.clone();
+        cal.settings.carry_turns = carry;
+        let mut ctl = Controller::new(cal);
+        let mut i = 0;
+        let name = if carry {
+            "turns carried"
+        } else {
+            "turns not carried"
+        };
+        c.bench_function(
+            &format!("controller update, CMU 01_01 hop from the wrist, {name}"),
+            |b| {
+                b.iter(|| {
+                    let s = &rec.samples[i % rec.samples.len()];
+                    i += 1;
+                    black_box(ctl.update(black_box(s)).speed)
+                })
+            },
+        );
+    }
 }
 
 criterion_group!(group, benches);

@@ -6,7 +6,7 @@ use glam::{DQuat, DVec3};
 use glove_data::Recording;
 use glove_data::Script;
 use glove_data::files::refuse_inputs;
-use glove_data::options::{number_within, whole_within, within};
+use glove_data::options::{number_within, on_off, whole_within, within};
 use puppetry_core::bvh::{BvhOptions, ensure_channels, load_bvh, write_bvh};
 use puppetry_core::gltf_import::{ClipSelector, load_gltf_clip};
 use puppetry_core::tools::eval::{MimicWith, PlayerKind, evaluate_calibration, evaluate_mimicking};
@@ -113,6 +113,11 @@ enum Command {
         /// where that measures closer on cycles each fit never saw; given, it is used as it is.
         #[arg(long, value_parser = within(0.0, 0.5, ""))]
         hysteresis: Option<f64>,
+        /// Whether a finger that turns short of its calibrated end carries the limb from where it was (`on`) or
+        /// takes the difference up within the soft turn (`off`). Default: on where that measures closer on
+        /// cycles each fit never saw; given, it is used as it is.
+        #[arg(long, value_parser = on_off)]
+        carry_turns: Option<bool>,
         /// Feed the raw samples, without the 1€ filter a game's glove input applies.
         #[arg(long)]
         raw: bool,
@@ -235,6 +240,7 @@ fn main() -> ExitCode {
             plot,
             verbose,
             hysteresis,
+            carry_turns,
             raw,
             drop_first_frame,
             hop,
@@ -246,7 +252,7 @@ fn main() -> ExitCode {
             &player,
             plot.as_deref(),
             verbose,
-            hysteresis,
+            (hysteresis, carry_turns),
             raw,
             drop_first_frame,
             hop,
@@ -625,7 +631,7 @@ fn cmd_eval(
     player: &str,
     plot: Option<&Path>,
     verbose: bool,
-    hysteresis: Option<f64>,
+    (hysteresis, carry_turns): (Option<f64>, Option<bool>),
     raw: bool,
     drop: bool,
     hop: bool,
@@ -639,6 +645,10 @@ fn cmd_eval(
         options.control.hysteresis = h;
         options.choose_hysteresis = false;
     }
+    if let Some(carry) = carry_turns {
+        options.control.carry_turns = carry;
+        options.choose_carry = false;
+    }
     options.control.plant_feet = plant_feet;
     let reference = load_reference_within(clip, drop, loop_cycles)?;
     let with = if hop {
@@ -649,8 +659,11 @@ fn cmd_eval(
     let f = match calibration {
         None => evaluate_mimicking(&reference, kind, &options, !raw, with).map_err(|e| e.to_string()),
         Some(path) => {
-            if hysteresis.is_some() {
-                return Err("--hysteresis is a setting of a fit; a given --calibration has its own".into());
+            if hysteresis.is_some() || carry_turns.is_some() {
+                return Err(
+                    "--hysteresis and --carry-turns are settings of a fit; a given --calibration has its own"
+                        .into(),
+                );
             }
             let profile = Profile::load(path).map_err(|e| e.to_string())?;
             let name = &reference.clip.name;

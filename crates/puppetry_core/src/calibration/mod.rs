@@ -66,6 +66,8 @@ pub fn calibrate_reference(
     let (delayed_drivers, joint_delayed_driver) =
         joint_delayed_drivers(analysis, clip, drivers.hop, &matching, &effector_delay);
     let wider = wider_turn(options);
+    let carried = carried_turns(options);
+    let carried_wider = wider.as_ref().and_then(carried_turns);
     let mut inputs = FitInputs::new(
         analysis,
         clip,
@@ -117,16 +119,13 @@ pub fn calibrate_reference(
     fit_whole(&mut cal, &inputs);
     check_legs_driven(&cal, analysis)?;
     choice::choose_mappings(&mut cal, &inputs, recording);
-    if let Some(wider) = &wider {
-        let wide_inputs = inputs.with_options(wider);
-        let wide = refitted(&cal, &wide_inputs, recording);
-        if let (Some(w), Some(b)) = (wide.held_out_degrees(), cal.held_out_degrees())
-            && w < b
-        {
-            cal = wide;
-            inputs = wide_inputs;
-        }
-    }
+    let turn_chosen = keep_if_closer(&mut cal, &mut inputs, wider.as_ref(), recording);
+    let carry = if turn_chosen {
+        carried_wider.as_ref()
+    } else {
+        carried.as_ref()
+    };
+    keep_if_closer(&mut cal, &mut inputs, carry, recording);
     cal.validate().map_err(CalibrationError::Invalid)?;
     cal.quality = measure_quality(&cal, analysis, recording, &warps);
     // Judged as the quality is, allowing for the warp's timing; measured only where the choice's own figure (at
@@ -172,6 +171,41 @@ fn wider_turn(options: &CalibrationOptions) -> Option<CalibrationOptions> {
     })
 }
 
+/// The options with the limb carried through the fingers' turns, which the calibration also tries
+/// ([`CalibrationOptions::choose_carry`]), or `None` where it tries none (the choice off, or the carry given).
+fn carried_turns(options: &CalibrationOptions) -> Option<CalibrationOptions> {
+    (options.choose_carry && !options.control.carry_turns).then(|| {
+        let mut carried = options.clone();
+        carried.control.carry_turns = true;
+        carried
+    })
+}
+
+/// `cal` fitted and chosen again under the `candidate` options (differing in the control settings), kept with
+/// its inputs where its mappings as chosen measure closer on cycles each fit never saw. Returns whether it was
+/// kept.
+fn keep_if_closer<'a>(
+    cal: &mut Calibration,
+    inputs: &mut FitInputs<'a>,
+    candidate: Option<&'a CalibrationOptions>,
+    recording: &Recording,
+) -> bool {
+    let Some(candidate) = candidate else {
+        return false;
+    };
+    let candidate_inputs = inputs.with_options(candidate);
+    let fitted = refitted(cal, &candidate_inputs, recording);
+    let closer = matches!(
+        (fitted.held_out_degrees(), cal.held_out_degrees()),
+        (Some(c), Some(b)) if c < b
+    );
+    if closer {
+        *cal = fitted;
+        *inputs = candidate_inputs;
+    }
+    closer
+}
+
 /// Stage 6 on the whole recording: `cal`'s mapping functions and drivers' cycles fitted on `inputs`, with the
 /// control settings they were fitted under.
 fn fit_whole(cal: &mut Calibration, inputs: &FitInputs) {
@@ -183,10 +217,16 @@ fn fit_whole(cal: &mut Calibration, inputs: &FitInputs) {
 }
 
 /// `cal` fitted again on `inputs` (whose options differ in the control settings), and each coordinate's
-/// mapping chosen again on cycles each fit never saw.
+/// mapping chosen again on cycles each fit never saw. The fit reads the hysteresis alone of the control
+/// settings: where that is the same, the fitted mapping functions and cycles are kept and only the choice runs
+/// again.
 fn refitted(cal: &Calibration, inputs: &FitInputs, recording: &Recording) -> Calibration {
     let mut fitted = cal.clone();
-    fit_whole(&mut fitted, inputs);
+    if inputs.options.control.hysteresis == cal.settings.hysteresis {
+        fitted.settings = inputs.options.control.clone();
+    } else {
+        fit_whole(&mut fitted, inputs);
+    }
     choice::choose_mappings(&mut fitted, inputs, recording);
     fitted
 }
@@ -199,7 +239,18 @@ pub(super) mod test_support {
         crate::reference::Reference,
         crate::tools::player::PlayerTake,
     ) {
-        let clip = crate::tools::author::biped_walk(60.0);
+        authored_take(crate::tools::author::biped_walk(60.0), false)
+    }
+
+    /// A clip that loops prepared as a reference, and the default realistic player's 20 s take of it, with two
+    /// fingers or with the `wrist`.
+    pub(crate) fn authored_take(
+        clip: crate::Clip,
+        wrist: bool,
+    ) -> (
+        crate::reference::Reference,
+        crate::tools::player::PlayerTake,
+    ) {
         let reference = crate::reference::prepare_reference_fixed(
             clip,
             Default::default(),
@@ -208,6 +259,7 @@ pub(super) mod test_support {
         .unwrap();
         let player = crate::tools::player::PlayerSettings {
             seconds: 20.0,
+            wrist,
             ..Default::default()
         };
         let take =
@@ -226,6 +278,7 @@ mod tests {
         let pinned = |h: f64| {
             let mut o = CalibrationOptions {
                 choose_hysteresis: false,
+                choose_carry: false,
                 ..Default::default()
             };
             o.control.hysteresis = h;
@@ -234,7 +287,11 @@ mod tests {
         let (narrow, wide) = (pinned(0.1), pinned(0.2));
         assert_eq!(narrow.settings.hysteresis, 0.1);
         assert_eq!(wide.settings.hysteresis, 0.2);
-        let chosen = calibrate_reference(&reference, &take.recording, &Default::default()).unwrap();
+        let o = CalibrationOptions {
+            choose_carry: false,
+            ..Default::default()
+        };
+        let chosen = calibrate_reference(&reference, &take.recording, &o).unwrap();
         let (n, w) = (
             narrow.held_out_degrees().unwrap(),
             wide.held_out_degrees().unwrap(),
@@ -263,5 +320,54 @@ mod tests {
             wider_turn(&o).map(|w| w.control.hysteresis),
             Some(options::MAX_CHOSEN_HYSTERESIS)
         );
+    }
+
+    #[test]
+    fn the_carry_through_turns_is_kept_only_where_it_measures_closer_on_cycles_never_fitted() {
+        // RobotExpressive's jump: an IK rig's hop, mimicked with the wrist, whose turns the carry changes.
+        let Some(path) = puppetry_testdata::mocap("RobotExpressive.glb") else {
+            return;
+        };
+        let selector = crate::ClipSelector::parse("Jump");
+        let clip = crate::load_gltf_clip(path, &selector, 60.0).unwrap();
+        let (reference, take) = test_support::authored_take(clip, true);
+        let calibrated = |choose_carry: bool, carry_turns: bool| {
+            let mut o = CalibrationOptions {
+                choose_carry,
+                ..Default::default()
+            };
+            o.control.carry_turns = carry_turns;
+            calibrate_reference(&reference, &take.recording, &o).unwrap()
+        };
+        let (plain, carried, chosen) = (
+            calibrated(false, false),
+            calibrated(false, true),
+            calibrated(true, false),
+        );
+        assert!(!plain.settings.carry_turns && carried.settings.carry_turns);
+        // The carry changes no fit, only the control: the same mapping functions.
+        assert_eq!(plain.settings.hysteresis, carried.settings.hysteresis);
+        let (p, c) = (
+            plain.held_out_degrees().unwrap(),
+            carried.held_out_degrees().unwrap(),
+        );
+        assert_ne!(p, c, "the hop's turns are carried: the measure must see it");
+        assert_eq!(
+            chosen.settings.carry_turns,
+            c < p,
+            "held out {p} plain, {c} carried"
+        );
+        assert_eq!(chosen.held_out_degrees().unwrap(), p.min(c));
+        let line = chosen.mapping_choice().unwrap();
+        assert_eq!(
+            line.ends_with(", the limb carried on from where a finger turns"),
+            c < p,
+            "{line}"
+        );
+        // A given carry is not tried again.
+        let mut o = CalibrationOptions::default();
+        assert!(carried_turns(&o).is_some());
+        o.control.carry_turns = true;
+        assert!(carried_turns(&o).is_none());
     }
 }

@@ -259,6 +259,14 @@ pub struct ControlSettings {
     /// default: on the shared clips it costs more leg fidelity than the slide it takes out (docs/fidelity.md).
     #[serde(default = "default_plant_feet")]
     pub plant_feet: bool,
+    /// A finger that turns short of (or past) the end of its calibrated range carries the limb from where it
+    /// was at the turn: the difference between the two mapping functions there is kept as an offset that
+    /// fades as the finger goes on to its other end, instead of being taken up within the soft turn (the
+    /// [`Self::hysteresis`]). For fingers read as they are (no phase shift). Off in files written before it
+    /// (2026-12-22), which keep their output; the calibration turns it on where that measures closer on cycles
+    /// each fit never saw ([`crate::calibration::CalibrationOptions::choose_carry`]).
+    #[serde(default)]
+    pub carry_turns: bool,
 }
 
 fn default_plant_feet() -> bool {
@@ -291,6 +299,7 @@ impl Default for ControlSettings {
             hop_buttons: default_hop_buttons(),
             button_hop_rise: default_button_hop_rise(),
             plant_feet: default_plant_feet(),
+            carry_turns: false,
         }
     }
 }

@@ -37,6 +37,10 @@ pub struct CalibrationOptions {
     /// the soft turn between the rising and falling mappings at a finger's tip and pit) and keeps it where
     /// that measures closer on cycles each fit never saw (default on). Off: `control.hysteresis` as given.
     pub choose_hysteresis: bool,
+    /// Whether the calibration also tries carrying the limb through the fingers' turns
+    /// ([`ControlSettings::carry_turns`]), at the hysteresis chosen, and keeps it where that measures closer on
+    /// cycles each fit never saw (default on). Off: `control.carry_turns` as given.
+    pub choose_carry: bool,
 }
 
 /// The wider turn the calibration tries ([`CalibrationOptions::choose_hysteresis`]): twice the given
@@ -64,6 +68,7 @@ impl Default for CalibrationOptions {
             limb_speed_fraction: 0.3,
             fit_smoothing_s: 0.025,
             choose_hysteresis: true,
+            choose_carry: true,
         }
     }
 }

@@ -166,7 +166,8 @@ impl Calibration {
     }
 
     /// The mapping choice in one line: how many driven rotations follow the clip by phase, the held-out
-    /// errors that chose it, and the width of the fingers' soft turn (chosen on the same cycles unless given);
+    /// errors that chose it, the width of the fingers' soft turn and whether the limb is carried through it
+    /// (each chosen on the same cycles unless given);
     /// `None` when no choice was measured (an older file, or a recording too short).
     pub fn mapping_choice(&self) -> Option<String> {
         let Some(chosen) = self.held_out_degrees() else {
@@ -187,10 +188,15 @@ impl Calibration {
         Some(format!(
             "mapping, chosen on cycles each fit never saw: {phase} of {measured} driven rotations follow the clip \
              by phase, the others per bend (held out: per bend {:.2} deg, by phase {:.2} deg, as chosen \
-             {chosen:.2} deg); each finger's turn blended over {:.0}% of its range",
+             {chosen:.2} deg); each finger's turn blended over {:.0}% of its range{}",
             rms(|h| h.0).unwrap_or(0.0),
             rms(|h| h.1).unwrap_or(0.0),
             100.0 * self.settings.hysteresis,
+            if self.settings.carry_turns {
+                ", the limb carried on from where a finger turns"
+            } else {
+                ""
+            },
         ))
     }
 

@@ -108,6 +108,21 @@ struct DelayedDriverState {
     turning: f64,
     extreme: f64,
     started: bool,
+    /// Where the carry of this half (rise or fall) fades from: the extreme it turned at, when it turned through
+    /// the soft turn, or else its value the frame before it turned.
+    start: f64,
+    /// Whether the finger turned this frame ...
+    turned: bool,
+    /// ... through the soft turn (near the end of its range, not a forced turn).
+    through_soft_turn: bool,
+    /// Whether the soft turn began this frame (its running extreme is fixed while it lasts).
+    soft_turn_began: bool,
+    /// How much of the carried offset is left this frame: of this half's, of the half the soft turn may be
+    /// turning into, and of this half's at the running extreme ([`carry_left`]).
+    left: [f64; 3],
+    /// The calibrated range (lo, hi), where the mapping functions meet; `None` for a phase-shifted driver,
+    /// whose turns blend as they always did.
+    carry: Option<(f64, f64)>,
     /// Where a delayed driver's three history lookups (now, ahead, behind) ended last frame.
     hints: [usize; 3],
 }
@@ -128,6 +143,9 @@ pub struct Controller {
     /// Per coordinate, the last value inside its joint limits: what the output holds while the mapping would
     /// cross them.
     held_at_limit: Vec<Option<f64>>,
+    /// Per coordinate mapped per bend, the offset carried from the last turn, the last frame's value and the
+    /// offset pending within a soft turn ([`ControlSettings::carry_turns`]).
+    offsets: Vec<[f64; 3]>,
     out: ControlOutput,
     last_time: Option<f64>,
     last_wrist: f64,
@@ -164,6 +182,12 @@ impl Controller {
                 turning: 0.0,
                 extreme: 0.0,
                 started: false,
+                start: 0.0,
+                turned: false,
+                through_soft_turn: false,
+                soft_turn_began: false,
+                left: [0.0; 3],
+                carry: None,
                 hints: [usize::MAX; 3],
             };
             cal.delayed_drivers.len()
@@ -196,6 +220,7 @@ impl Controller {
             contact: vec![0.0; legs],
             plant: cal.settings.plant_feet,
             held_at_limit,
+            offsets: vec![[0.0; 3]; compiled.0.fast.len()],
             out,
             last_time: None,
             last_wrist,
@@ -266,7 +291,7 @@ impl Controller {
             compiled,
             &self.delayed_drivers,
             &mut self.held_at_limit,
-            &mut self.out.coordinates,
+            (&mut self.out.coordinates, &mut self.offsets),
             blend,
         );
         map_by_phase(
@@ -450,11 +475,27 @@ impl DelayedDriverState {
         self.extreme = x;
     }
 
-    /// An undelayed driver follows its driver's value, turning with hysteresis `h` at tips and pits.
+    /// A turn registered (the direction already flipped, `extreme` and `x` still the last frame's): where the
+    /// carry of the new half fades from.
     #[inline]
-    fn follow(&mut self, x: f64, dc: &CalibratedDriver, h: f64) {
+    fn turn_carried(&mut self) {
+        self.through_soft_turn = self.turning > 0.0;
+        self.start = if self.through_soft_turn {
+            self.extreme
+        } else {
+            self.x
+        };
+        self.turned = true;
+    }
+
+    /// An undelayed driver follows its driver's value, turning with hysteresis `h` at tips and pits; `carry`:
+    /// its coordinates carry the limb through its turns ([`ControlSettings::carry_turns`]).
+    #[inline]
+    fn follow(&mut self, x: f64, dc: &CalibratedDriver, h: f64, carry: bool) {
         let turn_above = dc.lo + (1.0 - TURN_BAND) * (dc.hi - dc.lo);
         let turn_below = dc.lo + TURN_BAND * (dc.hi - dc.lo);
+        self.turned = false;
+        self.carry = carry.then_some((dc.lo, dc.hi));
         if !self.started {
             *self = DelayedDriverState {
                 x,
@@ -462,6 +503,12 @@ impl DelayedDriverState {
                 turning: 0.0,
                 extreme: x,
                 started: true,
+                start: dc.lo,
+                turned: false,
+                through_soft_turn: false,
+                soft_turn_began: false,
+                left: [0.0; 3],
+                carry: self.carry,
                 hints: self.hints,
             };
         } else if self.rising {
@@ -473,6 +520,7 @@ impl DelayedDriverState {
                 || x < self.extreme - FORCED_TURN * h
             {
                 self.rising = false;
+                self.turn_carried();
                 self.extreme = x;
             }
         } else if x < self.extreme {
@@ -481,6 +529,7 @@ impl DelayedDriverState {
             || x > self.extreme + FORCED_TURN * h
         {
             self.rising = true;
+            self.turn_carried();
             self.extreme = x;
         }
         let may_turn = if self.rising {
@@ -488,12 +537,21 @@ impl DelayedDriverState {
         } else {
             self.extreme < turn_below
         };
+        let was_turning = self.turning > 0.0;
         self.turning = if may_turn && h > 0.0 {
             ((self.extreme - x).abs() / h).clamp(0.0, 1.0)
         } else {
             0.0
         };
+        self.soft_turn_began = self.turning > 0.0 && !was_turning;
         self.x = x;
+        if let Some(range) = self.carry {
+            self.left = [
+                carry_left(self.start, x, self.rising, range),
+                carry_left(self.extreme, x, !self.rising, range),
+                carry_left(self.start, self.extreme, self.rising, range),
+            ];
+        }
     }
 }
 
@@ -512,7 +570,7 @@ fn follow_delayed_drivers(
         if ch.delay > 0.0 {
             state.follow_delayed(d, ch.delay, dc.period, h, t);
         } else {
-            state.follow(d.value, dc, h);
+            state.follow(d.value, dc, h, cal.settings.carry_turns);
         }
     }
 }
@@ -563,10 +621,10 @@ fn map_coordinates(
     compiled: &CalibrationTables,
     delayed_drivers: &[DelayedDriverState],
     held_at_limit: &mut [Option<f64>],
-    coordinates: &mut [f64],
+    (coordinates, offsets): (&mut [f64], &mut [[f64; 3]]),
     blend: f64,
 ) {
-    for f in &compiled.fast {
+    for (f, o) in compiled.fast.iter().zip(offsets.iter_mut()) {
         let i = f.index;
         let c = &delayed_drivers[f.delayed_driver];
         let (now, other) = if c.rising {
@@ -574,12 +632,71 @@ fn map_coordinates(
         } else {
             (&f.dec, &f.inc)
         };
-        let mut y = now.eval(c.x, &compiled.arena);
-        if c.turning > 0.0 {
-            y += (other.eval(c.x, &compiled.arena) - y) * c.turning;
-        }
+        let a = &compiled.arena;
+        let y = if c.carry.is_some() {
+            carried(c, (now, other), a, o)
+        } else {
+            let mut y = now.eval(c.x, a);
+            if c.turning > 0.0 {
+                y += (other.eval(c.x, a) - y) * c.turning;
+            }
+            y
+        };
         coordinates[i] = limited(y, f.limits, &mut held_at_limit[i], compiled.rest[i], blend);
     }
+}
+
+/// How much of a half's carried offset is left at finger value `x`, the half started at `start` (rising or
+/// not) in the calibrated range `(lo, hi)`: 1 where it started, fading linearly to 0 at the end the half
+/// goes to, where the two mapping functions meet.
+#[inline]
+fn carry_left(start: f64, x: f64, rising: bool, (lo, hi): (f64, f64)) -> f64 {
+    let (to_go, whole) = if rising {
+        (hi - x, hi - start)
+    } else {
+        (x - lo, start - lo)
+    };
+    if whole > 0.0 {
+        (to_go / whole).clamp(0.0, 1.0)
+    } else {
+        0.0
+    }
+}
+
+/// A coordinate of a driver that carries its turns ([`ControlSettings::carry_turns`]): the mapping of this
+/// half plus an offset carried from where the finger turned, fading as the finger goes on to the end it is
+/// heading for. Within the soft turn, the half it may be turning into is blended in, carried from the running
+/// extreme by what the limb was there less that half's mapping (`pending`); when the turn registers, that is
+/// the new half's offset, so that the limb goes on along the blend's end. A turn without the soft turn (forced,
+/// in mid-range) carries what the limb was the frame before, less the new half's mapping there. `[o, last,
+/// pending]`: the carried offset, the last frame's value and the pending offset, all kept between frames.
+#[inline]
+fn carried(
+    c: &DelayedDriverState,
+    (now, other): (&compiled::FastSpline, &compiled::FastSpline),
+    a: &[f64],
+    [o, last, pending]: &mut [f64; 3],
+) -> f64 {
+    let [left_now, left_turned, left_at_extreme] = c.left;
+    if c.turned {
+        *o = if c.through_soft_turn {
+            *pending
+        } else {
+            *last - now.eval(c.start, a)
+        };
+    }
+    let mut y = now.eval(c.x, a) + *o * left_now;
+    if c.turning > 0.0 {
+        // Fixed while the soft turn lasts, as the extreme and the carried offset are.
+        if c.soft_turn_began {
+            let e = c.extreme;
+            *pending = now.eval(e, a) + *o * left_at_extreme - other.eval(e, a);
+        }
+        let turned = other.eval(c.x, a) + *pending * left_turned;
+        y += (turned - y) * c.turning;
+    }
+    *last = y;
+    y
 }
 
 /// A mapped value within the joint limits (held at the last value inside while the mapping would cross them),

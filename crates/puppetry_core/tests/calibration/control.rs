@@ -387,3 +387,112 @@ fn walk_and_run_blend_by_cadence() {
         "the blend turned a joint {max_pop} deg further in one frame than either clip"
     );
 }
+
+/// The authored hop calibrated from wrist mimicry with every coordinate per bend (each goes through the
+/// wrist's turns), driven by a wrist that swings between `from` and `to` (fractions of its calibrated range)
+/// at the calibrated period, with the turns carried or not: each frame after the first period, how far the
+/// wrist is through its swing (0 at its pit, 1 at its tip) and the coordinates.
+fn hop_per_bend_swinging(hop: &Clip, carry: bool, (from, to): (f64, f64)) -> Vec<(f64, Vec<f64>)> {
+    use puppetry_core::calibration::model::Mapping;
+    let a = analyse_clip(hop, &Default::default()).unwrap();
+    let rec = synthesize_mimic(
+        hop,
+        &a,
+        &MimicSettings {
+            seconds: 12.0,
+            wrist: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let options = CalibrationOptions {
+        choose_carry: false,
+        ..Default::default()
+    };
+    let mut cal = calibrate(hop, &rec, &options).unwrap();
+    assert_eq!(cal.drivers[0].signal, DriverSignal::WristHeight);
+    for d in &mut cal.coordinates {
+        if d.mapping == Mapping::Phase {
+            d.mapping = Mapping::PerBend;
+        }
+    }
+    cal.settings.carry_turns = carry;
+    let (lo, hi, period) = (cal.drivers[0].lo, cal.drivers[0].hi, cal.drivers[0].period);
+    let mut ctl = Controller::new(cal);
+    let rate = 120.0;
+    let mut frames = Vec::new();
+    for i in 0..(8.0 * rate) as usize {
+        let t = i as f64 / rate;
+        let u = 0.5 - 0.5 * (std::f64::consts::TAU * t / period).cos();
+        let x = lo + (hi - lo) * (from + (to - from) * u);
+        let mut s = GloveSample::from_bends(t, [0.5; 5]);
+        s.wrist = Some(glove_data::WristPose {
+            position: [0.0, x as f32, 0.0],
+            orientation: None,
+        });
+        let out = ctl.update(&s);
+        if t > period {
+            frames.push((u, out.coordinates.clone()));
+        }
+    }
+    frames
+}
+
+/// The largest change of any coordinate from one frame to the next.
+fn largest_step(frames: &[(f64, Vec<f64>)]) -> f64 {
+    frames
+        .windows(2)
+        .flat_map(|w| w[0].1.iter().zip(&w[1].1).map(|(a, b)| (b - a).abs()))
+        .fold(0.0, f64::max)
+}
+
+/// The largest difference of any coordinate between two runs, over the frames whose swing `at` accepts.
+fn largest_apart(a: &[(f64, Vec<f64>)], b: &[(f64, Vec<f64>)], at: impl Fn(f64) -> bool) -> f64 {
+    a.iter()
+        .zip(b)
+        .filter(|((u, _), _)| at(*u))
+        .flat_map(|((_, a), (_, b))| a.iter().zip(b).map(|(a, b)| (a - b).abs()))
+        .fold(0.0, f64::max)
+}
+
+/// RobotExpressive's jump, every coordinate mapped per bend, with a wrist that swings short of its calibrated
+/// range: where it turns within the soft turn the carry keeps the limb on from the turn and fades out by the
+/// far end; where it turns in mid-range (a forced turn) the limb goes on from where it was, where the paper's
+/// mapping jumps to the other half's curve; a full swing has nothing to carry.
+#[test]
+fn a_turn_short_of_the_end_carries_the_limb_on_from_where_it_was() {
+    let Some(path) = mocap("RobotExpressive.glb") else {
+        return;
+    };
+    let hop = load_gltf_clip(path, &ClipSelector::parse("Jump"), 60.0).unwrap();
+    let run = |swing| {
+        (
+            hop_per_bend_swinging(&hop, true, swing),
+            hop_per_bend_swinging(&hop, false, swing),
+        )
+    };
+    // A full swing: the mappings meet at the ends, nothing to carry.
+    let (full_on, full_off) = run((0.0, 1.0));
+    let apart = largest_apart(&full_on, &full_off, |_| true);
+    assert!(apart < 0.01, "a full swing carries {apart} rad");
+    let own_step = largest_step(&full_off);
+
+    // Turning 10% short of the pit, within the soft turn: the carry changes the limb after the pit and is gone
+    // by the tip.
+    let (on, off) = run((0.1, 1.0));
+    let after_pit = largest_apart(&on, &off, |u| u < 0.3);
+    let at_tip = largest_apart(&on, &off, |u| u > 0.999);
+    assert!(
+        after_pit > 0.05 && at_tip < 0.1 * after_pit,
+        "carried {after_pit} rad after the pit, {at_tip} at the tip"
+    );
+    assert!(largest_step(&on) < 1.2 * own_step);
+
+    // A quarter of the range short: a forced turn, late in mid-range. The paper's mapping jumps there.
+    let (on, off) = run((0.25, 1.0));
+    let (step_on, step_off) = (largest_step(&on), largest_step(&off));
+    assert!(
+        step_on < 1.2 * own_step && step_off > 2.0 * own_step,
+        "largest step {step_on} rad carried, {step_off} not, {own_step} on a full swing"
+    );
+}
