@@ -49,14 +49,28 @@ impl CubicBSpline {
 /// One span of a uniform cubic B-spline at local parameter `u` in `[0, 1]`, from its four control values.
 #[inline]
 pub(crate) fn cubic(u: f64, c: &[f64]) -> f64 {
+    cubic_weighted(&cubic_weights(u), c)
+}
+
+/// The four weights of [`cubic`] at `u`, six times the basis: computed once, they serve every spline on the
+/// same knots.
+#[inline]
+pub(crate) fn cubic_weights(u: f64) -> [f64; 4] {
     let v = 1.0 - u;
     let u2 = u * u;
     let u3 = u2 * u;
-    (v * v * v * c[0]
-        + (3.0 * u3 - 6.0 * u2 + 4.0) * c[1]
-        + (-3.0 * u3 + 3.0 * u2 + 3.0 * u + 1.0) * c[2]
-        + u3 * c[3])
-        * (1.0 / 6.0)
+    [
+        v * v * v,
+        3.0 * u3 - 6.0 * u2 + 4.0,
+        -3.0 * u3 + 3.0 * u2 + 3.0 * u + 1.0,
+        u3,
+    ]
+}
+
+/// [`cubic`] from its weights ([`cubic_weights`]).
+#[inline]
+pub(crate) fn cubic_weighted(w: &[f64; 4], c: &[f64]) -> f64 {
+    (w[0] * c[0] + w[1] * c[1] + w[2] * c[2] + w[3] * c[3]) * (1.0 / 6.0)
 }
 
 /// Cubic B-spline basis weights for local parameter `u` in `[0, 1]`.

@@ -58,6 +58,58 @@ impl FastSpline {
         let u = s - i as f64;
         crate::spline::cubic(u, &arena[self.offset + i..self.offset + i + 4])
     }
+
+    /// Where `x` falls on this function's knots: what [`Self::eval_at`] needs, the same for every function
+    /// on the same knots ([`Self::same_knots`]).
+    #[inline]
+    pub(super) fn knot(&self, x: f64) -> Knot {
+        if x < self.lo {
+            return Knot::Below((x - self.lo).max(-self.reach));
+        }
+        if x > self.hi {
+            return Knot::Above((x - self.hi).min(self.reach));
+        }
+        let s = (x - self.lo) * self.scale;
+        let i = (s as usize).min(self.spans - 1);
+        Knot::Inside(i, crate::spline::cubic_weights(s - i as f64))
+    }
+
+    /// [`Self::eval`] at a value whose [`Self::knot`] (of this function or one on the same knots) is `k`: the
+    /// same result, bit for bit.
+    #[inline]
+    pub(super) fn eval_at(&self, k: &Knot, arena: &[f64]) -> f64 {
+        match k {
+            Knot::Below(d) => self.y_lo + self.slope_lo * d,
+            Knot::Above(d) => self.y_hi + self.slope_hi * d,
+            Knot::Inside(i, w) => {
+                let c = &arena[self.offset + i..self.offset + i + 4];
+                crate::spline::cubic_weighted(w, c)
+            }
+        }
+    }
+
+    /// Whether `other` has the same knots and extrapolation reach, so that one [`Knot`] serves both.
+    pub(super) fn same_knots(&self, other: &FastSpline) -> bool {
+        (self.lo, self.hi, self.scale, self.spans, self.reach)
+            == (other.lo, other.hi, other.scale, other.spans, other.reach)
+    }
+}
+
+/// Where a finger's value falls on a mapping function's knots: below its range by an extrapolation distance
+/// (clamped to the reach), above it, or inside span `i` with the span's four weights.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Knot {
+    Below(f64),
+    Above(f64),
+    Inside(usize, [f64; 4]),
+}
+
+/// A set of knots that mapping functions of one delayed driver share: the delayed driver, and a function on
+/// them to place its value with.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct SharedKnots {
+    pub(super) delayed_driver: usize,
+    pub(super) spline: FastSpline,
 }
 
 /// A driven coordinate, compiled.
@@ -67,7 +119,23 @@ pub(super) struct CompiledCoordinate {
     pub(super) delayed_driver: usize,
     pub(super) inc: FastSpline,
     pub(super) dec: FastSpline,
+    /// Indices into [`CalibrationTables::knots`] of the knots `inc` and `dec` are on.
+    pub(super) knots: [usize; 2],
     pub(super) limits: (f64, f64),
+}
+
+/// The index in `knots` of the knots `spline` is on, read at `delayed_driver`'s value; added if new.
+fn knots_of(knots: &mut Vec<SharedKnots>, delayed_driver: usize, spline: FastSpline) -> usize {
+    let found = knots
+        .iter()
+        .position(|k| k.delayed_driver == delayed_driver && k.spline.same_knots(&spline));
+    found.unwrap_or_else(|| {
+        knots.push(SharedKnots {
+            delayed_driver,
+            spline,
+        });
+        knots.len() - 1
+    })
 }
 
 /// A [`Calibration`] compiled for the per-frame loop: the mapping functions' control points in one arena, the
@@ -81,6 +149,9 @@ pub struct CompiledCalibration(pub(super) Arc<CalibrationTables>);
 pub(super) struct CalibrationTables {
     pub(super) cal: Calibration,
     pub(super) fast: Vec<CompiledCoordinate>,
+    /// The distinct knots of the mapping functions in `fast`, each placed once per frame at its delayed
+    /// driver's value (most calibrations: one or two per delayed driver).
+    pub(super) knots: Vec<SharedKnots>,
     /// The coordinates mapped by phase ([`Mapping::Phase`]), grouped by the delayed driver whose clock they
     /// read.
     pub(super) by_phase: Vec<PhaseGroup>,
@@ -165,6 +236,7 @@ impl CompiledCalibration {
                 group.build(&mut arena, most)
             })
             .collect();
+        let mut knots = Vec::new();
         let fast = cal
             .coordinates
             .iter()
@@ -174,11 +246,17 @@ impl CompiledCalibration {
             .filter_map(|(index, d)| {
                 let (delayed_driver, inc, dec) =
                     (d.delayed_driver?, d.inc.as_ref()?, d.dec.as_ref()?);
+                let inc = FastSpline::new(inc, &mut arena, cal.settings.extrapolation);
+                let dec = FastSpline::new(dec, &mut arena, cal.settings.extrapolation);
                 Some(CompiledCoordinate {
                     index,
                     delayed_driver,
-                    inc: FastSpline::new(inc, &mut arena, cal.settings.extrapolation),
-                    dec: FastSpline::new(dec, &mut arena, cal.settings.extrapolation),
+                    knots: [
+                        knots_of(&mut knots, delayed_driver, inc),
+                        knots_of(&mut knots, delayed_driver, dec),
+                    ],
+                    inc,
+                    dec,
                     limits: d.limits,
                 })
             })
@@ -233,6 +311,7 @@ impl CompiledCalibration {
         CompiledCalibration(Arc::new(CalibrationTables {
             cal,
             fast,
+            knots,
             by_phase,
             cycles,
             for_phase,
@@ -254,6 +333,7 @@ impl CompiledCalibration {
     pub fn heap_bytes(&self) -> usize {
         let c = &self.0;
         std::mem::size_of_val(c.fast.as_slice())
+            + std::mem::size_of_val(c.knots.as_slice())
             + c.by_phase
                 .iter()
                 .map(|g| std::mem::size_of_val(g) + std::mem::size_of_val(g.targets.as_slice()))
@@ -334,5 +414,50 @@ mod tests {
                 "{x}"
             );
         }
+    }
+
+    #[test]
+    fn functions_on_the_same_knots_share_one_placement_bit_for_bit() {
+        let fit = |phase: f64, spans: usize, hi: f64| {
+            let samples: Vec<(f64, f64)> = (0..200)
+                .map(|i| (hi * i as f64 / 199.0, (i as f64 / 30.0 + phase).sin()))
+                .collect();
+            crate::spline::CubicBSpline::fit(&samples, 0.0, hi, spans, 1e-4).unwrap()
+        };
+        let mut arena = Vec::new();
+        let a = FastSpline::new(&fit(0.0, 10, 1.0), &mut arena, 0.15);
+        let b = FastSpline::new(&fit(1.3, 10, 1.0), &mut arena, 0.15);
+        let (finer, wider) = (
+            FastSpline::new(&fit(0.0, 16, 1.0), &mut arena, 0.15),
+            FastSpline::new(&fit(0.0, 10, 1.2), &mut arena, 0.15),
+        );
+        assert!(a.same_knots(&b) && !a.same_knots(&finer) && !a.same_knots(&wider));
+        let mut knots = Vec::new();
+        let found: Vec<usize> = [(0, a), (0, b), (0, finer), (1, a), (0, wider)]
+            .into_iter()
+            .map(|(d, f)| knots_of(&mut knots, d, f))
+            .collect();
+        assert_eq!(
+            found,
+            [0, 0, 1, 2, 3],
+            "one set per delayed driver and knots"
+        );
+        // Below, inside (each span and its ends) and above the range, and past the reach.
+        for i in -100..=300 {
+            let x = f64::from(i) / 200.0;
+            let k = a.knot(x);
+            assert_eq!(
+                a.eval_at(&k, &arena).to_bits(),
+                a.eval(x, &arena).to_bits(),
+                "{x}"
+            );
+            assert_eq!(
+                b.eval_at(&k, &arena).to_bits(),
+                b.eval(x, &arena).to_bits(),
+                "{x}"
+            );
+        }
+        assert!(matches!(a.knot(-1.0), Knot::Below(d) if d == -0.15));
+        assert!(matches!(a.knot(1.0), Knot::Inside(i, _) if i == a.spans - 1));
     }
 }

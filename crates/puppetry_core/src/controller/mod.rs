@@ -146,6 +146,8 @@ pub struct Controller {
     /// Per coordinate mapped per bend, the offset carried from the last turn, the last frame's value and the
     /// offset pending within a soft turn ([`ControlSettings::carry_turns`]).
     offsets: Vec<[f64; 3]>,
+    /// Where each driver's value falls on the knots its mapping functions share, this frame.
+    knots: Vec<compiled::Knot>,
     out: ControlOutput,
     last_time: Option<f64>,
     last_wrist: f64,
@@ -221,6 +223,7 @@ impl Controller {
             plant: cal.settings.plant_feet,
             held_at_limit,
             offsets: vec![[0.0; 3]; compiled.0.fast.len()],
+            knots: vec![compiled::Knot::Below(0.0); compiled.0.knots.len()],
             out,
             last_time: None,
             last_wrist,
@@ -291,7 +294,11 @@ impl Controller {
             compiled,
             &self.delayed_drivers,
             &mut self.held_at_limit,
-            (&mut self.out.coordinates, &mut self.offsets),
+            (
+                &mut self.out.coordinates,
+                &mut self.offsets,
+                &mut self.knots,
+            ),
             blend,
         );
         map_by_phase(
@@ -621,24 +628,29 @@ fn map_coordinates(
     compiled: &CalibrationTables,
     delayed_drivers: &[DelayedDriverState],
     held_at_limit: &mut [Option<f64>],
-    (coordinates, offsets): (&mut [f64], &mut [[f64; 3]]),
+    (coordinates, offsets, knots): (&mut [f64], &mut [[f64; 3]], &mut [compiled::Knot]),
     blend: f64,
 ) {
+    // Each set of knots placed once at its delayed driver's value, for every function on it.
+    for (k, shared) in knots.iter_mut().zip(&compiled.knots) {
+        *k = shared.spline.knot(delayed_drivers[shared.delayed_driver].x);
+    }
     for (f, o) in compiled.fast.iter().zip(offsets.iter_mut()) {
         let i = f.index;
         let c = &delayed_drivers[f.delayed_driver];
-        let (now, other) = if c.rising {
-            (&f.inc, &f.dec)
+        let [inc, dec] = f.knots.map(|k| &knots[k]);
+        let ((now, at), (other, other_at)) = if c.rising {
+            ((&f.inc, inc), (&f.dec, dec))
         } else {
-            (&f.dec, &f.inc)
+            ((&f.dec, dec), (&f.inc, inc))
         };
         let a = &compiled.arena;
         let y = if c.carry.is_some() {
-            carried(c, (now, other), a, o)
+            carried(c, [(now, at), (other, other_at)], a, o)
         } else {
-            let mut y = now.eval(c.x, a);
+            let mut y = now.eval_at(at, a);
             if c.turning > 0.0 {
-                y += (other.eval(c.x, a) - y) * c.turning;
+                y += (other.eval_at(other_at, a) - y) * c.turning;
             }
             y
         };
@@ -673,7 +685,7 @@ fn carry_left(start: f64, x: f64, rising: bool, (lo, hi): (f64, f64)) -> f64 {
 #[inline]
 fn carried(
     c: &DelayedDriverState,
-    (now, other): (&compiled::FastSpline, &compiled::FastSpline),
+    [(now, at), (other, other_at)]: [(&compiled::FastSpline, &compiled::Knot); 2],
     a: &[f64],
     [o, last, pending]: &mut [f64; 3],
 ) -> f64 {
@@ -685,14 +697,14 @@ fn carried(
             *last - now.eval(c.start, a)
         };
     }
-    let mut y = now.eval(c.x, a) + *o * left_now;
+    let mut y = now.eval_at(at, a) + *o * left_now;
     if c.turning > 0.0 {
         // Fixed while the soft turn lasts, as the extreme and the carried offset are.
         if c.soft_turn_began {
             let e = c.extreme;
             *pending = now.eval(e, a) + *o * left_at_extreme - other.eval(e, a);
         }
-        let turned = other.eval(c.x, a) + *pending * left_turned;
+        let turned = other.eval_at(other_at, a) + *pending * left_turned;
         y += (turned - y) * c.turning;
     }
     *last = y;
