@@ -229,6 +229,16 @@ fn fold_track(relative: &[DVec3], frame_time: f64, period: f64) -> Option<Vec<[f
     Some(out)
 }
 
+/// A contact weight of the folded table (ramped linearly over [`RAMP`]) eased for the planter: a smooth step,
+/// flat at both ends, so that a foot is taken and let go without a kink in its path (the strike and the
+/// lift-off trembled with the linear ramp: cc_002_01 planted 0.33% of the body's height against the clip's
+/// 0.11%; eased 0.29%).
+#[inline]
+pub(crate) fn eased(w: f64) -> f64 {
+    let w = w.clamp(0.0, 1.0);
+    w * w * (3.0 - 2.0 * w)
+}
+
 /// A table over one clip period ([`CYCLE_SAMPLES`] values: a contact weight, a speed) at clip time `t`
 /// (seconds within `period`), linearly interpolated, round the period; 0 for a table of another size.
 #[inline]
@@ -579,6 +589,21 @@ mod tests {
         let mut p = pose.clone();
         planter.plant(&sk, &legs, &mut p, &[0.0], (0.005, 0.0, DVec3::ZERO));
         assert_eq!(p, pose);
+    }
+
+    #[test]
+    fn the_planters_weight_eases_in_and_out_of_the_ramp() {
+        assert_eq!((eased(0.0), eased(0.5), eased(1.0)), (0.0, 0.5, 1.0));
+        assert_eq!((eased(-1.0), eased(2.0), eased(f64::NAN).is_nan()), (0.0, 1.0, true));
+        // Flat at both ends (no kink where a foot is taken or let go), rising in between.
+        let step = 1e-4;
+        assert!(eased(step) < 1e-7 && 1.0 - eased(1.0 - step) < 1e-7);
+        let mut last = 0.0;
+        for i in 1..=100 {
+            let w = eased(f64::from(i) / 100.0);
+            assert!(w > last);
+            last = w;
+        }
     }
 
     #[test]

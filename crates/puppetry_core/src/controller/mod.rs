@@ -331,7 +331,7 @@ impl Controller {
         let live = 1.0 - self.out.rest_blend;
         for (w, f) in self.contact.iter_mut().zip(&compiled.feet) {
             let t = self.phases[f.delayed_driver].clip_time;
-            *w = crate::feet::cycle_at(&f.contact, t, cal.clip_period) * live;
+            *w = crate::feet::eased(crate::feet::cycle_at(&f.contact, t, cal.clip_period)) * live;
         }
         let travel = self.out.speed * dt;
         let turn = compiled.turn_sign * self.out.turn_rate.to_radians() * dt;

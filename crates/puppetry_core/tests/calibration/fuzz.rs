@@ -29,8 +29,27 @@ fn corrupt_calibration_files_never_panic_or_poison_a_pose() {
     let (mut loaded, mut refused) = (0, 0);
     let cases = 10_000;
     let started = std::time::Instant::now();
+    // Half the cases drive every coordinate per bend with the turns carried (the offsets kept between frames).
+    let carried = text
+        .replace("carry_turns:false", "carry_turns:true")
+        .replace("carry_turns: false", "carry_turns: true")
+        .replace("mapping:Phase", "mapping:PerBend")
+        .replace("mapping: Phase", "mapping: PerBend");
+    assert!(
+        carried != text
+            && Calibration::from_ron(&carried, "carried.ron")
+                .unwrap()
+                .settings
+                .carry_turns
+    );
+    let carried_nums = puppetry_testdata::number_spans(&carried);
     for case in 0..cases {
-        let mut t = text.clone();
+        let mut t = if case % 8 < 4 {
+            text.clone()
+        } else {
+            carried.clone()
+        };
+        let nums = if case % 8 < 4 { &nums } else { &carried_nums };
         match case % 4 {
             // One number made hostile.
             0 | 1 => {
