@@ -594,7 +594,10 @@ mod tests {
     #[test]
     fn the_planters_weight_eases_in_and_out_of_the_ramp() {
         assert_eq!((eased(0.0), eased(0.5), eased(1.0)), (0.0, 0.5, 1.0));
-        assert_eq!((eased(-1.0), eased(2.0), eased(f64::NAN).is_nan()), (0.0, 1.0, true));
+        assert_eq!(
+            (eased(-1.0), eased(2.0), eased(f64::NAN).is_nan()),
+            (0.0, 1.0, true)
+        );
         // Flat at both ends (no kink where a foot is taken or let go), rising in between.
         let step = 1e-4;
         assert!(eased(step) < 1e-7 && 1.0 - eased(1.0 - step) < 1e-7);

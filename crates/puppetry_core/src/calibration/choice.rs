@@ -16,40 +16,73 @@ use super::report::{choice_measured, rms};
 use crate::coordinates::Coordinate;
 use glove_data::Recording;
 
+/// What one fold of the choice measured: the calibration fitted on its training half, whether each coordinate
+/// has the phase mapping's tables there, and each coordinate's squared errors by phase on the test half with
+/// their count. None of it depends on [`crate::calibration::ControlSettings::carry_turns`], which changes the
+/// per-bend mapping alone: a second choice under another carry reuses it ([`choose_mappings`]).
+#[derive(Clone, Debug)]
+pub(super) struct FoldEvidence {
+    fold: Calibration,
+    ready: Vec<bool>,
+    by_phase: Vec<f64>,
+    counts: Vec<usize>,
+}
+
 /// Choose each driven coordinate's mapping (see the module docs) and record the evidence in
 /// [`super::model::CoordinateMapping::held_out`]. A recording too short for the phase mapping's tables on
-/// each half keeps every coordinate per bend.
-pub(super) fn choose_mappings(cal: &mut Calibration, inputs: &FitInputs, recording: &Recording) {
-    let Some([first, second]) = folds(cal, inputs) else {
-        return;
-    };
+/// each half keeps every coordinate per bend. `reuse`: the folds of an earlier choice on the same fit (the
+/// same inputs and hysteresis, another carry), whose fitted halves and replays by phase are taken as they are.
+/// Returns the folds measured, for such a reuse.
+pub(super) fn choose_mappings(
+    cal: &mut Calibration,
+    inputs: &FitInputs,
+    recording: &Recording,
+    reuse: Option<&[FoldEvidence; 2]>,
+) -> Option<[FoldEvidence; 2]> {
+    let [first, second] = folds(cal, inputs)?;
     let n = cal.coordinates.len();
-    // One fold: fit on `train`, replay per bend and by phase, each coordinate's squared errors on `test`.
-    type Fold = (Vec<[f64; 2]>, Vec<usize>, Vec<bool>);
-    let fold = |train: (f64, f64), test: (f64, f64)| -> Fold {
-        let mut fold = fitted_on(cal, inputs, train);
-        // A half too short for the phase mapping's tables drives it per bend: that is no measure of it.
-        let ready: Vec<bool> = (0..n).map(|k| phase_ready(&fold, k)).collect();
-        let mut squares = vec![[0.0f64; 2]; n];
-        let mut counts = vec![0usize; n];
-        for (m, mapping) in [Mapping::PerBend, Mapping::Phase].into_iter().enumerate() {
+    // One fold: fit on `train` (or take the earlier fit), replay per bend and by phase, each coordinate's
+    // squared errors on `test`.
+    let fold = |train: (f64, f64), test: (f64, f64), earlier: Option<&FoldEvidence>| {
+        let (mut fold, ready, by_phase) = match earlier {
+            Some(e) => (
+                e.fold.clone(),
+                e.ready.clone(),
+                Some((&e.by_phase, &e.counts)),
+            ),
+            None => {
+                let fold = fitted_on(cal, inputs, train);
+                // A half too short for the phase mapping's tables drives it per bend: that is no measure of it.
+                let ready: Vec<bool> = (0..n).map(|k| phase_ready(&fold, k)).collect();
+                (fold, ready, None)
+            }
+        };
+        fold.settings = cal.settings.clone();
+        let mut replayed = |mapping: Mapping| {
             for d in &mut fold.coordinates {
                 d.mapping = mapping;
             }
-            let e = on_test(&fold, inputs, recording, test, Timing::AtWarp);
-            for k in 0..n {
-                squares[k][m] += e.squares[k];
-                if m == 0 {
-                    counts[k] += e.counts[k];
-                }
-            }
-        }
-        (squares, counts, ready)
+            on_test(&fold, inputs, recording, test, Timing::AtWarp)
+        };
+        let per_bend = replayed(Mapping::PerBend);
+        let (by_phase, counts) = match by_phase {
+            Some((squares, counts)) => (squares.clone(), counts.clone()),
+            None => (replayed(Mapping::Phase).squares, per_bend.counts.clone()),
+        };
+        let squares: Vec<[f64; 2]> = (0..n).map(|k| [per_bend.squares[k], by_phase[k]]).collect();
+        let evidence = FoldEvidence {
+            fold,
+            ready,
+            by_phase,
+            counts,
+        };
+        (squares, evidence)
     };
     // The two folds at once, one on another thread: the choice costs one fold's time on two cores.
-    let ((mut squares, mut counts, mut ready), (s2, c2, r2)) = std::thread::scope(|scope| {
-        let other = scope.spawn(|| fold(second.0, second.1));
-        let mine = fold(first.0, first.1);
+    let [e1, e2] = reuse.map_or([None, None], |[a, b]| [Some(a), Some(b)]);
+    let ((mut squares, one), (s2, two)) = std::thread::scope(|scope| {
+        let other = scope.spawn(|| fold(second.0, second.1, e2));
+        let mine = fold(first.0, first.1, e1);
         // A panic on the other thread is a bug of this crate: passed on as it is.
         let theirs = other
             .join()
@@ -57,11 +90,13 @@ pub(super) fn choose_mappings(cal: &mut Calibration, inputs: &FitInputs, recordi
         (mine, theirs)
     });
     let halves: Vec<[[f64; 2]; 2]> = (0..n).map(|k| [squares[k], s2[k]]).collect();
+    let mut counts = one.counts.clone();
+    let mut ready = one.ready.clone();
     for k in 0..n {
         squares[k][0] += s2[k][0];
         squares[k][1] += s2[k][1];
-        counts[k] += c2[k];
-        ready[k] &= r2[k];
+        counts[k] += two.counts[k];
+        ready[k] &= two.ready[k];
     }
     for k in 0..n {
         if counts[k] == 0 {
@@ -85,6 +120,7 @@ pub(super) fn choose_mappings(cal: &mut Calibration, inputs: &FitInputs, recordi
             Mapping::PerBend
         };
     }
+    Some([one, two])
 }
 
 /// Replay `recording` through `fold` and compare the followable coordinates with the clip on the `test`

@@ -118,14 +118,19 @@ pub fn calibrate_reference(
     };
     fit_whole(&mut cal, &inputs);
     check_legs_driven(&cal, analysis)?;
-    choice::choose_mappings(&mut cal, &inputs, recording);
-    let turn_chosen = keep_if_closer(&mut cal, &mut inputs, wider.as_ref(), recording);
+    let mut evidence = choice::choose_mappings(&mut cal, &inputs, recording, None);
+    let turn_chosen = keep_if_closer(
+        &mut cal,
+        (&mut inputs, &mut evidence),
+        wider.as_ref(),
+        recording,
+    );
     let carry = if turn_chosen {
         carried_wider.as_ref()
     } else {
         carried.as_ref()
     };
-    keep_if_closer(&mut cal, &mut inputs, carry, recording);
+    keep_if_closer(&mut cal, (&mut inputs, &mut evidence), carry, recording);
     cal.validate().map_err(CalibrationError::Invalid)?;
     cal.quality = measure_quality(&cal, analysis, recording, &warps);
     // Judged as the quality is, allowing for the warp's timing; measured only where the choice's own figure (at
@@ -182,11 +187,11 @@ fn carried_turns(options: &CalibrationOptions) -> Option<CalibrationOptions> {
 }
 
 /// `cal` fitted and chosen again under the `candidate` options (differing in the control settings), kept with
-/// its inputs where its mappings as chosen measure closer on cycles each fit never saw. Returns whether it was
-/// kept.
+/// its inputs and its choice's folds where its mappings as chosen measure closer on cycles each fit never saw.
+/// Returns whether it was kept.
 fn keep_if_closer<'a>(
     cal: &mut Calibration,
-    inputs: &mut FitInputs<'a>,
+    (inputs, evidence): (&mut FitInputs<'a>, &mut Option<[choice::FoldEvidence; 2]>),
     candidate: Option<&'a CalibrationOptions>,
     recording: &Recording,
 ) -> bool {
@@ -194,7 +199,7 @@ fn keep_if_closer<'a>(
         return false;
     };
     let candidate_inputs = inputs.with_options(candidate);
-    let fitted = refitted(cal, &candidate_inputs, recording);
+    let (fitted, folds) = refitted(cal, &candidate_inputs, recording, evidence.as_ref());
     let closer = matches!(
         (fitted.held_out_degrees(), cal.held_out_degrees()),
         (Some(c), Some(b)) if c < b
@@ -202,6 +207,7 @@ fn keep_if_closer<'a>(
     if closer {
         *cal = fitted;
         *inputs = candidate_inputs;
+        *evidence = folds;
     }
     closer
 }
@@ -217,18 +223,25 @@ fn fit_whole(cal: &mut Calibration, inputs: &FitInputs) {
 }
 
 /// `cal` fitted again on `inputs` (whose options differ in the control settings), and each coordinate's
-/// mapping chosen again on cycles each fit never saw. The fit reads the hysteresis alone of the control
-/// settings: where that is the same, the fitted mapping functions and cycles are kept and only the choice runs
-/// again.
-fn refitted(cal: &Calibration, inputs: &FitInputs, recording: &Recording) -> Calibration {
+/// mapping chosen again on cycles each fit never saw, with the choice's folds. The fit reads the hysteresis
+/// alone of the control settings: where that is the same, the fitted mapping functions and cycles are kept, and
+/// the choice takes the folds `earlier` measured on them (`cal`'s own) and replays only the per-bend mapping.
+fn refitted(
+    cal: &Calibration,
+    inputs: &FitInputs,
+    recording: &Recording,
+    earlier: Option<&[choice::FoldEvidence; 2]>,
+) -> (Calibration, Option<[choice::FoldEvidence; 2]>) {
     let mut fitted = cal.clone();
-    if inputs.options.control.hysteresis == cal.settings.hysteresis {
+    let reuse = if inputs.options.control.hysteresis == cal.settings.hysteresis {
         fitted.settings = inputs.options.control.clone();
+        earlier
     } else {
         fit_whole(&mut fitted, inputs);
-    }
-    choice::choose_mappings(&mut fitted, inputs, recording);
-    fitted
+        None
+    };
+    let folds = choice::choose_mappings(&mut fitted, inputs, recording, reuse);
+    (fitted, folds)
 }
 
 /// What the calibration's unit tests share.
