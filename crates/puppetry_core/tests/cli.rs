@@ -383,6 +383,16 @@ fn hostile_options_and_special_files_are_refused_at_once() {
             assert!(!std::path::Path::new(&out).exists(), "{args:?} wrote {out}");
         }
     }
+    // A switch takes `on` or `off` and nothing else.
+    for value in hostile.iter().chain(&["yes", "1", "true"]) {
+        let args = ["eval", "--clip", &walk, "--carry-turns", value];
+        let (code, err) = puppetry_within(&args, 20.0);
+        assert_ne!(code, 0, "{args:?} was accepted");
+        assert!(
+            err.contains("give `on` or `off`") || err.contains("unexpected argument"),
+            "{args:?}: {err}"
+        );
+    }
     #[cfg(unix)]
     {
         // FIFOs would block a reader until a writer came; devices never end. Each is refused before opening.
