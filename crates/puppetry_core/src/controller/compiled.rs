@@ -47,16 +47,7 @@ impl FastSpline {
     /// Same result as `CubicBSpline::eval_extrapolated`.
     #[inline]
     pub(super) fn eval(&self, x: f64, arena: &[f64]) -> f64 {
-        if x < self.lo {
-            return self.y_lo + self.slope_lo * (x - self.lo).max(-self.reach);
-        }
-        if x > self.hi {
-            return self.y_hi + self.slope_hi * (x - self.hi).min(self.reach);
-        }
-        let s = (x - self.lo) * self.scale;
-        let i = (s as usize).min(self.spans - 1);
-        let u = s - i as f64;
-        crate::spline::cubic(u, &arena[self.offset + i..self.offset + i + 4])
+        self.eval_at(&self.knot(x), arena)
     }
 
     /// Where `x` falls on this function's knots: what [`Self::eval_at`] needs, the same for every function
@@ -88,10 +79,10 @@ impl FastSpline {
         }
     }
 
-    /// Whether `other` has the same knots and extrapolation reach, so that one [`Knot`] serves both.
+    /// Whether `other` has the same knots and extrapolation reach, so that one [`Knot`] serves both (the span
+    /// scale follows from the range and the spans).
     pub(super) fn same_knots(&self, other: &FastSpline) -> bool {
-        (self.lo, self.hi, self.scale, self.spans, self.reach)
-            == (other.lo, other.hi, other.scale, other.spans, other.reach)
+        (self.lo, self.hi, self.spans, self.reach) == (other.lo, other.hi, other.spans, other.reach)
     }
 }
 

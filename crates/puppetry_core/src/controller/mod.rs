@@ -120,8 +120,9 @@ struct DelayedDriverState {
     /// How much of the carried offset is left this frame: of this half's, of the half the soft turn may be
     /// turning into, and of this half's at the running extreme ([`carry_left`]).
     left: [f64; 3],
-    /// The calibrated range (lo, hi), where the mapping functions meet; `None` for a phase-shifted driver,
-    /// whose turns blend as they always did.
+    /// The calibrated range (lo, hi), where the mapping functions meet, where its coordinates carry the limb
+    /// through its turns ([`ControlSettings::carry_turns`], set at construction); `None` without the carry and
+    /// for a phase-shifted driver, whose turns blend as they always did.
     carry: Option<(f64, f64)>,
     /// Where a delayed driver's three history lookups (now, ahead, behind) ended last frame.
     hints: [usize; 3],
@@ -177,23 +178,33 @@ impl Controller {
                 history: History::new(),
             })
             .collect();
-        let delayed_drivers = vec![
-            DelayedDriverState {
-                x: 0.0,
-                rising: true,
-                turning: 0.0,
-                extreme: 0.0,
-                started: false,
-                start: 0.0,
-                turned: false,
-                through_soft_turn: false,
-                soft_turn_began: false,
-                left: [0.0; 3],
-                carry: None,
-                hints: [usize::MAX; 3],
-            };
-            cal.delayed_drivers.len()
-        ];
+        let delayed_drivers = cal
+            .delayed_drivers
+            .iter()
+            .map(|ch| {
+                // Read as they are where `follow_delayed_drivers` does not read them from the past.
+                let read_as_they_are = ch.delay <= 0.0 || ch.delay.is_nan();
+                let carry = cal
+                    .drivers
+                    .get(ch.driver)
+                    .filter(|_| cal.settings.carry_turns && read_as_they_are)
+                    .map(|dc| (dc.lo, dc.hi));
+                DelayedDriverState {
+                    x: 0.0,
+                    rising: true,
+                    turning: 0.0,
+                    extreme: 0.0,
+                    started: false,
+                    start: 0.0,
+                    turned: false,
+                    through_soft_turn: false,
+                    soft_turn_began: false,
+                    left: [0.0; 3],
+                    carry,
+                    hints: [usize::MAX; 3],
+                }
+            })
+            .collect();
         let rest = &compiled.0.rest;
         let mut pose = Pose {
             translations: Vec::new(),
@@ -495,14 +506,12 @@ impl DelayedDriverState {
         self.turned = true;
     }
 
-    /// An undelayed driver follows its driver's value, turning with hysteresis `h` at tips and pits; `carry`:
-    /// its coordinates carry the limb through its turns ([`ControlSettings::carry_turns`]).
+    /// An undelayed driver follows its driver's value, turning with hysteresis `h` at tips and pits.
     #[inline]
-    fn follow(&mut self, x: f64, dc: &CalibratedDriver, h: f64, carry: bool) {
+    fn follow(&mut self, x: f64, dc: &CalibratedDriver, h: f64) {
         let turn_above = dc.lo + (1.0 - TURN_BAND) * (dc.hi - dc.lo);
         let turn_below = dc.lo + TURN_BAND * (dc.hi - dc.lo);
         self.turned = false;
-        self.carry = carry.then_some((dc.lo, dc.hi));
         if !self.started {
             *self = DelayedDriverState {
                 x,
@@ -577,7 +586,7 @@ fn follow_delayed_drivers(
         if ch.delay > 0.0 {
             state.follow_delayed(d, ch.delay, dc.period, h, t);
         } else {
-            state.follow(d.value, dc, h, cal.settings.carry_turns);
+            state.follow(d.value, dc, h);
         }
     }
 }

@@ -388,11 +388,8 @@ fn walk_and_run_blend_by_cadence() {
     );
 }
 
-/// The authored hop calibrated from wrist mimicry with every coordinate per bend (each goes through the
-/// wrist's turns), driven by a wrist that swings between `from` and `to` (fractions of its calibrated range)
-/// at the calibrated period, with the turns carried or not: each frame after the first period, how far the
-/// wrist is through its swing (0 at its pit, 1 at its tip) and the coordinates.
-fn hop_per_bend_swinging(hop: &Clip, carry: bool, (from, to): (f64, f64)) -> Vec<(f64, Vec<f64>)> {
+/// A hop calibrated from wrist mimicry with every coordinate per bend (each goes through the wrist's turns).
+fn hop_calibrated_per_bend(hop: &Clip) -> puppetry_core::Calibration {
     use puppetry_core::calibration::model::Mapping;
     let a = analyse_clip(hop, &Default::default()).unwrap();
     let rec = synthesize_mimic(
@@ -416,6 +413,18 @@ fn hop_per_bend_swinging(hop: &Clip, carry: bool, (from, to): (f64, f64)) -> Vec
             d.mapping = Mapping::PerBend;
         }
     }
+    cal
+}
+
+/// `cal` ([`hop_calibrated_per_bend`]) driven by a wrist that swings between `from` and `to` (fractions of its
+/// calibrated range) at the calibrated period, with the turns carried or not: each frame after the first
+/// period, how far the wrist is through its swing (0 at its pit, 1 at its tip) and the coordinates.
+fn swinging(
+    cal: &puppetry_core::Calibration,
+    carry: bool,
+    (from, to): (f64, f64),
+) -> Vec<(f64, Vec<f64>)> {
+    let mut cal = cal.clone();
     cal.settings.carry_turns = carry;
     let (lo, hi, period) = (cal.drivers[0].lo, cal.drivers[0].hi, cal.drivers[0].period);
     let mut ctl = Controller::new(cal);
@@ -465,12 +474,8 @@ fn a_turn_short_of_the_end_carries_the_limb_on_from_where_it_was() {
         return;
     };
     let hop = load_gltf_clip(path, &ClipSelector::parse("Jump"), 60.0).unwrap();
-    let run = |swing| {
-        (
-            hop_per_bend_swinging(&hop, true, swing),
-            hop_per_bend_swinging(&hop, false, swing),
-        )
-    };
+    let cal = hop_calibrated_per_bend(&hop);
+    let run = |swing| (swinging(&cal, true, swing), swinging(&cal, false, swing));
     // A full swing: the mappings meet at the ends, nothing to carry.
     let (full_on, full_off) = run((0.0, 1.0));
     let apart = largest_apart(&full_on, &full_off, |_| true);
